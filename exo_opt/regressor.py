@@ -200,3 +200,59 @@ def _bodies(plant, bodies):
     if any(b.index() == plant.world_body().index() for b in out):
         raise ExoOptError("the world body has no inertial parameters")
     return out
+
+
+# ---------------------------------------------------------------- one basis per geometry, every body at once
+
+@dataclass(frozen=True)
+class NodeBasis:
+    """tau = sum over nodes i, parameters c of Y[:, :, i, c] pi_i[c] + damping v + reflected inertia a along one
+    trajectory, for every Context of the plant with the same `tree_geometry` signature.
+
+    pi_i are the reduced tree's node parameters (the composite inertia of each welded group, as Drake's
+    CalcSpatialInertia gives it in the Context: every body, subject, payload and drive mass included), so
+    a Context's torques cost one reading of its parameters and one contraction, and the numbers do not
+    depend on which Contexts share the basis (the contraction is the same for each).
+    """
+
+    Y: np.ndarray  # (N, nv, n, 10) exo_opt.rnea.node_regressor
+    v: np.ndarray  # (N, nv)
+    a: np.ndarray  # (N, nv)
+    signature: bytes
+
+    def torques(self, params, signature: bytes | None = None) -> np.ndarray:
+        """Joint torques (N, nv) for a Context's TreeParameters (`tree_geometry`); its signature must match."""
+        if signature is not None and signature != self.signature:
+            raise ExoOptError("these parameters belong to another geometry (frames, joints or gravity) than the basis")
+        return self.contract(node_parameters(params)) + params.damping * self.v + params.reflected_inertia * self.a
+
+    def contract(self, pi: np.ndarray) -> np.ndarray:
+        """sum_i,c Y[:, :, i, c] pi[i, c] (N, nv): the torques of node parameters pi (n, 10) alone."""
+        return np.einsum("knic,ic->kn", self.Y, pi)
+
+
+def tree_geometry(plant, context):
+    """(TreeParameters of the Context, its signature: the exact bytes of what a NodeBasis depends on
+    besides the trajectory: joint frame poses, gravity, joint damping and reflected rotor inertia)."""
+    tree = reduced_tree(plant)
+    params = None if tree is None else tree_parameters(plant, context, tree)
+    if params is None:
+        raise ExoOptError("a node basis needs the reduced tree, which does not cover this plant: "
+                          f"{unsupported_reason(plant) or 'gravity is disabled on some bodies only'}")
+    return params, b"".join(np.ascontiguousarray(x, dtype=float).tobytes() for x in (
+        params.rotation, params.offset, params.gravity, params.damping, params.reflected_inertia))
+
+
+def node_basis(plant, params, signature: bytes, q, v, a, kernel: str = "auto") -> NodeBasis:
+    """The NodeBasis along (q, v, a) (each (N, nv)) for the geometry of `params` (tree_geometry)."""
+    q, v, a = validated_trajectory(plant, q, v, a)
+    tree = reduced_tree(plant)
+    _check_size(q.size * 10 * len(tree.joints), "the node basis", "fewer samples")
+    return NodeBasis(node_regressor(tree, params, q, v, a, kernel), v, a, signature)
+
+
+def node_parameters(params) -> np.ndarray:
+    """(n, 10) the node parameters [m, h, I_xx, I_yy, I_zz, I_xy, I_xz, I_yz] of TreeParameters (node frames)."""
+    I = params.inertia
+    return np.column_stack([params.mass, params.first_moment, I[:, 0, 0], I[:, 1, 1], I[:, 2, 2], I[:, 0, 1],
+                            I[:, 0, 2], I[:, 1, 2]])

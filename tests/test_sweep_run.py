@@ -56,23 +56,46 @@ def test_timing_task_toppra_is_faster_with_more_acceleration_and_keeps_its_limit
             assert r[f"peak_vel_{j}_rad_s"] <= 3.0 * (1 + 1e-6)
 
 
-def test_size_task_reference_subject_equals_exo_opt_size_and_bigger_people_need_more_torque():
-    from exo_opt.actuators.sizing import run_sizing
-    from exo_opt.devices.glowinski9 import model as g9
+def test_size_task_columns_are_exo_opt_size_json_and_bigger_people_need_more_torque(cli):
+    import json
 
-    out = rows('[sweep]\ntask = "size"\nmodel = "glowinski9"\n[sweep.fixed]\nsamples = 201\n'
+    from exo_opt.devices.glowinski9 import model as g9
+    from exo_opt.sweeps.tasks import SIZE_JOINT_KEYS, SIZE_JOINT_TEXTS, SIZE_TOTAL_KEYS, joint_column
+
+    assert [joint_column(k, "z4") for k in ("peak_required_Nm", "mass_kg", "reflected_inertia_kg_m2", "margin")] == \
+        ["peak_required_z4_Nm", "mass_z4_kg", "reflected_inertia_z4_kg_m2", "margin_z4"]  # the label before the unit
+
+    out = rows('[sweep]\ntask = "size"\nmodel = "glowinski9"\n[sweep.fixed]\nsamples = 101\n'
                '[sweep.grid]\nsubject = ["female_p05", "male_p95"]\n')
     small, big = out
-    assert small["status"] == big["status"] == "ok"
+    assert small["status"] == big["status"] == "ok", (small["error"], big["error"])
     for j in ("z2", "z3", "z4", "z5"):
         assert big[f"peak_required_{j}_Nm"] > small[f"peak_required_{j}_Nm"]
-    ref = rows('[sweep]\ntask = "size"\nmodel = "glowinski9"\n[sweep.fixed]\nsamples = 201\n'
+    ref = rows('[sweep]\ntask = "size"\nmodel = "glowinski9"\n[sweep.fixed]\nsamples = 101\n'
                f'body_mass_kg = {g9.REFERENCE_BODY_MASS_KG!r}\nheight_m = {g9.REFERENCE_HEIGHT_M!r}\n')[0]
-    direct = run_sizing(g9.design(), list(g9.design().motions), samples=201)
-    assert ref["total_drive_mass_kg"] == pytest.approx(direct.total_mass_kg, abs=1e-12)
-    for label, sel in direct.selections.items():
-        assert ref[f"drive_{label}"] == sel.best.drive_id
-        assert ref[f"peak_required_{label}_Nm"] == pytest.approx(sel.best.peak_required_Nm, rel=1e-9)
+    code, text, err = cli("size", "glowinski9", "--samples", 101, "--json")
+    assert code == 0, err
+    obj = json.loads(text)
+    joint_fields = {k for j in obj["joints"].values() for k in j}
+    # every field of the JSON is a column (a new field fails here until the task carries it)
+    # (constraints, assumptions, manufacturers: the point's own parameters; top: the ranking, its first the drive)
+    assert joint_fields <= {*SIZE_JOINT_KEYS, *SIZE_JOINT_TEXTS, "axis", "margins", "top", "constraints",
+                            "assumptions", "manufacturers"}, joint_fields
+    assert {k for k, v in obj.items() if isinstance(v, (int, float)) and not isinstance(v, bool)} <= \
+        {*SIZE_TOTAL_KEYS, "seconds", "ambient_C", "schema_version", "nodes"}  # wall time; parameters
+    for k in SIZE_TOTAL_KEYS:
+        assert ref[k] == pytest.approx(obj[k], abs=1e-12)
+    for j in obj["joints"].values():
+        a = j["axis"]
+        for key in SIZE_JOINT_KEYS:
+            want = j[key]
+            got = ref[joint_column(key, a)]
+            assert got == (pytest.approx(want, rel=1e-9, abs=1e-12) if isinstance(want, float) else want), (key, a)
+        for check, m in j["margins"].items():
+            assert ref[f"margin_{check}_{a}"] == pytest.approx(m, rel=1e-9, abs=1e-12)
+        assert (ref[f"unverified_{a}"] or "") == "; ".join(f"{c}: {', '.join(f)}" for c, f in j["unverified"].items())
+        assert (ref[f"notes_{a}"] or "") == "; ".join(j["notes"])
+        assert (ref[f"excluded_{a}"] or "") == "; ".join(f"{why}: {n}" for why, n in j.get("excluded", {}).items())
 
 
 def test_springs_task_equals_exo_opt_springs_and_infeasible_points_are_error_rows(cli):
@@ -213,3 +236,36 @@ def test_a_point_that_kills_its_worker_gets_an_error_row_and_the_rest_finish(tmp
     assert got.pop(2.0) == ("error", None)
     assert got == {x: ("ok", x * x) for x in (1.0, 3.0, 4.0, 5.0, 6.0)}
     assert "died (exit code 3)" in next(r["error"] for r in out.rows if r["x"] == 2.0)
+
+
+def test_size_task_drive_options_are_exo_opt_size_options(cli):
+    import json
+
+    from exo_opt.sweeps.tasks import SIZE_JOINT_KEYS, joint_column
+
+    r = rows('[sweep]\ntask = "size"\nmodel = "glowinski9"\n[sweep.fixed]\nsamples = 61\nmotions = "variant1"\n'
+             'max_ratio = 200\nmanufacturer = "Maxon"\nsupply_V = 24\nmax_winding_C = 90\n')[0]
+    assert r["status"] == "ok", r["error"]
+    code, text, err = cli("size", "glowinski9", "--json", "--samples", 61, "--motions", "variant1", "--max-ratio", 200,
+                          "--manufacturer", "Maxon", "--supply-V", 24, "--max-winding-C", 90)
+    assert code == 0, err
+    for j in json.loads(text)["joints"].values():
+        assert j["ratio"] <= 200 and j["drive"].startswith("MM_")  # the filters acted
+        for key in SIZE_JOINT_KEYS:
+            want = j[key]
+            assert r[joint_column(key, j["axis"])] == (pytest.approx(want, rel=1e-9, abs=1e-12)
+                                                       if isinstance(want, float) else want), key
+    bad = rows('[sweep]\ntask = "size"\nmodel = "glowinski9"\n[sweep.fixed]\nsamples = 61\nmax_winding_C = 20\n')[0]
+    assert bad["status"] == "error" and "ambient" in bad["error"]
+
+
+def test_size_task_without_counting_chooses_the_same_drives():
+    text = ('[sweep]\ntask = "size"\nmodel = "glowinski9"\n[sweep.fixed]\nsamples = 61\n'
+            '[sweep.grid]\nsubject = ["female_p05", "male_p95"]\ncount_feasible = [true, false]\n')
+    counted_small, fast_small, counted_big, fast_big = rows(text)
+    for counted, fast in ((counted_small, fast_small), (counted_big, fast_big)):
+        assert counted["status"] == fast["status"] == "ok"
+        for j in ("z2", "z3", "z4", "z5", "z6", "z7", "z8"):
+            assert fast[f"drive_{j}"] == counted[f"drive_{j}"]
+            assert fast[f"margin_{j}"] == pytest.approx(counted[f"margin_{j}"], rel=1e-9, abs=1e-12)
+            assert fast[f"n_feasible_{j}"] is None and counted[f"n_feasible_{j}"] >= 1

@@ -6,8 +6,9 @@ over a pipe. Chunks are sized from the measured time per point (about `CHUNK_S` 
 smaller towards the end so the workers finish together), so inter-process traffic is a few
 messages per second whatever the point cost; two chunks are queued per worker so that none
 waits for the next. This process never evaluates points while it has a pool (a point that
-crashes its interpreter takes down a worker, not the sweep). A sweep too short to repay starting a pool (under `POOL_BREAK_EVEN_S` of work by
-the measured cost of its first point) runs here alone. A worker that dies (e.g. a Drake abort)
+crashes its interpreter takes down a worker, not the sweep). A sweep too short to repay starting a pool
+(under `POOL_BREAK_EVEN_S` of work plus twice the task's warm-up, by the measured cost of its first two
+points) runs here alone. A worker that dies (e.g. a Drake abort)
 has its chunk split and re-run point by point on a fresh worker; a point that kills a worker on
 its own gets an error row.
 
@@ -36,13 +37,17 @@ from dataclasses import dataclass, field
 from typing import Callable
 
 from ..errors import ExoOptError
-from .task import Task, timed_chunk
+from .task import Task, setup_seconds, timed_chunk
 
-CHUNK_S = 0.25  # target work per chunk on a local pool, s
+CHUNK_S = 1.0  # target work per chunk on a local pool, s: the traffic (~1 ms a chunk) is amortised ~1000 times
+# and a chunk holds enough consecutive points for Task.run_batch to share work (one basis per subject height)
+TAIL_CHUNK_S = 0.1  # the smallest chunk towards the end of a sweep, s of work
+INLINE_CHUNK_S = 0.5  # in this process: rows reach the CSV (and the progress line) at least this often
 DASK_CHUNK_S = 1.0  # per Dask task: amortises its scheduling overhead (ms) many times over
-POOL_BREAK_EVEN_S = 8.0  # below this much estimated work a pool does not pay: its workers take ~2 s each to
-# start (a fresh interpreter importing Drake and building the plant) and, on 2 cores, 2 workers then win only
-# after about twice that (benchmarks/bench_sweeps.py measures the break-even)
+POOL_BREAK_EVEN_S = 8.0  # below this much estimated work (plus twice the task's own warm-up: its state and the
+# caches its first point fills, e.g. a catalog's drives) a pool does not pay: its workers take ~1-2.5 s to start
+# (a fresh interpreter importing Drake; measured 0.5-2.5 s for two on the loaded 2-core machine) plus that
+# warm-up, and 2 workers then win only after about twice that (benchmarks/bench_sweeps.py: break-even points)
 STOP_GRACE_S = 0.5  # SIGTERM -> SIGKILL of workers that have not exited
 CONNECT_TIMEOUT_S = 3.0
 MEMORY_PER_WORKER_B = 400 * 2**20  # a worker with Drake and a plant: ~250-400 MB resident
@@ -63,7 +68,11 @@ class Stats:
     seconds: float = 0.0
     workers: int = 1
     mode: str = "inline"
-    per_point_s: float | None = None
+    per_point_s: float | None = None  # wall time per point in the evaluating processes (from whole chunks)
+    cpu_per_point_s: float | None = None  # CPU time per point there (load-independent; a Dask worker's process)
+    parent_cpu_s: float = 0.0  # CPU time of this process during the run (rows, CSV, pool or Dask traffic)
+    startup_s: float | None = None  # pool: from starting the workers until all of them are ready
+    done_before_ready: int = 0  # pool: points finished before every worker was ready
 
 
 def max_workers() -> tuple[int, str]:
@@ -166,21 +175,32 @@ class _Estimate:
 
     seconds: float = 0.0
     points: int = 0
+    cpu: float = 0.0
 
-    def add(self, n: int, dt: float) -> None:
+    def add(self, n: int, dt: float, cpu: float = 0.0) -> None:
         self.seconds += dt
         self.points += n
+        self.cpu += cpu
 
     @property
     def per_point(self) -> float | None:
         return self.seconds / self.points if self.points else None
 
+    def record(self, stats: "Stats") -> None:
+        stats.per_point_s = self.per_point
+        stats.cpu_per_point_s = self.cpu / self.points if self.points else None
+
     def chunk(self, remaining: int, workers: int, target: float) -> int:
+        """Points for the next chunk: about `target` s of work, smaller towards the end so the workers finish
+        together, but never under TAIL_CHUNK_S of work (tiny chunks would cost traffic and lose Task.run_batch's
+        sharing; the finish is then uneven by at most that)."""
         per = self.per_point
         if per is None:
             return 1
+        per = max(per, 1e-7)
         balanced = math.ceil(remaining / (2 * max(workers, 1)))  # the tail finishes together
-        return max(1, min(int(target / max(per, 1e-7)), balanced, 5000))
+        size = max(min(int(target / per), balanced), int(min(target, TAIL_CHUNK_S) / per))
+        return max(1, min(size, 5000, remaining))
 
 
 @dataclass
@@ -210,7 +230,7 @@ def execute(job: Job, write: Callable[[list], None], workers: int | None = None,
     client: a dask.distributed Client (from `connect`) to run on a cluster (closed at the end).
     """
     stats = Stats()
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     progress = progress or Progress(job.remaining, 0, "sweep", enabled=False)
 
     def emit(rows):
@@ -229,6 +249,7 @@ def execute(job: Job, write: Callable[[list], None], workers: int | None = None,
     finally:
         progress.close()
         stats.seconds = time.perf_counter() - t0
+        stats.parent_cpu_s = time.process_time() - c0
     return stats
 
 
@@ -237,9 +258,9 @@ def execute(job: Job, write: Callable[[list], None], workers: int | None = None,
 def _run_inline(job: Job, emit, est: _Estimate):
     """Evaluate every remaining point here, chunk by chunk (a chunk's rows are written as it finishes)."""
     while job.remaining:
-        chunk = job.take(est.chunk(job.remaining, 1, min(CHUNK_S, 0.1)))
-        rows, dt = timed_chunk(job.task, job.model, job.loader, chunk)
-        est.add(len(chunk), dt)
+        chunk = job.take(est.chunk(job.remaining, 1, INLINE_CHUNK_S))
+        rows, dt, cpu = timed_chunk(job.task, job.model, job.loader, chunk)
+        est.add(len(chunk), dt, cpu)
         emit(rows)
 
 
@@ -247,30 +268,35 @@ def _run_local(job: Job, emit, workers: int | None, stats: Stats) -> None:
     est = _Estimate()
     if workers == 1 or job.remaining <= 1:
         _run_inline(job, emit, est)
-        stats.per_point_s = est.per_point
+        est.record(stats)
         return
     if workers is None:  # automatic: a pool only where it repays its start-up
-        if job.remaining:  # measure one point here
+        first = []
+        for _ in range(min(2, job.remaining)):  # measure two points here: the first also fills lazy caches
             chunk = job.take(1)
-            rows, dt = timed_chunk(job.task, job.model, job.loader, chunk)
-            est.add(1, dt)
+            rows, dt, cpu = timed_chunk(job.task, job.model, job.loader, chunk)
+            est.add(1, dt, cpu)
+            first.append(dt)
             emit(rows)
-        if not job.remaining or job.remaining * (est.per_point or 0.0) < POOL_BREAK_EVEN_S:
+        per_point = first[-1] if first else 0.0
+        # each worker builds the state and fills the same caches before its first result
+        warm_up = setup_seconds(job.task, job.model, job.loader) + (max(first[0] - first[-1], 0.0) if first else 0.0)
+        if not job.remaining or job.remaining * per_point < POOL_BREAK_EVEN_S + 2 * warm_up:
             _run_inline(job, emit, est)
-            stats.per_point_s = est.per_point
+            est.record(stats)
             return
         workers = min(max_workers()[0], job.remaining)
         if workers < 2:
             _run_inline(job, emit, est)
-            stats.per_point_s = est.per_point
+            est.record(stats)
             return
     pool = _Pool(job, workers)
     stats.mode, stats.workers = "pool", workers
     try:
-        pool.run(emit, est)
+        pool.run(emit, est, stats)
     finally:
         pool.stop()
-    stats.per_point_s = est.per_point
+    est.record(stats)
 
 
 def worker_main(fd: int, parent_pid: int) -> None:
@@ -300,8 +326,8 @@ def worker_main(fd: int, parent_pid: int) -> None:
         if msg is None:
             return
         cid, chunk = msg
-        rows, dt = timed_chunk(task, model, loader, chunk)
-        conn.send(("rows", (cid, rows, dt)))
+        rows, dt, cpu = timed_chunk(task, model, loader, chunk)
+        conn.send(("rows", (cid, rows, dt, cpu)))
 
 
 def _die_with_parent(parent_pid: int) -> None:
@@ -323,6 +349,20 @@ def _die_with_parent(parent_pid: int) -> None:
                 os._exit(1)
 
     threading.Thread(target=watch, daemon=True, name="exo-opt-parent-watch").start()
+
+
+# One CPU-bound worker per core: threaded BLAS inside each (OpenBLAS starts one thread per core) would put
+# workers x cores threads on the cores and, measured, made the batched evaluation 2.5x slower on the loaded
+# 2-core machine. Dask's nanny sets the same for its workers (distributed.nanny.pre-spawn-environ).
+WORKER_THREAD_ENV = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
+
+
+def worker_environment() -> dict:
+    """This process's environment with single-threaded BLAS/OpenMP for a pool worker (a user's setting kept)."""
+    env = dict(os.environ)
+    for name in WORKER_THREAD_ENV:
+        env.setdefault(name, "1")
+    return env
 
 
 @dataclass
@@ -347,6 +387,7 @@ class _Pool:
         self.job, self.n = job, n
         self.workers: list[_Worker] = []
         self.restarts = 0
+        self.started = time.perf_counter()
         for _ in range(n):
             self.workers.append(self._spawn())
 
@@ -358,17 +399,19 @@ class _Pool:
         mine, theirs = socket.socketpair()
         try:
             proc = subprocess.Popen([sys.executable, "-m", "exo_opt.sweeps.worker", str(theirs.fileno()),
-                                     str(os.getpid())], pass_fds=(theirs.fileno(),), stdin=subprocess.DEVNULL)
+                                     str(os.getpid())], pass_fds=(theirs.fileno(),), stdin=subprocess.DEVNULL,
+                                    env=worker_environment())
         finally:
             theirs.close()
         conn = Connection(mine.detach())
         conn.send((self.job.task, self.job.model, self.job.loader))
         return _Worker(proc, conn)
 
-    def run(self, emit, est: _Estimate) -> None:
+    def run(self, emit, est: _Estimate, stats: Stats | None = None) -> None:
         from multiprocessing.connection import wait
 
         job = self.job
+        done = 0
         while job.remaining or any(w.chunks for w in self.workers):
             ready_workers = [w for w in self.workers if w.ready]
             for w in ready_workers:
@@ -390,11 +433,14 @@ class _Pool:
                     continue
                 if kind == "ready":
                     w.ready = True
+                    if stats is not None and stats.startup_s is None and all(x.ready for x in self.workers):
+                        stats.startup_s, stats.done_before_ready = time.perf_counter() - self.started, done
                 elif kind == "setup-error":
                     raise ExoOptError(f"a sweep worker could not set up task {job.task.name}: {payload}")
                 else:
-                    _, rows, dt = payload
-                    est.add(len(w.chunks.popleft()), dt)
+                    _, rows, dt, cpu = payload
+                    est.add(len(w.chunks.popleft()), dt, cpu)
+                    done += len(rows)
                     emit(rows)
 
     def _died(self, w: _Worker, emit) -> None:
@@ -529,14 +575,15 @@ def _run_dask(job: Job, emit, client, stats: Stats) -> None:
         for fut in ac:
             chunk = chunks.pop(fut.key)
             try:
-                rows, dt = fut.result()
-                est.add(len(chunk), dt)
+                rows, dt, cpu = fut.result()
+                est.add(len(chunk), dt, cpu)
             except Exception as exc:  # noqa: BLE001 - the cluster lost the task (e.g. a killed worker)
                 rows = [(pid, "error", f"the Dask task failed: {type(exc).__name__}: {exc}") for pid, _ in chunk]
             emit(rows)
             futures.remove(fut)
             while job.remaining and len(futures) < 2 * n_workers:
                 ac.add(submit())
+        est.record(stats)
     finally:
         quiet = logging.getLogger("distributed")
         quiet.setLevel(logging.CRITICAL)

@@ -7,15 +7,23 @@ All of it goes into a fresh copy of the worker's Context; the plant is parsed on
 Result columns are keyed by actuator label (joint name for a passive joint):
 - torques: peak_tau_<j>_Nm, rms_tau_<j>_Nm, peak_power_<j>_W, motion_time_s;
 - timing:  motion_time_s, peak_vel_<j>_rad_s, peak_acc_<j>_rad_s2, peak_tau_<j>_Nm;
-- size:    drive_<j>, mass_<j>_kg, peak_required_<j>_Nm, peak_available_<j>_Nm, margin_<j>, binding_<j>,
-           total_drive_mass_kg, iterations, unverified_joints (drives whose datasheet misses a field a
-           check needs), placeholder_joints (drives whose torque capability is not in the catalog).
+- size:    the fields of `exo-opt size --json` (exo_opt.actuators.sizing.sizing_json) per joint, the
+           actuator label before the unit: drive_<j>, motor_<j>, gearhead_<j>, ratio_<j>, mass_<j>_kg,
+           mass_fed_back_<j>_kg, mass_source_<j>, peak_required_<j>_Nm, ..., margin_<j>, binding_<j>,
+           margin_<check>_<j> (the `margins` object), unverified_<j> ("check: fields; ..."), notes_<j>,
+           excluded_<j> ("reason: drives; ..."), torque_verified_<j>, n_feasible_<j>, n_candidates_<j>;
+           and total_mass_kg, iterations. Its drive options are `exo-opt size`'s, one value for every
+           joint: allow_unverified, paper_kits, manufacturer, max_winding_C, peak_current_A,
+           peak_current_multiple, supply_V, max_ratio, max_reflected_inertia_kg_m2, max_diameter_mm.
 
-Batched evaluation (torques linear in the inertial parameters; exo_opt.actuators.torque_basis and
-its whole-trajectory successor) plugs in as `Task.run_batch`: one function here.
+Each task has a `run_batch` that evaluates a chunk's points by linearity in the inertial
+parameters (exo_opt.sweeps.linear: one basis per trajectory and geometry, per-point otherwise);
+`run` is the per-point path, the oracle of the batched one.
 """
 
 from __future__ import annotations
+
+from pathlib import Path
 
 from ..errors import ExoOptError
 from .task import Param, Task
@@ -51,6 +59,7 @@ class DesignState:
     def __init__(self, model: str, loader: str | None):
         from ..design import load_design
         from ..device import resolve
+        from .linear import BasisCache
 
         self.design = resolve(loader)(model) if loader else load_design(model)
         d = self.design
@@ -60,6 +69,7 @@ class DesignState:
         self.joints = tuple(self.columns_of_joint.get(j, j) for j in plant.joint_names)
         self._contexts: dict[bool, object] = {}
         self._trajectories: dict = {}
+        self.bases = BasisCache()  # torques by linearity (exo_opt.sweeps.linear)
         motion = Param("motion", "str", "a motion of the design (default: its first)", choices=names)
         motion_file = Param("motion_file", "path", "a motion file (JSON or TOML, keys of a [[motions]] table)")
         self.motion_params = (motion, motion_file) if names else (motion_file,)
@@ -115,21 +125,25 @@ class DesignState:
             raise ExoOptError(f"design {d.name} has no [[motions]] to sweep")
         return d.motions[0]
 
-    def trajectory(self, p: dict, motion, ctx):
-        """The timed motion; cached when it does not depend on the Context (every law but optimal and
-        toppra with torque limits)."""
-        from ..pipeline import motion_trajectory
-
+    def trajectory_key(self, p: dict, motion):
+        """The key under which the point's timed motion is cached, or None where the law depends on the
+        Context (optimal, toppra with torque limits): then every point computes its own."""
         timing = _timing(p, motion)
         used = timing or motion.timing
-        exo = not p["no_exo"]
-        depends = used is not None and (used.kind == "optimal" or used.torque_limits is not None)
-        key = (motion.name, timing, p["samples"], p.get("duration_s"), exo)
-        if depends:
-            return motion_trajectory(self.design, motion, timing, p["samples"], p.get("duration_s"), exo, ctx)
+        if used is not None and (used.kind == "optimal" or used.torque_limits is not None):
+            return None
+        return (id(motion), timing, p["samples"], p.get("duration_s"), not p["no_exo"])  # motions are kept alive
+
+    def trajectory(self, p: dict, motion, ctx):
+        """The timed motion; cached when it does not depend on the Context (trajectory_key)."""
+        from ..pipeline import motion_trajectory
+
+        key = self.trajectory_key(p, motion)
+        args = (self.design, motion, _timing(p, motion), p["samples"], p.get("duration_s"), not p["no_exo"], ctx)
+        if key is None:
+            return motion_trajectory(*args)
         if key not in self._trajectories:
-            self._trajectories[key] = motion_trajectory(self.design, motion, timing, p["samples"],
-                                                        p.get("duration_s"), exo, ctx)
+            self._trajectories[key] = motion_trajectory(*args)
         return self._trajectories[key]
 
 
@@ -167,7 +181,8 @@ def torques_setup(model: str, loader: str | None) -> TorquesState:
     return TorquesState(model, loader)
 
 
-def _series(state: DesignState, p: dict):
+def series(state: DesignState, p: dict):
+    """The point's TorqueSeries, one inverse-dynamics pass (passive joints checked)."""
     from ..dynamics import torque_series
     from ..pipeline import check_passive
 
@@ -179,17 +194,39 @@ def _series(state: DesignState, p: dict):
     return ts
 
 
-def torques_run(state: TorquesState, p: dict) -> dict:
-    """Peak and RMS torque and peak power per joint along the point's timed motion."""
-    ts = _series(state, p)
+def torque_results(state: TorquesState, ts) -> dict:
+    """Peak and RMS torque and peak power per joint along a TorqueSeries."""
     out = {"motion_time_s": float(ts.t[-1])}
     for j, pk, rms, pw in zip(state.joints, ts.peak_abs_tau, ts.rms_tau, ts.peak_abs_power):
         out[f"peak_tau_{j}_Nm"], out[f"rms_tau_{j}_Nm"], out[f"peak_power_{j}_W"] = float(pk), float(rms), float(pw)
     return out
 
 
+def torques_run(state: TorquesState, p: dict) -> dict:
+    """Peak and RMS torque and peak power per joint along the point's timed motion."""
+    return torque_results(state, series(state, p))
+
+
+def _batch(results, state, points):
+    from .linear import torque_series
+
+    out = []
+    for ts in torque_series(state, points):
+        try:
+            out.append(ts if isinstance(ts, BaseException) else results(state, ts))
+        except Exception as exc:  # noqa: BLE001 - the point's error row
+            out.append(exc)
+    return out
+
+
+def torques_batch(state: TorquesState, points: list[dict]) -> list:
+    """torques_run for many points, torques by linearity in the inertial parameters (exo_opt.sweeps.linear)."""
+    return _batch(torque_results, state, points)
+
+
 TORQUES = Task("torques", "peak / RMS joint torque and peak power along a timed motion of a design (any model)",
-               "exo_opt.sweeps.tasks:torques_setup", "exo_opt.sweeps.tasks:torques_run")
+               "exo_opt.sweeps.tasks:torques_setup", "exo_opt.sweeps.tasks:torques_run",
+               run_batch="exo_opt.sweeps.tasks:torques_batch")
 
 
 # ---------------------------------------------------------------- timing
@@ -207,11 +244,10 @@ def timing_setup(model: str, loader: str | None) -> TimingState:
     return TimingState(model, loader)
 
 
-def timing_run(state: TimingState, p: dict) -> dict:
+def timing_results(state: TimingState, ts) -> dict:
     """The timed motion's duration and per-joint peak speed, acceleration and torque."""
     import numpy as np
 
-    ts = _series(state, p)
     out = {"motion_time_s": float(ts.t[-1])}
     for k, j in enumerate(state.joints):
         out[f"peak_vel_{j}_rad_s"] = float(np.max(np.abs(ts.v[:, k])))
@@ -220,20 +256,62 @@ def timing_run(state: TimingState, p: dict) -> dict:
     return out
 
 
+def timing_run(state: TimingState, p: dict) -> dict:
+    """The timed motion's duration and per-joint peak speed, acceleration and torque."""
+    return timing_results(state, series(state, p))
+
+
+def timing_batch(state: TimingState, points: list[dict]) -> list:
+    """timing_run for many points (torques by linearity, exo_opt.sweeps.linear)."""
+    return _batch(timing_results, state, points)
+
+
 TIMING = Task("timing", "duration and peak speed / acceleration / torque of a timed motion (toppra, ruckig, ...)",
-              "exo_opt.sweeps.tasks:timing_setup", "exo_opt.sweeps.tasks:timing_run")
+              "exo_opt.sweeps.tasks:timing_setup", "exo_opt.sweeps.tasks:timing_run",
+              run_batch="exo_opt.sweeps.tasks:timing_batch")
 
 
 # ---------------------------------------------------------------- size
 
+SIZE_JOINT_KEYS = ("drive", "motor", "gearhead", "ratio", "mass_kg", "mass_fed_back_kg", "mass_source",
+                   "peak_required_Nm", "rms_required_Nm", "peak_available_Nm", "continuous_available_Nm",
+                   "thermal_available_Nm", "speed_required_rad_s", "speed_available_rad_s", "line_usage",
+                   "winding_temperature_C", "max_winding_temperature_C", "reflected_inertia_kg_m2", "diameter_mm",
+                   "margin", "binding", "torque_verified", "n_feasible", "n_candidates")
+SIZE_JOINT_TEXTS = ("unverified", "notes", "excluded")  # JSON objects / lists as one text cell each
+SIZE_TOTAL_KEYS = ("total_mass_kg", "iterations")
+_UNIT_SUFFIXES = ("_kg_m2", "_rad_s", "_Nm", "_kg", "_C", "_mm")
+# the drive options of `exo-opt size` (one value for every joint here): parameter -> JointOptions part and field
+SIZE_OPTIONS = {"max_winding_C": ("assumptions", "max_winding_C"), "peak_current_A": ("assumptions", "peak_current_A"),
+                "peak_current_multiple": ("assumptions", "peak_current_multiple"),
+                "supply_V": ("assumptions", "supply_V"), "max_ratio": ("constraints", "max_ratio"),
+                "max_reflected_inertia_kg_m2": ("constraints", "max_reflected_inertia_kg_m2"),
+                "max_diameter_mm": ("constraints", "max_diameter_mm")}
+
+
+def joint_column(key: str, label: str) -> str:
+    """A per-joint result column: the `exo-opt size --json` key with the actuator label before its unit
+    (peak_required_Nm at z4 -> peak_required_z4_Nm; margin -> margin_z4)."""
+    for unit in _UNIT_SUFFIXES:
+        if key.endswith(unit):
+            return f"{key[:-len(unit)]}_{label}{unit}"
+    return f"{key}_{label}"
+
+
 class SizeState(DesignState):
     def __init__(self, model: str, loader: str | None):
+        from ..actuators.torque_basis import sites_of
+
         super().__init__(model, loader)
         self.labels = tuple(a.label for a in self.design.actuators)
-        self._drives: dict = {}
+        self.sites = sites_of(self.design)
+        self._drive_sets: dict = {}
+        self._references: dict = {}
 
     @property
     def parameters(self):
+        from ..actuators.drive import DEFAULT_PEAK_CURRENT_MULTIPLE
+
         return (
             Param("motions", "str", "comma-separated motions every drive must satisfy (default: all of the design's)"),
             Param("catalog", "path", "motor / gearhead catalog TOML (default: the packaged one)"),
@@ -243,72 +321,144 @@ class SizeState(DesignState):
             Param("allow_unverified", "bool", "also select drives whose datasheet misses a field a check needs "
                   "(as exo-opt size --allow-unverified)", default=False),
             Param("paper_kits", "bool", "choose among the seed's three combined kits", default=False),
+            Param("count_feasible", "bool", "count every joint's feasible drives (n_feasible_<j>, as exo-opt size "
+                  "--json); false: the same choice, found lightest first, n_feasible empty", default=True),
+            Param("manufacturer", "str", "motor makers allowed, comma-separated (e.g. Maxon,Faulhaber; default: all)"),
+            Param("max_winding_C", "float", "max winding temperature of every motor, degC, above ambient_degC "
+                  "(default: the catalog's, else BLDC 125, DC 100)", lo=-40.0, hi=300.0, lo_open=True),
+            Param("peak_current_A", "float", "drive electronics' peak current, A (default: a multiple of the motor's "
+                  "continuous current)", lo=0.0, hi=1e4, lo_open=True),
+            Param("peak_current_multiple", "float", "peak current as a multiple of the continuous current",
+                  default=DEFAULT_PEAK_CURRENT_MULTIPLE, lo=1.0, hi=20.0),
+            Param("supply_V", "float", "supply voltage, V (default: each motor's nominal voltage)", lo=0.0, hi=1e4,
+                  lo_open=True),
+            Param("max_ratio", "float", "largest gear ratio allowed", lo=1.0, hi=1e6),
+            Param("max_reflected_inertia_kg_m2", "float", "largest reflected inertia J·N² at the output, kg·m²",
+                  lo=0.0, hi=1e3, lo_open=True),
+            Param("max_diameter_mm", "float", "largest drive diameter, mm (only drives whose catalog rows give it pass)",
+                  lo=0.0, hi=1e5, lo_open=True),
             _samples(401), *SUBJECT_PARAMS)
 
     def check(self, names: set[str]) -> None:
         super().check(names)
         if "no_exo" in names:
             raise ExoOptError("size sizes the exoskeleton's drives: no_exo does not apply")
+        if "paper_kits" in names and names & {"manufacturer", *SIZE_OPTIONS}:
+            raise ExoOptError("paper_kits takes no drive options (assumptions, constraints, manufacturer): the kits are "
+                              "the paper's printed mass and maximum torque only")
 
     @property
     def columns(self):
-        per = ("drive_{}", "mass_{}_kg", "peak_required_{}_Nm", "peak_available_{}_Nm", "margin_{}", "binding_{}")
-        return (*(c.format(j) for j in self.labels for c in per), "total_drive_mass_kg", "iterations",
-                "unverified_joints", "placeholder_joints")
+        from ..actuators.select import MARGIN_CHECKS
 
-    headline = ("total_drive_mass_kg", "peak_required_{j}_Nm")
+        per = (*SIZE_JOINT_KEYS, *(f"margin_{c}" for c in MARGIN_CHECKS), *SIZE_JOINT_TEXTS)
+        return (*(joint_column(k, j) for j in self.labels for k in per), *SIZE_TOTAL_KEYS)
 
-    def drives(self, catalog: str | None, paper_kits: bool):
-        """The catalog's drives as arrays (read once per process and catalog)."""
-        from ..actuators.catalog import load_catalog
-        from ..actuators.drive import drive_arrays
-        from ..actuators.sizing import paper_kit_drives
+    headline = ("total_mass_kg", "peak_required_{j}_Nm")
 
-        key = (catalog, paper_kits)
-        if key not in self._drives:
-            cat = load_catalog(catalog)
-            self._drives[key] = drive_arrays(paper_kit_drives(cat) if paper_kits else cat)
-        return self._drives[key]
+    def drive_sets(self, p: dict):
+        """The point's drive sets (exo_opt.actuators.sizing.prepare_drives, as `exo-opt size` builds them from
+        its options), once per process and options."""
+        from ..actuators.drive import DriveAssumptions, DriveConstraints
+        from ..actuators.sizing import JointOptions, prepare_drives
+
+        parts = {"assumptions": {}, "constraints": {}}
+        for name, (part, field) in SIZE_OPTIONS.items():
+            if p.get(name) is not None:
+                parts[part][field] = p[name]
+        if p.get("max_winding_C") is not None and p["max_winding_C"] <= p["ambient_degC"]:
+            raise ExoOptError(f"max_winding_C = {p['max_winding_C']:g} degC is not above ambient_degC = "
+                              f"{p['ambient_degC']:g}: no winding could be cooled; give a higher maximum")
+        makers = tuple(m.strip() for m in (p.get("manufacturer") or "").replace("+", ",").split(",") if m.strip())
+        opt = JointOptions(DriveAssumptions(**parts["assumptions"]), DriveConstraints(**parts["constraints"]), makers)
+        key = (p.get("catalog"), p["paper_kits"], opt, p["allow_unverified"])
+        if key not in self._drive_sets:
+            path = Path(p["catalog"]) if p.get("catalog") else None
+            self._drive_sets[key] = prepare_drives(self.design, path, p["allow_unverified"], p["paper_kits"], opt)
+        return self._drive_sets[key]
+
+    def reference_basis(self, p: dict, motion, ctx):
+        """The torque basis (exo_opt.actuators.torque_basis) of the first point to use this timed motion: its
+        trajectory and Timing serve every point whose trajectory_key it shares (None where the law depends on
+        the Context)."""
+        from ..actuators.torque_basis import torque_basis
+
+        key = self.trajectory_key(p, motion)
+        if key is None:
+            return None
+        if key not in self._references:
+            self._references[key] = torque_basis(self.design, motion, p["samples"], context=ctx)
+        return self._references[key]
+
+    def size_motions(self, p: dict) -> list:
+        """The motions every drive must satisfy at this point (default: all of the design's)."""
+        d = self.design
+        names = [n.strip() for n in (p.get("motions") or "").split(",") if n.strip()]
+        motions = [d.motion(n) for n in names] if names else list(d.motions)
+        if not motions:
+            raise ExoOptError(f"design {d.name} has no [[motions]] to size for; name them in motions = \"a,b\"")
+        return motions
 
 
 def size_setup(model: str, loader: str | None) -> SizeState:
     return SizeState(model, loader)
 
 
+def size_point_bases(state: SizeState, p: dict) -> list:
+    """The point's torque bases, one per motion: 1 + (sites) inverse-dynamics passes each (torque_basis)."""
+    from ..actuators.torque_basis import torque_basis
+
+    _, ctx = state.context({**p, "no_exo": False})
+    out = []
+    for m in state.size_motions(p):
+        ref = state.reference_basis(p, m, ctx)
+        out.append(torque_basis(state.design, m, p["samples"], context=ctx) if ref is None else
+                   torque_basis(state.design, m, p["samples"], ref.timing, ref.traj, context=ctx))
+    return out
+
+
 def size_run(state: SizeState, p: dict) -> dict:
     """Drive per actuated joint for the point's subject / payload over its motions (exo_opt.actuators.sizing)."""
-    from ..actuators.sizing import build_bases, size_global, size_sequential
+    return size_results(state, p, size_point_bases(state, p))
 
-    d = state.design
-    _, ctx = state.context({**p, "no_exo": False})
-    motions = [d.motion(n.strip()) for n in p["motions"].split(",") if n.strip()] if p.get("motions") else list(d.motions)
-    drives = state.drives(p.get("catalog"), p["paper_kits"])
-    bases = build_bases(d, motions, p["samples"], context=ctx)
-    catalog = p.get("catalog") or "packaged catalog"
-    strict = not p["allow_unverified"]
-    result = size_sequential(drives, bases, 1, p["ambient_degC"], strict, catalog)
-    if p["mode"] == "global":
-        result = size_global(drives, bases, p["ambient_degC"], strict, catalog, incumbent=result)
-    out = {"total_drive_mass_kg": result.total_mass_kg, "iterations": result.iterations}
-    unverified, placeholders = [], []
-    for label in state.labels:
-        c = result.selections[label].best
-        out[f"drive_{label}"] = c.drive_id
-        out[f"mass_{label}_kg"] = result.masses_kg[label]
-        out[f"peak_required_{label}_Nm"] = c.peak_required_Nm
-        out[f"peak_available_{label}_Nm"] = c.peak_available_Nm
-        out[f"margin_{label}"] = c.margin
-        out[f"binding_{label}"] = c.binding
-        if any(c.unverified.values()):
-            unverified.append(label)
-        if c.unverified.get("peak_torque") or c.unverified.get("rms_torque"):
-            placeholders.append(label)  # its torque capability is not in the catalog: not really sized
-    out["unverified_joints"] = " ".join(unverified)
-    out["placeholder_joints"] = " ".join(placeholders)
+
+def size_batch(state: SizeState, points: list[dict]) -> list:
+    """size_run for many points: the torque bases by linearity in the inertial parameters (exo_opt.sweeps.linear)."""
+    from .linear import size_bases
+
+    out = []
+    for p, bases in zip(points, size_bases(state, points)):
+        try:
+            out.append(bases if isinstance(bases, BaseException) else size_results(state, p, bases))
+        except Exception as exc:  # noqa: BLE001 - the point's error row
+            out.append(exc)
+    return out
+
+
+def size_results(state: SizeState, p: dict, bases) -> dict:
+    """Size every joint on the point's torque bases as `exo-opt size` does; the columns are its --json fields."""
+    from ..actuators.sizing import size_bases, sizing_json
+
+    result = size_bases(state.drive_sets(p), bases, p["mode"], 1, p["ambient_degC"], count=p["count_feasible"])
+    return flatten_sizing_json(sizing_json(result))
+
+
+def flatten_sizing_json(obj: dict) -> dict:
+    """The scalar result columns of one `exo-opt size --json` object (see SizeState.columns)."""
+    out = {k: obj[k] for k in SIZE_TOTAL_KEYS}
+    for j in obj["joints"].values():
+        label = j["axis"]
+        for key in SIZE_JOINT_KEYS:
+            out[joint_column(key, label)] = j[key]
+        for check, margin in j["margins"].items():
+            out[joint_column(f"margin_{check}", label)] = margin
+        out[joint_column("unverified", label)] = "; ".join(f"{c}: {', '.join(f)}" for c, f in j["unverified"].items())
+        out[joint_column("notes", label)] = "; ".join(j["notes"])
+        out[joint_column("excluded", label)] = "; ".join(f"{why}: {n}" for why, n in j.get("excluded", {}).items())
     return out
 
 
 SIZE = Task("size", "motor + gearhead per actuated joint (mass fed back) for a subject, payload and motions",
-            "exo_opt.sweeps.tasks:size_setup", "exo_opt.sweeps.tasks:size_run")
+            "exo_opt.sweeps.tasks:size_setup", "exo_opt.sweeps.tasks:size_run", run_batch="exo_opt.sweeps.tasks:size_batch")
 
 ENGINE_TASKS = {t.name: t for t in (TORQUES, TIMING, SIZE)}
