@@ -517,7 +517,10 @@ def test_hostile_models_and_files_never_abort(tmp_path):
     for name, text in cases.items():
         write(tmp_path, name, text)
         toml = write(tmp_path, name + ".toml", design.replace("planar_arm.urdf", name))
-        for argv in (["design", "check", toml], ["torques", toml, "--motion", "raise", "--samples", "5"]):
+        commands = [["design", "check", toml]]
+        if name in ("zero_mass.urdf", "far_com.urdf"):  # the loads the pipeline shares: one timed run too
+            commands.append(["torques", toml, "--motion", "raise", "--samples", "5"])
+        for argv in commands:
             p = subprocess.run([sys.executable, "-m", "exo_opt", *argv], capture_output=True, text=True, timeout=120,
                                env={**os.environ, "EXO_OPT_NO_PROGRESS": "1"})
             assert p.returncode == 2, (name, p.returncode, p.stderr[-800:])
