@@ -151,6 +151,14 @@ def refused_or_finite(read, path: Path, key_path, value):
     return result
 
 
+def hostile(data, doc, path: Path, read):
+    """Draw one mutation of `doc`, write it to `path` (JSON or TOML by suffix), read it: refused_or_finite."""
+    key_path, value = data.draw(mutations(doc))
+    bad = mutate(doc, key_path, value)
+    path.write_text(dumps_json(bad) if path.suffix == ".json" else dumps_toml(bad))
+    return refused_or_finite(read, path, key_path, value)
+
+
 # ----------------------------------------------------------------------------- the readers
 
 DESIGN = {
@@ -192,10 +200,7 @@ def test_the_documents_are_valid(planar, planar_design):
 def test_design_files(planar, data):
     from exo_opt.design import load_design
 
-    key_path, value = data.draw(mutations(DESIGN))
-    path = planar / "hostile_design.toml"
-    path.write_text(dumps_toml(mutate(DESIGN, key_path, value)))
-    design = refused_or_finite(load_design, path, key_path, value)
+    design = hostile(data, DESIGN, planar / "hostile_design.toml", load_design)
     if design is not None:
         for a in design.actuators:
             assert 0 <= a.mass_kg <= 500
@@ -212,11 +217,7 @@ MOTION = {"start_deg": {"shoulder": -90, "elbow": 0}, "end_deg": {"shoulder": 0,
 def test_motion_files(planar, planar_design, data, form):
     from exo_opt.design import motion_from_file
 
-    key_path, value = data.draw(mutations(MOTION))
-    doc = mutate(MOTION, key_path, value)
-    path = planar / f"hostile_motion.{form}"
-    path.write_text(dumps_json(doc) if form == "json" else dumps_toml(doc))
-    m = refused_or_finite(lambda p: motion_from_file(p, planar_design), path, key_path, value)
+    m = hostile(data, MOTION, planar / f"hostile_motion.{form}", lambda p: motion_from_file(p, planar_design))
     if m is not None:
         lo, hi = planar_design.plant().lower, planar_design.plant().upper
         for side in (m.start, m.end):
@@ -234,9 +235,6 @@ PARTS = {"upper_link": {"mass_kg": 2.0, "com_m": [0.15, 0, 0], "inertia_kg_m2": 
 def test_parts_files(planar, planar_design, data):
     from exo_opt.pipeline import apply_part_overrides, load_parts_file
 
-    key_path, value = data.draw(mutations(PARTS))
-    path = planar / "hostile_parts.json"
-    path.write_text(dumps_json(mutate(PARTS, key_path, value)))
     plant = planar_design.plant()
 
     def read(p):
@@ -245,7 +243,7 @@ def test_parts_files(planar, planar_design, data):
         apply_part_overrides(plant.plant, context, overrides, source=f"parts file {p}")
         return [plant.plant.GetBodyByName(b).CalcSpatialInertiaInBodyFrame(context) for b in overrides]
 
-    for M in refused_or_finite(read, path, key_path, value) or ():
+    for M in hostile(data, PARTS, planar / "hostile_parts.json", read) or ():
         assert M.IsPhysicallyValid() and 0 < M.get_mass() <= 500 and np.linalg.norm(M.get_com()) <= 2.0
 
 
@@ -264,10 +262,7 @@ def catalog_doc():
 def test_catalog_files(tmp_path, catalog_doc, data):
     from exo_opt.actuators.catalog import load_catalog
 
-    key_path, value = data.draw(mutations(catalog_doc))
-    path = tmp_path / "hostile_catalog.toml"
-    path.write_text(dumps_toml(mutate(catalog_doc, key_path, value)))
-    cat = refused_or_finite(load_catalog, path, key_path, value)
+    cat = hostile(data, catalog_doc, tmp_path / "hostile_catalog.toml", load_catalog)
     if cat is not None:
         for m in cat.motors:
             if m.max_winding_temperature is not None:
@@ -285,10 +280,7 @@ def test_drives_files(planar, planar_design, data):
 
     (planar / "cat.toml").write_text(CATALOG_TEXT)
     doc = {"catalog": "cat.toml", "shoulder": {"motor": "M1", "gearhead": "G1"}, "elbow": {"motor": "M1", "gearhead": "G1"}}
-    key_path, value = data.draw(mutations(doc))
-    path = planar / "hostile_drives.toml"
-    path.write_text(dumps_toml(mutate(doc, key_path, value)))
-    refused_or_finite(lambda p: load_drives_file(p, planar_design), path, key_path, value)
+    hostile(data, doc, planar / "hostile_drives.toml", lambda p: load_drives_file(p, planar_design))
 
 
 SWEEP = {"sweep": {"task": "springs", "model": "ntu4", "fixed": {"payload_kg": 2.0},
@@ -301,10 +293,7 @@ SWEEP = {"sweep": {"task": "springs", "model": "ntu4", "fixed": {"payload_kg": 2
 def test_sweep_configs(tmp_path, data):
     from exo_opt.commands.sweep import plan_for
 
-    key_path, value = data.draw(mutations(SWEEP))
-    path = tmp_path / "hostile_sweep.toml"
-    path.write_text(dumps_toml(mutate(SWEEP, key_path, value)))
-    plan = refused_or_finite(plan_for, path, key_path, value)
+    plan = hostile(data, SWEEP, tmp_path / "hostile_sweep.toml", plan_for)
     if plan is not None:
         assert 1 <= len(plan.points) <= 1_000_000
 
@@ -317,10 +306,7 @@ TRAJECTORY = {"joints": ["shoulder", "elbow"], "t": [0.0, 0.5, 1.0], "q": [[0.0,
 def test_trajectory_files(tmp_path, data):
     from exo_opt.commands.animate import read_trajectory
 
-    key_path, value = data.draw(mutations(TRAJECTORY))
-    path = tmp_path / "hostile_trajectory.json"
-    path.write_text(dumps_json(mutate(TRAJECTORY, key_path, value)))
-    out = refused_or_finite(read_trajectory, path, key_path, value)
+    out = hostile(data, TRAJECTORY, tmp_path / "hostile_trajectory.json", read_trajectory)
     if out is not None:
         _, t, q = out
         assert np.all(np.diff(t) > 0) and q.shape == (t.size, 2)
