@@ -109,6 +109,7 @@ ALIASES = {
     "--body-mass-kg": ("body mass",),
     "--height-m": ("height",),
     "--corridor-deg": ("corridor",),
+    "--motions": ("motion",),
 }
 
 
