@@ -94,7 +94,6 @@ def load_sdf(path: str | Path) -> Plant:
 def load_plant(spec: ModelSpec) -> Plant:
     """Parse, weld, add bodies, finalize (cached per process and spec)."""
     from pydrake.math import RigidTransform
-    from pydrake.multibody.parsing import Parser
     from pydrake.multibody.plant import MultibodyPlant
     path = Path(spec.file)
     if not path.is_file():

@@ -101,7 +101,6 @@ class Number:
 
     def __call__(self, text: str):
         import argparse
-        import math
 
         raw = str(text).strip()
         try:
@@ -140,7 +139,6 @@ def positive_float(text: str) -> float:
 
 
 POSITIVE = Number(0.0, None, lo_open=True)
-finite_float = Number()  # any finite number (the domain checks its range where it has one)
 sample_count = SampleCount()
 
 
