@@ -11,7 +11,8 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..errors import ExoOptError
-from .common import positive_float
+from .common import sample_count
+from .torques import DURATION, MAX_ACC, MAX_JERK, MAX_VEL
 
 MODEL_SUFFIXES = (".sdf", ".urdf")
 TIMING_OPTIONS = ("timing", "duration", "max_vel", "max_acc", "max_jerk", "max_tau", "samples")
@@ -29,14 +30,14 @@ def add_arguments(p) -> None:
     p.add_argument("--no-exo", action="store_true", help="the human arm alone (the design's [model] file_without_exo)")
     p.add_argument("--timing", choices=("cosine", "toppra", "ruckig", "optimal"), default=None,
                    help="timing law, as in `exo-opt torques` (default: the motion's own, else cosine)")
-    p.add_argument("--duration", type=positive_float, default=None,
+    p.add_argument("--duration", type=DURATION, default=None,
                    help="motion time, s, for the cosine and optimal timings (default: the motion's)")
-    p.add_argument("--max-vel", type=positive_float, default=None,
+    p.add_argument("--max-vel", type=MAX_VEL, default=None,
                    help="joint speed limit, rad/s (default: the design's [limits] max_velocity_rad_s)")
-    p.add_argument("--max-acc", type=positive_float, default=None, help="joint acceleration limit, rad/s^2 (toppra, ruckig)")
-    p.add_argument("--max-jerk", type=positive_float, default=None, help="joint jerk limit, rad/s^3 (ruckig)")
+    p.add_argument("--max-acc", type=MAX_ACC, default=None, help="joint acceleration limit, rad/s^2 (toppra, ruckig)")
+    p.add_argument("--max-jerk", type=MAX_JERK, default=None, help="joint jerk limit, rad/s^3 (ruckig)")
     p.add_argument("--max-tau", default=None, help="joint torque limits for toppra, N·m: 'z4=23,z5=7.5'")
-    p.add_argument("--samples", type=int, default=None, help="samples along the motion (default: 201)")
+    p.add_argument("--samples", type=sample_count, default=None, help="samples along the motion, 3 to 200,000 (default: 201)")
     p.add_argument("--weld", action="append", default=[], metavar="FRAME",
                    help="an SDF / URDF file: weld this frame to the world (repeatable), e.g. base_link")
     p.add_argument("--visuals", choices=("auto", "model", "generated", "both", "none"), default="auto",
@@ -111,6 +112,8 @@ def resolve(args):
 
 def read_trajectory(path: Path):
     """(joint names, t, q) of a trajectory JSON file, checked (shapes, finite, increasing time)."""
+    import json
+
     from ..files import read_json
     from ..playback import check_trajectory
 
@@ -121,7 +124,26 @@ def read_trajectory(path: Path):
     joints = data["joints"]
     if not isinstance(joints, list) or not all(isinstance(j, str) for j in joints):
         raise ExoOptError(f"trajectory file {path}: 'joints' must be a list of joint names")
+    for key in ("t", "q"):
+        bad = _not_numbers(data[key])
+        if bad is not _NUMBERS:
+            raise ExoOptError(f"trajectory file {path}: '{key}' holds {json.dumps(bad)}: give finite numbers (s, rad "
+                              "or m); null, true and false are not numbers")
     try:
         return check_trajectory(joints, data["t"], data["q"])
     except ExoOptError as exc:
         raise ExoOptError(f"trajectory file {path}: {exc}") from None
+
+
+_NUMBERS = object()  # _not_numbers found nothing else
+
+
+def _not_numbers(value):
+    """The first item of a (nested) list that is not an int or float (booleans are not), else _NUMBERS."""
+    if isinstance(value, list):
+        for v in value:
+            bad = _not_numbers(v)
+            if bad is not _NUMBERS:
+                return bad
+        return _NUMBERS
+    return _NUMBERS if isinstance(value, (int, float)) and not isinstance(value, bool) else value

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import sys
 from typing import Any
 
@@ -45,10 +46,8 @@ def motion_argument(design, name: str | None, file):
     return design.motion(name) if name else motion_from_file(file, design)
 
 
-def parse_joint_values(text: str, design, what: str, unit: str) -> dict[str, float]:
-    """'z4=23,z5_elbow_flexion=7.5' -> {joint name: value}; labels or joint names, each once, positive."""
-    import math
-
+def parse_joint_values(text: str, design, what: str, unit: str, hi: float = math.inf) -> dict[str, float]:
+    """'z4=23,z5_elbow_flexion=7.5' -> {joint name: value}; labels or joint names, each once, in (0, hi]."""
     plant = design.plant()
     labels = design.labels
     out: dict[str, float] = {}
@@ -65,24 +64,87 @@ def parse_joint_values(text: str, design, what: str, unit: str) -> dict[str, flo
             x = float(value)
         except ValueError:
             raise ExoOptError(f"{what}: {value!r} for {key} is not a number of {unit}") from None
-        if not (math.isfinite(x) and x > 0):
-            raise ExoOptError(f"{what}: {key} = {value} {unit} must be a positive finite number")
+        if not (math.isfinite(x) and 0 < x <= hi):
+            raise ExoOptError(f"{what}: {key} = {value} {unit} must be a positive finite number"
+                              + (f" up to {hi:g} {unit}" if math.isfinite(hi) else ""))
         out[joint] = x
     return out
+
+
+class Number:
+    """argparse type: a finite number (or whole number) in a stated range, checked once where it enters.
+
+    Number(lo, hi, "mm", why="the SEA's travel") refuses NaN, ±inf, words, values outside
+    [lo, hi] (an open end with lo_open / hi_open) with one message that names the value, the range
+    and its unit; argparse puts the option in front ("argument --xp: ..."). whole=True takes only
+    integer literals ("12", not "12.5" or "1e3").
+    """
+
+    def __init__(self, lo: float | None = None, hi: float | None = None, unit: str = "", *, lo_open: bool = False,
+                 hi_open: bool = False, whole: bool = False, why: str = ""):
+        self.lo, self.hi, self.unit, self.lo_open, self.hi_open = lo, hi, unit, lo_open, hi_open
+        self.whole, self.why = whole, why
+        self.__name__ = "whole number" if whole else "number"  # argparse names the type by it
+
+    def describe(self) -> str:
+        """'a finite number of mm in [-6.35, 6.35] (the SEA's travel)', for messages and tests."""
+        kind = ("a whole number" if self.whole else "a finite number") + (f" of {self.unit}" if self.unit else "")
+        if self.lo is None and self.hi is None:
+            rng = ""
+        elif self.hi is None:
+            rng = f" {'>' if self.lo_open else '>='} {self.lo:,g}"
+        elif self.lo is None:
+            rng = f" {'<' if self.hi_open else '<='} {self.hi:,g}"
+        else:
+            rng = f" in {'(' if self.lo_open else '['}{self.lo:,g}, {self.hi:,g}{')' if self.hi_open else ']'}"
+        return kind + rng + (f" ({self.why})" if self.why else "")
+
+    def __call__(self, text: str):
+        import argparse
+
+        raw = str(text).strip()
+        try:
+            x = int(raw) if self.whole else float(raw)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r} is not {'a whole number' if self.whole else 'a number'}: "
+                                             f"give {self.describe()}") from None
+        if not math.isfinite(x):
+            raise argparse.ArgumentTypeError(f"{text!r} is not finite: give {self.describe()}")
+        if (self.lo is not None and (x <= self.lo if self.lo_open else x < self.lo)) \
+                or (self.hi is not None and (x >= self.hi if self.hi_open else x > self.hi)):
+            raise argparse.ArgumentTypeError(f"{text!r} is out of range: give {self.describe()}")
+        return x
+
+    def __repr__(self) -> str:
+        return f"Number({self.describe()})"
+
+
+class SampleCount(Number):
+    """argparse type: a sample count in [MIN_SAMPLES, MAX_SAMPLES] of exo_opt.motion.profiles."""
+
+    def __init__(self):
+        from ..motion.profiles import MAX_SAMPLES, MIN_SAMPLES
+
+        super().__init__(MIN_SAMPLES, MAX_SAMPLES, "samples", whole=True)
 
 
 def positive_float(text: str) -> float:
     """argparse type: a positive finite number (NaN, inf, 0 and negatives refused with the value named)."""
     import argparse
-    import math
 
     try:
-        x = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
-    if not (math.isfinite(x) and x > 0):
-        raise argparse.ArgumentTypeError(f"{text!r} must be a positive finite number")
-    return x
+        return POSITIVE(text)
+    except argparse.ArgumentTypeError:
+        raise argparse.ArgumentTypeError(f"{text!r} must be a positive finite number") from None
+
+
+POSITIVE = Number(0.0, None, lo_open=True)
+sample_count = SampleCount()
+
+
+def angle_deg(limit: float = 360.0, why: str = "") -> Number:
+    """argparse type: an angle in degrees within ±limit."""
+    return Number(-limit, limit, "deg", why=why)
 
 
 # --plot / --csv: the options every command shares (their writers: exo_opt.commands.outputs)
