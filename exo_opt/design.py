@@ -64,7 +64,6 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Mapping
 
-import numpy as np
 
 from .errors import ExoOptError
 from .model import MAX_BODY_MASS_KG, AddedBody, ModelSpec, Plant, body_names, load_plant

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Mapping
+from typing import TYPE_CHECKING, Mapping
 
 import numpy as np
 
@@ -20,6 +20,9 @@ from .errors import ExoOptError
 from .model import MAX_BODY_MASS_KG, MAX_COM_OFFSET_M, Plant, body_names, check_spatial_inertia, point_mass
 from .motion.profiles import MAX_SAMPLES, MIN_SAMPLES, Trajectory, check_samples  # noqa: F401 (re-exported)
 from .motion.timing import TimedMotion, Timing, timed_motion
+
+if TYPE_CHECKING:
+    from .motion.envelope import DriveEnvelope
 
 
 @dataclass(frozen=True)
@@ -57,7 +60,7 @@ def joint_labels(design: Design, plant: Plant) -> tuple[str, ...]:
     return tuple(label.get(j, j) for j in plant.joint_names)
 
 
-def apply_drives(design: Design, plant: Plant, context, drives: Mapping) -> "DriveEnvelope":
+def apply_drives(design: Design, plant: Plant, context, drives: Mapping) -> DriveEnvelope:
     """Put drives on their joints in `context` and return their envelope (exo_opt.motion.envelope).
 
     drives: {actuator label or joint name: Drive or JointDrive}. Each drive's rotor inertia and

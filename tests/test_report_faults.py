@@ -7,7 +7,6 @@ import subprocess
 import sys
 import time
 
-import pytest
 
 from exo_opt.report import STAGING_PREFIX, clean_stale_staging, write_report
 

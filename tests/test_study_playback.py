@@ -16,7 +16,7 @@ from exo_opt import playback as pb
 from exo_opt.errors import ExoOptError
 from exo_opt.report import write_report
 from exo_opt.studies.playback import PLAYBACK_FILE, with_playback
-from test_playback import animation, meshcat_commands
+from test_playback import animation
 
 
 @pytest.fixture(scope="module")

@@ -1,6 +1,5 @@
 """Faults: kill -9 mid-sweep then --resume (every point once, same results), SIGTERM / SIGINT, no orphans."""
 
-import os
 import signal
 import subprocess
 import sys

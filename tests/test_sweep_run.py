@@ -1,15 +1,13 @@
 """Sweeps run: each task against its engine's public function, error rows, the local pool, the CSV."""
 
-import csv
 import math
 
-import numpy as np
 import pytest
 
 from exo_opt.commands.sweep import LOADER, sweep_tasks
 from exo_opt.devices import builtin_designs
 from exo_opt.paths import REPO_ROOT
-from exo_opt.sweeps import load_results, make_plan, parse_config, run_sweep
+from exo_opt.sweeps import make_plan, parse_config, run_sweep
 from exo_opt.sweeps.task import Param, Task, run_chunk
 
 PLANAR = REPO_ROOT / "examples" / "planar_arm" / "planar_arm.toml"

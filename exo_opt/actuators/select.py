@@ -59,7 +59,7 @@ from typing import Mapping, Sequence
 import numpy as np
 
 from ..errors import ExoOptError
-from .drive import (CHECKS, COPPER_ALPHA, DEFAULT_ASSUMPTIONS, REFERENCE_TEMPERATURE_C, DriveArrays,
+from .drive import (COPPER_ALPHA, DEFAULT_ASSUMPTIONS, REFERENCE_TEMPERATURE_C, DriveArrays,
                     DriveAssumptions, DriveConstraints, constraint_mask, thermal_current)
 
 __all__ = ["COPPER_ALPHA", "REFERENCE_TEMPERATURE_C", "DEFAULT_AMBIENT_C", "MARGIN_CHECKS", "MARGIN_TOL",

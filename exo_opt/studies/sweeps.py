@@ -20,7 +20,6 @@ of ~84,000 drives) costs ~0.3-0.5 s, and 286 spring points at ~2 ms each with th
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 
 CONFIGS = Path(__file__).resolve().parent / "sweep_configs"

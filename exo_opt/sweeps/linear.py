@@ -27,7 +27,6 @@ from __future__ import annotations
 
 from collections import OrderedDict
 
-import numpy as np
 
 BASES_KEPT = 32  # per process and task state
 BASIS_MAX_BYTES = 64 * 2**20  # a basis is 80 N nv n bytes (401 samples, 7 joints: 1.6 MB)

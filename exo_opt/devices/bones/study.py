@@ -397,7 +397,6 @@ def readme(study: BonesStudy) -> str:
     lift, mirrored, lift_p23 = study.lift, study.mirrored, study.lift_p23
     cmp = study.comparisons
     cyl = results["cylinders"]
-    t42 = results["table_4_2"]
     P = results["polytopes"]
     wc = results["weight_compensation"]
     o1 = summary["param1"]

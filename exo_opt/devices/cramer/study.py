@@ -303,7 +303,6 @@ def readme(study: CramerStudy) -> str:
         rng_rows.append([f"{n} ({dev.WRIST_ANGLE_LABELS[n]})", f"{t_lo:g} .. {t_hi:g}", f"{t_hi - t_lo:g}",
                          f"{dev.ADL_RANGE_DEG[n]:g}", f"{lo:.1f} .. {hi:.1f}", f"{hi - lo:.1f}", why,
                          "yes" if lo <= t_lo and hi >= t_hi else "NO"])
-    box_ok = not box["bad"] and n_random_bad == 0
     torque_rows = [[n, f"{home_lim[i]:.2f}", f"{min_lim[i]:.2f} at {np.round(argmin_lim[i], 1).tolist()}",
                     f"{box['limits'][:, i].max():.2f}"] for i, n in enumerate(WRIST_ANGLES)]
     servo_rows = [[s, f"{q_deg[:, j].min():.1f}", f"{q_deg[:, j].max():.1f}"] for j, s in enumerate(SERVOS)]
