@@ -6,6 +6,7 @@ import time
 from pathlib import Path
 
 from ..errors import ExoOptError
+from .common import Number
 
 
 def add_arguments(p) -> None:
@@ -15,7 +16,7 @@ def add_arguments(p) -> None:
     p.add_argument("--out", type=Path, default=None, help="reports folder (default: ./reports)")
     p.add_argument("--json", action="store_true",
                    help="one JSON object on stdout: the studies run, the folders written, their verdict counts")
-    p.add_argument("--jobs", type=int, default=None,
+    p.add_argument("--jobs", type=Number(1, 256, "worker processes", whole=True), default=None,
                    help="worker processes (default: the available cores; 1: the studies one after another in this process)")
 
 
@@ -39,8 +40,6 @@ def run(args) -> int:
         names = [n for n in STUDIES if n in asked]  # registry order, each once
     for name in names:  # before any computing: an unwritable --out fails now, not after minutes of work
         check_writable(out / name)
-    if args.jobs is not None and args.jobs < 1:
-        raise ExoOptError(f"--jobs {args.jobs}: give at least 1 worker process")
     from ..progress import describe
 
     summary = []
