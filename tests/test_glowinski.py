@@ -13,6 +13,7 @@ from exo_opt.errors import ExoOptError
 from exo_opt.motion.profiles import cosine_profile
 from exo_opt.paths import REPO_ROOT
 from exo_opt.pipeline import motion_trajectory
+from exo_opt.studies.compare import Verdict
 
 DESIGN = g9.design()
 
@@ -110,11 +111,12 @@ def test_variant1_shoulder_peaks_match_paper():
 
 
 def test_variant1_elbow_peaks_match_paper():
-    # Sect. 3: elbow z5 'increased from 3 to 5.3 N·m'. Table 4 itself puts the elbow above that: the
-    # static torque of forearm + hand held horizontal is 3.61 N·m (test above), and the paper's 3 has one
-    # significant digit. The dynamic peak adds 0.3 N·m (we get 3.89 and 6.78 N·m). So the absolute values
-    # get a 35 % band (documented in the report as a deviation), and the with/without ratio, which cancels
-    # the CoM and dynamics choices, must agree to 5 % (paper 1.77, ours 1.74).
+    # Sect. 3: elbow z5 'increased from 3 to 5.3 N·m'. With our mid-length CoMs (assumption 3) the static
+    # torque of forearm + hand held horizontal is already 3.61 N·m (test above; Winter's CoM fractions give
+    # 3.36, test_variant1_elbow_verdict_names_the_com_cause), and the paper's 3 has one significant digit.
+    # The dynamic peak adds 0.3 N·m (we get 3.89 and 6.78 N·m). So the absolute values get a 35 % band
+    # (documented in the report as a deviation), and the with/without ratio, which cancels the CoM and
+    # dynamics choices, must agree to 5 % (paper 1.77, ours 1.74).
     arm, exo = peaks("variant1", False), peaks("variant1", True)
     assert arm["z5_elbow_flexion"] == pytest.approx(3.0, rel=0.35)
     assert exo["z5_elbow_flexion"] == pytest.approx(5.3, rel=0.35)
@@ -145,14 +147,16 @@ def test_variant3_shoulder_at_B_matches_paper():
 
 def test_variant2_paper_elbow_figure_is_unreachable():
     # Sect. 3 reports 8.5 N·m at elbow z5 in variant 2's static end pose B. With Table 4 masses, the largest
-    # static elbow torque anywhere in the Table 1 range is the horizontal forearm + straight hand (3.6 N·m),
-    # so that figure cannot come from Table 4: the report says so instead of matching it.
+    # static elbow torque anywhere in the Table 1 range is the horizontal forearm + straight hand (3.6 N·m at
+    # mid-length CoMs; 5.86 N·m even with every CoM at its segment's distal end), so that figure cannot come
+    # from Table 4: the report says so instead of matching it.
     arm = g9.load(False)
     q = random_poses(400)
     elbow = np.abs(gravity_torques(arm.plant, arm.new_context(), q)[:, 3])
     (lf, mf, _), (lw, mh, _) = dev.SEGMENTS["forearm"], dev.SEGMENTS["hand"]
     bound = G * (mf * lf / 2 + mh * (lf + lw / 2))
     assert elbow.max() <= bound + 1e-9 and bound < 0.5 * 8.5
+    assert G * (mf * lf + mh * (lf + lw)) < 8.5  # any CoM within the segments
 
 
 def test_cosine_profile_is_consistent():
@@ -242,3 +246,138 @@ def test_part_override_changes_torque_linearly(cli, tmp_path):
     old = peaks("variant1", False)["z4_shoulder_flexion"]
     lu, lf, lw = dev.UPPER_ARM_M, dev.FOREARM_M, dev.HAND_M
     assert new - old == pytest.approx(G * 0.49 * (lu + lf + lw / 2), rel=1e-3)
+
+
+# ---------------------------------------------------------------- anatomical signs, without the DH table
+# The expected positions below come from anatomy, not from DH_TABLE: the model docstring and Table 1 of
+# 001_ab6dbec3f0a6a0d3.txt put zero at the arm hanging along the torso, shoulder flexion and abduction
+# negative, elbow flexion positive; world x forward, y left, z up; the arm is a right arm (Sect. 3, Fig. 11,
+# 'forward-right'), so lateral is -y. Lengths are Table 4's; CoMs at mid-length (assumption 3). Drake
+# places the joints and segment bodies; an error in a DH sign, offset or alpha moves a point by ~0.3 m.
+
+L_U, L_F, L_W = (dev.SEGMENTS[s][0] for s in ("upper_arm", "forearm", "hand"))
+FORWARD, LEFT, UP = np.eye(3)
+DOWN, LATERAL = -UP, -LEFT
+
+
+def anatomical_points(pose_deg: dict) -> dict:
+    """World positions (m), relative to the shoulder (the z4 joint), of the elbow and wrist joints and the
+    forearm and hand CoMs, for anatomical angles (deg) of the arm-alone plant; other joints at 0."""
+    arm = g9.load(False)
+    plant, ctx = arm.plant, arm.new_context()
+    q = np.zeros(len(arm.joint_names))
+    for joint, deg in pose_deg.items():
+        q[arm.joint_index(joint)] = deg * DEG
+    plant.SetPositions(ctx, q)
+
+    def joint_at(name):
+        return plant.GetJointByName(name).frame_on_child().CalcPoseInWorld(ctx).translation()
+
+    def com_of(body):
+        b = plant.GetBodyByName(body)
+        return plant.EvalBodyPoseInWorld(ctx, b) @ b.CalcCenterOfMassInBodyFrame(ctx)
+
+    shoulder = joint_at("z4_shoulder_flexion")
+    return {"elbow": joint_at("z5_elbow_flexion") - shoulder, "wrist": joint_at("z7_wrist_flexion") - shoulder,
+            "forearm CoM": com_of("forearm") - shoulder, "hand CoM": com_of("hand") - shoulder}
+
+
+def straight_arm(direction):
+    return {"elbow": direction * L_U, "wrist": direction * (L_U + L_F), "forearm CoM": direction * (L_U + L_F / 2),
+            "hand CoM": direction * (L_U + L_F + L_W / 2)}
+
+
+@pytest.mark.parametrize("pose, expected", [
+    ({}, straight_arm(DOWN)),  # anatomical zero: the arm hangs, hand below the shoulder
+    ({"z4_shoulder_flexion": -90.0}, straight_arm(FORWARD)),  # flexion -90: straight forward at shoulder height
+    ({"z3_shoulder_abduction": -90.0}, straight_arm(LATERAL)),  # abduction -90: sideways at shoulder height
+    ({"z5_elbow_flexion": 90.0}, {"elbow": DOWN * L_U, "wrist": DOWN * L_U + FORWARD * L_F,  # forearm forward
+                                   "forearm CoM": DOWN * L_U + FORWARD * L_F / 2,
+                                   "hand CoM": DOWN * L_U + FORWARD * (L_F + L_W / 2)}),
+], ids=["zero", "flexion-90", "abduction-90", "elbow+90"])
+def test_anatomical_signs_in_world_coordinates(pose, expected):
+    # exact kinematics: only round-off (~1e-15 m) separates Drake's poses from the anatomy; 1e-9 m
+    got = anatomical_points(pose)
+    for point, p in expected.items():
+        np.testing.assert_allclose(got[point], p, atol=1e-9, err_msg=f"{point} at {pose or 'zero'}")
+
+
+# ---------------------------------------------------------------- the study's verdicts on the paper's figures
+
+@pytest.fixture(scope="module")
+def verdicts():
+    from exo_opt.devices.glowinski9 import study
+
+    series = {(m.name, e): dev.torques_for_motion(m.name, exo=e, samples=study.SAMPLES)
+              for m in DESIGN.motions for e in (False, True)}
+    rows, facts = study.comparisons(series, DESIGN)
+    return {(r.labels["motion"], r.labels["axis"], r.quantity, r.labels["case"]): r for r in rows}, facts
+
+
+def drive_moment(label):
+    """m g |offset| of one drive (N·m): its weight's moment when its offset is horizontal (assumption 7)."""
+    return G * dev.ACTUATORS[label][1] * abs(dev.ACTUATOR_SITES[label][1])
+
+
+def test_variant3_differences_at_A_are_the_z8_drive_and_not_agreement(verdicts):
+    # Arm hanging: the arm, the exo rods and every drive but z8 lie on the vertical through the flexion axes, so
+    # exo - arm at z4 and z5 is the z8 drive's 0.24 kg at 0.065 m (dorsal, horizontal): 0.153 N·m, opposite
+    # signs in Table 1's coordinates. The paper's -0.13 / -0.16 cannot be checked by a site the seed never gives.
+    rows, facts = verdicts
+    z4, z5 = rows[("variant3", "z4", "exo - arm at A", "difference")], rows[("variant3", "z5", "exo - arm at A", "difference")]
+    assert z4.ours == pytest.approx(drive_moment("z8"), rel=1e-6)
+    assert z5.ours == pytest.approx(-drive_moment("z8"), rel=1e-6)
+    assert z5.verdict == Verdict.NOT_REPRODUCIBLE and z4.verdict == Verdict.DEVIATES_EXPLAINED
+    for r in (z4, z5):
+        assert not r.verdict.agrees and "100 % of ours" in r.reason and "z8" in r.reason and "0.065 m" in r.reason
+
+
+def test_variant2_z3_at_A_is_the_lateral_drives(verdicts):
+    # z3 (abduction, antero-posterior axis) at A: the lateral drives z4, z5, z7 alone (the arm hangs on the axis).
+    rows, _ = verdicts
+    r = rows[("variant2", "z3", "at A", "with exo")]
+    assert r.ours == pytest.approx(sum(drive_moment(k) for k in ("z4", "z5", "z7")), rel=1e-6)
+    assert r.verdict == Verdict.DEVIATES_EXPLAINED
+    need = abs(dev.ACTUATOR_SITES["z4"][1]) + (r.seed - r.ours) / (G * dev.ACTUATORS["z4"][1])  # moment linear in offset
+    assert f"z4 drive at {need:.3f} m" in r.reason and "assumed" in r.reason
+
+
+def test_variant1_elbow_verdict_names_the_com_cause(verdicts):
+    # Forearm + hand horizontal (variant 1's B), Winter's CoM fractions from the proximal joint (forearm 0.430,
+    # hand 0.506): g (m_f 0.430 l_f + m_h (l_f + 0.506 l_w)) = 3.36 N·m, inside the paper's one-digit 3.
+    from exo_opt.anthropometry import WINTER_COM_FRACTION as W
+
+    rows, facts = verdicts
+    (lf, mf, _), (lw, mh, _) = dev.SEGMENTS["forearm"], dev.SEGMENTS["hand"]
+    winter = G * (mf * W["forearm"] * lf + mh * (lf + W["hand"] * lw))
+    assert facts.static_elbow_winter_Nm == pytest.approx(winter, rel=1e-6) and abs(winter - 3.0) <= 0.5
+    assert facts.static_elbow_bound_Nm == pytest.approx(G * (mf * lf + mh * (lf + lw)), rel=1e-6)
+    r = rows[("variant1", "z5", "peak", "arm alone")]
+    assert r.verdict == Verdict.DEVIATES_EXPLAINED
+    assert f"{winter:.2f} N·m at B" in r.reason and "admits" in r.reason and "Winter" in r.reason
+
+
+def test_no_figure_our_drive_sites_carry_counts_as_agreement(verdicts):
+    from exo_opt.devices.glowinski9.study import SITE_SHARE
+
+    rows, facts = verdicts
+    carried = [r for (m, a, q, case), r in rows.items() if case != "arm alone"
+               and facts.sites[(m, a, q, None if case == "difference" else True)].share(r.ours) >= SITE_SHARE]
+    assert len(carried) >= 3 and not any(r.verdict.agrees for r in carried)
+
+
+def test_drive_site_words_match_the_model():
+    # The reports quote ACTUATOR_SITE_WORDS; in the anatomical position (palm forward, so dorsal = backward) each
+    # drive's CoM must sit in the direction its words say, |offset| from its joint (exact kinematics: 1e-9 m).
+    said = {"z2": UP, "z3": FORWARD, "z4": LATERAL, "z5": LATERAL, "z6": DOWN, "z7": LATERAL, "z8": -FORWARD}
+    words = {"z2": "above", "z3": "in front", "z4": "lateral", "z5": "lateral", "z6": "distal", "z7": "lateral",
+             "z8": "dorsal"}
+    exo = g9.load(True)
+    plant, ctx = exo.plant, exo.new_context()
+    plant.SetPositions(ctx, np.zeros(len(exo.joint_names)))
+    for label, direction in said.items():
+        assert words[label] in dev.ACTUATOR_SITE_WORDS[label]
+        joint = plant.GetJointByName(dev.JOINT_OF_AXIS[label]).frame_on_child().CalcPoseInWorld(ctx).translation()
+        b = plant.GetBodyByName(f"actuator_{label}")
+        com = plant.EvalBodyPoseInWorld(ctx, b) @ b.CalcCenterOfMassInBodyFrame(ctx)
+        np.testing.assert_allclose(com - joint, direction * abs(dev.ACTUATOR_SITES[label][1]), atol=1e-9, err_msg=label)

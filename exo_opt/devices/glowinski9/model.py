@@ -40,9 +40,11 @@ Assumptions and deviations (decided once here; reports/glowinski renders this li
    (Fig. 6: "body k ... with mass (k+1)th actuator"), centred on its own axis at an axial
    offset of (segment radius + half its Table 4 length) to the lateral/outer side, with its
    smallest principal moment about its axis. Offsets: shoulder 0.10 m, elbow 0.075 m, forearm
-   rotation 0.05 m distal of the elbow, wrist 0.065 m. The paper gives no positions; on its
-   own axis an actuator's mass cannot load its own joint, so the variant-1 peaks at z4 and z5
-   do not depend on these offsets (the z3 torque at A of variant 2 does).
+   rotation 0.05 m distal of the elbow, wrist 0.065 m. The paper gives no positions. On its
+   own axis an actuator's mass cannot load its own joint, but it loads the others: the z6
+   drive's 0.05 m along the forearm adds 0.12-0.13 N·m to the variant-1 peaks at z4 and z5
+   (0.5 % and 2 %), and the figures taken with the arm hanging come from the offsets alone
+   (variant 2's z3 at A; variant 3's exo - arm differences at A, the z8 drive's moment).
 8. Variant postures are ours where the text gives words only (each motion's source in
    glowinski9.toml says what the text gives). Variant 3's B is chosen with the forearm vertical
    because the text's z4 figures (11.9 N·m, 5.0 N·m above the arm alone) rule out a horizontal
@@ -104,7 +106,7 @@ class DhJoint:
     moving: bool = True
 
 
-# Table 2, 001_ab6dbec3f0a6a0d3.txt (rows 1..9); limits from Table 1 (assumption 3)
+# Table 2, 001_ab6dbec3f0a6a0d3.txt (rows 1..9); limits from Table 1 (assumption 4)
 DH_TABLE = (
     DhJoint("z0", "z0_base", 90.0, 0.0, 0.0, 1, 0.0, -45.0, 45.0, moving=False),
     DhJoint("z1", "z1_spine", -90.0, 0.0, 0.0, 1, 0.0, -15.0, 15.0, moving=False),
@@ -124,15 +126,25 @@ AXIS_OF_JOINT = {j.name: j.axis for j in MOVING}
 JOINT_OF_AXIS = {j.axis: j.name for j in MOVING}
 DURATION_S = 2.0  # Sect. 2.7: "The time of movement was 2 s."
 
-# Where each actuator sits: body index k (DH frame k), axial offset (m) along +-z_k (assumption 6)
+# Where each actuator sits: body index k (DH frame k), axial offset (m) along +-z_k (assumption 7)
 ACTUATOR_SITES = {
-    "z2": (2, +0.10),   # above the shoulder on the vertical axis
-    "z3": (3, -0.10),   # behind the shoulder on the antero-posterior axis
-    "z4": (4, -0.10),   # lateral of the shoulder on the flexion axis
-    "z5": (5, -0.075),  # lateral of the elbow
-    "z6": (6, +0.05),   # on the forearm axis, just distal of the elbow
-    "z7": (7, -0.065),  # lateral of the wrist
-    "z8": (8, +0.065),  # dorsal side of the wrist
+    "z2": (2, +0.10),
+    "z3": (3, -0.10),
+    "z4": (4, -0.10),
+    "z5": (5, -0.075),
+    "z6": (6, +0.05),
+    "z7": (7, -0.065),
+    "z8": (8, +0.065),
+}
+# ... and where that puts it on the subject in the anatomical position (the reports quote these words)
+ACTUATOR_SITE_WORDS = {
+    "z2": "above the shoulder on the vertical axis",
+    "z3": "in front of the shoulder on the antero-posterior axis",
+    "z4": "lateral of the shoulder on the flexion axis",
+    "z5": "lateral of the elbow",
+    "z6": "on the forearm axis, distal of the elbow",
+    "z7": "lateral of the wrist",
+    "z8": "on the dorsal side of the wrist",
 }
 
 
@@ -159,7 +171,7 @@ def forward_kinematics(q_rad) -> list[np.ndarray]:
     return frames
 
 
-# Base frame 0 in the world (assumption 1): x0 = right = -y_world, y0 = forward = x_world, z0 = up.
+# Base frame 0 in the world (assumption 2): x0 = right = -y_world, y0 = forward = x_world, z0 = up.
 BASE_POSE = np.array([[0.0, 1.0, 0.0, 0.0], [-1.0, 0.0, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0], [0.0, 0.0, 0.0, 1.0]])
 
 
@@ -178,10 +190,10 @@ def _segment_parts(exo: bool, mass_scale: float = 1.0, length_scale: float = 1.0
             seg = name.replace("_exo", "")
             body, axis, seg_len = layout[seg]
             length *= length_scale
-            # exo rods start at the proximal joint (assumption 5): CoM at length/2 from it
+            # exo rods start at the proximal joint (assumption 6): CoM at length/2 from it
             com = axis * (seg_len - length / 2.0)
             Ix, Iy, Iz = (m_scale * length_scale**2 * I for I in moments)
-            if name == "hand":  # assumption 4: lower the largest moment to the sum of the others
+            if name == "hand":  # assumption 5: lower the largest moment to the sum of the others
                 Iy = min(Iy, Ix + Iz)
             parts.append((name, body, mass * m_scale, tuple(com), _inertia_with_long_axis(axis, Iy, (Ix, Iz))))
     if exo:
@@ -394,7 +406,7 @@ def design_text() -> str:
         "model": {"file": "glowinski9_exo.sdf", "file_without_exo": "glowinski9_arm.sdf"},
         # Sect. 2.6: "the peak of angular velocity ... lower than 3 rad/s"
         "limits": {"max_velocity_rad_s": 3.0},
-        # actuator z_k drives joint z_k; the SDF's actuator body is the drive (assumption 6)
+        # actuator z_k drives joint z_k; the SDF's actuator body is the drive (assumption 7)
         "actuators": [{"joint": JOINT_OF_AXIS[k], "label": k, "drive_body": f"actuator_{k}"} for k in ACTUATORS],
         "motions": [{"name": m.name, "duration_s": m.duration_s, "description": m.description, "source": m.source,
                      "start_deg": dict(m.start_deg), "end_deg": dict(m.end_deg)} for m in MOTIONS.values()],

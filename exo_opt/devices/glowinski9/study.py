@@ -61,41 +61,163 @@ def our_value(series: dict, motion: str, axis: str, quantity: str, exo) -> float
     return float(abs(tau[0] if quantity == "at A" else tau[-1]))
 
 
+# The paper's seated arm has the drives somewhere it does not say (assumption 7). A figure of ours that these
+# assumed offsets carry for the most part checks our assumption, not the paper: such a row is never counted as
+# agreement, whatever its deviation.
+SITE_SHARE = 0.5
+
+
+@dataclass(frozen=True)
+class SiteShare:
+    """How much of one of our figures the drives' assumed offsets (assumption 7) carry, in N·m."""
+
+    centred: float  # our figure with every drive centred on its joint (its CoM at the joint, offset 0)
+    by_drive: dict  # actuator label -> N·m of our figure it carries at its offset (endpoint figures; {} for peaks)
+
+    def share(self, ours: float) -> float:
+        """Fraction of `ours` the offsets carry (0 for a zero figure)."""
+        return 0.0 if ours == 0.0 else (ours - self.centred) / ours
+
+
 @dataclass(frozen=True)
 class Facts:
     """Computed numbers the verdicts' reasons quote (N·m and ratios)."""
 
-    static_elbow_max_Nm: float  # arm alone, forearm and hand horizontal (variant 1's B): no pose gives more
+    static_elbow_max_Nm: float  # arm alone, mid-length CoMs, forearm and hand horizontal (variant 1's B): no pose gives more
+    static_elbow_winter_Nm: float  # the same with Winter's CoM fractions
+    static_elbow_bound_Nm: float  # the same with every CoM at its segment's distal end: no CoM in the segments gives more
+    peak_elbow_winter_Nm: float  # variant 1, arm alone, peak z5 with Winter's CoM fractions
+    peak_shoulder_winter_Nm: float  # variant 1, arm alone, peak z4 with Winter's CoM fractions
     elbow_ratio_ours: float  # variant 1, peak z5 with / without the exoskeleton
     elbow_ratio_paper: float
+    sites: dict  # (motion, axis, quantity, exo) of PAPER_FIGURES -> SiteShare (rows with the exoskeleton)
+
+
+def _com_overrides(fraction_from_proximal: dict) -> dict:
+    """Part overrides (exo_opt.pipeline.apply_part_overrides) putting each arm segment's CoM at the given
+    fraction of its length from its proximal joint (0: at the proximal joint, 1: at the distal one)."""
+    return {seg: {"com_m": [float(x) for x in axis * L * (1.0 - fraction_from_proximal[seg])]}
+            for seg, (_, axis, L) in dev._segment_layout().items()}
+
+
+def _static_at(design, q: np.ndarray, overrides: dict, exo: bool = False) -> np.ndarray:
+    from ...pipeline import apply_part_overrides, static_torques
+
+    plant = design.plant(exo)
+    context = plant.new_context()
+    apply_part_overrides(plant.plant, context, overrides)
+    return static_torques(design, np.atleast_2d(q), exo, context)
+
+
+def site_shares(series: dict, design) -> dict:
+    """SiteShare of every PAPER_FIGURES row with the exoskeleton: the rows recomputed with the drives centred
+    on their joints (all at once; and one drive at a time at the motion's end poses, which are at rest)."""
+    from types import SimpleNamespace
+
+    from ...pipeline import endpoints
+
+    centred = {a.drive_body: {"com_m": [0.0, 0.0, 0.0]} for a in design.actuators}
+    series_c = {**series, **{(m.name, True): dev.torques_for_motion(m.name, True, samples=SAMPLES, overrides=centred)
+                             for m in design.motions}}
+    one_off = {}  # (motion, label) -> end-pose torques (A, B) with that drive centred
+
+    def ends(motion: str, a) -> SimpleNamespace:
+        if (motion, a.label) not in one_off:
+            q_a, q_b = endpoints(design.plant(True), design.motion(motion))
+            tau = _static_at(design, np.array([q_a, q_b]), {a.drive_body: centred[a.drive_body]}, exo=True)
+            one_off[(motion, a.label)] = SimpleNamespace(tau=tau)  # our_value reads .tau[0] and .tau[-1] only
+        return one_off[(motion, a.label)]
+
+    out = {}
+    for motion, axis, quantity, exo, _, _ in PAPER_FIGURES:
+        if exo is False:
+            continue
+        ours = our_value(series, motion, axis, quantity, exo)
+        by_drive = {} if quantity == "peak" else {
+            a.label: ours - our_value({**series, (motion, True): ends(motion, a)}, motion, axis, quantity, exo)
+            for a in design.actuators}
+        out[(motion, axis, quantity, exo)] = SiteShare(our_value(series_c, motion, axis, quantity, exo), by_drive)
+    return out
 
 
 def _facts(series: dict, design) -> Facts:
+    from ...anthropometry import WINTER_COM_FRACTION
     from ...pipeline import endpoints, static_torques
 
-    k5 = dev.JOINT_NAMES.index(dev.JOINT_OF_AXIS["z5"])
+    k4, k5 = (dev.JOINT_NAMES.index(dev.JOINT_OF_AXIS[a]) for a in ("z4", "z5"))
     _, q_b = endpoints(design.plant(False), design.motion("variant1"))
+    winter = _com_overrides(WINTER_COM_FRACTION)
     static = float(abs(static_torques(design, q_b[None, :], exo=False)[0, k5]))
+    static_winter = float(abs(_static_at(design, q_b, winter)[0, k5]))
+    bound = float(abs(_static_at(design, q_b, _com_overrides({s: 1.0 for s in dev.SEGMENTS}))[0, k5]))
+    arm_winter = dev.torques_for_motion("variant1", exo=False, samples=SAMPLES, overrides=winter)
     arm, exo = series[("variant1", False)], series[("variant1", True)]
     paper = {(m, a, q, e): v for m, a, q, e, v, _ in PAPER_FIGURES}
-    return Facts(static, float(exo.peak_abs_tau[k5] / arm.peak_abs_tau[k5]),
-                 paper[("variant1", "z5", "peak", True)] / paper[("variant1", "z5", "peak", False)])
+    return Facts(static, static_winter, bound, float(arm_winter.peak_abs_tau[k5]), float(arm_winter.peak_abs_tau[k4]),
+                 float(exo.peak_abs_tau[k5] / arm.peak_abs_tau[k5]),
+                 paper[("variant1", "z5", "peak", True)] / paper[("variant1", "z5", "peak", False)],
+                 site_shares(series, design))
+
+
+# Variant 2's figures that its own text contradicts (see the reason): the arm-alone z4 and z5 and the same with
+# the exoskeleton. Its z3 at A (with the exoskeleton only) is not among them and gets its own verdict.
+VARIANT2_CONTRADICTED = {("z4", "peak"), ("z5", "at B")}
+
+
+def _signed(x: float) -> str:
+    """x in N·m to 3 decimals with its sign, a round-off residue shown as +0.000."""
+    return f"{0.0 if abs(x) < 5e-4 else x:+.3f}"
+
+
+def _site_verdict(paper: float, ours: float, site: SiteShare):
+    """A row our assumed drive offsets carry: NOT_REPRODUCIBLE if it lies within tolerance (the agreement is our
+    choice of site), else DEVIATES_EXPLAINED; the reason says which drives carry how much, and what would fit."""
+    carried = sorted(((lab, v) for lab, v in site.by_drive.items() if abs(v) >= 5e-4), key=lambda x: -abs(x[1]))
+    drives = ", ".join(f"{lab} {v:+.3f} N·m ({dev.ACTUATORS[lab][1]:g} kg, {abs(dev.ACTUATOR_SITES[lab][1]):g} m "
+                       f"{dev.ACTUATOR_SITE_WORDS[lab]})" for lab, v in carried)
+    text = (f"{100 * site.share(ours):.0f} % of ours is the moment of drives at sites we assumed (assumption 7; the seed "
+            f"gives none){': ' + drives if drives else ''}; with every drive centred on its joint ours is "
+            f"{_signed(site.centred)} N·m")
+    if abs(ours - paper) <= TOL_REL * abs(paper):
+        return Verdict.NOT_REPRODUCIBLE, text + ". The agreement is that choice of site, not a check of the paper"
+    if np.sign(ours) != np.sign(paper):
+        return Verdict.DEVIATES_EXPLAINED, text + (f". The sign is that of the side we chose: the opposite side gives "
+                                                   f"{_signed(2 * site.centred - ours)} N·m")
+    if not carried:  # carried by several drives' small shares only: no single site to name
+        return Verdict.DEVIATES_EXPLAINED, text
+    lab, v = carried[0]
+    offset = abs(dev.ACTUATOR_SITES[lab][1])
+    need = offset * (1.0 + (abs(paper) - abs(ours)) / abs(v))  # a drive's moment is linear in its offset
+    return Verdict.DEVIATES_EXPLAINED, text + (f". The paper's {abs(paper):g} N·m would need the {lab} drive at "
+                                               f"{need:.3f} m instead of {offset:g} m, the others unchanged")
 
 
 def _verdict_and_reason(motion: str, axis: str, quantity: str, exo, paper: float, ours: float, f: Facts):
     """The verdict of one PAPER_FIGURES row: within TOL_REL, else the cause we found (or none)."""
-    if motion == "variant2":
+    if motion == "variant2" and (axis, quantity) in VARIANT2_CONTRADICTED:
         return Verdict.NOT_REPRODUCIBLE, (
             f"variant 2 as a whole: the paper's elbow 8.5 N·m at rest exceeds the largest static elbow torque of Table 4's arm "
-            f"({f.static_elbow_max_Nm:.2f} N·m, forearm horizontal), and its with-exoskeleton torques are below its "
+            f"({f.static_elbow_max_Nm:.2f} N·m, forearm horizontal, mid-length CoMs; {f.static_elbow_bound_Nm:.2f} N·m even "
+            "with every CoM at its segment's distal end), and its with-exoskeleton torques are below its "
             "arm-alone torques although the exoskeleton only adds mass")
+    site = f.sites.get((motion, axis, quantity, exo))
+    if site is not None and site.share(ours) >= SITE_SHARE:
+        return _site_verdict(paper, ours, site)
     if abs(ours - paper) <= TOL_REL * abs(paper):
         return Verdict.WITHIN_TOLERANCE, f"within {100 * TOL_REL:g} %"
     if motion == "variant1" and axis == "z5":
         if exo is False:
-            return Verdict.NOT_REPRODUCIBLE, (
-                f"below the statics of the paper's own Table 4: {f.static_elbow_max_Nm:.2f} N·m with the forearm "
-                "horizontal at B, more than the paper's one-digit peak")
+            printed = 0.5  # half a unit of the paper's one printed digit
+            z4_paper = next(v for m, a, q, e, v, _ in PAPER_FIGURES if (m, a, q, e) == ("variant1", "z4", "peak", False))
+            z4_off = abs(f.peak_shoulder_winter_Nm - z4_paper) / z4_paper
+            return Verdict.DEVIATES_EXPLAINED, (
+                f"the CoMs, which Table 4 does not give: at mid-length (assumption 3) forearm + hand held horizontal at B "
+                f"need {f.static_elbow_max_Nm:.2f} N·m and the motion's peak is {ours:.2f}; with Winter's CoM fractions "
+                f"(the seed's reference [1]) they need {f.static_elbow_winter_Nm:.2f} N·m at B, which the paper's one-digit "
+                f"{paper:g} {'admits' if abs(f.static_elbow_winter_Nm - paper) <= printed else 'does not admit'}, and the "
+                f"peak is {f.peak_elbow_winter_Nm:.2f} ({'within' if abs(f.peak_elbow_winter_Nm - paper) <= printed else 'outside'} "
+                f"its printing), but then the z4 peak is {f.peak_shoulder_winter_Nm:.2f} against the paper's {z4_paper:g} "
+                f"({100 * z4_off:.1f} % off{', outside' if z4_off > TOL_REL else ', within'} {100 * TOL_REL:g} %)")
         return Verdict.DEVIATES_EXPLAINED, (
             f"the arm-alone elbow figure's factor: the with/without ratio agrees (ours {f.elbow_ratio_ours:.2f}, "
             f"paper {f.elbow_ratio_paper:.2f})")
@@ -125,24 +247,43 @@ def summaries(rows: tuple[Comparison, ...], facts: Facts) -> dict[str, str]:
 
     z4 = [abs(dev_of("variant1", "z4", "peak", c)) for c in ("arm alone", "with exo")]
     z5 = [dev_of("variant1", "z5", "peak", c) for c in ("arm alone", "with exo")]
-    diff_a = [r.ours for r in rows if r.labels["motion"] == "variant3" and r.quantity == "exo - arm at A"]
+    at_a = [r for r in rows if r.labels["motion"] == "variant3" and r.quantity == "exo - arm at A"]
+    carried = [facts.sites[("variant3", r.labels["axis"], r.quantity, None)].share(r.ours) for r in at_a]
     b_exo = dev_of("variant3", "z4", "at B", "with exo")
     arm_at_b = {r.quantity: r for r in rows if r.labels["motion"] == "variant3" and r.labels["axis"] == "z4"}
     implied = arm_at_b["at B"].seed - arm_at_b["exo - arm at B"].seed  # the arm alone at B the text implies
     ours_arm = arm_at_b["at B"].ours - arm_at_b["exo - arm at B"].ours
     return {
         "variant1": f"shoulder within {max(z4):.0f} %; elbow {min(z5):.0f}-{max(z5):.0f} % above the paper's one-digit figure "
-                    f"(Table 4 statics alone give {facts.static_elbow_max_Nm:.2f} N·m), with/without ratio "
-                    f"{facts.elbow_ratio_ours:.2f} against the paper's {facts.elbow_ratio_paper:.2f}",
+                    f"(static at B {facts.static_elbow_max_Nm:.2f} N·m with mid-length CoMs, {facts.static_elbow_winter_Nm:.2f} "
+                    f"with Winter's), with/without ratio {facts.elbow_ratio_ours:.2f} against the paper's "
+                    f"{facts.elbow_ratio_paper:.2f}",
         "variant2": "not reproducible from Table 4: the paper's elbow 8.5 N·m at rest exceeds the largest static elbow "
-                    f"torque the Table 4 arm can have anywhere ({facts.static_elbow_max_Nm:.2f} N·m), and its "
-                    "with-exoskeleton torques are below its without-exoskeleton torques although the exoskeleton only adds mass",
+                    f"torque the Table 4 arm can have anywhere ({facts.static_elbow_max_Nm:.2f} N·m; "
+                    f"{facts.static_elbow_bound_Nm:.2f} with every CoM at a distal end), and its "
+                    "with-exoskeleton torques are below its without-exoskeleton torques although the exoskeleton only adds "
+                    "mass; its z3 at A is the moment of our assumed drive sites",
         "variant3": f"close at B (z4 {b_exo:+.0f} % with the exoskeleton, {100 * (ours_arm - implied) / implied:+.0f} % "
                     f"against the {implied:.1f} N·m the text implies without) for our chosen posture; at A our exo - arm "
-                    f"differences have the paper's magnitude ({', '.join(f'{v:+.2f}' for v in diff_a)} N·m), "
-                    f"{sum(np.sign(r.ours) != np.sign(r.seed) for r in rows if r.quantity == 'exo - arm at A')} of them "
-                    "with the opposite sign",
+                    f"differences ({', '.join(_signed(r.ours) for r in at_a)} N·m against the paper's "
+                    f"{', '.join(f'{r.seed:+.2f}' for r in at_a)}) are {_share_range(carried)} the moment of "
+                    "drives at sites we assumed, so they check that assumption, not the paper"
+                    + (" (and in Table 1's signs, flexion negative at the shoulder and positive at the elbow, such a drive "
+                       "gives z4 and z5 opposite signs, the paper's two have the same: moving it to the other side flips both)"
+                       if np.sign(at_a[0].ours) != np.sign(at_a[1].ours) and np.sign(at_a[0].seed) == np.sign(at_a[1].seed)
+                       else ""),
     }
+
+
+def _share_range(shares: list[float]) -> str:
+    lo, hi = round(100 * min(shares)), round(100 * max(shares))
+    return f"{lo} %" if lo == hi else f"{lo}-{hi} %"
+
+
+def comparisons(series: dict, design) -> tuple[tuple[Comparison, ...], Facts]:
+    """The PAPER_FIGURES rows with their verdicts, and the facts their reasons quote."""
+    facts = _facts(series, design)
+    return paper_comparisons(series, facts), facts
 
 
 @dataclass(frozen=True)
@@ -182,8 +323,7 @@ def compute(parts: dict | None = None) -> GlowinskiStudy:
     design = dev.design()
     series = {(m.name, exo): dev.torques_for_motion(m.name, exo=exo, samples=SAMPLES)
               for m in design.motions for exo in (False, True)}
-    facts = _facts(series, design)
-    rows = paper_comparisons(series, facts)
+    rows, facts = comparisons(series, design)
     return GlowinskiStudy(design, series, {m.name: _paths(series[(m.name, True)].q) for m in design.motions}, rows,
                           summaries(rows, facts), timing_cases(), population(),
                           part(parts, sizing_part))
@@ -460,7 +600,10 @@ negative, elbow flexion positive, as Table 1); joints not listed stay at 0.
 ## Our figures beside the paper's
 
 Tolerance {100 * TOL_REL:g} % (the paper's figures are 2-3 digits read off its plots; our CoMs and actuator
-positions are assumptions 3 and 7). {agreement_sentence(study.comparisons, "figures")}.
+positions are assumptions 3 and 7). Every row with the exoskeleton is recomputed with each drive centred on its
+joint: a figure of ours that the assumed offsets carry for {100 * SITE_SHARE:g} % or more checks assumption 7, not
+the paper, and never counts as agreement ("not reproducible" within the tolerance, "deviates (explained)" outside).
+{agreement_sentence(study.comparisons, "figures")}.
 
 {comparison_table(study.comparisons, digits=2, unit="N·m", words=True)}
 
