@@ -172,3 +172,23 @@ def test_packaged_design_holds_the_drop_with_the_hand_statics():
     ts = torques(d, motion, samples=51)
     for i in (0, -1):  # the cosine timing starts and ends at rest
         assert ts.tau[i] == pytest.approx(_hand_hold_torques(ts.q[i]), abs=1e-9)
+
+
+def _fit(rate_n_per_m, free_length_m, mode):
+    q = np.array([0.30, 0.35])
+    return comp.SpringFit(3, 2, rate_n_per_m, free_length_m, mode, 1.0, q, rate_n_per_m * (free_length_m - q))
+
+
+def test_a_spring_needs_positive_rate_free_length_and_one_force_sign():
+    assert _fit(400.0, 0.25, "tension").realisable
+    assert not _fit(-400.0, 0.25, "tension").realisable  # force grows as it shortens
+    assert not _fit(400.0, 0.25, "mixed").realisable  # push and pull along the drop
+    # a line F = k (L0 - q) with L0 <= 0 is no real spring: its length cannot reach zero
+    assert not _fit(400.0, 0.0, "tension").realisable
+    assert not _fit(400.0, -0.078, "tension").realisable
+    assert not _fit(400.0, float("nan"), "tension").realisable
+    # our A.2 reading: #3 pulls with a positive rate but its line meets zero force at a negative
+    # length (about -78 mm in our invented diamond), so it is not realisable
+    f3 = {f.cylinder: f for f in comp.linearise_springs(G, numbering="A.2")}[3]
+    assert f3.mode == "tension" and f3.rate_n_per_m > 0 and f3.free_length_m < 0
+    assert not f3.realisable

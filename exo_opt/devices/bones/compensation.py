@@ -88,8 +88,11 @@ class SpringFit:
 
     @property
     def realisable(self) -> bool:
-        """A passive linear spring needs a positive rate and one sign of force."""
-        return self.rate_n_per_m > 0 and self.mode != "mixed"
+        """A passive linear spring needs a positive rate, a positive free length and one sign of force.
+
+        The fit F = k (L0 - q) with L0 <= 0 is a line no real spring follows (its length cannot
+        reach zero, let alone below it); a NaN free length (k = 0) is not realisable either."""
+        return self.rate_n_per_m > 0 and self.free_length_m > 0 and self.mode != "mixed"
 
 
 def drop_poses(samples: int = 19, elbow_deg: float = 40.0) -> np.ndarray:

@@ -502,7 +502,8 @@ def readme(study: BonesStudy) -> str:
         "'mixed' = the required force changes sign along the drop. The modes depend on where the cylinder bases sit "
         "relative to TTV and BTV, which the text does not give (ours sit at mid-height between them, assumption 1), so "
         "this is a check of our invented layout, not of the method.",
-        "A negative rate means the required force grows as the spring shortens, which no passive spring can supply. "
+        "A negative rate means the required force grows as the spring shortens, which no passive spring can supply; "
+        "a free length at or below zero (the fitted line reaches zero force only at a non-positive length) is no real spring either. "
         "The seed built only the two tension springs.",
         "",
         f"Single-elastic final design: 12 in (taken as free length), 1.96 lb/in = {spring.rate_n_per_m:.1f} N/m, from a frame anchor at "
