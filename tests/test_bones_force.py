@@ -67,14 +67,16 @@ def test_initial_design_fails_the_sphere_at_the_example_pose():
 
 
 def test_lift_ratio_at_8in_beside_seed():
-    # seed: 89 % over the 22 N m threshold at P1 = 8 in. Our geometry is invented (assumption 1),
-    # so only the size can match: +-15 %. Ours is 2.13 (P2 = P3 = 0, home pose).
+    # seed: 89 % over the 22 N m threshold at P1 = 8 in. Our geometry is invented (assumption 1), so
+    # this is no reproduction (the report says "not reproducible from the seed's data"): it guards
+    # that our stand-in stays of the seed's size, +-15 %. Ours is 2.13 (P2 = P3 = 0, home pose).
     ours = syn.lift_ratio(G.with_params(p1=8 * kin.INCH, p2=0.0, p3=0.0))
     assert ours == pytest.approx(syn.SEED_LIFT_RATIO_AT_8IN, rel=0.15)
 
 
 def test_torque_capability_at_home_beside_table_4_2():
-    # Table 4.2: 76.8, 50.0, 42.2 N m (shoulder). Same +-15 % as the lift ratio (invented geometry).
+    # Table 4.2: 76.8, 50.0, 42.2 N m (shoulder). Same +-15 % size guard as the lift ratio (invented
+    # geometry, not a reproduction).
     cap = bf.torque_capability(np.zeros(4), G)
     for joint, seed in (("yaw", 76.8), ("pitch", 50.0), ("roll", 42.2)):
         assert max(cap[joint].values()) == pytest.approx(seed, rel=0.15)
@@ -91,3 +93,22 @@ def test_optimisers_beat_or_match_the_grid_and_the_seed_choice():
     assert o23.value >= o23.value_at_seed - 1e-9
     # the seed's claim that P2, P3 round the polytope: its choice beats the initial (0, 0)
     assert o23.value_at_seed > syn.axis_ratio(G.with_params(p1=8 * kin.INCH, p2=0.0, p3=0.0))
+
+
+def test_force_rows_on_invented_geometry_are_not_called_reproduced():
+    """Table 4.2 and the lift ratio need the Diamond's dimensions, which the seed does not give: a
+    row of ours within the +-15 % band is still 'not reproducible', never an agreement."""
+    from exo_opt.devices.bones import study
+    from exo_opt.studies.compare import Verdict
+
+    t42 = {"yaw": {"seed_Nm": 76.8, "home_Nm": 80.0, "rom_peak_Nm": 98.0},
+           "elbow": {"seed_Nm": 68.0, "home_Nm": 37.8, "rom_peak_Nm": 66.8}}
+    rows = {(r.labels["joint"], r.labels["pose"]): r for r in study._table_4_2_rows(t42)}
+    assert rows["yaw", "home"].verdict == Verdict.NOT_REPRODUCIBLE and "within ±15 %" in rows["yaw", "home"].reason
+    assert "outside ±15 %" in rows["yaw", "peak over the Table 4.1 ROM"].reason
+    assert rows["elbow", "peak over the Table 4.1 ROM"].verdict == Verdict.BY_CONSTRUCTION  # lever b chosen for it
+    assert not any(r.verdict.agrees for r in rows.values())
+    o1 = {"lift_ratio_at_seed_choice": 1.90, "lift_ratio_at_optimum": 2.0, "optimum_in": 4.0}
+    o23 = {"optimum_in": [4.0, 0.0], "axis_ratio_at_seed_choice": 0.3, "axis_ratio_at_optimum": 0.35}
+    lift = study._design_rows(o1, o23, 1.89)[0]
+    assert lift.verdict == Verdict.NOT_REPRODUCIBLE and "indicative" in lift.reason

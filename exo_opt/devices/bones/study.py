@@ -20,7 +20,12 @@ from ...studies.compare import (Comparison, Verdict, agreement_sentence, assumpt
 
 SEED = "003_8ea54077b29026e5.txt"
 TABLE_4_2_NM = {"yaw": 76.8, "pitch": 50.0, "roll": 42.2, "elbow": 68.0}
-SEED_LIFT_RATIO_TOL = 0.15  # the geometry is ours (assumption 1): only the pattern and the size compare
+# The seed's force figures (Table 4.2, the lift ratio 1.89) need the Diamond's dimensions, which
+# the text does not give (Figs. 4.7-4.10 are images; ours are invented, model.py assumption 1):
+# those rows are "not reproducible from the seed's data", and this band only says whether ours is
+# of the same size (indicative, never a verdict of agreement).
+SEED_LIFT_RATIO_TOL = 0.15
+NO_GEOMETRY = "the seed does not give the geometry this needs (Figs. 4.7-4.10 are images; ours is invented, assumption 1)"
 SEED_SPRING_MODES = {1: "compression", 3: "tension", 4: "tension"}  # Sect. 5.6
 
 
@@ -106,19 +111,28 @@ class BonesStudy:
     residual_drop: np.ndarray  # unbalanced torques with the single spring (N m)
 
 
+def _indicative(ours: float, seed: float) -> str:
+    """The reason of a row whose seed figure needs the geometry the seed does not give."""
+    band = f"±{100 * SEED_LIFT_RATIO_TOL:g} %"
+    inside = abs(ours - seed) <= SEED_LIFT_RATIO_TOL * abs(seed)
+    return (f"{NO_GEOMETRY}; on ours it is {'within' if inside else 'outside'} {band}, indicative only")
+
+
 def _table_4_2_rows(t42: dict) -> tuple[Comparison, ...]:
+    """Table 4.2 beside our capability: the seed gives bore and pressure but not the lever arms
+    (Figs. 4.7-4.10 are images), so no row can be a reproduction; the elbow peak is ours by choice."""
     rows = []
-    tol = f"tolerance ±{100 * SEED_LIFT_RATIO_TOL:g} % (our geometry)"
     for k, v in t42.items():
         for pose, ours in (("home", v["home_Nm"]), ("peak over the Table 4.1 ROM", v["rom_peak_Nm"])):
             ok = abs(ours - v["seed_Nm"]) <= SEED_LIFT_RATIO_TOL * abs(v["seed_Nm"])
             if k == "elbow" and ok:
                 verdict, reason = Verdict.BY_CONSTRUCTION, "our lever b was sized with this figure in mind (assumption 7)"
-            elif k == "elbow" and pose == "home":
-                verdict, reason = Verdict.DEVIATES_EXPLAINED, "θ4 = 0 lies outside Table 4.1; the moment arm is short there"
             else:
-                verdict = Verdict.WITHIN_TOLERANCE if ok else Verdict.DEVIATES
-                reason = tol if ok else "Table 4.2 names no pose for its peak"
+                verdict, reason = Verdict.NOT_REPRODUCIBLE, _indicative(ours, v["seed_Nm"])
+                if k == "elbow" and pose == "home":
+                    reason += "; θ4 = 0 lies outside Table 4.1, where our lever's moment arm is short"
+                elif pose != "home":
+                    reason += "; Table 4.2 names no pose for its peak"
             rows.append(Comparison("pure-axis capability", v["seed_Nm"], ours, verdict, reason,
                                    labels={"joint": k, "pose": pose}))
     return tuple(rows)
@@ -145,17 +159,16 @@ def _polytope_rows(P: dict) -> tuple[Comparison, ...]:
 
 
 def _design_rows(o1: dict, o23: dict, seed_lift: float) -> tuple[Comparison, ...]:
-    ok = abs(o1["lift_ratio_at_seed_choice"] - seed_lift) <= SEED_LIFT_RATIO_TOL * seed_lift
     return (
-        Comparison("lift ratio at P1 = 8 in", seed_lift, o1["lift_ratio_at_seed_choice"],
-                   Verdict.WITHIN_TOLERANCE if ok else Verdict.DEVIATES,
-                   f"tolerance ±{100 * SEED_LIFT_RATIO_TOL:g} % (our geometry)" if ok else "our invented dimensions"),
+        Comparison("lift ratio at P1 = 8 in", seed_lift, o1["lift_ratio_at_seed_choice"], Verdict.NOT_REPRODUCIBLE,
+                   _indicative(o1["lift_ratio_at_seed_choice"], seed_lift)),
         Comparison("lift ratio at our optimum", None, o1["lift_ratio_at_optimum"], Verdict.NOT_IN_SEED),
         Comparison("Parameter 1 (in): seed's choice, our optimum (scipy)", 8.0, o1["optimum_in"], Verdict.DEVIATES_EXPLAINED,
                    "the seed too passed over a higher-ratio value and kept 8 in for left/right symmetry"),
-        Comparison("Parameter 2 (in): seed's choice, our optimum (scipy)", 2.25, o23["optimum_in"][0], Verdict.DEVIATES_EXPLAINED,
-                   "our optimum is at the bound of the sweep"),
-        Comparison("Parameter 3 (in): seed's choice, our optimum (scipy)", 3.0, o23["optimum_in"][1], Verdict.DEVIATES),
+        Comparison("Parameter 2 (in): seed's choice, our optimum (scipy)", 2.25, o23["optimum_in"][0], Verdict.NOT_REPRODUCIBLE,
+                   f"{NO_GEOMETRY}; our optimum is at the bound of the sweep"),
+        Comparison("Parameter 3 (in): seed's choice, our optimum (scipy)", 3.0, o23["optimum_in"][1], Verdict.NOT_REPRODUCIBLE,
+                   NO_GEOMETRY),
         Comparison("axis ratio at the seed's choice", None, o23["axis_ratio_at_seed_choice"], Verdict.NOT_IN_SEED),
         Comparison("axis ratio at our optimum", None, o23["axis_ratio_at_optimum"], Verdict.NOT_IN_SEED),
     )
@@ -434,11 +447,13 @@ def readme(study: BonesStudy) -> str:
         "",
         comparison_table(cmp["table_4_2"], digits=1, unit="N·m"),
         "",
-        f"Tolerance ±{100 * SEED_LIFT_RATIO_TOL:g} %, the same as for the lift ratio: the geometry is ours, so only the pattern and the size can be compared. "
+        "The capability depends on the lever arms of the Diamond, and the seed does not give them (Figs. 4.7-4.10 are images), so none of "
+        "these rows is a reproduction: they are \"not reproducible from the seed's data\". Whether ours lies within "
+        f"±{100 * SEED_LIFT_RATIO_TOL:g} % of the seed's is said in the reason as an indication of size only. "
         "The elbow at home (θ4 = 0, outside Table 4.1) has a short moment arm.",
         "",
         "Our elbow lever b was chosen with the 68 N·m figure in mind (see assumption 7), so the elbow row is a consistency check, not a prediction. "
-        "The shoulder rows are predictions: the order yaw > pitch > roll matches Table 4.2.",
+        "The shoulder rows are predictions of our geometry; their order yaw > pitch > roll is that of Table 4.2.",
         "",
         "## Force polytope and the 22 N·m sphere (Sect. 4.5.2, Fig. 4.15)",
         "",
@@ -465,7 +480,8 @@ def readme(study: BonesStudy) -> str:
         "",
         comparison_table(cmp["design_study"], digits=3),
         "",
-        f"Verdict tolerance: ±{100 * SEED_LIFT_RATIO_TOL:g} % on the lift ratio, because the geometry is ours. "
+        "The lift ratio and the optima of Parameters 2 and 3 depend on dimensions the seed does not give, so those rows are "
+        f"\"not reproducible from the seed's data\" (ours within ±{100 * SEED_LIFT_RATIO_TOL:g} % of 1.89 is only an indication of size). "
         "With our literal reading (P1 moves S towards +y), the lift ratio hardly depends on Parameter 1 "
         f"({lift.min():.2f} to {lift.max():.2f} over 0-12 in) and peaks near {o1['optimum_in']:.1f} in. "
         "The seed says P1 had the greatest influence on lifting and that the optimiser favoured a value other than 8 in (Fig. 4.17 itself is an image). "
