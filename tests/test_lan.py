@@ -93,13 +93,29 @@ def test_jacobian_fd_and_virtual_work(tp, ty):
 
 
 def test_singularity_statements_of_the_seed():
+    """Sect. 3.3 prints whole degrees (no "about"): Types 2-5 within the printing, 0.5 deg."""
     s = lan.singularity_statements(D)
-    # the text says "about": 2 deg; Types 4/5 are stated as values: 0.2 deg (seed rounds to 1 deg)
-    assert abs(s.type1_max_theta_y_deg_over_rom_pitch + 57) < 2
-    assert abs(s.type2_max_theta_p_deg + 35) < 2
-    assert abs(s.type3_max_theta_p_deg_over_rom_yaw + 24) < 2
-    assert abs(s.type4_theta_p_deg + 30) < 0.2
-    assert abs(s.type5_theta_p_deg - 89) < 0.2
+    assert abs(s.type2_max_theta_p_deg + 35) <= 0.5
+    assert abs(s.type3_max_theta_p_deg_over_rom_yaw + 24) <= 0.5
+    assert abs(s.type4_theta_p_deg + 30) <= 0.5
+    assert abs(s.type5_theta_p_deg - 89) <= 0.5
+
+
+def test_type1_curve_from_the_contour_is_the_root_and_misses_the_seeds_57():
+    """The contour's Type 1 extreme over the ROM pitch is the root of sin(theta5) at the box edge
+    theta_p = -20 deg (brentq, independent of the grid): -56.25 deg, where cos(theta5) = -1. The
+    seed prints -57 (whole degrees), so ours lies 0.75 deg off, beyond its half-degree printing:
+    the study calls it 'deviates (unexplained)'."""
+    s = lan.singularity_statements(D)
+    root = lan.type1_theta_y_deg(D, lan.ROM_THETA_P_DEG[0])
+    # linear interpolation of the contour on a 0.67 x 0.92 deg grid: within 0.01 deg of the root
+    assert s.type1_max_theta_y_deg_over_rom_pitch == pytest.approx(root, abs=0.01)
+    tp, ty = np.radians(lan.ROM_THETA_P_DEG[0]), np.radians(root)
+    t5 = sp.joint_angles(D.five_r, tp, ty, sp.theta2_of_outputs(D.five_r, tp, ty, lan.INVERSE_BRANCH))[1]
+    assert np.cos(t5) == pytest.approx(-1.0, abs=1e-9)  # Links 3 and 4 coplanar, theta5 = 180 deg
+    assert abs(root + 57) > 0.5  # outside the seed's printing
+    # the curve falls with theta_p, so the ROM's highest point is the box edge
+    assert lan.type1_theta_y_deg(D, -10.0) < root < lan.type1_theta_y_deg(D, -30.0)
 
 
 def test_no_singularity_inside_rom():
@@ -170,7 +186,7 @@ def test_rom_mean_pitch_capability_is_work_conservation_and_the_seed_44():
     ideal = 890.0 * (dD[1] - dD[0]) / (tp1 - tp0) * (gd(ty1) - gd(ty0)) / (ty1 - ty0)
     # trapezoid rule, 201 x 201 points on smooth integrands (sec 70 deg = 2.9): O(h^2) ~ 2e-4 relative
     assert abs(mean / ideal - 1) < 5e-4
-    # the seed's 44 N m (Sect. 2.2), printed to 2 significant figures: +-0.5 N m
+    # the seed's 44 N·m (Sect. 2.2), printed to 2 significant figures: +-0.5 N·m
     assert abs(mean - 44.0) < 0.5
     # a plain mean of grid values is a biased quadrature: on 39 x 45 points it overshoots by > 3 %
     TPc, TYc = lan.rom_grid(39, 45)

@@ -40,7 +40,7 @@ def test_neutral_pose_text_output(cli):
         (("--theta-p", 10, "--theta-y", 0, "--dp", 1, "--dy", 1), "not both"),
         ((), "either"),
         (("--theta-p", "nan", "--theta-y", 0), "finite"),
-        (("--theta-p", 0, "--theta-y", 90), "--theta-y"),  # was: tau_p = 1.4e17 N m, 'singular: no'
+        (("--theta-p", 0, "--theta-y", 90), "--theta-y"),  # was: tau_p = 1.4e17 N·m, 'singular: no'
         (("--theta-p", 0, "--theta-y", 400), "--theta-y"),
         (("--dp", 0, "--dy", 0, "--xp", 1000), "--xp"),  # the spring deflection, not --dp, is what is out of reach
     ],

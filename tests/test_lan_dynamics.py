@@ -18,10 +18,23 @@ def human_map():
     return rm.reflected_mass_map(ad.HUMAN_ARM)
 
 
-def test_paper_reflected_masses_point_mass_grid_mean(human_map):
-    # Sect. 5.1: 37.5 / 95.5 kg; the paper prints 3 digits, so 1 % covers its rounding and the grid it used
-    assert human_map.grid_mean("M_ap") == pytest.approx(rm.PAPER_M_AP_KG, rel=0.01)
-    assert human_map.grid_mean("M_ay") == pytest.approx(rm.PAPER_M_AY_KG, rel=0.01)
+def test_paper_reflected_masses_within_the_averaging_spread(human_map):
+    """Sect. 5.1: 37.5 / 95.5 kg "average ... in the range of motion", averaging not stated. Ours, the
+    plain mean over the 1 deg grid, lies within its own distance from the grid-free integral mean
+    (the tolerance of the study); the plain means tend to the integral mean as the grid refines."""
+    spread = rm.averaging_spread(ad.HUMAN_ARM, steps_deg=(1.0, 0.5, 0.25))
+    plain = spread["plain_mean_by_step_deg"]
+    assert plain["1"] == pytest.approx([human_map.grid_mean("M_ap"), human_map.grid_mean("M_ay")], rel=1e-12)
+    for j, seed in enumerate((rm.PAPER_M_AP_KG, rm.PAPER_M_AY_KG)):
+        integral = spread["integral_mean"][j]
+        # a plain mean -> the integral mean as the step halves (M_ay: 95.33, 94.23, 93.71 -> 93.21 kg)
+        errs = [abs(plain[k][j] - integral) for k in ("1", "0.5", "0.25")]
+        assert errs[0] > errs[1] > errs[2]
+        assert abs(plain["1"][j] - seed) <= abs(plain["1"][j] - integral)
+    # the trapezoid integral mean is grid-converged: 1 deg and 0.25 deg agree to 0.1 kg (M_ay ~ 93 kg)
+    assert human_map.integral_mean("M_ay") == pytest.approx(spread["integral_mean"][1], abs=0.1)
+    # the integral mean of M_ay alone misses 95.5 by more than 2 %: the match needs the 1 deg grid
+    assert spread["integral_mean"][1] < 0.98 * rm.PAPER_M_AY_KG
     printed = next(r for r in rm.readings(human_map) if r["inertia"].startswith("printed") and r["average"].startswith("plain"))
     assert printed["M_ap_kg"] == pytest.approx(0.5 * human_map.grid_mean("M_ap"), rel=1e-12)  # the printed 1/2 halves them
 
@@ -134,7 +147,10 @@ def test_cli_json(cli):
     code, out, err = cli("lan-dynamics", "--arm-mass", 2.44, "--arm-com", 135, "--json")
     assert code == 0, err
     r = json.loads(out)
-    assert r["M_ap_avg_kg"] == pytest.approx(37.5, rel=0.01) and r["M_ay_avg_kg"] == pytest.approx(95.5, rel=0.01)
+    # the CLI's averages are the 1 deg plain means; the seed within their distance from the integral means
+    for k in ("ap", "ay"):
+        avg, integral, seed = r[f"M_{k}_avg_kg"], r[f"M_{k}_integral_mean_kg"], getattr(rm, f"PAPER_M_{k.upper()}_KG")
+        assert abs(avg - seed) <= abs(avg - integral)
     maps = r["maps"]
     assert len(maps["theta_p_deg"]) == 96 and len(maps["theta_y_deg"]) == 111
     assert np.array(maps["M_ap_kg"]).shape == (96, 111) and np.mean(maps["M_ay_kg"]) == pytest.approx(r["M_ay_avg_kg"])

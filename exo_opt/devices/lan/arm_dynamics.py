@@ -62,7 +62,7 @@ class ArmParams:
 
     @property
     def gravity_moment(self) -> float:
-        """m g r (N m): the gravity torque about the yaw axis with the arm horizontal."""
+        """m g r (N·m): the gravity torque about the yaw axis with the arm horizontal."""
         return self.mass_kg * G * self.com_m
 
 
@@ -263,7 +263,7 @@ class AxisLoads:
     path: ArmPath
     arm: ArmParams
     gravity: bool
-    Q: np.ndarray  # (N, 2) generalized forces conjugate to theta_p, theta_y (N m), Drake inverse dynamics
+    Q: np.ndarray  # (N, 2) generalized forces conjugate to theta_p, theta_y (N·m), Drake inverse dynamics
     spring_force: np.ndarray  # (N, 2) f = k x along each slider, f = J^T Q (N)
     deflection: np.ndarray  # (N, 2) x = f / k (m)
     motor_displacement: np.ndarray  # (N, 2) D = D_a + x (m), eq. (31)
@@ -310,7 +310,7 @@ def axis_loads(arm: ArmParams, path: ArmPath, gravity: bool = True, stiffness_N_
 
 @dataclass(frozen=True)
 class MisalignedTorques:
-    """Torques on a misaligned arm for given output torques (N m, rad, m)."""
+    """Torques on a misaligned arm for given output torques (N·m, rad, m)."""
 
     theta_p: float
     theta_y: float

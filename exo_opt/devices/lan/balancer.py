@@ -72,8 +72,8 @@ def _positive(name, x, hi=None) -> float:
 
 def design_balancer(moment_N_m: float, stiffness_N_per_m: float = PAPER_STIFFNESS_N_PER_M, a_over_b: float = 1.0,
                     preload_error_m: float = 0.0) -> Balancer:
-    """Attachments that balance a gravity moment m g r (N m) with spring rate k: a b = m g r / k, a / b given."""
-    M = _positive("gravity moment m g r (N m)", moment_N_m, 1e3)
+    """Attachments that balance a gravity moment m g r (N·m) with spring rate k: a b = m g r / k, a / b given."""
+    M = _positive("gravity moment m g r (N·m)", moment_N_m, 1e3)
     k = _positive("balancer spring rate (N/m)", stiffness_N_per_m, 1e7)
     ratio = _positive("attachment ratio a/b", a_over_b, 1e3)
     eps = float(preload_error_m)
@@ -99,7 +99,7 @@ def forearm_for(arm: ArmParams) -> Forearm:
 
 
 def gravity_moment(arm: ArmParams, forearm: Forearm | None = None, elbow_rad: float = 0.0) -> float:
-    """m g r of the arm (and forearm at elbow angle, whose in-line part only) about the yaw axis (N m)."""
+    """m g r of the arm (and forearm at elbow angle, whose in-line part only) about the yaw axis (N·m)."""
     M = arm.gravity_moment
     if forearm is not None:
         M += forearm.mass_kg * G * (forearm.upper_arm_m + forearm.com_m * math.cos(elbow_rad))
@@ -108,7 +108,7 @@ def gravity_moment(arm: ArmParams, forearm: Forearm | None = None, elbow_rad: fl
 
 def residual_torque(arm: ArmParams, balancer: Balancer | None, theta_y, theta_p: float = 0.0,
                     forearm: Forearm | None = None, elbow_rad: float = 0.0) -> np.ndarray:
-    """Static yaw torque (N m) the yaw motor must supply: Drake gravity + the balancer spring (zfl engine).
+    """Static yaw torque (N·m) the yaw motor must supply: Drake gravity + the balancer spring (zfl engine).
 
     theta_y: array (rad); positive: the motor must push the arm up. balancer None: no spring.
     """

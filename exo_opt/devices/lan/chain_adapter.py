@@ -3,7 +3,7 @@
 mechanism.py returns its states and statics as string-keyed dicts today; a parallel change turns
 them into dataclasses. Every dict access of arm_dynamics, reflected_mass, balancer, selection and
 dynamics_study goes through the functions below, so switching to attribute access is an edit of
-this file only. Units SI (m, rad, N, N m).
+this file only. Units SI (m, rad, N, N·m).
 """
 
 from __future__ import annotations

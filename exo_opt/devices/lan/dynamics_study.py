@@ -279,7 +279,7 @@ def interaction(masses: dict) -> dict:
         run = sea.simulate(_axis(axis, masses[f"{axis} 0.2 Hz"][j]), g, None, 3.0, arm_force=push)
         e = float(run.D_a[-1])  # the arm pushes + and the loop yields e = F_a / K_v
         dDdth = Jinv[..., j, j]
-        K_theta = g.K_v * dDdth**2  # N m / rad about the arm axis, aligned: tau = f dD/dtheta
+        K_theta = g.K_v * dDdth**2  # N·m / rad about the arm axis, aligned: tau = f dD/dtheta
         cuff = K_theta * math.radians(1.0) / ad.R_A_M
         out[axis] = {"K_v_N_per_mm": g.K_v / 1e3, "force_per_mm_N": g.K_v * 1e-3,
                      "sim_push_N": push, "sim_error_mm": e * 1e3, "sim_stiffness_N_per_mm": push / e / 1e3,
@@ -322,7 +322,7 @@ def balancer_study() -> dict:
 
 
 def _yaw_force_per_torque(theta_y) -> np.ndarray:
-    """Yaw slider force per N m of yaw torque along theta_p = 0: f_y = (J^T Q)_y with Q = (0, 1)."""
+    """Yaw slider force per N·m of yaw torque along theta_p = 0: f_y = (J^T Q)_y with Q = (0, 1)."""
     pose = chain.pose_unchecked(lan.table2_design(), 0.0, theta_y)
     return pose.J[..., 1, 1]
 
@@ -385,6 +385,7 @@ def compute_dynamics() -> DynamicsResult:
                      "M_ap_range": [float(m.M_ap.min()), float(m.M_ap.max())], "M_ay_range": [float(m.M_ay.min()), float(m.M_ay.max())],
                      "M_apy_abs_max": float(np.abs(m.M_apy).max())} for a, m in maps.items()}
     reflected["readings"] = rm.readings(maps["human"])
+    reflected["averaging"] = timed("reflected-mass averaging", rm.averaging_spread, ad.HUMAN_ARM)
     p = timed("paths", paths)
     loads = timed("inverse dynamics", lambda: {f"{k}, {'unbalanced' if g else 'balanced'}": ad.axis_loads(ad.DUMMY_ARM, v, gravity=g)
                                                for k, v in p.items() for g in (False, True)})
@@ -444,7 +445,9 @@ def _results(r: DynamicsResult) -> dict:
                         "no_load_speeds_assumed_mm_s": [v * 1e3 for v in ASSUMED_NO_LOAD_SPEEDS_M_S]},
         "arms": r.arms, "gravity_check": r.gravity_check, "kinetic_energy_check": r.ke_check,
         "reflected_masses": {"paper_kg": [rm.PAPER_M_AP_KG, rm.PAPER_M_AY_KG], "readings": r.reflected["readings"],
-                             **{a: {k: v for k, v in d.items() if k != "map"} for a, d in r.reflected.items() if a != "readings"}},
+                             "averaging": r.reflected["averaging"],
+                             **{a: {k: v for k, v in d.items() if k != "map"} for a, d in r.reflected.items()
+                                if a not in ("readings", "averaging")}},
         "inverse_dynamics": loads, "misaligned_arm_eq26_28": r.misaligned,
         "sea_run_masses_kg": r.run_masses, "sea_runs": runs, "saturation_hz": r.saturation,
         "force_speed_consistency": r.v0_consistency, "closed_loop_over_rom": poles, "unstable_gain_set": r.unstable,
@@ -572,7 +575,7 @@ def _figures(r: DynamicsResult) -> dict:
     axes[1].set_title("elbow angle effect, spring tuned for the straight arm + forearm")
     for ax in axes:
         ax.set_xlabel(r"$\theta_y$ (deg)")
-        ax.set_ylabel("N m (yaw motor must supply)")
+        ax.set_ylabel("N·m (yaw motor must supply)")
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7)
     figs["dyn_balancer"] = fig
@@ -599,10 +602,6 @@ def _figures(r: DynamicsResult) -> dict:
     return figs
 
 
-def _verdict(ok: bool) -> str:
-    return "reproduced" if ok else "differs"
-
-
 def _markdown(res: dict) -> str:
     from ...report import markdown_table
 
@@ -615,11 +614,11 @@ def _markdown(res: dict) -> str:
              "the arm direction is Rz(theta_p) Ry(theta_y) x1, as in the linkage code. Free roll at the cuff (passive R_a3) and an "
              "axisymmetric arm with no axial inertia carry no load, so roll is not modelled. The linkage is massless (Sect. 5.1). "
              "Gravity acts along +z1, so theta_y > 0 raises the arm; the seed does not print the sense, and only signs depend on it.\n")
-    L.append(markdown_table(["arm", "m (kg)", "r (mm)", "k_gyration (mm)", "I about O_h (kg m^2)", "m g r (N m)"],
+    L.append(markdown_table(["arm", "m (kg)", "r (mm)", "k_gyration (mm)", "I about O_h (kg m^2)", "m g r (N·m)"],
                             [(k, v["mass_kg"], v["com_mm"], v["gyration_mm"], v["inertia_about_shoulder_kg_m2"], v["m_g_r_Nm"])
                              for k, v in res["arms"].items()], 4))
     g, ke = res["gravity_check"], res["kinetic_energy_check"]
-    L.append(f"\nChecks: Drake's static torque equals m g r cos(theta_y) to {g['max_abs_err_yaw_Nm']:.1e} N m (pitch: {g['max_abs_pitch_Nm']:.1e}). "
+    L.append(f"\nChecks: Drake's static torque equals m g r cos(theta_y) to {g['max_abs_err_yaw_Nm']:.1e} N·m (pitch: {g['max_abs_pitch_Nm']:.1e}). "
              f"The reflected masses J^T M J equal 2 x Drake's kinetic energy at a unit slider velocity obtained by finite differences "
              f"of the forward chain to a relative {ke['max_rel_err']:.1e}. The test suite also checks work-energy and virtual work.\n")
 
@@ -628,15 +627,24 @@ def _markdown(res: dict) -> str:
     L.append("M_ap and M_ay are the diagonal of J^T M J, with M Drake's mass matrix over (theta_p, theta_y) and J = d(theta)/d(D_a). "
              "Eq. (29) is exactly that diagonal for the gimbal's M = diag(I_ap, I_ay). The printed eq. (30) halves both inertias. "
              "The table shows the four readings (inertia x average) for m = 2.44 kg, r = 135 mm:\n")
-    rows = [(x["inertia"], x["average"], x["M_ap_kg"], f"{100 * x['M_ap_vs_paper']:+.1f}%", x["M_ay_kg"], f"{100 * x['M_ay_vs_paper']:+.1f}%",
-             _verdict(abs(x["M_ap_vs_paper"]) < 0.01 and abs(x["M_ay_vs_paper"]) < 0.01)) for x in rmr["readings"]]
-    L.append(markdown_table(["inertia", "average over the ROM", "M_ap (kg)", "vs 37.5", "M_ay (kg)", "vs 95.5", "verdict (1%)"], rows, 2))
+    rows = [(x["inertia"], x["average"], x["M_ap_kg"], f"{100 * x['M_ap_vs_paper']:+.1f}%", x["M_ay_kg"], f"{100 * x['M_ay_vs_paper']:+.1f}%")
+            for x in rmr["readings"]]
+    L.append(markdown_table(["inertia", "average over the ROM", "M_ap (kg)", "vs 37.5", "M_ay (kg)", "vs 95.5"], rows, 2))
     h, d = rmr["human"], rmr["dummy"]
-    pm = next(x for x in rmr["readings"] if x["inertia"].startswith("point") and x["average"].startswith("plain"))
+    av = rmr["averaging"]
+    L.append("\nThe seed does not say how it averaged. M_ay reaches "
+             f"{h['M_ay_range'][1]:.0f} kg at a corner of the box, so a plain grid mean, which over-weights the edges, depends on the grid "
+             "(point-mass inertias, m = 2.44 kg, r = 135 mm):\n")
+    L.append(markdown_table(["average over the ROM box", "M_ap (kg)", "M_ay (kg)"],
+                            [*[(f"plain mean, {k} deg grid ({'x'.join(map(str, rm.grid_size(float(k))))} poses)", *v)
+                               for k, v in av["plain_mean_by_step_deg"].items()],
+                             (f"integral mean (trapezoid, {av['integral_step_deg']:g} deg grid)", *av["integral_mean"])], 2))
     L.append(f"\n**Reading.** The printed 1/2 does not give the paper's masses: it halves them. The point-mass inertias (I = m r^2, what Drake's mass matrix "
-             f"gives) averaged as a plain mean over the 1 deg grid of the ROM box reproduce 37.5 / 95.5 kg to {100 * pm['M_ap_vs_paper']:+.1f}% / {100 * pm['M_ay_vs_paper']:+.1f}%. "
-             f"The integral mean over the box gives {h['integral_mean'][0]:.2f} / {h['integral_mean'][1]:.2f} kg. The printed 1/2 looks like the 1/2 of the kinetic energy "
-             f"1/2 I omega^2 carried into the inertia. `exo-opt lan-dynamics` reports the plain grid mean as M_ap_avg_kg / M_ay_avg_kg, with the integral means beside it.\n")
+             "gives) come close to 37.5 / 95.5 kg as a plain mean over the 1 deg grid, and the grid-free integral mean lies "
+             f"{av['integral_mean'][0] - rm.PAPER_M_AP_KG:+.2f} / {av['integral_mean'][1] - rm.PAPER_M_AY_KG:+.2f} kg from them. "
+             "The comparison below therefore takes the 1 deg plain mean, with its distance from the integral mean as the tolerance (the averaging is "
+             "not known to better than that). The printed 1/2 looks like the 1/2 of the kinetic energy "
+             "1/2 I omega^2 carried into the inertia. `exo-opt lan-dynamics` reports the plain 1 deg grid mean as M_ap_avg_kg / M_ay_avg_kg, with the integral means beside it.\n")
     L.append(f"Over the ROM, M_ap ranges over {h['M_ap_range'][0]:.1f} .. {h['M_ap_range'][1]:.0f} kg and M_ay over {h['M_ay_range'][0]:.1f} .. {h['M_ay_range'][1]:.0f} kg; "
              f"the largest values sit at the corners where the mechanical advantage is small. The two axes are coupled, which the two-inertia model drops: "
              f"|M_apy| reaches {h['M_apy_abs_max']:.0f} kg. The dummy arm (1.86 kg rod of 286.8 mm) gives {d['grid_mean'][0]:.1f} / {d['grid_mean'][1]:.1f} kg "
@@ -671,7 +679,7 @@ def _markdown(res: dict) -> str:
         rows.append((f"({x['theta_p_deg']:g}, {x['theta_y_deg']:g})", f"{x['F_p_N']:g} / {x['F_y_N']:g}",
                      "{:.2f} / {:.2f}".format(*x["tau_arm_printed_Nm"]), "{:.2f} / {:.2f}".format(*x["tau_arm_virtual_work_Nm"]),
                      "{:.1f} / {:.1f}".format(*x["cuff_force_virtual_work_N"])))
-    L.append(markdown_table(["(theta_p, theta_y) deg", "F_p / F_y (N)", "tau_ap / tau_ay printed (N m)", "virtual work (N m)",
+    L.append(markdown_table(["(theta_p, theta_y) deg", "F_p / F_y (N)", "tau_ap / tau_ay printed (N·m)", "virtual work (N·m)",
                              "F_ep / F_ey = tau_a / R_a, eq. (28), virtual work (N)"], rows))
     L.append("\nWe use the virtual-work form. Its power balance tau_a . theta_a_dot = Q . theta_dot is tested. The printed form is reported beside it.\n")
 
@@ -770,9 +778,9 @@ def _markdown(res: dict) -> str:
              "With a = b and the seed's 1.88 N/mm:\n")
     rows = [(k, v["a_mm"], v["a_b_mm2"], v["preload_N"], "{:.1f} .. {:.1f}".format(*v["spring_length_mm_range"]), v["max_spring_force_N"],
              v["residual_max_abs_Nm"], v["unbalanced_max_Nm"]) for k, v in b.items() if isinstance(v, dict) and "a_mm" in v]
-    L.append(markdown_table(["arm", "a = b (mm)", "a b (mm^2)", "preload (N)", "spring length (mm)", "max spring force (N)", "residual max (N m)", "unbalanced max (N m)"], rows, 3))
-    L.append(f"\nResidual with a preload error of -2 / +2 mm: {b['preload error -2 mm']['residual_max_abs_Nm']:.3f} / {b['preload error +2 mm']['residual_max_abs_Nm']:.3f} N m. "
-             f"With the dummy arm on the spring sized for the 2.44 kg arm: {b[chr(100) + 'ummy arm on the 2.44 kg arm' + chr(39) + 's spring']['residual_max_abs_Nm']:.3f} N m.\n")
+    L.append(markdown_table(["arm", "a = b (mm)", "a b (mm^2)", "preload (N)", "spring length (mm)", "max spring force (N)", "residual max (N·m)", "unbalanced max (N·m)"], rows, 3))
+    L.append(f"\nResidual with a preload error of -2 / +2 mm: {b['preload error -2 mm']['residual_max_abs_Nm']:.3f} / {b['preload error +2 mm']['residual_max_abs_Nm']:.3f} N·m. "
+             f"With the dummy arm on the spring sized for the 2.44 kg arm: {b[chr(100) + 'ummy arm on the 2.44 kg arm' + chr(39) + 's spring']['residual_max_abs_Nm']:.3f} N·m.\n")
     fa = b["forearm"]
 
     worst_force = max(x["yaw_force_max_N"] for x in b["elbow, tuned at 0 deg, vertical plane"]["by_elbow_deg"].values())
@@ -788,12 +796,12 @@ def _markdown(res: dict) -> str:
         if isinstance(v, dict) and "by_elbow_deg" in v:
             for e, x in v["by_elbow_deg"].items():
                 rows.append((k[7:], e, x["residual_max_abs_Nm"], f"{100 * x['residual_max_abs_Nm'] / v['full_moment_Nm']:.0f}%", x["yaw_force_max_N"]))
-    L.append(markdown_table(["tuning, flexion plane", "elbow (deg)", "residual max (N m)", "of the full moment", "yaw slider force (N)"], rows, 2))
+    L.append(markdown_table(["tuning, flexion plane", "elbow (deg)", "residual max (N·m)", "of the full moment", "yaw slider force (N)"], rows, 2))
     L.append("\nWith the forearm's weight on the cuff, the elbow angle is not a minor effect. At 90 deg of flexion in the vertical plane, "
              f"{100 * b['elbow, tuned at 0 deg, vertical plane']['by_elbow_deg']['90']['residual_max_abs_Nm'] / b['elbow, tuned at 0 deg, vertical plane']['full_moment_Nm']:.0f}% of the "
              "arm's gravity moment stays unbalanced. "
              f"Over 0-{ELBOW_DEG[-1]:g} deg of flexion, holding it takes up to {worst_force:.0f} N of yaw slider force at theta_p = 0, against the size 14's 220 N. Tuning at 60 deg changes the worst case over the elbow range "
-             + "; ".join(f"{pl} plane from {worst(0, pl):.1f} to {worst(60, pl):.1f} N m" for pl in ("vertical", "horizontal")) + ". "
+             + "; ".join(f"{pl} plane from {worst(0, pl):.1f} to {worst(60, pl):.1f} N·m" for pl in ("vertical", "horizontal")) + ". "
              "Flexion in the horizontal plane only shortens the lever, so it is milder. The seed's 'minor' holds for the upper arm alone, since the balancer is exact there.\n")
     L.append("![balancer](dyn_balancer.png)\n")
 
@@ -852,7 +860,8 @@ def _markdown(res: dict) -> str:
     L.append("\n### Assumptions and deviations of this section\n")
     L.append(
         "1. Gravity along +z1 (theta_y > 0 raises the arm). Only signs depend on it.\n"
-        "2. Eq. (30) is read with I = m r^2 (point mass) and a plain mean over the 1 deg ROM grid. The printed 1/2 halves the seed's own numbers.\n"
+        "2. Eq. (30) is read with I = m r^2 (point mass) and a plain mean over the 1 deg ROM grid. The printed 1/2 halves the seed's own numbers. "
+        "The seed does not say how it averaged, so the distance from the 1 deg grid mean to the grid-free integral mean is the tolerance of that comparison.\n"
         "3. Eq. (27) is replaced by its virtual-work form J^-T (C_y tau_p, tau_y). The printed form is reported beside it.\n"
         "4. Fig. 15 is read as f_ref + parallel PID on the force error, with the velocity by backward difference at 1 kHz. Without the feedforward, Table 4 is unstable at the ROM corners.\n"
         "5. Fig. 17's amplitudes are not printed: 15 mm assumed. Experiments use the dummy arm's path-mean reflected masses (the two-inertia model has constant M_a).\n"
@@ -870,20 +879,27 @@ def seed_comparisons(res: dict) -> list:
     """The seed's figures and statements beside ours (verdicts of exo_opt.studies.compare)."""
     from ...studies.compare import Comparison, Verdict, check_value
 
-    pm = next(x for x in res["reflected_masses"]["readings"]
-              if x["inertia"].startswith("point") and x["average"].startswith("plain"))
+    av = res["reflected_masses"]["averaging"]
+    grid1 = av["plain_mean_by_step_deg"]["1"]
     runs = res["sea_runs"]
     fig18 = [runs[k] for k in runs if k.startswith("fig18")]
     fig19 = {k: v for k, v in runs.items() if k.startswith("fig19")}
     fig19_max = max(v["spring_force_rms_N"] for v in fig19.values())
     yaw_sat = any(v["saturated"] for k, v in runs.items() if k.startswith("fig18 yaw"))
-    rows = [
-        # eq. (30) printed to 3 digits: half a unit of 37.5 is 0.05 kg; 1 % (0.4 / 1 kg) covers the grid choice
-        Comparison("M_ap, aligned 2.44 kg arm at 135 mm (kg)", 37.5, pm["M_ap_kg"],
-                   check_value(pm["M_ap_kg"], 37.5, 0.05, 0.375), "I = m r^2, plain mean over the 1 deg ROM grid; "
-                   "the printed 1/2 of eq. (30) gives half"),
-        Comparison("M_ay, same arm (kg)", 95.5, pm["M_ay_kg"], check_value(pm["M_ay_kg"], 95.5, 0.05, 0.955),
-                   "same reading"),
+    rows = []
+    # Sect. 5.1 prints 37.5 / 95.5 kg as "the average value ... in the range of motion", without the
+    # averaging: ours is the plain mean over the 1 deg grid; its distance from the integral mean is
+    # the tolerance (the average is not defined better than that), wider than the printing (0.05 kg)
+    for j, (name, seed) in enumerate((("M_ap, aligned 2.44 kg arm at 135 mm (kg)", rm.PAPER_M_AP_KG),
+                                      ("M_ay, same arm (kg)", rm.PAPER_M_AY_KG))):
+        ours, integral = grid1[j], av["integral_mean"][j]
+        tol = abs(ours - integral)
+        rows.append(Comparison(name, seed, ours, check_value(ours, seed, printed=None, tolerance=tol),
+                               f"I = m r^2 (the printed 1/2 of eq. (30) gives half); plain mean over the 1 deg ROM grid (96x111 poses); "
+                               f"0.5 deg grid {av['plain_mean_by_step_deg']['0.5'][j]:.2f}, integral mean {integral:.2f} kg "
+                               f"({100 * (integral - seed) / seed:+.1f} %); tolerance {tol:.2f} kg = 1 deg grid - integral, "
+                               "the seed not saying how it averaged"))
+    rows += [
         Comparison("Fig. 18: 0.2 Hz pitch and yaw tracked (max steady error, mm)", "tracked",
                    max(v["tracking_error_max_mm"] for v in fig18),
                    Verdict.REPRODUCED if max(v["tracking_error_max_mm"] for v in fig18) < 1.0 else Verdict.DEVIATES,

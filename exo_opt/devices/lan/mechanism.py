@@ -38,7 +38,7 @@ Assumptions and deviations (each is tested in tests/test_lan*.py):
    |tau_y| with F_y = F_max (the pitch motor holds pitch; its force is reported). ROM averages are
    integral means over the theta_p x theta_y box (`rom_mean`, trapezoid rule; the paper does not
    say how it averages). A plain mean of grid values over-weights the box edges (39 x 45 grid:
-   pitch 45.6 instead of the converged 44.0 N m).
+   pitch 45.6 instead of the converged 44.0 N·m).
 8. Output angles: |theta_y| < 90 deg. At theta_y = +-90 deg the arm lies on the pitch axis z1, eq. (17)'s
    1/C_y diverges and theta_p is undefined; the checked entry points refuse such poses.
 9. Singularity distance: exact in theta_p for Types 4/5; for the others |g| / |grad g| of the
@@ -337,7 +337,7 @@ def jacobian(design: LanDesign, st: LanState) -> np.ndarray:
 
 @dataclass(frozen=True)
 class Statics:
-    """Joint and output torques (N m) of motor forces F_p, F_y (N), eqs. (15)-(17).
+    """Joint and output torques (N·m) of motor forces F_p, F_y (N), eqs. (15)-(17).
 
     tau_p is about the arm-fixed pitch axis, Q_p, Q_y the generalized forces conjugate to
     (theta_p, theta_y) (F . dD = Q . dtheta); f1..f4 the coefficients of eqs. (14), (17).
@@ -357,7 +357,7 @@ class Statics:
 
 
 def statics(design: LanDesign, st: LanState, F_p, F_y) -> Statics:
-    """Motor forces (N, along +D) -> tau7, tau1, tau2, tau_p, tau_y (N m), eqs. (15)-(17).
+    """Motor forces (N, along +D) -> tau7, tau1, tau2, tau_p, tau_y (N·m), eqs. (15)-(17).
 
     Also the generalized forces Q_p, Q_y conjugate to (theta_p, theta_y): F . dD = Q . dtheta.
     """
@@ -383,7 +383,7 @@ def torque_ratios(design: LanDesign, st: LanState) -> tuple[np.ndarray, np.ndarr
 
 @dataclass(frozen=True)
 class TorqueCapability:
-    """Output torque capability (N m) at a motor force limit, and the pitch force the yaw case needs (N)."""
+    """Output torque capability (N·m) at a motor force limit, and the pitch force the yaw case needs (N)."""
 
     pitch: np.ndarray  # |tau_p| with F_p = F_max, F_y = 0
     yaw: np.ndarray  # |tau_y| with F_y = F_max, the pitch motor holding tau_p = 0
@@ -652,6 +652,25 @@ def singularity_curves(design: LanDesign, tp_deg=(-60.0, 100.0), ty_deg=(-100.0,
     return out
 
 
+def type1_theta_y_deg(design: LanDesign, theta_p_deg: float, bracket_deg=(-80.0, -40.0)) -> float:
+    """theta_y (deg) of the Type 1 curve (sin theta5 = 0, cos theta5 < 0) at one theta_p (deg), by
+    root finding (scipy brentq) rather than the contour grid: the check of `singularity_curves`."""
+    from scipy.optimize import brentq
+
+    m5 = design.five_r
+    tp = np.radians(theta_p_deg)
+
+    def sin5(ty_deg):
+        ty = np.radians(ty_deg)
+        return float(np.sin(sp.joint_angles(m5, tp, ty, sp.theta2_of_outputs(m5, tp, ty, INVERSE_BRANCH))[1]))
+
+    ty = brentq(sin5, *bracket_deg, xtol=1e-10)
+    t5 = sp.joint_angles(m5, tp, np.radians(ty), sp.theta2_of_outputs(m5, tp, np.radians(ty), INVERSE_BRANCH))[1]
+    if np.cos(t5) >= 0:
+        raise ExoOptError(f"the root at theta_p = {theta_p_deg:g} deg is Type 3, not Type 1; narrow bracket_deg")
+    return float(ty)
+
+
 @dataclass(frozen=True)
 class SingularityStatements:
     """The paper's Sect. 3.3 statements measured on our curves (deg; None where a curve is absent)."""
@@ -663,9 +682,9 @@ class SingularityStatements:
     type5_theta_p_deg: float
 
 
-def singularity_statements(design: LanDesign) -> SingularityStatements:
-    """The paper's Sect. 3.3 statements measured on our curves (deg)."""
-    curves = singularity_curves(design)
+def singularity_statements(design: LanDesign, n: int = 241) -> SingularityStatements:
+    """The paper's Sect. 3.3 statements measured on our curves (deg), contoured on an n x n grid."""
+    curves = singularity_curves(design, n=n)
     pts = {k: np.vstack(v) if v else np.zeros((0, 2)) for k, v in curves.items()}
     in_p = lambda a: a[(a[:, 0] >= ROM_THETA_P_DEG[0]) & (a[:, 0] <= ROM_THETA_P_DEG[1])]  # noqa: E731
     in_y = lambda a: a[(a[:, 1] >= ROM_THETA_Y_DEG[0]) & (a[:, 1] <= ROM_THETA_Y_DEG[1])]  # noqa: E731

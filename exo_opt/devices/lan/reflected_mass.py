@@ -10,9 +10,14 @@ J^T M J for the gimbal's M = diag(I_ap, I_ay). Eq. (30) prints I_ap = 1/2 m (r c
 I_ay = 1/2 m r^2. With those halves, m = 2.44 kg and r = 135 mm give ROM means of 18.8 / 47.7 kg, half
 of the paper's 37.5 / 95.5 kg. Without the halves (I = m r^2, the point mass's moments, which is what
 Drake's mass matrix gives) they are 37.50 / 95.33 kg as a plain mean over the 1 deg grid of the ROM box
-(96 x 111 poses), and 37.63 / 93.28 kg as an integral mean over the box. So the paper's numbers are
-the point-mass masses averaged as a plain grid mean; the printed 1/2 looks like the 1/2 of the kinetic
-energy 1/2 I omega^2 carried into the inertia. `readings()` tabulates all four.
+(96 x 111 poses), and 37.63 / 93.2 kg as an integral mean over the box. The printed 1/2 looks like the
+1/2 of the kinetic energy 1/2 I omega^2 carried into the inertia. `readings()` tabulates all four.
+
+The seed says only "the average value ... in the range of motion", not how it averaged. M_ay rises to
+~3,400 kg at a corner of the box, so a plain grid mean (which over-weights the edges) depends on the
+grid: 95.33 kg at 1 deg, 94.23 at 0.5 deg, 93.71 at 0.25 deg, tending to the integral mean 93.2 kg
+(M_ap: 37.50, 37.57, 37.60 -> 37.63). `averaging_spread()` measures this; the study compares the seed
+with the 1 deg plain mean, with the distance from it to the integral mean as the tolerance.
 """
 
 from __future__ import annotations
@@ -98,11 +103,30 @@ def readings(rm: ReflectedMassMap) -> list[dict]:
     """
     rows = []
     for label, scale in (("printed eq. (30): I = 1/2 m r^2", 0.5), ("point mass: I = m r^2 (Drake)", 1.0)):
-        for avg, f in (("plain mean, 1 deg grid", rm.grid_mean), ("integral mean over the box", rm.integral_mean)):
+        for avg, f in (("plain mean, 1 deg grid", rm.grid_mean), ("integral mean over the box (trapezoid, same grid)", rm.integral_mean)):
             ap, ay = scale * f("M_ap"), scale * f("M_ay")
             rows.append({"inertia": label, "average": avg, "M_ap_kg": ap, "M_ay_kg": ay,
                          "M_ap_vs_paper": ap / PAPER_M_AP_KG - 1.0, "M_ay_vs_paper": ay / PAPER_M_AY_KG - 1.0})
     return rows
+
+
+def grid_size(step_deg: float) -> tuple[int, int]:
+    """(n_p, n_y) of a rom_grid with step_deg steps over the ROM box, ends included."""
+    spans = [hi - lo for lo, hi in (lan.ROM_THETA_P_DEG, lan.ROM_THETA_Y_DEG)]
+    n = [round(sp_ / step_deg) + 1 for sp_ in spans]
+    if any(abs((k - 1) * step_deg - sp_) > 1e-9 for k, sp_ in zip(n, spans)):
+        raise ExoOptError(f"grid step {step_deg!r} deg does not divide the ROM box {spans} deg; give a divisor such as 1 or 0.5")
+    return n[0], n[1]
+
+
+def averaging_spread(arm: ArmParams, steps_deg=(1.0, 0.5, 0.25), design=None) -> dict:
+    """How the ROM average of (M_ap, M_ay) depends on the averaging (kg): the plain mean on grids of
+    each step (deg), and the integral mean (trapezoid) on the finest grid, the grid-free definition."""
+    maps = {step: reflected_mass_map(arm, *grid_size(step), design=design) for step in steps_deg}
+    finest = maps[min(steps_deg)]
+    return {"plain_mean_by_step_deg": {f"{k:g}": [m.grid_mean("M_ap"), m.grid_mean("M_ay")] for k, m in maps.items()},
+            "integral_mean": [finest.integral_mean("M_ap"), finest.integral_mean("M_ay")],
+            "integral_step_deg": min(steps_deg)}
 
 
 def kinetic_energy_mass(arm: ArmParams, theta_p: float, theta_y: float, design=None, h: float = 1e-7) -> np.ndarray:

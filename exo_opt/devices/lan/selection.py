@@ -233,7 +233,7 @@ def size_linear(catalog: LinearCatalog, motions: dict[str, Sequence[AxisMotion]]
 
 
 def linear_sizing_json(result: LinearSizingResult) -> dict:
-    """JSON of a linear sizing, keyed like exo_opt.actuators.sizing.sizing_json (N, mm/s, mm instead of N m, rad/s)."""
+    """JSON of a linear sizing, keyed like exo_opt.actuators.sizing.sizing_json (N, mm/s, mm instead of N·m, rad/s)."""
     joints = {}
     for axis, sel in result.selections.items():
         c = sel.best

@@ -44,8 +44,18 @@ PAPER_SINGULAR = {
 PAPER_CLOSEST_SINGULARITY = 3  # Sect. 3.3: Type 3 is the singularity nearest the ROM
 # verdict tolerances
 TOL_TABLE2_MM = 0.1  # Table 2 prints 0.01 mm; our D ranges come from a grid (96 x 111) and a re-derived r4
-TOL_ABOUT_DEG = 2.0  # curve extremes the text calls "about"
-TOL_TYPE45_DEG = 1.0  # Types 4/5, printed as whole degrees
+# Sect. 3.3 prints every singularity figure as a whole degree, with no "about" ("Type 1 occurs when
+# theta_y is smaller than -57°", 004_0ab840ec528ecf37.txt): half a degree is the printing. Our
+# figures move far less than that with a finer contour grid or Table 2's printed angles (measured by
+# `singularity_precision`: <= 0.11 and <= 0.007 deg), so no wider tolerance is used.
+PRINTED_SINGULAR_DEG = 0.5
+SEED_SINGULAR_WORDS = {  # Sect. 3.3, verbatim (the seed's θ_v is its OCR of θ_y)
+    "type1_max_theta_y_deg_over_rom_pitch": "Type 1 occurs when θ_y is smaller than -57°",
+    "type2_max_theta_p_deg": "This case occurs when θ_p is less than -35°",
+    "type3_max_theta_p_deg_over_rom_yaw": "Type 3 occurs when θ_p is less than -24°",
+    "type4_theta_p_deg": "Type 4 occurs at θ_p = -30°",
+    "type5_theta_p_deg": "Type 5 occurs at θ_p = 89°",
+}
 
 
 def chain_checks(design) -> dict:
@@ -113,7 +123,7 @@ def capability(design, n_p=39, n_y=45) -> dict:
 
 
 def yaw_average_alternatives(design, n: int = 201) -> dict:
-    """Readings of the seed's '24 N m yaw on average with 890 N' (Sect. 2.2), all at F = 890 N, in N m."""
+    """Readings of the seed's '24 N·m yaw on average with 890 N' (Sect. 2.2), all at F = 890 N, in N·m."""
     F = lan.HAYDON_23.force_n
     TP, TY = lan.rom_grid(n, n)
     st = lan.inverse_unchecked(design, TP, TY)
@@ -184,9 +194,9 @@ class LanStudy:
     results: dict  # the numbers of results.json (no comparison rows)
     comparisons: dict[str, tuple[Comparison, ...]]  # section -> rows
     ratio_grids: dict  # Fig. 8: TP, TY (rad) and tau_p/tau_7, tau_y/tau_2
-    capability_grids: dict  # TP, TY (rad) and the size 23 pitch / yaw capability (N m)
+    capability_grids: dict  # TP, TY (rad) and the size 23 pitch / yaw capability (N·m)
     curves: dict  # Fig. 9: singularity type -> polylines (deg)
-    synthesis_curves: dict  # label -> (theta_p deg, Q_p N m, theta_y deg, min |tau_y| N m)
+    synthesis_curves: dict  # label -> (theta_p deg, Q_p N·m, theta_y deg, min |tau_y| N·m)
     synthesis_force_n: float
     synthesis_stroke_m: float
     dynamics: object = None  # the dynamics section's DynamicsResult (exo_opt/devices/lan/dynamics_study.py)
@@ -222,21 +232,48 @@ def _table2_rows(c: dict) -> tuple[Comparison, ...]:
     )
 
 
-def _singularity_rows(s, rom_distance: dict) -> tuple[Comparison, ...]:
-    about = f"the text says 'about': tolerance {TOL_ABOUT_DEG:g} deg"
+def singularity_precision(design, fine_n: int = 961) -> dict:
+    """How much our Sect. 3.3 figures move (deg): with a fine_n^2 contour grid instead of 241^2, and
+    with each 5R angle of Table 2 moved by its printing (+-0.005 deg); and theta_p (deg) where the
+    Type 1 curve has the seed's theta_y (root finding, for the reason of that row)."""
+    from scipy.optimize import brentq
+
+    keys = list(PAPER_SINGULAR)
+    base = lan.singularity_statements(design)
+    fine = lan.singularity_statements(design, n=fine_n)
+    grid = {k: abs(getattr(fine, k) - getattr(base, k)) for k in keys}
+    printing = dict.fromkeys(keys, 0.0)
+    for name, sign in itertools.product(("alpha24", "alpha35", "alpha45", "psi"), (1, -1)):
+        moved = lan.singularity_statements(replace(design, **{name: getattr(design, name) + sign * np.radians(0.005)}))
+        printing = {k: max(printing[k], abs(getattr(moved, k) - getattr(base, k))) for k in keys}
+    seed1 = PAPER_SINGULAR["type1_max_theta_y_deg_over_rom_pitch"]
+    at_seed = brentq(lambda tp: lan.type1_theta_y_deg(design, tp) - seed1, -30.0, -10.0, xtol=1e-8)
+    return {"grid_deg": grid, "table2_printing_deg": printing, "fine_grid_n": fine_n,
+            "type1_root_at_rom_edge_deg": lan.type1_theta_y_deg(design, lan.ROM_THETA_P_DEG[0]),
+            "type1_theta_p_deg_at_seed_theta_y": float(at_seed)}
+
+
+def _singularity_rows(s, rom_distance: dict, precision: dict) -> tuple[Comparison, ...]:
+    """Sect. 3.3's five figures, judged at their printing (whole degrees: +-0.5 deg); `precision`:
+    `singularity_precision`, quoted in the reason of a row that misses."""
     rows = []
-    for key, quantity, words in (
-            ("type1_max_theta_y_deg_over_rom_pitch", "Type 1 (theta5 = 180): highest theta_y on the curve for theta_p in the ROM", "below about -57"),
-            ("type2_max_theta_p_deg", "Type 2 (theta4 = 180): largest theta_p on the curve", "below about -35"),
-            ("type3_max_theta_p_deg_over_rom_yaw", "Type 3 (theta5 = 0): largest theta_p on the curve for theta_y in the ROM", "below about -24")):
-        ours = getattr(s, key)
-        rows.append(Comparison(quantity, PAPER_SINGULAR[key], ours,
-                               check_value(ours, PAPER_SINGULAR[key], printed=None, tolerance=TOL_ABOUT_DEG), about, words))
-    for key, quantity in (("type4_theta_p_deg", "Type 4 (theta7 = 0)"), ("type5_theta_p_deg", "Type 5 (theta7 = 180)")):
-        ours = getattr(s, key)
-        v = check_value(ours, PAPER_SINGULAR[key], printed=0.5, tolerance=TOL_TYPE45_DEG)
-        rows.append(Comparison(quantity, PAPER_SINGULAR[key], ours, v, "" if v == Verdict.REPRODUCED else
-                               f"tolerance {TOL_TYPE45_DEG:g} deg"))
+    for key, quantity in (
+            ("type1_max_theta_y_deg_over_rom_pitch", "Type 1 (theta5 = 180): highest theta_y on the curve for theta_p in the ROM"),
+            ("type2_max_theta_p_deg", "Type 2 (theta4 = 180): largest theta_p on the curve"),
+            ("type3_max_theta_p_deg_over_rom_yaw", "Type 3 (theta5 = 0): largest theta_p on the curve for theta_y in the ROM"),
+            ("type4_theta_p_deg", "Type 4 (theta7 = 0)"),
+            ("type5_theta_p_deg", "Type 5 (theta7 = 180)")):
+        ours, seed = getattr(s, key), PAPER_SINGULAR[key]
+        v = check_value(ours, seed, printed=PRINTED_SINGULAR_DEG)
+        reason = "" if v == Verdict.REPRODUCED else (
+            f"{abs(ours - seed):.2f} deg off, beyond the printing (whole degrees, ±{PRINTED_SINGULAR_DEG:g} deg); ours moves "
+            f"{precision['grid_deg'][key]:.3f} deg with a {precision['fine_grid_n']}^2 grid and "
+            f"{precision['table2_printing_deg'][key]:.3f} deg with Table 2's printed angles")
+        if v != Verdict.REPRODUCED and key == "type1_max_theta_y_deg_over_rom_pitch":
+            reason += (f"; the highest point in the ROM is the box edge theta_p = {lan.ROM_THETA_P_DEG[0]:g} deg "
+                       f"(root finding: {precision['type1_root_at_rom_edge_deg']:.2f} deg); the curve is at {seed:g} deg for "
+                       f"theta_p = {precision['type1_theta_p_deg_at_seed_theta_y']:.2f} deg (cause not found)")
+        rows.append(Comparison(quantity, seed, ours, v, reason, SEED_SINGULAR_WORDS[key]))
     closest = min(rom_distance, key=rom_distance.get)
     rows.append(Comparison("singularity closest to the ROM box", f"Type {PAPER_CLOSEST_SINGULARITY}", f"Type {closest}",
                            Verdict.REPRODUCED if closest == PAPER_CLOSEST_SINGULARITY else Verdict.DEVIATES,
@@ -357,6 +394,7 @@ def compute(parts: dict | None = None) -> LanStudy:
     s1 = lan.statics(design, st, 1.0, 0.0)
     ratio17 = s1.tau1 / s1.tau7
     rom_distance = _rom_distances(curves)
+    sing_precision = singularity_precision(design)
 
     results = {
         "seed": lan.SEED,
@@ -364,7 +402,7 @@ def compute(parts: dict | None = None) -> LanStudy:
         "chain_checks": chains,
         "table2_ranges_mm": {"D_p": lan.TABLE2_D_P_MM, "D_y": lan.TABLE2_D_Y_MM, "r4p": lan.TABLE2_R4P_MM, "r4y": lan.TABLE2_R4Y_MM},
         "jacobian_checks": jac,
-        "singularities": {"ours": sing, "paper": PAPER_SINGULAR},
+        "singularities": {"ours": sing, "paper": PAPER_SINGULAR, "precision": sing_precision},
         "torque_ratios": {"tau_p_over_tau_7": [float(rp.min()), float(rp.mean()), float(rp.max())],
                           "tau_1_over_tau_7": [float(ratio17.min()), float(ratio17.mean()), float(ratio17.max())],
                           "tau_y_over_tau_2": [float(ry.min()), float(ry.mean()), float(ry.max())]},
@@ -386,7 +424,7 @@ def compute(parts: dict | None = None) -> LanStudy:
     }  # fmt: skip
     comparisons = {
         "table2": _table2_rows(chains),
-        "singularities": _singularity_rows(sing, rom_distance),
+        "singularities": _singularity_rows(sing, rom_distance, sing_precision),
         "capability": _capability_rows(avg[lan.HAYDON_23.name]),
         "table5": _table5_rows(table5),
     }
@@ -515,8 +553,11 @@ def readme(study: LanStudy) -> str:
     L.append("## Singularities (Fig. 9)\n")
     L.append(comparison_table(cmp["singularities"], digits=2, unit="deg", words=True))
     rd = r["rom_distance_deg"]
-    L.append(f"\nTolerance: {TOL_ABOUT_DEG:g} deg for curve extremes the text calls 'about'; Types 4/5 are printed as whole degrees "
-             f"(tolerance {TOL_TYPE45_DEG:g} deg). Distance of each curve from the ROM box (deg, "
+    sp_ = r["singularities"]["precision"]
+    L.append(f"\nThe seed prints all five figures as whole degrees (no 'about'): they are judged at that printing, ±{PRINTED_SINGULAR_DEG:g} deg. "
+             f"Our curves are contour lines of a 241 x 241 grid; a {sp_['fine_grid_n']} x {sp_['fine_grid_n']} grid moves the figures by at most "
+             f"{max(sp_['grid_deg'].values()):.2f} deg and Table 2's printed angles (±0.005 deg) by at most {max(sp_['table2_printing_deg'].values()):.3f} deg, "
+             "so the printing alone sets the tolerance. Distance of each curve from the ROM box (deg, "
              "negative = inside): " + ", ".join(f"Type {k}: {v:.1f}" for k, v in rd.items()) + ".\n")  # fmt: skip
     L.append("![singularities](fig9_singularities.png)\n")
     tr = r["torque_ratios"]

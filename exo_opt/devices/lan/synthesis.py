@@ -7,7 +7,7 @@ Objective. By virtual work the ROM-mean of the generalized output torque of a ch
 whole stroke S is F S / (ROM span), whatever the dimensions (exactly so for pitch), so the mean
 cannot rank designs. We maximise the torque the device can guarantee everywhere in the ROM:
 
-    J = min_ROM Q_p(theta_p) + min_ROM tau_y(theta_p, theta_y)      (N m, motor force F)
+    J = min_ROM Q_p(theta_p) + min_ROM tau_y(theta_p, theta_y)      (N·m, motor force F)
 
 with Q_p = tau_p cos(theta_y) the pitch torque at theta_y = 0 (tau_p itself only adds the common
 1/cos(theta_y) factor) and tau_y the yaw torque with F_y = F. The pitch chain (r1p, r2p, r3p,
@@ -118,7 +118,7 @@ def _rows(batch: tuple, *parts) -> np.ndarray:
 
 
 def pitch_terms(design: lan.LanDesign, settings: SynthSettings):
-    """(torques Q_p on the theta_p grid (N m), constraint vector >= 0) of the pitch chain.
+    """(torques Q_p on the theta_p grid (N·m), constraint vector >= 0) of the pitch chain.
 
     `design` may be a batch (`with_vectors(..., grid_dims=1)`): then both come as one row per design.
     """
@@ -141,7 +141,7 @@ def pitch_terms(design: lan.LanDesign, settings: SynthSettings):
 
 
 def yaw_terms(design: lan.LanDesign, settings: SynthSettings):
-    """(torques tau_y on the ROM grid (N m), constraint vector >= 0 without the stroke, D_y values) of the yaw chain.
+    """(torques tau_y on the ROM grid (N·m), constraint vector >= 0 without the stroke, D_y values) of the yaw chain.
 
     `design` may be a batch (`with_vectors(..., grid_dims=2)`): then all three come as one row per design.
     """
@@ -174,7 +174,7 @@ def _clean(v: np.ndarray) -> np.ndarray:
 class ChainResult:
     names: tuple[str, ...]
     x: tuple[float, ...]
-    objective_nm: float  # min torque over the ROM (N m)
+    objective_nm: float  # min torque over the ROM (N·m)
     feasible: bool
     start: str
 
@@ -189,7 +189,7 @@ class SynthResult:
 
 
 def chain_objective(design: lan.LanDesign, chain: str, settings: SynthSettings) -> tuple[float, bool, dict]:
-    """(min ROM torque N m, feasible, details) of one chain of a design."""
+    """(min ROM torque N·m, feasible, details) of one chain of a design."""
     if chain == "pitch":
         tq, cons = pitch_terms(design, settings)
         extra = {"D_range_mm": None}
@@ -376,7 +376,7 @@ def table2_local(settings: SynthSettings, done: SynthResult | None = None) -> di
 
 
 def summary(design: lan.LanDesign, settings: SynthSettings) -> dict:
-    """Objective, feasibility and ROM means of a design (N m, mm)."""
+    """Objective, feasibility and ROM means of a design (N·m, mm)."""
     out = {}
     for chain in ("pitch", "yaw"):
         obj, ok, info = chain_objective(design, chain, settings)

@@ -160,7 +160,7 @@ def synth_setup(model: str, loader) -> SynthState:
 
 
 def synth_run(state: SynthState, p: dict) -> dict:
-    """The synthesis optimum (dimensions mm / deg, ROM-min torques N m) for one motor and stroke."""
+    """The synthesis optimum (dimensions mm / deg, ROM-min torques N·m) for one motor and stroke."""
     from . import mechanism as lan
     from . import synthesis as syn
 
