@@ -39,11 +39,24 @@ def test_results_verdicts_and_inertia(report):
     assert max(max(v.values()) for v in res["verification_max_abs_diff_Nm"].values()) < 1e-11
     t4 = {(c["subject"], c["quantity"], c["payload"]): c for c in res["comparisons"]["table4"]}
     assert t4[("male", "l_SA2 (37)", "1 kg")]["verdict"] == "reproduced"
-    # the unreproduced lateral cells say which reading of the thesis does reproduce them
+    # the lateral cells and the K1 bounds share one factor the thesis does not explain: a fit of
+    # K1 l_PB1 to its outputs matches them, but a fit is no cause, so they deviate unexplained
+    factor = 1 / res["implied_thesis"]["K1_range_factor"]
     for w in ("male", "female"):
         for p in (1, 2):
             cell = t4[(w, "l_A1C (27)", f"{p} kg")]
-            assert cell["verdict"] == "deviates (explained)" and "which reproduces" in cell["reason"]
+            assert cell["verdict"] == "deviates (unexplained)" and f"{factor:.3f}" in cell["reason"]
+            assert "matches, but the thesis gives no cause" in cell["reason"]
+    stiff = {c["quantity"]: c for c in res["comparisons"]["stiffness"]}
+    for b in ("min", "max"):
+        assert stiff[f"K1 {b}"]["verdict"] == "deviates (unexplained)"
+        assert stiff[f"K1 {b}"]["ours"] == pytest.approx(factor * stiff[f"K1 {b}"]["seed"], rel=1e-3)  # one factor, both bounds
+    # the catalog holds only the thesis's springs: the picks are choices, not reproductions
+    for k in ("K1", "K2", "K3"):
+        assert stiff[f"{k} catalog pick"]["verdict"] == "matches by construction (not a check)"
+    # l_CP: eq. (28) gives 1.2 mm against 11 (9 x), not the K1 factor; the kgw guess is not a cause
+    lcp = t4[("both", "l_CP (28)", "all")]
+    assert lcp["verdict"] == "deviates (unexplained)" and abs(lcp["seed"] / abs(lcp["ours"]) - factor) > 5
     # inputs are not counted as reproductions
     t12 = {c["quantity"]: c["verdict"] for c in res["comparisons"]["table12"]}
     assert t12["lateral l_PB1"] == t12["curl l_EB3"] == "matches by construction (not a check)"

@@ -49,7 +49,10 @@ def _rates_and_ranges(g):
 
 
 def stiffness_section(thesis, g):
-    """Ranges (44)-(46) and the catalog pick beside the thesis: (rates, ranges, rows, K1 factor)."""
+    """Ranges (44)-(46) and the catalog pick beside the thesis: (rates, ranges, rows, K1 factor).
+
+    K1 factor: thesis K1 bounds / ours (0.759: ours are 1.317 x the thesis's); the thesis gives no
+    cause, so those rows deviate unexplained; K1 l_PB1 = 470 N / factor is only a fit to its outputs."""
     rates, ranges = _rates_and_ranges(g)
     rows = []
     ours_all = {k: (r.lo / 1000, r.hi / 1000) for k, r in ranges.items()}
@@ -60,16 +63,21 @@ def stiffness_section(thesis, g):
             rel = abs(o - t) / t
             ok = rel <= TOL_RANGE_REL
             reason = (f"within {100 * rel:.1f} %" if ok else
-                      f"{100 * rel:.0f} % off; both thesis K1 bounds are {k1_factor:.2f} x ours, as if K1 l_PB1 were "
-                      f"{rates.K1 * 0.1 / k1_factor:.0f} N, not {rates.K1 / 1000:.3f} N/mm x 100 mm = {rates.K1 * 0.1:.0f} N "
-                      "(Table 4's lateral column shows the same)")
-            rows.append(Comparison(f"{k} {which}", t, o, Verdict.WITHIN_TOLERANCE if ok else Verdict.DEVIATES_EXPLAINED,
-                                   reason))
+                      f"{100 * rel:.0f} % off: ours = {1 / k1_factor:.3f} x the thesis's at both bounds, the factor "
+                      f"Table 4's lateral column shows too (the thesis behaves as if K1 l_PB1 were "
+                      f"{rates.K1 * 0.1 / k1_factor:.0f} N, not {rates.K1 / 1000:.3f} N/mm x 100 mm = {rates.K1 * 0.1:.0f} N); "
+                      "the thesis gives no cause")
+            rows.append(Comparison(f"{k} {which}", t, o, Verdict.WITHIN_TOLERANCE if ok else Verdict.DEVIATES, reason))
+    # the default catalog holds only the three springs the thesis names (spring_catalog.py), and the
+    # pick rule is ours (assumption 10): meeting the thesis's springs is a choice, not a check
     for k, v in rates.as_N_per_mm().items():
         t = thesis["chosen_springs_N_per_mm"][k]
-        ok = abs(v - t) < 1e-9
-        rows.append(Comparison(f"{k} catalog pick", t, v, Verdict.REPRODUCED if ok else Verdict.DEVIATES,
-                               "log-nearest to the geometric mean of the range"))
+        r = ranges[k]
+        inside = abs(v - t) < 1e-9 and r.lo / 1000 <= t <= r.hi / 1000
+        rows.append(Comparison(f"{k} catalog pick", t, v, Verdict.BY_CONSTRUCTION if inside else Verdict.DEVIATES,
+                               "the catalog holds only the thesis's three springs and the pick rule (log-nearest to the "
+                               "range's geometric mean) is ours; the check is only that it lies inside our range"
+                               if inside else "the thesis's spring is not the one our rule picks inside our range"))
     return rates, ranges, tuple(rows), k1_factor
 
 
@@ -84,7 +92,7 @@ def k1_reading_rates(rates, k1_factor):
 
 @dataclass(frozen=True)
 class LcpReading:
-    """Eq. (28)'s l_CP (mm) beside the thesis's 11 mm, and the reading "K1 in kgw/mm" that reproduces it."""
+    """Eq. (28)'s l_CP (mm) beside the thesis's 11 mm, and a guess at it ("K1 in kgw/mm": 12 mm, not established)."""
 
     ours_mm: float
     need_kg_m: float  # sum m_i r_i,z that 11 mm needs (kg m)
@@ -116,22 +124,24 @@ def table4_section(thesis, rates, g, k1_factor=None):
                     f"eq. {eq} with K1 = 4.704 N/mm, l_PB1 = 100 mm gives {o:.1f} mm; the thesis's 1->2 kg step "
                     f"implies K1 l_PB1 = {implied[who]:.0f} N instead of 470 N")
                 if not ok and d_alt is not None and ex == "lateral_raise":
+                    # a fit to the thesis's outputs, not a reading of its data: the verdict stays unexplained
                     o_alt = d_alt[i][ex][length]
                     alt_ok = abs(o_alt - t) <= TOL_MM
-                    reason += (f"; with K1 l_PB1 = {alt.K1 * 0.1:.0f} N (the factor eq. (44) implies) eq. {eq} gives "
-                               f"{o_alt:.1f} mm, which " + ("reproduces" if alt_ok else "does not reproduce either"))
-                    verdict = Verdict.DEVIATES_EXPLAINED if alt_ok else Verdict.DEVIATES
+                    reason += (f"; the K1 bounds (44) show the same factor ({1 / k1_factor:.3f}): with K1 l_PB1 = "
+                               f"{alt.K1 * 0.1:.0f} N eq. {eq} gives {o_alt:.1f} mm, which "
+                               + ("matches, but the thesis gives no cause" if alt_ok else "does not match either"))
                 rows.append(Comparison(f"{length} {eq}", t, o, verdict, reason, labels={"subject": who, "payload": f"{p} kg"}))
     l_cp = design(SUBJECTS["male"], 1.0, rates, g=g).adjustments_mm()["lateral_raise"]["l_CP"]
     lcp = LcpReading(l_cp, t4["all_l_CP"] / 1000 * rates.K1 * 0.1 / g, abs(ntu4.link_z_moment(g)) / g, g * abs(l_cp))
     kgw_ok = abs(lcp.kgw_reading_mm - t4["all_l_CP"]) <= TOL_MM
-    reason = (f"eq. (28) with Table 3 gives l_CP = {l_cp:.2f} mm (magnitude {abs(l_cp):.2f}) (C on the -k2 side, assumption 2); 11 mm "
-              f"needs sum m_i r_i,z = {lcp.need_kg_m:.3f} kg m, Table 3 has {lcp.have_kg_m:.4f} ({lcp.need_kg_m / lcp.have_kg_m:.1f} x); a possible reading: "
-              f"eq. (28) with K1 in kgw/mm (a factor g too many) gives {lcp.kgw_reading_mm:.2f} mm, within {TOL_MM:g} mm of 11 "
-              "(printed truncated, as 188.6 -> 188 in Table 12)")
+    factor = t4["all_l_CP"] / abs(l_cp)
+    reason = (f"eq. (28) with Table 3 gives l_CP = {l_cp:.2f} mm (magnitude {abs(l_cp):.2f}) (C on the -k2 side, assumption 2): "
+              f"the thesis's 11 mm is {factor:.1f} x that (not the K1 factor); 11 mm needs sum m_i r_i,z = {lcp.need_kg_m:.3f} kg m, "
+              f"Table 3 has {lcp.have_kg_m:.4f}. A guess, not established: K1 in kgw/mm (a factor g too many) gives "
+              f"{lcp.kgw_reading_mm:.2f} mm, which prints as 11 only if truncated"
+              + ("" if kgw_ok else f" and is more than {TOL_MM:g} mm from 11"))
     ok = abs(l_cp - t4["all_l_CP"]) <= TOL_MM
-    rows.append(Comparison("l_CP (28)", t4["all_l_CP"], l_cp, Verdict.REPRODUCED if ok else
-                           (Verdict.DEVIATES_EXPLAINED if kgw_ok else Verdict.DEVIATES), reason,
+    rows.append(Comparison("l_CP (28)", t4["all_l_CP"], l_cp, Verdict.REPRODUCED if ok else Verdict.DEVIATES, reason,
                            labels={"subject": "both", "payload": "all"}))
     return tuple(rows), implied, lcp
 
@@ -188,10 +198,9 @@ def table12_section(thesis, rates, g, k1_factor=None):
                 a_ok = [abs(x - t[i]) <= TOL_MM for i, x in enumerate((a_lo, a_hi))]
                 need = o[1] * rates.K1 * 0.1 / t[1]  # l_A1C is proportional to 1 / (K1 l_PB1)
                 reading = Table12Reading(alt.K1 * 0.1, (a_lo, a_hi), all(a_ok), need)
-                reason += (f"; with K1 l_PB1 = {alt.K1 * 0.1:.0f} N (the reading that reproduces Table 4's lateral "
-                           f"column and (44)) it is {a_lo:.1f}~{a_hi:.1f} mm: " + ("reproduces" if all(a_ok) else
-                           f"does not reproduce either (the {t[1]} mm maximum needs K1 l_PB1 = {need:.0f} N)"))
-                verdict = Verdict.DEVIATES_EXPLAINED if all(a_ok) else Verdict.DEVIATES
+                reason += (f"; with K1 l_PB1 = {alt.K1 * 0.1:.0f} N (the fit to Table 4's lateral column and (44)) "
+                           f"it is {a_lo:.1f}~{a_hi:.1f} mm: " + ("matches, but the thesis gives no cause" if all(a_ok) else
+                           f"does not match either (the {t[1]} mm maximum needs K1 l_PB1 = {need:.0f} N)"))
         add(name, t, o, verdict, reason)
     add("lateral l_PB1", t12["lateral_l_PB1"], adj[("mid", 1.0)]["lateral_raise"]["l_PB1"], Verdict.BY_CONSTRUCTION,
         "input (Sect. 4.2)")
@@ -214,7 +223,7 @@ def table12_section(thesis, rates, g, k1_factor=None):
     add("curl l_EB3", t12["curl_l_EB3"], adj[("mid", 1.0)]["curl"]["l_EB3"], Verdict.BY_CONSTRUCTION, "input (Sect. 4.2)")
     o = adj[("mid", 1.0)]["lateral_raise"]["l_CP"]
     add("l_CP (28)", t12["all_l_CP"], o,
-        Verdict.REPRODUCED if within(o, t12["all_l_CP"]) else Verdict.DEVIATES_EXPLAINED, "see Table 4")
+        Verdict.REPRODUCED if within(o, t12["all_l_CP"]) else Verdict.DEVIATES, "see Table 4")
     return tuple(rows), adj, reading
 
 
@@ -494,11 +503,12 @@ def _unreproduced_summary(study: NtuStudy, thesis: dict) -> str:
     stated = thesis["chosen_springs_N_per_mm"]["K1"] * 100.0  # K1 (N/mm) x l_PB1 = 100 mm
     parts = []
     if alt is not None:
-        parts.append(f"Table 4's lateral column and the K1 range (both reproduce with K1·l_PB1 ≈ {alt.k1_lpb1_N:.0f} N "
-                     f"instead of the stated {stated:.0f} N, e.g. l_PB1 ≈ {100 / study.k1_factor:.0f} mm — eq. (27) sees "
-                     "only the product" + ("" if alt.reproduces else
-                     f"; Table 12's {thesis['table12_mm']['lateral_l_A1C_range'][1]} mm maximum then does not") + ")")
-    parts.append(f"l_CP = {thesis['table4_mm']['all_l_CP']} mm (eq. (28) gives {abs(study.lcp.ours_mm):.2f} mm)")
+        parts.append(f"Table 4's lateral column and the K1 range (ours are {1 / study.k1_factor:.3f} x the thesis's, a factor "
+                     f"the thesis does not explain; they fit K1·l_PB1 ≈ {alt.k1_lpb1_N:.0f} N instead of the stated {stated:.0f} N, "
+                     f"e.g. l_PB1 ≈ {100 / study.k1_factor:.0f} mm — eq. (27) sees only the product" + ("" if alt.reproduces else
+                     f"; Table 12's {thesis['table12_mm']['lateral_l_A1C_range'][1]} mm maximum then does not fit") + ")")
+    parts.append(f"l_CP = {thesis['table4_mm']['all_l_CP']} mm (eq. (28) gives {abs(study.lcp.ours_mm):.2f} mm, "
+                 f"{thesis['table4_mm']['all_l_CP'] / abs(study.lcp.ours_mm):.1f} x less; cause not found)")
     t57 = c["table5_7"]
     for r in t57:
         if r.labels["subject"] != "female" and not r.verdict.agrees:
@@ -568,8 +578,9 @@ Headlines
   was 1.4-3.6 % off for the shoulder.
 - Table 5, male lateral raise 1 kg at 180°: thesis **{t_ex['male'][-1]} N·mm**, ours
   **{study.table5_male_180_Nmm:.0f} N·mm** (eq. (25) with the thesis's g = 9.8 m/s²).
-- Stiffness ranges: K2 and K3 reproduce within 2 %; K1 does not (thesis bounds are {study.k1_factor:.2f} × ours).
-  The catalog pick inside our ranges is the thesis's 4.704 / 1.107 / 1.392 N/mm.
+- Stiffness ranges: K2 and K3 reproduce within 2 %; K1 does not: ours are {1 / study.k1_factor:.3f} × the thesis's
+  bounds, the same factor as Table 4's lateral column, and the thesis gives no cause.
+  The catalog holds only the thesis's 4.704 / 1.107 / 1.392 N/mm, so the pick matches by construction (each lies inside our range).
 - Table 4: {agreement_sentence(c['table4'])}; Table 12: {agreement_sentence(c['table12'])}; Tables 5-7: {agreement_sentence(c['table5_7'])};
   stiffness: {agreement_sentence(c['stiffness'])}. Tables 8-10 recomputed from Table A3: {n_re} of {len(recomputed_ok)} cells agree.
 - Inertia: along a 0.5 s cosine lateral raise the spring exoskeleton needs
