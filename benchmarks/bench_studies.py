@@ -115,12 +115,16 @@ def study_all(python: str, pythonpath: str | None, out: Path, jobs: int | None, 
     env = dict(os.environ, MPLBACKEND="Agg", EXO_OPT_NO_PROGRESS="1")
     if pythonpath:
         env["PYTHONPATH"] = pythonpath
-    cmd = [python, "-m", "exo_opt.cli", "study", names, "--out", str(out), "--json"] + ([] if jobs is None else ["--jobs", str(jobs)])
+    old = pythonpath is not None  # an older checkout may lack study --json and --jobs
+    cmd = [python, "-m", "exo_opt.cli", "study", names, "--out", str(out)] + ([] if old else ["--json"]) \
+        + ([] if jobs is None or old else ["--jobs", str(jobs)])
     c0, w0 = _cpu_children(), time.perf_counter()
     done = subprocess.run(cmd, env=env, capture_output=True, text=True, cwd=out.parent)
     wall, cpu = time.perf_counter() - w0, _cpu_children() - c0
     if done.returncode != 0:
         raise SystemExit(f"{' '.join(cmd)} failed ({done.returncode}):\n{done.stderr[-3000:]}")
+    if old:
+        return wall, cpu, []
     studies = json.loads(done.stdout)["studies"]
     tasks = [s.get("cpu_seconds") for s in studies]
     if jobs not in (None, 1) and all(t is not None for t in tasks):

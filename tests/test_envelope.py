@@ -2,7 +2,7 @@
 under drives (re-checked on a fresh plant) and `exo-opt torques --drives FILE`.
 
 The drives come from the SYNTHETIC catalog (exo_opt.actuators.synthetic: plausible scaling laws, not
-datasheet data): the packaged maxon catalog has no drive strong enough for the glowinski9 shoulder.
+datasheet data) where a test needs drives of chosen strength; the last test uses the packaged catalog.
 """
 
 import json
@@ -223,3 +223,26 @@ def test_optimal_motion_under_drives_keeps_their_envelopes(catalog_dir):
         k = DESIGN.plant().joint_index(joint)
         assert np.all(np.abs(tau[:, k]) <= envelope_of(d, ts.v[:, k]) * (1 + 1e-6) + 1e-9)
     assert res.motion.peaks.torque_margin.min() >= -1e-6
+
+
+def test_size_json_is_a_drives_file(cli, tmp_path):
+    # the drives `size` chose, saved as JSON, time a motion under their envelopes (issue 11's loop by hand);
+    # the packaged catalog: every drive of the sizing has the data its envelope needs
+    code, out, err = cli("size", "glowinski9", "--motions", "variant1", "--json")
+    assert code == 0, err
+    sized = json.loads(out)
+    path = tmp_path / "drives.json"
+    path.write_text(out)
+    code, out, err = cli("torques", "glowinski9", "--motion", "variant1", "--timing", "toppra", "--max-acc", 50,
+                         "--drives", path, "--json")
+    assert code == 0, err
+    obj = json.loads(out)
+    for joint, row in sized["joints"].items():
+        d = obj["drives"][joint]
+        assert d["drive"] == f"{row['motor']}+{row['gearhead']}"
+        k = obj["joints"].index(joint)
+        assert np.all(np.abs(np.array(obj["tau"])[:, k]) <= np.array(d["envelope_Nm"]) * (1 + 1e-6))
+    bad = tmp_path / "bad.json"
+    bad.write_text('{"joints": {"z4_shoulder_flexion": {"motor": "MM_397172"}}}')
+    code, out, err = cli("torques", "glowinski9", "--motion", "variant1", "--drives", bad)
+    assert code == 2 and "joints.z4_shoulder_flexion has no motor and gearhead" in err and out == ""

@@ -145,14 +145,19 @@ def load_drives_file(path, design) -> dict[str, object]:
     z4 = { motor = "EC90flat-323772", gearhead = "GP62A-110505" }   # actuator label or joint name
     z5_elbow_flexion = { motor = "...", gearhead = "..." }
     ```
-    Joints not named have no drive envelope. Every error names the file and the key.
+    Joints not named have no drive envelope. Every error names the file and the key. A `.json` file
+    is read as the output of `exo-opt size ... --json` (its joints' motor and gearhead, its catalog).
     """
     from ..actuators.catalog import load_catalog
     from ..actuators.drive import Drive
     from ..files import read_toml
 
     path = Path(path)
-    data = read_toml(path, "drives file", "give a TOML file of joint = {motor = ID, gearhead = ID}")
+    if path.suffix.lower() == ".json":
+        data = _drives_from_size_json(path)
+    else:
+        data = read_toml(path, "drives file", "give a TOML file of joint = {motor = ID, gearhead = ID}, or the "
+                         "output of `exo-opt size ... --json` saved as a .json file")
     cat_file = data.pop("catalog", None)
     if cat_file is not None and not (isinstance(cat_file, str) and cat_file.strip()):
         raise ExoOptError(f"drives file {path}: catalog must be a file name (string), got {cat_file!r}")
@@ -179,4 +184,33 @@ def load_drives_file(path, design) -> dict[str, object]:
             out[joint] = Drive(catalog.motor(spec["motor"]), catalog.gearhead(spec["gearhead"]))
         except ExoOptError as exc:
             raise ExoOptError(f"drives file {path}: {key}: {exc}") from None
+    return out
+
+
+def _drives_from_size_json(path: Path) -> dict:
+    """The drives-file table of an `exo-opt size --json` output: {catalog?, joint: {motor, gearhead}}."""
+    from ..actuators.sizing import PACKAGED_CATALOG
+    from ..files import read_json
+
+    doc = read_json(path, "drives file")
+    joints = doc.get("joints") if isinstance(doc, dict) else None
+    if not isinstance(joints, dict) or not joints:
+        raise ExoOptError(f"drives file {path}: a .json drives file is the output of `exo-opt size ... --json` "
+                          "(an object with \"joints\"); give that, or a TOML file of joint = {motor = ID, gearhead = ID}")
+    out: dict = {}
+    for joint, row in joints.items():
+        if not isinstance(row, dict) or not isinstance(row.get("motor"), str) or not isinstance(row.get("gearhead"), str):
+            raise ExoOptError(f"drives file {path}: joints.{joint} has no motor and gearhead (a joint no drive "
+                              "serves?); give the output of a sizing that selected a drive for every joint")
+        out[joint] = {"motor": row["motor"], "gearhead": row["gearhead"]}
+    catalog = doc.get("catalog")
+    if catalog not in (None, PACKAGED_CATALOG):
+        if not isinstance(catalog, str):
+            raise ExoOptError(f"drives file {path}: catalog must be a file name, got {catalog!r}")
+        found = next((c for c in (Path(catalog), path.parent / catalog) if c.is_file()), None)
+        if found is None:
+            raise ExoOptError(f"drives file {path}: its catalog {catalog!r} is not found (relative to the current "
+                              f"folder or to {path.parent}); run from where `exo-opt size` ran, or write a TOML "
+                              "drives file naming the catalog")
+        out["catalog"] = str(found.resolve())  # absolute: the reader joins it to the file's folder
     return out
