@@ -386,3 +386,16 @@ def test_sample_count_is_bounded():
     m = JointMotion("m", t, 0 * t, 0 * t, 0 * t)
     with pytest.raises(ExoOptError, match=f"more than {MAX_SAMPLES} samples"):
         joint_requirement("j", [m, m])
+
+
+def test_lightest_first_is_the_one_ranking_rule():
+    # lightest first, unknown mass (None / NaN) last; equal mass: fewer unverified checks, then higher margin.
+    # The lan device's linear-actuator selection uses the same function (exo_opt.devices.lan.selection).
+    from exo_opt.actuators.select import lightest_first
+    from exo_opt.devices.lan import selection as lan_selection
+
+    mass = [0.5, None, 0.2, 0.2, 0.2, float("nan")]
+    n_unverified = [0, 0, 1, 0, 0, 0]
+    margin = [0.9, 0.9, 0.9, 0.1, 0.3, 0.5]
+    assert lightest_first(mass, n_unverified, margin).tolist() == [4, 3, 2, 0, 1, 5]
+    assert lan_selection.lightest_first is lightest_first

@@ -343,4 +343,4 @@ def test_study_cli_names_and_jobs(cli, tmp_path):
     code, _, err = cli("study", "cramer,nosuch", "--out", tmp_path)
     assert code == 2 and "unknown study 'nosuch'" in err
     code, _, err = cli("study", "cramer", "--jobs", "0", "--out", tmp_path)
-    assert code == 2 and "--jobs 0" in err
+    assert code == 2 and "argument --jobs: '0' is out of range" in err

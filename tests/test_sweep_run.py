@@ -267,3 +267,23 @@ def test_size_task_without_counting_chooses_the_same_drives():
             assert fast[f"drive_{j}"] == counted[f"drive_{j}"]
             assert fast[f"margin_{j}"] == pytest.approx(counted[f"margin_{j}"], rel=1e-9, abs=1e-12)
             assert fast[f"n_feasible_{j}"] is None and counted[f"n_feasible_{j}"] >= 1
+
+
+def test_progress_off_a_terminal_is_one_line_per_5_percent(monkeypatch):
+    import io
+
+    from exo_opt.sweeps.runner import Progress
+
+    monkeypatch.delenv("EXO_OPT_NO_PROGRESS", raising=False)
+    out = io.StringIO()  # not a terminal: lines, not a bar
+    bar = Progress(200, 0, "sweep t", stream=out)
+    for _ in range(200):
+        bar.update(1, 0)
+    bar.close()
+    lines = out.getvalue().splitlines()
+    assert len(lines) == 20 and lines[0].startswith("sweep t: 10/200 points (5%)") and "200/200" in lines[-1]
+    monkeypatch.setenv("EXO_OPT_NO_PROGRESS", "1")
+    out = io.StringIO()
+    bar = Progress(200, 0, "sweep t", stream=out)
+    bar.update(200, 0)
+    assert out.getvalue() == ""

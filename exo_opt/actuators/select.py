@@ -523,15 +523,19 @@ def candidate(drives: DriveArrays, ev: Evaluation, i: int, strict: bool = True) 
     )
 
 
-def rank(ev: Evaluation, strict: bool = True) -> np.ndarray:
-    """Indices of feasible candidates, lightest first, ties by highest margin.
+def lightest_first(mass, n_unverified, margin) -> np.ndarray:
+    """The selection rule of every sizing in the toolkit (rotary drives here, the lan device's linear
+    actuators): candidates ordered lightest first (unknown mass, NaN or None, last), then fewest
+    unverified checks (an optimistic bound must not beat a checked value), then highest margin."""
+    mass = np.array([np.nan if m is None else m for m in np.atleast_1d(mass)], dtype=float)
+    mass = np.where(np.isnan(mass), np.inf, mass)
+    return np.lexsort((-np.asarray(margin, dtype=float), np.asarray(n_unverified), mass))
 
-    Non-strict mode: unknown masses rank last, and among equal masses a drive with fewer
-    unverified checks ranks first (an optimistic bound must not beat a checked value).
-    """
+
+def rank(ev: Evaluation, strict: bool = True) -> np.ndarray:
+    """Indices of feasible candidates in the order of `lightest_first`."""
     idx = np.flatnonzero(ev.feasible(strict))
-    mass = np.where(np.isnan(ev.mass[idx]), np.inf, ev.mass[idx])
-    return idx[np.lexsort((-ev.margin[idx], ev.n_unverified[idx], mass))]
+    return idx[lightest_first(ev.mass[idx], ev.n_unverified[idx], ev.margin[idx])]
 
 
 def _closest(drives: DriveArrays, ev: Evaluation) -> int:

@@ -207,11 +207,11 @@ class _Checker:
                     k = int(np.argmax(rel[:, j]))
                     self.fail(kind, int(j), float(value[k, j]), float(limit[k, j]), t[k], q[k], v[k], where)
             if kind in ("torque", "envelope"):
-                with np.errstate(invalid="ignore", divide="ignore"):
+                with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
                     rel = np.where(np.isfinite(limit), (limit - value) / np.abs(limit), np.inf)
                 self.margin = np.minimum(self.margin, np.min(rel, axis=0))
             if not kind.startswith("position"):  # the straight laws stay between their (checked) ends
-                with np.errstate(invalid="ignore", divide="ignore"):
+                with np.errstate(invalid="ignore", divide="ignore", over="ignore"):  # a tiny limit: ratio inf
                     worst[kind] = np.where(np.isfinite(limit) & (np.abs(limit) > 0), value / np.abs(limit), -np.inf)
         return worst
 

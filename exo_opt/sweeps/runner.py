@@ -106,15 +106,16 @@ def check_workers(workers: int | None) -> int | None:
 
 
 class Progress:
-    """A progress bar on a terminal (tqdm), else one line per 5 % (stderr); nothing when stderr is not a
-    terminal (piped, a log), as every long command of the toolkit (exo_opt.progress)."""
+    """A progress bar on a terminal (tqdm); otherwise (a log, a pipe, a cluster job) one line per 5 % on
+    stderr, since a sweep can run for hours unattended. EXO_OPT_NO_PROGRESS=1 silences both (as for every
+    long command, exo_opt.progress)."""
 
     def __init__(self, total: int, already: int, label: str, stream=None, enabled: bool = True):
-        from ..progress import enabled as on_a_terminal
+        import os
 
         self.total, self.count, self.errors, self.label = total, already, 0, label
         self.stream = stream or sys.stderr
-        self.enabled = enabled and total > 0 and on_a_terminal(self.stream)
+        self.enabled = enabled and total > 0 and not os.environ.get("EXO_OPT_NO_PROGRESS")
         self.t0 = time.perf_counter()
         self.bar = None
         self.next_pct = 5 * (100 * already // (5 * max(total, 1)) + 1)

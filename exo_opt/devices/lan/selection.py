@@ -12,7 +12,8 @@ feasible when, over every motion,
 - stroke:            motor travel needed (the motions' max - min, or a required travel such as the ROM's) <= stroke
 
 Each margin is 1 - required/available; the candidate's margin is the smallest, its binding check the one that
-attains it. A check whose datasheet value is not in the catalog is evaluated on an optimistic bound
+attains it (the rotary drives' definitions, exo_opt.actuators.select: the same margin tolerance, the same
+trapezoidal RMS and the same ranking rule, `lightest_first`). A check whose datasheet value is not in the catalog is evaluated on an optimistic bound
 (moving mass 0, continuous force = max force, no speed limit, infinite stroke) and listed as unverified:
 strict selection refuses such a candidate, non-strict selection ranks it after verified ones of equal mass.
 Selection: lightest feasible (unknown mass last), then fewest unverified checks, then highest margin.
@@ -33,12 +34,12 @@ from typing import Sequence
 
 import numpy as np
 
+from ...actuators.select import MARGIN_TOL, lightest_first, trapezoid_weights
 from ...errors import ExoOptError
 from .linear_actuators import LinearActuator, LinearCatalog
 from .mechanism import POT_TRAVEL_M  # noqa: F401 (Bourns 3048L-5-502 travel, used by the SEA spring-rate choice)
 
 CHECKS = ("peak_force", "rms_force", "force_speed_line", "peak_speed", "stroke")
-MARGIN_TOL = 1e-9
 AXES = ("pitch", "yaw")
 POT_LINEARITY = 0.05  # same datasheet: +-5 % independent linearity
 
@@ -110,11 +111,8 @@ class LinearSizingResult:
 
 
 def _rms(t, x) -> float:
-    w = np.zeros(len(t))
-    dt = np.diff(t)
-    w[:-1] += dt / 2
-    w[1:] += dt / 2
-    return float(np.sqrt(w @ (x * x) / (t[-1] - t[0])))
+    """Time-weighted RMS, the rotary sizing's trapezoid rule."""
+    return float(np.sqrt(trapezoid_weights(t) @ (x * x)))
 
 
 def _check_motion(axis: str, m: AxisMotion) -> None:
@@ -185,10 +183,6 @@ def evaluate(act: LinearActuator, axis: str, motions: Sequence[AxisMotion], trav
     )
 
 
-def _rank_key(c: LinearCandidate):
-    return (math.inf if c.mass_kg is None else c.mass_kg, sum(len(v) > 0 for v in c.unverified.values()), -c.margin)
-
-
 def shortfall_message(axis: str, cands: Sequence[LinearCandidate], strict: bool) -> str:
     """Why nothing fits: the closest candidate, its binding check and its shortfall."""
     # closest: the best-documented candidates first (fewest unverified checks), then the highest margin
@@ -216,7 +210,9 @@ def select_actuator(catalog: LinearCatalog, axis: str, motions: Sequence[AxisMot
     if top < 1:
         raise ExoOptError(f"top must be >= 1, got {top}")
     cands = [evaluate(a, axis, motions, travel_required_m, strict) for a in catalog.actuators]
-    ok = sorted((c for c in cands if c.feasible), key=_rank_key)
+    feasible = [c for c in cands if c.feasible]
+    ok = [feasible[i] for i in lightest_first([c.mass_kg for c in feasible], [len(c.unverified) for c in feasible],
+                                              [c.margin for c in feasible])] if feasible else []
     if not ok:
         raise ExoOptError(shortfall_message(axis, cands, strict))
     return LinearSelection(axis, ok[0], tuple(ok[:top]), len(ok), len(cands), strict)
