@@ -36,7 +36,6 @@ def test_other_5r_working_mode_does_not_give_table2():
     """The decision INVERSE_BRANCH = -1 is what Table 2 pins (assumption 4)."""
     TP, TY = lan.rom_grid(40, 45)
     m5 = D.five_r
-    yc = D.yaw_slider_crank()
     for branch, expect in ((lan.INVERSE_BRANCH, True), (-lan.INVERSE_BRANCH, False)):
         t2 = sp.theta2_of_outputs(m5, TP, TY, branch)
         t20 = sp.theta2_of_outputs(m5, 0.0, 0.0, branch)

@@ -67,9 +67,13 @@ def test_every_study_checks_its_figures_before_writing():
     from exo_opt.device import resolve
     from exo_opt.studies import studies
 
+    from exo_opt.studies.playback import write_with_playback
+
+    assert "check_figures(" in inspect.getsource(write_with_playback)
     for name, ref in studies().items():
         source = inspect.getsource(resolve(ref))
         module = resolve(ref.partition(":")[0])
         if "write(compute()" in source and hasattr(module, "write"):  # run = write(compute()) (exo_opt.studies.runner)
             source = inspect.getsource(module.write)
-        assert "check_figures(" in source, f"study {name} writes figures without check_figures"
+        assert "check_figures(" in source or "write_with_playback(" in source, \
+            f"study {name} writes figures without check_figures"

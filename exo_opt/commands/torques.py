@@ -99,8 +99,6 @@ def finite_or_none(values, joints) -> dict:
 
 def drives_json(tm, ts) -> dict | None:
     """Per driven joint: the drive, its ratings, and how close the motion comes to its envelope."""
-    import numpy as np
-
     env = tm.limits.envelope
     if env is None:
         return None

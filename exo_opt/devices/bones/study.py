@@ -304,14 +304,10 @@ def run(report_dir: Path) -> Path:
 
 def write(study, report_dir: Path) -> Path:
     """The report folder from a computed study (exo_opt.studies: run = write(compute()))."""
-    from ...report import write_report
-    from ...plots import check_figures
-    from ...studies.playback import PLAYBACK_FILE, with_playback
+    from ...studies.playback import write_with_playback
     from . import playback
 
-    page = playback.page()
-    return write_report(report_dir, with_playback(readme(study), page, playback.ABOUT), results_json(study),
-                        check_figures(figures(study)), files={PLAYBACK_FILE: page})
+    return write_with_playback(report_dir, readme(study), results_json(study), figures(study), playback)
 
 
 def figures(study: BonesStudy) -> dict:

@@ -292,7 +292,7 @@ def write(study, report_dir: Path) -> Path:
 
 def readme(study: CramerStudy) -> str:
     """README.md of reports/cramer from the computed study (no computation here)."""
-    results, extents, box, n_random_bad = study.results, study.extents, study.box, study.n_random_bad
+    results, extents, box = study.results, study.extents, study.box
     home_lim, min_lim, argmin_lim = study.home_limits_Nm, study.min_limits_Nm, study.weakest_pose_deg
     margin_txt, q_deg = study.margin_text, study.servo_deg_over_box
     rng_rows = []

@@ -17,7 +17,7 @@ import numpy as np
 
 from . import model as dev
 from .sizing_study import SizingStudy, compute_sizing, sizing_figures, sizing_json_section, sizing_markdown
-from ...report import markdown_table, write_report
+from ...report import markdown_table
 from ...studies.runner import part
 from ...studies.compare import (Comparison, Verdict, agreement_sentence, assumptions_markdown, comparison_json,
                                 comparison_table, verdict_legend)
@@ -356,13 +356,10 @@ def run(report_dir: Path) -> Path:
 
 def write(study, report_dir: Path) -> Path:
     """The report folder from a computed study (exo_opt.studies: run = write(compute()))."""
-    from ...plots import check_figures
-    from ...studies.playback import PLAYBACK_FILE, with_playback
+    from ...studies.playback import write_with_playback
     from . import playback
 
-    page = playback.page()
-    return write_report(report_dir, with_playback(readme(study), page, playback.ABOUT), results_json(study),
-                        check_figures(figures(study)), files={PLAYBACK_FILE: page})
+    return write_with_playback(report_dir, readme(study), results_json(study), figures(study), playback)
 
 
 def _without_wall_times(obj):

@@ -18,7 +18,7 @@ import numpy as np
 from . import mechanism as lan
 from . import adaptive as ad
 from ...numerics import finite_difference_jacobian
-from ...report import markdown_table, write_report
+from ...report import markdown_table
 from ...studies.runner import part
 from ...studies.compare import (Comparison, Verdict, agreement_sentence, assumptions_markdown, check_value,
                                 comparison_table, results_with_comparisons, verdict_legend)
@@ -455,13 +455,10 @@ def write(study: LanStudy, report_dir: Path) -> Path:
     study = replace(study, comparisons={**study.comparisons, "dynamics": tuple(seed_comparisons(dyn_results))})
     results = {**results_json(study), "dynamics": dyn_results}
     md = readme(study).replace("\n## Verdicts\n", "\n" + dyn_md.rstrip() + "\n\n## Verdicts\n", 1)
-    from ...plots import check_figures
-    from ...studies.playback import PLAYBACK_FILE, with_playback
+    from ...studies.playback import write_with_playback
     from . import playback
 
-    page = playback.page()
-    return write_report(report_dir, with_playback(md, page, playback.ABOUT), results,
-                        check_figures({**figures(study), **dyn_figures}), files={PLAYBACK_FILE: page})
+    return write_with_playback(report_dir, md, results, {**figures(study), **dyn_figures}, playback)
 
 
 # ------------------------------------------------------------------------------ figures

@@ -19,7 +19,7 @@ import numpy as np
 from ...anthropometry import DESIGN_POPULATION, MEASURED_SUBJECTS, SUBJECTS
 from . import model as ntu4
 from ...motion.profiles import Trajectory, cosine_profile
-from ...report import markdown_table, write_report
+from ...report import markdown_table
 from ...studies.compare import (Comparison, Verdict, agreement_sentence, assumptions_markdown, comparison_json,
                                 comparison_table, verdict_legend)
 from .spring_catalog import load_catalog, select_rates
@@ -464,13 +464,10 @@ def run(report_dir: Path) -> Path:
 
 def write(study, report_dir: Path) -> Path:
     """The report folder from a computed study (exo_opt.studies: run = write(compute()))."""
-    from ...plots import check_figures
-    from ...studies.playback import PLAYBACK_FILE, with_playback
+    from ...studies.playback import write_with_playback
     from . import playback
 
-    page = playback.page()
-    return write_report(report_dir, with_playback(readme(study), page, playback.ABOUT), results_json(study),
-                        check_figures(figures(study)), files={PLAYBACK_FILE: page})
+    return write_with_playback(report_dir, readme(study), results_json(study), figures(study), playback)
 
 
 # --------------------------------------------------------------------------- README
