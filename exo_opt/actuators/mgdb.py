@@ -42,7 +42,6 @@ import csv
 import io
 import os
 import re
-import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -324,20 +323,7 @@ def import_mgdb(directory: str | Path, out: str | Path) -> MgdbSummary:
         parse_catalog(tomllib.loads(text), out)
     except ExoOptError as exc:
         raise ExoOptError(f"MGDB {directory}: a value fails the catalog's validation, nothing written: {exc}") from None
-    fd, tmp = tempfile.mkstemp(prefix=f".{out.name}.", dir=out.parent)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as f:
-            f.write(text)
-        os.chmod(tmp, 0o666 & ~_umask())
-        os.replace(tmp, out)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+    from ..files import write_text_atomic
+
+    write_text_atomic(out, text)  # a temporary file beside `out`, then one rename: never half a catalog
     return MgdbSummary(summary.motors, summary.gearheads, summary.pairs, summary.notes, out)
-
-
-def _umask() -> int:
-    mask = os.umask(0)
-    os.umask(mask)
-    return mask
