@@ -54,7 +54,7 @@ def read_toml(path: Path, what: str, hint: str = "") -> dict:
     try:
         return tomllib.loads(path.read_text(encoding="utf-8"))
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
-        raise ExoOptError(f"{what} {path}: not valid TOML ({exc})") from None
+        raise ExoOptError(f"{what} {path}: not valid TOML ({exc}); fix the file syntax") from None
 
 
 def _toml_value(v: Any) -> str:

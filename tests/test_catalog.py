@@ -114,6 +114,12 @@ def test_minimal_user_catalog_loads(tmp_path):
     assert cat.gearhead("G1").max_input_speed == pytest.approx(8000 * RPM)
 
 
+def test_row_lengths_accept_inches(tmp_path):
+    # the shared unit table's length: 1 in = 25.4 mm exactly (international inch)
+    text = MINIMAL.replace('mass = { value = 100, unit = "g" }', 'mass = { value = 100, unit = "g" }\ndiameter = { value = 1.5, unit = "in" }', 1)
+    assert load_catalog(write(tmp_path, text)).motor("M1").diameter == pytest.approx(1.5 * 0.0254, rel=1e-15)
+
+
 @pytest.mark.parametrize(
     "old,new,expect",
     [
@@ -148,6 +154,10 @@ def test_minimal_user_catalog_loads(tmp_path):
         ('terminal_resistance = { value = 2.0, unit = "Ohm" }', 'terminal_resistance = { value = 0.0, unit = "Ohm" }',
          ["'terminal_resistance'", "must be positive"]),
         ('[[motor]]\nid = "M1"', '[[motor]]\nid = "M1"\ntype = "stepper"', ["'type'", "BLDC"]),
+        # rotary speed is angular: a rod speed unit of the shared unit table is refused
+        ('value = 4000, unit = "rpm" }', 'value = 4000, unit = "mm/s" }', ["'no_load_speed'", "wrong unit 'mm/s'", "rad/s"]),
+        ('mass = { value = 100, unit = "g" }', 'mass = { value = 100, unit = "g" }\nnot_specified = ["colour"]',
+         ["not_specified lists unknown field 'colour'"]),
     ],
 )
 def test_bad_motor_row_names_file_row_field(tmp_path, old, new, expect):

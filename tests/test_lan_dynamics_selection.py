@@ -88,6 +88,16 @@ def _row(**over):
     ({"sources": {"S": "s"}, "linear_actuator": [_row(not_found=["mass"])]}, "both given and listed"),
     ({"sources": {"S": "s"}, "linear_actuator": []}, "empty"),
     ({"motor": []}, "unknown top-level"),
+    # through the engine's sourced-row parser: hostile values end in a message, never a traceback
+    ({"sources": {"S": "s"}, "linear_actuator": [_row(max_force={"value": 10**400, "unit": "N"})]}, "beyond the float range"),
+    ({"sources": {"S": "s"}, "linear_actuator": [_row(max_force={"value": 1e9, "unit": "N"})]}, "'max_force' = 1e.09 N is beyond the plausible maximum"),
+    ({"sources": {"S": "s"}, "linear_actuator": [_row(no_load_speed={"value": 1e-300, "unit": "m/s"})]}, "plausible minimum"),
+    ({"sources": {"S": "s"}, "linear_actuator": [_row(max_force={"value": 5, "unit": ["N"]})]}, "wrong unit"),
+    ({"sources": {"S": "s"}, "linear_actuator": [_row(max_force={"value": 5})]}, "needs both 'value' and 'unit'"),
+    ({"sources": {"S": "s"}, "linear_actuator": [_row(mass={"value": 0, "unit": "kg"})]}, "'mass' must be positive"),
+    # rod speed is linear: the rotary catalog's angular units are refused
+    ({"sources": {"S": "s"}, "linear_actuator": [_row(no_load_speed={"value": 5, "unit": "rpm"})]}, r"wrong unit 'rpm'; use one of \['mm/s', 'm/s', 'in/s'\]"),
+    ({"sources": {"S": "s"}, "linear_actuator": [_row(mass=None, not_specified=["mass"])]}, r"unknown field\(s\) \['not_specified'\]"),
 ])
 def test_catalog_validation(doc, msg):
     with pytest.raises(ExoOptError, match=msg):
@@ -96,9 +106,14 @@ def test_catalog_validation(doc, msg):
 
 def test_catalog_units_and_missing_file(tmp_path):
     cat = la.parse_linear_catalog({"sources": {"S": "s"}, "linear_actuator": [_row(max_force={"value": 0.1, "unit": "kN"},
-                                                                                     stroke={"value": 2, "unit": "in"})]})
+                                                                                     stroke={"value": 2, "unit": "in"},
+                                                                                     max_speed={"value": 1, "unit": "in/s"},
+                                                                                     continuous_force={"value": 10, "unit": "lbf"})]})
     a = cat.actuators[0]
     assert a.max_force == pytest.approx(100.0) and a.stroke == pytest.approx(0.0508) and a.mass == pytest.approx(0.4)
+    # exact conversions: international inch 0.0254 m, pound-force 4.4482216152605 N
+    assert a.max_speed == pytest.approx(0.0254, rel=1e-15) and a.continuous_force == pytest.approx(44.482216152605, rel=1e-15)
+    assert a.no_load_speed == pytest.approx(0.02)
     with pytest.raises(ExoOptError, match="does not exist"):
         la.load_linear_catalog(tmp_path / "nope.toml")
 

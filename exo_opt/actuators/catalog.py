@@ -16,7 +16,8 @@ The packaged default (`PACKAGED_CATALOG`, data/catalog.toml) includes the MGDB i
 (data/mgdb.toml: Maxon, Faulhaber and T-motor parts with their compatibility table) and the
 seed's own sourced maxon entries and kits (data/maxon_paper.toml).
 
-Values are converted to SI once, here, and validated where they enter: type, finiteness, sign,
+Values are converted to SI once, here (a row through the shared sourced-row parser of rows.py, which
+also holds the unit table and the bounds), and validated where they enter: type, finiteness, sign,
 unit, a zero rating (speed, torque, voltage, resistance, constants, ratio, efficiency, stages,
 thermal resistance), plausibility bounds (`PLAUSIBLE_MAX`), a maximum winding temperature
 between absolute zero and 300 °C, nominal speed <= no-load speed, nominal torque <= stall
@@ -37,9 +38,7 @@ from __future__ import annotations
 import csv
 import io
 import math
-import tomllib
 from dataclasses import dataclass, field, fields
-from fractions import Fraction
 from functools import cached_property
 from pathlib import Path
 from typing import Any, Mapping
@@ -47,6 +46,9 @@ from typing import Any, Mapping
 import numpy as np
 
 from ..errors import ExoOptError
+from ..files import read_toml
+from .rows import (ABSOLUTE_ZERO_C, PLAUSIBLE_MAX, PLAUSIBLE_MIN, POSITIVE_DIMS, SI_UNIT, UNITS, check_si,
+                   parse_fraction, parse_sources, parse_sourced_row)
 
 DATA_DIR = Path(__file__).resolve().parent / "data"
 PACKAGED_CATALOG = DATA_DIR / "catalog.toml"  # MGDB import + the seed's maxon entries and kits
@@ -55,56 +57,6 @@ MGDB_CATALOG = DATA_DIR / "mgdb.toml"  # the MGDB import only
 DEFAULT_CATALOG = PACKAGED_CATALOG
 COMPACT_FORMAT = "exo_opt compact catalog 1"
 UNSPECIFIED = "unspecified"  # compact-table cell: the datasheet states no such limit
-
-_RPM = 2.0 * math.pi / 60.0
-
-# dimension -> {accepted unit spelling: factor to the SI (or stated) internal unit}
-UNITS: dict[str, dict[str, float]] = {
-    "voltage": {"V": 1.0},
-    "current": {"A": 1.0, "mA": 1e-3},
-    "speed": {"rpm": _RPM, "rad/s": 1.0},
-    "torque": {"Nm": 1.0, "N*m": 1.0, "N·m": 1.0, "mNm": 1e-3, "mN*m": 1e-3, "mN·m": 1e-3},
-    "fraction": {"%": 0.01, "1": 1.0},
-    "resistance": {"Ohm": 1.0, "ohm": 1.0, "Ω": 1.0},
-    "inductance": {"H": 1.0, "mH": 1e-3},
-    "torque_constant": {"Nm/A": 1.0, "N*m/A": 1.0, "mNm/A": 1e-3},
-    "back_emf_constant": {"V*s/rad": 1.0, "V/(rad/s)": 1.0},
-    "speed_constant": {"rpm/V": _RPM, "rad/s/V": 1.0},
-    "speed_torque_gradient": {"rpm/mNm": _RPM / 1e-3, "rpm/Nm": _RPM, "rad/s/Nm": 1.0},
-    "time": {"s": 1.0, "ms": 1e-3},
-    "inertia": {"g*cm^2": 1e-7, "gcm^2": 1e-7, "g·cm²": 1e-7, "kg*m^2": 1.0},
-    "thermal_resistance": {"K/W": 1.0},
-    "temperature": {"degC": 1.0, "°C": 1.0},
-    "mass": {"g": 1e-3, "kg": 1.0},
-    "count": {"1": 1.0},
-    "ratio": {"1": 1.0},
-    "angle": {"deg": math.pi / 180.0, "rad": 1.0},
-    "length": {"mm": 1e-3, "m": 1.0},
-    "power": {"W": 1.0},
-    "viscous_friction": {"N*m*s/rad": 1.0, "Nms/rad": 1.0},
-    "direction": {"1": 1.0},
-}
-SI_UNIT = {dim: next(u for u, f in units.items() if f == 1.0) for dim, units in UNITS.items()}
-SI_UNIT["speed"], SI_UNIT["inertia"] = "rad/s", "kg*m^2"
-
-# generous upper bounds in SI: beyond them a value is a typo (or hostile) and would overflow the
-# drive model's products (J·N², I²·R·R_th); a kilometre-long motor is refused, not computed
-PLAUSIBLE_MAX: dict[str, float] = {
-    "voltage": 1e4, "current": 1e4, "speed": 1e5, "torque": 1e5, "fraction": 1.0, "resistance": 1e6,
-    "inductance": 1e3, "torque_constant": 1e3, "back_emf_constant": 1e3, "speed_constant": 1e6,
-    "speed_torque_gradient": 1e12, "time": 1e7, "inertia": 1e3, "thermal_resistance": 1e4,
-    "temperature": 300.0, "mass": 1e4, "count": 100.0, "ratio": 1e6, "angle": 2 * math.pi, "length": 100.0,
-    "power": 1e7, "viscous_friction": 1e4, "direction": 1.0,
-}
-# and smallest plausible values of the ratings that are divided by (the catalog's smallest real parts are
-# well above: Faulhaber k_t 3.2e-4 N·m/A, R 0.05 Ω, 0.28 mN·m; R_th 0.2 K/W): a 5e-324 resistance would
-# overflow the speed–torque line's intercept
-PLAUSIBLE_MIN: dict[str, float] = {
-    "voltage": 1e-2, "speed": 1e-2, "torque": 1e-7, "torque_constant": 1e-6, "back_emf_constant": 1e-6,
-    "speed_constant": 1e-3, "resistance": 1e-5, "count": 1.0, "ratio": 1.0, "fraction": 1e-3,
-    "thermal_resistance": 1e-3, "speed_torque_gradient": 1e-3,
-}
-ABSOLUTE_ZERO_C = -273.15
 
 # field -> (dimension, must be declared in a row catalog: given, not_found or not_specified)
 MOTOR_FIELDS: dict[str, tuple[str, bool]] = {
@@ -168,17 +120,11 @@ NO_CAP_WHEN_UNSPECIFIED = {
                  "diameter", "length"},
 }
 MOTOR_TYPES = ("BLDC", "DC")
-# string metadata allowed on every row (besides the numeric fields)
-_META = {"id", "name", "part_number", "family", "notes", "source", "not_found", "not_specified",
-         "manufacturer", "type"}
-_META_EXTRA = {"motor": {"mounts"}, "gearhead": set(), "paper_drive": {"joints", "motor", "gearhead"}}
+# string metadata allowed on a row besides id, source, not_found, not_specified and the numeric fields
+_TEXT_META = ("name", "part_number", "family", "notes", "manufacturer", "type")
+_TEXT_EXTRA = {"motor": (), "gearhead": (), "paper_drive": ("motor", "gearhead")}
+_LIST_META = {"motor": ("mounts",), "gearhead": (), "paper_drive": ("joints",)}
 _SCHEMAS = {"motor": MOTOR_FIELDS, "gearhead": GEARHEAD_FIELDS, "paper_drive": PAPER_DRIVE_FIELDS}
-_VALUE_KEYS = {"value", "unit", "source", "note"}
-# ratings a check divides by or scales with: zero is non-physical and would turn a check into
-# 0/0 (a silent pass) or a misleading "thermal runaway", so it is rejected like a negative value
-_POSITIVE_DIMS = {"voltage", "speed", "torque", "torque_constant", "back_emf_constant", "speed_constant",
-                  "resistance", "count", "ratio", "fraction", "thermal_resistance", "speed_torque_gradient"}
-_SIGNED_DIMS = {"temperature", "direction"}
 _TEXT_COLUMNS = ("id", "source", "manufacturer", "part_number", "type", "family", "name", "notes")
 
 
@@ -382,12 +328,7 @@ def load_catalog(path: str | Path | None = None) -> Catalog:
 
 
 def _read_toml(path: Path) -> dict:
-    if not path.is_file():
-        raise ExoOptError(f"catalog file {path} does not exist; pass an existing TOML file with --catalog")
-    try:
-        return tomllib.loads(path.read_text(encoding="utf-8"))
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
-        raise ExoOptError(f"catalog {path}: not valid TOML ({exc}); fix the file syntax") from None
+    return read_toml(path, "catalog", "pass an existing TOML file with --catalog")
 
 
 def parse_catalog(data: Mapping[str, Any], path: str | Path = "<catalog>", _seen: tuple = ()) -> Catalog:
@@ -402,9 +343,7 @@ def parse_catalog(data: Mapping[str, Any], path: str | Path = "<catalog>", _seen
             "[[gearhead]], [[paper_drive]], include, and for compact files format, [motor_table], "
             "[gearhead_table], [compatibility]"
         )
-    sources = data.get("sources", {})
-    if not isinstance(sources, dict) or not all(isinstance(v, str) for v in sources.values()):
-        raise ExoOptError(f"catalog {path}: [sources] must map keys to description strings")
+    sources = parse_sources(data, f"catalog {path}")
     parts: list[Catalog] = []
     include = data.get("include", [])
     if not isinstance(include, list) or not all(isinstance(x, str) for x in include):
@@ -464,154 +403,17 @@ def _merge(path: Path, parts: list[Catalog], sources: Mapping[str, str]) -> Cata
 
 # ------------------------------------------------------------------------------------ row catalogs
 def _parse_row(kind: str, n: int, raw: Any, path: Path, sources: Mapping[str, str]):
-    schema = _SCHEMAS[kind]
-    if not isinstance(raw, dict):
-        raise ExoOptError(f"catalog {path}: {kind} #{n} is not a table")
-    ident = raw.get("id")
-    where = f"catalog {path}: {kind} #{n}" + (f" {ident!r}" if isinstance(ident, str) and ident else "")
-    if not isinstance(ident, str) or not ident.strip():
-        raise ExoOptError(f"{where}: missing required field 'id' (a non-empty string)")
-    allowed_meta = _META | _META_EXTRA[kind]
-    unknown = [k for k in raw if k not in schema and k not in allowed_meta]
-    if unknown:
-        raise ExoOptError(
-            f"{where}: unknown field(s) {unknown}; allowed numeric fields: {', '.join(schema)}"
-        )
-    declared = {}
-    for key in ("not_found", "not_specified"):
-        lst = raw.get(key, [])
-        if not isinstance(lst, list) or not all(isinstance(x, str) for x in lst):
-            raise ExoOptError(f"{where}: {key!r} must be a list of field names")
-        for name in lst:
-            if name not in schema:
-                raise ExoOptError(f"{where}: {key} lists unknown field {name!r}")
-            if name in raw:
-                raise ExoOptError(f"{where}: field {name!r} is both given and listed in {key}; keep one")
-            if name in declared:
-                raise ExoOptError(f"{where}: field {name!r} is listed in both {declared[name]} and {key}; keep one")
-            declared[name] = key
-    not_found, not_specified = tuple(raw.get("not_found", [])), tuple(raw.get("not_specified", []))
-    row_source = raw.get("source", "")
-    values: dict[str, float] = {}
-    value_sources: dict[str, str] = {}
-    value_notes: dict[str, str] = {}
-    for name, (dim, required) in schema.items():
-        if name not in raw:
-            if required and name not in declared:
-                raise ExoOptError(
-                    f"{where}: missing required field {name!r}; give it as "
-                    f"{{ value = ..., unit = \"{next(iter(UNITS[dim]))}\", source = \"...\" }} "
-                    "or list it in not_found"
-                )
-            continue
-        values[name], value_sources[name] = _parse_value(where, name, dim, raw[name], row_source, sources)
-        if isinstance(raw[name].get("note"), str):
-            value_notes[name] = raw[name]["note"]
-    meta: dict[str, Any] = {}
-    for key in ("name", "part_number", "family", "notes", "motor", "gearhead", "manufacturer", "type"):
-        if key in raw:
-            if not isinstance(raw[key], str):
-                raise ExoOptError(f"{where}: field {key!r} must be a string")
-            meta[key] = raw[key]
-    for key in ("mounts", "joints"):
-        if key in raw:
-            if not isinstance(raw[key], list) or not all(isinstance(x, str) for x in raw[key]):
-                raise ExoOptError(f"{where}: field {key!r} must be a list of strings")
-            meta[key] = tuple(raw[key])
-    if kind == "motor" and meta.get("type", "") not in ("",) + MOTOR_TYPES:
-        raise ExoOptError(f"{where}: field 'type' is {meta['type']!r}; use one of {list(MOTOR_TYPES)}")
-    _check_row_physics(where, values)
+    row = parse_sourced_row(raw, f"catalog {path}: {kind} #{n}", _SCHEMAS[kind], sources,
+                            text_keys=_TEXT_META + _TEXT_EXTRA[kind], list_keys=_LIST_META[kind])
+    if kind == "motor" and row.meta.get("type", "") not in ("",) + MOTOR_TYPES:
+        raise ExoOptError(f"{row.where}: field 'type' is {row.meta['type']!r}; use one of {list(MOTOR_TYPES)}")
+    _check_row_physics(row.where, row.values)
     cls = {"motor": Motor, "gearhead": Gearhead, "paper_drive": PaperDrive}[kind]
-    assert {f.name for f in fields(cls)} >= set(values) | set(meta)
+    assert {f.name for f in fields(cls)} >= set(row.values) | set(row.meta)
     return cls(
-        id=ident, **meta, **values, not_found=not_found, not_specified=not_specified, sources=value_sources,
-        value_notes=value_notes, row=f"{path.name}: {kind} #{n} {ident!r}", origin=str(path),
+        id=row.id, **row.meta, **row.values, not_found=row.not_found, not_specified=row.not_specified,
+        sources=row.sources, value_notes=row.notes, row=f"{path.name}: {kind} #{n} {row.id!r}", origin=str(path),
     )
-
-
-def _parse_value(where, name, dim, raw, row_source, sources) -> tuple[float, str]:
-    if not isinstance(raw, dict):
-        raise ExoOptError(
-            f"{where}: field {name!r} must be a table {{ value = ..., unit = \"...\" }}, got {raw!r}"
-        )
-    extra = set(raw) - _VALUE_KEYS
-    if extra:
-        raise ExoOptError(f"{where}: field {name!r} has unknown key(s) {sorted(extra)}; allowed: {sorted(_VALUE_KEYS)}")
-    if "value" not in raw or "unit" not in raw:
-        raise ExoOptError(f"{where}: field {name!r} needs both 'value' and 'unit'")
-    unit = raw["unit"]
-    if not isinstance(unit, str) or unit not in UNITS[dim]:
-        raise ExoOptError(
-            f"{where}: field {name!r} has wrong unit {unit!r}; use one of {list(UNITS[dim])}"
-        )
-    value = raw["value"]
-    if isinstance(value, str) and dim == "ratio":  # exact reduction such as "14976/175"
-        value = _fraction(where, name, value)
-    si = _check_value(where, name, dim, value, unit)
-    src = raw.get("source", row_source)
-    if not isinstance(src, str) or not src.strip():
-        raise ExoOptError(f"{where}: field {name!r} has no source; add source = \"...\" to it or to the row")
-    if sources:
-        bad = [s.strip() for s in src.split(",") if s.strip() not in sources]
-        if bad:
-            raise ExoOptError(f"{where}: field {name!r} cites unknown source key(s) {bad}; define them in [sources]")
-    return si, src
-
-
-def _fraction(where, name, text: str) -> float:
-    try:
-        value = Fraction(text.replace(" ", ""))
-    except (ValueError, ZeroDivisionError):
-        raise ExoOptError(f"{where}: field {name!r} value {text!r} is not a number or fraction") from None
-    try:
-        return float(value)
-    except OverflowError:
-        raise ExoOptError(f"{where}: field {name!r} value {text!r} is not a finite number "
-                          f"(beyond the float range); give the reduction N as a number <= {PLAUSIBLE_MAX['ratio']:g}") from None
-
-
-def _check_value(where, name, dim, value, unit) -> float:
-    """One numeric value in `unit` -> SI, or ExoOptError naming the row and field."""
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise ExoOptError(f"{where}: field {name!r} value {value!r} is not a number")
-    try:
-        value = float(value)
-    except OverflowError:  # a huge TOML integer
-        raise ExoOptError(f"{where}: field {name!r} value is not a finite number (beyond the float range)") from None
-    if not math.isfinite(value):
-        raise ExoOptError(f"{where}: field {name!r} value {value!r} is not a finite number; "
-                          "leave it out (not_found) if it is unknown")
-    si = value * UNITS[dim][unit]
-    _check_si(where, name, dim, si, f"{value:g} {unit}")
-    return si
-
-
-def _check_si(where, name, dim, si, shown) -> None:
-    if dim == "temperature":
-        if not ABSOLUTE_ZERO_C < si <= PLAUSIBLE_MAX["temperature"]:
-            raise ExoOptError(f"{where}: field {name!r} = {shown} is not a physical winding temperature; "
-                              f"give a value above absolute zero ({ABSOLUTE_ZERO_C} °C) and at most "
-                              f"{PLAUSIBLE_MAX['temperature']:g} °C")
-        return
-    if dim == "direction":
-        if si not in (1.0, -1.0):
-            raise ExoOptError(f"{where}: field {name!r} = {shown}; give +1 (same sense) or -1 (reversed)")
-        return
-    if si < 0:
-        raise ExoOptError(f"{where}: field {name!r} is negative ({shown}); datasheet values are >= 0")
-    if dim in _POSITIVE_DIMS and si <= 0:
-        raise ExoOptError(f"{where}: field {name!r} must be positive, got {shown}; "
-                          "list it in not_found (or leave the cell empty) if it is unknown")
-    if dim == "fraction" and si > 1.0:
-        raise ExoOptError(f"{where}: field {name!r} = {shown} exceeds 100 %")
-    if dim == "ratio" and si < 1.0:
-        raise ExoOptError(f"{where}: field {name!r} = {shown} is a step-up (< 1); give the reduction N >= 1")
-    if si > PLAUSIBLE_MAX[dim]:
-        raise ExoOptError(f"{where}: field {name!r} = {shown} is beyond the plausible maximum "
-                          f"{PLAUSIBLE_MAX[dim]:g} {SI_UNIT[dim]}; check the value and its unit")
-    if si < PLAUSIBLE_MIN.get(dim, 0.0):
-        raise ExoOptError(f"{where}: field {name!r} = {shown} is below the plausible minimum "
-                          f"{PLAUSIBLE_MIN[dim]:g} {SI_UNIT[dim]}; check the value and its unit")
 
 
 # a value that must not exceed another of the same row (datasheet consistency)
@@ -755,7 +557,7 @@ def _numeric_column(kind, name, dim, unit, col, ids, path) -> tuple[np.ndarray, 
             continue
         where = f"catalog {path}: {kind} row {k + 1} {ids[k]!r}"
         try:
-            v = _fraction(where, name, s) if dim == "ratio" and "/" in s else float(s)
+            v = parse_fraction(where, name, s) if dim == "ratio" and "/" in s else float(s)
         except ValueError:
             raise ExoOptError(f"{where}: field {name!r} value {s!r} is not a number; leave the cell empty if "
                               f"unknown or write {UNSPECIFIED!r} if the datasheet states no limit") from None
@@ -770,12 +572,12 @@ def _numeric_column(kind, name, dim, unit, col, ids, path) -> tuple[np.ndarray, 
     elif dim == "direction":
         bad = ok & ~np.isin(si, (1.0, -1.0))
     else:
-        bad = ok & ((si < 0) | (si > PLAUSIBLE_MAX[dim]) | ((si <= 0) if dim in _POSITIVE_DIMS else False)
+        bad = ok & ((si < 0) | (si > PLAUSIBLE_MAX[dim]) | ((si <= 0) if dim in POSITIVE_DIMS else False)
                     | (si < PLAUSIBLE_MIN.get(dim, 0.0))
                     | ((si > 1.0) if dim == "fraction" else False) | ((si < 1.0) if dim == "ratio" else False))
     if bad.any():
         k = int(np.flatnonzero(bad)[0])
-        _check_si(f"catalog {path}: {kind} row {k + 1} {ids[k]!r}", name, dim, float(si[k]), f"{vals[k]:g} {unit}")
+        check_si(f"catalog {path}: {kind} row {k + 1} {ids[k]!r}", name, dim, float(si[k]), f"{vals[k]:g} {unit}")
     return si, unspec
 
 

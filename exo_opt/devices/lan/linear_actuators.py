@@ -23,40 +23,37 @@ Format (exo_opt/actuators/data/README.md conventions; packaged file data/linear_
 | continuous_force | no | N, kN, lbf | thrust that may be held continuously |
 | max_speed | no | mm/s, m/s, in/s | highest rod speed |
 
-A declared field must be given or listed in `not_found`. Errors (ExoOptError) name the file, the row
-(`linear_actuator #2 'id'`) and the field: unknown field, missing declared field, wrong unit, negative or
-zero value, value without a source or citing an unknown source key, duplicate ids, empty catalog.
+A declared field must be given or listed in `not_found`. Rows are read by the engine's sourced-row
+parser (exo_opt/actuators/rows.py: its unit table, plausibility bounds and source checks); every value
+here must be positive. Errors (ExoOptError) name the file, the row (`linear_actuator #2 'id'`) and the
+field: unknown field, missing declared field, wrong unit, negative, zero or implausible value, value
+without a source or citing an unknown source key, duplicate ids, empty catalog.
 """
 
 from __future__ import annotations
 
-import math
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Mapping
 
+from ...actuators.rows import parse_sources, parse_sourced_row
 from ...errors import ExoOptError
+from ...files import read_toml
 
 DEFAULT_CATALOG = Path(__file__).resolve().parent / "data" / "linear_actuators.toml"
 
-_UNITS = {
-    "force": {"N": 1.0, "kN": 1e3, "lbf": 4.4482216152605},
-    "length": {"mm": 1e-3, "m": 1.0, "in": 0.0254},
-    "speed": {"mm/s": 1e-3, "m/s": 1.0, "in/s": 0.0254},
-    "mass": {"kg": 1.0, "g": 1e-3},
-}
-FIELDS: dict[str, tuple[str, bool]] = {  # field -> (dimension, declared)
+FIELDS: dict[str, tuple[str, bool]] = {  # field -> (dimension in exo_opt.actuators.rows.UNITS, declared)
     "max_force": ("force", True),
     "stroke": ("length", True),
-    "no_load_speed": ("speed", True),
+    "no_load_speed": ("linear_speed", True),
     "moving_mass": ("mass", True),
     "mass": ("mass", True),
     "continuous_force": ("force", False),
-    "max_speed": ("speed", False),
+    "max_speed": ("linear_speed", False),
 }
-_META = {"id", "name", "family", "part_number", "notes", "source", "not_found"}
-_VALUE_KEYS = {"value", "unit", "source", "note"}
+_TEXT_META = ("name", "family", "part_number", "notes")
+# a zero thrust, speed, stroke or mass is no actuator: every field must be positive
+_POSITIVE_DIMS = frozenset(dim for dim, _ in FIELDS.values())
 
 
 @dataclass(frozen=True)
@@ -97,13 +94,7 @@ class LinearCatalog:
 def load_linear_catalog(path: str | Path | None = None) -> LinearCatalog:
     """Load and validate a linear-actuator catalog (default: the packaged Haydon rows of the seed)."""
     path = Path(path) if path is not None else DEFAULT_CATALOG
-    if not path.is_file():
-        raise ExoOptError(f"linear-actuator catalog {path} does not exist; pass an existing TOML file with --catalog")
-    try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
-        raise ExoOptError(f"linear-actuator catalog {path}: not valid TOML ({exc}); fix the file syntax") from None
-    return parse_linear_catalog(data, path)
+    return parse_linear_catalog(read_toml(path, "linear-actuator catalog", "pass an existing TOML file with --catalog"), path)
 
 
 def parse_linear_catalog(data: Mapping[str, Any], path: str | Path = "<catalog>") -> LinearCatalog:
@@ -112,9 +103,7 @@ def parse_linear_catalog(data: Mapping[str, Any], path: str | Path = "<catalog>"
     if unknown:
         raise ExoOptError(f"linear-actuator catalog {path}: unknown top-level key(s) {sorted(unknown)}; "
                           "allowed: [sources], [[linear_actuator]]")
-    sources = data.get("sources", {})
-    if not isinstance(sources, dict) or not all(isinstance(v, str) for v in sources.values()):
-        raise ExoOptError(f"linear-actuator catalog {path}: [sources] must map keys to description strings")
+    sources = parse_sources(data, f"linear-actuator catalog {path}")
     raw = data.get("linear_actuator", [])
     if not isinstance(raw, list) or not raw:
         raise ExoOptError(f"linear-actuator catalog {path}: empty catalog; it needs at least one [[linear_actuator]] row")
@@ -123,65 +112,11 @@ def parse_linear_catalog(data: Mapping[str, Any], path: str | Path = "<catalog>"
     dup = sorted({i for i in ids if ids.count(i) > 1})
     if dup:
         raise ExoOptError(f"linear-actuator catalog {path}: duplicate id(s) {dup}; ids must be unique")
-    return LinearCatalog(path, rows, dict(sources))
+    return LinearCatalog(path, rows, sources)
 
 
 def _parse_row(n: int, raw: Any, path: Path, sources: Mapping[str, str]) -> LinearActuator:
-    if not isinstance(raw, dict):
-        raise ExoOptError(f"linear-actuator catalog {path}: linear_actuator #{n} is not a table")
-    ident = raw.get("id")
-    where = f"linear-actuator catalog {path}: linear_actuator #{n}" + (f" {ident!r}" if ident else "")
-    if not isinstance(ident, str) or not ident.strip():
-        raise ExoOptError(f"{where}: missing required field 'id' (a non-empty string)")
-    bad = [k for k in raw if k not in FIELDS and k not in _META]
-    if bad:
-        raise ExoOptError(f"{where}: unknown field(s) {bad}; allowed numeric fields: {', '.join(FIELDS)}")
-    not_found = raw.get("not_found", [])
-    if not isinstance(not_found, list) or not all(isinstance(x, str) for x in not_found):
-        raise ExoOptError(f"{where}: 'not_found' must be a list of field names")
-    for name in not_found:
-        if name not in FIELDS:
-            raise ExoOptError(f"{where}: not_found lists unknown field {name!r}")
-        if name in raw:
-            raise ExoOptError(f"{where}: field {name!r} is both given and listed in not_found; keep one")
-    values, srcs, notes = {}, {}, {}
-    for name, (dim, declared) in FIELDS.items():
-        if name not in raw:
-            if declared and name not in not_found:
-                raise ExoOptError(f"{where}: missing required field {name!r}; give it as "
-                                  f"{{ value = ..., unit = \"{next(iter(_UNITS[dim]))}\", source = \"...\" }} or list it in not_found")
-            continue
-        values[name], srcs[name] = _value(where, name, dim, raw[name], raw.get("source", ""), sources)
-        if isinstance(raw[name].get("note"), str):
-            notes[name] = raw[name]["note"]
-    meta = {}
-    for key in ("name", "family", "part_number", "notes"):
-        if key in raw:
-            if not isinstance(raw[key], str):
-                raise ExoOptError(f"{where}: field {key!r} must be a string")
-            meta[key] = raw[key]
-    return LinearActuator(id=ident, **meta, **values, not_found=tuple(not_found), sources=srcs, value_notes=notes,
-                          row=f"{path.name}: linear_actuator #{n} {ident!r}")
-
-
-def _value(where, name, dim, raw, row_source, sources) -> tuple[float, str]:
-    if not isinstance(raw, dict):
-        raise ExoOptError(f"{where}: field {name!r} must be a table {{ value = ..., unit = \"...\" }}, got {raw!r}")
-    extra = set(raw) - _VALUE_KEYS
-    if extra:
-        raise ExoOptError(f"{where}: field {name!r} has unknown key(s) {sorted(extra)}; allowed: {sorted(_VALUE_KEYS)}")
-    unit, value = raw.get("unit"), raw.get("value")
-    if unit not in _UNITS[dim]:
-        raise ExoOptError(f"{where}: field {name!r} has wrong unit {unit!r}; use one of {list(_UNITS[dim])}")
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-        raise ExoOptError(f"{where}: field {name!r} value {value!r} is not a finite number")
-    if value <= 0:
-        raise ExoOptError(f"{where}: field {name!r} must be positive, got {value} {unit}; list it in not_found if it is unknown")
-    src = raw.get("source", row_source)
-    if not isinstance(src, str) or not src.strip():
-        raise ExoOptError(f"{where}: field {name!r} has no source; add source = \"...\" to it or to the row")
-    if sources:
-        missing = [s.strip() for s in src.split(",") if s.strip() not in sources]
-        if missing:
-            raise ExoOptError(f"{where}: field {name!r} cites unknown source key(s) {missing}; define them in [sources]")
-    return float(value) * _UNITS[dim][unit], src
+    row = parse_sourced_row(raw, f"linear-actuator catalog {path}: linear_actuator #{n}", FIELDS, sources,
+                            text_keys=_TEXT_META, declarations=("not_found",), positive=_POSITIVE_DIMS)
+    return LinearActuator(id=row.id, **row.meta, **row.values, not_found=row.not_found, sources=row.sources,
+                          value_notes=row.notes, row=f"{path.name}: linear_actuator #{n} {row.id!r}")
