@@ -144,10 +144,26 @@ def test_row_lengths_accept_inches(tmp_path):
          'thermal_resistance_winding_housing = { value = 0, unit = "K/W" }',
          ["'thermal_resistance_winding_housing'", "must be positive"]),
         ('nominal_speed = { value = 3000, unit = "rpm" }', 'nominal_speed = { value = 5000, unit = "rpm" }',
-         ["'nominal_speed'", "exceeds 'no_load_speed'"]),
+         ["'nominal_speed' (523.599 rad/s = 5000 rpm) exceeds 'no_load_speed' (418.879 rad/s = 4000 rpm)"]),
         ('nominal_torque = { value = 50, unit = "mNm" }', 'nominal_torque = { value = 500, unit = "mNm" }',
          ["'nominal_torque'", "exceeds 'stall_torque'"]),
         ('mass = { value = 100, unit = "g" }', 'mass = { value = 1e9, unit = "kg" }', ["'mass'", "plausible maximum"]),
+        # plausibility for a wearable exoskeleton's parts: 50 kg, 1 kg·m² (packaged maxima 20.49 kg, 0.038 kg·m²)
+        ('mass = { value = 100, unit = "g" }', 'mass = { value = 5000, unit = "kg" }',
+         ["'mass'", "plausible maximum 50 kg"]),
+        ('rotor_inertia = { value = 100, unit = "g*cm^2" }', 'rotor_inertia = { value = 3.5e9, unit = "g*cm^2" }',
+         ["'rotor_inertia'", "plausible maximum 1 kg*m^2"]),
+        # k_t = k_e = 1/k_v (SI): 50 mN·m/A goes with 191 rpm/V; 1910 rpm/V (a x10 slip) and a back-EMF
+        # constant read in the wrong unit are refused
+        ('torque_constant = { value = 50, unit = "mNm/A" }',
+         'torque_constant = { value = 50, unit = "mNm/A" }\nspeed_constant = { value = 1910, unit = "rpm/V" }',
+         ["'torque_constant' (0.05 Nm/A)", "'speed_constant' (200.015 rad/s/V)", "k_t·k_v = 10", "within 10%"]),
+        ('torque_constant = { value = 50, unit = "mNm/A" }',
+         'torque_constant = { value = 50, unit = "mNm/A" }\nback_emf_constant = { value = 0.5, unit = "V*s/rad" }',
+         ["'back_emf_constant'", "k_t/k_e = 0.1"]),
+        # a misspelt mounts family would pair the motor with nothing
+        ('[[motor]]\nid = "M1"', '[[motor]]\nid = "M1"\nmounts = ["NO SUCH FAMILY"]',
+         ["mounts names family 'NO SUCH FAMILY'", "no gearhead of this file"]),
         ('mass = { value = 100, unit = "g" }', 'mass = { value = nan, unit = "g" }', ["'mass'", "not a finite number"]),
         ('mass = { value = 100, unit = "g" }', 'mass = { value = true, unit = "g" }', ["'mass'", "not a number"]),
         ('mass = { value = 100, unit = "g" }', 'mass = { value = "heavy", unit = "g" }', ["'mass'", "not a number"]),
@@ -169,6 +185,41 @@ def test_bad_motor_row_names_file_row_field(tmp_path, old, new, expect):
     assert "bad_cat.toml" in msg and "motor #1 'M1'" in msg
     for s in expect:
         assert s in msg
+
+
+def test_consistent_constants_and_matching_mounts_load(tmp_path):
+    """The refusals above are not blanket ones: k_v = 1/k_t to datasheet rounding, and a real family, load."""
+    text = MINIMAL.replace('torque_constant = { value = 50, unit = "mNm/A" }',
+                           'torque_constant = { value = 50, unit = "mNm/A" }\n'
+                           'speed_constant = { value = 191, unit = "rpm/V" }\n'
+                           'back_emf_constant = { value = 0.0505, unit = "V*s/rad" }')
+    text = text.replace('[[motor]]\nid = "M1"', '[[motor]]\nid = "M1"\nmounts = ["GP 1"]')
+    text = text.replace('[[gearhead]]\nid = "G1"', '[[gearhead]]\nid = "G1"\nfamily = "GP 1"')
+    cat = load_catalog(write(tmp_path, text))
+    assert cat.motor("M1").speed_constant == pytest.approx(191 * RPM, rel=1e-15)
+    assert cat.compatible("M1", "G1")
+
+
+def test_packaged_motor_constants_agree_well_inside_the_tolerance():
+    """The measured spread that sets CONSTANT_TOLERANCE (10 %): every packaged row with two of k_t, k_e, k_v
+    agrees within 2 % (k_t·k_v 0.9967-1.0006 over 5 maxon rows; k_t/k_e 1.000, 1.015 over 2 T-motor rows)."""
+    from exo_opt.actuators.catalog import CONSTANT_TOLERANCE
+
+    cat = load_catalog()
+    dev = [abs(m.torque_constant * m.speed_constant - 1) for m in cat.motors if m.torque_constant and m.speed_constant]
+    dev += [abs(m.torque_constant / m.back_emf_constant - 1) for m in cat.motors
+            if m.torque_constant and m.back_emf_constant]
+    assert len(dev) >= 7 and max(dev) < 0.02 < CONSTANT_TOLERANCE
+
+
+def test_compact_table_motor_constants_checked(tmp_path):
+    text = COMPACT.replace("max_intermittent_torque[Nm]\nM1", "back_emf_constant[V*s/rad]\nM1")
+    text = text.replace(",4,6,unspecified\n", ",4,6,0.5\n")
+    with pytest.raises(ExoOptError) as e:
+        load_catalog(write(tmp_path, text, "mine.toml"))
+    assert "mine.toml: motor row 1 'M1': fields 'torque_constant' (0.05 Nm/A) and 'back_emf_constant'" in str(e.value)
+    cat = load_catalog(write(tmp_path, text.replace(",4,6,0.5\n", ",4,6,0.051\n"), "ok.toml"))
+    assert cat.motor("M1").back_emf_constant == 0.051
 
 
 def test_bad_gearhead_row_and_not_found_conflict(tmp_path):
@@ -293,6 +344,12 @@ def test_manifest_merges_and_refuses_duplicates_and_cycles(tmp_path):
     mi, gi = cat.pairs()  # pairing never crosses files: M9 (no mounts) pairs with its own file's G9 only
     pairs = {(cat.motors[i].id, cat.gearheads[j].id) for i, j in zip(mi, gi)}
     assert pairs == {("M1", "G1"), ("M1", "G2"), ("M9", "G9")}
+    # a missing include names the manifest that includes it, and the fix
+    with pytest.raises(ExoOptError) as e:
+        load_catalog(write(tmp_path, 'include = ["a.toml", "gone.toml"]\n', "man.toml"))
+    msg = str(e.value)
+    assert f"catalog {tmp_path / 'man.toml'}: included file {tmp_path / 'gone.toml'} does not exist" in msg
+    assert "--catalog" not in msg and "include = [...]" in msg
     write(tmp_path, 'include = ["loop.toml"]\n', "loop.toml")
     with pytest.raises(ExoOptError, match="circular"):
         load_catalog(tmp_path / "loop.toml")

@@ -81,6 +81,13 @@ def test_drives_of_a_motor(cli):
                                                                     "finite number of °C in (-273.15, 300]"),
     (("drives", "--motor", "MM_267121", "--supply-V", "inf"), "--supply-V: 'inf' is not finite"),
     (("drives", "--motor", "MM_267121", "--peak-current-A", "2", "--peak-current-multiple", "3"), "either"),
+    # an empty id matched a paper kit (no part number) and showed it with exit 0
+    (("show", ""), "PART_ID is empty"),
+    (("show", " "), "PART_ID is empty"),
+    (("drives", "--motor", ""), "--motor is empty"),
+    # drive assumptions are motor options: a gearhead listing silently ignored them
+    (("list", "--kind", "gearhead", "--max-winding-C", "50"), "--max-winding-C: drive assumptions for motors"),
+    (("list", "--kind", "gearhead", "--supply-V", "24", "--peak-current-A", "3"), "--peak-current-A, --supply-V: "),
 ])
 def test_bad_options_are_one_line(cli, args, msg):
     code, out, err = cli("catalog", *args)

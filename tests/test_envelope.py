@@ -115,6 +115,9 @@ def test_drives_file_errors(catalog_dir):
         'catalog = "missing.toml"\nz4 = { motor = "SYN-M06", gearhead = "SYN-GH06-05" }\n': "does not exist",
         'catalog = 3\n': "catalog must be a file name",
         'catalog = "syn.toml"\n': "names no drive",
+        # the synthetic motors mount only their own family: M06 on GH05 is not a pair of the catalog
+        'catalog = "syn.toml"\nz4 = { motor = "SYN-M06", gearhead = "SYN-GH05-05" }\n':
+            "z4: motor SYN-M06 does not mount on gearhead SYN-GH05-05 (not a compatible pair in ",
         'z4 = { motor = ': "not valid TOML",
     }
     for i, (text, needle) in enumerate(cases.items()):
@@ -208,6 +211,12 @@ def test_cli_drives(cli, catalog_dir):
     k4 = obj["joints"].index(Z4)
     tau = np.array(obj["tau"])[:, k4]
     assert np.all(np.abs(tau) <= np.array(d4["envelope_Nm"]) * (1 + 1e-6))
+    # a Maxon motor on a Faulhaber gearhead (packaged catalog): not a pair its compatibility table lists
+    (catalog_dir / "mixed.toml").write_text('z4 = { motor = "MM_397172", gearhead = "FH_38A_R240:1" }\n')
+    code, out, err = cli("torques", "glowinski9", "--motion", "variant1", "--drives", catalog_dir / "mixed.toml")
+    assert code == 2 and out == "" and "Traceback" not in err and len(err.strip().splitlines()) == 1
+    assert "z4: motor MM_397172 does not mount on gearhead FH_38A_R240:1" in err
+    assert "`exo-opt catalog drives --motor MM_397172`" in err
     code, out, err = cli("torques", "glowinski9", "--motion", "variant1", "--drives", catalog_dir / "none.toml")
     assert code == 2 and "does not exist" in err and out == ""
     code, out, err = cli("torques", "glowinski9", "--motion", "variant1", "--no-exo", "--drives", path)

@@ -101,6 +101,18 @@ def _umask():
     (lambda d: (d / "Acme" / "acme_motors.csv").write_text(MOTORS.replace(",BLDC,", ",AC,")), "motor type 'AC'"),
     (lambda d: (d / "Acme" / "acme_gearboxes.csv").write_text(GEARS.replace(",50,0.07,", ",0.5,0.07,")), "step-up"),
     (lambda d: (d / "Acme" / "acme_motors.csv").write_text(MOTORS.replace(",24,0.05,", ",-24,0.05,")), "negative"),
+    # only +Inf in a limit column means "not specified"; -inf, an overflowing number and Inf in k_t became
+    # "unspecified" (no limit) and the import exited 0
+    (lambda d: (d / "Acme" / "acme_motors.csv").write_text(MOTORS.replace(",24,0.05,", ",24,-inf,")),
+     "acme_motors.csv line 2 (XX_M1): column k_t = '-inf' is not a finite number (negative infinity)"),
+    (lambda d: (d / "Acme" / "acme_motors.csv").write_text(MOTORS.replace(",1e-5,450,", ",1e-5,1e400,")),
+     "acme_motors.csv line 2 (XX_M1): column omega_nl = '1e400' is not a finite number (beyond the float range)"),
+    (lambda d: (d / "Acme" / "acme_motors.csv").write_text(MOTORS.replace(",24,0.05,", ",24,Inf,")),
+     "acme_motors.csv line 2 (XX_M1): column k_t = 'Inf'; Inf means \"not specified\" only in a limit column"),
+    (lambda d: (d / "Acme" / "acme_motors.csv").write_text(MOTORS.replace(",1.0,Inf,1000,", ",1.0,-Inf,1000,")),
+     "column max_int_torque = '-Inf' is not a finite number (negative infinity)"),
+    (lambda d: (d / "Acme" / "acme_gearboxes.csv").write_text(GEARS.replace(",0.05,0,0.9,", ",inf,0,0.9,")),
+     "acme_gearboxes.csv line 2 (XX_G_R10): column mass = 'inf'"),
 ])
 def test_bad_mgdb_input_is_one_clear_error_and_writes_nothing(tmp_path, change, expect):
     root = fake_mgdb(tmp_path)

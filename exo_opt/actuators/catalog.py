@@ -21,7 +21,8 @@ also holds the unit table and the bounds), and validated where they enter: type,
 unit, a zero rating (speed, torque, voltage, resistance, constants, ratio, efficiency, stages,
 thermal resistance), plausibility bounds (`PLAUSIBLE_MAX`), a maximum winding temperature
 between absolute zero and 300 °C, nominal speed <= no-load speed, nominal torque <= stall
-torque, nominal current <= stall current. Every error raises ExoOptError naming the file, the
+torque, nominal current <= stall current, k_t = k_e = 1/k_v within CONSTANT_TOLERANCE, every
+`mounts` family present among the file's gearheads. Every error raises ExoOptError naming the file, the
 row (`motor #2 'EC45flat-339286'` or `motor row 17 'MM_267121'`) and the field.
 
 Assumptions and deviations
@@ -266,12 +267,23 @@ class Catalog:
     def find(self, query: str) -> list[Motor | Gearhead | PaperDrive]:
         """Parts whose id or part number is `query` (case-insensitive; MGDB's `MM_` prefix optional)."""
         q = query.strip().lower()
+        if not q:  # an empty query would match every row without a part number
+            return []
         out = []
         for row in (*self.motors, *self.gearheads, *self.paper_drives):
             keys = {row.id.lower(), row.part_number.lower()}
             if q in keys or (len(q) > 2 and any(k.endswith("_" + q) for k in keys)):
                 out.append(row)
         return out
+
+    def compatible(self, motor_id: str, gearhead_id: str) -> bool:
+        """Whether the catalog pairs this motor with this gearhead (the "mounts" pairing of `pairs`)."""
+        return (self._motor_index[motor_id], self._gear_index[gearhead_id]) in self._pair_set
+
+    @cached_property
+    def _pair_set(self) -> frozenset:
+        mi, gi = self._pairs_mounts
+        return frozenset(zip(mi.tolist(), gi.tolist()))
 
     def pairs(self, pairing: str = "mounts") -> tuple[np.ndarray, np.ndarray]:
         """(motor index, gearhead index) arrays of every drive the catalog forms (see module docstring).
@@ -353,7 +365,9 @@ def parse_catalog(data: Mapping[str, Any], path: str | Path = "<catalog>", _seen
         key = str(sub.resolve())
         if key in _seen or key == str(path.resolve()):
             raise ExoOptError(f"catalog {path}: include of {name!r} is circular")
-        parts.append(parse_catalog(_read_toml(sub), sub, _seen + (str(path.resolve()),)))
+        data_sub = read_toml(sub, f"catalog {path}: included file",
+                             f"fix include = [...] in {path} (names are relative to {path.parent})")
+        parts.append(parse_catalog(data_sub, sub, _seen + (str(path.resolve()),)))
     compact = {"motor_table", "gearhead_table", "compatibility"} & set(data)
     if compact or "format" in data:
         if data.get("format") != COMPACT_FORMAT:
@@ -366,6 +380,7 @@ def parse_catalog(data: Mapping[str, Any], path: str | Path = "<catalog>", _seen
         if not isinstance(raw, list):
             raise ExoOptError(f"catalog {path}: '{kind}' must be an array of tables ([[{kind}]])")
         rows[kind] = tuple(_parse_row(kind, i + 1, r, path, sources) for i, r in enumerate(raw))
+    _check_mounts(path, rows["motor"], rows["gearhead"])
     if any(rows.values()):
         parts.append(Catalog(path, rows["motor"], rows["gearhead"], rows["paper_drive"], dict(sources), files=(str(path),)))
     return _merge(path, parts, sources)
@@ -402,12 +417,25 @@ def _merge(path: Path, parts: list[Catalog], sources: Mapping[str, str]) -> Cata
 
 
 # ------------------------------------------------------------------------------------ row catalogs
+def _check_mounts(path: Path, motors, gears) -> None:
+    """Every `mounts` family of a row motor is the family of a gearhead of the same file (its pairing
+    stays within its file): a misspelt family would silently pair the motor with nothing."""
+    families = {g.family for g in gears if g.family}
+    for m in motors:
+        for fam in m.mounts:
+            if fam not in families:
+                have = ", ".join(repr(f) for f in sorted(families)) or "none (the file has no gearhead with a family)"
+                raise ExoOptError(f"catalog {path}: {m.row[len(path.name) + 2:]}: mounts names family {fam!r}, which no "
+                                  f"gearhead of this file has (families here: {have}); fix the family name, add the "
+                                  "gearhead rows to this file, or drop mounts to pair with every gearhead of the file")
+
+
 def _parse_row(kind: str, n: int, raw: Any, path: Path, sources: Mapping[str, str]):
     row = parse_sourced_row(raw, f"catalog {path}: {kind} #{n}", _SCHEMAS[kind], sources,
                             text_keys=_TEXT_META + _TEXT_EXTRA[kind], list_keys=_LIST_META[kind])
     if kind == "motor" and row.meta.get("type", "") not in ("",) + MOTOR_TYPES:
         raise ExoOptError(f"{row.where}: field 'type' is {row.meta['type']!r}; use one of {list(MOTOR_TYPES)}")
-    _check_row_physics(row.where, row.values)
+    _check_physics(kind, {k: np.array([v]) for k, v in row.values.items()}, lambda k: row.where)
     cls = {"motor": Motor, "gearhead": Gearhead, "paper_drive": PaperDrive}[kind]
     assert {f.name for f in fields(cls)} >= set(row.values) | set(row.meta)
     return cls(
@@ -419,13 +447,53 @@ def _parse_row(kind: str, n: int, raw: Any, path: Path, sources: Mapping[str, st
 # a value that must not exceed another of the same row (datasheet consistency)
 _ORDERED = (("nominal_speed", "no_load_speed"), ("nominal_torque", "stall_torque"),
             ("nominal_current", "stall_current"))
+# A motor's torque constant k_t [N·m/A], back-EMF constant k_e [V·s/rad] and speed constant k_v
+# [rad/s/V] are one constant: k_t = k_e = 1/k_v in SI. Datasheets round each to 3 digits; the packaged
+# catalog's rows agree within 1.5 % (k_t·k_v: 0.9967 to 1.0006 over its 5 maxon rows with both; k_t/k_e:
+# 1.000 and 1.015 over the 2 T-motor AK rows). 10 % passes rounding and refuses the usual slips, each
+# >= 41 %: rpm/V taken for rad/s/V (x 9.55), mN·m/A for N·m/A (x 1000), a √2 or √3 line/phase convention.
+CONSTANT_TOLERANCE = 0.10
+_CONSTANTS = (("torque_constant", "speed_constant", "k_t·k_v"), ("torque_constant", "back_emf_constant", "k_t/k_e"),
+              ("back_emf_constant", "speed_constant", "k_e·k_v"))
 
 
-def _check_row_physics(where: str, values: Mapping[str, float]) -> None:
+def _check_physics(kind: str, cols: Mapping[str, np.ndarray], where) -> None:
+    """Cross-field checks of a row (arrays of length 1) or a table (columns; NaN = unknown).
+
+    where(k) names row k for the message. Refuses a nominal value above its no-load / stall value
+    and motor constants that disagree (see CONSTANT_TOLERANCE).
+    """
     for lo, hi in _ORDERED:
-        if lo in values and hi in values and values[lo] > values[hi] * (1 + 1e-9):
-            raise ExoOptError(f"{where}: field {lo!r} ({values[lo]:.6g} SI) exceeds {hi!r} ({values[hi]:.6g} SI); "
-                              "a datasheet's nominal value is below its no-load / stall value: check the row")
+        if lo in cols and hi in cols:
+            bad = np.flatnonzero(cols[lo] > cols[hi] * (1 + 1e-9))
+            if len(bad):
+                k = int(bad[0])
+                raise ExoOptError(f"{where(k)}: field {lo!r} ({_shown(kind, lo, cols[lo][k])}) exceeds {hi!r} "
+                                  f"({_shown(kind, hi, cols[hi][k])}); a datasheet's nominal value is below its "
+                                  "no-load / stall value: check the row")
+    if kind != "motor":
+        return
+    for a, b, label in _CONSTANTS:
+        if a in cols and b in cols:
+            with np.errstate(invalid="ignore", over="ignore", divide="ignore"):
+                x = cols[a] * cols[b] if label.endswith("k_v") else cols[a] / cols[b]
+                bad = np.flatnonzero(np.abs(x - 1.0) > CONSTANT_TOLERANCE)  # NaN (unknown) never fails
+            if len(bad):
+                k = int(bad[0])
+                raise ExoOptError(
+                    f"{where(k)}: fields {a!r} ({_shown(kind, a, cols[a][k])}) and {b!r} "
+                    f"({_shown(kind, b, cols[b][k])}) disagree: {label} = {x[k]:.4g}, but a motor's k_t [N·m/A] = "
+                    f"k_e [V·s/rad] = 1/k_v [rad/s/V] (within {CONSTANT_TOLERANCE:.0%}); check both values "
+                    "and their units (rpm/V vs rad/s/V, mNm/A vs Nm/A), or leave the doubtful one out")
+
+
+def _shown(kind: str, name: str, si: float) -> str:
+    """An SI value with its unit, for messages ("942.478 rad/s = 9000 rpm")."""
+    unit = field_unit(kind, name)
+    text = f"{si:.6g} {unit}"
+    if unit == "rad/s":
+        text += f" = {si * 60 / (2 * math.pi):.6g} rpm"
+    return text
 
 
 # --------------------------------------------------------------------------------- compact tables
@@ -511,13 +579,7 @@ def _parse_table(kind: str, text: str, path: Path, compat: Mapping[str, tuple[st
             if t not in ("",) + MOTOR_TYPES:
                 raise ExoOptError(f"catalog {path}: motor row {n} {ident!r}: field 'type' is {t!r}; "
                                   f"use one of {list(MOTOR_TYPES)} or leave it empty")
-    for lo, hi in _ORDERED:
-        if lo in num_cols and hi in num_cols:
-            bad = np.flatnonzero(num_cols[lo] > num_cols[hi] * (1 + 1e-9))
-            if len(bad):
-                n = int(bad[0]) + 1
-                raise ExoOptError(f"catalog {path}: {kind} row {n} {ids[n - 1]!r}: field {lo!r} exceeds {hi!r}; "
-                                  "a datasheet's nominal value is below its no-load / stall value: check the row")
+    _check_physics(kind, num_cols, lambda k: f"catalog {path}: {kind} row {k + 1} {ids[k]!r}")
     cls = Motor if kind == "motor" else Gearhead
     names = [h[0] for h in header if h[1] is not None]
     base = Path(path).name

@@ -11,7 +11,9 @@ tables, a unit in every column header, a source in every row); `exo-opt catalog 
 Conversion rules
 - Source of every row: "MGDB, from the <manufacturer> datasheet of part <ID>".
 - MGDB's `Inf`/`inf` means "not specified" (its README: the datasheet gives no such limit): written
-  as `unspecified`, never as an infinite number. `NaN`/`nan`/empty means unknown: an empty cell,
+  as `unspecified`, never as an infinite number. Only in a limit column (`MOTOR_LIMIT_COLUMNS`,
+  `GEARBOX_LIMIT_COLUMNS`); `-inf`, Inf in another column (k_t, R, ...) and a number beyond the float
+  range (`1e400`) are errors naming the file, line and column. `NaN`/`nan`/empty means unknown: an empty cell,
   never zero or infinity. A cell that is not a number (Allied Motion HT01002-A00 gives
   L = "0.85-3") is left unknown and the row says so in its notes.
 - Faulhaber compatibility uses partial keys (`FH_32A_R*` = every gearbox whose key starts with
@@ -40,6 +42,7 @@ from __future__ import annotations
 
 import csv
 import io
+import math
 import os
 import re
 from dataclasses import dataclass
@@ -87,7 +90,11 @@ TEXT = ("key", "manufacturer", "ID", "type")
 REQUIRED_MOTOR = ("key", "manufacturer", "ID", "type", "V", "k_t", "R", "mass", "inertia", "omega_nl")
 REQUIRED_GEARBOX = ("key", "manufacturer", "ID", "type", "ratio")
 MANUFACTURER_NAMES = {"Tmotor": "T-motor", "Allied_Motion": "Allied Motion"}
-_UNSPECIFIED_TOKENS = {"inf", "+inf", "infinity"}
+_UNSPECIFIED_TOKENS = {"inf", "+inf", "infinity", "+infinity"}
+# the columns whose Inf means "not specified" (MGDB README: default "(inf)" when the datasheet gives
+# none), plus I_nom, a maximum current (T-motor G rows give inf); in any other column Inf is an error
+MOTOR_LIMIT_COLUMNS = frozenset({"max_int_torque", "max_int_speed", "max_cont_speed", "max_cont_power", "I_nom"})
+GEARBOX_LIMIT_COLUMNS = frozenset({"max_int_torque", "max_cont_torque"})
 _UNKNOWN_TOKENS = {"", "nan"}
 # MGDB's own column order is kept for the fields it has; our header lists these fields
 MOTOR_FIELD_ORDER = [f for f, _ in MOTOR_COLUMNS.values()]
@@ -119,22 +126,34 @@ def _read_csv(path: Path) -> list[list[str]]:
         raise ExoOptError(f"MGDB file {path}: cannot be read as CSV ({exc})") from None
 
 
-def _cell(text: str, where: str, notes: list[str], row_notes: list[str], column: str) -> str:
-    """One MGDB cell -> our cell text: a number, UNSPECIFIED or '' (unknown)."""
+def _cell(text: str, where: str, notes: list[str], row_notes: list[str], column: str, limits: frozenset) -> str:
+    """One MGDB cell -> our cell text: a number, UNSPECIFIED or '' (unknown).
+
+    +Inf means "not specified" only in a limit column (one of `limits`); -Inf, Inf elsewhere, and a number
+    beyond the float range (1e400) are errors naming the file, line and column.
+    """
     s = text.strip()
     low = s.lower()
+    limit = column in limits
     if low in _UNKNOWN_TOKENS:
         return ""
     if low in _UNSPECIFIED_TOKENS:
-        return UNSPECIFIED
+        if limit:
+            return UNSPECIFIED
+        raise ExoOptError(f"MGDB {where}: column {column} = {s!r}; Inf means \"not specified\" only in a limit "
+                          f"column ({', '.join(sorted(limits))}); give {column}'s value, or NaN if unknown")
     try:
         v = float(s)
     except ValueError:
         notes.append(f"{where}: {column} = {s!r} is not a number: left unknown")
         row_notes.append(f"MGDB {column} {s!r} unreadable: left unknown")
         return ""
-    if v != v or v in (float("inf"), float("-inf")):
-        return "" if v != v else UNSPECIFIED
+    if v != v:
+        return ""
+    if math.isinf(v):
+        what = "negative infinity" if low.startswith("-") and "inf" in low else "beyond the float range"
+        raise ExoOptError(f"MGDB {where}: column {column} = {s!r} is not a finite number ({what}); give the "
+                          f"datasheet value, NaN if unknown" + (", or inf if the datasheet states no limit" if limit else ""))
     return s
 
 
@@ -163,7 +182,8 @@ def _table(path: Path, kind: str, notes: list[str]) -> tuple[list[str], list[dic
         if not key or any(ch.isspace() for ch in key):
             raise ExoOptError(f"MGDB file {path}, line {n}: key {key!r} is empty or contains whitespace")
         row_notes: list[str] = []
-        cells = {columns[c][0]: _cell(raw[c], where, notes, row_notes, c) for c in header if c in columns}
+        limits = MOTOR_LIMIT_COLUMNS if kind == "motor" else GEARBOX_LIMIT_COLUMNS
+        cells = {columns[c][0]: _cell(raw[c], where, notes, row_notes, c, limits) for c in header if c in columns}
         out.append({"key": key, "manufacturer": raw["manufacturer"].strip(), "ID": raw["ID"].strip(),
                     "type": raw["type"].strip(), "cells": cells, "notes": row_notes, "where": where})
     return header, out

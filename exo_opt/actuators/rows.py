@@ -62,13 +62,16 @@ SI_UNIT = {dim: next(u for u, f in units.items() if f == 1.0) for dim, units in 
 SI_UNIT["speed"], SI_UNIT["inertia"] = "rad/s", "kg*m^2"
 
 # generous upper bounds in SI: beyond them a value is a typo (or hostile) and would overflow the
-# drive model's products (J·N², I²·R·R_th); a kilometre-long motor is refused, not computed
+# drive model's products (J·N², I²·R·R_th); a kilometre-long motor is refused, not computed.
+# mass and inertia are bounded for a WEARABLE exoskeleton's parts: 50 kg per part (the packaged
+# catalog's heaviest part is Allied Motion's MF0255100 frameless motor, 20.49 kg; its heaviest
+# gearhead 3.7 kg) and 1 kg·m² (packaged maxima: rotor 0.038 kg·m², MF0255100; gearhead 1.65e-5 kg·m²)
 PLAUSIBLE_MAX: dict[str, float] = {
     "voltage": 1e4, "current": 1e4, "speed": 1e5, "linear_speed": 1e3, "force": 1e7, "torque": 1e5,
     "fraction": 1.0, "resistance": 1e6,
     "inductance": 1e3, "torque_constant": 1e3, "back_emf_constant": 1e3, "speed_constant": 1e6,
-    "speed_torque_gradient": 1e12, "time": 1e7, "inertia": 1e3, "thermal_resistance": 1e4,
-    "temperature": 300.0, "mass": 1e4, "count": 100.0, "ratio": 1e6, "angle": 2 * math.pi, "length": 100.0,
+    "speed_torque_gradient": 1e12, "time": 1e7, "inertia": 1.0, "thermal_resistance": 1e4,
+    "temperature": 300.0, "mass": 50.0, "count": 100.0, "ratio": 1e6, "angle": 2 * math.pi, "length": 100.0,
     "power": 1e7, "viscous_friction": 1e4, "direction": 1.0,
 }
 # and smallest plausible values of the ratings that are divided by (the catalog's smallest real parts are

@@ -89,6 +89,19 @@ def _assumptions(args):
         raise ExoOptError(f"{exc} (--max-winding-C, --peak-current-A, --peak-current-multiple, --supply-V)") from None
 
 
+# the drive assumptions: options of motors only (`catalog list --kind gearhead` refuses them)
+_MOTOR_ONLY = (("--max-winding-C", "max_winding_C"), ("--peak-current-A", "peak_current_A"),
+               ("--peak-current-multiple", "peak_current_multiple"), ("--supply-V", "supply_V"))
+
+
+def _part_id(option: str, text: str) -> str:
+    """A part id or part number as given, refused when empty (it would match nothing or anything)."""
+    if not text.strip():
+        raise ExoOptError(f"{option} is empty; give a part id (MM_267121) or part number (267121), "
+                          "see `exo-opt catalog list`")
+    return text
+
+
 def _norm(text: str) -> str:
     return "".join(ch for ch in text.lower() if ch.isalnum())
 
@@ -125,6 +138,11 @@ def _list(args) -> int:
     from .common import print_json
 
     max_mass, min_cont = args.max_mass_kg, args.min_cont_torque_Nm  # ranges checked by their argparse types
+    if args.kind == "gearhead":
+        given = [opt for opt, dest in _MOTOR_ONLY if getattr(args, dest) is not None]
+        if given:
+            raise ExoOptError(f"{', '.join(given)}: drive assumptions for motors, which do not apply to "
+                              "--kind gearhead; drop them, or list motors (--kind motor)")
     assumptions = _assumptions(args)
     cat = load_catalog(args.catalog)
     rows = cat.motors if args.kind == "motor" else cat.gearheads
@@ -193,6 +211,7 @@ def _show(args) -> int:
     from ..actuators.drive import motor_ratings
     from .common import print_json
 
+    _part_id("PART_ID", args.part)
     assumptions = _assumptions(args)
     cat = _load(args)
     found = cat.find(args.part)
@@ -260,6 +279,7 @@ def _drives(args) -> int:
     from ..actuators.drive import RATINGS_REQUIRED, Drive, drive_arrays
     from .common import print_json
 
+    _part_id("--motor", args.motor)
     assumptions = _assumptions(args)
     cat = _load(args)
     motors = [r for r in cat.find(args.motor) if isinstance(r, Motor)]

@@ -184,6 +184,11 @@ def load_drives_file(path, design) -> dict[str, object]:
             out[joint] = Drive(catalog.motor(spec["motor"]), catalog.gearhead(spec["gearhead"]))
         except ExoOptError as exc:
             raise ExoOptError(f"drives file {path}: {key}: {exc}") from None
+        if not catalog.compatible(spec["motor"], spec["gearhead"]):
+            raise ExoOptError(f"drives file {path}: {key}: motor {spec['motor']} does not mount on gearhead "
+                              f"{spec['gearhead']} (not a compatible pair in {catalog.path}); list its gearheads with "
+                              f"`exo-opt catalog drives --motor {spec['motor']}`"
+                              + ("" if cat_file is None else f" --catalog {catalog.path}"))
     return out
 
 
