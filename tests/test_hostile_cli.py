@@ -8,7 +8,7 @@ fails the enumeration test. The properties:
 - hypothesis: random numbers (NaN, ±inf, huge, negative, zero, words) in any numeric option, garbage in
   the structured text options, never give a traceback, and an exit 0 never prints a non-finite number
   (checked on the object handed to print_json, before NaN becomes null) nor breaks the command's own
-  bound (lan: |tau| <= 1 m x |F| unless refused; torques: the speed cap; the sample count);
+  bound (lan: |tau| <= 0.62 m x |F| unless refused; torques: the speed cap; the sample count);
 - a few runs in a subprocess, where a Drake abort would show as a signal.
 """
 
@@ -444,14 +444,14 @@ def test_issue_12_reproduction(run, tmp_path, name):
 
 
 def test_lan_torque_bound_holds_over_the_rom_and_bites_only_near_singularities():
-    """Assumption 13 of lan/mechanism.py, measured: ROM max 0.31 m; beyond 1 m, within 6 deg of a singularity."""
+    """Assumption 13 of lan/mechanism.py, measured: ROM max 0.31 m; beyond 0.62 m, within 6 deg of a singularity."""
     from exo_opt.devices.lan import mechanism as lan
     from exo_opt.errors import ExoOptError
 
     d = lan.table2_design()
     TP, TY = lan.rom_grid(96, 111)
     arm = lan.moment_arm(d, lan.inverse_unchecked(d, TP, TY))
-    assert 0.30 < float(np.max(arm)) < 0.32  # the figure the docstring and the refusal quote
+    assert 0.30 < float(np.max(arm)) <= lan.ROM_MAX_MOMENT_ARM_M  # the figure the bound (twice it) is built on
     rng = np.random.default_rng(1)
     tp, ty = rng.uniform(-40, 100, 6000), rng.uniform(-90, 90, 6000)
     arm = lan.moment_arm(d, lan.inverse_unchecked(d, np.radians(tp), np.radians(ty)))

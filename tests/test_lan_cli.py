@@ -101,3 +101,37 @@ def test_synth_cli_bad_inputs(cli):
     assert code != 0 and "--motor-force" in err and "Traceback" not in err
     code, out, err = cli("synth", "lan", "--stroke", 1)
     assert code != 0 and "--stroke" in err and "Traceback" not in err
+
+
+def test_near_singular_pose_is_refused_with_type_and_distance(cli):
+    """(75, 87) deg: 0.85 m per N, 3 deg from theta_y = 90 (Type 8); the old 1 m bound printed 'singular: no'."""
+    from exo_opt.devices.lan import mechanism as lan
+
+    assert lan.MAX_MOMENT_ARM_M == 2 * lan.ROM_MAX_MOMENT_ARM_M < 0.85
+    code, out, err = cli("linkage", "lan", "--theta-p", 75, "--theta-y", 87, "--ignore-rom", "--fp", 220, "--fy", 220)
+    assert code == 2 and out == "" and len(err.strip().splitlines()) == 1
+    assert "output angles" in err and "3 deg from" in err and "0.62 m" in err
+
+
+def test_forward_pair_inside_table2_travel_is_told_why_not_to_stay_inside_it(cli):
+    """D_p, D_y each at Table 2's upper end: inside the travel, but the pair is no ROM pose (theta_y = 90.7 deg)."""
+    code, out, err = cli("linkage", "lan", "--dp", 39.33, "--dy", 40.82)
+    assert code == 2 and "each lies within Table 2's travel" in err and "give displacements within" not in err
+    code, out, err = cli("linkage", "lan", "--dp", 39.33, "--dy", 60, "--ignore-rom")
+    assert code == 2 and "give displacements within Table 2's ranges" in err
+
+
+@pytest.mark.parametrize("value", ["1e-300", "10", "49.9", "500.1", "1e300"])
+@pytest.mark.parametrize("flag", ["--ra", "--ri"])
+def test_adaptive_radii_bounded_to_a_shoulder(cli, flag, value):
+    code, out, err = cli("linkage", "lan-adaptive", "--theta-p", 10, "--theta-y", 0, "--dx", 0, "--dy", 0, "--dz", 0,
+                         flag, value)
+    assert code == 2 and flag in err and "[50, 500]" in err and out == ""
+
+
+def test_adaptive_library_refuses_implausible_radius():
+    from exo_opt.devices.lan import adaptive
+    from exo_opt.errors import ExoOptError
+
+    with pytest.raises(ExoOptError, match="R_a = 0.001 mm"):
+        adaptive.forward(0.1, 0.0, [0, 0, 0], r_a=1e-6)

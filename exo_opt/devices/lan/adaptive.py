@@ -18,6 +18,10 @@ from ...errors import ExoOptError, InputError
 from ...numerics import wrap_angle
 
 R_DEFAULT_M = 0.180  # R_a = R_i = 180 mm, Sect. 4.4
+# Plausible R_a, R_i (mm): links that arc around a shoulder. Below 50 mm the arc passes inside the
+# humeral head and deltoid (a head radius is ~25 mm); above 500 mm (almost three times Sect. 4.4's 180 mm) it
+# is no shoulder mechanism but a unit slip (m given as mm, or a typo).
+RADIUS_RANGE_MM = (50.0, 500.0)
 
 
 @dataclass(frozen=True)
@@ -54,9 +58,11 @@ def arm_angles(theta_p, theta_y, a1, a2):
 
 
 def _check(d, r_a, r_i):
-    if not (np.isfinite(r_a) and r_a > 0 and np.isfinite(r_i) and r_i > 0):
-        raise InputError(f"radii R_a = {r_a * 1e3:g} mm, R_i = {r_i * 1e3:g} mm: give positive finite lengths "
-                         "(default 180 mm)", "r_a", "r_i")
+    lo, hi = RADIUS_RANGE_MM
+    for name, r in (("r_a", r_a), ("r_i", r_i)):
+        if not (np.isfinite(r) and lo <= r * 1e3 <= hi):
+            raise InputError(f"radius {name[0].upper() + name[1:]} = {r * 1e3:g} mm is outside the plausible {lo:g}..{hi:g} mm "
+                             "of links arcing around a shoulder (Sect. 4.4: 180 mm); give a radius in that range", name)
     if not np.all(np.isfinite(d)):
         raise InputError(f"misalignment d = {np.asarray(d) * 1e3} mm is not finite; give three numbers (mm)", "d")
     if np.linalg.norm(d) >= r_a:

@@ -5,22 +5,23 @@ from __future__ import annotations
 
 # the quantity each flag gives (exo_opt.errors.InputError names the quantity, the CLI adds the flag)
 FLAGS = {"d": "--dx/--dy/--dz", "r_a": "--ra", "r_i": "--ri", "theta_p": "--theta-p", "theta_y": "--theta-y"}
-MAX_RADIUS_MM = 1000.0  # R_a, R_i: the adaptive links around a shoulder (Sect. 4.4: 180 mm); a metre is a unit slip
 
 
 def add_arguments(p) -> None:
     from .cmd_linkage import add_pose_arguments
 
     from ...commands.common import Number
+    from .adaptive import RADIUS_RANGE_MM
 
     add_pose_arguments(p, required=True)
-    radius = Number(0.0, MAX_RADIUS_MM, "mm", lo_open=True)
-    misalignment = Number(-MAX_RADIUS_MM, MAX_RADIUS_MM, "mm")
+    lo, hi = RADIUS_RANGE_MM
+    radius = Number(lo, hi, "mm", why="links arcing around a shoulder; Sect. 4.4: 180")
+    misalignment = Number(-hi, hi, "mm")
     p.add_argument("--dx", type=misalignment, required=True, help="shoulder misalignment d_x along x1 (mm; |d| < R_a)")
     p.add_argument("--dy", type=misalignment, required=True, help="misalignment d_y along y1 (mm)")
     p.add_argument("--dz", type=misalignment, required=True, help="misalignment d_z along z1 (mm)")
-    p.add_argument("--ra", type=radius, default=180.0, help=f"R_a (mm, up to {MAX_RADIUS_MM:g}; default 180)")
-    p.add_argument("--ri", type=radius, default=180.0, help=f"R_i (mm, up to {MAX_RADIUS_MM:g}; default 180)")
+    p.add_argument("--ra", type=radius, default=180.0, help=f"R_a (mm, {lo:g}..{hi:g}; default 180)")
+    p.add_argument("--ri", type=radius, default=180.0, help=f"R_i (mm, {lo:g}..{hi:g}; default 180)")
 
 
 def evaluate(args) -> dict:

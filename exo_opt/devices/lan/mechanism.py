@@ -60,12 +60,13 @@ Assumptions and deviations (each is tested in tests/test_lan*.py):
    motor displacements within the travel Table 2 prints for the ROM (D_p -23.67..39.33, D_y
    -24.57..40.82 mm: the stroke window, refused like a pose outside the ROM); and the statics only
    where the transmission is bounded: the largest output torque per newton of motor force, the
-   spectral norm of d(tau_p, tau_y)/d(F_p, F_y), is at most MAX_MOMENT_ARM_M = 1 m. Over the ROM it
-   is at most 0.31 m (at theta_p = -20, theta_y = 70 deg) and the longest link is 67 mm, so a larger
-   value is no lever of the mechanism but the divergence next to a singularity (tests/test_lan.py:
-   every reachable pose beyond it lies within 6 deg of one, the farthest where Types 5 and 8 meet
-   near theta_p = 83, theta_y = 85 deg): such a pose is refused with the nearest
-   singularity's type and distance, so "singular: no" never comes with a torque beyond 1 m x |F|.
+   spectral norm of d(tau_p, tau_y)/d(F_p, F_y), is at most MAX_MOMENT_ARM_M = 0.62 m, twice the
+   ROM's largest lever ROM_MAX_MOMENT_ARM_M = 0.31 m (at theta_p = -20, theta_y = 70 deg; the longest
+   link is 67 mm). A lever above twice anything the ROM asks for is no lever of the mechanism but the
+   divergence next to a singularity (tests/test_hostile_cli.py: every reachable pose beyond it lies
+   within 6 deg of one, e.g. theta_p = 75, theta_y = 87 deg: 0.85 m, 3 deg from Type 8): such a pose
+   is refused with the nearest singularity's type and distance, so "singular: no" never comes with a
+   torque beyond 0.62 m x |F|. (The earlier 1 m bound let 0.85 m, 3 deg from theta_y = 90, through.)
    Type 8 is the output-angle singularity of assumption 8 (theta_y = +-90 deg), at the exact
    distance 90 - |theta_y| deg.
 """
@@ -103,7 +104,8 @@ POT_TRAVEL_M = 12.70e-3  # Bourns 3048 datasheet, range code 5 (0.5 in), the pap
 SEA_TRAVEL_M = 0.5 * POT_TRAVEL_M  # |x_p|, |x_y|: the spring deflection the centred potentiometer reads
 MAX_MOTOR_FORCE_N = 10_000.0  # |F|: over ten times the strongest motor the seed names (Haydon size 23, 890 N)
 STROKE_WINDOW_MM = {"p": TABLE2_D_P_MM, "y": TABLE2_D_Y_MM}  # the motor travel Table 2 prints for the ROM
-MAX_MOMENT_ARM_M = 1.0  # |d tau / d F| (m) beyond which the statics of a pose are refused as singular
+ROM_MAX_MOMENT_ARM_M = 0.31  # the largest |d tau / d F| (m) over the ROM box (measured: tests/test_hostile_cli.py)
+MAX_MOMENT_ARM_M = 2.0 * ROM_MAX_MOMENT_ARM_M  # |d tau / d F| (m) beyond which a pose's statics are refused as singular
 
 
 @dataclass(frozen=True)
@@ -504,7 +506,7 @@ def check_transmission(design: LanDesign, st: LanState) -> NearestSingularity:
         raise InputError(
             f"pose (theta_p, theta_y) = ({np.degrees(st.theta_p):.6g}, {np.degrees(st.theta_y):.6g}) deg is {away} from the "
             f"{near.name} singularity: its output torque reaches {arm:.3g} N·m per N of motor force, beyond the "
-            f"{MAX_MOMENT_ARM_M:g} m bound of a non-singular pose (0.31 m over the ROM), so its statics are not "
+            f"{MAX_MOMENT_ARM_M:g} m bound of a non-singular pose (twice the ROM's largest, {ROM_MAX_MOMENT_ARM_M:g} m), so its statics are not "
             "meaningful; give a pose farther from the singularity", "theta_p", "theta_y")
     return ns
 
@@ -579,22 +581,26 @@ def solve_forward(design: LanDesign, D_p: float, D_y: float, x_p: float = 0.0, x
             raise InputError(f"{what} needs the other coupler branch of its slider-crank (past cos(theta3) = 0); give a "
                              "displacement nearer 0", *at_fault)
     both = f"motor displacements D_p = {D_p / MM:g} mm, D_y = {D_y / MM:g} mm"
+    if all(lo <= D / MM <= hi for D, (lo, hi) in ((D_p, TABLE2_D_P_MM), (D_y, TABLE2_D_Y_MM))):
+        # each inside its Table 2 travel (each motor's extremes over the ROM), yet not every pair in that box is a ROM pose
+        fix = (f"each lies within Table 2's travel (D_p {TABLE2_D_P_MM}, D_y {TABLE2_D_Y_MM} mm), but those are each "
+               "motor's extremes over the ROM and not every pair of them is reachable; give a pair a ROM pose reaches "
+               "(the inverse form --theta-p/--theta-y prints it)")
+    else:
+        fix = f"give displacements within Table 2's ranges D_p {TABLE2_D_P_MM}, D_y {TABLE2_D_Y_MM} mm"
     if not np.isfinite(st.theta7):
         raise InputError(f"pitch motor displacement D_p = {D_p / MM:g} mm drives the 4R past Type 4 or 5 (theta7 outside "
                          f"0..180 deg); give a displacement within Table 2's D_p range {TABLE2_D_P_MM} mm", "D_p")
     if not np.isfinite(st.theta_y):
         raise InputError(
-            f"{both} cannot close the 5R (beyond Type 1/3, theta5 would pass 0 or 180 deg); "
-            f"give displacements within Table 2's ranges D_p {TABLE2_D_P_MM}, D_y {TABLE2_D_Y_MM} mm", "D_y", "D_p")
+            f"{both} cannot close the 5R (beyond Type 1/3, theta5 would pass 0 or 180 deg); {fix}", "D_y", "D_p")
     if not abs(st.theta_y) < np.radians(THETA_Y_LIMIT_DEG):
         raise InputError(
             f"{both} give theta_y = {np.degrees(st.theta_y):.2f} deg, at or beyond +-90 deg where the "
-            "output angles (and eq. (17)'s 1/cos(theta_y)) are undefined; give displacements within Table 2's ranges",
-            "D_p", "D_y")
+            f"output angles (and eq. (17)'s 1/cos(theta_y)) are undefined; {fix}", "D_p", "D_y")
     if np.sign(st.theta4) != INVERSE_BRANCH:
         raise InputError(
-            f"{both} put the 5R on its other working mode (across the {SINGULARITY_NAMES[2]}); "
-            "give displacements within Table 2's ranges", "D_p", "D_y")
+            f"{both} put the 5R on its other working mode (across the {SINGULARITY_NAMES[2]}); {fix}", "D_p", "D_y")
     return st
 
 
