@@ -1,4 +1,6 @@
 """A timed motion's samples as CSV (`exo-opt torques ... --csv FILE`): one row per sample, units in the header.
+The first and last rows carry the one-sided acceleration (the limit from inside the motion: toppra's
+first / last interval value, not 0), as the JSON's "conventions" says.
 
 Columns: t_s, then per joint (in the plant's joint order) q, v, a and the joint effort, each named
 `<quantity>_<joint>_<unit>`: rad, rad_s, rad_s2, Nm for revolute joints; m, m_s, m_s2, N for

@@ -89,3 +89,32 @@ def slsqp_jacobian(fun: Callable[[np.ndarray], np.ndarray], fun_rows: Callable[[
         return approx_derivative(fun, x, method="2-point", abs_step=step, bounds=(lb, ub), **more)
 
     return jac
+
+
+def ceil_text(x: float, digits: int = 4) -> str:
+    """x printed to `digits` significant digits, rounded UP (toward +inf), so an advised minimum passes when fed back.
+
+    E.g. ceil_text(6.28318) = '6.284' (where '%.4g' gives 6.283, just short of the need).
+    """
+    import math
+
+    text = f"{x:.{digits}g}"
+    if not math.isfinite(x) or float(text) >= x:
+        return text
+    step = 10.0 ** (math.floor(math.log10(abs(x))) - digits + 1)  # one unit in the last printed digit
+    n = math.ceil(x / step)
+    while float(text := f"{n * step:.{digits}g}") < x:  # the product's round-off can land one unit short
+        n += 1
+    return text
+
+
+def distinct_text(value: float, limit: float, digits: int = 4, most: int = 12) -> str:
+    """value to `digits` significant digits, more where needed so it prints differently from `limit`.
+
+    A need just above a limit ('needs 1.0003 rad/s²' against a limit of 1) must not print as the limit.
+    """
+    for d in range(digits, most + 1):
+        text = f"{value:.{d}g}"
+        if text != f"{limit:.{d}g}":
+            return text
+    return f"{value:.{most}g}"

@@ -186,8 +186,9 @@ def test_cosine_and_minjerk_honour_acceleration_and_jerk_limits():
         timed(DESIGN, V1, Timing("cosine", None, 1.0))
     tm = timed(DESIGN, V1, Timing("cosine", None, 1.0), duration_s=3.2)
     assert np.max(tm.peaks.acceleration) <= 1.0
-    # minjerk, jerk 60 (π/2) / 8 = 11.78 rad/s³ -> limit 10 needs T >= 2 (11.78 / 10)^(1/3)
-    with pytest.raises(ExoOptError, match=r"minjerk timing: z4 needs 11\.78 rad/s³ .*at least 2\.112 s"):
+    # minjerk, jerk 60 (π/2) / 8 = 11.78 rad/s³ -> limit 10 needs T >= 2 (11.78 / 10)^(1/3) = 2.1123 s, advised
+    # rounded up at its printed digits (2.112 s would miss the limit)
+    with pytest.raises(ExoOptError, match=r"minjerk timing: z4 needs 11\.78 rad/s³ .*at least 2\.113 s"):
         timed(DESIGN, V1, Timing("minjerk", None, None, 10.0))
 
 
@@ -247,3 +248,55 @@ def test_cli_timing(cli):
     assert code == 0, err
     obj = json.loads(out)
     assert obj["timing"]["kind"] == "minjerk" and max(obj["peak_abs_acceleration"].values()) <= 2.0
+
+
+# ---------------------------------------------------------------- advice that passes when followed (hostile review)
+
+from hypothesis import HealthCheck, given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+
+ADVICE = r"lengthen the duration to at least ([0-9.e+]+) s"
+
+
+@settings(max_examples=10, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(law=st.sampled_from(["cosine", "minjerk"]), flag=st.sampled_from(["--max-vel", "--max-acc", "--max-jerk"]),
+       limit=st.floats(0.05, 1.5))
+def test_advised_duration_fed_back_is_accepted(cli, law, flag, limit):
+    """The printed minimum duration is rounded up at its printed digits, so following it passes (6.283 s did not)."""
+    import re
+
+    base = ["torques", "glowinski9", "--motion", "variant1", "--timing", law, flag, f"{limit:.6g}"]
+    code, out, err = cli(*base)
+    if code == 0:  # the default duration already keeps this limit
+        return
+    m = re.search(ADVICE, err)
+    assert code == 2 and m, err
+    code, out, err = cli(*base, "--duration", m.group(1), "--json")
+    assert code == 0, err
+
+
+@pytest.mark.parametrize("law,flag,limit,advised", [("cosine", "--max-vel", "0.5", "6.284"),
+                                                    ("minjerk", "--max-acc", "1", "3.012")])
+def test_advised_duration_is_rounded_up(cli, law, flag, limit, advised):
+    """pi·2 / 0.5 = 6.2832 s and sqrt(10/sqrt(3)·pi/2) = 3.0110 s: printed 6.284 and 3.012, not 6.283 / 3.011."""
+    code, out, err = cli("torques", "glowinski9", "--motion", "variant1", "--timing", law, flag, limit)
+    assert code == 2 and f"at least {advised} s" in err
+
+
+def test_need_just_above_the_limit_prints_apart_from_it(cli):
+    """T = 3.141 s against a 1 rad/s² limit: the cosine needs (pi/2)·(2 pi / 3.141²) = 1.0004 rad/s², not '1'."""
+    code, out, err = cli("torques", "glowinski9", "--motion", "variant1", "--max-acc", 1, "--duration", 3.141)
+    assert code == 2 and "needs 1.0004 rad/s²" in err, err
+
+
+def test_toppra_reports_its_first_interval_acceleration_at_t0(cli):
+    """toppra's s̈ is constant per interval: a(0+) is the first interval's, ±4 rad/s² here, not the 0 printed before."""
+    code, out, err = cli("torques", "glowinski9", "--motion", "variant1", "--timing", "toppra", "--max-acc", 4,
+                         "--samples", 5, "--json")
+    assert code == 0, err
+    r = json.loads(out)
+    a = np.asarray(r["a"])
+    peak = max(r["peak_abs_acceleration"].values())
+    assert 4.0 * (1 - 1e-5) < np.max(np.abs(a[0])) <= peak * (1 + 1e-9)  # the limit check saw this value
+    assert 4.0 * (1 - 1e-5) < np.max(np.abs(a[-1])) <= peak * (1 + 1e-9)
+    assert "one-sided" in r["conventions"]["a_at_ends"]

@@ -173,6 +173,8 @@ def run(args) -> int:
             "rms_tau": ts.by_joint(ts.rms_tau),
             "peak_abs_power": ts.by_joint(ts.peak_abs_power),
             "units": {"t": "s", "q": "rad", "v": "rad/s", "a": "rad/s^2", "tau": "N*m", "power": "W"},
+            "conventions": {"a_at_ends": "one-sided: a at t = 0 is the limit from t = 0+, at t = T from T-; toppra's "
+                                         "first / last interval's constant acceleration, tau from it"},
             "sdf": repo_relative(Path(design.spec(exo).file)),
             "files_written": [str(f) for f in written],
         })

@@ -28,7 +28,8 @@ from typing import Callable, Mapping
 import numpy as np
 
 from ..errors import ExoOptError
-from .profiles import TimedPath
+from ..numerics import ceil_text, distinct_text
+from .profiles import SHAPE_PEAKS, TimedPath
 
 REL_TOL = 1e-6
 ABS_TOL = 1e-9
@@ -226,25 +227,41 @@ class _Checker:
             msg = (f"{self.law} timing: {name} reaches {q[j]:.4g} {where}, beyond its {side} joint limit "
                    f"{bound:.4g}{hint}")
             ratio = 1.0 + abs(q[j] - bound)
-        elif kind == "envelope":
-            msg = (f"{self.law} timing: {name} needs {value:.4g} N·m {where}; "
+        need = distinct_text(value, limit)  # a need just above the limit must not print as the limit
+        if kind == "envelope":
+            msg = (f"{self.law} timing: {name} needs {need} N·m {where}; "
                    f"{L.envelope.describe(j, abs(v[j]))} is below it{hint}")
         elif kind == "drive_speed":
-            msg = (f"{self.law} timing: {name} needs {value:.4g} rad/s {where}; "
+            msg = (f"{self.law} timing: {name} needs {need} rad/s {where}; "
                    f"{L.envelope.describe_speed(j)} is below it{hint}")
         else:
-            msg = (f"{self.law} timing: {name} needs {value:.4g} {UNITS[kind]} {where}; "
-                   f"{L.limit_text(kind, j, limit)} is below it{self.scale_hint(kind, value, limit) or hint}")
+            msg = (f"{self.law} timing: {name} needs {need} {UNITS[kind]} {where}; "
+                   f"{L.limit_text(kind, j, limit)} is below it{self.scale_hint(kind) or hint}")
         if not kind.startswith("position"):
             ratio = value / limit if limit > 0 else np.inf
         self.violations.append(Violation(kind, j, float(ratio), msg))
 
-    def scale_hint(self, kind, value, limit) -> str:
-        """For fixed-shape laws (cosine, minjerk) the duration that meets a kinematic limit: T·(value/limit)^(1/k)."""
-        order = {"velocity": 1, "acceleration": 2, "jerk": 3}.get(kind)
-        if order is None or self.law not in ("cosine", "minjerk"):
+    def scale_hint(self, kind) -> str:
+        """For fixed-shape laws (cosine, minjerk) the shortest duration that meets every kinematic limit, rounded up."""
+        if kind not in ("velocity", "acceleration", "jerk") or self.law not in SHAPE_PEAKS:
             return ""
-        return f"; lengthen the duration to at least {self.path.duration * (value / limit) ** (1 / order):.4g} s"
+        return f"; lengthen the duration to at least {ceil_text(shape_min_duration(self.path, self.limits, self.law))} s"
+
+
+def shape_min_duration(path: TimedPath, limits: Limits, law: str) -> float:
+    """Shortest T (s) of a fixed-shape law (SHAPE_PEAKS) that keeps every joint's velocity, acceleration and jerk limit.
+
+    A shape's k-th derivative peaks at SHAPE_PEAKS[law][k-1]·|dq| / T^k (exact), so T >= (peak·|dq| / limit)^(1/k)
+    over every joint and k; the largest of them is the answer (the torque limits do not scale so simply).
+    """
+    dq = np.abs(np.asarray(path.q_end, float) - np.asarray(path.q_start, float))
+    need = 0.0
+    for k, lim in enumerate((limits.velocity, limits.acceleration, limits.jerk), start=1):
+        lim = np.broadcast_to(np.asarray(lim, float), dq.shape)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t = np.where(np.isfinite(lim) & (dq > 0), (SHAPE_PEAKS[law][k - 1] * dq / lim) ** (1.0 / k), 0.0)
+        need = max(need, float(np.max(t, initial=0.0)))
+    return need
 
 
 def static_violations(limits: Limits, tau: np.ndarray, hint: str = "") -> list[Violation]:

@@ -24,6 +24,7 @@ from typing import Callable
 import numpy as np
 
 from ..errors import ExoOptError
+from ..numerics import ceil_text, distinct_text
 
 MIN_SAMPLES = 3  # a rest-to-rest motion needs both ends and one interior sample
 MAX_SAMPLES = 200_000  # ~1.5 GB of float64 state at 7 joints is far beyond any report's need
@@ -78,7 +79,9 @@ class TimedPath:
         q, v, a = self.state(t)
         q[0], q[-1] = self.q_start, self.q_end
         v[[0, -1]] = 0.0
-        a[[0, -1]] = 0.0  # at rest: a law's one-sided end accelerations are checked by motion.limits
+        # a at t = 0 and t = T is the law's one-sided value from inside the motion (the right limit at 0, the left at
+        # T): zero for the smooth laws, the first / last interval's s̈ for toppra (piecewise constant s̈), which is
+        # what motion.limits checks there and what the torque at t = 0+ needs
         return Trajectory(t, q, v, a)
 
 
@@ -180,7 +183,7 @@ def cosine_profile(
         j = int(np.argmax(np.where(over, np.abs(peak) / cap, 0.0)))
         label = names[j] if names else f"joint {j}"
         raise ExoOptError(
-            f"peak velocity {abs(peak[j]):.3f} rad/s of {label} exceeds its {cap[j]:g} rad/s limit; "
-            f"lengthen the duration to at least {2 * abs(q1[j] - q0[j]) / cap[j]:.3f} s"
+            f"peak velocity {distinct_text(abs(peak[j]), cap[j])} rad/s of {label} exceeds its {cap[j]:g} rad/s limit; "
+            f"lengthen the duration to at least {ceil_text(float(np.max(np.where(cap > 0, 2 * np.abs(q1 - q0) / cap, 0.0))))} s"
         )
     return path.sample(samples)
