@@ -139,7 +139,7 @@ def refused(cli, *args):
     (("--timing", "toppra", "--max-acc", "5", "--max-jerk", "10"), "--max-jerk does not apply to --timing toppra"),
     (("--timing", "toppra", "--max-acc", "5", "--duration", "1"), "--duration applies to the cosine, minjerk and"),
     (("--timing", "cosine", "--corridor-deg", "5"), "corridor applies to --timing optimal only"),
-    (("--timing", "cosine", "--duration", "0.5"), "lengthen the duration to at least 1.047 s"),
+    (("--timing", "cosine", "--duration", "0.5"), "lengthen the duration to at least 1.048 s"),  # pi/3 = 1.0472, up
     (("--timing", "cosine", "--max-acc", "1"), "lengthen the duration to at least"),
     (("--max-tau", "z4=20"), "--max-tau does not apply to size"),
     (("--timing", "toppra", "--max-acc", "nan"), "--max-acc: 'nan' is not finite"),
