@@ -42,8 +42,11 @@ def parse_values(text: str, what: str) -> list[float]:
     bad = [v for v in values if not math.isfinite(v)]
     if bad:
         raise ExoOptError(f"{what}: {text!r}: {bad[0]} is not a finite number")
-    if len(set(values)) != len(values) or len(values) > MAX_AXIS_VALUES:
-        raise ExoOptError(f"{what}: {text!r}: give at most {MAX_AXIS_VALUES:,} distinct values (each once)")
+    repeated = sorted({v for v in values if values.count(v) > 1}) if len(values) <= MAX_AXIS_VALUES else []
+    if repeated:
+        raise ExoOptError(f"{what}: {text!r}: lists {repeated[0]:g} more than once; give each value once")
+    if len(values) > MAX_AXIS_VALUES:
+        raise ExoOptError(f"{what}: {text!r}: {len(values):,} values; give at most {MAX_AXIS_VALUES:,}")
     return values
 
 

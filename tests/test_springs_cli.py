@@ -49,3 +49,12 @@ def test_bad_input(cli, args, message):
     assert code != 0
     assert message in err
     assert "Traceback" not in err
+
+
+def test_duplicate_spring_names_in_a_catalog_are_refused_naming_the_row(cli, tmp_path):
+    """Two rows named 'S1' (other rates): a chosen 'S1' would be ambiguous; refused at the second row."""
+    f = tmp_path / "springs.csv"
+    f.write_text("name,rate_N_per_mm\nS1,0.5\nS2,1.0\nS1,2.0\n", encoding="utf-8")
+    code, out, err = cli("springs", "ntu4", "--subject", "male", "--payload", 1, "--catalog", f)
+    assert code == 2 and out == "" and len(err.strip().splitlines()) == 1, err
+    assert "row 4" in err and "'S1'" in err and "row 2" in err

@@ -97,7 +97,7 @@ def test_unreachable_and_malformed_schedulers_fail_within_seconds(cli, cfg, tmp_
     # an unroutable address times out, or (behind a transparent proxy) answers with bytes that are not
     # Dask's protocol (issue 12: an attempt to allocate 3 EiB): either way one line, within seconds
     for address, messages in ((f"tcp://127.0.0.1:{port}", ("cannot reach a scheduler",)),
-                              ("tcp://10.255.255.1:8786", ("cannot reach a scheduler", "no Dask scheduler answered")),
+                              ("tcp://10.255.255.1:8786", ("cannot reach a scheduler", "did not answer as a Dask scheduler")),
                               ("http://x", ("tcp://HOST:PORT",)), ("tcp://host:99999", ("tcp://HOST:PORT",))):
         t0 = time.monotonic()
         code, _, err = cli("sweep", cfg, "--out", tmp_path / "o", "--scheduler", address)

@@ -89,14 +89,15 @@ class Number:
     def describe(self) -> str:
         """'a finite number of mm in [-6.35, 6.35] (the SEA's travel)', for messages and tests."""
         kind = ("a whole number" if self.whole else "a finite number") + (f" of {self.unit}" if self.unit else "")
+        fmt = (lambda x: f"{int(x):,}") if self.whole else (lambda x: f"{x:,g}")  # 2**32 - 1 in full
         if self.lo is None and self.hi is None:
             rng = ""
         elif self.hi is None:
-            rng = f" {'>' if self.lo_open else '>='} {self.lo:,g}"
+            rng = f" {'>' if self.lo_open else '>='} {fmt(self.lo)}"
         elif self.lo is None:
-            rng = f" {'<' if self.hi_open else '<='} {self.hi:,g}"
+            rng = f" {'<' if self.hi_open else '<='} {fmt(self.hi)}"
         else:
-            rng = f" in {'(' if self.lo_open else '['}{self.lo:,g}, {self.hi:,g}{')' if self.hi_open else ']'}"
+            rng = f" in {'(' if self.lo_open else '['}{fmt(self.lo)}, {fmt(self.hi)}{')' if self.hi_open else ']'}"
         return kind + rng + (f" ({self.why})" if self.why else "")
 
     def __call__(self, text: str):

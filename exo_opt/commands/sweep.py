@@ -17,6 +17,7 @@ from pathlib import Path
 from ..errors import ExoOptError
 
 LOADER = "exo_opt.commands.common:design_argument"  # built-in names or design files, on every worker
+ALL_FAILED = 1  # exit status of a config sweep whose every point failed (bad input files are refused before: 2)
 _LEGACY = ("motion", "motion_file", "body_mass_kg", "height_m", "no_exo", "samples", "backend")
 
 
@@ -126,13 +127,23 @@ def config_sweep(args) -> int:
                "errors": outcome.finished - ok, "ran": st.done, "kept_from_earlier_run": outcome.skipped,
                "seconds": st.seconds, "points_per_s": rate, "mode": st.mode, "workers": st.workers,
                "results": str(out / "results.csv")}
+    # every point failed: no result at all, so not a success (exit 1, README "Sweeps"); some failed: exit 0, counted
+    all_failed = outcome.complete and len(plan.points) > 0 and ok == 0
+    if all_failed:
+        summary["first_error"] = next(r["error"] for r in outcome.rows if r["status"] == "error")
     if args.json:
         print_json(summary)
-        return 0
+        return ALL_FAILED if all_failed else 0
+    if all_failed:
+        print(f"exo-opt sweep: all {len(plan.points)} points failed; first error: {summary['first_error']} "
+              f"(every row's error is in {out / 'results.csv'})", file=sys.stderr)
+        return ALL_FAILED
     where = {"inline": "in this process", "pool": f"{st.workers} local workers",
              "dask": f"{st.workers} Dask workers"}[st.mode]
+    failed = (f"{summary['errors']} failed: see the error column of results.csv" if summary["errors"]
+              else "0 failed")
     print(f"sweep {plan.task.name} on {Path(plan.model).name}: {len(plan.points)} points ({ok} ok, "
-          f"{summary['errors']} error); ran {st.done} in {st.seconds:.1f} s"
+          f"{failed}); ran {st.done} in {st.seconds:.1f} s"
           + (f" ({rate:.1f} points/s, {where})" if rate else f" ({where})")
           + (f", {outcome.skipped} kept from the earlier run" if outcome.skipped else ""))
     print(f"results: {out / 'results.csv'}; summary: {out / 'summary.md'}")
@@ -163,12 +174,16 @@ def population(args) -> int:
 
     unused = [f for f, v in (("--out", args.out), ("--resume", args.resume)) if v]
     if unused:
-        raise ExoOptError(f"{' and '.join(unused)} apply to a sweep config (CONFIG.toml with a [sweep] table); the "
+        raise ExoOptError(f"{' and '.join(unused)} {'apply' if len(unused) > 1 else 'applies'} to a sweep config (CONFIG.toml with a [sweep] table); the "
                           "population form prints its table (use --json to keep it)")
     design = design_argument(args.target)
     backend = args.backend or "process"
     if args.scheduler and backend != "dask":
         raise ExoOptError("--scheduler is a Dask address; add --backend dask")
+    if args.workers is not None and backend != "process":
+        raise ExoOptError(f"--workers {args.workers} sizes a local process pool; --backend {backend} "
+                          f"{'runs in this process' if backend == 'serial' else 'uses the cluster workers'}: drop "
+                          "--workers or use --backend process")
     if backend == "dask" and not args.scheduler:
         raise ExoOptError("--backend dask runs on a Dask cluster: give its address, --scheduler tcp://HOST:PORT")
     if args.motion_file:

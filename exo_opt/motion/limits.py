@@ -258,7 +258,7 @@ def shape_min_duration(path: TimedPath, limits: Limits, law: str) -> float:
     need = 0.0
     for k, lim in enumerate((limits.velocity, limits.acceleration, limits.jerk), start=1):
         lim = np.broadcast_to(np.asarray(lim, float), dq.shape)
-        with np.errstate(divide="ignore", invalid="ignore"):
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):  # a tiny limit: inf, said as such
             t = np.where(np.isfinite(lim) & (dq > 0), (SHAPE_PEAKS[law][k - 1] * dq / lim) ** (1.0 / k), 0.0)
         need = max(need, float(np.max(t, initial=0.0)))
     return need

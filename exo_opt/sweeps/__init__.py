@@ -97,8 +97,29 @@ def make_plan(cfg: SweepConfig, tasks: Mapping[str, Task], loader: str | None = 
         state.check(set(cfg.names))
     except ExoOptError as exc:
         raise ExoOptError(f"sweep config {cfg.path}: {exc}") from None
+    check_files(cfg, state, pts)
     return SweepPlan(cfg, task, model, used_loader, cfg.names, tuple(state.columns), tuple(pts),
                      tuple(getattr(state, "headline", ())))
+
+
+def check_files(cfg: SweepConfig, state, pts) -> None:
+    """Load every file a config names (catalog, motion file, ...) once, before any point runs.
+
+    A bad file would fail every point that uses it with the same message: the config is refused with
+    that message instead. The task's state loads (and caches) a file with `load_file(name, path)`.
+    """
+    load = getattr(state, "load_file", None)
+    for p in state.parameters:
+        if p.kind != "path":
+            continue
+        for f in dict.fromkeys(pt[p.name] for pt in pts if pt.get(p.name) is not None):
+            if load is None:
+                raise TypeError(f"task {cfg.task}: its state takes a file parameter {p.name} but has no load_file")
+            try:
+                load(p.name, f)
+            except ExoOptError as exc:
+                named = f"{p.name}" if str(f) in str(exc) else f"{p.name} = {f}"  # the file's message names it
+                raise ExoOptError(f"sweep config {cfg.path}: {named}: {exc}") from None
 
 
 def run_sweep(plan: SweepPlan, out_dir: str | Path | None = None, workers: int | None = None,

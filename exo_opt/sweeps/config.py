@@ -162,6 +162,9 @@ def _axis(path, key: str, value: Any) -> list:
         if num > 1 and start == stop:
             fail(path, where, f"start = stop = {start!r} with num = {num}: every value would be the same")
         values = [float(x) for x in np.linspace(float(start), float(stop), num)]
+        if len(set(values)) != len(values):
+            fail(path, where, f"the range {start!r}..{stop!r} in {num} steps repeats a value (steps below the float "
+                              "resolution); give fewer values or a wider range")
         if isinstance(start, int) and isinstance(stop, int) and all(v.is_integer() for v in values):
             values = [int(v) for v in values]  # an integer range stays integer (e.g. seeds, starts)
         return values

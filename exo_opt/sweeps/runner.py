@@ -535,8 +535,12 @@ def connect(address: str):
     try:
         client = Client(address if "://" in address else f"tcp://{address}", timeout=f"{2 * CONNECT_TIMEOUT_S:g}s")
     except (Exception, MemoryError) as exc:  # noqa: BLE001 - a non-Dask service there, a handshake timeout, ...
-        raise ExoOptError(f"--scheduler {address}: no Dask scheduler answered there ({type(exc).__name__}); "
-                          "check the address and port") from None
+        # the TCP connection opened above, so something listens there; a MemoryError or a decoding error is its
+        # non-Dask reply read as a Dask frame length (e.g. a proxy's HTTP answer)
+        why = (f"no Dask handshake within {2 * CONNECT_TIMEOUT_S:g} s" if isinstance(exc, OSError)
+               else "its reply is not Dask's protocol: another service or a proxy on that port?")
+        raise ExoOptError(f"--scheduler {address}: the address did not answer as a Dask scheduler ({why}); check the "
+                          "address and port of the scheduler (`dask scheduler` prints it)") from None
     finally:
         quiet.setLevel(level)
     return client

@@ -34,6 +34,11 @@ from ..errors import ExoOptError
 KINDS = ("float", "int", "str", "bool", "path")
 
 
+def _bound_text(x: float, whole: bool) -> str:
+    """A range end as printed: a whole-number bound in full (2**32 - 1 = 4294967295, not 4.29497e+09)."""
+    return f"{int(x)}" if whole and float(x).is_integer() else f"{x:g}"
+
+
 @dataclass(frozen=True)
 class Param:
     """A task parameter: name = the CLI option with its unit as suffix (`--payload` -> payload_kg)."""
@@ -50,8 +55,8 @@ class Param:
     def describe(self) -> str:
         """The type and range, for error messages and `exo-opt sweep --list-tasks`."""
         if self.kind in ("float", "int"):
-            lo = "-inf" if self.lo is None else f"{self.lo:g}"
-            hi = "inf" if self.hi is None else f"{self.hi:g}"
+            lo = "-inf" if self.lo is None else _bound_text(self.lo, self.kind == "int")
+            hi = "inf" if self.hi is None else _bound_text(self.hi, self.kind == "int")
             return f"{'a whole number' if self.kind == 'int' else 'a number'} in {'(' if self.lo_open else '['}{lo}, {hi}]"
         if self.choices:
             return "one of " + ", ".join(repr(c) for c in self.choices)

@@ -40,7 +40,7 @@ SUBJECT_PARAMS = (
 TIMING_PARAMS = (
     Param("duration_s", "float", "motion time of the cosine / minjerk / optimal timings, s", lo=_tm.MIN_DURATION_S,
           hi=_tm.MAX_DURATION_S),
-    Param("timing", "str", "timing law (default: the motion's own)", choices=("cosine", "toppra", "ruckig", "optimal")),
+    Param("timing", "str", "timing law (default: the motion's own)", choices=_tm.TIMINGS),  # every law `torques` takes
     Param("max_vel_rad_s", "float", "joint speed limit, rad/s", lo=0.0, hi=_tm.MAX_VELOCITY_RAD_S, lo_open=True),
     Param("max_acc_rad_s2", "float", "joint acceleration limit, rad/s^2 (toppra, ruckig)", lo=0.0,
           hi=_tm.MAX_ACCELERATION_RAD_S2, lo_open=True),
@@ -80,6 +80,13 @@ class DesignState:
         self._motion_files: dict = {}
 
     # ---------------------------------------------------------- shared helpers
+    def load_file(self, name: str, path: str) -> None:
+        """Load (and cache) a file parameter's file once before the sweep runs (exo_opt.sweeps.check_files)."""
+        if name == "motion_file":
+            self.motion({"motion_file": path})
+        else:
+            raise TypeError(f"no loader for file parameter {name}")
+
     def check(self, names: set[str]) -> None:
         """Parameter combinations refused before the sweep runs."""
         if "subject" in names and names & {"body_mass_kg", "height_m"}:
@@ -342,6 +349,14 @@ class SizeState(DesignState):
             Param("max_diameter_mm", "float", "largest drive diameter, mm (only drives whose catalog rows give it pass)",
                   lo=0.0, hi=1e5, lo_open=True),
             _samples(401), *SUBJECT_PARAMS)
+
+    def load_file(self, name: str, path: str) -> None:
+        if name == "catalog":
+            from ..actuators.catalog import load_catalog
+
+            load_catalog(Path(path))  # every row checked (the points' drive sets load it again, with their options)
+        else:
+            super().load_file(name, path)
 
     def check(self, names: set[str]) -> None:
         super().check(names)

@@ -45,6 +45,7 @@ def load_catalog(path: Path | str = DEFAULT_CATALOG) -> tuple[CatalogSpring, ...
     if not rows or "rate_N_per_mm" not in rows[0] or "name" not in rows[0]:
         raise ExoOptError(f"spring catalog {path}: needs a header with columns name,rate_N_per_mm")
     out = []
+    seen: dict[str, int] = {}
     for n, row in enumerate(rows, 2):
         try:
             rate = float(row["rate_N_per_mm"])
@@ -56,6 +57,10 @@ def load_catalog(path: Path | str = DEFAULT_CATALOG) -> tuple[CatalogSpring, ...
         name = (row["name"] or "").strip()
         if not name:
             raise ExoOptError(f"spring catalog {path}, row {n}: name is empty; give each spring a name")
+        if name in seen:  # a chosen spring is reported by name: two rows of one name would be ambiguous
+            raise ExoOptError(f"spring catalog {path}, row {n}: name {name!r} is already the name of row {seen[name]}; "
+                              "give each spring its own name")
+        seen[name] = n
         out.append(CatalogSpring(name, 1000 * rate, row.get("source", "") or ""))
     return tuple(out)
 

@@ -52,6 +52,12 @@ class SpringsState:
     def check(self, names: set[str]) -> None:
         pass
 
+    def load_file(self, name: str, path: str) -> None:
+        """The spring catalog, loaded once before the sweep runs (exo_opt.sweeps.check_files)."""
+        if name != "catalog":
+            raise TypeError(f"no loader for file parameter {name}")
+        self.catalog(path)
+
     def catalog(self, path):
         from .spring_catalog import load_catalog
 
