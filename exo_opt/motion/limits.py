@@ -245,7 +245,12 @@ class _Checker:
         """For fixed-shape laws (cosine, minjerk) the shortest duration that meets every kinematic limit, rounded up."""
         if kind not in ("velocity", "acceleration", "jerk") or self.law not in SHAPE_PEAKS:
             return ""
-        return f"; lengthen the duration to at least {ceil_text(shape_min_duration(self.path, self.limits, self.law))} s"
+        from .timing import MAX_DURATION_S  # advice beyond the laws' longest duration cannot be followed
+
+        need = shape_min_duration(self.path, self.limits, self.law)
+        if not (np.isfinite(need) and need <= MAX_DURATION_S):
+            return "; no duration of this law meets it (the limit is too small for the motion): raise the limit"
+        return f"; lengthen the duration to at least {ceil_text(need)} s"
 
 
 def shape_min_duration(path: TimedPath, limits: Limits, law: str) -> float:
