@@ -252,8 +252,10 @@ def read_toml(path: Path, what: str) -> dict:
     path = Path(path)
     try:
         return tomllib.loads(path.read_text(encoding="utf-8"))
-    except (FileNotFoundError, IsADirectoryError, NotADirectoryError):
-        raise ExoOptError(f"{what} {path} does not exist (or is a folder); give the path of a TOML file") from None
+    except IsADirectoryError:
+        raise ExoOptError(f"{what} {path} is a folder; give the path of a TOML file") from None
+    except (FileNotFoundError, NotADirectoryError):
+        raise ExoOptError(f"{what} {path} does not exist; give the path of a TOML file") from None
     except PermissionError:
         raise ExoOptError(f"{what} {path} cannot be read (permission denied)") from None
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
@@ -367,6 +369,8 @@ def parse_design(data: Mapping[str, Any], path: Path) -> ParsedDesign:
 
 def _model_file(r: _Reader, path: Path, name: str, key: str) -> str:
     f = (path.parent / name).resolve()
+    if f.is_dir():
+        r.fail(key, f"{name!r} is a folder ({f}); give the path of an SDF or URDF file, relative to the design file")
     if not f.is_file():
         r.fail(key, f"{name!r} does not exist (looked for {f}); paths are relative to the design file")
     return str(f)
@@ -557,8 +561,12 @@ def resolve_motion(r: _Reader, m: Mapping[str, Any], plant: Plant, labels: Mappi
                       m["source"], shown["start"], shown["end"])
 
 
-def motion_from_file(path: str | Path, design: Design) -> MotionSpec:
-    """A motion from a JSON or TOML file with the keys of one [[motions]] table (name defaults to the file stem)."""
+def motion_from_file(path: str | Path, design: Design, duration_s: float | None = None) -> MotionSpec:
+    """A motion from a JSON or TOML file with the keys of one [[motions]] table (name defaults to the file stem).
+
+    duration_s (s, e.g. the command line's --duration, already checked there) stands in for a duration_s the
+    file does not give; the file's own duration_s is read and checked either way.
+    """
     from .files import read_json
 
     path = Path(path)
@@ -567,4 +575,9 @@ def motion_from_file(path: str | Path, design: Design) -> MotionSpec:
     if not isinstance(data, dict):
         r.fail("top level", "must be an object with end_deg (and start_deg, duration_s)")
     data = {"name": path.stem, **data}
+    if duration_s is not None and "duration_s" not in data and data.get("timing", "cosine") not in ("toppra", "ruckig"):
+        data["duration_s"] = duration_s
+    if "duration_s" not in data and data.get("timing", "cosine") not in ("toppra", "ruckig"):
+        r.fail("duration_s", "is required (a number, s) by the cosine, minjerk and optimal timings: add duration_s "
+                             "to the file (or give --duration S where the command takes it)")
     return resolve_motion(r, parse_motion(r, data, "motion"), design.plant(), design.labels)

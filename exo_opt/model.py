@@ -11,6 +11,10 @@ welded is refused.
 from __future__ import annotations
 
 import functools
+import logging
+import math
+import xml.etree.ElementTree as ET
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -96,12 +100,16 @@ def load_plant(spec: ModelSpec) -> Plant:
     from pydrake.math import RigidTransform
     from pydrake.multibody.plant import MultibodyPlant
     path = Path(spec.file)
+    if path.is_dir():
+        raise ExoOptError(f"model file {path} is a folder; give the path of an SDF or URDF file")
     if not path.is_file():
         raise ExoOptError(f"model file {path} does not exist; give the path of an SDF or URDF file")
     if path.suffix.lower() not in (".sdf", ".urdf", ".xml"):
         raise ExoOptError(f"model file {path}: expected an .sdf or .urdf file")
+    check_joint_limits(path)  # Drake aborts the process (SystemExit) on a NaN or swapped limit
     plant = MultibodyPlant(time_step=0.0)
     _parse(plant, spec, path)
+    check_welds(plant, spec.weld, path)
     for frame in spec.weld:
         plant.WeldFrames(plant.world_frame(), _frame(plant, frame, path), RigidTransform())
     for added in spec.added:
@@ -111,8 +119,13 @@ def load_plant(spec: ModelSpec) -> Plant:
     _add_missing_actuators(plant)
     if spec.gravity_m_s2 is not None:
         plant.mutable_gravity_field().set_gravity_vector(np.asarray(spec.gravity_m_s2, dtype=float))
-    plant.Finalize()
+    try:
+        plant.Finalize()
+    except RuntimeError as exc:  # a structure check_welds does not foresee
+        raise ExoOptError(f"model file {path}: Drake refuses its bodies and joints: "
+                          f"{str(exc).strip().splitlines()[0]}; check [model] weld and the file's joints") from None
     check_bodies(plant, path)
+    check_frames(plant, path)
     floating = sorted(plant.get_body(b).name() for b in plant.GetFloatingBaseBodies())
     if floating:
         raise ExoOptError(f"model file {path}: body {floating[0]!r} has a floating base; weld it to the world "
@@ -141,6 +154,10 @@ def load_plant(spec: ModelSpec) -> Plant:
 
 MAX_BODY_MASS_KG = 500.0  # a body (or part, drive, payload) heavier than this on an arm is a unit slip
 MAX_COM_OFFSET_M = 2.0  # a body's centre of mass farther than this from its frame is a unit slip (mm read as m)
+# A joint's frame (or a welded body's frame) farther than this from the frame of the body it sits on is a unit
+# slip, not a wearable device: the whole device spans less than a human arm span (< 2.5 m). Far frames also
+# ruin the torques silently: a 1e12 m offset cancels catastrophically in double precision (N·m out by 7x).
+MAX_FRAME_OFFSET_M = 10.0
 _INERTIA_WORDS = ("inertia", "mass")  # strict-parse errors that mean a non-physical body, not a mere warning
 
 
@@ -173,16 +190,171 @@ def _parse(plant, spec: ModelSpec, path: Path) -> None:
     scratch = MultibodyPlant(time_step=0.0)  # kept alive while its parser runs
     strict = _parser(scratch, spec, path)
     strict.SetStrictParsing()
+    with drake_errors_quiet():
+        try:
+            strict.AddModels(str(path))
+        except Exception as exc:
+            if any(word in str(exc).lower() for word in _INERTIA_WORDS):
+                raise ExoOptError(f"model file {path}: a body's inertia is not physical: {first_line(exc)}; fix its "
+                                  "<inertial> (mass > 0 where it has a rotational inertia)") from None
+        try:
+            _parser(plant, spec, path).AddModels(str(path))
+        except Exception as exc:  # Drake reports parse errors as RuntimeError with the parser's text
+            raise ExoOptError(f"model file {path} could not be parsed: {first_line(exc)}") from None
+
+
+class _DropErrors(logging.Filter):
+    def filter(self, record: logging.LogRecord) -> bool:
+        return record.levelno < logging.ERROR
+
+
+@contextmanager
+def drake_errors_quiet():
+    """Keep Drake's ERROR log lines (SDFormat's C++ text) off the terminal while parsing: each parse error
+    also arrives as an exception, which the caller turns into one message naming the file."""
+    log = logging.getLogger("drake")
+    quiet = _DropErrors()
+    log.addFilter(quiet)
     try:
-        strict.AddModels(str(path))
-    except Exception as exc:
-        if any(word in str(exc).lower() for word in _INERTIA_WORDS):
-            raise ExoOptError(f"model file {path}: a body's inertia is not physical: {first_line(exc)}; fix its "
-                              "<inertial> (mass > 0 where it has a rotational inertia)") from None
+        yield
+    finally:
+        log.removeFilter(quiet)
+
+
+def _xml_root(path: Path):
+    """The root element of a model file, or None where it is not well-formed XML (Drake then says why)."""
     try:
-        _parser(plant, spec, path).AddModels(str(path))
-    except Exception as exc:  # Drake reports parse errors as RuntimeError with the parser's text
-        raise ExoOptError(f"model file {path} could not be parsed: {first_line(exc)}") from None
+        return ET.parse(path).getroot()
+    except (ET.ParseError, OSError, ValueError):
+        return None
+
+
+def _limit_value(text) -> float | None:
+    try:
+        return None if text is None else float(str(text).strip())
+    except ValueError:
+        return None  # not a number: Drake's parser refuses it with its own message
+
+
+def check_joint_limits(path: Path) -> None:
+    """Refuse a model file joint whose position limits are NaN or swapped, before Drake sees them.
+
+    Drake checks lower <= upper with a C++ assertion that ends the process (SystemExit with C++ text), and
+    lets a NaN limit through to that assertion. URDF: <limit lower= upper=>; SDF: <axis>/<axis2>
+    <limit><lower>/<upper>. Unlimited (-inf lower, +inf upper) is allowed. Units as in the file: rad for
+    revolute joints, m for prismatic.
+    """
+    root = _xml_root(path)
+    if root is None:
+        return
+    entries = []  # (joint name, unit, lower text, upper text)
+    for joint in root.iter("joint"):
+        kind = joint.get("type", "")
+        unit = "m" if kind == "prismatic" else "rad"
+        if root.tag == "robot":  # URDF: absent attributes are 0
+            if kind in ("revolute", "prismatic"):
+                for limit in joint.findall("limit"):
+                    entries.append((joint.get("name"), unit, limit.get("lower", "0"), limit.get("upper", "0")))
+        elif kind in ("revolute", "prismatic", "universal", "revolute2"):
+            for axis in (*joint.findall("axis"), *joint.findall("axis2")):
+                for limit in axis.findall("limit"):
+                    entries.append((joint.get("name"), unit, limit.findtext("lower"), limit.findtext("upper")))
+    for name, unit, lo_text, hi_text in entries:
+        lo, hi = _limit_value(lo_text), _limit_value(hi_text)
+        where = f"model file {path}: joint {name!r}"
+        for side, x in (("lower", lo), ("upper", hi)):
+            if x is not None and math.isnan(x):
+                raise ExoOptError(f"{where}: {side} limit {x} is not finite; give a number of {unit}")
+        if lo is not None and lo == math.inf or hi is not None and hi == -math.inf:
+            raise ExoOptError(f"{where}: limits [{lo:g}, {hi:g}] {unit} leave no position; give finite limits")
+        if lo is not None and hi is not None and lo > hi:
+            raise ExoOptError(f"{where}: lower limit {lo:.4g} {unit} above upper {hi:.4g} {unit}; swap them "
+                              "(lower <= upper)")
+
+
+def unresolved_meshes(spec: ModelSpec) -> tuple[str, ...]:
+    """One line per mesh of the model file (visual or collision) whose file or package:// / model:// URI does not
+    resolve. Plants for dynamics never load geometry, so only `exo-opt animate` (which does) would refuse them."""
+    from pydrake.multibody.plant import MultibodyPlant
+
+    path = Path(spec.file)
+    root = _xml_root(path)
+    if root is None:
+        return ()
+    scratch = MultibodyPlant(time_step=0.0)
+    packages = _parser(scratch, spec, path).package_map()
+    uris = [m.get("filename") for m in root.iter("mesh") if m.get("filename") is not None]  # URDF
+    uris += [m.findtext("uri") for m in root.iter("mesh") if m.findtext("uri") is not None]  # SDF
+    problems = []
+    for uri in dict.fromkeys(u.strip() for u in uris):
+        if "://" in uri:
+            try:
+                packages.ResolveUrl(uri)
+                continue
+            except RuntimeError as exc:
+                why = str(exc).strip().splitlines()[0].removeprefix("error: ")
+        elif (path.parent / uri).is_file():
+            continue
+        else:
+            why = f"no file {path.parent / uri}"
+        problems.append(f"model file {path}: mesh {uri!r} cannot be resolved ({why}); `exo-opt animate` will refuse "
+                        "the model: fix the path, or add its package to [model] packages = { name = \"folder\" }")
+    return tuple(problems)
+
+
+def check_welds(plant, weld: tuple[str, ...], path: Path) -> None:
+    """Refuse a [model] weld entry whose body the model's joints already join to the world or to a body an
+    earlier entry welds: the weld would close a loop, which Drake refuses at Finalize with a traceback."""
+    from pydrake.multibody.tree import JointIndex
+
+    parent = list(range(plant.num_bodies()))
+
+    def root(i: int) -> int:
+        while parent[i] != i:
+            parent[i] = parent[parent[i]]
+            i = parent[i]
+        return i
+
+    for k in range(plant.num_joints()):
+        joint = plant.get_joint(JointIndex(k))
+        parent[root(int(joint.parent_body().index()))] = root(int(joint.child_body().index()))
+    welded = {root(0): None}  # tree root -> the weld entry that grounds it (None: the model file itself)
+    for name in weld:
+        body = _frame(plant, name, path).body()
+        r = root(int(body.index()))
+        if r in welded:
+            how = ("the model file's own joints already join it to the world" if welded[r] is None else
+                   f"the model's joints already join it to {welded[r]!r}, an earlier weld entry")
+            raise ExoOptError(f"model file {path}: [model] weld {name!r}: {how}, so welding body {body.name()!r} "
+                              f"would close a loop; weld one body per chain (its root): remove {name!r} from weld")
+        welded[r] = name
+
+
+def check_frames(plant, path: Path) -> None:
+    """Refuse a joint frame (or weld) placed non-finitely or farther than MAX_FRAME_OFFSET_M from its body.
+
+    Every body's pose follows from its inboard joint's two fixed frames (on the parent body and on the
+    child body) and the joint's position, so bounding both frames bounds every body's pose relative to
+    its parent in the loaded plant, the model file's poses and [model] weld frames included.
+    """
+    from pydrake.multibody.tree import JointIndex
+
+    for k in range(plant.num_joints()):
+        joint = plant.get_joint(JointIndex(k))
+        for side, frame, body in (("parent", joint.frame_on_parent(), joint.parent_body()),
+                                  ("child", joint.frame_on_child(), joint.child_body())):
+            X = frame.GetFixedPoseInBodyFrame()
+            p = np.asarray(X.translation(), float)
+            finite = bool(np.all(np.isfinite(X.GetAsMatrix4())))
+            scale = float(np.max(np.abs(p))) if finite else math.inf
+            distance = scale * float(np.linalg.norm(p / scale)) if 0.0 < scale < math.inf else scale  # no overflow
+            if distance <= MAX_FRAME_OFFSET_M:
+                continue
+            shown = "[" + ", ".join(f"{x:.4g}" for x in p) + "]"
+            what = "is not finite" if not finite else f"is {distance:.3g} m from it"
+            raise ExoOptError(f"model file {path}: joint {joint.name()!r}: its frame on {side} body {body.name()!r} "
+                              f"(offset {shown} m) {what}; a wearable device's frames lie within "
+                              f"{MAX_FRAME_OFFSET_M:g} m of their body: check the pose's units (m, not mm)")
 
 
 def check_bodies(plant, path: Path) -> None:
@@ -199,8 +371,38 @@ def check_bodies(plant, path: Path) -> None:
         if not (np.all(np.isfinite(com)) and np.linalg.norm(com) <= MAX_COM_OFFSET_M):
             raise ExoOptError(f"{where}: centre of mass {com.tolist()} m is more than {MAX_COM_OFFSET_M:g} m from "
                               "its frame; check its units (m, not mm)")
-        if not M.IsPhysicallyValid():
-            raise ExoOptError(f"{where}: its inertia is not physically valid (Drake's SpatialInertia.IsPhysicallyValid)")
+        problem = rigid_body_problem(M)
+        if problem:
+            raise ExoOptError(f"{where}: not a physically valid rigid body: {problem}; fix its <inertia>")
+
+
+def rigid_body_problem(M) -> str | None:
+    """What makes a Drake SpatialInertia (about the body origin) no rigid body, or None if it is one.
+
+    Drake's SpatialInertia.IsPhysicallyValid decides first. It shifts the inertia back to the centre of
+    mass and applies the triangle inequality with a tolerance scaled by the central moments, so a valid
+    body far from its frame is refused by rounding: 500 kg at 0.9 m gives moments of 405 kg·m² about the
+    origin, and a thin plate (Ixx + Iyy = Izz, 0.003 kg·m²) at the boundary of the inequality then fails
+    by 1e-13 kg·m². Where Drake says no, the central moments are checked here with the tolerance scaled
+    by the moments about the origin (the rounding of the shift); what fails is named.
+    """
+    if M.IsPhysicallyValid():
+        return None
+    m, c = float(M.get_mass()), np.asarray(M.get_com(), float)
+    if not (np.isfinite(m) and m >= 0 and np.all(np.isfinite(c))):
+        return f"mass {m:g} kg at {c.tolist()} m"
+    I_origin = M.CalcRotationalInertia().CopyToFullMatrix3()
+    if not np.all(np.isfinite(I_origin)):
+        return "its inertia is not finite"
+    I_central = I_origin - m * (float(c @ c) * np.eye(3) - np.outer(c, c))
+    tol = 1e-12 * max(1e-12, float(np.max(np.abs(I_origin))))
+    a, b, big = sorted(np.linalg.eigvalsh(0.5 * (I_central + I_central.T)))
+    if a < -tol:
+        return f"principal moment {a:.4g} kg·m² about the centre of mass is negative"
+    if big > a + b + tol:
+        return (f"principal moments {a:.4g}, {b:.4g}, {big:.4g} kg·m² about the centre of mass violate the "
+                "triangle inequality (the largest must not exceed the sum of the other two)")
+    return None
 
 
 def _add_missing_actuators(plant) -> None:

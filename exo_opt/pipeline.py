@@ -17,7 +17,8 @@ import numpy as np
 from .design import Design, MotionSpec
 from .dynamics import TorqueSeries, gravity_torques, inverse_dynamics
 from .errors import ExoOptError
-from .model import MAX_BODY_MASS_KG, MAX_COM_OFFSET_M, Plant, body_names, check_spatial_inertia, point_mass
+from .model import (MAX_BODY_MASS_KG, MAX_COM_OFFSET_M, Plant, body_names, check_spatial_inertia, point_mass,
+                    rigid_body_problem)
 from .motion.profiles import MAX_SAMPLES, MIN_SAMPLES, Trajectory, check_samples  # noqa: F401 (re-exported)
 from .motion.timing import TimedMotion, Timing, timed_motion
 
@@ -36,15 +37,37 @@ class MotionSetup:
 
 
 def endpoints(plant: Plant, motion: MotionSpec) -> tuple[np.ndarray, np.ndarray]:
-    """Start and end joint vectors: the joints the motion names, the others at their default positions."""
+    """Start and end joint vectors: the joints the motion names, the others at their default positions.
+
+    Both poses are checked against the model's joint limits here, the one place every command (torques,
+    size, sweep, animate, design check) takes them from; the message is in the design's units.
+    """
     q0, q1 = plant.default_q.copy(), plant.default_q.copy()
     for side, q in (("start", q0), ("end", q1)):
-        for joint, x in getattr(motion, side).items():
+        named = getattr(motion, side)
+        for joint, x in named.items():
             if joint not in plant.joint_names:
                 raise ExoOptError(f"motion {motion.name}: joint {joint!r} is not in this model; joints: "
                                   f"{', '.join(plant.joint_names)}")
             q[plant.joint_index(joint)] = x
+        for k, joint in enumerate(plant.joint_names):
+            if plant.lower[k] - 1e-9 <= q[k] <= plant.upper[k] + 1e-9:
+                continue
+            scale, unit = (1e3, "mm") if plant.joint_kinds[k] == "prismatic" else (180.0 / np.pi, "deg")
+            why = f"{side}_{unit}" if joint in named else "its default position: the motion does not name it"
+            raise ExoOptError(f"motion {motion.name}: the {side} pose puts {joint} at {q[k] * scale:.4g} {unit} ({why}), "
+                              f"outside its limits [{plant.lower[k] * scale:.4g}, {plant.upper[k] * scale:.4g}] "
+                              f"{unit} in the model; give {joint} in {side}_{unit} within them")
     return q0, q1
+
+
+def check_finite_torques(joints, tau: np.ndarray, what: str) -> None:
+    """Refuse torques that are not finite numbers (a model Drake cannot evaluate in double precision)."""
+    bad = ~np.all(np.isfinite(np.atleast_2d(tau)), axis=0)
+    if np.any(bad):
+        joint = joints[int(np.argmax(bad))]
+        raise ExoOptError(f"{what}: the torque at joint {joint} is not a finite number; check the model file's "
+                          "poses, masses and inertias (units: m, kg, kg·m²)")
 
 
 def velocity_limits(design: Design, plant: Plant, timing: Timing) -> np.ndarray:
@@ -162,9 +185,12 @@ def timed_torques(design: Design, motion: MotionSpec, timing: Timing | None = No
             raise ExoOptError("drive masses apply to the model with the exoskeleton, not --no-exo")
         set_drive_masses(design, plant.plant, context, drive_masses)
     tm = timed(design, motion, timing, samples, duration_s, exo, context, drives)
+    for tau in (tm.tau, tm.peaks.torque):  # the output samples and the dense check's peaks
+        if tau is not None:
+            check_finite_torques(plant.joint_names, tau, f"motion {motion.name}")
     traj = tm.trajectory
     ts = TorqueSeries(plant.joint_names, traj.t, traj.q, traj.v, traj.a, tm.tau, tm.tau * traj.v)
-    check_passive(design, ts, motion.name)
+    check_passive(design, ts, f"motion {motion.name}")
     return TimedTorques(ts, tm)
 
 
@@ -210,7 +236,9 @@ def check_passive(design: Design, ts: TorqueSeries, what: str) -> None:
 def static_torques(design: Design, q: np.ndarray, exo: bool = True, context=None) -> np.ndarray:
     """Joint torques (N·m) that hold the design still at each pose q (N, nv)."""
     plant = design.plant(exo)
-    return gravity_torques(plant.plant, context if context is not None else plant.new_context(), q)
+    tau = gravity_torques(plant.plant, context if context is not None else plant.new_context(), q)
+    check_finite_torques(plant.joint_names, tau, f"design {design.name}: static torques")
+    return tau
 
 
 # ---------------------------------------------------------------- parameters in the Context
@@ -248,10 +276,15 @@ def load_parts_file(path: Path) -> dict:
     return data
 
 
+# The lightest part an override may name: 1 mg, a thousandth of the lightest screw on a device (~1 g). Below it
+# a mass is a unit slip or an attempt at "no body" (1e-300 kg), and its inertia ratios lose all precision.
+MIN_PART_MASS_KG = 1e-6
+
+
 def apply_part_overrides(plant, context, overrides: Mapping, source: str = "parts file") -> None:
     """Set mass / CoM / inertia of named bodies in the Context after checking they are physical.
 
-    mass_kg: (0, 500] kg; com_m: within MAX_COM_OFFSET_M of the body frame; inertia_kg_m2: 3 principal
+    mass_kg: [MIN_PART_MASS_KG, 500] kg; com_m: within MAX_COM_OFFSET_M of the body frame; inertia_kg_m2: 3 principal
     moments or a 3x3 matrix about the CoM (kg·m²), a physically valid rotational inertia.
     """
     from pydrake.multibody.tree import RotationalInertia, SpatialInertia
@@ -263,8 +296,8 @@ def apply_part_overrides(plant, context, overrides: Mapping, source: str = "part
             raise ExoOptError(f"{source}: part {part!r} takes an object with mass_kg, com_m and/or inertia_kg_m2")
         body = plant.GetBodyByName(part)
         default = body.default_spatial_inertia()
-        mass = _number(spec.get("mass_kg", default.get_mass()), f"{source}: part {part!r} mass_kg", 0.0, MAX_BODY_MASS_KG,
-                       "kg", open_lo=True)
+        mass = _number(spec.get("mass_kg", default.get_mass()), f"{source}: part {part!r} mass_kg", MIN_PART_MASS_KG,
+                       MAX_BODY_MASS_KG, "kg")
         com = _vector(spec.get("com_m", list(default.get_com())), f"{source}: part {part!r} com_m", 3,
                       MAX_COM_OFFSET_M, "m")
         if "inertia_kg_m2" in spec:
@@ -278,9 +311,10 @@ def apply_part_overrides(plant, context, overrides: Mapping, source: str = "part
         check_spatial_inertia(f"{source}: part {part!r}", mass, com, I)
         spatial = SpatialInertia.MakeFromCentralInertia(
             mass, com, RotationalInertia(I[0, 0], I[1, 1], I[2, 2], I[0, 1], I[0, 2], I[1, 2]))
-        if not spatial.IsPhysicallyValid():
-            raise ExoOptError(f"{source}: part {part!r}: mass {mass} kg with inertia {I.tolist()} is not a physically "
-                              "valid rigid body")
+        problem = rigid_body_problem(spatial)
+        if problem:
+            raise ExoOptError(f"{source}: part {part!r}: mass {mass:g} kg at CoM {com.tolist()} m is not a physically "
+                              f"valid rigid body: {problem}; fix its inertia_kg_m2")
         body.SetSpatialInertiaInBodyFrame(context, spatial)
 
 

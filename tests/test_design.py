@@ -295,7 +295,8 @@ def test_adding_a_device_is_one_folder_and_one_registry_line():
     ('{"hand": {"com_m": [NaN, 0, 0]}}', "NaN is not a number"),
     ('{"hand": {"mass_kg": Infinity}}', "Infinity is not a number"),
     ('{"hand": {"mass_kg": true}}', "is not a number of kg"),
-    ('{"hand": {"mass_kg": 0}}', "outside (0, 500] kg"),
+    ('{"hand": {"mass_kg": 0}}', "outside [1e-06, 500] kg"),
+    ('{"hand": {"mass_kg": 1e-300}}', "outside [1e-06, 500] kg"),
     ('{"hand": {"com_m": [1000, 0, 0]}}', "outside [-2, 2] m"),
     ('[' * 100000, "not valid JSON"),
 ])

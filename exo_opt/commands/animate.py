@@ -101,7 +101,7 @@ def resolve(args):
     who = f"{design.name}{'' if exo else ' (arm alone)'}"
     if args.trajectory is not None:
         return (*files, f"{who}: {args.trajectory.name}", read_trajectory(args.trajectory))
-    motion = motion_argument(design, args.motion, args.motion_file)
+    motion = motion_argument(design, args.motion, args.motion_file, args.duration)
     timing = timing_from_args(args, design, motion)
     traj = motion_trajectory(design, motion, timing, 201 if args.samples is None else args.samples, args.duration, exo)
     kind = (timing or motion.timing or Timing()).kind  # as the pipeline picks it

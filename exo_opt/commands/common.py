@@ -32,18 +32,25 @@ def design_argument(text: str):
     builtin = builtin_designs()
     if text in builtin:
         return load_design(builtin[text])
+    if not text.strip():
+        raise ExoOptError(f"model: the name is empty; give a design file (DESIGN.toml) or a built-in design: "
+                          f"{', '.join(sorted(builtin))} (see `exo-opt models`)")
     path = Path(text)
+    if path.is_dir():
+        raise ExoOptError(f"model {text!r} is a folder; give a design file (DESIGN.toml) in it or a built-in design: "
+                          f"{', '.join(sorted(builtin))}")
     if path.suffix.lower() == ".toml" or path.exists():
         return load_design(path)
     raise ExoOptError(f"unknown model {text!r}: give a design file (DESIGN.toml) or a built-in design: "
                       f"{', '.join(sorted(builtin))} (see `exo-opt models`)")
 
 
-def motion_argument(design, name: str | None, file):
-    """The motion named on the command line (--motion NAME) or read from --motion-file FILE."""
+def motion_argument(design, name: str | None, file, duration_s: float | None = None):
+    """The motion named on the command line (--motion NAME) or read from --motion-file FILE (--duration
+    `duration_s` stands in for a duration_s the file leaves out)."""
     from ..design import motion_from_file
 
-    return design.motion(name) if name else motion_from_file(file, design)
+    return design.motion(name) if name else motion_from_file(file, design, duration_s)
 
 
 def parse_joint_values(text: str, design, what: str, unit: str, hi: float = math.inf) -> dict[str, float]:

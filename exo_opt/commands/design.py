@@ -18,9 +18,10 @@ def design_summary(design) -> dict:
     """The facts `design check` prints: joints, bodies, actuators, masses, static torques at the motions' ends."""
     import numpy as np
 
-    from ..model import body_names
+    from ..model import body_names, unresolved_meshes
+    from ..motion.timing import Timing
     from ..paths import repo_relative
-    from ..pipeline import endpoints, static_torques
+    from ..pipeline import endpoints, static_torques, timed_torques
 
     model = design.plant()
     plant = model.plant
@@ -34,11 +35,18 @@ def design_summary(design) -> dict:
         joints.append({"joint": j, "type": model.joint_kinds[k], "unit": unit,
                        "lower": float(model.lower[k] * scale), "upper": float(model.upper[k] * scale),
                        "actuator": a.label if a else None})
-    statics = {}
+    statics, checked = {}, {}
     for m in design.motions:
         _, q1 = endpoints(model, m)
         tau = static_torques(design, q1[None, :], context=context)[0]
         statics[m.name] = {j: float(t) for j, t in zip(model.joint_names, tau)}
+        # the checks `exo-opt torques` runs (limits, timing law, passive joints, finite torques): refused here too
+        timed = timed_torques(design, m)
+        checked[m.name] = {"timing": (m.timing or Timing()).kind, "duration_s": float(timed.series.t[-1]),
+                           "peak_abs_tau_Nm": timed.series.by_joint(timed.motion.peaks.torque)}
+    warnings = [*unresolved_meshes(design.model)]
+    if design.model_without_exo is not None:
+        warnings += unresolved_meshes(design.model_without_exo)
     return {
         "model": design.name, "design": repo_relative(design.path), "model_file": repo_relative(design.model.file),
         "joints": joints, "bodies_kg": bodies, "total_mass_kg": float(sum(bodies.values())),
@@ -50,6 +58,8 @@ def design_summary(design) -> dict:
         "payload": None if design.payload is None else {"body": design.payload.body, "mass_kg": design.payload.mass_kg,
                                                         "offset_m": list(design.payload.offset_m)},
         "static_torque_at_end_Nm": statics,
+        "motions_checked": checked,
+        "warnings": warnings,
         "gravity_m_s2": [float(g) for g in plant.gravity_field().gravity_vector()],
     }
 
@@ -58,8 +68,12 @@ def run(args) -> int:
     from ..report import text_table
     from .common import design_argument, print_json
 
+    import sys
+
     design = design_argument(args.model)
     s = design_summary(design)
+    for w in s["warnings"]:
+        print(f"exo-opt design check: warning: {w}", file=sys.stderr)
     if args.json:
         print_json(s)
         return 0
@@ -76,6 +90,9 @@ def run(args) -> int:
         print(text_table(["actuator", "joint", "drive body", "site", "drive kg"],
                          [(a["label"], a["joint"], a["drive_body"], a["site"], a["drive_mass_kg"])
                           for a in s["actuators"]], 3))
+    if s["motions_checked"]:
+        print("\nmotions timed and checked as `exo-opt torques` runs them: " + ", ".join(
+            f"{name} ({c['timing']}, {c['duration_s']:.3g} s)" for name, c in s["motions_checked"].items()))
     for name, tau in s["static_torque_at_end_Nm"].items():
         print(f"\nstatic torque holding the end pose of {name} (N·m):")
         print(text_table(["joint", "N·m"], list(tau.items()), 3))

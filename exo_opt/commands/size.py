@@ -270,7 +270,7 @@ def run(args) -> int:
     design = design_argument(args.model)
     options = joint_options(args, design)
     if args.motion_file:
-        motions = [motion_from_file(f, design) for f in args.motion_file]
+        motions = [motion_from_file(f, design, args.duration) for f in args.motion_file]
     elif args.motions is not None:
         motions = [design.motion(n) for n in parse_csv_list(args.motions, "--motions")]
     else:

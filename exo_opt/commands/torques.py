@@ -131,7 +131,7 @@ def run(args) -> int:
 
     check_outputs(args)  # --plot / --csv paths before any computing
     design = design_argument(args.model)
-    motion = motion_argument(design, args.motion, args.motion_file)
+    motion = motion_argument(design, args.motion, args.motion_file, args.duration)
     overrides = load_parts_file(args.parts_file) if args.parts_file else None
     drives = load_drives_file(args.drives, design) if args.drives else None
     exo = not args.no_exo
