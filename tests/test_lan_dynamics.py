@@ -116,6 +116,8 @@ def test_misaligned_aligned_case_and_virtual_work():
 @pytest.mark.parametrize("call,msg", [
     (lambda: ad.arm_params(-1.0, 0.135), "--arm-mass"),
     (lambda: ad.arm_params(0.0, 0.135), "--arm-mass"),
+    (lambda: ad.arm_params(2.2250738585e-313, 0.135), "--arm-mass"),  # denormal: Drake could not take its inertia
+    (lambda: ad.arm_params(2.44, 1e-9), "--arm-com"),
     (lambda: ad.arm_params(float("nan"), 0.135), "--arm-mass"),
     (lambda: ad.arm_params(2.44, 1000.0), "--arm-com"),
     (lambda: ad.arm_params(2.44, float("inf")), "--arm-com"),

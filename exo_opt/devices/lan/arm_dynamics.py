@@ -40,6 +40,8 @@ from . import mechanism as lan
 SEED = lan.SEED
 G = 9.81  # m/s^2
 MAX_ARM_MASS_KG = 20.0  # an upper arm (with cuff) heavier than this is not a human arm
+MIN_ARM_MASS_KG = 0.1  # lighter than any arm or dummy (Sect. 5.3's dummy: 1.86 kg); below it, a unit slip (g for kg)
+MIN_ARM_COM_M = 0.01  # a CoM within 10 mm of the shoulder centre is no arm (Sect. 5.1: 135 mm)
 MAX_ARM_COM_M = 0.5  # the CoM lies on the upper arm: well inside half a metre of the shoulder
 SEA_STIFFNESS_N_PER_M = 33e3  # Sect. 2.2: measured 33 N/mm
 MOTOR_MASS_KG = 18.19  # Sect. 5.1: reflected rotor mass M_m of the Haydon size 14
@@ -81,12 +83,12 @@ def arm_params(mass_kg, com_m, gyration_m=0.0, name: str = "arm") -> ArmParams:
     m = _finite_number("--arm-mass", mass_kg)
     r = _finite_number("--arm-com", com_m)
     k = _finite_number("--arm-gyration", gyration_m)
-    if not 0.0 < m <= MAX_ARM_MASS_KG:
-        raise ExoOptError(f"--arm-mass {m:g} kg is not an upper arm's mass; give a mass in (0, {MAX_ARM_MASS_KG:g}] kg "
-                          "(Sect. 5.1: 2.44 kg)")
-    if not 0.0 < r <= MAX_ARM_COM_M:
-        raise ExoOptError(f"--arm-com {r * 1e3:g} mm: the CoM must lie on the upper arm, in (0, {MAX_ARM_COM_M * 1e3:g}] mm "
-                          "from the shoulder centre (Sect. 5.1: 135 mm)")
+    if not MIN_ARM_MASS_KG <= m <= MAX_ARM_MASS_KG:
+        raise ExoOptError(f"--arm-mass {m:g} kg is not an upper arm's mass; give a mass in [{MIN_ARM_MASS_KG:g}, "
+                          f"{MAX_ARM_MASS_KG:g}] kg (Sect. 5.1: 2.44 kg)")
+    if not MIN_ARM_COM_M <= r <= MAX_ARM_COM_M:
+        raise ExoOptError(f"--arm-com {r * 1e3:g} mm: the CoM must lie on the upper arm, in [{MIN_ARM_COM_M * 1e3:g}, "
+                          f"{MAX_ARM_COM_M * 1e3:g}] mm from the shoulder centre (Sect. 5.1: 135 mm)")
     if not 0.0 <= k <= MAX_ARM_COM_M:
         raise ExoOptError(f"--arm-gyration {k * 1e3:g} mm: give a radius of gyration in [0, {MAX_ARM_COM_M * 1e3:g}] mm (0 = point mass)")
     return ArmParams(name, m, r, k)

@@ -16,13 +16,13 @@ GRID_STEP_DEG = (0.1, 10.0)  # finer than 0.1 deg is ~10^6 poses; coarser than 1
 
 def add_arguments(p) -> None:
     from ...commands.common import Number, angle_deg
-    from .arm_dynamics import MAX_ARM_COM_M, MAX_ARM_MASS_KG
+    from .arm_dynamics import MAX_ARM_COM_M, MAX_ARM_MASS_KG, MIN_ARM_COM_M, MIN_ARM_MASS_KG
 
     com_mm = MAX_ARM_COM_M * 1e3
-    p.add_argument("--arm-mass", type=Number(0.0, MAX_ARM_MASS_KG, "kg", lo_open=True), required=True,
-                   help=f"upper-arm mass m (kg, up to {MAX_ARM_MASS_KG:g}); Sect. 5.1: 2.44")
-    p.add_argument("--arm-com", type=Number(0.0, com_mm, "mm", lo_open=True), required=True,
-                   help=f"shoulder centre -> arm CoM r (mm, up to {com_mm:g}); Sect. 5.1: 135")
+    p.add_argument("--arm-mass", type=Number(MIN_ARM_MASS_KG, MAX_ARM_MASS_KG, "kg"), required=True,
+                   help=f"upper-arm mass m (kg, {MIN_ARM_MASS_KG:g}..{MAX_ARM_MASS_KG:g}); Sect. 5.1: 2.44")
+    p.add_argument("--arm-com", type=Number(MIN_ARM_COM_M * 1e3, com_mm, "mm"), required=True,
+                   help=f"shoulder centre -> arm CoM r (mm, {MIN_ARM_COM_M * 1e3:g}..{com_mm:g}); Sect. 5.1: 135")
     p.add_argument("--arm-gyration", type=Number(0.0, com_mm, "mm"), default=0.0,
                    help=f"transverse radius of gyration about the CoM (mm, 0..{com_mm:g}; default 0 = point mass)")
     p.add_argument("--grid-step", type=Number(*GRID_STEP_DEG, "deg"), default=1.0,
