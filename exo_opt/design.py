@@ -59,13 +59,13 @@ the keys that say so.
 from __future__ import annotations
 
 import math
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Mapping
 
 
 from .errors import ExoOptError
+from .files import read_toml
 from .model import MAX_BODY_MASS_KG, AddedBody, ModelSpec, Plant, body_names, load_plant
 from .motion import timing as tm
 from .motion.timing import TIMINGS, Timing
@@ -245,19 +245,6 @@ class _Reader:
         if len(set(value)) != len(value):
             self.fail(f"{where}.{key}", f"lists a name twice: {value!r}")
         return tuple(value)
-
-
-def read_toml(path: Path, what: str) -> dict:
-    """Parse a TOML file; ExoOptError naming `what` and the path if it is missing or malformed."""
-    path = Path(path)
-    try:
-        return tomllib.loads(path.read_text(encoding="utf-8"))
-    except (FileNotFoundError, IsADirectoryError, NotADirectoryError):
-        raise ExoOptError(f"{what} {path} does not exist (or is a folder); give the path of a TOML file") from None
-    except PermissionError:
-        raise ExoOptError(f"{what} {path} cannot be read (permission denied)") from None
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
-        raise ExoOptError(f"{what} {path} is not valid TOML ({exc}); fix the file syntax") from None
 
 
 def load_design(path: str | Path) -> Design:

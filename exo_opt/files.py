@@ -1,4 +1,5 @@
-"""Reading user files with one clear error per failure (missing, unreadable, malformed)."""
+"""User files: reading them with one clear error per failure (a folder, missing, unreadable, malformed), and
+writing outputs: paths really tried before computing, every file written atomically, all of a command or none."""
 
 from __future__ import annotations
 
@@ -25,34 +26,51 @@ def _no_constants(name: str):
     raise _JsonRefusal(f"{name} is not a number JSON allows; give a finite number")
 
 
-def read_json(path: Path, what: str) -> Any:
-    """Parse a JSON file; ExoOptError naming `what` and the path if it is missing or malformed.
+def check_input_file(path: Path, what: str, hint: str = "") -> Path:
+    """`path` as a Path naming an existing file; ExoOptError saying it is a folder, or missing, otherwise."""
+    path = Path(path)
+    if path.is_dir():
+        raise ExoOptError(f"{what} {path} is a folder; give a file{f' ({hint})' if hint else ''}")
+    if not path.is_file():
+        raise ExoOptError(f"{what} {path} does not exist{'; ' + hint if hint else ''}")
+    return path
+
+
+def read_bytes(path: Path, what: str, hint: str = "") -> bytes:
+    """The bytes of a user's input file; ExoOptError naming `what` and the path if it is a folder, missing or unreadable."""
+    path = check_input_file(path, what, hint)
+    try:
+        return path.read_bytes()
+    except PermissionError:
+        raise ExoOptError(f"{what} {path} cannot be read (permission denied)") from None
+    except OSError as exc:  # vanished since the check, a device that refuses reads, ...
+        raise ExoOptError(f"{what} {path} cannot be read ({exc.strerror or exc}){'; ' + hint if hint else ''}") from None
+
+
+def read_json(path: Path, what: str, hint: str = "give the path of a JSON file") -> Any:
+    """Parse a JSON file; ExoOptError naming `what` and the path if it is a folder, missing or malformed.
 
     Strict JSON: a key given twice in one object and the non-standard NaN / Infinity literals that
     Python's parser would accept are refused (they would otherwise pass silently as data).
     """
     path = Path(path)
+    data = read_bytes(path, what, hint)
     try:
-        return json.loads(path.read_text(), object_pairs_hook=_no_duplicates, parse_constant=_no_constants)
-    except (FileNotFoundError, IsADirectoryError, NotADirectoryError):
-        raise ExoOptError(f"{what} {path} does not exist (or is a folder); give the path of a JSON file") from None
-    except PermissionError:
-        raise ExoOptError(f"{what} {path} cannot be read (permission denied)") from None
+        return json.loads(data.decode("utf-8"), object_pairs_hook=_no_duplicates, parse_constant=_no_constants)
     except _JsonRefusal as exc:
         raise ExoOptError(f"{what} {path}: {exc}") from None
     except (json.JSONDecodeError, UnicodeDecodeError, RecursionError) as exc:
         raise ExoOptError(f"{what} {path} is not valid JSON ({exc})") from None
 
 
-def read_toml(path: Path, what: str, hint: str = "") -> dict:
-    """Parse a TOML file; ExoOptError naming `what` and the path if it is missing or malformed."""
+def read_toml(path: Path, what: str, hint: str = "give the path of a TOML file") -> dict:
+    """Parse a TOML file; ExoOptError naming `what` and the path if it is a folder, missing or malformed."""
     import tomllib
 
     path = Path(path)
-    if not path.is_file():
-        raise ExoOptError(f"{what} {path} does not exist{'; ' + hint if hint else ''}")
+    data = read_bytes(path, what, hint)
     try:
-        return tomllib.loads(path.read_text(encoding="utf-8"))
+        return tomllib.loads(data.decode("utf-8"))
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
         raise ExoOptError(f"{what} {path}: not valid TOML ({exc}); fix the file syntax") from None
 
@@ -92,20 +110,44 @@ def dumps_toml(doc: dict, header: str = "") -> str:
     return "\n".join(lines).lstrip("\n") + "\n"
 
 
-def check_output_path(path: Path, what: str) -> Path:
-    """`path` as a Path whose folder exists and is writable; ExoOptError otherwise (call before computing)."""
+def check_output_path(path: Path, what: str, suffixes: tuple[str, ...] = ()) -> Path:
+    """`path` as a Path a file can really be written to; ExoOptError otherwise (call before computing).
+
+    The folder must exist and take a new file: one is created and removed there (os.access says
+    yes for root in /proc and /sys, where no file can be made). `suffixes` (e.g. (".csv",)): the
+    name must end in one of them (case-insensitive), so a typo cannot overwrite README.md.
+    """
     import os
 
     path = Path(path)
     folder = path.parent if str(path.parent) else Path(".")
     if path.is_dir():
         raise ExoOptError(f"{what} {path} is a folder; give a file name")
+    if suffixes and path.suffix.lower() not in suffixes:
+        raise ExoOptError(f"{what} {path}: give a file name ending in {', '.join(suffixes)}")
     if not folder.is_dir():
         state = "is a file, not a folder" if folder.exists() else "does not exist; create it first"
         raise ExoOptError(f"{what} {path}: folder {folder} {state}")
-    if not os.access(folder, os.W_OK | os.X_OK) or (path.exists() and not os.access(path, os.W_OK)):
+    if path.exists() and not os.access(path, os.W_OK):
         raise ExoOptError(f"{what} {path} is not writable; choose another path")
+    check_folder_writable(folder, f"{what} {path}")
     return path
+
+
+def check_folder_writable(folder: Path, what: str) -> Path:
+    """Create and remove a temporary file in `folder`; ExoOptError naming `what` if that fails."""
+    import os
+    import tempfile
+
+    folder = Path(folder)
+    try:
+        fd, tmp = tempfile.mkstemp(dir=folder, prefix=".exo-opt-check-", suffix=".tmp")
+    except OSError as exc:
+        raise ExoOptError(f"{what}: cannot create a file in folder {folder} ({exc.strerror or exc}); "
+                          "choose another path") from None
+    os.close(fd)
+    Path(tmp).unlink(missing_ok=True)
+    return folder
 
 
 def write_text_atomic(path: Path, text: str) -> Path:
@@ -115,19 +157,53 @@ def write_text_atomic(path: Path, text: str) -> Path:
 
 def write_bytes_atomic(path: Path, data: bytes) -> Path:
     """Write `data` to a temporary file beside `path`, then rename: readers never see half a file."""
+    return write_files_atomic([(path, data)])[0]
+
+
+def write_files_atomic(files) -> list[Path]:
+    """Write every (path, bytes) of `files`, all or none: each goes to a temporary file beside its path
+    first, and only when all are staged does each take its path's place (one rename each).
+
+    A failure to write (disk full, a folder gone read-only since the check) removes every temporary
+    file and raises ExoOptError naming the path, so one command's outputs are never half written.
+    """
+    import os
+
+    staged: list[tuple[str, Path]] = []
+    done: list[str] = []
+    path = None
+    try:
+        for path, data in files:
+            path = Path(path)
+            staged.append((_stage(path, data), path))
+        for tmp, path in staged:
+            os.replace(tmp, path)
+            done.append(str(path))
+    except OSError as exc:
+        for tmp, _ in staged:
+            Path(tmp).unlink(missing_ok=True)
+        kept = f"only {', '.join(done)} written" if done else "nothing written"
+        raise ExoOptError(f"cannot write {path} ({exc.strerror or exc}); {kept}; choose another path") from None
+    except BaseException:
+        for tmp, _ in staged:
+            Path(tmp).unlink(missing_ok=True)
+        raise
+    return [p for _, p in staged]
+
+
+def _stage(path: Path, data: bytes) -> str:
+    """A temporary file beside `path` holding `data` (the permissions a plain open() would give); its name."""
     import os
     import tempfile
 
-    path = Path(path)
     fd, tmp = tempfile.mkstemp(dir=path.parent if str(path.parent) else ".", prefix=f".{path.name}.", suffix=".tmp")
     try:
         with os.fdopen(fd, "wb") as f:
             f.write(data)
         umask = os.umask(0)
         os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)  # the permissions a plain open() would give
-        os.replace(tmp, path)
+        os.chmod(tmp, 0o666 & ~umask)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
-    return path
+    return tmp

@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from .errors import ExoOptError
+from .files import check_input_file
 
 SUPPORTED_JOINTS = ("revolute", "prismatic")
 
@@ -96,8 +97,7 @@ def load_plant(spec: ModelSpec) -> Plant:
     from pydrake.math import RigidTransform
     from pydrake.multibody.plant import MultibodyPlant
     path = Path(spec.file)
-    if not path.is_file():
-        raise ExoOptError(f"model file {path} does not exist; give the path of an SDF or URDF file")
+    check_input_file(path, "model file", "give the path of an SDF or URDF file")
     if path.suffix.lower() not in (".sdf", ".urdf", ".xml"):
         raise ExoOptError(f"model file {path}: expected an .sdf or .urdf file")
     plant = MultibodyPlant(time_step=0.0)

@@ -42,7 +42,9 @@ from typing import Sequence, Union
 import numpy as np
 
 from .errors import ExoOptError
-from .files import check_output_path, write_text_atomic
+from .files import check_input_file, check_output_path, write_text_atomic
+from .motion.profiles import MAX_SAMPLES
+from .motion.timing import MAX_DURATION_S, MIN_DURATION_S
 
 # Drawing scale (dimensionless or SI; the only numbers not taken from the model)
 DRAW_LINK_RADIUS_FRACTION = 0.03  # link capsule radius / the model's longest joint-to-joint segment
@@ -56,6 +58,8 @@ VIEW_DIRECTION = (0.6, -1.0, 0.45)  # default camera direction from the scene ce
 # Frames of the animation
 MAX_SAMPLE_FPS = 120.0  # uniform samples up to this rate become one frame each
 RESAMPLE_FPS = 60.0  # otherwise the motion is resampled (linear in q) at about this rate
+# a trajectory's span: the timing laws' duration range; its samples no closer than the finest timed motion's
+MIN_SAMPLE_SPACING_S = MIN_DURATION_S / MAX_SAMPLES  # 5 ns: MAX_SAMPLES samples over the shortest motion
 MAX_FRAMES = 36_000  # 10 min at 60 fps; more is refused (the file would grow past ~100 MB)
 
 POSITION_TOL_M = 1e-6  # shorter segments are not drawn; a marker this close to a CoM replaces its sphere
@@ -225,7 +229,8 @@ def design_markers(design, exo: bool = True) -> tuple[Marker, ...]:
 # ---------------------------------------------------------------- input checks and frames
 
 def check_trajectory(joint_names: Sequence[str], t, q) -> tuple[tuple[str, ...], np.ndarray, np.ndarray]:
-    """(names, t (N,), q (N, n)) as floats; ExoOptError on a shape, NaN/inf, or time not increasing."""
+    """(names, t (N,), q (N, n)) as floats; ExoOptError on a shape, NaN/inf, time not increasing, a span
+    outside the timing laws' [MIN_DURATION_S, MAX_DURATION_S] or samples closer than MIN_SAMPLE_SPACING_S."""
     names = tuple(str(n) for n in joint_names)
     if len(set(names)) != len(names):
         raise ExoOptError(f"joint names {list(names)} repeat a joint; name each joint once")
@@ -245,6 +250,16 @@ def check_trajectory(joint_names: Sequence[str], t, q) -> tuple[tuple[str, ...],
     if t.size > 1 and not np.all(np.diff(t) > 0):
         k = int(np.argmin(np.diff(t)))
         raise ExoOptError(f"trajectory times must increase strictly: t[{k}] = {t[k]:g} s, t[{k + 1}] = {t[k + 1]:g} s")
+    if t.size > 1:
+        duration = float(t[-1] - t[0])
+        if not MIN_DURATION_S <= duration <= MAX_DURATION_S:
+            raise ExoOptError(f"trajectory spans {duration:g} s (t = {t[0]:g} .. {t[-1]:g} s): give a motion of "
+                              f"{MIN_DURATION_S:g} s to {MAX_DURATION_S:g} s, the timing laws' duration range")
+        k = int(np.argmin(np.diff(t)))
+        if not t[k + 1] - t[k] >= MIN_SAMPLE_SPACING_S:
+            raise ExoOptError(f"trajectory samples t[{k}] = {t[k]:.17g} s and t[{k + 1}] = {t[k + 1]:.17g} s are "
+                              f"{t[k + 1] - t[k]:g} s apart: give samples at least {MIN_SAMPLE_SPACING_S:g} s apart "
+                              f"({MAX_SAMPLES:,} samples over {MIN_DURATION_S:g} s)")
     return names, t, q
 
 
@@ -765,8 +780,7 @@ def playback_clips_html(model_file, weld, joint_names: Sequence[str], clips: Seq
     holding its last pose `hold_s` s, and the caption lists when each starts.
     """
     model_file = Path(model_file)
-    if not model_file.is_file():
-        raise ExoOptError(f"model file {model_file} does not exist; give the path of an SDF or URDF file")
+    check_input_file(model_file, "model file", "give the path of an SDF or URDF file")
     visuals = check_visuals(visuals)
     d = _vec3(view_direction, "view direction")
     if np.linalg.norm(d) == 0:

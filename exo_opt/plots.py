@@ -29,28 +29,29 @@ OFF_SCALE_FACTOR = 1.5  # a limit beyond the data by more than this x the data's
 
 
 def check_figure_path(path, option: str = "--plot") -> Path:
-    """The figure path checked before any computing: writable folder, a .png / .svg / .pdf name."""
+    """The figure path checked before any computing: a folder a file can be written to, a .png / .svg / .pdf name."""
     from .files import check_output_path
 
-    out = check_output_path(Path(path), option)
-    if out.suffix.lower() not in FIGURE_SUFFIXES:
-        raise ExoOptError(f"{option} {out}: give a file name ending in {', '.join(FIGURE_SUFFIXES)}")
-    return out
+    return check_output_path(Path(path), option, FIGURE_SUFFIXES)
+
+
+def figure_bytes(fig, path, dpi: int = 110) -> bytes:
+    """The figure as the bytes of `path`'s format (from its suffix); the figure is closed."""
+    import matplotlib.pyplot as plt
+
+    buffer = BytesIO()
+    try:
+        fig.savefig(buffer, format=Path(path).suffix.lower().lstrip("."), dpi=dpi, bbox_inches="tight")
+    finally:
+        plt.close(fig)
+    return buffer.getvalue()
 
 
 def save_figure(fig, path, dpi: int = 110) -> Path:
     """Write the figure to `path` (format from its suffix) atomically and close it."""
-    import matplotlib.pyplot as plt
-
     from .files import write_bytes_atomic
 
-    path = Path(path)
-    buffer = BytesIO()
-    try:
-        fig.savefig(buffer, format=path.suffix.lower().lstrip("."), dpi=dpi, bbox_inches="tight")
-    finally:
-        plt.close(fig)
-    return write_bytes_atomic(path, buffer.getvalue())
+    return write_bytes_atomic(Path(path), figure_bytes(fig, path, dpi))
 
 
 def draw_limit(ax, values: np.ndarray, limit: float, label: str, unit: str) -> None:

@@ -149,8 +149,9 @@ def check_writable(out_dir: Path) -> Path:
         parent.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise ExoOptError(f"cannot create the reports folder {parent} ({exc.strerror}); give a writable --out") from None
-    if not os.access(parent, os.W_OK | os.X_OK):
-        raise ExoOptError(f"the reports folder {parent} is not writable; give a writable --out")
+    from .files import check_folder_writable
+
+    check_folder_writable(parent, "--out")  # a file made and removed: os.access lies in /proc
     if out_dir.exists() and not out_dir.is_dir():
         raise ExoOptError(f"{out_dir} exists and is not a folder; give another --out")
     return out_dir
@@ -191,13 +192,18 @@ def write_report(
                 raise ValueError(f"report file {name!r}: give a new plain file name")
             target.write_bytes(content) if isinstance(content, bytes) else target.write_text(content)
         _swap_in(tmp, out_dir)
-    except BaseException:
+    except BaseException as exc:
         shutil.rmtree(tmp, ignore_errors=True)
         for fig in (figures or {}).values():
             try:
                 plt.close(fig)
             except Exception:  # not a Figure: nothing to close
                 pass
+        if isinstance(exc, OSError):  # disk full, folder gone read-only since check_writable: one line, old report kept
+            from .errors import ExoOptError
+
+            raise ExoOptError(f"cannot write the report {out_dir} ({exc.strerror or exc}); "
+                              "the previous report (if any) is kept; give a writable --out") from None
         raise
     shutil.rmtree(tmp, ignore_errors=True)  # now holds the old report (or nothing)
     return out_dir

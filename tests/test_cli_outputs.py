@@ -116,7 +116,7 @@ def test_output_paths_are_checked_before_computing(cli, tmp_path, args, monkeypa
         code, out, err = cli(*args, "--csv", tmp_path / "no" / "x.csv")
         assert code == 2 and "--csv" in err
         code, out, err = cli(*args, "--csv", tmp_path / "x.png", "--plot", tmp_path / "x.png")
-        assert code == 2 and "two files" in err
+        assert code == 2 and "ending in .csv" in err  # a .csv name: never the figure's file
     assert sorted(tmp_path.iterdir()) == []
 
 

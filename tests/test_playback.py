@@ -386,7 +386,7 @@ def test_cli_checks_the_output_before_computing(cli, tmp_path, monkeypatch):
         raise AssertionError("computed before checking --out")
 
     monkeypatch.setattr(exo_opt.pipeline, "motion_trajectory", boom)
-    for out, message in ((tmp_path / "no" / "a.html", "does not exist"), (tmp_path / "a.txt", ".html file name")):
+    for out, message in ((tmp_path / "no" / "a.html", "does not exist"), (tmp_path / "a.txt", "ending in .html")):
         code, _, err = cli("animate", "glowinski9", "--motion", "variant1", "--out", out)
         assert code == 2 and message in err
 

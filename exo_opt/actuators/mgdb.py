@@ -40,7 +40,6 @@ from __future__ import annotations
 
 import csv
 import io
-import os
 import re
 from dataclasses import dataclass
 from pathlib import Path
@@ -184,7 +183,8 @@ def convert_mgdb(directory: str | Path) -> tuple[str, MgdbSummary]:
     """(compact catalog TOML text, summary) of every MGDB CSV file under `directory`."""
     root = Path(directory)
     if not root.is_dir():
-        raise ExoOptError(f"MGDB directory {root} does not exist; give the folder holding Maxon/, Faulhaber/, ...")
+        state = "is a file, not a folder" if root.exists() else "does not exist"
+        raise ExoOptError(f"MGDB directory {root} {state}; give the folder holding Maxon/, Faulhaber/, ...")
     motor_files = sorted(root.glob("*/*_motors.csv")) + sorted(root.glob("*_motors.csv"))
     gear_files = sorted(root.glob("*/*_gearboxes.csv")) + sorted(root.glob("*_gearboxes.csv"))
     compat_files = sorted(root.glob("*/*_compatibility.csv")) + sorted(root.glob("*_compatibility.csv"))
@@ -309,13 +309,9 @@ def _commit(root: Path) -> str:
 
 def import_mgdb(directory: str | Path, out: str | Path) -> MgdbSummary:
     """Convert MGDB and write the catalog to `out` atomically (validated before it is written)."""
-    out = Path(out)
-    if out.suffix != ".toml":
-        raise ExoOptError(f"--out {out}: give a .toml file name (the catalog is a TOML file)")
-    if not out.parent.is_dir():
-        raise ExoOptError(f"--out {out}: folder {out.parent} does not exist")
-    if not os.access(out.parent, os.W_OK):
-        raise ExoOptError(f"--out {out}: folder {out.parent} is not writable")
+    from ..files import check_output_path
+
+    out = check_output_path(Path(out), "--out", (".toml",))  # the catalog is a TOML file; a folder really written to
     text, summary = convert_mgdb(directory)
     import tomllib
 

@@ -12,10 +12,10 @@ from pathlib import Path
 
 from ..errors import ExoOptError
 from .common import sample_count
-from .torques import DURATION, MAX_ACC, MAX_JERK, MAX_VEL
 
 MODEL_SUFFIXES = (".sdf", ".urdf")
-TIMING_OPTIONS = ("timing", "duration", "max_vel", "max_acc", "max_jerk", "max_tau", "samples")
+TIMING_OPTIONS = ("timing", "duration", "max_vel", "max_acc", "max_jerk", "max_tau", "corridor_deg", "samples")
+HTML_SUFFIXES = (".html", ".htm")
 
 
 def add_arguments(p) -> None:
@@ -26,17 +26,12 @@ def add_arguments(p) -> None:
     g.add_argument("--motion-file", type=Path, help="JSON or TOML with the keys of a [[motions]] table")
     g.add_argument("--trajectory", type=Path,
                    help='JSON {"joints": [...], "t": [s], "q": [[rad or m per joint]]}, e.g. `exo-opt torques ... --json`')
-    p.add_argument("--out", type=Path, required=True, help="the HTML file to write (self-contained, plays offline)")
+    p.add_argument("--out", type=Path, required=True, metavar="FILE.html",
+                   help="the HTML file to write (.html; self-contained, plays offline)")
     p.add_argument("--no-exo", action="store_true", help="the human arm alone (the design's [model] file_without_exo)")
-    p.add_argument("--timing", choices=("cosine", "toppra", "ruckig", "optimal"), default=None,
-                   help="timing law, as in `exo-opt torques` (default: the motion's own, else cosine)")
-    p.add_argument("--duration", type=DURATION, default=None,
-                   help="motion time, s, for the cosine and optimal timings (default: the motion's)")
-    p.add_argument("--max-vel", type=MAX_VEL, default=None,
-                   help="joint speed limit, rad/s (default: the design's [limits] max_velocity_rad_s)")
-    p.add_argument("--max-acc", type=MAX_ACC, default=None, help="joint acceleration limit, rad/s^2 (toppra, ruckig)")
-    p.add_argument("--max-jerk", type=MAX_JERK, default=None, help="joint jerk limit, rad/s^3 (ruckig)")
-    p.add_argument("--max-tau", default=None, help="joint torque limits for toppra, N·m: 'z4=23,z5=7.5'")
+    from .torques import add_timing_arguments
+
+    add_timing_arguments(p)  # every timing law and limit `exo-opt torques` takes, defined once
     p.add_argument("--samples", type=sample_count, default=None, help="samples along the motion, 3 to 200,000 (default: 201)")
     p.add_argument("--weld", action="append", default=[], metavar="FRAME",
                    help="an SDF / URDF file: weld this frame to the world (repeatable), e.g. base_link")
@@ -51,9 +46,7 @@ def run(args) -> int:
     from ..playback import animation_frames, check_trajectory, write_playback_html
     from .common import print_json
 
-    out = check_output_path(args.out, "--out")
-    if out.suffix.lower() not in (".html", ".htm"):
-        raise ExoOptError(f"--out {out}: give a .html file name (the playback is a web page)")
+    out = check_output_path(args.out, "--out", HTML_SUFFIXES)  # the playback is a web page
     given = [f"--{k.replace('_', '-')}" for k in TIMING_OPTIONS if getattr(args, k) is not None]
     if args.trajectory is not None and given:
         raise ExoOptError(f"{', '.join(given)} time a motion; a --trajectory file is already timed")
@@ -76,9 +69,9 @@ def resolve(args):
     """(model file, welds, packages, markers, title, (joint names, t, q)) of the command line."""
     path = Path(args.model)
     if path.suffix.lower() in MODEL_SUFFIXES:
-        if not path.is_file():
-            raise ExoOptError(f"model file {path} does not exist; give an SDF or URDF file, a design file or a "
-                              "built-in design")
+        from ..files import check_input_file
+
+        check_input_file(path, "model file", "give an SDF or URDF file, a design file or a built-in design")
         if args.trajectory is None:
             raise ExoOptError(f"model file {path}: give its motion with --trajectory FILE.json, or write a design "
                               "file with [[motions]] for it (see `exo-opt design`)")

@@ -158,15 +158,17 @@ def add_plot_argument(p, what: str) -> None:
 
 
 def check_outputs(args) -> None:
-    """Refuse unwritable or mistyped --plot / --csv paths before computing (exit 2, nothing written)."""
+    """Refuse unwritable or mistyped --plot / --csv paths before computing (exit 2, nothing written).
+
+    Each folder is really written to (a temporary file made and removed), and every output of the
+    command is checked before any is written."""
     from ..files import check_output_path
     from ..plots import check_figure_path
 
     if getattr(args, "plot", None) is not None:
         args.plot = check_figure_path(args.plot, "--plot")
     if getattr(args, "csv", None) is not None:
-        args.csv = check_output_path(args.csv, "--csv")
-        if args.plot is not None and args.plot.resolve() == args.csv.resolve():
-            from ..errors import ExoOptError
+        args.csv = check_output_path(args.csv, "--csv", CSV_SUFFIXES)  # never the --plot file: suffixes differ
 
-            raise ExoOptError(f"--plot and --csv both name {args.csv}; give two files")
+
+CSV_SUFFIXES = (".csv",)

@@ -18,7 +18,7 @@ def add_torque_outputs(p) -> None:
 
     add_plot_argument(p, "q, q̇, τ and power per joint against time, limits dashed red")
     p.add_argument("--csv", type=Path, default=None, metavar="FILE.csv",
-                   help="also write every sample as CSV: t_s, then q, v, a, tau per joint (SI, units in the header)")
+                   help="also write (a .csv name) every sample as CSV: t_s, then q, v, a, tau per joint (SI, units in the header)")
 
 
 def write_torque_outputs(args, design, exo: bool, ts, timing_kind: str, limits) -> list[Path]:
@@ -26,19 +26,21 @@ def write_torque_outputs(args, design, exo: bool, ts, timing_kind: str, limits) 
 
     limits: the exo_opt.motion.limits.Limits the timed motion kept (positions, speeds, torques; inf: none).
     """
-    written = []
     kinds = design.plant(exo).joint_kinds
+    files = []  # every output rendered first, then all written or none (files.write_files_atomic)
     if args.csv is not None:
-        from ..export import write_trajectory_csv
+        from ..export import trajectory_csv
 
-        written.append(write_trajectory_csv(ts, kinds, args.csv))
+        files.append((args.csv, trajectory_csv(ts, kinds).encode("utf-8")))
     if args.plot is not None:
-        from ..plots import save_figure, torques_figure
+        from ..plots import figure_bytes, torques_figure
 
         title = f"{design.name}{'' if exo else ' (arm alone)'}: {timing_kind} timing, {ts.t[-1]:.4g} s"
         fig = torques_figure(ts, kinds, limits.lower, limits.upper, limits.velocity, limits.torque, title)
-        written.append(save_figure(fig, args.plot))
-    return written
+        files.append((args.plot, figure_bytes(fig, args.plot)))
+    from ..files import write_files_atomic
+
+    return write_files_atomic(files)
 
 
 def write_size_plot(args, design, result, motions, bases=None) -> list[Path]:

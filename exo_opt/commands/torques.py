@@ -38,7 +38,7 @@ def add_arguments(p) -> None:
 
 
 def add_timing_arguments(p) -> None:
-    """The timing options `torques` and `size` share (--duration, --timing, --max-vel, --max-acc, --max-jerk,
+    """The timing options `torques`, `size` and `animate` share (--duration, --timing, --max-vel, --max-acc, --max-jerk,
     --max-tau, --corridor-deg); `timing_from_args` reads them back."""
     p.add_argument("--duration", type=DURATION, default=None,
                    help="motion time in s for the cosine, minjerk and optimal timings (default: the motion's)")
@@ -69,7 +69,7 @@ def timing_from_args(args, design, motion):
     from ..motion.timing import Timing
     from .common import parse_joint_values
 
-    corridor_deg = getattr(args, "corridor_deg", None)  # `exo-opt animate` shares this function without it
+    corridor_deg = args.corridor_deg
     given = (args.max_vel, args.max_acc, args.max_jerk, args.max_tau, corridor_deg)
     if args.timing is None and not any(x is not None for x in given):
         return None

@@ -74,12 +74,12 @@ def fail(cfg_path, key: str, message: str):
 
 def read_config(path: str | Path) -> SweepConfig:
     """Read and check a config file (existence, TOML syntax, keys, types)."""
+    from ..files import read_bytes
+
     path = Path(path)
     try:
-        text = path.read_text(encoding="utf-8")
-    except (FileNotFoundError, IsADirectoryError, NotADirectoryError):
-        raise ExoOptError(f"sweep config {path} does not exist (or is a folder); give the path of a TOML file") from None
-    except (PermissionError, UnicodeDecodeError) as exc:
+        text = read_bytes(path, "sweep config", "give the path of a TOML file").decode("utf-8")
+    except UnicodeDecodeError as exc:
         raise ExoOptError(f"sweep config {path} cannot be read ({type(exc).__name__})") from None
     return parse_config(text, path.resolve())
 

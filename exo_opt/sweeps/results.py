@@ -13,7 +13,6 @@ from __future__ import annotations
 import csv
 import io
 import math
-import os
 import tomllib
 from pathlib import Path
 from typing import Any, Iterable
@@ -83,8 +82,9 @@ class CsvSink:
             self.dir.mkdir(parents=True, exist_ok=True)
         except OSError as exc:
             raise ExoOptError(f"--out {self.dir}: cannot create the folder ({exc.strerror}); give a writable folder") from None
-        if not os.access(self.dir, os.W_OK):
-            raise ExoOptError(f"--out {self.dir}: the folder is not writable; give a writable folder")
+        from ..files import check_folder_writable
+
+        check_folder_writable(self.dir, "--out")  # a file made and removed there: os.access lies in /proc
         config_copy = self.dir / "config.toml"
         if self.path.exists() and not resume:
             raise ExoOptError(f"{self.path} exists: give --resume to finish that sweep, or another --out folder")

@@ -16,6 +16,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ...errors import ExoOptError
+from ...files import check_input_file
 from .springs import SpringRates, StiffnessRange
 
 DEFAULT_CATALOG = Path(__file__).resolve().parent / "data" / "spec_extension_springs.csv"
@@ -34,8 +35,7 @@ MAX_RATE_N_PER_MM = 1000.0  # a coil spring stiffer than 1 kN/mm is no exoskelet
 def load_catalog(path: Path | str = DEFAULT_CATALOG) -> tuple[CatalogSpring, ...]:
     """Read a spring catalog CSV ('#' lines are comments); malformed rows raise ExoOptError."""
     path = Path(path)
-    if not path.is_file():
-        raise ExoOptError(f"spring catalog {path} does not exist or is not a file; give a CSV with columns name,rate_N_per_mm")
+    check_input_file(path, "spring catalog", "give a CSV with columns name,rate_N_per_mm")
     try:
         text = path.read_text()
     except (OSError, UnicodeDecodeError) as exc:
