@@ -148,7 +148,7 @@ def test_malformed_catalog(tmp_path):
         load_catalog(bad)
     with pytest.raises(ExoOptError, match="does not exist"):
         load_catalog(tmp_path / "none.csv")
-    with pytest.raises(ExoOptError, match="not a file"):
+    with pytest.raises(ExoOptError, match="is a folder; give a file"):
         load_catalog(tmp_path)  # a directory: was an IsADirectoryError traceback
     bad.write_bytes(b"\xff\xfe\xb5 binary")
     with pytest.raises(ExoOptError, match="cannot be read as text"):
