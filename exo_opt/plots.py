@@ -19,8 +19,6 @@ from typing import Sequence
 
 import numpy as np
 
-from .errors import ExoOptError
-
 os.environ.setdefault("MPLBACKEND", "Agg")
 
 FIGURE_SUFFIXES = (".png", ".svg", ".pdf")

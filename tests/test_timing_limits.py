@@ -32,7 +32,7 @@ def within(value, limit):
     return np.all(value <= limit * (1 + 1e-6) + 1e-9)
 
 
-def assert_keeps(tm, limits_given):
+def assert_keeps(tm, limits_given, smooth_ends: bool = True):
     """Independent check of a returned TimedMotion on a fresh fine grid, the ends at rest included."""
     path = tm.path
     t = np.linspace(0.0, path.duration, 2001)
@@ -52,7 +52,13 @@ def assert_keeps(tm, limits_given):
     assert np.all(q >= PLANT.lower - 1e-9) and np.all(q <= PLANT.upper + 1e-9)
     # the output samples are the path's, ends exactly at rest at the end poses
     np.testing.assert_allclose(tm.trajectory.q[[0, -1]], [path.q_start, path.q_end], atol=1e-12)
-    assert np.all(tm.trajectory.v[[0, -1]] == 0.0) and np.all(tm.trajectory.a[[0, -1]] == 0.0)
+    assert np.all(tm.trajectory.v[[0, -1]] == 0.0)
+    # a at the ends is the law's one-sided value (exo_opt.motion.profiles.TimedPath.sample): the path's own, and
+    # zero to round-off for the smooth laws (cosine: sin(2π) = -2.4e-16 of the peak)
+    a_ends = path.state(np.array([0.0, path.duration]))[2]
+    np.testing.assert_allclose(tm.trajectory.a[[0, -1]], a_ends, rtol=0, atol=1e-12)
+    if smooth_ends:  # every law but toppra (piecewise-constant s̈) starts and stops with zero acceleration
+        assert np.all(np.abs(a_ends) <= 1e-12 * (1.0 + np.max(np.abs(a))))
     # the reported peaks match the fine grid's: the checker's grid (DENSE_POINTS) misses a smooth peak by
     # O(h²) ~ 1e-5 relative; near-binding ones are refined to the solver tolerance
     assert np.all(tm.peaks.velocity >= np.max(np.abs(v), axis=0) * (1 - 1e-4))
@@ -93,7 +99,7 @@ def test_every_law_keeps_its_limits_or_refuses(p, law, vmax, amax, jmax, margin,
         msg = str(exc)
         assert any(n in msg for n in NAMES) or "no timing" in msg or "stop the motion" in msg, msg
         return
-    assert_keeps(tm, (vmax, acc, jmax if law != "toppra" else None, tlim))
+    assert_keeps(tm, (vmax, acc, jmax if law != "toppra" else None, tlim), smooth_ends=law != "toppra")
     if law in ("cosine", "minjerk"):
         assert tm.path.duration == pytest.approx(duration)
 

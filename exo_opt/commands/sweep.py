@@ -68,6 +68,8 @@ def _is_config(target: str) -> bool:
     import tomllib
 
     path = Path(target)
+    if path.suffix.lower() == ".toml" and path.is_dir():
+        return True  # the config reader says it is a folder
     if path.suffix.lower() != ".toml" or not path.is_file():
         return False
     try:
