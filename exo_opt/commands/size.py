@@ -249,6 +249,17 @@ def timings_from_args(args, design, motions) -> tuple[list, dict]:
     return motions, timings
 
 
+def _timing_options_note(args) -> str:
+    """'; the motions were timed with --timing toppra --max-acc 179 rad/s^2' for the options given, else ''."""
+    given = [(f"--{k.replace('_', '-')}", getattr(args, k), unit) for k, unit in
+             (("timing", ""), ("duration", "s"), ("max_vel", "rad/s"), ("max_acc", "rad/s^2"), ("max_jerk", "rad/s^3"),
+              ("corridor_deg", "deg")) if getattr(args, k, None) is not None]
+    if not given:
+        return ""
+    text = " ".join(f"{flag} {value:g} {unit}" if unit else f"{flag} {value}" for flag, value, unit in given)
+    return f"; the motions were timed with {text}: a slower motion needs less"
+
+
 def run(args) -> int:
     from ..actuators.sizing import prepare_drives, size_bases, build_bases, sizing_json
     from ..actuators.sizing_loop import (check_duration_max, fastest_json, fastest_motions, kinematic_timing,
@@ -298,7 +309,10 @@ def run(args) -> int:
     else:
         bases = build_bases(design, motions, args.samples, timings)  # a timing refused before the catalog loads
         drive_sets = prepare_drives(design, args.catalog, args.allow_unverified, args.paper_kits, options)
-        result = size_bases(drive_sets, bases, args.mode, args.top, args.ambient)
+        try:
+            result = size_bases(drive_sets, bases, args.mode, args.top, args.ambient)
+        except ExoOptError as exc:  # no drive fits: name the options that shaped the motions' demands
+            raise ExoOptError(f"{exc}{_timing_options_note(args)}") from None
         if args.fastest:
             fastest = fastest_motions(design, result, motions, kinematic, args.samples, args.ambient)
     obj = sizing_json(result)
