@@ -232,7 +232,7 @@ def _table2_rows(c: dict) -> tuple[Comparison, ...]:
     )
 
 
-def singularity_precision(design, fine_n: int = 961) -> dict:
+def singularity_precision(design, fine_n: int = 481) -> dict:
     """How much our Sect. 3.3 figures move (deg): with a fine_n^2 contour grid instead of 241^2, and
     with each 5R angle of Table 2 moved by its printing (+-0.005 deg); and theta_p (deg) where the
     Type 1 curve has the seed's theta_y (root finding, for the reason of that row)."""
