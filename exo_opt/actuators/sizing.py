@@ -152,8 +152,29 @@ def per_axis(value, labels, kind: type, what: str) -> dict:
                       f"got {type(value).__name__}")
 
 
+_REQUIREMENTS: dict = {}  # joint_requirement_for's memo: (basis ids, axis, non-zero masses) -> (bases, requirement)
+_REQUIREMENTS_MAX = 1024
+
+
 def joint_requirement_for(bases: list[TorqueBasis], axis: str, masses: dict):
-    """The selection requirement of joint `axis` over every motion, drives of `masses` in place."""
+    """The selection requirement of joint `axis` over every motion, drives of `masses` in place.
+
+    Memoised on the bases (by identity) and the non-zero masses in their order (the order the torques are
+    summed in), so a repeat returns the same object, its speed-torque hull computed once: sizings of the
+    same bases (sequential under many caps, global's nodes) meet the same loads again and again.
+    """
+    key = (tuple(map(id, bases)), axis, tuple((k, float(m)) for k, m in masses.items() if m))
+    hit = _REQUIREMENTS.get(key)
+    if hit is not None and len(hit[0]) == len(bases) and all(x is y for x, y in zip(hit[0], bases)):
+        return hit[1]
+    req = _joint_requirement(bases, axis, masses)
+    if len(_REQUIREMENTS) >= _REQUIREMENTS_MAX:
+        _REQUIREMENTS.clear()
+    _REQUIREMENTS[key] = (tuple(bases), req)
+    return req
+
+
+def _joint_requirement(bases: list[TorqueBasis], axis: str, masses: dict):
     from .select import JointMotion, joint_requirement
 
     site = _site(bases, axis)

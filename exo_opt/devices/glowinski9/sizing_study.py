@@ -68,26 +68,60 @@ class SizingStudy:
     excluded: dict
 
 
-def compute(samples: int = 401) -> SizingStudy:
-    """Run every sizing of the section (about 25 sequential sizings and one global one)."""
+def compute(samples: int = 401, global_part: dict | None = None, caps_part: dict | None = None) -> SizingStudy:
+    """Run every sizing of the section (about 25 sequential sizings and one global one).
+
+    Two independent halves (the runner computes them in parallel processes and passes them in): `global_part`
+    (all three motions: sequential, global, loose, paper kits) and `caps_part` (each motion alone, the ratio and
+    J·N² caps); either absent is computed here.
+    """
+    g = global_part or compute_global(samples)
+    c = caps_part or compute_caps(samples)
+    return SizingStudy(samples, g["names"], {**c["alone"], ALL: g["all"]}, g["global"], g["loose"], g["kits"],
+                       g["table4_peak"], g["kit_checks"], c["ratio_caps"], c["limb"], c["inertia_caps"],
+                       g["catalog_drives"], g["excluded"])
+
+
+def _inputs(samples: int):
+    """(design, motion names, torque bases, catalog, its drives, catalog name): what both halves size with."""
     from ...actuators.catalog import load_catalog
-    from ...actuators.drive import DriveConstraints, drive_arrays
-    from ...actuators.sizing import build_bases, paper_kit_drives, size_global, size_sequential
+    from ...actuators.drive import drive_arrays
+    from ...actuators.sizing import build_bases
 
     design = dev.design()
     names = tuple(m.name for m in design.motions)
-    bases = build_bases(design, names, samples)
     catalog = load_catalog()
-    drives = drive_arrays(catalog)
-    name = "packaged catalog"
-    ours = {n: size_sequential(drives, [b], 1, 25.0, True, name) for n, b in zip(names, bases)}
-    ours[ALL] = size_sequential(drives, bases, 3, 25.0, True, name)
-    ours_global = size_global(drives, bases, 25.0, True, name, incumbent=ours[ALL], top=3)
-    loose = size_sequential(drives, bases, 1, 25.0, False, name)
-    kits = size_sequential(drive_arrays(paper_kit_drives(catalog)), bases, 1, 25.0, False, "paper kits")
+    return design, names, build_bases(design, names, samples), catalog, drive_arrays(catalog), "packaged catalog"
+
+
+def compute_global(samples: int = 401) -> dict:
+    """All three motions together: sequential (top 3), global from it, loose (unverified allowed), the paper's kits."""
+    from ...actuators.drive import drive_arrays
+    from ...actuators.sizing import paper_kit_drives, size_global, size_sequential
+
+    design, names, bases, catalog, drives, name = _inputs(samples)
+    together = size_sequential(drives, bases, 3, 25.0, True, name)
     table4 = {k: dev.ACTUATORS[k][1] for k in dev.ACTUATORS}
     index = {s.label: s.joint_index for s in bases[0].sites}
-    table4_peak = {a: max(float(np.max(np.abs(b.torques(table4)[:, index[a]]))) for b in bases) for a in index}
+    return {
+        "names": names, "all": together,
+        "global": size_global(drives, bases, 25.0, True, name, incumbent=together, top=3),
+        "loose": size_sequential(drives, bases, 1, 25.0, False, name),
+        "kits": size_sequential(drive_arrays(paper_kit_drives(catalog)), bases, 1, 25.0, False, "paper kits"),
+        "table4_peak": {a: max(float(np.max(np.abs(b.torques(table4)[:, index[a]]))) for b in bases) for a in index},
+        "kit_checks": paper_kit_checks(catalog, bases, table4), "catalog_drives": len(drives),
+        "excluded": dict(drives.excluded),
+    }
+
+
+def compute_caps(samples: int = 401) -> dict:
+    """Each motion alone, and all three under each cap on the gear ratio and on J·N² (limb inertia with the
+    uncapped drives of all three in place)."""
+    from ...actuators.drive import DriveConstraints
+    from ...actuators.sizing import size_sequential
+
+    design, names, bases, catalog, drives, name = _inputs(samples)
+    alone = {n: size_sequential(drives, [b], 1, 25.0, True, name) for n, b in zip(names, bases)}
 
     def capped(constraints):
         try:
@@ -96,11 +130,11 @@ def compute(samples: int = 401) -> SizingStudy:
             return None, str(exc)
 
     caps = tuple((c, *capped(None if c is None else DriveConstraints(max_ratio=float(c)))) for c in RATIO_CAPS)
-    limb = limb_inertia(design, bases, ours[ALL].masses_kg)
+    # the uncapped drives of all three motions (size_sequential with top 3 chooses the same best as top 1)
+    limb = limb_inertia(design, bases, size_sequential(drives, bases, 3, 25.0, True, name).masses_kg)
     icaps = tuple((f, *capped({a: DriveConstraints(max_reflected_inertia_kg_m2=f * limb[a][0]) for a in limb}))
                   for f in INERTIA_FACTORS)
-    return SizingStudy(samples, names, ours, ours_global, loose, kits, table4_peak,
-                       paper_kit_checks(catalog, bases, table4), caps, limb, icaps, len(drives), dict(drives.excluded))
+    return {"alone": alone, "ratio_caps": caps, "limb": limb, "inertia_caps": icaps}
 
 
 def limb_inertia(design, bases, masses: dict) -> dict:
@@ -538,8 +572,8 @@ def _written(study: SizingStudy):
     return _WRITTEN["out"]
 
 
-def compute_sizing(samples: int = 401) -> SizingStudy:
-    return compute(samples)
+def compute_sizing(samples: int = 401, global_part: dict | None = None, caps_part: dict | None = None) -> SizingStudy:
+    return compute(samples, global_part, caps_part)
 
 
 def sizing_markdown(study: SizingStudy) -> str:

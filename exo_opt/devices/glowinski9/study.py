@@ -16,7 +16,8 @@ from pathlib import Path
 import numpy as np
 
 from . import model as dev
-from .sizing_study import SizingStudy, compute_sizing, sizing_figures, sizing_json_section, sizing_markdown
+from .sizing_study import (SizingStudy, compute_caps, compute_global, compute_sizing, sizing_figures, sizing_json_section,
+                           sizing_markdown)
 from ...report import markdown_table
 from ...studies.runner import part
 from ...studies.compare import (Comparison, Verdict, agreement_sentence, assumptions_markdown, comparison_json,
@@ -311,11 +312,15 @@ def _paths(q: np.ndarray) -> dict:
 
 # exo_opt.studies.runner runs these zero-argument functions in parallel processes and passes their results
 # to compute(parts); `compute()` alone computes them in turn.
-PARTS = ("sizing_part",)
+PARTS = ("sizing_global_part", "sizing_caps_part")
 
 
-def sizing_part() -> SizingStudy:
-    return compute_sizing()
+def sizing_global_part() -> dict:
+    return compute_global()
+
+
+def sizing_caps_part() -> dict:
+    return compute_caps()
 
 
 def compute(parts: dict | None = None) -> GlowinskiStudy:
@@ -326,7 +331,8 @@ def compute(parts: dict | None = None) -> GlowinskiStudy:
     rows, facts = comparisons(series, design)
     return GlowinskiStudy(design, series, {m.name: _paths(series[(m.name, True)].q) for m in design.motions}, rows,
                           summaries(rows, facts), timing_cases(), population(),
-                          part(parts, sizing_part))
+                          compute_sizing(global_part=part(parts, sizing_global_part),
+                                         caps_part=part(parts, sizing_caps_part)))
 
 
 def results_json(study: GlowinskiStudy) -> dict:
