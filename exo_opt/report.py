@@ -184,7 +184,7 @@ def write_report(
         (tmp / "README.md").write_text(readme if readme.endswith("\n") else readme + "\n")
         (tmp / "results.json").write_text(dumps_json(stamped(results)) + "\n")
         for stem, fig in (figures or {}).items():
-            fig.savefig(tmp / f"{stem}.png", dpi=110, bbox_inches="tight")
+            save_png(fig, tmp / f"{stem}.png")
             plt.close(fig)
         for name, content in (files or {}).items():
             target = tmp / name
@@ -207,6 +207,54 @@ def write_report(
         raise
     shutil.rmtree(tmp, ignore_errors=True)  # now holds the old report (or nothing)
     return out_dir
+
+
+def save_png(fig, path: Path, dpi: float = 110) -> None:
+    """fig as a PNG cropped to its tight bounding box (savefig's bbox_inches="tight"), drawn once.
+
+    savefig with bbox_inches="tight" draws the figure twice (once to measure, once to save): about half of
+    a report's writing time. Here the figure is drawn once at `dpi`, the pixels inside its tight bounding box
+    are kept and the pad (savefig.pad_inches) is filled with the figure's face colour where it reaches past
+    the figure, as savefig fills it: the same picture, up to sub-pixel placement. A figure with an artist
+    past its edge (not in the drawing) is saved by savefig with the box measured here (its layout engine is then
+    left off, the layout done); a see-through face or another canvas by savefig as before.
+    """
+    import matplotlib as mpl
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.colors import to_rgba
+
+    face = to_rgba(fig.get_facecolor() if mpl.rcParams["savefig.facecolor"] == "auto"
+                   else mpl.rcParams["savefig.facecolor"])
+    if not isinstance(fig.canvas, FigureCanvasAgg) or face[3] != 1.0:
+        fig.savefig(path, dpi=dpi, bbox_inches="tight")
+        return
+    original_dpi = fig.dpi
+    fig.dpi = dpi
+    try:
+        fig.canvas.draw()
+        tight = fig.get_tightbbox(fig.canvas.get_renderer())
+        pixels = np.asarray(fig.canvas.buffer_rgba())
+        height, width = pixels.shape[:2]
+        inside = 0 <= tight.x0 * dpi and tight.x1 * dpi <= width and 0 <= tight.y0 * dpi and tight.y1 * dpi <= height
+        if inside:
+            box = tight.padded(mpl.rcParams["savefig.pad_inches"])
+            x0, y1 = round(box.x0 * dpi), round(box.y1 * dpi)  # savefig's canvas: whole pixels of the box
+            x1, y0 = x0 + int(box.width * dpi), y1 - int(box.height * dpi)
+            out = np.empty((y1 - y0, x1 - x0, 4), np.uint8)
+            out[...] = np.round(np.array(face) * 255).astype(np.uint8)
+            cx0, cx1, cy0, cy1 = max(x0, 0), min(x1, width), max(y0, 0), min(y1, height)
+            # rows: the buffer's first row is the figure's top
+            out[y1 - cy1:y1 - cy0, cx0 - x0:cx1 - x0] = pixels[height - cy1:height - cy0, cx0:cx1]
+            from PIL import Image, PngImagePlugin
+
+            info = PngImagePlugin.PngInfo()
+            info.add_text("Software", f"Matplotlib version{mpl.__version__}, https://matplotlib.org/")
+            Image.fromarray(out).save(path, format="png", dpi=(dpi, dpi), pnginfo=info)
+    finally:
+        fig.dpi = original_dpi
+    if not inside:  # savefig draws it again (the layout is done: no measuring pass, the box is known)
+        fig.set_layout_engine("none")
+        fig.savefig(path, dpi=dpi, bbox_inches=tight.padded(mpl.rcParams["savefig.pad_inches"]))
 
 
 def _swap_in(tmp: Path, out_dir: Path) -> None:

@@ -33,7 +33,7 @@ from ..errors import ExoOptError
 
 # Seconds of each task on the 2-core development machine (benchmarks/bench_studies.py): only the order.
 EXPECTED_SECONDS = {
-    "glowinski:sizing_global_part": 7.0, "glowinski:sizing_caps_part": 5.0, "glowinski:write": 5.0,
+    "glowinski:sizing_global_part": 6.5, "glowinski:sizing_caps_part": 5.0, "glowinski:write": 5.0,
     "lan:synthesis_part": 7.0, "lan:dynamics_part": 4.5, "lan:own_stroke_part": 2.0, "lan:write": 7.0,
     "ntu": 4.0, "bones": 3.0, "cramer": 2.5, "sweeps": 15.0, "timing": 11.0,
 }
