@@ -159,12 +159,13 @@ def mass_matrix(ap: ArmPlant, theta_p, theta_y) -> np.ndarray:
     tp, ty = np.broadcast_arrays(np.asarray(theta_p, float), np.asarray(theta_y, float))
     out = np.empty(tp.shape + (2, 2))
     flat = out.reshape(-1, 2, 2)
-    nq = ap.plant.num_positions()
-    for i, (p, y) in enumerate(zip(tp.ravel(), ty.ravel())):
-        q = np.zeros(nq)
-        q[:2] = p, y
-        ap.plant.SetPositions(ap.context, q)
-        flat[i] = ap.plant.CalcMassMatrix(ap.context)[:2, :2]
+    plant, context = ap.plant, ap.context
+    set_positions, calc = plant.SetPositions, plant.CalcMassMatrix
+    q = np.zeros(plant.num_positions())  # other joints (the elbow) at 0; SetPositions copies q
+    for i, (p, y) in enumerate(zip(tp.ravel().tolist(), ty.ravel().tolist())):
+        q[0], q[1] = p, y
+        set_positions(context, q)
+        flat[i] = calc(context)[:2, :2]
     return out
 
 
