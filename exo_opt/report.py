@@ -217,15 +217,18 @@ def save_png(fig, path: Path, dpi: float = 110) -> None:
     are kept and the pad (savefig.pad_inches) is filled with the figure's face colour where it reaches past
     the figure, as savefig fills it: the same picture, up to sub-pixel placement. A figure with an artist
     past its edge (not in the drawing) is saved by savefig with the box measured here (its layout engine is then
-    left off, the layout done); a see-through face or another canvas by savefig as before.
+    left off, the layout done); a see-through face, another canvas or anything
+    else with a savefig method by savefig as before.
     """
     import matplotlib as mpl
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.colors import to_rgba
+    from matplotlib.figure import Figure
 
-    face = to_rgba(fig.get_facecolor() if mpl.rcParams["savefig.facecolor"] == "auto"
-                   else mpl.rcParams["savefig.facecolor"])
-    if not isinstance(fig.canvas, FigureCanvasAgg) or face[3] != 1.0:
+    agg = isinstance(fig, Figure) and isinstance(fig.canvas, FigureCanvasAgg)
+    face = agg and to_rgba(fig.get_facecolor() if mpl.rcParams["savefig.facecolor"] == "auto"
+                           else mpl.rcParams["savefig.facecolor"])
+    if not agg or face[3] != 1.0:
         fig.savefig(path, dpi=dpi, bbox_inches="tight")
         return
     original_dpi = fig.dpi
