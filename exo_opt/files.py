@@ -15,8 +15,8 @@ class _JsonRefusal(ValueError):
 
 
 def _no_duplicates(pairs):
-    keys = [k for k, _ in pairs]
-    dup = sorted({k for k in keys if keys.count(k) > 1})
+    seen: set = set()
+    dup = sorted({k for k, _ in pairs if k in seen or seen.add(k)})  # one pass (a count per key is quadratic)
     if dup:
         raise _JsonRefusal(f"key {dup[0]!r} is given twice; give each key once")
     return dict(pairs)

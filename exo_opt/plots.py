@@ -144,29 +144,22 @@ class DriveOperatingPoints:
     margin: float
 
 
-def sizing_operating_points(design, result, motions, catalog_path=None, samples: int = 401,
-                            paper_kits: bool = False, allow_unverified: bool = False,
-                            bases=None) -> list[DriveOperatingPoints]:
+def sizing_operating_points(design, result, motions, drive_sets=None, samples: int = 401, bases=None,
+                            catalog_path=None, paper_kits: bool = False,
+                            allow_unverified: bool = False) -> list[DriveOperatingPoints]:
     """Per joint of a SizingResult: the chosen drive's ratings and the motions' operating points.
 
-    motions: the MotionSpecs the result was sized for; the other arguments as given to
-    exo_opt.actuators.sizing.run_sizing. The per-joint drive sets (assumptions, manufacturers) and the
-    torque bases are rebuilt as run_sizing builds them (bases: the ones it was sized for, e.g. timed
-    motions), with the chosen drives' masses in place, so the chosen drive's speed–torque line is the
-    one its checks used.
+    motions: the MotionSpecs the result was sized for; drive_sets: the DriveSets it was sized on
+    (exo_opt.actuators.sizing.prepare_drives; default: prepared again from catalog_path, paper_kits,
+    allow_unverified and the result's options); bases: the torque bases it was sized for (e.g. timed
+    motions; default rebuilt from `motions`). The requirements are taken with the chosen drives' masses
+    in place, so the chosen drive's speed–torque line is the one its checks used.
     """
-    from .actuators.catalog import load_catalog
-    from .actuators.drive import drive_arrays
-    from .actuators.sizing import JointOptions, build_bases, joint_drive_sets, joint_requirement_for, paper_kit_drives
+    from .actuators.sizing import build_bases, joint_requirement_for, prepare_drives
 
-    catalog = load_catalog(catalog_path)
-    labels = tuple(s.label for s in result.sites)
-    if paper_kits:
-        kits = drive_arrays(paper_kit_drives(catalog))
-        dsets = {a: kits for a in labels}
-    else:
-        options = {a: (result.options or {}).get(a) or JointOptions() for a in labels}
-        dsets = joint_drive_sets(catalog, labels, options, not (allow_unverified and catalog_path is not None))
+    if drive_sets is None:
+        drive_sets = prepare_drives(design, catalog_path, allow_unverified, paper_kits, result.options)
+    dsets = drive_sets.sets
     bases = build_bases(design, list(motions), samples) if bases is None else list(bases)
     out = []
     for site in result.sites:

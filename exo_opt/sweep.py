@@ -42,7 +42,8 @@ def parse_values(text: str, what: str) -> list[float]:
     bad = [v for v in values if not math.isfinite(v)]
     if bad:
         raise ExoOptError(f"{what}: {text!r}: {bad[0]} is not a finite number")
-    repeated = sorted({v for v in values if values.count(v) > 1}) if len(values) <= MAX_AXIS_VALUES else []
+    seen: set = set()
+    repeated = sorted({v for v in values if v in seen or seen.add(v)}) if len(values) <= MAX_AXIS_VALUES else []
     if repeated:
         raise ExoOptError(f"{what}: {text!r}: lists {repeated[0]:g} more than once; give each value once")
     if len(values) > MAX_AXIS_VALUES:
@@ -77,9 +78,11 @@ def population_sweep(design, body_masses_kg, heights_m, motion: str, exo: bool =
         design.motion(motion)  # a clear error for an unknown motion
     if design.subject is None:
         raise ExoOptError(f"design {design.name} has no [subject] table; a population sweep needs it")
-    for m in body_masses_kg:  # the documented messages, before the config's own checks
+    if len(body_masses_kg) and len(heights_m):  # the documented messages, before the config's own checks;
+        for m in body_masses_kg:                 # each value is checked alone, so once per axis (not per pair)
+            check_subject(m, heights_m[0])
         for h in heights_m:
-            check_subject(m, h)
+            check_subject(body_masses_kg[0], h)
     text = population_config(design, body_masses_kg, heights_m, motion, exo, samples, motion_file)
     plan = make_plan(parse_config(text, Path(design.path).parent / "population-sweep.toml"), ENGINE_TASKS)
     outcome = run_sweep(plan, None, 1 if backend == "serial" else workers,

@@ -43,14 +43,14 @@ def write_torque_outputs(args, design, exo: bool, ts, timing_kind: str, limits) 
     return write_files_atomic(files)
 
 
-def write_size_plot(args, design, result, motions, bases=None) -> list[Path]:
-    """The --plot figure of a sizing run (required against available torque-speed per joint); bases: the
-    torque bases the result was sized for (the motions as timed), default rebuilt from `motions`."""
+def write_size_plot(args, design, result, motions, drive_sets, bases=None) -> list[Path]:
+    """The --plot figure of a sizing run (required against available torque-speed per joint); drive_sets:
+    the DriveSets it was sized on; bases: the torque bases it was sized for (the motions as timed),
+    default rebuilt from `motions`."""
     if args.plot is None:
         return []
     from ..plots import save_figure, sizing_figure, sizing_operating_points
 
-    points = sizing_operating_points(design, result, motions, args.catalog, args.samples, args.paper_kits,
-                                     args.allow_unverified, bases)
+    points = sizing_operating_points(design, result, motions, drive_sets, args.samples, bases)
     title = f"{result.mode} sizing of {design.name} over {', '.join(result.motions)}"
     return [save_figure(sizing_figure(points, title), args.plot)]

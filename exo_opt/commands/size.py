@@ -320,7 +320,7 @@ def run(args) -> int:
         obj["fastest"] = fastest_json(fastest, kinematic)
     if loop:
         obj["loop"] = loop_json(lr, kinematic)
-    written = write_size_plot(args, design, result, motions, lr.final_step.bases if loop else bases)
+    written = write_size_plot(args, design, result, motions, drive_sets, lr.final_step.bases if loop else bases)
     if args.json:
         print_json({**obj, "files_written": [str(f) for f in written]})
         return 0

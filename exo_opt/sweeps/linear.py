@@ -87,10 +87,13 @@ def torque_series(state, points: list[dict]) -> list:
         try:
             motion = state.motion(p)
             key = state.trajectory_key(p, motion)
+            if key is None:  # the law depends on the Context (optimal, toppra with torque limits): per point, timed once
+                out.append(series(state, p))
+                continue
             model, ctx = state.context(p)
             traj = state.trajectory(p, motion, ctx)
-            geometry = _covered(model.plant, ctx) if key is not None and fits(model.plant, traj) else None
-            if geometry is None:  # the per-point path (the law depends on the Context, or no basis applies)
+            geometry = _covered(model.plant, ctx) if fits(model.plant, traj) else None
+            if geometry is None:  # the per-point path (no basis applies)
                 out.append(series(state, p))
                 continue
             params, signature = geometry

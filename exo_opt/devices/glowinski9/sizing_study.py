@@ -9,7 +9,7 @@ the total drive mass under a cap on the gear ratio, and the reflected inertia J�
 limb's own inertia about each joint (backdrivability).
 
 `compute(samples)` returns a `SizingStudy`; `write(study)` turns it into (markdown, results dict,
-figures); `sizing_report_section(samples)` = write(compute(samples)), called by study.py.
+figures); study.py computes it with its own parts and writes it once into reports/glowinski.
 """
 
 from __future__ import annotations
@@ -130,8 +130,8 @@ def compute_caps(samples: int = 401) -> dict:
             return None, str(exc)
 
     caps = tuple((c, *capped(None if c is None else DriveConstraints(max_ratio=float(c)))) for c in RATIO_CAPS)
-    # the uncapped drives of all three motions (size_sequential with top 3 chooses the same best as top 1)
-    limb = limb_inertia(design, bases, size_sequential(drives, bases, 3, 25.0, True, name).masses_kg)
+    uncapped = next(r for c, r, _ in caps if c is None)  # the drives of all three motions, no cap: sized above
+    limb = limb_inertia(design, bases, uncapped.masses_kg)
     icaps = tuple((f, *capped({a: DriveConstraints(max_reflected_inertia_kg_m2=f * limb[a][0]) for a in limb}))
                   for f in INERTIA_FACTORS)
     return {"alone": alone, "ratio_caps": caps, "limb": limb, "inertia_caps": icaps}
@@ -552,37 +552,3 @@ mass against the ratio cap; J·N² over the limb's inertia per joint, a lower bo
 inertia is unknown).
 """
     return md, results, {"sizing": fig, "sizing_ratio_cap": fig2}
-
-
-def sizing_report_section(samples: int = 401):
-    """Markdown, results and figures of the sizing section of reports/glowinski (issue 10, Part B)."""
-    return write(compute(samples))
-
-
-# ---------------------------------------------------------------- the glowinski study's view of this section
-
-_WRITTEN: dict = {}
-
-
-def _written(study: SizingStudy):
-    """write(study), once per study object (the report asks for its markdown, results and figures separately)."""
-    if _WRITTEN.get("study") is not study:
-        _WRITTEN.clear()
-        _WRITTEN.update(study=study, out=write(study))
-    return _WRITTEN["out"]
-
-
-def compute_sizing(samples: int = 401, global_part: dict | None = None, caps_part: dict | None = None) -> SizingStudy:
-    return compute(samples, global_part, caps_part)
-
-
-def sizing_markdown(study: SizingStudy) -> str:
-    return _written(study)[0]
-
-
-def sizing_json_section(study: SizingStudy) -> dict:
-    return _written(study)[1]
-
-
-def sizing_figures(study: SizingStudy) -> dict:
-    return _written(study)[2]

@@ -16,8 +16,8 @@ from pathlib import Path
 import numpy as np
 
 from . import model as dev
-from .sizing_study import (SizingStudy, compute_caps, compute_global, compute_sizing, sizing_figures, sizing_json_section,
-                           sizing_markdown)
+from . import sizing_study
+from .sizing_study import SizingStudy, compute_caps, compute_global
 from ...report import markdown_table
 from ...studies.runner import part
 from ...studies.compare import (Comparison, Verdict, agreement_sentence, assumptions_markdown, comparison_json,
@@ -331,11 +331,12 @@ def compute(parts: dict | None = None) -> GlowinskiStudy:
     rows, facts = comparisons(series, design)
     return GlowinskiStudy(design, series, {m.name: _paths(series[(m.name, True)].q) for m in design.motions}, rows,
                           summaries(rows, facts), timing_cases(), population(),
-                          compute_sizing(global_part=part(parts, sizing_global_part),
-                                         caps_part=part(parts, sizing_caps_part)))
+                          sizing_study.compute(global_part=part(parts, sizing_global_part),
+                                               caps_part=part(parts, sizing_caps_part)))
 
 
-def results_json(study: GlowinskiStudy) -> dict:
+def results_json(study: GlowinskiStudy, sizing_results: dict) -> dict:
+    """results.json; sizing_results: the sizing section's (sizing_study.write)."""
     results = {"seed": dev.SEED, "samples": SAMPLES, "duration_s": dev.DURATION_S, "joints": list(dev.JOINT_NAMES),
                "motions": {}}
     for m in study.design.motions:
@@ -352,7 +353,7 @@ def results_json(study: GlowinskiStudy) -> dict:
     results["paper_comparison"] = comparison_json(study.comparisons)
     results["timing_comparison"] = timing_json(study.timing)
     results["population"] = study.population["sweep"]
-    results["sizing"] = sizing_json_section(study.sizing)
+    results["sizing"] = sizing_results
     return _without_wall_times(results)
 
 
@@ -365,7 +366,9 @@ def write(study, report_dir: Path) -> Path:
     from ...studies.playback import write_with_playback
     from . import playback
 
-    return write_with_playback(report_dir, readme(study), results_json(study), figures(study), playback)
+    sizing_md, sizing_results, sizing_figs = sizing_study.write(study.sizing)  # the section's three parts, once
+    return write_with_playback(report_dir, readme(study, sizing_md), results_json(study, sizing_results),
+                               {**figures(study), **sizing_figs}, playback)
 
 
 def _without_wall_times(obj):
@@ -510,7 +513,6 @@ def figures(study: GlowinskiStudy) -> dict:
                                             study.paths[m.name]) for m in study.design.motions}
     figs["timing"] = timing_figure(study.timing)
     figs["population"] = population_figure(study.population)
-    figs.update(sizing_figures(study.sizing))
     return figs
 
 
@@ -569,7 +571,8 @@ Figure `population.png`.
 """
 
 
-def readme(study: GlowinskiStudy) -> str:
+def readme(study: GlowinskiStudy, sizing_md: str) -> str:
+    """README.md; sizing_md: the sizing section's markdown (sizing_study.write)."""
     motions = {m.name: m for m in study.design.motions}
     peak_rows = []
     for name in motions:
@@ -627,7 +630,7 @@ exoskeleton, as in Fig. 9–11.
 
 {_timing_markdown(study.timing)}
 {_population_markdown(study.population)}
-{sizing_markdown(study.sizing)}
+{sizing_md}
 ## Assumptions and deviations
 
 {assumptions_markdown(dev.__doc__, "exo_opt/devices/glowinski9/model.py")}

@@ -114,15 +114,15 @@ def capability(design, n_p=39, n_y=45) -> dict:
     out["F_dD_over_dtheta_Nm"] = float(lan.HAYDON_23.force_n * (s0.D_p[-1] - s0.D_p[0]) / (tp[-1] - tp[0]))
     ty = np.radians(np.linspace(*lan.ROM_THETA_Y_DEG, 2001))
     out["mean_sec_theta_y"] = float(np.trapezoid(1 / np.cos(ty), ty) / (ty[-1] - ty[0]))
-    st = lan.inverse_unchecked(design, TP, TY)
+    out["st"] = st  # the grid's mechanism state, reused by compute()
     out["yaw_mean_theta_p0_Nm"] = float(np.mean(out[lan.HAYDON_23.name].yaw[np.argmin(np.abs(TP[:, 0])), :]))
     span = np.max(st.D_y, axis=1) - np.min(st.D_y, axis=1)
     out["yaw_work_mean_Nm"] = float(np.mean(lan.HAYDON_23.force_n * span / np.radians(np.ptp(lan.ROM_THETA_Y_DEG))))
-    out["yaw_alternatives_Nm"] = yaw_average_alternatives(design)
+    out["yaw_alternatives_Nm"] = yaw_average_alternatives(design, out[lan.HAYDON_23.name].yaw)
     return out
 
 
-def yaw_average_alternatives(design, n: int = 201) -> dict:
+def yaw_average_alternatives(design, yaw_grid_39x45, n: int = 201) -> dict:
     """Readings of the seed's '24 N·m yaw on average with 890 N' (Sect. 2.2), all at F = 890 N, in N·m."""
     F = lan.HAYDON_23.force_n
     TP, TY = lan.rom_grid(n, n)
@@ -134,7 +134,7 @@ def yaw_average_alternatives(design, n: int = 201) -> dict:
     dth = np.radians(np.ptp(lan.ROM_THETA_Y_DEG))
     return {
         "integral mean of abs(tau_y) over the ROM box": lan.rom_mean(np.abs(sy.tau_y), TP, TY),
-        "plain mean on a 39 x 45 grid": float(np.mean(capability_grid_yaw(design))),
+        "plain mean on a 39 x 45 grid": float(np.mean(yaw_grid_39x45)),
         "signed tau_y (no sign change in the ROM)": lan.rom_mean(sy.tau_y, TP, TY),
         "both motors at 890 N (tau_y depends on F_y only)": lan.rom_mean(np.abs(both.tau_y), TP, TY),
         "norm of (tau_p, tau_y) with both motors at 890 N": lan.rom_mean(np.hypot(both.tau_p, both.tau_y), TP, TY),
@@ -148,11 +148,6 @@ def yaw_average_alternatives(design, n: int = 201) -> dict:
         "F x 63 mm / 110 deg (whole stroke used at every theta_p)": F * lan.HAYDON_23.stroke_m / dth,
         "F x 65.39 mm (Table 2 D_y range) / 110 deg": F * (lan.TABLE2_D_Y_MM[1] - lan.TABLE2_D_Y_MM[0]) * lan.MM / dth,
     }
-
-
-def capability_grid_yaw(design, n_p=39, n_y=45):
-    TP, TY = lan.rom_grid(n_p, n_y)
-    return lan.torque_capability(design, lan.inverse_unchecked(design, TP, TY), lan.HAYDON_23.force_n).yaw
 
 
 def passive_ranges() -> dict:
@@ -389,7 +384,7 @@ def compute(parts: dict | None = None) -> LanStudy:
                     "pitch_min_Nm": float(np.min(cap[m.name].pitch)), "yaw_min_Nm": float(np.min(cap[m.name].yaw)),
                     "yaw_pitch_hold_force_max_N": float(np.max(cap[m.name].yaw_pitch_hold_force))}
            for m in (lan.HAYDON_14, lan.HAYDON_23)}  # fmt: skip
-    st = lan.inverse_unchecked(design, cap["TP"], cap["TY"])
+    st = cap.pop("st")
     rp, ry = lan.torque_ratios(design, st)
     s1 = lan.statics(design, st, 1.0, 0.0)
     ratio17 = s1.tau1 / s1.tau7
