@@ -256,8 +256,8 @@ def set_drive_masses(design: Design, plant, context, masses: Mapping[str, float]
     for key, m in masses.items():
         a = design.actuator(key)
         m = float(m)
-        if not (np.isfinite(m) and 0.0 <= m <= 500.0):
-            raise ExoOptError(f"drive mass of {a.label}: {m} kg is outside [0, 500] kg")
+        if not (np.isfinite(m) and 0.0 <= m <= MAX_BODY_MASS_KG):
+            raise ExoOptError(f"drive mass of {a.label}: {m} kg is outside [0, {MAX_BODY_MASS_KG:g}] kg")
         body = plant.GetBodyByName(a.drive_body)
         if a.added:
             body.SetSpatialInertiaInBodyFrame(context, point_mass(m))

@@ -709,8 +709,12 @@ def joint_drive_sets(catalog, labels, options: Mapping[str, JointOptions], exclu
     return out
 
 
-def _norm(text: str) -> str:
+def normalized_name(text: str) -> str:
+    """A maker's or type's name compared without case, spaces or punctuation ("Allied Motion" = "allied-motion")."""
     return "".join(ch for ch in text.lower() if ch.isalnum())
+
+
+_norm = normalized_name
 
 
 def catalog_manufacturers(catalog) -> tuple[str, ...]:

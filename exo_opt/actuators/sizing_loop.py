@@ -75,7 +75,6 @@ DURATION_RTOL = 1e-3  # ... or found once its motion lasts between (1 - 2·this)
 # so drives sized for the motion admit T
 MAX_TRIALS = 24  # toppra solves per least-scale search
 FIXED_START = ("cosine", "minjerk", "optimal")
-MAX_DURATION_S = 3600.0  # a required duration beyond an hour is not an arm motion (a unit slip)
 ENVELOPE_CHECKS = ("peak_torque", "speed_torque_line", "peak_speed")
 
 
@@ -522,11 +521,13 @@ def size_for_duration(design, motions: Sequence, duration_max_s: float, drive_se
 
 
 def check_duration_max(value) -> float:
-    """A required duration in s: finite, above 0, at most MAX_DURATION_S (booleans refused)."""
+    """A required duration in s within the timing laws' range (exo_opt.motion.timing; booleans refused)."""
+    from ..motion.timing import MAX_DURATION_S, MIN_DURATION_S
+
     if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)) \
-            or not math.isfinite(value) or not 0 < value <= MAX_DURATION_S:
-        raise ExoOptError(f"--duration-max {value!r}: give a duration in seconds above 0 and at most "
-                          f"{MAX_DURATION_S:g} s")
+            or not math.isfinite(value) or not MIN_DURATION_S <= value <= MAX_DURATION_S:
+        raise ExoOptError(f"--duration-max {value!r}: give a duration in seconds in [{MIN_DURATION_S:g}, "
+                          f"{MAX_DURATION_S:g}] s")
     return float(value)
 
 

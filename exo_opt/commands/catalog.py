@@ -103,7 +103,9 @@ def _part_id(option: str, text: str) -> str:
 
 
 def _norm(text: str) -> str:
-    return "".join(ch for ch in text.lower() if ch.isalnum())
+    from ..actuators.sizing import normalized_name
+
+    return normalized_name(text)
 
 
 def _g(x) -> str:
@@ -213,7 +215,9 @@ def _show(args) -> int:
 
     _part_id("PART_ID", args.part)
     assumptions = _assumptions(args)
-    cat = _load(args)
+    from ..actuators.catalog import load_catalog
+
+    cat = load_catalog(args.catalog)
     found = cat.find(args.part)
     if not found:
         raise ExoOptError(f"no part with id or part number {args.part!r} in {cat.path}; "
@@ -266,12 +270,6 @@ def _show(args) -> int:
     return 0
 
 
-def _load(args):
-    from ..actuators.catalog import load_catalog
-
-    return load_catalog(args.catalog)
-
-
 def _drives(args) -> int:
     import numpy as np
 
@@ -281,7 +279,9 @@ def _drives(args) -> int:
 
     _part_id("--motor", args.motor)
     assumptions = _assumptions(args)
-    cat = _load(args)
+    from ..actuators.catalog import load_catalog
+
+    cat = load_catalog(args.catalog)
     motors = [r for r in cat.find(args.motor) if isinstance(r, Motor)]
     if not motors:
         raise ExoOptError(f"--motor {args.motor!r}: no motor with that id or part number in {cat.path}; "

@@ -133,12 +133,13 @@ def summary_figure(plan, rows: list[dict]):
 
 
 def write_summary(outcome) -> None:
-    """DIR/summary.md and DIR/summary.png of a complete sweep."""
-    import matplotlib.pyplot as plt
+    """DIR/summary.md and DIR/summary.png of a complete sweep, written together or not at all (files.write_files_atomic)."""
+    from ..files import write_files_atomic
+    from ..plots import figure_bytes
 
     out = outcome.out_dir
-    (out / "summary.md").write_text(summary_markdown(outcome.plan, outcome.rows, outcome.stats.seconds))
+    files = [(out / "summary.md", summary_markdown(outcome.plan, outcome.rows, outcome.stats.seconds).encode("utf-8"))]
     fig = summary_figure(outcome.plan, outcome.rows)
     if fig is not None:
-        fig.savefig(out / "summary.png", dpi=100)
-        plt.close(fig)
+        files.append((out / "summary.png", figure_bytes(fig, out / "summary.png", dpi=100)))
+    write_files_atomic(files)

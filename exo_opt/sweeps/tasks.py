@@ -27,12 +27,14 @@ from pathlib import Path
 
 from ..errors import ExoOptError
 from ..motion import timing as _tm
+from ..scaling import BODY_MASS_RANGE_KG, HEIGHT_RANGE_M
 from .task import Param, Task
 
 SUBJECT_PARAMS = (
     Param("subject", "str", "a named percentile person (exo_opt.anthropometry.PEOPLE), e.g. female_p05, male_p95"),
-    Param("body_mass_kg", "float", "the subject's body mass, kg (with height_m)", lo=20.0, hi=250.0),
-    Param("height_m", "float", "the subject's height, m (with body_mass_kg)", lo=1.0, hi=2.3),
+    Param("body_mass_kg", "float", "the subject's body mass, kg (with height_m)", lo=BODY_MASS_RANGE_KG[0],
+          hi=BODY_MASS_RANGE_KG[1]),
+    Param("height_m", "float", "the subject's height, m (with body_mass_kg)", lo=HEIGHT_RANGE_M[0], hi=HEIGHT_RANGE_M[1]),
     Param("payload_kg", "float", "mass of the design's [payload], kg", lo=0.0, hi=500.0),
     Param("no_exo", "bool", "the human arm alone (the design's file_without_exo)", default=False),
 )

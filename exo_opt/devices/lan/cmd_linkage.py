@@ -8,7 +8,6 @@ from __future__ import annotations
 
 from ...errors import ExoOptError, cli_flags
 
-MAX_DISPLACEMENT_MM = 1000.0  # |D| on the command line: far beyond the slider-cranks' reach (which refuses sooner)
 # the quantity each flag gives (exo_opt.errors.InputError names the quantity, the CLI adds the flag)
 FLAGS = {"theta_p": "--theta-p", "theta_y": "--theta-y", "D_p": "--dp", "D_y": "--dy", "x_p": "--xp", "x_y": "--xy"}
 
@@ -60,7 +59,7 @@ def add_arguments(p) -> None:
     from . import mechanism as lan
 
     add_pose_arguments(p, required=False)
-    displacement = Number(-MAX_DISPLACEMENT_MM, MAX_DISPLACEMENT_MM, "mm")
+    displacement = Number(-lan.MAX_DISPLACEMENT_MM, lan.MAX_DISPLACEMENT_MM, "mm")
     p.add_argument("--dp", type=displacement, default=None,
                    help="pitch motor displacement D_p (mm, from the theta_p = theta_y = 0 pose); Table 2 travel "
                         f"{lan.TABLE2_D_P_MM[0]:g}..{lan.TABLE2_D_P_MM[1]:g}")

@@ -3,13 +3,12 @@
 from __future__ import annotations
 
 
-MAX_STARTS = 500  # per chain: each start is a local SLSQP run (~0.1 s); more is a typo, not a study
 
 
 def add_arguments(p) -> None:
     from ...commands.common import Number
     from . import mechanism as lan
-    from .synthesis import STROKE_RANGE_M
+    from .synthesis import MAX_SEED, MAX_STARTS, STROKE_RANGE_M
 
     p.add_argument("--motor-force", type=Number(0.0, lan.MAX_MOTOR_FORCE_N, "N", lo_open=True), default=890.0,
                    help=f"motor force limit (N, up to {lan.MAX_MOTOR_FORCE_N:g}; default 890 = Haydon size 23)")
@@ -17,7 +16,7 @@ def add_arguments(p) -> None:
     p.add_argument("--stroke", type=Number(lo, hi, "mm"), default=63.0, help=f"motor stroke (mm, {lo:g}..{hi:g}; default 63)")
     p.add_argument("--starts", type=Number(0, MAX_STARTS, "starts", whole=True), default=12,
                    help=f"Latin-hypercube starts per chain besides Table 2 (0..{MAX_STARTS}; default 12)")
-    p.add_argument("--seed", type=Number(0, 2**32 - 1, whole=True), default=0, help="random seed of the starts (0..2^32-1)")
+    p.add_argument("--seed", type=Number(0, MAX_SEED, whole=True), default=0, help="random seed of the starts (0..2^32-1)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
 
 

@@ -102,6 +102,7 @@ THETA_Y_LIMIT_DEG = 90.0  # |theta_y| must stay below this: assumption 8
 # Limits of a query's inputs and outputs (assumption 13)
 POT_TRAVEL_M = 12.70e-3  # Bourns 3048 datasheet, range code 5 (0.5 in), the paper's 3048L-5-502 (Sect. 2.2)
 SEA_TRAVEL_M = 0.5 * POT_TRAVEL_M  # |x_p|, |x_y|: the spring deflection the centred potentiometer reads
+MAX_DISPLACEMENT_MM = 1000.0  # |D| a user may give: far beyond the slider-cranks' reach (which refuses sooner)
 MAX_MOTOR_FORCE_N = 10_000.0  # |F|: over ten times the strongest motor the seed names (Haydon size 23, 890 N)
 STROKE_WINDOW_MM = {"p": TABLE2_D_P_MM, "y": TABLE2_D_Y_MM}  # the motor travel Table 2 prints for the ROM
 ROM_MAX_MOMENT_ARM_M = 0.31  # the largest |d tau / d F| (m) over the ROM box (measured: tests/test_hostile_cli.py)

@@ -52,6 +52,8 @@ BOUNDS = {
     "alpha24_deg": (30, 90), "alpha35_deg": (30, 90), "alpha45_deg": (30, 90), "psi_deg": (10, 45),
 }  # fmt: skip
 R4_MAX_M = 0.150
+MAX_STARTS = 500  # per chain: each start is a local SLSQP run (~0.1 s); more is a typo, not a study
+MAX_SEED = 2**32 - 1  # numpy's seed range
 STROKE_RANGE_M = (0.005, 0.5)  # a motor stroke (m) the synthesis takes (validation, hostile branch)
 METHOD = "COBYLA"
 OPTIONS = {"COBYLA": {"rhobeg": 3.0, "maxiter": 800, "tol": 1e-3}, "COBYQA": {"initial_tr_radius": 3.0, "maxfev": 800}}

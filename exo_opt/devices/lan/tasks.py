@@ -41,24 +41,25 @@ class LanState:
     headline = ("tau_p_Nm", "tau_y_Nm", "objective_Nm")
 
     def __init__(self):
-        from .mechanism import MAX_MOTOR_FORCE_N, MM, SEA_TRAVEL_M
+        from .mechanism import MAX_DISPLACEMENT_MM, MAX_MOTOR_FORCE_N, MM, SEA_TRAVEL_M
+        from .synthesis import STROKE_RANGE_M
 
-        sea = SEA_TRAVEL_M / MM
+        sea, d_max = SEA_TRAVEL_M / MM, MAX_DISPLACEMENT_MM  # the ranges of exo-opt linkage lan
         self.dimensions = _dimension_params()
         self.parameters = (
             Param("theta_p_deg", "float", "output pitch angle, deg (inverse; ROM -20..75)", lo=-180.0, hi=180.0),
             Param("theta_y_deg", "float", "output yaw angle, deg (inverse; ROM -40..70)", lo=-180.0, hi=180.0),
-            Param("dp_mm", "float", "pitch motor displacement D_p from the neutral pose, mm (forward)", lo=-500.0,
-                  hi=500.0),
-            Param("dy_mm", "float", "yaw motor displacement D_y, mm (forward)", lo=-500.0, hi=500.0),
+            Param("dp_mm", "float", "pitch motor displacement D_p from the neutral pose, mm (forward)", lo=-d_max,
+                  hi=d_max),
+            Param("dy_mm", "float", "yaw motor displacement D_y, mm (forward)", lo=-d_max, hi=d_max),
             Param("xp_mm", "float", "pitch SEA spring deflection, mm (the potentiometer's reading)", default=0.0,
                   lo=-sea, hi=sea),
             Param("xy_mm", "float", "yaw SEA spring deflection, mm", default=0.0, lo=-sea, hi=sea),
-            Param("fp_N", "float", "pitch motor force, N (rom_summary: the motor force)", default=220.0, lo=0.0,
-                  hi=MAX_MOTOR_FORCE_N),
-            Param("fy_N", "float", "yaw motor force, N", default=220.0, lo=0.0, hi=MAX_MOTOR_FORCE_N),
-            Param("stroke_mm", "float", "motor stroke for rom_summary's feasibility, mm", default=63.0, lo=5.0,
-                  hi=500.0),
+            Param("fp_N", "float", "pitch motor force, N (rom_summary: the motor force)", default=220.0,
+                  lo=-MAX_MOTOR_FORCE_N, hi=MAX_MOTOR_FORCE_N),
+            Param("fy_N", "float", "yaw motor force, N", default=220.0, lo=-MAX_MOTOR_FORCE_N, hi=MAX_MOTOR_FORCE_N),
+            Param("stroke_mm", "float", "motor stroke for rom_summary's feasibility, mm", default=63.0,
+                  lo=STROKE_RANGE_M[0] / MM, hi=STROKE_RANGE_M[1] / MM),
             Param("rom_summary", "bool", "ROM-minimum torques and feasibility of the design", default=False),
             *self.dimensions)
 
@@ -140,13 +141,16 @@ class SynthState:
     headline = ("objective_Nm",)
 
     def __init__(self):
-        from .synthesis import PITCH_VARS, YAW_VARS
+        from .mechanism import MAX_MOTOR_FORCE_N, MM
+        from .synthesis import MAX_SEED, MAX_STARTS, PITCH_VARS, STROKE_RANGE_M, YAW_VARS
 
-        self.parameters = (
-            Param("motor_force_N", "float", "motor force limit, N", default=890.0, lo=0.0, hi=1e5, lo_open=True),
-            Param("stroke_mm", "float", "motor stroke, mm", default=63.0, lo=5.0, hi=500.0),
-            Param("starts", "int", "Latin-hypercube starts per chain besides Table 2", default=12, lo=0, hi=500),
-            Param("seed", "int", "random seed of the starts", default=0, lo=0, hi=2**31 - 1),
+        self.parameters = (  # the ranges of exo-opt synth lan
+            Param("motor_force_N", "float", "motor force limit, N", default=890.0, lo=0.0, hi=MAX_MOTOR_FORCE_N,
+                  lo_open=True),
+            Param("stroke_mm", "float", "motor stroke, mm", default=63.0, lo=STROKE_RANGE_M[0] / MM,
+                  hi=STROKE_RANGE_M[1] / MM),
+            Param("starts", "int", "Latin-hypercube starts per chain besides Table 2", default=12, lo=0, hi=MAX_STARTS),
+            Param("seed", "int", "random seed of the starts", default=0, lo=0, hi=MAX_SEED),
         )
         self.columns = ("objective_Nm", "pitch_min_torque_Nm", "yaw_min_torque_Nm", "pitch_feasible",
                         "yaw_feasible", *PITCH_VARS, *YAW_VARS, "r4p_mm", "r4y_mm")

@@ -16,7 +16,9 @@ design's own message.
 
 from __future__ import annotations
 
+from ...anthropometry import measure_range
 from ...sweeps.task import Param, Task
+from .springs import MAX_PAYLOAD_KG
 
 SUBJECT_NAMES = ("male", "female", "small", "mid", "large",
                  "female_p05", "female_p50", "female_p95", "male_p05", "male_p50", "male_p95")
@@ -28,12 +30,13 @@ class SpringsState:
     parameters = (
         Param("subject", "str", "whose arm: a thesis subject or a percentile person", default="male",
               choices=SUBJECT_NAMES),
-        Param("tbw_kg", "float", "total body weight, kg", lo=10.0, hi=300.0),
-        Param("upper_arm_mm", "float", "shoulder-elbow length r_SE, mm", lo=100.0, hi=600.0),
-        Param("forearm_mm", "float", "elbow-palm length r_EH, mm", lo=100.0, hi=600.0),
-        Param("com_upper_mm", "float", "shoulder -> upper-arm centre of mass, mm", lo=0.0, hi=600.0, lo_open=True),
-        Param("com_forearm_mm", "float", "elbow -> forearm centre of mass, mm", lo=0.0, hi=600.0, lo_open=True),
-        Param("payload_kg", "float", "dumbbell mass to emulate, kg", default=1.0, lo=0.0, hi=100.0, lo_open=True),
+        *(Param(key, "float", what, lo=measure_range(key)[0], hi=measure_range(key)[1],
+                lo_open=measure_range(key)[0] == 0.0) for key, what in (  # the ranges of exo-opt springs
+            ("tbw_kg", "total body weight, kg"), ("upper_arm_mm", "shoulder-elbow length r_SE, mm"),
+            ("forearm_mm", "elbow-palm length r_EH, mm"), ("com_upper_mm", "shoulder -> upper-arm centre of mass, mm"),
+            ("com_forearm_mm", "elbow -> forearm centre of mass, mm"))),
+        Param("payload_kg", "float", "dumbbell mass to emulate, kg", default=1.0, lo=0.0, hi=MAX_PAYLOAD_KG,
+              lo_open=True),
         Param("catalog", "path", "spring catalog CSV (name,rate_N_per_mm; default: the thesis's SPEC springs)"),
         Param("check_torques", "bool", "check on the Drake model that the springs give the free-weight torques",
               default=True),
