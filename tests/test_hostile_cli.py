@@ -557,3 +557,26 @@ def test_solver_extremes_in_a_subprocess():
     assert len(codes) == len(SOLVER_EXTREMES) and set(codes) <= {0, 2}, (codes, p.stderr[-2000:])
     assert "Traceback" not in p.stderr
     assert codes[0] == 2 and "longer than 3600 s" in p.stderr  # 2.5e150 s of toppra is refused, not printed
+
+
+@pytest.mark.parametrize("path,state,pairs", [
+    (("linkage", "lan"), "exo_opt.devices.lan.tasks:LanState",
+     {"--dp": "dp_mm", "--dy": "dy_mm", "--xp": "xp_mm", "--xy": "xy_mm", "--fp": "fp_N", "--fy": "fy_N"}),
+    (("synth", "lan"), "exo_opt.devices.lan.tasks:SynthState",
+     {"--motor-force": "motor_force_N", "--stroke": "stroke_mm", "--starts": "starts", "--seed": "seed"}),
+    (("springs",), "exo_opt.devices.ntu4.tasks:SpringsState",
+     {"--tbw": "tbw_kg", "--upper-arm": "upper_arm_mm", "--forearm": "forearm_mm", "--com-upper": "com_upper_mm",
+      "--com-forearm": "com_forearm_mm", "--payload": "payload_kg"}),
+])
+def test_a_sweep_parameter_takes_the_range_of_its_cli_option(path, state, pairs):
+    # a sweep config must accept and refuse what the command line does (the two had drifted: motor force
+    # 1e5 vs 1e4 N, seed 2^31 vs 2^32, displacement 500 vs 1000 mm)
+    from exo_opt.device import resolve
+
+    cls = resolve(state)
+    declared = cls.__dict__.get("parameters")  # a class attribute, or set by __init__
+    params = {p.name: p for p in (declared if isinstance(declared, tuple) else cls().parameters)}
+    actions = {flag(a): a for a in options(LEAVES[path])}
+    for option, name in pairs.items():
+        t, p = actions[option].type, params[name]
+        assert (t.lo, t.hi, t.lo_open) == (p.lo, p.hi, p.lo_open), (option, t.describe(), p)
