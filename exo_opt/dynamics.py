@@ -4,7 +4,7 @@ tau = M(q) a + C(q, v) v - tau_g(q) - tau_force_elements: Drake's `CalcInverseDy
 plant's force elements (gravity, joint damping) as applied forces. Whole trajectories go through
 the reduced-tree recursive Newton–Euler pass of exo_opt.rnea (same numbers, all samples in one
 call) where it covers the plant; otherwise, and with `method="drake"`, Drake runs per sample.
-`inverse_dynamics_at_sample` is the lean one-sample-at-a-time path for toppra and optimisers.
+`inverse_dynamics_at_sample` is the lean one-sample-at-a-time Drake path (the per-sample fallback uses it).
 """
 
 from __future__ import annotations
@@ -113,23 +113,18 @@ def drake_inverse_dynamics(plant, context, q: np.ndarray, v: np.ndarray, a: np.n
 
     q, v, a: (N, nv) float arrays as `validated_trajectory` returns them (not checked again here).
     """
-    from pydrake.multibody.tree import MultibodyForces
-
-    forces = MultibodyForces(plant)
+    at_sample = inverse_dynamics_at_sample(plant, context)
     tau = np.empty_like(a)
-    x = np.hstack([q, v])
     for k in range(q.shape[0]):
-        plant.SetPositionsAndVelocities(context, x[k])
-        plant.CalcForceElementsContribution(context, forces)
-        tau[k] = plant.CalcInverseDynamics(context, a[k], forces)
+        tau[k] = at_sample(q[k], v[k], a[k])
     return tau
 
 
 def inverse_dynamics_at_sample(plant, context):
     """f(q, v, a) -> tau for one sample (nv-vectors): Drake's calls with nothing else per call.
 
-    For callers that need one sample at a time many times (toppra's constraint callback, an
-    optimiser): the MultibodyForces, the state buffer and the bound methods are made once, and
+    For callers that need one sample at a time many times (the per-sample Drake fallback of
+    `inverse_dynamics`, benchmarks): the MultibodyForces, the state buffer and the bound methods are made once, and
     `context` is reused (its state is overwritten at each call; its parameters are read by Drake
     at each call, so changes to them are seen). The inputs are not checked (the caller's code, not
     a user, supplies them; Drake refuses wrong sizes).
