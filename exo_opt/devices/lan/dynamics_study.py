@@ -30,7 +30,9 @@ from . import balancer as bl
 from . import chain_adapter as chain
 from . import mechanism as lan
 from . import reflected_mass as rm
+from ...report import fmt as cell
 from ...studies.compare import comparison_table
+from ...templating import render
 from . import sea
 from . import selection as sel
 
@@ -48,7 +50,7 @@ BALANCER_MAX_ATTACHMENT_M = 0.06  # assumed room for a, b in the parallelogram o
 ELBOW_DEG = (0.0, 30.0, 60.0, 90.0, 120.0)
 
 
-@dataclass
+@dataclass(frozen=True)
 class DynamicsResult:
     """Everything the section reports (plain data; arrays kept for the figures)."""
 
@@ -467,11 +469,11 @@ def _grid_legend(axes, fontsize=7) -> None:
         ax.legend(fontsize=fontsize)
 
 
-def _figures(r: DynamicsResult) -> dict:
+def reflected_mass_figure(r: DynamicsResult):
+    """M_ap and M_ay of the 2.44 kg arm over the ROM (eqs. (29)-(30)), log colour scale."""
     import matplotlib.pyplot as plt
     from matplotlib.colors import LogNorm
 
-    figs = {}
     m = r.reflected["human"]["map"]
     TP, TY = (np.degrees(x) for x in m.grids)
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.2), layout="constrained")
@@ -482,7 +484,12 @@ def _figures(r: DynamicsResult) -> dict:
         fig.colorbar(cs, ax=ax, format="%.0f", label="reflected mass (kg)")
         _rom_axes(ax, title)
     fig.suptitle("Reflected arm masses over the ROM, m = 2.44 kg, r = 135 mm (point mass), eqs. (29)-(30)")
-    figs["dyn_reflected_masses"] = fig
+    return fig
+
+
+def inverse_dynamics_figure(r: DynamicsResult):
+    """Motor forces and SEA deflections of the 0.2 Hz paths, balanced and unbalanced (Drake inverse dynamics)."""
+    import matplotlib.pyplot as plt
 
     fig, axes = plt.subplots(2, 2, figsize=(11, 6.5), layout="constrained", sharex="col")
     for c, key in enumerate(("pitch 0.2 Hz", "yaw 0.2 Hz")):
@@ -497,7 +504,12 @@ def _figures(r: DynamicsResult) -> dict:
         axes[1, c].set_xlabel("t (s)")
         _grid_legend(axes[:, c])
     fig.suptitle("Inverse dynamics (Drake) through the linkage: motor forces and spring deflections (balanced: ideal balancer)")
-    figs["dyn_inverse_dynamics"] = fig
+    return fig
+
+
+def tracking_figure(r: DynamicsResult):
+    """Fig. 18 in simulation: reference and D_a, motor and spring forces, pitch and yaw at 0.2 Hz."""
+    import matplotlib.pyplot as plt
 
     fig, axes = plt.subplots(2, 2, figsize=(11, 6.5), layout="constrained", sharex="col")
     for c, key in enumerate(("fig18 pitch 0.2 Hz", "fig18 yaw 0.2 Hz")):
@@ -512,7 +524,12 @@ def _figures(r: DynamicsResult) -> dict:
         axes[1, c].set_xlabel("t (s)")
         _grid_legend(axes[:, c], 8)
     fig.suptitle("Impedance control, Table 4 gains, 1 kHz, 220 N: 0.2 Hz tracking in simulation")
-    figs["fig18_tracking_sim"] = fig
+    return fig
+
+
+def zero_impedance_figure(r: DynamicsResult):
+    """Fig. 19 in simulation: spring force under zero impedance per friction case, beside the seed's 7 N RMS."""
+    import matplotlib.pyplot as plt
 
     fig, axes = plt.subplots(1, 2, figsize=(11, 3.8), layout="constrained")
     for c, axis in enumerate(("pitch", "yaw")):
@@ -526,7 +543,12 @@ def _figures(r: DynamicsResult) -> dict:
         axes[c].set_ylabel("spring force f (N)")
         axes[c].grid(alpha=0.3)
         axes[c].legend(fontsize=7)
-    figs["fig19_zero_impedance_sim"] = fig
+    return fig
+
+
+def saturation_figure(r: DynamicsResult):
+    """Highest tracked / first saturating frequency vs amplitude per axis and actuator."""
+    import matplotlib.pyplot as plt
 
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.0), layout="constrained")
     amps = r.saturation["amplitude_mm"]
@@ -544,7 +566,12 @@ def _figures(r: DynamicsResult) -> dict:
         axes[c].set_title(f"{axis} (force limit only; no force-speed line)")
         axes[c].grid(alpha=0.3, which="both")
         axes[c].legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=2)  # below: off the data
-    figs["dyn_saturation_frequency"] = fig
+    return fig
+
+
+def poles_figure(r: DynamicsResult):
+    """Slowest closed-loop pole over the ROM, with and without the force feedforward."""
+    import matplotlib.pyplot as plt
 
     fig, axes = plt.subplots(2, 2, figsize=(11, 7.5), layout="constrained")
     tp, ty = r.poles["theta_p_deg"], r.poles["theta_y_deg"]
@@ -559,7 +586,12 @@ def _figures(r: DynamicsResult) -> dict:
             fig.colorbar(cs, ax=axes[i, c], label="max Re(s) (1/s)")
             _rom_axes(axes[i, c], f"{axis}, Table 4, {ff} force feedforward: unstable {100 * case['unstable_fraction']:.1f}% of the grid")
     fig.suptitle("Slowest closed-loop pole across the ROM (dummy arm; reflected mass of each pose; 1 kHz)")
-    figs["dyn_closed_loop_poles"] = fig
+    return fig
+
+
+def balancer_figure(r: DynamicsResult):
+    """Residual yaw torque of the balancer: preload errors, the dummy arm, the elbow angle."""
+    import matplotlib.pyplot as plt
 
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.0), layout="constrained")
     tyd = r.balancer["theta_y_deg"]
@@ -578,7 +610,12 @@ def _figures(r: DynamicsResult) -> dict:
         ax.set_ylabel("N·m (yaw motor must supply)")
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7)
-    figs["dyn_balancer"] = fig
+    return fig
+
+
+def sea_stiffness_figure(r: DynamicsResult):
+    """SEA spring rate: force resolution, tracking bandwidth and natural frequency."""
+    import matplotlib.pyplot as plt
 
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.0), layout="constrained")
     for axis in ("pitch", "yaw"):
@@ -598,290 +635,77 @@ def _figures(r: DynamicsResult) -> dict:
     axes[0].set_ylabel("force resolution (N)")
     axes[1].set_ylabel("Hz")
     fig.suptitle("SEA spring: force resolution vs bandwidth (Table 4 gains, mean reflected masses)")
-    figs["dyn_sea_stiffness"] = fig
-    return figs
+    return fig
+
+
+FIGURES = {  # file stem -> figure function
+    "dyn_reflected_masses": reflected_mass_figure,
+    "dyn_inverse_dynamics": inverse_dynamics_figure,
+    "fig18_tracking_sim": tracking_figure,
+    "fig19_zero_impedance_sim": zero_impedance_figure,
+    "dyn_saturation_frequency": saturation_figure,
+    "dyn_closed_loop_poles": poles_figure,
+    "dyn_balancer": balancer_figure,
+    "dyn_sea_stiffness": sea_stiffness_figure,
+}
+
+
+def _figures(r: DynamicsResult) -> dict:
+    """The section's figures by file stem (one function per figure, FIGURES)."""
+    return {name: figure(r) for name, figure in FIGURES.items()}
 
 
 def selection_heading(scen: str, s: dict) -> str:
     """The line above a selection table: the scenario, the ROM travel where it applies, and that the selection is
     non-strict (an unverified check is listed, not refused; the strict result is stated below the tables)."""
-    travel = (f" (travel over the ROM box: pitch {s['rom_travel_mm']['pitch']:.2f} mm, yaw {s['rom_travel_mm']['yaw']:.2f} mm)"
-              if "ROM" in scen else "")
-    return (f"{scen}{travel}, non-strict selection (strict: false: the checks a missing datasheet value leaves unverified "
-            "are listed in the last column, not refused; rotary sizing is strict):\n")
+    return render(__package__, "selection_heading.md.j2", scen=scen, s=s)
+
+
+def markdown_numbers(res: dict) -> dict:
+    """The section's derived numbers (maxima, shares, which rows qualify): what dynamics.md.j2 quotes beyond `res`."""
+    idl, runs, b, s = res["inverse_dynamics"], res["sea_runs"], res["balancer"], res["selection"]
+    fig18 = [v for k, v in runs.items() if k.startswith("fig18")]
+    elbow = [k for k, v in b.items() if isinstance(v, dict) and "by_elbow_deg" in v]
+
+    def worst(tune, plane, key="residual_max_abs_Nm"):
+        return max(x[key] for x in b[f"elbow, tuned at {tune:g} deg, {plane} plane"]["by_elbow_deg"].values())
+
+    vertical = b["elbow, tuned at 0 deg, vertical plane"]
+    options = {ax: s["spring_rates"][ax]["options"] for ax in ("pitch", "yaw")}
+    return {
+        "grid_sizes": {k: rm.grid_size(float(k)) for k in res["reflected_masses"]["averaging"]["plain_mean_by_step_deg"]},
+        "integral_minus_seed_kg": [m - seed for m, seed in zip(res["reflected_masses"]["averaging"]["integral_mean"],
+                                                               (rm.PAPER_M_AP_KG, rm.PAPER_M_AY_KG))],
+        "inverse_dynamics_rows": {k: [*np.round(v["peak_motor_force_N"], 2), *np.round(v["peak_spring_deflection_mm"], 3),
+                                      *np.round(v["motor_travel_mm"], 2), *np.round(v["max_abs_diff_two_inertia_model_N"], 2)]
+                                  for k, v in idl.items()},
+        "balanced_max_N": max(max(v["peak_motor_force_N"]) for k, v in idl.items() if k.endswith("balanced") and "unbalanced" not in k),
+        "unbalanced_yaw_N": [v["peak_motor_force_N"][1] for k, v in idl.items() if k.endswith("unbalanced")],
+        "fig18_error_max_mm": max(v["tracking_error_max_mm"] for v in fig18),
+        "fig18_motor_force_max_N": max(v["motor_force_max_N"] for v in fig18),
+        "ideal_v0_row": next(x for x in res["force_speed_consistency"]["rows"]
+                             if x["no_load_speed_mm_s"] is None and x["balancer"] == "ideal balancer"),
+        "balancer_arms": [k for k, v in b.items() if isinstance(v, dict) and "a_mm" in v], "elbow_cases": elbow,
+        "elbow_90_vertical_pct": 100 * vertical["by_elbow_deg"]["90"]["residual_max_abs_Nm"] / vertical["full_moment_Nm"],
+        "elbow_yaw_force_max_N": worst(0, "vertical", "yaw_force_max_N"),
+        "elbow_worst_Nm": {pl: (worst(0, pl), worst(60, pl)) for pl in ("vertical", "horizontal")},
+        "pot_half_travel_mm": sel.POT_TRAVEL_M / 2 * 1e3, "min_spring_rate_N_per_mm": 2 * 220.0 / sel.POT_TRAVEL_M / 1e3,
+        "seed_spring_pot_force_N": 33e3 * sel.POT_TRAVEL_M / 2,
+        "unstable_rates_N_per_mm": sorted({o["stiffness_N_per_m"] / 1e3 for opts in options.values() for o in opts if not o["stable"]}),
+        "peak_bandwidth_rate_N_per_mm": {ax: max(opts, key=lambda o: o["tracking_bandwidth_hz"])["stiffness_N_per_m"] / 1e3
+                                         for ax, opts in options.items()},
+        "seed_balancer_attachment_mm": next(o for o in s["balancer_springs"]["options"]
+                                            if abs(o["stiffness_N_per_m"] - 1880) < 1e-6)["attachment_m"] * 1e3,
+    }
 
 
 def _markdown(res: dict) -> str:
-    from ...report import markdown_table
+    """The section's Markdown: templates/dynamics.md.j2 filled from the results dict."""
+    from .study import names
 
-    L = ["## Dynamics, SEA impedance control, gravity balancer and selection (Sect. 2.2-2.3, 4.4, V)\n"]
-    L.append("Computed by `exo_opt.devices.lan.dynamics_study` (`compute_dynamics`, `dynamics_section`). Single queries: "
-             "`exo-opt lan-dynamics --arm-mass KG --arm-com MM [--json]` (reflected masses and their maps over the ROM).\n")
-    a = res["assumptions"]
-    L.append("### Arm model\n")
-    L.append("A Drake MultibodyPlant: revolute `pitch` about z1, revolute `yaw` about the turned y axis, the arm body on it; "
-             "the arm direction is Rz(theta_p) Ry(theta_y) x1, as in the linkage code. Free roll at the cuff (passive R_a3) and an "
-             "axisymmetric arm with no axial inertia carry no load, so roll is not modelled. The linkage is massless (Sect. 5.1). "
-             "Gravity acts along +z1, so theta_y > 0 raises the arm; the seed does not print the sense, and only signs depend on it.\n")
-    L.append(markdown_table(["arm", "m (kg)", "r (mm)", "k_gyration (mm)", "I about O_h (kg m^2)", "m g r (N·m)"],
-                            [(k, v["mass_kg"], v["com_mm"], v["gyration_mm"], v["inertia_about_shoulder_kg_m2"], v["m_g_r_Nm"])
-                             for k, v in res["arms"].items()], 4))
-    g, ke = res["gravity_check"], res["kinetic_energy_check"]
-    L.append(f"\nChecks: Drake's static torque equals m g r cos(theta_y) to {g['max_abs_err_yaw_Nm']:.1e} N·m (pitch: {g['max_abs_pitch_Nm']:.1e}). "
-             f"The reflected masses J^T M J equal 2 x Drake's kinetic energy at a unit slider velocity obtained by finite differences "
-             f"of the forward chain to a relative {ke['max_rel_err']:.1e}. The test suite also checks work-energy and virtual work.\n")
-
-    rmr = res["reflected_masses"]
-    L.append("### Reflected masses, eqs. (29)-(30)\n")
-    L.append("M_ap and M_ay are the diagonal of J^T M J, with M Drake's mass matrix over (theta_p, theta_y) and J = d(theta)/d(D_a). "
-             "Eq. (29) is exactly that diagonal for the gimbal's M = diag(I_ap, I_ay). The printed eq. (30) halves both inertias. "
-             "The table shows the four readings (inertia x average) for m = 2.44 kg, r = 135 mm:\n")
-    rows = [(x["inertia"], x["average"], x["M_ap_kg"], f"{100 * x['M_ap_vs_paper']:+.1f}%", x["M_ay_kg"], f"{100 * x['M_ay_vs_paper']:+.1f}%")
-            for x in rmr["readings"]]
-    L.append(markdown_table(["inertia", "average over the ROM", "M_ap (kg)", "vs 37.5", "M_ay (kg)", "vs 95.5"], rows, 2))
-    h, d = rmr["human"], rmr["dummy"]
-    av = rmr["averaging"]
-    L.append("\nThe seed does not say how it averaged. M_ay reaches "
-             f"{h['M_ay_range'][1]:.0f} kg at a corner of the box, so a plain grid mean, which over-weights the edges, depends on the grid "
-             "(point-mass inertias, m = 2.44 kg, r = 135 mm):\n")
-    L.append(markdown_table(["average over the ROM box", "M_ap (kg)", "M_ay (kg)"],
-                            [*[(f"plain mean, {k} deg grid ({'x'.join(map(str, rm.grid_size(float(k))))} poses)", *v)
-                               for k, v in av["plain_mean_by_step_deg"].items()],
-                             (f"integral mean (trapezoid, {av['integral_step_deg']:g} deg grid)", *av["integral_mean"])], 2))
-    L.append(f"\n**Reading.** The printed 1/2 does not give the paper's masses: it halves them. The point-mass inertias (I = m r^2, what Drake's mass matrix "
-             "gives) come close to 37.5 / 95.5 kg as a plain mean over the 1 deg grid, and the grid-free integral mean lies "
-             f"{av['integral_mean'][0] - rm.PAPER_M_AP_KG:+.2f} / {av['integral_mean'][1] - rm.PAPER_M_AY_KG:+.2f} kg from them. "
-             "The comparison below therefore takes the 1 deg plain mean, with its distance from the integral mean as the tolerance (the averaging is "
-             "not known to better than that). The printed 1/2 looks like the 1/2 of the kinetic energy "
-             "1/2 I omega^2 carried into the inertia. `exo-opt lan-dynamics` reports the plain 1 deg grid mean as M_ap_avg_kg / M_ay_avg_kg, with the integral means beside it.\n")
-    L.append(f"Over the ROM, M_ap ranges over {h['M_ap_range'][0]:.1f} .. {h['M_ap_range'][1]:.0f} kg and M_ay over {h['M_ay_range'][0]:.1f} .. {h['M_ay_range'][1]:.0f} kg; "
-             f"the largest values sit at the corners where the mechanical advantage is small. The two axes are coupled, which the two-inertia model drops: "
-             f"|M_apy| reaches {h['M_apy_abs_max']:.0f} kg. The dummy arm (1.86 kg rod of 286.8 mm) gives {d['grid_mean'][0]:.1f} / {d['grid_mean'][1]:.1f} kg "
-             f"(plain means). The reflected rotor mass M_m = 18.19 kg is the seed's.\n")
-    L.append("![reflected masses](dyn_reflected_masses.png)\n")
-
-    L.append("### Inverse dynamics through the linkage (Fig. 17 motions)\n")
-    L.append(f"Assumed reference: D = {a['amplitude_mm']:g} mm sin(2 pi 0.2 t). The seed does not print Fig. 17's amplitudes, so Fig. 19's 15 mm is used. "
-             "Pitch runs at theta_y = 0, with the yaw slider following to hold it. Yaw runs at theta_p = 0. The arm is the dummy. "
-             "The spring force is f = J^T Q, by virtual work, with Q from Drake inverse dynamics. The SEA deflection is x = f/k (k = 33 N/mm), "
-             "the motor displacement D = D_a + x (eq. (31)) and the motor force F = f + M_m D'' (eqs. (32)-(33)). "
-             "'Balanced' means an ideal balancer (gravity cancelled); 'unbalanced' means no balancer. "
-             "The last column is the largest difference between f and the two-inertia model's M_a D_a''. That model drops the velocity terms of the posture-dependent mass.\n")
-    rows = [(k, *np.round(v["peak_motor_force_N"], 2), *np.round(v["peak_spring_deflection_mm"], 3), *np.round(v["motor_travel_mm"], 2),
-             *np.round(v["max_abs_diff_two_inertia_model_N"], 2)) for k, v in res["inverse_dynamics"].items()]
-    L.append(markdown_table(["motion", "peak F_p (N)", "peak F_y (N)", "peak x_p (mm)", "peak x_y (mm)", "travel D_p (mm)", "travel D_y (mm)",
-                             "|f - M_a D_a''| pitch (N)", "yaw (N)"], rows, 3))
-    idl = res["inverse_dynamics"]
-    bal_max = max(max(v["peak_motor_force_N"]) for k, v in idl.items() if k.endswith("balanced") and "unbalanced" not in k)
-    unb = [v["peak_motor_force_N"][1] for k, v in idl.items() if k.endswith("unbalanced")]
-    L.append(f"\nWith the balancer, the experiments need at most {bal_max:.1f} N. Without it, holding the dummy arm takes the yaw motor "
-             f"{min(unb):.0f}-{max(unb):.0f} N, against the size 14's 220 N.\n")
-    L.append("![inverse dynamics](dyn_inverse_dynamics.png)\n")
-
-    L.append("### Misaligned arm, eqs. (26)-(28)\n")
-    L.append("J of eq. (26) is computed by central differences of eqs. (19)-(23), at d = (50, -50, 50) mm and R_a = R_i = 180 mm (the Table 5 setup). "
-             "Eq. (27) as printed maps (tau_p, tau_y) through [[C_y, -C_y f3/f4], [0, 1]], which gives (tau_1, tau_y). "
-             "Virtual work with eq. (14) gives the generalized forces (Q_p, Q_y) = (C_y tau_p, tau_y) instead. "
-             "The two differ by C_y f3 tau_2, i.e. whenever the yaw motor pushes:\n")
-    rows = []
-    for x in res["misaligned_arm_eq26_28"]:
-        rows.append((f"({x['theta_p_deg']:g}, {x['theta_y_deg']:g})", f"{x['F_p_N']:g} / {x['F_y_N']:g}",
-                     "{:.2f} / {:.2f}".format(*x["tau_arm_printed_Nm"]), "{:.2f} / {:.2f}".format(*x["tau_arm_virtual_work_Nm"]),
-                     "{:.1f} / {:.1f}".format(*x["cuff_force_virtual_work_N"])))
-    L.append(markdown_table(["(theta_p, theta_y) deg", "F_p / F_y (N)", "tau_ap / tau_ay printed (N·m)", "virtual work (N·m)",
-                             "F_ep / F_ey = tau_a / R_a, eq. (28), virtual work (N)"], rows))
-    L.append("\nWe use the virtual-work form. Its power balance tau_a . theta_a_dot = Q . theta_dot is tested. The printed form is reported beside it.\n")
-
-    L.append("### SEA + impedance control as a Drake Diagram (eqs. (31)-(34), Fig. 15, Table 4)\n")
-    L.append("The plant is a Drake LinearSystem of eqs. (32)-(33); the tests check that its transfer matrix equals eq. (34) as printed. "
-             "The controller runs at 1 kHz: the outer virtual spring-damper f_ref = K_v (D_ref - D_a) + B_v (D_ref' - D_a') and "
-             "the inner force PID on e = f_ref - f. Its law is written symbolically and made a discrete LinearSystem by Drake's Linearize. "
-             "A ZeroOrderHold holds each command. A limit block applies |F| <= F_max and, when a no-load speed is given, the force-speed line. "
-             "The arm-side force comes from a source (zero, a push, unbalanced gravity, or a hand impedance). "
-             "Poles and steady states use the same controller on Drake's zero-order-hold discretization of the plant.\n")
-    L.append("**Controller reading.** Fig. 15 is not in the text. Table 4's units fit a parallel PID (K_p in 1, K_i in 1/s, K_d in s). "
-             "With F = PID(e) alone, the Table 4 gains are unstable where the reflected mass is large, at the ROM corners "
-             "(see the stability section). That contradicts Sect. 5.2. With a feedforward of the force reference, F = f_ref + PID(e), "
-             "the loop is stable over the dummy arm's whole ROM. We use that reading and report both.\n")
-    L.append("Masses in the runs: each path's time mean of the dummy arm's reflected mass, (M_ap, M_ay) = " +
-             "; ".join(f"{k}: ({v[0]:.1f}, {v[1]:.1f}) kg" for k, v in res["sea_run_masses_kg"].items()) + ".\n")
-    runs = res["sea_runs"]
-    rows = [(k[6:], v["arm_mass_kg"], v["tracking_error_max_mm"], v["D_a_amplitude_mm"], v["motor_force_max_N"], v["motor_speed_max_mm_s"],
-             "yes" if v["saturated"] else "no") for k, v in runs.items() if k.startswith("fig18")]
-    L.append(markdown_table(["run (2 periods; steady: 2nd period)", "M_a (kg)", "max error (mm)", "D_a amplitude (mm)", "max motor force (N)",
-                             "max motor speed (mm/s)", "saturated (220 N)"], rows, 3))
-    L.append("\nSeed, Fig. 18: both axes trace the reference. The yaw curve is slightly off 'due to motor saturation', and pitch tracks up to 0.4 Hz without saturating. "
-             f"Ours: the largest steady error is {max(v['tracking_error_max_mm'] for k, v in runs.items() if k.startswith('fig18')):.3f} mm and the largest motor force "
-             f"{max(v['motor_force_max_N'] for k, v in runs.items() if k.startswith('fig18')):.1f} N, far below 220 N. "
-             "So the model reproduces the tracking, but not the yaw saturation; see the saturation section.\n")
-    L.append("![Fig. 18 in simulation](fig18_tracking_sim.png)\n")
-    rows = [(k[6:], v["spring_force_rms_N"], v["spring_force_max_N"], v["motor_force_max_N"], v["D_a_amplitude_mm"]) for k, v in runs.items() if k.startswith("fig19")]
-    L.append("Zero impedance (K_v = B_v = 0, Fig. 19). A hand imposes 15 mm at 0.6 Hz on the arm side through 5 N/mm and 100 N s/m (assumed). "
-             "RMS over the last two periods:\n")
-    L.append(markdown_table(["run", "spring force RMS (N)", "max (N)", "max motor force (N)", "D_a amplitude (mm)"], rows, 2))
-    L.append(f"\nSeed: RMS below {PAPER_ZERO_IMPEDANCE_RMS_N:g} N, 'mainly due to the friction force in the motors'. "
-             f"Ours, frictionless: {runs['fig19 pitch friction 0 N']['spring_force_rms_N']:.2f} N (pitch) and {runs['fig19 yaw friction 0 N']['spring_force_rms_N']:.2f} N (yaw). "
-             f"That is below the uncontrolled, back-driven motor ({runs['fig19 pitch motor free (no control)']['spring_force_rms_N']:.2f} / "
-             f"{runs['fig19 yaw motor free (no control)']['spring_force_rms_N']:.2f} N). "
-             f"Coulomb friction on the motor of {FRICTIONS_N[-1]:g} N raises it to {runs[f'fig19 pitch friction {FRICTIONS_N[-1]:g} N']['spring_force_rms_N']:.2f} / "
-             f"{runs[f'fig19 yaw friction {FRICTIONS_N[-1]:g} N']['spring_force_rms_N']:.2f} N. So motor friction of that order fits the seed's 7 N, but it is not measured here.\n")
-    L.append("![Fig. 19 in simulation](fig19_zero_impedance_sim.png)\n")
-
-    L.append("### Saturation: frequency vs amplitude\n")
-    sat = res["saturation_hz"]
-    heads = ["axis, actuator"] + [f"{x:g} mm" for x in sat["amplitude_mm"]]
-    L.append("Highest sinusoid frequency (Hz) whose steady command stays inside the force limit at every lower frequency. "
-             "This is the steady state of the sampled loop, with the dummy arm's mean masses, an ideal balancer and no force-speed line. "
-             "The size 23 carries the size 14's 18.19 kg rotor mass, because its own is unknown:\n")
-    L.append(markdown_table(heads, [(k, *v) for k, v in sat["first_saturation"].items()], 2))
-    L.append(f"\nBefore any of these, the impedance loop's tracking error reaches 10% of the amplitude: at {sat['tracking_limit_hz']['pitch']:.2f} Hz in pitch "
-             f"and {sat['tracking_limit_hz']['yaw']:.2f} Hz in yaw, whatever the amplitude (linear). So below saturation, the highest frequency "
-             "tracked to 10% is that limit for every amplitude and actuator listed (results: saturation_hz.tracked).\n")
-    v0 = res["force_speed_consistency"]
-    ideal = next(x for x in v0["rows"] if x["no_load_speed_mm_s"] is None and x["balancer"] == "ideal balancer")
-    L.append(f"\nInertia alone cannot make the 220 N motor saturate at 0.2 Hz: at {AMPLITUDE_M * 1e3:g} mm, yaw needs {ideal['yaw_0.2Hz_peak_force_N']:.1f} N. "
-             "The seed's statements need something the two-inertia model lacks. Candidates are the stepper's force-speed line (no datasheet found) "
-             "and unbalanced gravity. The table tests them at 15 mm for assumed no-load speeds v0:\n")
-    rows = [("none" if x["no_load_speed_mm_s"] is None else f"{x['no_load_speed_mm_s']:g}", x["balancer"], "yes" if x["pitch_0.4Hz_tracks"] else "no",
-             x["yaw_0.2Hz_peak_force_N"], x["yaw_0.2Hz_peak_speed_mm_s"], "yes" if x["yaw_0.2Hz_saturates"] else "no") for x in v0["rows"]]
-    L.append(markdown_table(["v0 (mm/s)", "balancer", "pitch 0.4 Hz within limits", "yaw 0.2 Hz peak force (N)", "yaw peak speed (mm/s)", "yaw 0.2 Hz saturates"], rows, 1))
-    holds = v0["v0_where_both_statements_hold_mm_s"]
-    L.append("\nScanning v0 from {:g} to {:g} mm/s in {:g} mm/s steps, both statements hold together for: ".format(*v0["v0_scanned_mm_s"]) +
-             "; ".join(f"{k}: {'none' if v is None else f'{v[0]:g}-{v[1]:g} mm/s'}" for k, v in holds.items()) + ". "
-             "With equal 15 mm amplitudes, the pitch at 0.4 Hz moves twice as fast as the yaw at 0.2 Hz. Any line slow enough to stop the yaw then stops the pitch too, "
-             "unless the yaw carries a large unbalanced load. So the seed's pair of statements needs larger yaw amplitudes or loads than this model has "
-             "(friction, an unbalanced or differently balanced arm, Fig. 17's unknown amplitudes). We cannot pin it down from the text.\n")
-    L.append("![saturation](dyn_saturation_frequency.png)\n")
-
-    L.append("### Stability across the ROM, unstable gains\n")
-    rows = [(k, f"{100 * v['unstable_fraction']:.2f}%", "{:.1f} .. {:.0f}".format(*v["mass_range_kg"]),
-             "-" if v["unstable_mass_range_kg"] is None else "{:.1f} .. {:.1f}".format(*v["unstable_mass_range_kg"]),
-             v["min_damping_stable"]) for k, v in res["closed_loop_over_rom"].items()]
-    L.append("Every pose of a 16 x 16 ROM grid gets the sampled closed loop with that pose's reflected mass, Table 4 gains, 1 kHz:\n")
-    L.append(markdown_table(["arm, axis, reading", "unstable share of the grid", "mass range (kg)", "unstable at masses (kg)", "least damping ratio (stable poses)"], rows, 4))
-    un = res["unstable_gain_set"]
-    L.append("\nWith the force feedforward, the dummy arm is stable everywhere. The least damping ratio is small near the corners. "
-             "The 2.44 kg arm is unstable in yaw only where M_ay is smallest (sampling: K_p = 2.9 at 1 kHz with a light arm). "
-             "Without the feedforward, pitch and yaw are unstable at the largest masses.\n")
-    rows = [(ax, "Table 4 with K_d = 0", "no" if not v["stable"] else "yes", v["spectral_radius"], v["max_real_pole_per_s"],
-             v["min_stable_K_d_s_over_rom_masses"], v["table4_K_d_s"]) for ax, v in un.items()]
-    L.append("An unstable gain set: Table 4 with K_d = 0. Nothing then damps the SEA resonance, and the integral term destabilises it (Routh: stability needs "
-             "k K_d (1 + K_p) > M_m K_i for a locked arm):\n")
-    L.append(markdown_table(["axis", "gains", "stable", "spectral radius", "max Re(s) (1/s)", "smallest K_d stable at the ROM's lightest and heaviest mass (s)", "Table 4 K_d (s)"], rows, 4))
-    L.append("\n![poles](dyn_closed_loop_poles.png)\n")
-
-    L.append("### Interaction force for a position error\n")
-    it = res["interaction"]
-    rows = [(ax, v["K_v_N_per_mm"], v["sim_push_N"], v["sim_error_mm"], v["sim_stiffness_N_per_mm"],
-             "{:.2f} / {:.2f} / {:.2f}".format(*v["cuff_force_per_deg_N_min_mean_max"])) for ax, v in it.items()]
-    L.append("At rest the integral term makes f = f_ref exactly, so a slider position error e gives f = K_v e: 50 N per mm with Table 4. "
-             "A simulation with the arm pushing 20 N confirms it. Per degree of arm error, the force at the cuff (R_a = 180 mm, eq. (28)) is "
-             "K_v (dD/dtheta)^2 / R_a per radian. It varies with posture:\n")
-    L.append(markdown_table(["axis", "K_v (N/mm)", "push (N)", "simulated error (mm)", "simulated stiffness (N/mm)", "cuff force per deg: min / mean / max (N)"], rows, 3))
-
-    L.append("\n### Gravity balancer (Sect. 2.3, Fig. 4)\n")
-    b = res["balancer"]
-    L.append("The spring runs from a point a above the pivot on the vertical short link to a point b along the arm-parallel link. "
-             "Its length is s^2 = a^2 + b^2 - 2ab sin(theta_y). As a zero-free-length spring (exo_opt.springs.zfl on the Drake arm plant) it balances the arm "
-             "exactly for every theta_y when k a b = m g r. The coil spring is preloaded so that its extension equals s: the preload at theta_y = 0 is k sqrt(a^2 + b^2). "
-             "With a = b and the seed's 1.88 N/mm:\n")
-    rows = [(k, v["a_mm"], v["a_b_mm2"], v["preload_N"], "{:.1f} .. {:.1f}".format(*v["spring_length_mm_range"]), v["max_spring_force_N"],
-             v["residual_max_abs_Nm"], v["unbalanced_max_Nm"]) for k, v in b.items() if isinstance(v, dict) and "a_mm" in v]
-    L.append(markdown_table(["arm", "a = b (mm)", "a b (mm^2)", "preload (N)", "spring length (mm)", "max spring force (N)", "residual max (N·m)", "unbalanced max (N·m)"], rows, 3))
-    L.append(f"\nResidual with a preload error of -2 / +2 mm: {b['preload error -2 mm']['residual_max_abs_Nm']:.3f} / {b['preload error +2 mm']['residual_max_abs_Nm']:.3f} N·m. "
-             f"With the dummy arm on the spring sized for the 2.44 kg arm: {b[chr(100) + 'ummy arm on the 2.44 kg arm' + chr(39) + 's spring']['residual_max_abs_Nm']:.3f} N·m.\n")
-    fa = b["forearm"]
-
-    worst_force = max(x["yaw_force_max_N"] for x in b["elbow, tuned at 0 deg, vertical plane"]["by_elbow_deg"].values())
-
-    def worst(tune, plane):
-        return max(x["residual_max_abs_Nm"] for x in b[f"elbow, tuned at {tune:g} deg, {plane} plane"]["by_elbow_deg"].values())
-
-    L.append(f"Elbow angle. The seed says its effect is minor, citing [22], which we do not have. We add a forearm + hand of {fa['mass_kg']:.2f} kg at {fa['com_mm']:.0f} mm "
-             f"from the elbow, {fa['upper_arm_mm']:.0f} mm from the shoulder (Winter's fractions for the person of the 2.44 kg arm). "
-             "The balancer is tuned for the arm with the elbow straight, or at 60 deg. The table gives the largest residual over the yaw ROM and the yaw slider force it takes at theta_p = 0:\n")
-    rows = []
-    for k, v in b.items():
-        if isinstance(v, dict) and "by_elbow_deg" in v:
-            for e, x in v["by_elbow_deg"].items():
-                rows.append((k[7:], e, x["residual_max_abs_Nm"], f"{100 * x['residual_max_abs_Nm'] / v['full_moment_Nm']:.0f}%", x["yaw_force_max_N"]))
-    L.append(markdown_table(["tuning, flexion plane", "elbow (deg)", "residual max (N·m)", "of the full moment", "yaw slider force (N)"], rows, 2))
-    L.append("\nWith the forearm's weight on the cuff, the elbow angle is not a minor effect. At 90 deg of flexion in the vertical plane, "
-             f"{100 * b['elbow, tuned at 0 deg, vertical plane']['by_elbow_deg']['90']['residual_max_abs_Nm'] / b['elbow, tuned at 0 deg, vertical plane']['full_moment_Nm']:.0f}% of the "
-             "arm's gravity moment stays unbalanced. "
-             f"Over 0-{ELBOW_DEG[-1]:g} deg of flexion, holding it takes up to {worst_force:.0f} N of yaw slider force at theta_p = 0, against the size 14's 220 N. Tuning at 60 deg changes the worst case over the elbow range "
-             + "; ".join(f"{pl} plane from {worst(0, pl):.1f} to {worst(60, pl):.1f} N·m" for pl in ("vertical", "horizontal")) + ". "
-             "Flexion in the horizontal plane only shortens the lever, so it is milder. The seed's 'minor' holds for the upper arm alone, since the balancer is exact there.\n")
-    L.append("![balancer](dyn_balancer.png)\n")
-
-    L.append("### Selection: linear actuator, SEA spring, balancer spring\n")
-    s = res["selection"]
-    L.append("The linear actuators are selected like the rotary drives: a per-axis requirement from the motions, margins 1 - required/available, "
-             "the binding check, and the lightest feasible candidate. The packaged catalog (data/linear_actuators.toml) holds the seed's two Haydon actuators "
-             "with only the figures the seed prints. A missing value leaves its check unverified: strict selection refuses it, non-strict lists it. "
-             "The motions are the three experiment paths (dummy arm, ideal balancer).\n")
-    for scen in ("experiments", "experiments + whole ROM"):
-        js = s[scen]
-        if "error" in js:
-            L.append(f"- {scen}: {js['error']}\n")
-            continue
-        rows = [(ax, j["actuator"], j["peak_required_N"], j["peak_available_N"], j["speed_required_mm_s"], j["stroke_required_mm"],
-                 j["stroke_available_mm"], j["margin"], j["binding"], "; ".join(f"{k}: {', '.join(v)}" for k, v in j["unverified"].items()) or "-")
-                for ax, j in js["joints"].items()]
-        L.append(selection_heading(scen, s))
-        L.append(markdown_table(["axis", "actuator", "peak force req. (N)", "available (N)", "speed req. (mm/s)", "stroke req. (mm)", "stroke (mm)", "margin", "binding",
-                                 "unverified"], rows, 2))
-        L.append("")
-    L.append(f"Strict selection: {s['strict']}\n")
-    L.append(f"For the experiments, the size 14 is enough on both axes; its binding check is the stroke. Covering the whole ROM box needs {s['rom_travel_mm']['yaw']:.1f} mm of yaw travel. "
-             "That is more than the size 14's 63 mm, so yaw moves to the size 23, whose stroke is unknown (unverified). "
-             "The seed does not give the Haydon speeds or masses, so the speed checks stay unverified.\n")
-    unstable_rates = sorted({o["stiffness_N_per_m"] / 1e3 for ax in ("pitch", "yaw") for o in s["spring_rates"][ax]["options"] if not o["stable"]})
-    peak_bw = {ax: max(s["spring_rates"][ax]["options"], key=lambda o: o["tracking_bandwidth_hz"])["stiffness_N_per_m"] / 1e3 for ax in ("pitch", "yaw")}
-    L.append("SEA spring rate. Force resolution is k times the sensor resolution (a 12-bit reading of the Bourns 3048's 12.70 mm travel is assumed), "
-             "and the potentiometer's +-5% linearity alone is +-k x 0.635 mm. "
-             f"The deflection at the motor's 220 N, F/k, must stay inside half the travel ({sel.POT_TRAVEL_M / 2 * 1e3:.2f} mm), so k >= {2 * 220.0 / sel.POT_TRAVEL_M / 1e3:.1f} N/mm. "
-             "The trade-off: a softer spring resolves forces more finely (resolution and the linearity error both scale with k) and makes the SEA more "
-             "back-drivable, but it lowers the SEA's natural frequency (as sqrt(k)), uses more stroke and sensor travel, and with the fixed Table 4 gains "
-             f"it is unstable at {', '.join(f'{k:g}' for k in unstable_rates) or 'none'} N/mm. A stiffer spring raises the natural frequency. "
-             f"The tracking bandwidth with the same gains peaks at {', '.join(f'{ax} {k:g} N/mm' for ax, k in peak_bw.items())}, "
-             "because the gains were tuned for one spring (33 N/mm).\n")
-    for ax in ("pitch", "yaw"):
-        opts = s["spring_rates"][ax]["options"]
-        rows = [(o["stiffness_N_per_m"] / 1e3, o["force_resolution_N"], o["force_error_N"], o["deflection_at_max_force_m"] * 1e3, "yes" if o["fits_sensor"] else "no",
-                 o["natural_frequency_hz"], o["tracking_bandwidth_hz"], "yes" if o["stable"] else "no") for o in opts]
-        L.append(f"{ax} (mean reflected mass of the 0.2 Hz path):\n")
-        L.append(markdown_table(["k (N/mm)", "resolution (N)", "linearity error (N)", "deflection at 220 N (mm)", "fits the pot", "natural freq. (Hz)",
-                                 "tracking bandwidth (Hz)", "stable"], rows, 3))
-        L.append(f"\nSelected (softest that fits the pot, is stable, has >= 1 Hz tracking bandwidth and <= 1 N resolution): "
-                 f"{s['spring_rates'][ax]['selected_N_per_mm']} N/mm. With the seed's 33 N/mm the pot saturates at "
-                 f"{33e3 * sel.POT_TRAVEL_M / 2:.0f} N, just below 220 N.\n")
-    bs = s["balancer_springs"]
-    rows = [(o["stiffness_N_per_m"] / 1e3, o["attachment_m"] * 1e3, o["preload_N"], o["max_force_N"], "{:.1f} .. {:.1f}".format(*(np.array(o["extension_range_m"]) * 1e3)),
-             "yes" if o["fits"] else "no") for o in bs["options"]]
-    L.append(f"Balancer spring for the 2.44 kg arm, a = b, attachments at most {bs['max_attachment_mm']:g} mm (assumed room):\n")
-    L.append(markdown_table(["k (N/mm)", "a = b (mm)", "preload (N)", "max force (N)", "length over the yaw ROM (mm)", "fits"], rows, 2))
-    L.append(f"\nSelected: {bs['selected_N_per_mm']:g} N/mm. It is the softest rate that fits, because spring and bearing forces grow as sqrt(k) at equal moment. "
-             f"The seed's 1.88 N/mm needs a = b = {next(o for o in bs['options'] if abs(o['stiffness_N_per_m'] - 1880) < 1e-6)['attachment_m'] * 1e3:.1f} mm for this arm.\n")
-
-    L.append("### Seed figures beside ours\n")
-    L.append(comparison_table(seed_comparisons(res), 2) + "\n")
-    L.append("\n### Assumptions and deviations of this section\n")
-    L.append(
-        "1. Gravity along +z1 (theta_y > 0 raises the arm). Only signs depend on it.\n"
-        "2. Eq. (30) is read with I = m r^2 (point mass) and a plain mean over the 1 deg ROM grid. The printed 1/2 halves the seed's own numbers. "
-        "The seed does not say how it averaged, so the distance from the 1 deg grid mean to the grid-free integral mean is the tolerance of that comparison.\n"
-        "3. Eq. (27) is replaced by its virtual-work form J^-T (C_y tau_p, tau_y). The printed form is reported beside it.\n"
-        "4. Fig. 15 is read as f_ref + parallel PID on the force error, with the velocity by backward difference at 1 kHz. Without the feedforward, Table 4 is unstable at the ROM corners.\n"
-        "5. Fig. 17's amplitudes are not printed: 15 mm assumed. Experiments use the dummy arm's path-mean reflected masses (the two-inertia model has constant M_a).\n"
-        "6. Haydon no-load speeds, masses and the size 23 stroke and rotor mass are not in the seed or any source found. They are `not_found` in the catalog, "
-        "and the size 23 runs reuse the size 14's 18.19 kg.\n"
-        "7. Fig. 19's manual motion is imposed by a 5 N/mm, 100 N s/m hand impedance. The model is frictionless unless a motor friction is stated.\n"
-        "8. Balancer geometry: a = b and the room for the attachments (60 mm) are our choices, since the seed's [22] is not available. "
-        "The forearm comes from Winter's fractions.\n"
-        "9. SEA spring selection: a 12-bit reading of the potentiometer, and 1 Hz / 1 N as the required bandwidth and resolution.\n"
-    )
-    return "\n".join(L)
+    return render(__package__, "dynamics.md.j2", res=res, d=markdown_numbers(res), names=names(), module=__name__,
+                  cell=cell, comparison_table=comparison_table, seed_rows=seed_comparisons(res), frictions_n=FRICTIONS_N,
+                  paper_zero_impedance_rms_n=PAPER_ZERO_IMPEDANCE_RMS_N, elbow_deg=ELBOW_DEG)
 
 
 def seed_comparisons(res: dict) -> list:

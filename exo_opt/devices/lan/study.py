@@ -18,7 +18,8 @@ import numpy as np
 from . import mechanism as lan
 from . import adaptive as ad
 from ...numerics import finite_difference_jacobian
-from ...report import markdown_table
+from ...report import fmt as cell
+from ...templating import render
 from ...studies.runner import part
 from ...studies.compare import (Comparison, Verdict, agreement_sentence, assumptions_markdown, check_value,
                                 comparison_table, results_with_comparisons, verdict_legend)
@@ -459,10 +460,10 @@ def write(study: LanStudy, report_dir: Path) -> Path:
 # ------------------------------------------------------------------------------ figures
 
 
-def figures(study: LanStudy) -> dict:
+def torque_ratio_figure(study: LanStudy):
+    """Fig. 8: tau_p/tau_7 and tau_y/tau_2 over the ROM."""
     import matplotlib.pyplot as plt
 
-    figs = {}
     g = study.ratio_grids
     TP, TY = g["TP"], g["TY"]
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
@@ -474,7 +475,12 @@ def figures(study: LanStudy) -> dict:
         ax.set_ylabel(r"$\theta_y$ (deg)")
         ax.set_title(title)
     fig.suptitle("Torque ratios over the ROM, Table 2 design (cf. seed Fig. 8)")
-    figs["fig8_torque_ratios"] = fig
+    return fig
+
+
+def singularity_figure(study: LanStudy):
+    """Fig. 9: the five singularity types' curves and the ROM box."""
+    import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(figsize=(6.5, 5.5))
     colors = {1: "tab:red", 2: "tab:purple", 3: "tab:orange", 4: "tab:blue", 5: "tab:green"}
@@ -491,7 +497,12 @@ def figures(study: LanStudy) -> dict:
     ax.set_title("Singularity curves, Table 2 design (cf. seed Fig. 9)")
     ax.legend(loc="upper right", fontsize=8)
     ax.grid(alpha=0.3)
-    figs["fig9_singularities"] = fig
+    return fig
+
+
+def capability_figure(study: LanStudy):
+    """Output torque capability of the size 23 motor over the ROM, pitch and yaw."""
+    import matplotlib.pyplot as plt
 
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.2), layout="constrained")
     c = study.capability_grids
@@ -502,7 +513,12 @@ def figures(study: LanStudy) -> dict:
         ax.set_ylabel(r"$\theta_y$ (deg)")
         ax.set_title(title)
     fig.suptitle("Output torque capability, Haydon size 23 (torque is linear in force: x 220/890 for size 14)")
-    figs["torque_capability"] = fig
+    return fig
+
+
+def synthesis_figure(study: LanStudy):
+    """Q_p along theta_p and the least |tau_y| along theta_y, Table 2 beside the synthesis optimum."""
+    import matplotlib.pyplot as plt
 
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.0))
     for label, (tp_deg, q_p, ty_deg, ty_min) in study.synthesis_curves.items():
@@ -516,132 +532,63 @@ def figures(study: LanStudy) -> dict:
         ax.grid(alpha=0.3)
         ax.legend()
     fig.suptitle(f"Synthesis: torque over the ROM, F = {study.synthesis_force_n:g} N, stroke {study.synthesis_stroke_m * 1e3:g} mm")
-    figs["synthesis"] = fig
-    return figs
+    return fig
+
+
+FIGURES = {"fig8_torque_ratios": torque_ratio_figure, "fig9_singularities": singularity_figure,
+           "torque_capability": capability_figure, "synthesis": synthesis_figure}
+
+
+def figures(study: LanStudy) -> dict:
+    """The report's figures by file stem (one function per figure, FIGURES)."""
+    return {name: figure(study) for name, figure in FIGURES.items()}
 
 
 # ------------------------------------------------------------------------------ README
 
-def readme(study: LanStudy) -> str:
-    """README.md of reports/lan from the computed study (no computation here)."""
+def names() -> dict:
+    """The study, linkage and synth names the report quotes (from the device record, so a rename reaches the prose)."""
+    from . import DEVICE
+
+    return {"study": next(iter(DEVICE.studies)), "linkages": list(DEVICE.linkage), "synth": next(iter(DEVICE.synth)),
+            "dynamics": next(iter(DEVICE.commands)), "seed_file": DEVICE.seed_file}
+
+
+def source_path(module) -> str:
+    """A module's file as the report names it (exo_opt/devices/lan/synthesis.py)."""
+    return module.__name__.replace(".", "/") + ".py"
+
+
+def readme_numbers(study: LanStudy) -> dict:
+    """The README's derived numbers (ratios, percentages, which rows qualify): what readme.md.j2 quotes beyond results."""
     from . import synthesis as syn
 
     r = study.results
-    cmp = study.comparisons
-    L = []
-    L.append("# lan — parallel shoulder exoskeleton (seed 004_0ab840ec528ecf37.txt)\n")
-    L.append("Slider-crank + 4R spherical pitch chain, slider-crank + 5R spherical yaw chain, statics, singularities, "
-             "torque capability, dimensional synthesis and the adaptive mechanism, Table 2 dimensions. "
-             "Produced by `exo-opt study lan`; single queries: `exo-opt linkage lan`, `exo-opt linkage lan-adaptive`, "
-             "`exo-opt synth lan`.\n")  # fmt: skip
-    L.append("## Table 2 motor ranges (branches pinned by them)\n")
-    L.append(comparison_table(cmp["table2"], digits=2, unit="mm"))
-    L.append("\nThe D_y range of Table 2 spans 65.39 mm, more than the 63 mm stroke of the Haydon size 14 motor the paper names.\n")
-    j = r["jacobian_checks"]
-    L.append("## Jacobians and statics\n")
-    L.append(f"Analytic chain Jacobian d(theta_p, theta_y)/d(D_p, D_y) (eqs. (8)-(10), (14), implicit differentiation of the 5R closure) "
-             f"vs central differences of the forward solver on a 7x7 ROM grid: max relative error {j['max_rel_err_fd']:.1e}. "
-             f"Virtual work F.dD = Q.dtheta with the statics of eqs. (15)-(17): max relative error {j['max_rel_err_virtual_work']:.1e}.\n")  # fmt: skip
-    L.append("## Singularities (Fig. 9)\n")
-    L.append(comparison_table(cmp["singularities"], digits=2, unit="deg", words=True))
-    rd = r["rom_distance_deg"]
-    sp_ = r["singularities"]["precision"]
-    L.append(f"\nThe seed prints all five figures as whole degrees (no 'about'): they are judged at that printing, ±{PRINTED_SINGULAR_DEG:g} deg. "
-             f"Our curves are contour lines of a 241 x 241 grid; a {sp_['fine_grid_n']} x {sp_['fine_grid_n']} grid moves the figures by at most "
-             f"{max(sp_['grid_deg'].values()):.2f} deg and Table 2's printed angles (±0.005 deg) by at most {max(sp_['table2_printing_deg'].values()):.3f} deg, "
-             "so the printing alone sets the tolerance. Distance of each curve from the ROM box (deg, "
-             "negative = inside): " + ", ".join(f"Type {k}: {v:.1f}" for k, v in rd.items()) + ".\n")  # fmt: skip
-    L.append("![singularities](fig9_singularities.png)\n")
-    tr = r["torque_ratios"]
-    L.append("## Torque ratios (Fig. 8)\n")
-    L.append(markdown_table(["ratio over the ROM", "min", "mean", "max"],
-                            [("tau_p/tau_7 (tau_2 = 0; includes 1/cos theta_y)", *tr["tau_p_over_tau_7"]),
-                             ("tau_1/tau_7 (4R alone, eq. (15))", *tr["tau_1_over_tau_7"]),
-                             ("tau_y/tau_2 = f4", *tr["tau_y_over_tau_2"])]))  # fmt: skip
-    span = {k: v[2] / v[0] for k, v in tr.items()}
-    ye = r["tau_y_over_tau_2_by_theta_y"]
-    L.append(f"\nSeed, Sect. 3.2: the averages are comparable, tau_p/tau_7 varies much less than tau_y/tau_2, and tau_y/tau_2 is much smaller near both "
-             f"theta_y extremes. Ours: the means are {tr['tau_p_over_tau_7'][1]:.2f} and {tr['tau_y_over_tau_2'][1]:.2f}. The max/min spans are "
-             f"{span['tau_p_over_tau_7']:.1f} for tau_p/tau_7, {span['tau_1_over_tau_7']:.1f} for tau_1/tau_7 and {span['tau_y_over_tau_2']:.1f} for tau_y/tau_2. "
-             "So the 'much smaller variation' holds for the spherical 4R ratio tau_1/tau_7. The 1/cos(theta_y) of eq. (17) adds to tau_p/tau_7's spread. "
-             f"Mean of tau_y/tau_2 over theta_p at theta_y = -40 / 0 / 70 deg: {ye[0]:.2f} / {ye[1]:.2f} / {ye[2]:.2f}.\n")  # fmt: skip
-    L.append("![torque ratios](fig8_torque_ratios.png)\n")
-    L.append("## Output torque capability (Sect. 2.2, Table 1)\n")
-    tc = r["torque_capability"]
-    rows = [(name, t["pitch_Nm"], t["pitch_min_Nm"], t["yaw_Nm"], t["yaw_min_Nm"], t["yaw_pitch_hold_force_max_N"])
-            for name, t in tc.items()]
-    L.append(markdown_table(["motor", "pitch avg (N·m)", "pitch min (N·m)", "yaw avg (N·m)", "yaw min (N·m)", "max pitch force to hold pitch (N)"], rows, 1))
-    L.append("\nBeside the seed (Sect. 2.2, Table 1: 44 and 24 N·m on average with the 890 N motor):\n")
-    L.append(comparison_table(cmp["capability"], digits=1))
-    w = r["work_conservation"]
-    L.append(f"\nAverages are integral means over the ROM box (trapezoid rule on a 39 x 45 theta_p x theta_y grid). A plain mean of the grid values "
-             f"over-weights the box edges and gives {tc[lan.HAYDON_23.name]['pitch_plain_grid_mean_Nm']:.1f} N·m in pitch. Pitch = |tau_p| with F_p = F_max, F_y = 0 (then tau_y = 0). "
-             f"Yaw = |tau_y| with F_y = F_max, while the pitch motor holds pitch; the last column is the pitch force that takes. "
-             f"Ours differs from the seed by {100 * (tc[lan.HAYDON_23.name]['pitch_Nm'] / 44 - 1):+.0f}% in pitch and {100 * (tc[lan.HAYDON_23.name]['yaw_Nm'] / 24 - 1):+.0f}% in yaw. "
-             "The seed does not say how it averages. By work conservation the integral mean of "
-             f"Q_p = tau_p cos(theta_y) over theta_p at theta_y = 0 is F dD_p/dtheta = {w['F_dD_over_dtheta_Nm']:.2f} N·m (computed {w['Qp_integral_mean_Nm']:.2f}). "
-             f"The mean of 1/cos(theta_y) over the yaw ROM is {w['mean_sec_theta_y']:.3f}. That raises the pitch figure to {w['F_dD_over_dtheta_Nm'] * w['mean_sec_theta_y']:.1f} N·m, close to the seed's 44. "
-             f"For yaw, F x the per-theta_p D_y range / 110 deg gives {w['yaw_work_mean_Nm']:.1f} N·m (work conservation). "
-             "The table below tries other readings of the seed's yaw average; we cannot explain the gap from the printed data.\n")  # fmt: skip
-    alts = r["yaw_average_alternatives_890N_Nm"]
-    L.append("Readings of the seed's yaw average (F = 890 N; seed: 24 N·m):\n")
-    L.append(markdown_table(["reading", "yaw average (N·m)", "vs 24 N·m"], [(k, v, f"{100 * (v / 24 - 1):+.0f}%") for k, v in alts.items()], 2))
-    near = [k for k, v in alts.items() if abs(v / 24 - 1) < 0.03]
-    L.append("\n" + ("Within 3% of 24 N·m: " + "; ".join(near) + ". None of these is a reading the paper states."
-                     if near else "None of these readings lands within 3% of 24 N·m.") + "\n")
-    L.append("![capability](torque_capability.png)\n")
-    sy = r["synthesis"]
-    L.append("## Dimensional synthesis\n")
-    L.append("Objective J = (min over the ROM of Q_p) + (min over the ROM of tau_y) at F = 890 N, stroke 63 mm. The ROM mean cannot be used: "
-             "by virtual work it is F x stroke / range for any design that uses the whole stroke. "
-             "Constraints: stroke, working modes, a 5 deg joint-angle margin to Types 1-3 and the slider-crank limits, "
-             "Types 4/5 at least 5 deg outside the pitch ROM, bounds as in exo_opt/devices/lan/synthesis.py. "
-             f"Method: COBYLA from Table 2 plus {sy['settings']['starts_per_chain'] - 1} Latin-hypercube starts per chain, then an SLSQP epigraph polish. "
-             "The study uses few starts to stay fast; `exo-opt synth lan` uses 12.\n")  # fmt: skip
-    o, t = sy["optimum"], sy["table2"]
-    L.append(markdown_table(["parameter", "Table 2", "optimum"], [(k, t[k], o[k]) for k in o], 2))
-    at_bound = [k for k, (lo, hi) in syn.BOUNDS.items() if min(abs(o[k] - lo), abs(o[k] - hi)) < 1e-3 * (hi - lo)]
-    L.append("\nParameters of the optimum at a bound: " + (", ".join(at_bound) if at_bound else "none")
-             + ". Where the optimum sits on a bound, the optimum is set by the bound, so those bounds are design decisions in their own right.\n")
-    os_, ts = sy["optimum_summary"], sy["table2_summary"]
-    rows = []
-    for chain in ("pitch", "yaw"):
-        rows.append((f"{chain}: ROM-min torque (N·m)", ts[chain]["min_torque_Nm"], os_[chain]["min_torque_Nm"]))
-        rows.append((f"{chain}: stroke used (mm)", ts[chain]["D_range_mm"], os_[chain]["D_range_mm"]))
-        rows.append((f"{chain}: feasible at 63 mm", ts[chain]["feasible"], os_[chain]["feasible"]))
-    rows.append(("objective J (N·m)", ts["objective_Nm"], os_["objective_Nm"]))
-    L.append("\n" + markdown_table(["", "Table 2", "optimum"], rows, 2))
-    l63, lown = r["table2_local_run_63mm"], r["table2_local_run_own_stroke"]
-    own = r["table2_summary_own_stroke"]
-    L.append(f"\n**Is Table 2 a local optimum of J?** No. A local run started at Table 2 reaches a ROM-min pitch torque of {l63['pitch']['min_torque_Nm']:.2f} N·m "
-             f"(Table 2: {ts['pitch']['min_torque_Nm']:.2f}) and a yaw value of {l63['yaw']['min_torque_Nm']:.2f} N·m at 63 mm. Table 2's yaw is infeasible at 63 mm. "
-             f"With the stroke relaxed to what Table 2 itself needs ({r['table2_own_stroke_mm']:.2f} mm), Table 2's yaw is {own['yaw']['min_torque_Nm']:.2f} N·m "
-             f"and the local run reaches {lown['yaw']['min_torque_Nm']:.2f} N·m. "
-             "So Table 2 was not optimised for J. The paper's own objective is in [23], which we do not have.\n")  # fmt: skip
-    L.append("![synthesis](synthesis.png)\n")
-    L.append("## Adaptive mechanism (Sect. 4.4, Table 5)\n")
-    L.append(comparison_table(cmp["table5"], digits=3, quantity_header="quantity (seed: calculated column)"))
-    L.append(f"\nd = (50, -50, 50) mm, R_a = R_i = 180 mm. Tolerance = 0.05 (the seed rounds its outputs to 0.1) plus the output change when "
-             f"theta_p, theta_y move by +-0.05 deg (the seed rounds its poses to 0.1 deg). The numeric inverse "
-             f"(eqs. (19)-(22) solved with scipy root) returns the exoskeleton angles from (theta_ap, theta_ay) to "
-             f"{max(abs(x['inverse_theta_p_deg'] - x['theta_p_deg']) + abs(x['inverse_theta_y_deg'] - x['theta_y_deg']) for x in r['table5']):.1e} deg.\n")  # fmt: skip
-    pr = r["passive_ranges_box_worst_case"]
-    rows = [("seed (Fig. 11 curves, S2)", *[f"{a:.1f} .. {b:.1f}" for a, b in r["passive_ranges_paper"].values()])]
-    for subj, v in pr.items():
-        rows.append((f"ours, worst case over Table 3 box {subj}", *[f"{a:.1f} .. {b:.1f}" for a, b in v.values()]))
-    L.append(markdown_table(["passive-joint range over the ROM", "x_a (mm)", "theta_a1 (deg)", "theta_a2 (deg)"], rows))
-    L.append("\nFig. 11's humeral-head curves are not printed as numbers, so we cannot redo the seed's ranges. For every ROM pose we take every "
-             "misalignment in the Table 3 box (3 levels per axis, corners included) and give the resulting envelope. "
-             "With corners included this approximates an upper bound on the seed's quantity. " + ("It contains the seed's ranges for S2."
-             if all(pr["S2"][k][0] <= r["passive_ranges_paper"][k][0] and pr["S2"][k][1] >= r["passive_ranges_paper"][k][1] for k in pr["S2"])
-             else "It does NOT contain the seed's ranges for S2.") + "\n")  # fmt: skip
-    rt = r["roll_eq24_eq25_roundtrip_deg_for_20"]
-    L.append(f"Eqs. (24)-(25): theta_a3 from theta_ar = 20 deg by (24), then theta_ar back from (25), gives {', '.join(f'{v:.2f}' for v in rt)} deg at the three Table 5 poses. "
-             + ("So at these poses (25) inverts (24).\n" if max(abs(v - 20.0) for v in rt) < 1e-6 else "So with misalignment the two printed formulas are not exact inverses. Both are implemented as printed.\n"))  # fmt: skip
-    every = [row for rows in cmp.values() for row in rows]
-    L.append("## Verdicts\n")
-    L.append(f"Over the comparison tables above: {agreement_sentence(every, 'comparisons')}. The verdicts used:\n")
-    L.append(verdict_legend(every) + "\n")
-    L.append("## Assumptions and deviations\n")
-    L.append(assumptions_markdown(lan.__doc__, "exo_opt/devices/lan/mechanism.py") + "\n")
-    return "\n".join(L)
+    tr, tc, w, alts = r["torque_ratios"], r["torque_capability"], r["work_conservation"], r["yaw_average_alternatives_890N_Nm"]
+    c23 = tc[lan.HAYDON_23.name]
+    opt, pr, paper = r["synthesis"]["optimum"], r["passive_ranges_box_worst_case"], r["passive_ranges_paper"]
+    return {
+        "span": {k: v[2] / v[0] for k, v in tr.items()}, "c23": c23,
+        "pitch_vs_seed_pct": 100 * (c23["pitch_Nm"] / 44 - 1), "yaw_vs_seed_pct": 100 * (c23["yaw_Nm"] / 24 - 1),
+        "pitch_with_mean_sec_Nm": w["F_dD_over_dtheta_Nm"] * w["mean_sec_theta_y"],
+        "alternatives_vs_seed_pct": {k: 100 * (v / 24 - 1) for k, v in alts.items()},
+        "near_seed_yaw": [k for k, v in alts.items() if abs(v / 24 - 1) < 0.03],
+        "at_bound": [k for k, (lo, hi) in syn.BOUNDS.items() if min(abs(opt[k] - lo), abs(opt[k] - hi)) < 1e-3 * (hi - lo)],
+        "table5_inverse_err_deg": max(abs(x["inverse_theta_p_deg"] - x["theta_p_deg"]) + abs(x["inverse_theta_y_deg"] - x["theta_y_deg"])
+                                      for x in r["table5"]),
+        "passive_rows": [(f"ours, worst case over Table 3 box {subj}", v) for subj, v in pr.items()],
+        "contains_seed_s2": all(pr["S2"][k][0] <= paper[k][0] and pr["S2"][k][1] >= paper[k][1] for k in pr["S2"]),
+        "roll_inverts": max(abs(v - 20.0) for v in r["roll_eq24_eq25_roundtrip_deg_for_20"]) < 1e-6,
+    }
+
+
+def readme(study: LanStudy) -> str:
+    """README.md of reports/lan from the computed study: templates/readme.md.j2 (no computation here)."""
+    from . import synthesis as syn
+
+    every = [row for rows in study.comparisons.values() for row in rows]
+    return render(__package__, "readme.md.j2", r=study.results, cmp=study.comparisons, d=readme_numbers(study),
+                  names=names(), cell=cell, comparison_table=comparison_table,
+                  printed_singular_deg=PRINTED_SINGULAR_DEG, synthesis_source=source_path(syn),
+                  agreement=agreement_sentence(every, "comparisons"), legend=verdict_legend(every),
+                  assumptions=assumptions_markdown(lan.__doc__, source_path(lan)))
