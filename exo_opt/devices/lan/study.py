@@ -336,6 +336,54 @@ def dynamics_part():
     return compute_dynamics()
 
 
+def table5_reproduction() -> list:
+    """Table 5 at d = TABLE5_D_MM: ours beside the seed's calculated column, the tolerance (0.05 for the seed's
+    rounding plus the output spread when the printed poses move by +-0.05 deg) and the numeric inverse."""
+    d = np.array(TABLE5_D_MM) * 1e-3
+    rows = []
+    for (tp, ty), paper in TABLE5:
+        r = ad.forward(np.radians(tp), np.radians(ty), d)
+        spread = np.zeros(3)
+        for ddp, ddy in itertools.product((-0.05, 0.05), repeat=2):
+            q = ad.forward(np.radians(tp + ddp), np.radians(ty + ddy), d)
+            spread = np.maximum(spread, np.abs([(q.x_a - r.x_a) * 1e3, np.degrees(q.theta_a1 - r.theta_a1), np.degrees(q.theta_a2 - r.theta_a2)]))
+        inv = ad.inverse(r.theta_ap, r.theta_ay, d)
+        ours = (r.x_a * 1e3, np.degrees(r.theta_a1), np.degrees(r.theta_a2))
+        rows.append({"theta_p_deg": tp, "theta_y_deg": ty, "paper": paper, "ours": ours, "tolerance": (0.05 + spread).tolist(),
+                     "theta_ap_deg": np.degrees(r.theta_ap), "theta_ay_deg": np.degrees(r.theta_ay),
+                     "inverse_theta_p_deg": np.degrees(inv.theta_p), "inverse_theta_y_deg": np.degrees(inv.theta_y)})  # fmt: skip
+    return rows
+
+
+def roll_roundtrip(table5: list) -> list:
+    """Eqs. (24)/(25) at the Table 5 poses: theta_a3 from theta_ar = 20 deg by (24), theta_ar back by (25) (deg)."""
+    out = []
+    for row in table5:
+        r = ad.forward(np.radians(row["theta_p_deg"]), np.radians(row["theta_y_deg"]), np.array(TABLE5_D_MM) * 1e-3)
+        a3 = ad.theta_a3(np.radians(20.0), r.theta_ap, r.theta_p, r.theta_ay)
+        out.append(float(np.degrees(ad.theta_ar(a3, r.theta_a1, r.theta_a2, r.theta_y))))
+    return out
+
+
+def capability_averages(cap: dict) -> dict:
+    """Per Haydon motor: ROM integral means, the plain grid mean, minima (N·m) and the pitch holding force (N)."""
+    TP, TY = cap["TP"], cap["TY"]
+    return {m.name: {"pitch_Nm": lan.rom_mean(cap[m.name].pitch, TP, TY), "yaw_Nm": lan.rom_mean(cap[m.name].yaw, TP, TY),
+                     "pitch_plain_grid_mean_Nm": float(np.mean(cap[m.name].pitch)),
+                     "pitch_min_Nm": float(np.min(cap[m.name].pitch)), "yaw_min_Nm": float(np.min(cap[m.name].yaw)),
+                     "yaw_pitch_hold_force_max_N": float(np.max(cap[m.name].yaw_pitch_hold_force))}
+            for m in (lan.HAYDON_14, lan.HAYDON_23)}  # fmt: skip
+
+
+def _min_mean_max(x) -> list:
+    return [float(x.min()), float(x.mean()), float(x.max())]
+
+
+def _local_runs(runs: dict) -> dict:
+    """Chain -> the local synthesis run's ROM-min torque (N·m), feasibility and parameters."""
+    return {c: {"min_torque_Nm": r.objective_nm, "feasible": r.feasible, "x": dict(zip(r.names, r.x))} for c, r in runs.items()}
+
+
 def compute(parts: dict | None = None) -> LanStudy:
     """Run every lan computation (the synthesis with STUDY_STARTS starts, the dynamics section) and gather the results.
 
@@ -355,36 +403,9 @@ def compute(parts: dict | None = None) -> LanStudy:
     syn_out = result_dict(syn_res, settings)
     local63 = syn.table2_local(settings, syn_res)  # the synthesis ran these starts already
     settings_own = _own_stroke_settings(chains)
-    own_stroke = settings_own.stroke_m
-    t2_own = syn.summary(design, settings_own)
     local_own = part(parts, own_stroke_part)
-    passive = passive_ranges()
-    table5 = []
-    for (tp, ty), paper in TABLE5:
-        r = ad.forward(np.radians(tp), np.radians(ty), np.array(TABLE5_D_MM) * 1e-3)
-        # the seed prints the poses to 0.1 deg: output spread over pose inputs +-0.05 deg
-        spread = np.zeros(3)
-        for ddp, ddy in itertools.product((-0.05, 0.05), repeat=2):
-            q = ad.forward(np.radians(tp + ddp), np.radians(ty + ddy), np.array(TABLE5_D_MM) * 1e-3)
-            spread = np.maximum(spread, np.abs([(q.x_a - r.x_a) * 1e3, np.degrees(q.theta_a1 - r.theta_a1), np.degrees(q.theta_a2 - r.theta_a2)]))
-        inv = ad.inverse(r.theta_ap, r.theta_ay, np.array(TABLE5_D_MM) * 1e-3)
-        ours = (r.x_a * 1e3, np.degrees(r.theta_a1), np.degrees(r.theta_a2))
-        table5.append({"theta_p_deg": tp, "theta_y_deg": ty, "paper": paper, "ours": ours, "tolerance": (0.05 + spread).tolist(),
-                       "theta_ap_deg": np.degrees(r.theta_ap), "theta_ay_deg": np.degrees(r.theta_ay),
-                       "inverse_theta_p_deg": np.degrees(inv.theta_p), "inverse_theta_y_deg": np.degrees(inv.theta_y)})  # fmt: skip
-    # eqs. (24)/(25) consistency at the Table 5 poses with theta_ar = 20 deg
-    roll = []
-    for row in table5:
-        r = ad.forward(np.radians(row["theta_p_deg"]), np.radians(row["theta_y_deg"]), np.array(TABLE5_D_MM) * 1e-3)
-        a3 = ad.theta_a3(np.radians(20.0), r.theta_ap, r.theta_p, r.theta_ay)
-        back = ad.theta_ar(a3, r.theta_a1, r.theta_a2, r.theta_y)
-        roll.append(float(np.degrees(back)))
-
-    avg = {m.name: {"pitch_Nm": lan.rom_mean(cap[m.name].pitch, cap["TP"], cap["TY"]), "yaw_Nm": lan.rom_mean(cap[m.name].yaw, cap["TP"], cap["TY"]),
-                    "pitch_plain_grid_mean_Nm": float(np.mean(cap[m.name].pitch)),
-                    "pitch_min_Nm": float(np.min(cap[m.name].pitch)), "yaw_min_Nm": float(np.min(cap[m.name].yaw)),
-                    "yaw_pitch_hold_force_max_N": float(np.max(cap[m.name].yaw_pitch_hold_force))}
-           for m in (lan.HAYDON_14, lan.HAYDON_23)}  # fmt: skip
+    table5 = table5_reproduction()
+    avg = capability_averages(cap)
     st = cap.pop("st")
     rp, ry = lan.torque_ratios(design, st)
     s1 = lan.statics(design, st, 1.0, 0.0)
@@ -399,9 +420,8 @@ def compute(parts: dict | None = None) -> LanStudy:
         "table2_ranges_mm": {"D_p": lan.TABLE2_D_P_MM, "D_y": lan.TABLE2_D_Y_MM, "r4p": lan.TABLE2_R4P_MM, "r4y": lan.TABLE2_R4Y_MM},
         "jacobian_checks": jac,
         "singularities": {"ours": sing, "paper": PAPER_SINGULAR, "precision": sing_precision},
-        "torque_ratios": {"tau_p_over_tau_7": [float(rp.min()), float(rp.mean()), float(rp.max())],
-                          "tau_1_over_tau_7": [float(ratio17.min()), float(ratio17.mean()), float(ratio17.max())],
-                          "tau_y_over_tau_2": [float(ry.min()), float(ry.mean()), float(ry.max())]},
+        "torque_ratios": {"tau_p_over_tau_7": _min_mean_max(rp), "tau_1_over_tau_7": _min_mean_max(ratio17),
+                          "tau_y_over_tau_2": _min_mean_max(ry)},
         "torque_capability": avg,
         "paper_avg_torque_890N": lan.PAPER_AVG_TORQUE_890N,
         "work_conservation": {k: cap[k] for k in ("Qp_integral_mean_Nm", "F_dD_over_dtheta_Nm", "mean_sec_theta_y", "yaw_mean_theta_p0_Nm", "yaw_work_mean_Nm")},
@@ -409,13 +429,13 @@ def compute(parts: dict | None = None) -> LanStudy:
         "tau_y_over_tau_2_by_theta_y": [float(np.mean(ry[:, 0])), float(np.mean(ry[:, np.argmin(np.abs(cap["TY"][0]))])), float(np.mean(ry[:, -1]))],
         "rom_distance_deg": rom_distance,
         "synthesis": syn_out,
-        "table2_local_run_63mm": {c: {"min_torque_Nm": r.objective_nm, "feasible": r.feasible, "x": dict(zip(r.names, r.x))} for c, r in local63.items()},
-        "table2_own_stroke_mm": own_stroke / lan.MM,
-        "table2_summary_own_stroke": t2_own,
-        "table2_local_run_own_stroke": {c: {"min_torque_Nm": r.objective_nm, "feasible": r.feasible, "x": dict(zip(r.names, r.x))} for c, r in local_own.items()},
+        "table2_local_run_63mm": _local_runs(local63),
+        "table2_own_stroke_mm": settings_own.stroke_m / lan.MM,
+        "table2_summary_own_stroke": syn.summary(design, settings_own),
+        "table2_local_run_own_stroke": _local_runs(local_own),
         "table5": table5,
-        "roll_eq24_eq25_roundtrip_deg_for_20": roll,
-        "passive_ranges_box_worst_case": passive,
+        "roll_eq24_eq25_roundtrip_deg_for_20": roll_roundtrip(table5),
+        "passive_ranges_box_worst_case": passive_ranges(),
         "passive_ranges_paper": PAPER_PASSIVE,
     }  # fmt: skip
     comparisons = {
@@ -450,11 +470,10 @@ def write(study: LanStudy, report_dir: Path) -> Path:
     # the dynamics section's seed comparisons count in the report's verdict summary and results.json
     study = replace(study, comparisons={**study.comparisons, "dynamics": tuple(seed_comparisons(dyn_results))})
     results = {**results_json(study), "dynamics": dyn_results}
-    md = readme(study).replace("\n## Verdicts\n", "\n" + dyn_md.rstrip() + "\n\n## Verdicts\n", 1)
     from ...studies.playback import write_with_playback
     from . import playback
 
-    return write_with_playback(report_dir, md, results, {**figures(study), **dyn_figures}, playback)
+    return write_with_playback(report_dir, readme(study, dyn_md), results, {**figures(study), **dyn_figures}, playback)
 
 
 # ------------------------------------------------------------------------------ figures
@@ -582,12 +601,13 @@ def readme_numbers(study: LanStudy) -> dict:
     }
 
 
-def readme(study: LanStudy) -> str:
-    """README.md of reports/lan from the computed study: templates/readme.md.j2 (no computation here)."""
+def readme(study: LanStudy, dynamics: str = "") -> str:
+    """README.md of reports/lan from the computed study: templates/readme.md.j2 (no computation here), with the
+    dynamics section's Markdown (dynamics_study.dynamics_section) before the verdicts."""
     from . import synthesis as syn
 
     every = [row for rows in study.comparisons.values() for row in rows]
-    return render(__package__, "readme.md.j2", r=study.results, cmp=study.comparisons, d=readme_numbers(study),
+    return render(__package__, "readme.md.j2", dynamics=dynamics, r=study.results, cmp=study.comparisons, d=readme_numbers(study),
                   names=names(), cell=cell, comparison_table=comparison_table,
                   printed_singular_deg=PRINTED_SINGULAR_DEG, synthesis_source=source_path(syn),
                   agreement=agreement_sentence(every, "comparisons"), legend=verdict_legend(every),
