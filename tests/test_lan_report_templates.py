@@ -87,7 +87,7 @@ def test_writers_are_short_and_one_figure_each():
 def test_templates_take_names_from_the_device_record():
     """Study, command and module names reach the prose as values (a rename of the study or a module follows)."""
     text = "\n".join(p.read_text(encoding="utf-8") for p in TEMPLATES.glob("*.j2"))
-    for literal in ("study lan", "linkage lan", "synth lan", "lan-dynamics", "exo_opt/devices/lan", "exo_opt.devices.lan",
+    for literal in ("study lan", "linkage lan", "synth lan", "lan-dynamics", "exo_opt/", "exo_opt.", "data/",
                     "004_0ab840ec528ecf37"):
         assert literal not in text, literal
     names = study.names()

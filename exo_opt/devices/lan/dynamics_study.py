@@ -3,6 +3,8 @@
 Seed: 004_0ab840ec528ecf37.txt, Sect. 2.2-2.3, 4.4 (eqs. (26)-(28)), V (eqs. (29)-(34), Table 4, Fig. 15-19).
 `compute_dynamics()` computes a DynamicsResult; `dynamics_section(result)` turns it into markdown, a
 JSON-able results dict and matplotlib figures, for reports/lan (the lan study adds them). Nothing here writes.
+The markdown's words are templates/dynamics.md.j2, filled from the results dict and `markdown_numbers`; one
+function per figure (FIGURES).
 
 Assumptions of the section (each is stated in the markdown too):
 - Fig. 17's reference amplitudes are not printed: 15 mm (Fig. 19's amplitude) about the neutral pose is
@@ -701,9 +703,14 @@ def markdown_numbers(res: dict) -> dict:
 
 def _markdown(res: dict) -> str:
     """The section's Markdown: templates/dynamics.md.j2 filled from the results dict."""
+    from pathlib import Path
+
+    from ...springs import zfl
+    from .linear_actuators import DEFAULT_CATALOG
     from .study import names
 
     return render(__package__, "dynamics.md.j2", res=res, d=markdown_numbers(res), names=names(), module=__name__,
+                  zfl_module=zfl.__name__, catalog=DEFAULT_CATALOG.relative_to(Path(__file__).parent).as_posix(),
                   cell=cell, comparison_table=comparison_table, seed_rows=seed_comparisons(res), frictions_n=FRICTIONS_N,
                   paper_zero_impedance_rms_n=PAPER_ZERO_IMPEDANCE_RMS_N, elbow_deg=ELBOW_DEG)
 

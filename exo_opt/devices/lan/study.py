@@ -4,7 +4,8 @@ Reproduces Table 2's D ranges, Fig. 8 (torque ratios), Fig. 9 (singularities, Ty
 torque capability claims (Sect. 2.2), redoes the dimensional synthesis, and reproduces Table 5
 and the passive-joint ranges of the adaptive mechanism (Sect. 4.4). `compute()` returns a
 `LanStudy` (numbers, arrays, comparison rows); `readme`, `results_json` and `figures` write it;
-`run` writes reports/lan/.
+`run` writes reports/lan/. The README's words are templates/readme.md.j2 (Jinja2 through exo_opt.templating),
+filled from the results and the few derived numbers of `readme_numbers`; one function per figure (FIGURES).
 """
 
 from __future__ import annotations
