@@ -96,3 +96,29 @@ def test_templates_take_names_from_the_device_record():
     heading = render(study.__package__, "selection_heading.md.j2", scen="experiments",
                      s={"rom_travel_mm": {"pitch": 1.0, "yaw": 2.0}})
     assert heading.startswith("experiments, non-strict selection") and "travel" not in heading
+
+
+def test_the_studys_figures_label_every_panel():
+    """The four figures of the lan study, one function each, drawn from the cheap parts of compute (the Table 2
+    design alone; the synthesis optimum replaced by Table 2 itself): every panel carries a labelled y axis."""
+    import matplotlib.pyplot as plt
+
+    from exo_opt.devices.lan import mechanism as lan
+    from exo_opt.plots import unlabelled_panels
+
+    design = lan.table2_design()
+    cap = study.capability(design, n_p=13, n_y=15)
+    rp, ry = lan.torque_ratios(design, cap["st"])
+    c23 = cap[lan.HAYDON_23.name]
+    s = study.LanStudy(results={}, comparisons={},
+                       ratio_grids={"TP": cap["TP"], "TY": cap["TY"], "tau_p_over_tau_7": rp, "tau_y_over_tau_2": ry},
+                       capability_grids={"TP": cap["TP"], "TY": cap["TY"], "pitch": c23.pitch, "yaw": c23.yaw},
+                       curves=lan.singularity_curves(design), synthesis_curves=study._synthesis_curves(design, design, 890.0),
+                       synthesis_force_n=890.0, synthesis_stroke_m=0.063)
+    figs = study.figures(s)
+    try:
+        assert list(figs) == list(study.FIGURES)
+        assert {k: unlabelled_panels(f) for k, f in figs.items() if unlabelled_panels(f)} == {}
+    finally:
+        for f in figs.values():
+            plt.close(f)
