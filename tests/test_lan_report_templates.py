@@ -9,6 +9,7 @@ byte-identity with the committed report is checked by running it (closing note o
 import ast
 import inspect
 import json
+import re
 from dataclasses import replace
 from pathlib import Path
 from types import SimpleNamespace
@@ -85,8 +86,9 @@ def test_writers_are_short_and_one_figure_each():
 
 
 def test_templates_take_names_from_the_device_record():
-    """Study, command and module names reach the prose as values (a rename of the study or a module follows)."""
-    text = "\n".join(p.read_text(encoding="utf-8") for p in TEMPLATES.glob("*.j2"))
+    """Study, command and module names reach the prose as values (a rename of the study or a module follows);
+    the templates' comments, which are not output, may name them."""
+    text = re.sub(r"\{#.*?#\}", "", "\n".join(p.read_text(encoding="utf-8") for p in TEMPLATES.glob("*.j2")), flags=re.S)
     for literal in ("study lan", "linkage lan", "synth lan", "lan-dynamics", "exo_opt/", "exo_opt.", "data/",
                     "004_0ab840ec528ecf37"):
         assert literal not in text, literal
