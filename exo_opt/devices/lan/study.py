@@ -596,7 +596,6 @@ def readme_numbers(study: LanStudy) -> dict:
         "at_bound": [k for k, (lo, hi) in syn.BOUNDS.items() if min(abs(opt[k] - lo), abs(opt[k] - hi)) < 1e-3 * (hi - lo)],
         "table5_inverse_err_deg": max(abs(x["inverse_theta_p_deg"] - x["theta_p_deg"]) + abs(x["inverse_theta_y_deg"] - x["theta_y_deg"])
                                       for x in r["table5"]),
-        "passive_rows": [(f"ours, worst case over Table 3 box {subj}", v) for subj, v in pr.items()],
         "contains_seed_s2": all(pr["S2"][k][0] <= paper[k][0] and pr["S2"][k][1] >= paper[k][1] for k in pr["S2"]),
         "roll_inverts": max(abs(v - 20.0) for v in r["roll_eq24_eq25_roundtrip_deg_for_20"]) < 1e-6,
     }
