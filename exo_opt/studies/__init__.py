@@ -26,6 +26,12 @@ def studies() -> dict[str, str]:
     return {**device_studies(), **CROSS_DEVICE}
 
 
+def study_name(module: str) -> str:
+    """The registry name of the study whose run is in `module` ("ntu" for exo_opt.devices.ntu4.study): a report
+    names its study and folder from the registry, never literally."""
+    return next(n for n, ref in studies().items() if ref.partition(":")[0] == module)
+
+
 def run_study(name: str, out_dir: Path) -> Path:
     from ..device import resolve
 

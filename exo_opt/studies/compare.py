@@ -217,3 +217,14 @@ def assumptions_markdown(doc: str, source: str) -> str:
     """The numbered list of `assumptions(doc)` as markdown, with the module it comes from."""
     body = "\n".join(f"{i}. {text}" for i, text in enumerate(assumptions(doc), start=1))
     return f"(From `{source}`, where each decision is made once.)\n\n{body}"
+
+
+def render_report(package: str, name: str, /, **values) -> str:
+    """A study's report prose: template `name` of `package` (exo_opt.templating.render) with the comparison
+    helpers above and `markdown_table` (exo_opt.report) callable inside it, so the template holds the words and
+    the headers, the writer only the numbers."""
+    from ..templating import render
+
+    return render(package, name, markdown_table=markdown_table, comparison_table=comparison_table,
+                  agreement_sentence=agreement_sentence, verdict_legend=verdict_legend,
+                  assumptions_markdown=assumptions_markdown, **values)

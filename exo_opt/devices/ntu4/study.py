@@ -19,9 +19,8 @@ import numpy as np
 from ...anthropometry import DESIGN_POPULATION, MEASURED_SUBJECTS, SUBJECTS
 from . import model as ntu4
 from ...motion.profiles import Trajectory, cosine_profile
-from ...report import markdown_table
-from ...studies.compare import (Comparison, Verdict, agreement_sentence, assumptions_markdown, comparison_json,
-                                comparison_table, verdict_legend)
+from ...studies import study_name
+from ...studies.compare import Comparison, Verdict, comparison_json, render_report
 from .spring_catalog import load_catalog, select_rates
 from .springs import (FULL_SCALE_WINDOW_M, PAYLOAD_RANGE_KG, TRAVEL_M, SpringRates, admissible_ranges, design)
 
@@ -473,226 +472,64 @@ def write(study, report_dir: Path) -> Path:
 # --------------------------------------------------------------------------- README
 
 
-def _inertia_reading(inertia: dict, fast: str, stop: str) -> str:
-    above = [(e, p, m) for (e, p, m), v in inertia.items() if v["peak_ratio_exo_over_fw"] > 1.0 + 1e-6]
-    lo_fast = min(inertia[(e, 1.0, fast)]["peak_ratio_exo_over_fw"] for e in ntu4.EXERCISES)
-    hi_fast = max(inertia[(e, 1.0, fast)]["peak_ratio_exo_over_fw"] for e in ntu4.EXERCISES)
-    lo_stop = min(inertia[(e, 7.0, stop)]["peak_ratio_exo_over_fw"] for e in ntu4.EXERCISES)
-    hi_stop = max(inertia[(e, 7.0, stop)]["peak_ratio_exo_over_fw"] for e in ntu4.EXERCISES)
-    return (
-        f"Reading: along the 0.5 s lift at 1 kg the exoskeleton needs {lo_fast:.2f}-{hi_fast:.2f} x the dumbbell's peak "
-        f"torque; at 7 kg with the abrupt stop {lo_stop:.2f}-{hi_stop:.2f} x. The exoskeleton's moving links "
-        "(Table 3) add inertia that does not grow with the emulated payload while the dumbbell's does, so the ratio "
-        "falls with payload and with the severity of the stop; the inertial ratio hardly depends on the motion "
-        "(both inertial torques scale with the acceleration). "
-        + (f"The exoskeleton needs more peak torque than the dumbbell in {len(above)} of {len(inertia)} cases, all on "
-           + "; ".join(f"{m} ({', '.join(sorted({e for e, _, mm in above if mm == m}))}; up to "
-                       f"{max(inertia[k]['peak_ratio_exo_over_fw'] for k in above if k[2] == m):.3f} x)"
-                       for m in sorted({m for _, _, m in above}))
-           + ": slow lifts, where the peak is nearly static and the links' extra inertia adds to it."
-           if above else "In no case does the exoskeleton need more peak torque than the dumbbell."))
+def _readme_rows(study: NtuStudy, fast: str, stop: str) -> dict:
+    """The README's tables as rows of numbers (the headers are in templates/readme.md.j2)."""
+    worst, inertia, biodex = study.worst, study.inertia, study.biodex
+    angles = [(e, i, a) for e in BIODEX_EXERCISES for i, a in enumerate(biodex[(e, "male", 1)].angles_deg)]
+    keys = [(w, p) for w in MEASURED_SUBJECTS for p in (1, 2)]
+    return {
+        "subjects": [(n, s.tbw_kg, s.m_u, s.m_f, 1000 * s.upper_arm_m, 1000 * s.forearm_m, 1000 * s.com_upper_m,
+                      1000 * s.com_forearm_m, "Table 2 + A2" if n in MEASURED_SUBJECTS else "Table 11 (CoM: assumption)")
+                     for n, s in SUBJECTS.items()],
+        "verification": [(n, p, *(f"{worst[(n, p)][e]:.1e}" for e in ntu4.EXERCISES)) for n in SUBJECTS for p in (1.0, 4.0, 7.0)],
+        "linearity": [(n, key, v["slope_mm_per_kg"], v["intercept_mm"], f"{v['max_residual_mm']:.1e}")
+                      for (n, key), v in study.linearity.items()],
+        "biodex": [(e, w, f"{p} kg", float(np.mean(b.ours_pct)), float(np.max(b.ours_pct)), float(np.mean(b.printed_pct)),
+                    float(np.max(b.printed_pct))) for (e, w, p), b in biodex.items()],
+        "angles": [(e, a, *(biodex[(e, w, p)].ours_pct[i] for w, p in keys), *(biodex[(e, w, p)].printed_pct[i] for w, p in keys))
+                   for e, i, a in angles],
+        "inertia": [(e, p, a["peak_static_Nm"], a["peak_free_weight_Nm"], a["peak_exo_Nm"], a["peak_ratio_exo_over_fw"],
+                     b["peak_free_weight_Nm"], b["peak_exo_Nm"], b["peak_ratio_exo_over_fw"], b["inertial_ratio_exo_over_fw"])
+                    for e in ntu4.EXERCISES for p in PAYLOADS_KG for a, b in [(inertia[(e, p, fast)], inertia[(e, p, stop)])]],
+    }
 
 
-def _unreproduced_summary(study: NtuStudy, thesis: dict) -> str:
-    """The cells that do not reproduce and why, in one paragraph of computed numbers."""
-    c = study.comparisons
-    alt = study.table12_reading
-    stated = thesis["chosen_springs_N_per_mm"]["K1"] * 100.0  # K1 (N/mm) x l_PB1 = 100 mm
-    parts = []
-    if alt is not None:
-        parts.append(f"Table 4's lateral column and the K1 range (ours are {1 / study.k1_factor:.3f} x the thesis's, a factor "
-                     f"the thesis does not explain; they fit K1·l_PB1 ≈ {alt.k1_lpb1_N:.0f} N instead of the stated {stated:.0f} N, "
-                     f"e.g. l_PB1 ≈ {100 / study.k1_factor:.0f} mm — eq. (27) sees only the product" + ("" if alt.reproduces else
-                     f"; Table 12's {thesis['table12_mm']['lateral_l_A1C_range'][1]} mm maximum then does not fit") + ")")
-    parts.append(f"l_CP = {thesis['table4_mm']['all_l_CP']} mm (eq. (28) gives {abs(study.lcp.ours_mm):.2f} mm, "
-                 f"{thesis['table4_mm']['all_l_CP'] / abs(study.lcp.ours_mm):.1f} x less; cause not found)")
-    t57 = c["table5_7"]
-    for r in t57:
-        if r.labels["subject"] != "female" and not r.verdict.agrees:
-            parts.append(f"the {r.labels['subject']} {r.labels['exercise']} cell at {r.labels['angle deg']}° ({r.verdict})")
+def _inertia_reading(inertia: dict, fast: str, stop: str) -> dict:
+    """The ratio ranges of the fastest lift (1 kg) and the abrupt stop (7 kg), and the motions where the exoskeleton
+    needs more peak torque than the dumbbell: (motion, exercises, largest ratio)."""
+    above = [k for k, v in inertia.items() if v["peak_ratio_exo_over_fw"] > 1.0 + 1e-6]
+    fast_1 = [inertia[(e, 1.0, fast)]["peak_ratio_exo_over_fw"] for e in ntu4.EXERCISES]
+    stop_7 = [inertia[(e, 7.0, stop)]["peak_ratio_exo_over_fw"] for e in ntu4.EXERCISES]
+    groups = [(m, sorted({e for e, _, mm in above if mm == m}),
+               max(inertia[k]["peak_ratio_exo_over_fw"] for k in above if k[2] == m)) for m in sorted({k[2] for k in above})]
+    return {"fast": (min(fast_1), max(fast_1)), "stop": (min(stop_7), max(stop_7)), "above": len(above),
+            "cases": len(inertia), "groups": groups}
+
+
+def _unreproduced(study: NtuStudy) -> dict:
+    """The cells of Tables 5-7 and 12 that do not reproduce, beyond the K1 and l_CP readings."""
+    t57 = study.comparisons["table5_7"]
     female = [r for r in t57 if r.labels["subject"] == "female" and not r.verdict.agrees]
-    swapped = sum(r.verdict == Verdict.DEVIATES_EXPLAINED for r in female)
-    parts.append(f"{len(female)} female cells of Tables 5-7 (CoMs: {swapped} reproduce with A2's two female distances "
-                 f"swapped, {len(female) - swapped} with neither order)")
-    rest = [r.quantity for r in c["table12"] if not r.verdict.agrees and r.verdict != Verdict.BY_CONSTRUCTION
-            and not r.quantity.startswith(("lateral l_A1C", "l_CP"))]
-    if rest:
-        parts.append("in Table 12: " + ", ".join(rest))
-    return "Unreproduced cells (each with its reason in the tables above): " + "; ".join(parts) + "."
+    return {"other_cells": [r for r in t57 if r.labels["subject"] != "female" and not r.verdict.agrees],
+            "female": len(female), "swapped": sum(r.verdict == Verdict.DEVIATES_EXPLAINED for r in female),
+            "table12": [r.quantity for r in study.comparisons["table12"] if not r.verdict.agrees
+                        and r.verdict != Verdict.BY_CONSTRUCTION and not r.quantity.startswith(("lateral l_A1C", "l_CP"))]}
 
 
 def readme(study: NtuStudy) -> str:
-    """README.md of reports/ntu from the computed study (no computation here)."""
+    """README.md of reports/ntu: the computed study's numbers in templates/readme.md.j2 (no computation here)."""
+    fast, stop = f"cosine {LIFT_TIMES_S[-1]:g} s", f"abrupt stop {STOP_TIME_S:g} s"
     c = study.comparisons
-    thesis = json.loads(THESIS_TABLES.read_text())
-    t_ex = thesis["table5_7_theoretical_Nmm"]["lateral_raise"]
-    worst = study.worst
-    max_diff = max(max(v.values()) for v in worst.values())
-    lin, inertia = study.linearity, study.inertia
-    recomputed_ok = study.biodex_recomputed_ok
-    n_re = int(np.sum(recomputed_ok))
+    return render_report(
+        __package__, "readme.md.j2", name=study_name(__name__), study=study, c=c, every=[r for v in c.values() for r in v],
+        thesis=json.loads(THESIS_TABLES.read_text()), max_diff=max(max(v.values()) for v in study.worst.values()),
+        n_re=int(np.sum(study.biodex_recomputed_ok)), rows=_readme_rows(study, fast, stop), fast=fast, stop=stop,
+        lr1=study.inertia[("lateral_raise", 1.0, fast)], lr7=study.inertia[("lateral_raise", 7.0, stop)],
+        reading=_inertia_reading(study.inertia, fast, stop), unreproduced=_unreproduced(study), model_doc=ntu4.__doc__,
+        EXERCISES=list(ntu4.EXERCISES), SEED=SEED, FULL_SCALE_WINDOW_M=FULL_SCALE_WINDOW_M, TOL_RANGE_REL=TOL_RANGE_REL,
+        TOL_MM=TOL_MM, TOL_TORQUE_REL=TOL_TORQUE_REL, TOL_PCT=TOL_PCT, INERTIA_SUBJECT=INERTIA_SUBJECT,
+        LIFT_TIMES_S=LIFT_TIMES_S, STOP_TIME_S=STOP_TIME_S)
 
-    subj_rows = [(n, s.tbw_kg, s.m_u, s.m_f, 1000 * s.upper_arm_m, 1000 * s.forearm_m, 1000 * s.com_upper_m,
-                  1000 * s.com_forearm_m, "Table 2 + A2" if n in MEASURED_SUBJECTS else "Table 11 (CoM: assumption)")
-                 for n, s in SUBJECTS.items()]
-    ver_rows = [(n, p, *(f"{worst[(n, p)][e]:.1e}" for e in ntu4.EXERCISES)) for n in SUBJECTS for p in (1.0, 4.0, 7.0)]
-    lin_rows = [(n, key, v["slope_mm_per_kg"], v["intercept_mm"], f"{v['max_residual_mm']:.1e}") for (n, key), v in lin.items()]
-    biodex_rows = [(e, w, f"{p} kg", float(np.mean(b.ours_pct)), float(np.max(b.ours_pct)), float(np.mean(b.printed_pct)),
-                    float(np.max(b.printed_pct))) for (e, w, p), b in study.biodex.items()]
-    angle_rows = []
-    for ex_name in BIODEX_EXERCISES:
-        angles = study.biodex[(ex_name, "male", 1)].angles_deg
-        for i, a in enumerate(angles):
-            angle_rows.append((ex_name, a, *(study.biodex[(ex_name, w, p)].ours_pct[i] for w in MEASURED_SUBJECTS for p in (1, 2)),
-                               *(study.biodex[(ex_name, w, p)].printed_pct[i] for w in MEASURED_SUBJECTS for p in (1, 2))))
-    fast = f"cosine {LIFT_TIMES_S[-1]:g} s"
-    stop = f"abrupt stop {STOP_TIME_S:g} s"
-    inertia_rows = []
-    for ex_name in ntu4.EXERCISES:
-        for p in PAYLOADS_KG:
-            a, b = inertia[(ex_name, p, fast)], inertia[(ex_name, p, stop)]
-            inertia_rows.append((ex_name, p, a["peak_static_Nm"], a["peak_free_weight_Nm"], a["peak_exo_Nm"],
-                                 a["peak_ratio_exo_over_fw"], b["peak_free_weight_Nm"], b["peak_exo_Nm"],
-                                 b["peak_ratio_exo_over_fw"], b["inertial_ratio_exo_over_fw"]))
-    lr7 = inertia[("lateral_raise", 7.0, stop)]
-    lr1 = inertia[("lateral_raise", 1.0, fast)]
-    every = [row for rows in c.values() for row in rows]
-    implied_com = study.implied_com_mm
-
-    return f"""# ntu — spring-loaded exoskeleton emulating free-weight exercise
-
-Seed: `{SEED}` (Wang 2010, NTU master thesis). Model: Drake plant `ntu4`
-(`exo_opt/devices/ntu4/ntu4.sdf`, generated by `exo_opt.devices.ntu4.model:sdf_text()`; packaged design
-`ntu4.toml` with the four exercises as motions): the D-H arm of Table 1,
-exoskeleton links 1-4 of Table 3, a dumbbell body at the palm; the spring torques come from
-V = ½K|l_AB|² with the attachment points located by the plant's kinematics (positions and
-Jacobians), and the hand-derived eqs. (11)-(13), (22)-(24) are the test oracle.
-
-Headlines
-- With the designed springs the exoskeleton's static joint torques equal the free-weight torques
-  at every angle of all four exercises, for all 5 subjects and 1-7 kg: the largest difference on
-  the Drake model is **{max_diff:.1e} N·m** (round-off). The thesis's ADAMS check (Tables 5-6)
-  was 1.4-3.6 % off for the shoulder.
-- Table 5, male lateral raise 1 kg at 180°: thesis **{t_ex['male'][-1]} N·mm**, ours
-  **{study.table5_male_180_Nmm:.0f} N·mm** (eq. (25) with the thesis's g = 9.8 m/s²).
-- Stiffness ranges: K2 and K3 reproduce within 2 %; K1 does not: ours are {1 / study.k1_factor:.3f} × the thesis's
-  bounds, the same factor as Table 4's lateral column, and the thesis gives no cause.
-  The catalog holds only the thesis's 4.704 / 1.107 / 1.392 N/mm, so the pick matches by construction (each lies inside our range).
-- Table 4: {agreement_sentence(c['table4'])}; Table 12: {agreement_sentence(c['table12'])}; Tables 5-7: {agreement_sentence(c['table5_7'])};
-  stiffness: {agreement_sentence(c['stiffness'])}. Tables 8-10 recomputed from Table A3: {n_re} of {len(recomputed_ok)} cells agree.
-- Inertia: along a 0.5 s cosine lateral raise the spring exoskeleton needs
-  {lr1['peak_ratio_exo_over_fw']:.2f} × the dumbbell's peak torque at 1 kg; with the abrupt stop at 7 kg the
-  dumbbell needs {lr7['peak_free_weight_Nm']:.0f} N·m against the exoskeleton's {lr7['peak_exo_Nm']:.0f} N·m
-  (ratio {lr7['peak_ratio_exo_over_fw']:.2f}).
-
-## Subjects (Clauser eqs. (47)-(48))
-
-{markdown_table(["subject", "TBW kg", "m_u kg", "m_f kg", "r_SE mm", "r_EH mm", "S→CoM_u mm", "E→CoM_f mm", "source"], subj_rows)}
-
-## Stiffness ranges (44)-(46) and catalog springs
-
-Window: the full-scale (7 kg) setting of l_A1C, l_SA2 (frontal) and l_SA3 (curl) must lie in
-{1000 * FULL_SCALE_WINDOW_M[0]:.0f}-{1000 * FULL_SCALE_WINDOW_M[1]:.0f} mm for each of the small / mid / large people of Table 11
-(Sect. 4.2's "40mm to 120mm", read as the place of the 7 kg setting — the only reading that
-reproduces (45)-(46) and agrees with Table 4's 5-28 mm for 1-2 kg); any setting must lie in the
-0-120 mm lead-screw travel. Computed with g = 9.8 m/s² as the thesis. Tolerance: {100 * TOL_RANGE_REL:.1f} %.
-
-{comparison_table(c["stiffness"], unit="N/mm")}
-
-## Table 4 regenerated (male / female, 1 and 2 kg)
-
-Springs 4.704 / 1.107 / 1.392 N/mm, l_PB1 = 100 mm, l_EB3 = 150 mm, g = 9.8 m/s². A cell
-reproduces if it is within {TOL_MM:g} mm (the thesis prints whole millimetres).
-
-{comparison_table(c["table4"], digits=2, unit="mm", quantity_header="length (eq.)")}
-
-## Table 12 regenerated (small / mid / large, 1-7 kg)
-
-Ranges are the 1 kg minimum and the 7 kg maximum over the three people; tolerance {TOL_MM:g} mm. The frontal
-raise's l_SA3 of eq. (36) for the male subject: {study.frontal_l_SA3_male_mm:.2f} mm (assumption 9).
-
-{comparison_table(c["table12"], digits=1, unit="mm", quantity_header="cell")}
-
-## Tables 5-7: theoretical free-weight torques (1 kg)
-
-Eqs. (25), (29), (38) with g = 9.8 m/s²; tolerance {100 * TOL_TORQUE_REL:.1f} % + 1 N·mm. The female cells do
-not reproduce with the CoM distances the thesis states (154 / 152 mm): its own Table 7 implies a
-forearm CoM of {implied_com['female_com_forearm_mm']:.1f} mm (close to the 154 mm A2 gives for the upper arm: with
-the two stated distances swapped Table 7's female column reproduces, see the reasons) and then Table 5 an
-upper-arm CoM of {implied_com['female_com_upper_mm']:.1f} mm, which neither stated value gives. The simulated columns M̄ of Tables 5-7 (ADAMS) have no counterpart
-here: our exoskeleton equals the free weight to round-off (below).
-
-{comparison_table(c["table5_7"], digits=0, unit="N·mm", quantity_header="torque")}
-
-{_unreproduced_summary(study, thesis)}
-
-Verdicts used in these tables:
-
-{verdict_legend(every)}
-
-## Verification: exoskeleton = free weight at every angle (Drake)
-
-max |τ_exo − τ_free| (N·m) over all four joints and every 5° of the exercise range; springs chosen
-from the catalog, g = 9.81 m/s² (Drake).
-
-{markdown_table(["subject", "payload kg", *ntu4.EXERCISES], ver_rows)}
-
-![verification](verification.png)
-
-## The linear payload-adjustment relation (eqs. (27), (37), (43))
-
-Straight-line fit of each adjustable length over 1-7 kg: residual at round-off, slopes
-g(r_SE + r_EH)/(K1 l_PB1), g/K2 and g r_EH/(K3 l_EB3).
-
-{markdown_table(["subject", "length", "slope mm/kg", "intercept mm", "max residual mm"], lin_rows)}
-
-![adjustments](adjustments.png)
-
-## Biodex comparison (Table A3 "E" columns, Tables 8-10, Fig. 12)
-
-Relative error |τ_model − E| / E × 100 as in Tables 8-10 (0 where E = 0). "ours" uses our Drake
-exoskeleton torques; "thesis" is the printed Tables 8-10 (from its ADAMS M̄). Recomputing
-Tables 8-10 from Table A3's M̄ and E gives the printed value in {n_re} of {len(recomputed_ok)} cells (±{TOL_PCT} pp);
-the cells that do not (thesis errors in Tables 8-10, or in Table A3):
-
-{markdown_table(["exercise", "subject", "payload", "angle deg", "phase", "A3 M̄ N·mm", "A3 E N·mm", "rel. error %", "printed %"], study.biodex_mismatches, digits=2)}
-
-{markdown_table(["exercise", "subject", "payload", "ours mean %", "ours max %", "thesis mean %", "thesis max %"], biodex_rows, digits=2)}
-
-Per angle (up, then down):
-
-{markdown_table(["exercise", "angle", "ours M 1kg", "ours M 2kg", "ours F 1kg", "ours F 2kg", "thesis M 1kg", "thesis M 2kg", "thesis F 1kg", "thesis F 2kg"], angle_rows, digits=2)}
-
-![biodex](biodex_fig12.png)
-
-## Beyond the thesis: the inertia claim
-
-The thesis claims the springs prevent injury because they remove the dumbbell's inertia but never
-quantifies it. Subject {INERTIA_SUBJECT}; the same joint path with (a) the arm and a real dumbbell and (b) the
-arm, the exoskeleton links 1-4 and the springs set for that payload (same static torque by
-design). Inverse dynamics on the Drake plant along cosine lifts over the exercise range in
-{', '.join(f'{T:g}' for T in LIFT_TIMES_S)} s, and an abrupt stop (the 0.5 s lift's peak speed brought to rest in
-{STOP_TIME_S:g} s with a raised-cosine deceleration). Peak |torque| of the moving joint; "inertial" is
-that torque minus the static torque. Ratio < 1: the exoskeleton needs less. All four motions in results.json.
-The abrupt-stop torques of the heavier dumbbells exceed what a shoulder can produce — which is the
-thesis's point (the joint is overloaded); read the ratios, not the absolute values.
-
-{markdown_table(["exercise", "payload kg", "static peak N·m", f"dumbbell {fast} N·m", f"exo {fast} N·m", "ratio", f"dumbbell {stop} N·m", f"exo {stop} N·m", "ratio", "inertial ratio"], inertia_rows, digits=2)}
-
-{_inertia_reading(inertia, fast, stop)}
-
-![inertia](inertia.png)
-
-## Assumptions and deviations
-
-{assumptions_markdown(ntu4.__doc__, "exo_opt/devices/ntu4/model.py")}
-
-## Reproduce
-
-    exo-opt study ntu
-    exo-opt springs ntu4 --subject male --payload 1 --json
-    exo-opt torques ntu4 --motion curl
-"""
 
 # --------------------------------------------------------------------------- figures
 
