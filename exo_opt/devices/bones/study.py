@@ -15,8 +15,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ...studies.compare import (Comparison, Verdict, agreement_sentence, assumptions_markdown, comparison_table,
-                                results_with_comparisons, verdict_legend)
+from ...studies import study_name
+from ...studies.compare import Comparison, Verdict, render_report, results_with_comparisons
 
 SEED = "003_8ea54077b29026e5.txt"
 TABLE_4_2_NM = {"yaw": 76.8, "pitch": 50.0, "roll": 42.2, "elbow": 68.0}
@@ -310,15 +310,9 @@ def write(study, report_dir: Path) -> Path:
     return write_with_playback(report_dir, readme(study), results_json(study), figures(study), playback)
 
 
-def figures(study: BonesStudy) -> dict:
-    import matplotlib
-
-    matplotlib.use("Agg")
+def _fig_cylinder_strokes(study: BonesStudy):
     import matplotlib.pyplot as plt
 
-    from . import synthesis as syn
-
-    figures = {}
     qmin, qmax = study.length_range
     fig, ax = plt.subplots(figsize=(6.5, 3.2))
     names = ["1 TTV-CTL0", "2 TTV-CTR0", "3 BTV-CBL0", "4 BTV-CBR0", "5 elbow"]
@@ -329,41 +323,63 @@ def figures(study: BonesStudy) -> dict:
     ax.set_ylabel("cylinder (eq. 4.5 order)")
     ax.set_xlabel("cylinder length (mm): grey stroke window, blue range over the joint box")
     ax.set_title("BONES cylinders stay inside their strokes over the joint range")
-    figures["cylinder_strokes"] = fig
+    return fig
 
-    polys = study.polys
+
+def _fig_polytope_minus50(study: BonesStudy):
+    import matplotlib.pyplot as plt
+
     fig = plt.figure(figsize=(11, 4.6))
     for i, (k, title) in enumerate((("initial_minus50", "initial design (P1=P2=P3=0)"), ("final_minus50", "final design (8, 2.25, 3 in)"))):
-        _polytope_axes(fig.add_subplot(1, 2, i + 1, projection="3d"), polys[k], f"{title}, theta = [-50, 0, 0] deg\nred: 22 N·m sphere, green: max elevation")
-    figures["polytope_minus50"] = fig
-    fig = plt.figure(figsize=(5.6, 4.8))
-    _polytope_axes(fig.add_subplot(1, 1, 1, projection="3d"), polys["final_home"], "final design at home [0, 0, 0]\nred: 22 N·m sphere, green: max elevation")
-    figures["polytope_home"] = fig
+        _polytope_axes(fig.add_subplot(1, 2, i + 1, projection="3d"), study.polys[k], f"{title}, theta = [-50, 0, 0] deg\nred: 22 N·m sphere, green: max elevation")
+    return fig
 
-    summary = study.summary
+
+def _fig_polytope_home(study: BonesStudy):
+    import matplotlib.pyplot as plt
+
+    fig = plt.figure(figsize=(5.6, 4.8))
+    _polytope_axes(fig.add_subplot(1, 1, 1, projection="3d"), study.polys["final_home"], "final design at home [0, 0, 0]\nred: 22 N·m sphere, green: max elevation")
+    return fig
+
+
+def _fig_lift_vs_param1(study: BonesStudy):
+    import matplotlib.pyplot as plt
+
+    from . import synthesis as syn
+
     fig, ax = plt.subplots(figsize=(6, 3.8))
     ax.plot(study.p1_in, study.lift, "-o", ms=3, label="ours (P1 moves S towards +y, our reading)")
     ax.plot(study.p1_in, study.mirrored, "--", color="0.5", label="ours, if P1 moved S towards -y")
     ax.plot([8.0], [syn.SEED_LIFT_RATIO_AT_8IN], "r*", ms=12, label="seed: 1.89 at 8 in (Sect. 4.5.2)")
-    o = summary["param1"]
+    o = study.summary["param1"]
     ax.plot([o["optimum_in"]], [o["lift_ratio_at_optimum"]], "ks", label=f"our optimum {o['optimum_in']:.2f} in")
     ax.axhline(1.0, color="k", lw=0.8)
     ax.set_xlabel("Parameter 1 (in)")
     ax.set_ylabel("lift ratio (max elevation torque / 22 N·m)")
     ax.set_title("Fig. 4.17 redone: lift ratio at home, P2 = P3 = 0")
     ax.legend(fontsize=7)
-    figures["lift_vs_param1"] = fig
+    return fig
+
+
+def _fig_axis_ratio_param23(study: BonesStudy):
+    import matplotlib.pyplot as plt
+
     fig, ax = plt.subplots(figsize=(6, 4.2))
     cs = ax.contourf(study.p3_in, study.p2_in, study.axis_ratio, levels=15, cmap="viridis")
     fig.colorbar(cs, label="shortest / longest polytope axis")
-    o = summary["param23"]
+    o = study.summary["param23"]
     ax.plot([3.0], [2.25], "r*", ms=12, label="paper's choice (2.25, 3 in)")
     ax.plot([o["optimum_in"][1]], [o["optimum_in"][0]], "ws", mec="k", ms=10, clip_on=False, zorder=5, label="our optimum (bounded)")
     ax.set_xlabel("Parameter 3 (in)")
     ax.set_ylabel("Parameter 2 (in)")
     ax.set_title("Fig. 4.18 redone: axis ratio at [-50, 0, 0] deg, P1 = 8 in")
     ax.legend(fontsize=7, loc="lower right")
-    figures["axis_ratio_param23"] = fig
+    return fig
+
+
+def _fig_spring_linearisation(study: BonesStudy):
+    import matplotlib.pyplot as plt
 
     fig, axs = plt.subplots(1, 2, figsize=(10, 3.8))
     for ax, (nb, fl) in zip(axs, study.fits.items()):
@@ -376,7 +392,12 @@ def figures(study: BonesStudy) -> dict:
         ax.set_ylabel("required spring force (N, + push)")
         ax.set_title(f"Fig. 5.1 redone, cylinders numbered as in ({nb})", fontsize=9)
         ax.legend(fontsize=7)
-    figures["spring_linearisation"] = fig
+    return fig
+
+
+def _fig_single_spring_residual(study: BonesStudy):
+    import matplotlib.pyplot as plt
+
     fig, axs = plt.subplots(1, 2, figsize=(10, 3.6))
     th2 = np.degrees(study.drop[:, 1])
     for j, n in enumerate(("yaw", "pitch", "roll")):
@@ -393,155 +414,52 @@ def figures(study: BonesStudy) -> dict:
     axs[1].set_xticks(x, ["yaw", "pitch", "roll"])
     axs[1].set_ylabel("unbalanced torque over Table 4.1 ROM (N·m)")
     axs[1].legend(fontsize=7)
-    figures["single_spring_residual"] = fig
-    return figures
+    return fig
+
+
+FIGURES = {"cylinder_strokes": _fig_cylinder_strokes, "polytope_minus50": _fig_polytope_minus50,
+           "polytope_home": _fig_polytope_home, "lift_vs_param1": _fig_lift_vs_param1,
+           "axis_ratio_param23": _fig_axis_ratio_param23, "spring_linearisation": _fig_spring_linearisation,
+           "single_spring_residual": _fig_single_spring_residual}  # file name -> figure writer, in the report's order
+
+
+def figures(study: BonesStudy) -> dict:
+    """File name -> figure (FIGURES)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    return {name: fig(study) for name, fig in FIGURES.items()}
+
+
+def _readme_rows(study: BonesStudy) -> dict:
+    """The README's tables as rows of numbers (the headers are in templates/readme.md.j2)."""
+    cyl, wc, sstats = study.results["cylinders"], study.results["weight_compensation"], study.spring_stats
+    return {
+        "cylinders": [[i + 1, f"{a:.1f} - {b:.1f}", f"{c:.1f} - {d:.1f}"]
+                      for i, ((a, b), (c, d)) in enumerate(zip(cyl["stroke_window_mm"], cyl["joint_box_length_range_mm"]))],
+        "polytopes": [[k.replace("_minus50", ", [-50,0,0]").replace("_home", ", home"), p["max_elevation_torque_Nm"],
+                       p["max_elevation_torque_lp_Nm"], p["contains_22Nm_sphere"], p["weakest_capability_Nm"],
+                       f"{100 * p['capped_direction_fraction']:.1f} %", p["positive_roll_Nm"], p["axis_ratio"]]
+                      for k, p in study.results["polytopes"].items()],
+        "hold": [["Drake plant", *wc["hold_torque_home_plant_Nm"]], ["eq. (5.2) by hand", *wc["hold_torque_home_eq_5_2_Nm"]]],
+        "springs": [[nb, f["cylinder"], f["q_index_eq_4_5"], f["mode"], SEED_SPRING_MODES[f["cylinder"]], f["rate_N_per_m"],
+                     f["rate_lb_per_in"], f["free_length_mm"], f["r2"], f["realisable"]]
+                    for nb, fl in wc["springs"].items() for f in fl],
+        "residual": [list(r) for r in zip(("yaw", "pitch", "roll"), sstats["rms_gravity_Nm"], sstats["max_abs_gravity_Nm"],
+                                          sstats["rms_unbalanced_Nm"], sstats["max_abs_unbalanced_Nm"])],
+    }
 
 
 def readme(study: BonesStudy) -> str:
-    """README.md of reports/bones from the computed study (no computation here)."""
+    """README.md of reports/bones: the computed study's numbers in templates/readme.md.j2 (no computation here)."""
     from . import model as dev
-    from ...report import markdown_table
 
-    results, summary, spring, sstats = study.results, study.summary, study.spring, study.spring_stats
-    lift, mirrored, lift_p23 = study.lift, study.mirrored, study.lift_p23
-    cmp = study.comparisons
-    cyl = results["cylinders"]
-    P = results["polytopes"]
-    wc = results["weight_compensation"]
-    o1 = summary["param1"]
-    every = [r for rows in cmp.values() for r in rows]
-    lines = [
-        "# BONES: Diamond Structure kinematics, force capability, design study, weight compensation",
-        "",
-        f"Seed: `{SEED}`, Chapters 4-5 and Appendix A.2. Reproduce with `exo-opt study bones`; "
-        "single poses with `exo-opt linkage bones --theta YAW PITCH ROLL ELBOW`, the optimisation with `exo-opt synth bones`.",
-        "",
-        "The dissertation gives only some dimensions. The rest are **chosen here** (see Assumptions). So the force numbers "
-        "are predictions of *our* geometry. They can agree with the seed's in pattern and order of magnitude, not digit for digit.",
-        "",
-        "## Geometry and reach",
-        "",
-        f"Cylinders: bore {cyl['bore_mm']:.1f} mm, rod {cyl['rod_mm']:.1f} mm (7/16 in, assumed), {cyl['pressure_bar']:.1f} bar gauge: "
-        f"push {cyl['push_N']:.1f} N, pull {cyl['pull_N']:.1f} N.",
-        "",
-        markdown_table(
-            ["cylinder", "stroke window (mm)", "length range over joint box (mm)"],
-            [[i + 1, f"{a:.1f} - {b:.1f}", f"{c:.1f} - {d:.1f}"]
-             for i, ((a, b), (c, d)) in enumerate(zip(cyl["stroke_window_mm"], cyl["joint_box_length_range_mm"]))],
-        ),
-        "",
-        f"All five cylinders stay inside their strokes on a {cyl['joint_box_poses']}-pose grid over the joint box: "
-        f"**{'yes' if cyl['joint_box_reachable'] else 'NO'}** (figure `cylinder_strokes.png`). "
-        "The diamond is laid out once for LH = 288 mm. The share of that grid still reachable with other upper-arm lengths is "
-        + ", ".join(f"{k} mm: {100 * v:.1f} %" for k, v in cyl["reachable_fraction_by_upper_arm_mm"].items())
-        + ". A long arm loses a few corners of the box (for example [50, -45, 81, 0] deg at 444 mm); `exo-opt linkage bones` reports such a pose as unreachable.",
-        "",
-        "## Torque capability beside Table 4.2",
-        "",
-        "Pure-axis capability: how far the ray along ± each joint axis stays inside the polytope, with the other two shoulder torques zero. "
-        "The elbow value is the cylinder force times dq5/dθ4. Table 4.2 does not say at which pose its \"peak\" holds, so we give home and the peak over a 4^4 grid of the Table 4.1 ROM.",
-        "",
-        comparison_table(cmp["table_4_2"], digits=1, unit="N·m"),
-        "",
-        "The capability depends on the lever arms of the Diamond, and the seed does not give them (Figs. 4.7-4.10 are images), so none of "
-        "these rows is a reproduction: they are \"not reproducible from the seed's data\". Whether ours lies within "
-        f"±{100 * SEED_LIFT_RATIO_TOL:g} % of the seed's is said in the reason as an indication of size only. "
-        "The elbow at home (θ4 = 0, outside Table 4.1) has a short moment arm.",
-        "",
-        "Our elbow lever b was chosen with the 68 N·m figure in mind (see assumption 7), so the elbow row is a consistency check, not a prediction. "
-        "The shoulder rows are predictions of our geometry; their order yaw > pitch > roll is that of Table 4.2.",
-        "",
-        "## Force polytope and the 22 N·m sphere (Sect. 4.5.2, Fig. 4.15)",
-        "",
-        markdown_table(
-            ["design, pose", "max elevation (N·m)", "LP check (N·m)", "22 N·m sphere inside", "weakest (N·m)", "directions < 22 N·m", "+roll (N·m)", "axis ratio"],
-            [[k.replace("_minus50", ", [-50,0,0]").replace("_home", ", home"), p["max_elevation_torque_Nm"], p["max_elevation_torque_lp_Nm"],
-              p["contains_22Nm_sphere"], p["weakest_capability_Nm"], f"{100 * p['capped_direction_fraction']:.1f} %", p["positive_roll_Nm"], p["axis_ratio"]]
-             for k, p in P.items()],
-            2,
-        ),
-        "",
-        "The seed's statements about Fig. 4.15 beside ours:",
-        "",
-        comparison_table(cmp["polytope"], digits=3, words=True),
-        "",
-        f"{agreement_sentence(cmp['polytope'], 'statements')}: the sphere shows a cap at [-50, 0, 0] in the initial design "
-        "(outward roll among the weak directions), but lifting stays strong in our stand-in geometry. "
-        f"The roundness gain: the axis ratio goes from {P['initial_minus50']['axis_ratio']:.3f} to {P['final_minus50']['axis_ratio']:.3f} "
-        f"(final design), and to {P['fig4.15-right_minus50']['axis_ratio']:.3f} with P2 = 2.25 in and P3 = 3 in alone, Parameter 1 at zero as in Fig. 4.15 "
-        f"(row 'fig4.15-right'; there the sphere is {'inside' if P['fig4.15-right_minus50']['contains_22Nm_sphere'] else 'still capped'}). "
-        "Figures: `polytope_minus50.png`, `polytope_home.png`.",
-        "",
-        "## Design study (Figs. 4.17, 4.18)",
-        "",
-        comparison_table(cmp["design_study"], digits=3),
-        "",
-        "The lift ratio and the optima of Parameters 2 and 3 depend on dimensions the seed does not give, so those rows are "
-        f"\"not reproducible from the seed's data\" (ours within ±{100 * SEED_LIFT_RATIO_TOL:g} % of 1.89 is only an indication of size). "
-        "With our literal reading (P1 moves S towards +y), the lift ratio hardly depends on Parameter 1 "
-        f"({lift.min():.2f} to {lift.max():.2f} over 0-12 in) and peaks near {o1['optimum_in']:.1f} in. "
-        "The seed says P1 had the greatest influence on lifting and that the optimiser favoured a value other than 8 in (Fig. 4.17 itself is an image). "
-        f"The mirrored reading (P1 moves S towards -y, grey dashed line in `lift_vs_param1.png`) rises through 8 in ({mirrored.min():.2f} to {mirrored.max():.2f}); "
-        "it is shown as a sensitivity check only. At 8 in both readings give the same geometry, so neither direction changes our "
-        f"{o1['lift_ratio_at_seed_choice']:.2f} against the seed's 1.89: that gap comes from the invented dimensions. "
-        f"Unlike the seed (P2 and P3 had \"a limited effect\" on lifting), in our geometry P2 and P3 move the lift ratio more than P1 does: "
-        f"{lift_p23.min():.2f} to {lift_p23.max():.2f} over their sweep box at P1 = 8 in. "
-        "Parameters 2 and 3 reshape the polytope as the seed says, and the seed's choice is rounder than the initial design. "
-        "In our geometry, raising TEC further keeps helping up to the bound of the sweep.",
-        "",
-        "## Weight compensation (Chapter 5)",
-        "",
-        markdown_table(
-            ["holding torque at home (N·m)", "yaw", "pitch", "roll", "elbow"],
-            [["Drake plant", *wc["hold_torque_home_plant_Nm"]], ["eq. (5.2) by hand", *wc["hold_torque_home_eq_5_2_Nm"]]],
-            3,
-        ),
-        "",
-        "Springs in parallel with cylinders 1, 3, 4, eq. (5.4), linearised over the drop from 45 to -45 deg with θ4 = 40 deg (Fig. 5.1). "
-        "The seed numbers the cylinders two ways: (4.5) and the names of Appendix A.2. Ours is (4.5): Sect. 5.2 says the springs use "
-        "\"the Jacobian from (4.5)\", and removing \"the 2nd row\" (Sect. 5.5) leaves these three cylinders. The A.2 names are a sensitivity reading.",
-        "",
-        markdown_table(
-            ["numbering", "spring on cylinder", "our q index", "mode (ours)", "mode (seed)", "rate (N/m)", "rate (lb/in)", "free length (mm)", "R^2", "passive spring can do it"],
-            [[nb, f["cylinder"], f["q_index_eq_4_5"], f["mode"], SEED_SPRING_MODES[f["cylinder"]],
-              f["rate_N_per_m"], f["rate_lb_per_in"], f["free_length_mm"], f["r2"], f["realisable"]]
-             for nb, fl in wc["springs"].items() for f in fl],
-            2,
-        ),
-        "",
-        comparison_table(cmp["spring_modes"]),
-        "",
-        "'mixed' = the required force changes sign along the drop. The modes depend on where the cylinder bases sit "
-        "relative to TTV and BTV, which the text does not give (ours sit at mid-height between them, assumption 1), so "
-        "this is a check of our invented layout, not of the method.",
-        "A negative rate means the required force grows as the spring shortens, which no passive spring can supply; "
-        "a free length at or below zero (the fitted line reaches zero force only at a non-positive length) is no real spring either. "
-        "The seed built only the two tension springs.",
-        "",
-        f"Single-elastic final design: 12 in (taken as free length), 1.96 lb/in = {spring.rate_n_per_m:.1f} N/m, from a frame anchor at "
-        f"{np.round(1e3 * np.array(spring.anchor)).tolist()} mm (frame coordinates) to {spring.vertex}. The anchor is chosen by us (scipy, L-BFGS-B) because the seed gives none. "
-        "It ends on the bounds of the allowed region (at most 70 cm behind S, within the plate outline), so a longer lever would help. "
-        f"Unbalanced torque over the Table 4.1 ROM ({sstats['poses']} poses):",
-        "",
-        markdown_table(
-            ["joint", "gravity RMS (N·m)", "gravity max (N·m)", "residual RMS (N·m)", "residual max (N·m)"],
-            [[n, a, b, c, d] for n, a, b, c, d in zip(("yaw", "pitch", "roll"), sstats["rms_gravity_Nm"], sstats["max_abs_gravity_Nm"],
-                                                      sstats["rms_unbalanced_Nm"], sstats["max_abs_unbalanced_Nm"])],
-            2,
-        ),
-        "",
-        "The seed reports no residual number, only that the robot 'remained in equilibrium for a wide range of arm configurations', which friction helps. "
-        "One spring cannot cancel three torque components. It roughly halves the pitch torque and adds some yaw and roll torque. "
-        "Figures: `spring_linearisation.png`, `single_spring_residual.png`.",
-        "",
-        "## Verdicts",
-        "",
-        f"Over the comparison tables above: {agreement_sentence(every, 'comparisons')}. The verdicts used:",
-        "",
-        verdict_legend(every),
-        "",
-        "## Assumptions and deviations",
-        "",
-        assumptions_markdown(dev.__doc__, "exo_opt/devices/bones/model.py"),
-    ]
-    return "\n".join(lines)
+    r = study.results
+    return render_report(
+        __package__, "readme.md.j2", name=study_name(__name__), SEED=SEED, SEED_LIFT_RATIO_TOL=SEED_LIFT_RATIO_TOL,
+        cyl=r["cylinders"], P=r["polytopes"], wc=r["weight_compensation"], o1=study.summary["param1"],
+        cmp=study.comparisons, every=[c for rows in study.comparisons.values() for c in rows], rows=_readme_rows(study),
+        span={k: (float(np.min(v)), float(np.max(v))) for k, v in
+              (("lift", study.lift), ("mirrored", study.mirrored), ("lift_p23", study.lift_p23))},
+        spring=study.spring, anchor_mm=np.round(1e3 * np.array(study.spring.anchor)).tolist(), sstats=study.spring_stats,
+        model_doc=dev.__doc__)
