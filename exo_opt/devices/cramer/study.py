@@ -20,8 +20,9 @@ from .model import ROM_DEG, SERVOS, WRIST_ANGLES
 from . import kinematics as k
 from . import statics as st
 from ...numerics import finite_difference_jacobian
-from ...report import markdown_table, write_report
-from ...studies.compare import Comparison, Verdict, assumptions_markdown, comparison_json, comparison_table, verdict_legend
+from ...report import write_report
+from ...studies import study_name
+from ...studies.compare import Comparison, Verdict, comparison_json, render_report
 
 GRID_N = 11  # points per axis over the Table 3.1 box (corners included)
 LIMIT_NAMES = {
@@ -112,14 +113,10 @@ def _servo_sweeps() -> dict:
     return out
 
 
-def figures(study: "CramerStudy") -> dict:
+def _fig_servo_angles(study: "CramerStudy"):
+    """Servo angles along each wrist axis through its Table 3.1 range."""
     import matplotlib.pyplot as plt
-    from matplotlib.colors import ListedColormap
-    from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
-    box, slices, f_deg, s_deg = study.box, study.slices, study.f_deg, study.s_deg
-    figs = {}
-    # 1. servo angles along each wrist axis through its Table 3.1 range
     fig, axes = plt.subplots(1, 3, figsize=(13, 3.8), sharey=True)
     for i, (ax, name) in enumerate(zip(axes, WRIST_ANGLES)):
         deg, qs = study.servo_sweeps[name]
@@ -132,9 +129,14 @@ def figures(study: "CramerStudy") -> dict:
     axes[0].set_ylabel("servo angle [deg]")
     axes[0].legend(fontsize=8)
     fig.suptitle("CRAMER servo angles, eqs. (3.4)-(3.7), one wrist axis at a time (dotted: assumed servo travel)")
-    figs["servo_angles"] = fig
+    return fig
 
-    # 2. torque polytope at home
+
+def _fig_torque_polytope_home(study: "CramerStudy"):
+    """The wrist torque polytope at home with the pure-axis limits and the largest ball."""
+    import matplotlib.pyplot as plt
+    from mpl_toolkits.mplot3d.art3d import Poly3DCollection
+
     J0, hull = study.home_jacobian, study.home_hull
     fig = plt.figure(figsize=(6.5, 6))
     ax = fig.add_subplot(projection="3d")
@@ -152,18 +154,29 @@ def figures(study: "CramerStudy") -> dict:
     ax.set(xlim=(-m, m), ylim=(-m, m), zlim=(-m, m), xlabel="tau_F [N·m]", ylabel="tau_R [N·m]", zlabel="tau_S [N·m]")
     ax.legend(fontsize=8, loc="upper left")
     ax.set_title(f"Wrist torque polytope at home (4 x {G.servo_torque:.2f} N·m);\nwire ball: {r:.2f} N·m in every direction")
-    figs["torque_polytope_home"] = fig
+    return fig
 
-    # 3. max pure torque per axis over the Table 3.1 box
+
+def _fig_torque_over_rom(study: "CramerStudy"):
+    """Max pure torque per axis (and in any direction) over the Table 3.1 box."""
+    import matplotlib.pyplot as plt
+
+    box = study.box
     fig, ax = plt.subplots(figsize=(7, 4))
     ax.boxplot([box["limits"][:, i] for i in range(3)] + [box["iso"]], whis=(0, 100))
     ax.set_xticks([1, 2, 3, 4], [*(f"{n}" for n in WRIST_ANGLES), "any direction"])
     ax.set_ylabel("max wrist torque [N·m]")
     ax.set_title(f"Torque capability over the {len(box['ok_poses'])} poses of the Table 3.1 box (min to max)")
     ax.grid(alpha=0.3)
-    figs["torque_over_rom"] = fig
+    return fig
 
-    # 4. reachability slices
+
+def _fig_reachability_slices(study: "CramerStudy"):
+    """Where the mechanism stops (first limit broken) on theta_F x theta_S slices."""
+    import matplotlib.pyplot as plt
+    from matplotlib.colors import ListedColormap
+
+    slices, f_deg, s_deg = study.slices, study.f_deg, study.s_deg
     colors = ["#d9f2d9", "#f4a582", "#92c5de", "#0571b0", "#ca0020", "#7b3294", "#404040"]
     cmap = ListedColormap(colors)
     fig, axes = plt.subplots(1, len(slices), figsize=(5 * len(slices), 4.4), sharey=True)
@@ -178,8 +191,16 @@ def figures(study: "CramerStudy") -> dict:
     fig.legend(handles, ["reachable", *LIMIT_NAMES.values()], loc="lower center", ncol=7, fontsize=8)
     fig.suptitle("Where CRAMER stops (first limit broken); dashed: Table 3.1 box")
     fig.subplots_adjust(bottom=0.22)
-    figs["reachability_slices"] = fig
-    return figs
+    return fig
+
+
+FIGURES = {"servo_angles": _fig_servo_angles, "torque_polytope_home": _fig_torque_polytope_home,
+           "torque_over_rom": _fig_torque_over_rom, "reachability_slices": _fig_reachability_slices}  # file name -> writer
+
+
+def figures(study: "CramerStudy") -> dict:
+    """File name -> figure (FIGURES)."""
+    return {name: fig(study) for name, fig in FIGURES.items()}
 
 
 def compute() -> "CramerStudy":
@@ -290,121 +311,33 @@ def write(study, report_dir: Path) -> Path:
     return write_report(report_dir, readme(study), results_json(study), check_figures(figures(study)))
 
 
-def readme(study: CramerStudy) -> str:
-    """README.md of reports/cramer from the computed study (no computation here)."""
-    results, extents, box = study.results, study.extents, study.box
-    home_lim, min_lim, argmin_lim = study.home_limits_Nm, study.min_limits_Nm, study.weakest_pose_deg
-    margin_txt, q_deg = study.margin_text, study.servo_deg_over_box
-    rng_rows = []
+def _readme_rows(study: CramerStudy) -> dict:
+    """The README's tables as rows of strings and numbers (the headers are in templates/readme.md.j2)."""
+    box, lims = study.box, study.box["limits"]
+    ranges = []
     for n in WRIST_ANGLES:
-        (lo, lo_by), (hi, hi_by) = extents[n]
+        (lo, lo_by), (hi, hi_by) = study.extents[n]
         t_lo, t_hi = ROM_DEG[n]
         why = ", ".join(sorted({LIMIT_NAMES[x] for x in lo_by + hi_by})) or "none up to 180 deg"
-        rng_rows.append([f"{n} ({dev.WRIST_ANGLE_LABELS[n]})", f"{t_lo:g} .. {t_hi:g}", f"{t_hi - t_lo:g}",
-                         f"{dev.ADL_RANGE_DEG[n]:g}", f"{lo:.1f} .. {hi:.1f}", f"{hi - lo:.1f}", why,
-                         "yes" if lo <= t_lo and hi >= t_hi else "NO"])
-    torque_rows = [[n, f"{home_lim[i]:.2f}", f"{min_lim[i]:.2f} at {np.round(argmin_lim[i], 1).tolist()}",
-                    f"{box['limits'][:, i].max():.2f}"] for i, n in enumerate(WRIST_ANGLES)]
-    servo_rows = [[s, f"{q_deg[:, j].min():.1f}", f"{q_deg[:, j].max():.1f}"] for j, s in enumerate(SERVOS)]
-    geo = G.as_mm()
+        ranges.append([f"{n} ({dev.WRIST_ANGLE_LABELS[n]})", f"{t_lo:g} .. {t_hi:g}", f"{t_hi - t_lo:g}",
+                       f"{dev.ADL_RANGE_DEG[n]:g}", f"{lo:.1f} .. {hi:.1f}", f"{hi - lo:.1f}", why,
+                       "yes" if lo <= t_lo and hi >= t_hi else "NO"])
+    return {
+        "ranges": ranges,
+        "margins": [[LIMIT_NAMES[key], study.margin_text[key], np.round(box["worst"][key], 1).tolist()] for key in box["keys"]],
+        "servos": [[s, f"{q.min():.1f}", f"{q.max():.1f}"] for s, q in zip(SERVOS, study.servo_deg_over_box.T)],
+        "torques": [[n, f"{study.home_limits_Nm[i]:.2f}",
+                     f"{study.min_limits_Nm[i]:.2f} at {np.round(study.weakest_pose_deg[i], 1).tolist()}",
+                     f"{lims[:, i].max():.2f}"] for i, n in enumerate(WRIST_ANGLES)],
+    }
 
-    return f"""# CRAMER wrist robot: kinematics, range of motion and wrist torque
 
-Seed: `{dev.SEED}`, Chapter 3 (CRAMER) and Appendix A.1 (its Jacobian). Reproduce with
-`exo-opt study cramer`; one pose with `exo-opt linkage cramer --theta F R S [--json]`
-(degrees, order theta_F, theta_R, theta_S).
-
-CRAMER moves the hand on a grip that slides on two rods; each rod is swung about a grounded
-2-axis gimbal (A, C) by two Hitec HSR-5995TG servos, and the human wrist (a spherical joint
-at O) closes the chain. Four servo angles drive three wrist angles, so the inverse
-kinematics q = f(theta) is explicit (eqs. 3.1-3.7), J = dq/dtheta is 4x3 (A.1-A.3) and the
-servo torques map to wrist torques as tau = J^T tau_servo.
-
-No 3-D playback is written for CRAMER: the dissertation gives no masses or inertias of its
-parts, so the model is kinematic and static only and has no Drake plant to animate (the
-other reports' `playback.html` pages are recorded from their Drake plants).
-
-## Geometry (chosen: the text gives no dimension)
-
-| point / limit | value |
-|---|---|
-| A, C (gimbal centres) | {geo['A_mm']}, {geo['C_mm']} mm |
-| B0, D0 (grip bushings at home) | {geo['B0_mm']}, {geo['D0_mm']} mm |
-| rod length, bushing travel on rod | {geo['rod_length_mm']:g} mm, {geo['bushing_travel_mm'][0]:g}-{geo['bushing_travel_mm'][1]:g} mm from the gimbal |
-| rod diameter, clearance | {geo['rod_diameter_mm']:g} mm, {geo['clearance_mm']:g} mm |
-| forearm (round cone, x0 <= 0) | radius {geo['forearm_radius_mm'][0]:g} mm at the wrist to {geo['forearm_radius_mm'][1]:g} mm at x0 = {geo['forearm_far_x_mm']:g} mm |
-| servo travel, servo torque | +-{geo['servo_travel_deg']:.0f} deg, {geo['servo_torque_Nm']:.3f} N·m (30 kg-cm) |
-
-Home: q = {np.round(results['home']['q_deg'], 2).tolist()} deg.
-
-## The dissertation's numbers beside ours
-
-""" + comparison_table(study.comparisons, quantity_header="quantity") + """
-
-Verdicts used:
-
-""" + verdict_legend(study.comparisons) + """
-
-### Range of motion, one axis at a time (deg)
-
-| axis | Table 3.1 min .. max | Table 3.1 range | ADL range (as read) | ours, reachable from home | ours, range | what stops ours | Table 3.1 reachable |
-|---|---|---|---|---|---|---|---|
-""" + "\n".join("| " + " | ".join(r) + " |" for r in rng_rows) + f"""
-
-Our mechanism model reaches every Table 3.1 limit; its own per-axis limits lie well beyond
-them. Table 3.1's narrow radial/ulnar range (25 deg against 90 deg ADL) is therefore not
-explained by the linkage as modelled: with side-mounted rods the first thing to stop radial
-deviation is a rod swinging into the forearm (at +-{abs(extents['theta_R'][1][0]):.0f} deg here); the real limit was
-perhaps hardware (bushing tilt, grip, cuff) that the text does not describe. Supination is
-stopped by the rods sweeping into the forearm as the grip turns, flexion/extension by the
-two rods meeting.
-
-### Whole Table 3.1 box (all combinations)
-
-Thinnest margins over the {len(box['ok_poses'])} grid poses (worst pose in deg, order F, R, S):
-
-""" + markdown_table(["limit", "thinnest margin", "at pose [deg]"],
-                     [[LIMIT_NAMES[key], margin_txt[key], np.round(box["worst"][key], 1).tolist()] for key in box["keys"]]) + f"""
-
-The box is reachable, but only just: the servo travel (+-60 deg assumed) and the forearm
-clearance are down to {margin_txt['servo_travel_rad']} and {margin_txt['rod_forearm_m']} at the corners where supination/pronation
-combines with full flexion or extension (a grip end then swings towards the forearm's
-axis line and the rod has to pass the wrist). A first guess with rods parallel to the forearm
-(A = (-200, 0, +-60), B0 = (80, 0, +-60) mm) failed 289 of the 1331 box poses this way, and
-shorter rods run out of servo travel; the corners of Table 3.1 are hard for this topology,
-which suggests the table lists per-axis limits. Servo angles used over the box:
-
-""" + markdown_table(["servo", "min [deg]", "max [deg]"], servo_rows) + f"""
-
-Smallest and largest singular value of J over the box: {box['sigma'][:, -1].min():.3f} and
-{box['sigma'][:, 0].max():.3f} rad/rad (no singularity inside the ROM).
-
-## Wrist torque capability (4 x {G.servo_torque:.3f} N·m)
-
-tau_wrist = J^T tau_servo with |tau_servo,i| <= {G.servo_torque:.3f} N·m spans a zonotope (the hull
-of the 16 images of the servo-torque box corners). Largest pure torque about each wrist axis
-(either sign; generalized torques conjugate to theta, equal to the torques about z0, -y0, x0
-at home), N·m:
-
-""" + markdown_table(["axis", "at home", "min over the Table 3.1 box (at pose F, R, S deg)", "max over the box"], torque_rows) + f"""
-
-Torque available in every direction (largest ball in the polytope): {results['home']['isotropic_torque_Nm']:.2f} N·m
-at home, {box['iso'].min():.2f}-{box['iso'].max():.2f} N·m over the box. The dissertation gives no wrist-torque
-figure; its conclusion (Sect. 3.5) asks for "alternative actuators in order to generate
-higher torques" to assist patients with elevated tone, which is consistent with the
-~1-2 N·m found here (a qualitative agreement only).
-
-Figures: `servo_angles.png`, `torque_polytope_home.png`, `torque_over_rom.png`,
-`reachability_slices.png`.
-
-## Tests
-
-`tests/test_cramer*.py`: M of (3.1) against Drake's RollPitchYaw; J of (A.1) against finite
-differences; virtual work tau_servo.dq = tau_wrist.dtheta; J^T statics against an
-independent rod-force equilibrium; the Table 3.1 box reachable; poses beyond it rejected
-with the limit named; polytope extents against scipy linprog; the CLI's errors.
-
-## Assumptions and deviations
-
-{assumptions_markdown(dev.__doc__, "exo_opt/devices/cramer/model.py")}
-"""
+def readme(study: CramerStudy) -> str:
+    """README.md of reports/cramer: the computed study's numbers in templates/readme.md.j2 (no computation here)."""
+    box = study.box
+    return render_report(
+        __package__, "readme.md.j2", name=study_name(__name__), SEED=dev.SEED, G=G, geo=G.as_mm(), study=study,
+        results=study.results, extents=study.extents, box=box, margin_text=study.margin_text,
+        home_q_deg=np.round(study.results["home"]["q_deg"], 2).tolist(), rows=_readme_rows(study),
+        sigma=(box["sigma"][:, -1].min(), box["sigma"][:, 0].max()), iso=(box["iso"].min(), box["iso"].max()),
+        model_doc=dev.__doc__)
