@@ -32,8 +32,10 @@ from pathlib import Path
 import numpy as np
 
 from . import model as dev
-from ...report import markdown_table, write_report
-from ...studies.compare import Comparison, Verdict, check_value, comparison_json, comparison_table, verdict_legend
+from ...report import write_report
+from ...studies import study_name
+from ...studies.compare import Comparison, Verdict, check_value, comparison_json, render_report
+from ...templating import render
 
 VARIANTS = ("variant1", "variant2", "variant3")
 SAMPLES = 201  # per motion (the `exo-opt size` default is 401): sizing cost hardly depends on it
@@ -322,7 +324,7 @@ def comparisons(study: TimingStudy) -> tuple[Comparison, ...]:
         Comparison("total drive mass, the three motions at the seed's 2 s cosine timing (kg)", round(paper_total, 2),
                    study.all_three_2s.total_mass_kg, Verdict.DEVIATES_EXPLAINED,
                    "the paper's three kit types carry torque reserves; ours is the lightest drive per joint of "
-                   f"{study.catalog_drives:,} with every check made (reports/glowinski, drive sizing)",
+                   f"{study.catalog_drives:,} with every check made (reports/{study_name('exo_opt.devices.glowinski9.study')}, drive sizing)",
                    "EC32 flat + GP32A 0.24 kg (z6–z8), EC45 flat + GP42C 0.57 kg (z5), EC90 flat + GP62A 2.14 kg (z2–z4)",
                    labels={"section": "Sect. 2.7"}, digits=3),
         Comparison("drive mass against motion duration, by timing law", None, "pareto.png", Verdict.NOT_IN_SEED,
@@ -330,64 +332,40 @@ def comparisons(study: TimingStudy) -> tuple[Comparison, ...]:
     )
 
 
-def discussion(study: TimingStudy) -> list[str]:
-    """Sentences computed from the points (each number is one of the study's)."""
+def _variant_numbers(study: TimingStudy, v: str) -> dict:
+    """The points one variant's discussion sentence names (templates/timing_discussion.md.j2)."""
     T2 = dev.DURATION_S
-    out = []
-    for v in VARIANTS:
-        cos2, cos3 = at_duration(study, v, "cosine", T2), at_duration(study, v, "cosine", max(DURATIONS))
-        two = [p for p in feasible(study, v) if p.law in ("cosine", "minjerk", "optimal", "loop") and p.setting == T2]
-        best2 = min(two, key=lambda p: p.mass_kg)
-        short = [p for p in feasible(study, v) if p.duration_s <= min(DURATIONS) * (1 + 1e-9)]
-        fr = front(study, v)
-        text = (f"**{v}**: at the seed's {T2:g} s the cosine law needs {cos2.mass_kg:.3f} kg; the lightest at {T2:g} s "
-                f"is {LAW_LABEL[best2.law]} ({best2.mass_kg:.3f} kg, {_pct(best2.mass_kg, cos2.mass_kg)}). Holding the "
-                f"path's poses at rest would take {100 * study.gravity_share[v]:.0f} % of the z4 peak torque of the "
-                f"{T2:g} s cosine motion (gravity dominates), "
-                f"so slowing it to {max(DURATIONS):g} s changes the mass by only {_pct(cos3.mass_kg, cos2.mass_kg)}.")
-        refused = {law: refused_at(study, v, law) for law in ("cosine", "minjerk")}
-        if any(refused.values()):
-            text += (" " + "; ".join(f"{law} is refused at {', '.join(f'{r:g}' for r in rs)} s "
-                                     f"({next(p.refused for p in study.points if p.variant == v and p.law == law and p.refused).split(': ', 2)[-1]})"
-                                     for law, rs in refused.items() if rs) + ".")
-        if short:
-            s = min(short, key=lambda p: p.mass_kg)
-            loop = next((p for p in short if p.law == "loop"), None)
-            text += (f" At {min(DURATIONS):g} s or less the lightest is {LAW_LABEL[s.law]} ({s.mass_kg:.3f} kg)")
-            if loop is not None and loop.start_mass_kg is not None:
-                text += (f"; the loop takes its start's {loop.start_mass_kg:.3f} kg to {loop.mass_kg:.3f} kg "
-                         f"({_pct(loop.mass_kg, loop.start_mass_kg)}), and its drives' envelopes alone would allow "
-                         f"{loop.fastest_s:.3g} s")
-            text += "."
-        kin = [p for p in feasible(study, v, "toppra")]
-        pairs = []
-        for p in kin:
-            smooth = [q for q in feasible(study, v) if q.law in ("cosine", "minjerk")
-                      and abs(q.duration_s - p.duration_s) <= 0.1 * p.duration_s]
-            if smooth:
-                q = min(smooth, key=lambda q: q.mass_kg)
-                pairs.append((p, q))
-        if pairs:
-            p, q = max(pairs, key=lambda x: x[0].mass_kg / x[1].mass_kg)
-            text += (f" Time-optimal timing under the kinematic limits alone (toppra at {p.setting:g} rad/s², "
-                     f"{p.duration_s:.3g} s, peak {p.peak_speed:.3g} rad/s) needs {p.mass_kg:.3f} kg where {q.law} over "
-                     f"{q.duration_s:g} s (peak {q.peak_speed:.3g} rad/s) needs {q.mass_kg:.3f} kg "
-                     f"({_pct(p.mass_kg, q.mass_kg)}; z4 binds on {p.binding.get('z4')} against "
-                     f"{q.binding.get('z4')}).")
-        text += (f" The front ({len(fr)} points) runs from {fr[0].duration_s:.3g} s / {fr[0].mass_kg:.3f} kg "
-                 f"({fr[0].law}) to {fr[-1].duration_s:.3g} s / {fr[-1].mass_kg:.3f} kg ({fr[-1].law}).")
-        out.append(text)
-    opt = {v: (at_duration(study, v, "optimal", T2), at_duration(study, v, "cosine", T2)) for v in VARIANTS}
+    two = [p for p in feasible(study, v) if p.law in ("cosine", "minjerk", "optimal", "loop") and p.setting == T2]
+    short = [p for p in feasible(study, v) if p.duration_s <= min(DURATIONS) * (1 + 1e-9)]
+    refused = [(law, rs, next(p.refused for p in study.points if p.variant == v and p.law == law and p.refused)
+                .split(": ", 2)[-1]) for law in ("cosine", "minjerk") if (rs := refused_at(study, v, law))]
+    pairs = []  # (toppra point, the lightest cosine / minimum-jerk point within 10 % of its duration)
+    for p in feasible(study, v, "toppra"):
+        smooth = [q for q in feasible(study, v) if q.law in ("cosine", "minjerk")
+                  and abs(q.duration_s - p.duration_s) <= 0.1 * p.duration_s]
+        if smooth:
+            pairs.append((p, min(smooth, key=lambda q: q.mass_kg)))
+    return {"v": v, "T2": T2, "Tmin": min(DURATIONS), "Tmax": max(DURATIONS), "cos2": at_duration(study, v, "cosine", T2),
+            "cos3": at_duration(study, v, "cosine", max(DURATIONS)), "best2": min(two, key=lambda p: p.mass_kg),
+            "gravity_share": study.gravity_share[v], "refused": refused,
+            "short": min(short, key=lambda p: p.mass_kg) if short else None,
+            "loop_pt": next((p for p in short if p.law == "loop"), None),
+            "pair": max(pairs, key=lambda x: x[0].mass_kg / x[1].mass_kg) if pairs else None, "fr": front(study, v)}
+
+
+def discussion(study: TimingStudy) -> list[str]:
+    """Sentences computed from the points (each number is one of the study's; words in templates/timing_*.md.j2)."""
+    out = [render(__package__, "timing_discussion.md.j2", LAW_LABEL=LAW_LABEL, pct=_pct, **_variant_numbers(study, v))
+           for v in VARIANTS]
+    opt = {v: (at_duration(study, v, "optimal", dev.DURATION_S), at_duration(study, v, "cosine", dev.DURATION_S))
+           for v in VARIANTS}
     lighter = [v for v, (o, c) in opt.items() if o is not None and o.mass_kg < c.mass_kg]
     heavier = [v for v, (o, c) in opt.items() if o is not None and o.mass_kg > c.mass_kg]
-    efforts = "; ".join(f"{v} {study.effort_2s[(v, 'optimal')]:.4g} against {study.effort_2s[(v, 'cosine')]:.4g} N²m²s"
-                        for v in VARIANTS if (v, "optimal") in study.effort_2s and (v, "cosine") in study.effort_2s)
+    efforts = [(v, study.effort_2s[(v, "optimal")], study.effort_2s[(v, "cosine")]) for v in VARIANTS
+               if (v, "optimal") in study.effort_2s and (v, "cosine") in study.effort_2s]
     if lighter or heavier:
-        out.append(f"The minimum-effort law (least ∫Στ² dt over {T2:g} s on the design's model with Table 4's drive "
-                   f"masses, in a 10° corridor) lowers that effort below the cosine law's ({efforts}), yet its drives "
-                   f"are lighter for {', '.join(lighter) or 'no variant'} and heavier for {', '.join(heavier) or 'none'}: "
-                   "the effort sums every joint over the motion, a drive is bound by its own joint's peak, RMS, "
-                   "speed–torque line or temperature.")
+        out.append(render(__package__, "timing_effort.md.j2", T2=dev.DURATION_S, efforts=efforts, lighter=lighter,
+                          heavier=heavier))
     return out
 
 
@@ -493,99 +471,25 @@ def _binding_text(p: Point) -> str:
 
 
 def readme(study: TimingStudy) -> str:
+    """README.md of reports/timing: the computed study's numbers in templates/timing_readme.md.j2."""
     from ...actuators.sizing_loop import CONVERGENCE
 
-    rows = comparisons(study)
-    tables = []
+    tables = []  # (variant, its front, rows of its points)
     for v in VARIANTS:
-        body = []
-        for law in LAWS:
-            for p in [q for q in study.points if q.variant == v and q.law == law]:
-                unit = "s" if takes_duration(law) else "rad/s²"
-                body.append((LAW_LABEL[law], f"{p.setting:g} {unit}", p.duration_s, p.mass_kg, _binding_text(p),
-                             p.refused or ("" if p.law != "loop" else
-                                           f"start {p.start_mass_kg:.3f} kg; fastest under its drives {p.fastest_s:.3g} s")))
-        tables.append(f"**{v}** (front: "
-                      + ", ".join(f"{p.duration_s:.3g} s {p.mass_kg:.3f} kg ({p.law})" for p in front(study, v)) + ")\n\n"
-                      + markdown_table(["law", "setting", "duration s", "total kg", "binding (z4, z5)", "note"], body, 3))
-    n_sized = sum(1 for p in study.points if p.law != "loop")
-    n_loops = sum(1 for p in study.points if p.law == "loop")
-    return f"""# Study `timing`: drive mass against motion duration (Głowiński et al., variants 1–3)
-
-Seed: `{dev.SEED}`. The seed times each motion with the cosine law over {dev.DURATION_S:g} s (Sect. 2.6, 3) and
-sizes its drives for those motions only (Sect. 2.7). Here each variant alone is sized for the motion as timed by
-each law, on the packaged catalog ({study.catalog_drives:,} motor + gearhead pairs, every check made: peak and RMS
-torque with the drive's own J·N²·q̈, the speed–torque line, the speed limit, the winding temperature), sequential
-sizing wrist first with mass feedback (exo_opt.actuators.sizing). Speed cap 3 rad/s (Sect. 2.6) for every law.
-
-- cosine (eq. 15, peak 2·Δq/T) and minimum jerk (Flash & Hogan 1985) over {', '.join(f'{T:g}' for T in DURATIONS)} s;
-- toppra and ruckig under the kinematic limits alone, acceleration limit {', '.join(f'{a:g}' for a in ACCELERATIONS)}
-  rad/s² (ruckig's jerk limit {JERK_PER_ACC:g} s⁻¹ × the acceleration limit); their duration follows;
-- minimum effort (`optimal`, least ∫Στ² dt in a 10° corridor) over {', '.join(f'{T:g}' for T in OPTIMAL_DURATIONS)} s
-  (one trajectory optimisation per point: the costliest law, so only at the seed's duration);
-- the loop (`exo-opt size --duration-max T --max-acc {LOOP_ACC:g}`): the lightest drives found whose envelopes admit
-  the motion in T ≤ {', '.join(f'{T:g}' for T in LOOP_DURATIONS)} s, toppra under the drives' envelopes to a fixed point.
-
-Regenerate: `exo-opt study timing` ({n_sized} sizings and {n_loops} loops at {SAMPLES} samples per motion, plus the
-kinopt solves; each point is one command, e.g. `exo-opt size glowinski9 --motions variant2 --timing minjerk --duration
-1.5`, `--timing toppra --max-acc 6`, `--duration-max 1.1 --max-acc {LOOP_ACC:g}`).
-
-## Against the seed
-
-{comparison_table(rows, digits=2, words=True)}
-
-{verdict_legend(rows)}
-
-## Drive mass against duration
-
-Figure `pareto.png`: per variant, the total mass of the seven drives against the duration of the motion they were
-sized for, one line per law; the grey steps are the front (the lightest drives of any point no longer than that
-duration); the red star is the seed's timing (cosine, {dev.DURATION_S:g} s).
-
-{chr(10).join(f"- {t}" for t in discussion(study))}
-
-{(chr(10) * 2).join(tables)}
-
-"setting" is the duration asked (cosine, minimum jerk, minimum effort, loop) or the acceleration limit (toppra,
-ruckig); "binding" names the check with the least margin of the shoulder (z4) and elbow (z5) drives; a refused point
-names the limit the law breaks.
-
-## The timing laws side by side ({FIGURE_MOTION}, {dev.DURATION_S:g} s)
-
-Figure `laws.png`: q, q̇, q̈ and τ of z4 and z5 under the cosine law, minimum jerk, minimum effort and the loop's
-motion (toppra under {LOOP_ACC:g} rad/s² and the loop's drives' envelopes scaled to make {dev.DURATION_S:g} s), τ on the
-design's model with Table 4's drive masses (so the laws, not the drives, differ):
-
-{markdown_table(SERIES_HEADERS, _series_rows(study), 3)}
-
-{time_optimal_section(study)}
-
-{human_section(study)}
-
-{recorded_section(study)}
-
-## Why the loop converges, and when it cannot
-
-The loop (exo_opt.actuators.sizing_loop) sizes for the motions timed by a start law at T (here cosine), then for
-the least-scale motion of the drives found: toppra under their operating region (torques and speeds) scaled by the
-least λ that still makes T. Its convergence argument: {CONVERGENCE}. A drive set that passes every sizing check at
-the samples of a straight-path motion of duration t admits it, so toppra under its envelopes finds one of duration
-≤ t; where sizing's samples miss a peak the loop enlarges the drives (tightening) instead. It refuses a T below the
-fastest straight-path motion the kinematic limits allow (naming the joint, the limit and that duration), a start no
-drive of the catalog fits (with the shortest duration of the start law that fits), and a tightening that does not
-reach T. It is not a global optimum over all motions: the least-scale motions use the least share of the drives'
-peak envelope, not of their RMS or thermal rating.
-
-## Assumptions
-
-- Each variant alone (the seed sizes all three together: Sect. 2.7 and reports/glowinski); drive masses fed back at
-  the design's actuator sites, rotor inertias J·N² on their own joints.
-- The cosine and minimum-jerk laws and the loop move along the straight joint path; ruckig synchronises the joints
-  (not a straight path); minimum effort stays within 10° of it.
-- Minimum effort is optimised on the design's model (Table 4 drive masses), then sized like the others.
-- {SAMPLES} samples per motion; every sizing check is made at every sample, every timing law verified at every
-  sample and on a dense internal grid (exo_opt.motion.limits).
-"""
+        body = [(LAW_LABEL[p.law], f"{p.setting:g} {'s' if takes_duration(p.law) else 'rad/s²'}", p.duration_s, p.mass_kg,
+                 _binding_text(p), p.refused or ("" if p.law != "loop" else
+                                                 f"start {p.start_mass_kg:.3f} kg; fastest under its drives {p.fastest_s:.3g} s"))
+                for law in LAWS for p in study.points if p.variant == v and p.law == law]
+        tables.append((v, front(study, v), body))
+    return render_report(
+        __package__, "timing_readme.md.j2", name=study_name(__name__),
+        glowinski=study_name("exo_opt.devices.glowinski9.study"), study=study, rows=comparisons(study), tables=tables,
+        discussion=discussion(study), n_sized=sum(p.law != "loop" for p in study.points),
+        n_loops=sum(p.law == "loop" for p in study.points), series_rows=_series_rows(study), SERIES_HEADERS=SERIES_HEADERS,
+        time_optimal=time_optimal_section(study), human=human_section(study), recorded=recorded_section(study),
+        CONVERGENCE=CONVERGENCE, SEED=dev.SEED, DURATION_S=dev.DURATION_S, DURATIONS=DURATIONS, ACCELERATIONS=ACCELERATIONS,
+        OPTIMAL_DURATIONS=OPTIMAL_DURATIONS, LOOP_DURATIONS=LOOP_DURATIONS, LOOP_ACC=LOOP_ACC, JERK_PER_ACC=JERK_PER_ACC,
+        SAMPLES=SAMPLES, FIGURE_MOTION=FIGURE_MOTION)
 
 
 def time_optimal_section(study: TimingStudy) -> str:
@@ -599,25 +503,16 @@ def time_optimal_section(study: TimingStudy) -> str:
 
     body = [(r["variant"], f"{r['max_acceleration_rad_s2']:g} / {r['max_jerk_rad_s3']:g}", cell(r, "toppra"),
              cell(r, "ruckig"), cell(r, "kinopt")) for r in study.time_optimal]
-    return f"""## Time-optimal under torque and jerk limits together (kinopt)
-
-On each variant's straight joint path, with the acceleration limit a, the jerk limit {JERK_PER_ACC:g}·a and torque limits
-of {TORQUE_RESERVE:g} × the peak |τ| of the variant's {dev.DURATION_S:g} s cosine motion at each joint it loads: toppra keeps
-the torques but no jerk limit (its acceleration steps at every gridpoint), ruckig keeps the jerk but knows no torques
-(τ/limit above 1 is a torque limit it breaks, so the command refuses it), kinopt (Drake's
-KinematicTrajectoryOptimization, exo_opt.motion.kinopt) keeps both; every duration is of a motion verified at every
-output sample and on the dense grid. kinopt can be no faster than toppra with the same limits minus the jerk limit.
-
-{markdown_table(["variant", "a rad/s² / jerk rad/s³", "toppra (τ, no jerk)", "ruckig (jerk, no τ)", "kinopt (τ and jerk)"],
-                body, 4)}
-"""
+    return render_report(__package__, "timing_time_optimal.md.j2", body=body, JERK_PER_ACC=JERK_PER_ACC,
+                         TORQUE_RESERVE=TORQUE_RESERVE, DURATION_S=dev.DURATION_S)
 
 
 def human_section(study: TimingStudy) -> str:
     """The optimal law beside minimum jerk: ∫jerk², peak jerk, time at half progress, effort, for both objectives."""
     if not study.human:
         return ""
-    mj = next(iter(study.human.values()))["minjerk"]
+    first = next(iter(study.human.values()))
+    mj = first["minjerk"]
     rows = [("minimum jerk (Flash & Hogan)", mj["jerk_squared_integral_rad2_s5"], 1.0, mj["peak_jerk_rad_s3"],
              mj["time_at_half_progress_s"], "", "")]
     for obj, c in study.human.items():
@@ -625,39 +520,24 @@ def human_section(study: TimingStudy) -> str:
         rows.append((f"optimal, --objective {obj}", law["jerk_squared_integral_rad2_s5"], c["jerk_squared_ratio"],
                      law["peak_jerk_rad_s3"], law["time_at_half_progress_s"], c["effort_N2m2s"],
                      f"{100 * c['z4_share_on_jerk_bound']:.0f} %"))
-    return f"""## The optimal law beside minimum jerk ({FIGURE_MOTION}, {dev.DURATION_S:g} s)
-
-Minimum effort and human-likeness conflict: the least-effort motion (the default objective) rides its jerk bound
-({next(iter(study.human.values()))['jerk_limit_rad_s3']:.4g} rad/s³, minimum jerk's own peak) much of the time; `--objective jerk`
-minimises ∫jerk² under the same limits instead. Both keep progress monotone and stay within a 10° distance of the
-straight joint path.
-
-{markdown_table(["motion", "∫jerk² rad²/s⁵", "÷ minimum jerk", "peak jerk rad/s³", "half progress at s", "effort N²m²s",
-                 "z4 on the jerk bound"], rows, 4)}
-"""
+    return render_report(__package__, "timing_human.md.j2", rows=rows, jerk_limit=first["jerk_limit_rad_s3"],
+                         FIGURE_MOTION=FIGURE_MOTION, DURATION_S=dev.DURATION_S)
 
 
 def recorded_section(study: TimingStudy) -> str:
     """The sizing of the generated recorded-style drinking motion."""
-    p, rec = study.recorded, study.recording
-    if p is None:
+    if study.recorded is None:
         return ""
-    result = (f"refused: {p.refused}" if p.mass_kg is None else
-              f"{p.duration_s:.3g} s, total drive mass {p.mass_kg:.3f} kg (binding {_binding_text(p)}; peak joint speed "
-              f"{p.peak_speed:.3g} rad/s)")
-    return f"""## Recorded-motion sizing (a GENERATED recorded-style motion)
-
-No public upper-limb recording ships with the toolkit, so this is a generated stand-in, labelled as such in its file:
-drinking from a cup, seated (exo_opt.devices.glowinski9.drink: minimum jerk through a via-point, 120 Hz, 0.05° white
-noise, OpenSim .mot layout with MoBL-ARMS coordinate names; `examples/glowinski9_recorded` has it as a design file).
-It is read back through the recording loader ({rec['filter']}; derivatives: {rec['derivatives']}) and sized like
-every point above: {result}. Public recordings to use instead: OpenSim's example data and its upper-extremity models
-on SimTK (e.g. MoBL-ARMS), and public activities-of-daily-living motion-capture datasets.
-"""
+    return render_report(__package__, "timing_recorded.md.j2", p=study.recorded, rec=study.recording,
+                         binding=_binding_text(study.recorded))
 
 
 def run(report_dir: Path) -> Path:
+    return write(compute(), report_dir)
+
+
+def write(study: TimingStudy, report_dir: Path) -> Path:
+    """The report folder from a computed study (exo_opt.studies: run = write(compute()))."""
     from ...plots import check_figures
 
-    study = compute()
     return write_report(report_dir, readme(study), results_json(study), check_figures(figures(study)))
