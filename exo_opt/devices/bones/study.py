@@ -187,22 +187,15 @@ def _spring_mode_rows(springs: dict) -> tuple[Comparison, ...]:
     return tuple(rows)
 
 
-def compute() -> BonesStudy:
+def _reach_results(geom) -> tuple[dict, list, tuple]:
+    """Geometry, cylinder strokes and reach over the joint box: (results part, strokes (m), (min, max) lengths (m))."""
     from . import model as dev
     from . import kinematics as kin
-    from . import force as bf
-    from . import compensation as comp
-    from . import synthesis as syn
 
-    geom = dev.DEFAULT_GEOMETRY
-    initial = geom.with_params(0.0, 0.0, 0.0)
-    results: dict = {"seed": SEED}
-
-    # ---- geometry and reach
     qmin, qmax, npose, _ = _joint_box_reach(geom)
     strokes = [(c.retracted_m, c.extended_m) for c in geom.cylinders]
     reach_ok = bool(all(lo - 1e-9 <= a and b <= hi + 1e-9 for a, b, (lo, hi) in zip(qmin, qmax, strokes)))
-    results["geometry_mm"] = {
+    geometry = {
         "upper_arm_LH": 1e3 * geom.upper_arm_m, "TEC0": 1e3 * geom.tec0, "BEC0": 1e3 * geom.bec0,
         **{k.upper(): 1e3 * geom.frame_point(k) for k in ("yt", "yb", "ctl0", "ctr0", "cbl0", "cbr0")},
         "LS_top": 1e3 * geom.ls_top_m, "LS_bottom": 1e3 * geom.ls_bottom_m,
@@ -211,20 +204,27 @@ def compute() -> BonesStudy:
         "param1_in": geom.param1_m / kin.INCH, "param2_in": geom.param2_m / kin.INCH, "param3_in": geom.param3_m / kin.INCH,
     }
     cyl = geom.diamond_cylinders[0]
-    results["cylinders"] = {
+    cylinders = {
         "bore_mm": 1e3 * cyl.bore_m, "rod_mm": 1e3 * cyl.rod_m, "pressure_bar": cyl.pressure_pa / 1e5,
         "push_N": cyl.push_n, "pull_N": cyl.pull_n,
         "stroke_window_mm": [[1e3 * a, 1e3 * b] for a, b in strokes],
         "joint_box_length_range_mm": [[1e3 * a, 1e3 * b] for a, b in zip(qmin, qmax)],
         "joint_box_poses": npose, "joint_box_reachable": reach_ok,
     }
-    results["cylinders"]["reachable_fraction_by_upper_arm_mm"] = {
+    cylinders["reachable_fraction_by_upper_arm_mm"] = {
         f"{1e3 * lh:.0f}": _joint_box_reach(dev.make_geometry(lh))[3] for lh in (0.279, 0.288, 0.444)
     }
     home = np.zeros(4)
-    results["home"] = {"q_mm": 1e3 * kin.cylinder_lengths(home, geom), "jacobian_mm_per_rad": 1e3 * kin.cylinder_jacobian(home, geom)}
+    return ({"geometry_mm": geometry, "cylinders": cylinders,
+             "home": {"q_mm": 1e3 * kin.cylinder_lengths(home, geom), "jacobian_mm_per_rad": 1e3 * kin.cylinder_jacobian(home, geom)}},
+            strokes, (qmin, qmax))
 
-    # ---- force capability
+
+def _force_results(geom, initial) -> tuple[dict, dict]:
+    """Torque polytopes of the initial and final designs and the Table 4.2 capabilities: (results part, polytopes)."""
+    from . import force as bf
+
+    home = np.zeros(4)
     pose_example = np.radians([-50.0, 0.0, 0.0, 0.0])
     fig415 = geom.with_params(p1=0.0)  # Fig. 4.15 right: P2 = 2.25, P3 = 3 in with "Parameter 1 set to zero"
     cases = {
@@ -235,7 +235,7 @@ def compute() -> BonesStudy:
         "fig4.15-right_minus50": (pose_example, fig415),
     }
     polys = {k: bf.torque_polytope(t, g) for k, (t, g) in cases.items()}
-    results["polytopes"] = {
+    polytopes = {
         k: {
             "theta_deg": np.degrees(p.theta_rad), "max_elevation_torque_Nm": p.max_elevation_torque_nm,
             "max_elevation_torque_lp_Nm": bf.max_elevation_torque_lp(p.theta_rad, cases[k][1]),
@@ -248,11 +248,15 @@ def compute() -> BonesStudy:
     }
     cap_home = bf.torque_capability(home, geom)
     cap_rom = _capability_over_rom(geom)
-    results["table_4_2"] = {
-        k: {"seed_Nm": TABLE_4_2_NM[k], "home_Nm": max(cap_home[k].values()), "rom_peak_Nm": cap_rom[k]} for k in TABLE_4_2_NM
-    }
+    table = {k: {"seed_Nm": TABLE_4_2_NM[k], "home_Nm": max(cap_home[k].values()), "rom_peak_Nm": cap_rom[k]} for k in TABLE_4_2_NM}
+    return {"polytopes": polytopes, "table_4_2": table}, polys
 
-    # ---- design study
+
+def _design_results(geom) -> tuple[dict, tuple]:
+    """The design study (Figs. 4.17, 4.18): (results part, (summary, p1, lift, mirrored, p2, p3, R, lift_p23))."""
+    from . import kinematics as kin
+    from . import synthesis as syn
+
     p1, lift = syn.sweep_param1(geom)
     mirrored = np.array([syn.lift_ratio(geom.with_params(p1=(16.0 - v) * kin.INCH, p2=0.0, p3=0.0)) for v in p1])
     p2, p3, R = syn.sweep_param23(geom)
@@ -260,11 +264,17 @@ def compute() -> BonesStudy:
     # the seed: P2 and P3 had "a limited effect on the arm weight lifting capability"; ours over their sweep box at P1 = 8 in
     lift_p23 = np.array([[syn.lift_ratio(geom.with_params(p1=syn.SEED_P1_IN * kin.INCH, p2=a * kin.INCH, p3=b * kin.INCH))
                           for b in syn.P3_RANGE_IN] for a in syn.P2_RANGE_IN])
-    results["design_study"] = {**summary, "sweep_param1": {"p1_in": p1, "lift_ratio": lift, "lift_ratio_if_p1_along_minus_y": mirrored},
-                               "lift_ratio_at_p23_corners": {"p2_in": syn.P2_RANGE_IN, "p3_in": syn.P3_RANGE_IN, "lift_ratio": lift_p23},
-                               "sweep_param23": {"p2_in": p2, "p3_in": p3, "axis_ratio": R}}
+    part = {"design_study": {**summary, "sweep_param1": {"p1_in": p1, "lift_ratio": lift, "lift_ratio_if_p1_along_minus_y": mirrored},
+                             "lift_ratio_at_p23_corners": {"p2_in": syn.P2_RANGE_IN, "p3_in": syn.P3_RANGE_IN, "lift_ratio": lift_p23},
+                             "sweep_param23": {"p2_in": p2, "p3_in": p3, "axis_ratio": R}}}
+    return part, (summary, p1, lift, mirrored, p2, p3, R, lift_p23)
 
-    # ---- weight compensation
+
+def _compensation_results(geom) -> tuple[dict, tuple]:
+    """Weight compensation (Chapter 5): (results part, (fits, spring, stats, drop poses, drop torques, residuals))."""
+    from . import compensation as comp
+
+    home = np.zeros(4)
     hold_home = comp.hold_torques(home)[0]
     hand_home = _hand_gravity()
     fits = {nb: comp.linearise_springs(geom, numbering=nb) for nb in comp.SPRING_ROWS}
@@ -272,7 +282,7 @@ def compute() -> BonesStudy:
     drop = comp.drop_poses()
     tau_drop = comp.hold_torques(drop)[:, :3]
     res_drop = tau_drop - comp.single_spring_torques(spring, drop, geom)
-    results["weight_compensation"] = {
+    part = {"weight_compensation": {
         "hold_torque_home_plant_Nm": hold_home, "hold_torque_home_eq_5_2_Nm": hand_home,
         "springs": {
             nb: [{"cylinder": f.cylinder, "q_index_eq_4_5": f.q_index + 1, "mode": f.mode, "rate_N_per_m": f.rate_n_per_m,
@@ -283,14 +293,28 @@ def compute() -> BonesStudy:
         "single_spring": {"vertex": spring.vertex, "anchor_frame_mm": 1e3 * np.array(spring.anchor),
                           "free_length_mm": 1e3 * spring.free_length_m, "rate_N_per_m": spring.rate_n_per_m, **sstats},
         "single_spring_drop_residual_Nm": res_drop,
-    }
+    }}
+    return part, (fits, spring, sstats, drop, tau_drop, res_drop)
+
+
+def compute() -> BonesStudy:
+    """Reach, force capability, the design study and weight compensation of the default geometry."""
+    from . import model as dev
+    from . import synthesis as syn
+
+    geom = dev.DEFAULT_GEOMETRY
+    reach, strokes, length_range = _reach_results(geom)
+    force, polys = _force_results(geom, geom.with_params(0.0, 0.0, 0.0))
+    design_part, (summary, p1, lift, mirrored, p2, p3, R, lift_p23) = _design_results(geom)
+    comp_part, (fits, spring, sstats, drop, tau_drop, res_drop) = _compensation_results(geom)
+    results = {"seed": SEED, **reach, **force, **design_part, **comp_part}
     comparisons = {
         "table_4_2": _table_4_2_rows(results["table_4_2"]),
         "polytope": _polytope_rows(results["polytopes"]),
         "design_study": _design_rows(summary["param1"], summary["param23"], syn.SEED_LIFT_RATIO_AT_8IN),
         "spring_modes": _spring_mode_rows(results["weight_compensation"]["springs"]),
     }
-    return BonesStudy(results, comparisons, strokes, (qmin, qmax), polys, summary, p1, lift, mirrored, p2, p3, R,
+    return BonesStudy(results, comparisons, strokes, length_range, polys, summary, p1, lift, mirrored, p2, p3, R,
                       lift_p23, fits, spring, sstats, drop, tau_drop, res_drop)
 
 

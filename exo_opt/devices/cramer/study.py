@@ -251,7 +251,14 @@ def compute() -> "CramerStudy":
         "jacobian_fd_max_abs_error": fd_err,
     }
 
-    comparisons = (
+    comparisons = _comparisons(box, n_random_bad, home_lim, fd_err)
+    return CramerStudy(results, comparisons, extents, box, n_random_bad, slices, f_deg, s_deg, home_lim, min_lim,
+                       argmin_lim, margin_txt, q_deg, fd_err, _servo_sweeps(), J0, st.torque_hull(J0, G.servo_torque))
+
+
+def _comparisons(box: dict, n_random_bad: int, home_lim, fd_err: float) -> tuple[Comparison, ...]:
+    """The dissertation's statements beside ours: servo torque, the B_x > A_x condition, the box, torque, Jacobian."""
+    return (
         Comparison("servo torque", "30 kg-cm each (Sect. 3.3)", f"{G.servo_torque:.3f} N·m", Verdict.REPRODUCED,
                    "unit conversion"),
         Comparison("B_x = A_x, D_x = C_x outside the workspace (Sect. 3.4.1)", "stated",
@@ -269,8 +276,6 @@ def compute() -> "CramerStudy":
                    f"implemented as printed; max deviation from finite differences {fd_err:.1e} rad/rad",
                    Verdict.REPRODUCED if fd_err < 1e-8 else Verdict.DEVIATES),
     )
-    return CramerStudy(results, comparisons, extents, box, n_random_bad, slices, f_deg, s_deg, home_lim, min_lim,
-                       argmin_lim, margin_txt, q_deg, fd_err, _servo_sweeps(), J0, st.torque_hull(J0, G.servo_torque))
 
 
 @dataclass(frozen=True)

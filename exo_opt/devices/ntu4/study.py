@@ -155,19 +155,17 @@ class Table12Reading:
     max_needs_k1_lpb1_N: float
 
 
-def table12_section(thesis, rates, g, k1_factor=None):
-    """Table 12 regenerated (small / mid / large, 1-7 kg): (rows, adjustments, the K1 l_PB1 reading)."""
-    t12 = thesis["table12_mm"]
-    people = [SUBJECTS[n] for n in DESIGN_POPULATION]
-    adj = {(s.name, p): design(s, p, rates, g=g).adjustments_mm() for s in people for p in PAYLOADS_KG}
-    alt = None if k1_factor is None else k1_reading_rates(rates, k1_factor)
-    reading = None
+def _table12_reading(people, rates, alt, g, span_mm, thesis_mm) -> Table12Reading:
+    """Table 12's lateral l_A1C span (1 kg min, 7 kg max over `people`) with the K1 l_PB1 of rates `alt`."""
+    a_lo = min(design(s, 1.0, alt, g=g, check=False).adjustments_mm()["lateral_raise"]["l_A1C"] for s in people)
+    a_hi = max(design(s, 7.0, alt, g=g, check=False).adjustments_mm()["lateral_raise"]["l_A1C"] for s in people)
+    a_ok = [abs(x - thesis_mm[i]) <= TOL_MM for i, x in enumerate((a_lo, a_hi))]
+    need = span_mm[1] * rates.K1 * 0.1 / thesis_mm[1]  # l_A1C is proportional to 1 / (K1 l_PB1)
+    return Table12Reading(alt.K1 * 0.1, (a_lo, a_hi), all(a_ok), need)
 
-    def span(ex, key):
-        lo = min(adj[(s.name, 1.0)][ex][key] for s in people)
-        hi = max(adj[(s.name, 7.0)][ex][key] for s in people)
-        return lo, hi
 
+def _table12_cells(t12: dict, adj: dict, people) -> list[Comparison]:
+    """Table 12's single cells (l_PB1, l_EB2, l_SA3, l_EB3, l_SA2, l_CP) beside ours, within TOL_MM."""
     rows = []
 
     def add(name, t, o, verdict, reason=""):
@@ -176,31 +174,6 @@ def table12_section(thesis, rates, g, k1_factor=None):
     def within(o, t):
         return max(abs(np.asarray(o, float) - np.asarray(t, float))) <= TOL_MM if np.ndim(o) else abs(o - t) <= TOL_MM
 
-    for name, ex, key, tkey in (("lateral l_A1C (27)", "lateral_raise", "l_A1C", "lateral_l_A1C_range"),
-                                ("frontal l_SA2 (37)", "frontal_raise", "l_SA2", "frontal_l_SA2_range"),
-                                ("curl l_SA3 (43)", "curl", "l_SA3", "curl_l_SA3_range")):
-        o = span(ex, key)
-        t = t12[tkey]
-        oks = [abs(o[i] - t[i]) <= TOL_MM for i in (0, 1)]
-        verdict = Verdict.REPRODUCED if all(oks) else Verdict.DEVIATES
-        who_hi = max(people, key=lambda s: adj[(s.name, 7.0)][ex][key]).name
-        reason = "" if all(oks) else "; ".join(
-            f"{('1 kg min', '7 kg max')[i]}: {o[i]:.1f} vs {t[i]} mm" for i in (0, 1) if not oks[i])
-        if not oks[1] and tkey == "curl_l_SA3_range":
-            reason += f" ({who_hi} person; the thesis's 120 is its window limit)"
-            verdict = Verdict.DEVIATES_EXPLAINED if oks[0] else Verdict.DEVIATES
-        if not all(oks) and tkey == "lateral_l_A1C_range":
-            reason += " (K1 l_PB1 discrepancy of Table 4)"
-            if alt is not None:
-                a_lo = min(design(s, 1.0, alt, g=g, check=False).adjustments_mm()[ex][key] for s in people)
-                a_hi = max(design(s, 7.0, alt, g=g, check=False).adjustments_mm()[ex][key] for s in people)
-                a_ok = [abs(x - t[i]) <= TOL_MM for i, x in enumerate((a_lo, a_hi))]
-                need = o[1] * rates.K1 * 0.1 / t[1]  # l_A1C is proportional to 1 / (K1 l_PB1)
-                reading = Table12Reading(alt.K1 * 0.1, (a_lo, a_hi), all(a_ok), need)
-                reason += (f"; with K1 l_PB1 = {alt.K1 * 0.1:.0f} N (the fit to Table 4's lateral column and (44)) "
-                           f"it is {a_lo:.1f}~{a_hi:.1f} mm: " + ("matches, but the thesis gives no cause" if all(a_ok) else
-                           f"does not match either (the {t[1]} mm maximum needs K1 l_PB1 = {need:.0f} N)"))
-        add(name, t, o, verdict, reason)
     add("lateral l_PB1", t12["lateral_l_PB1"], adj[("mid", 1.0)]["lateral_raise"]["l_PB1"], Verdict.BY_CONSTRUCTION,
         "input (Sect. 4.2)")
     for s in people:
@@ -223,6 +196,50 @@ def table12_section(thesis, rates, g, k1_factor=None):
     o = adj[("mid", 1.0)]["lateral_raise"]["l_CP"]
     add("l_CP (28)", t12["all_l_CP"], o,
         Verdict.REPRODUCED if within(o, t12["all_l_CP"]) else Verdict.DEVIATES, "see Table 4")
+    return rows
+
+
+def table12_section(thesis, rates, g, k1_factor=None):
+    """Table 12 regenerated (small / mid / large, 1-7 kg): (rows, adjustments, the K1 l_PB1 reading)."""
+    t12 = thesis["table12_mm"]
+    people = [SUBJECTS[n] for n in DESIGN_POPULATION]
+    adj = {(s.name, p): design(s, p, rates, g=g).adjustments_mm() for s in people for p in PAYLOADS_KG}
+    alt = None if k1_factor is None else k1_reading_rates(rates, k1_factor)
+    reading = None
+
+    def span(ex, key):
+        lo = min(adj[(s.name, 1.0)][ex][key] for s in people)
+        hi = max(adj[(s.name, 7.0)][ex][key] for s in people)
+        return lo, hi
+
+    rows = []
+
+    def add(name, t, o, verdict, reason=""):
+        rows.append(Comparison(name, tuple(t) if isinstance(t, (list, tuple)) else t, o, verdict, reason))
+
+    for name, ex, key, tkey in (("lateral l_A1C (27)", "lateral_raise", "l_A1C", "lateral_l_A1C_range"),
+                                ("frontal l_SA2 (37)", "frontal_raise", "l_SA2", "frontal_l_SA2_range"),
+                                ("curl l_SA3 (43)", "curl", "l_SA3", "curl_l_SA3_range")):
+        o = span(ex, key)
+        t = t12[tkey]
+        oks = [abs(o[i] - t[i]) <= TOL_MM for i in (0, 1)]
+        verdict = Verdict.REPRODUCED if all(oks) else Verdict.DEVIATES
+        who_hi = max(people, key=lambda s: adj[(s.name, 7.0)][ex][key]).name
+        reason = "" if all(oks) else "; ".join(
+            f"{('1 kg min', '7 kg max')[i]}: {o[i]:.1f} vs {t[i]} mm" for i in (0, 1) if not oks[i])
+        if not oks[1] and tkey == "curl_l_SA3_range":
+            reason += f" ({who_hi} person; the thesis's 120 is its window limit)"
+            verdict = Verdict.DEVIATES_EXPLAINED if oks[0] else Verdict.DEVIATES
+        if not all(oks) and tkey == "lateral_l_A1C_range":
+            reason += " (K1 l_PB1 discrepancy of Table 4)"
+            if alt is not None:
+                reading = _table12_reading(people, rates, alt, g, o, t)
+                a_lo, a_hi = reading.span_mm
+                reason += (f"; with K1 l_PB1 = {alt.K1 * 0.1:.0f} N (the fit to Table 4's lateral column and (44)) "
+                           f"it is {a_lo:.1f}~{a_hi:.1f} mm: " + ("matches, but the thesis gives no cause" if reading.reproduces
+                           else f"does not match either (the {t[1]} mm maximum needs K1 l_PB1 = {reading.max_needs_k1_lpb1_N:.0f} N)"))
+        add(name, t, o, verdict, reason)
+    rows.extend(_table12_cells(t12, adj, people))
     return tuple(rows), adj, reading
 
 
