@@ -1,5 +1,6 @@
 """Study `ntu`: report files, verdict sections, the abrupt-stop profile and the inertia ratios."""
 
+import dataclasses
 import json
 
 import numpy as np
@@ -20,8 +21,13 @@ def test_abrupt_stop_profile_is_consistent():
 
 
 @pytest.fixture(scope="module")
-def report(tmp_path_factory):
-    return ntu.run(tmp_path_factory.mktemp("reports") / "ntu")
+def computed():
+    return ntu.compute()
+
+
+@pytest.fixture(scope="module")
+def report(computed, tmp_path_factory):
+    return ntu.write(computed, tmp_path_factory.mktemp("reports") / "ntu")  # as run()
 
 
 def test_report_files_and_sections(report):
@@ -63,3 +69,19 @@ def test_results_verdicts_and_inertia(report):
     # the dumbbell's inertia grows with the payload, the exoskeleton's does not: the ratio falls
     r = [res["inertia"][f"lateral_raise {p} kg abrupt stop 0.1 s"]["peak_ratio_exo_over_fw"] for p in range(1, 8)]
     assert all(b < a for a, b in zip(r, r[1:])) and r[-1] < 0.5
+
+
+def test_readme_words_come_from_the_template_and_numbers_from_the_study(computed, report, monkeypatch):
+    text = (report / "README.md").read_text()
+    above = [k for k, v in computed.inertia.items() if v["peak_ratio_exo_over_fw"] > 1.0 + 1e-6]
+    assert f"The exoskeleton needs more peak torque than the dumbbell in {len(above)} of {len(computed.inertia)} cases" in text
+    assert text.startswith("# ntu — ") and "    exo-opt study ntu\n" in text  # the registry's name
+    # the study's name is the registry's, not the template's: a renamed study renames its report
+    monkeypatch.setattr(ntu, "study_name", lambda module: "ntu4")
+    renamed = ntu.readme(computed)
+    assert renamed.startswith("# ntu4 — ") and "    exo-opt study ntu4\n" in renamed
+    # the branches the packaged data does not take render too (StrictUndefined: a missing name would raise)
+    capped = {k: {**v, "peak_ratio_exo_over_fw": min(v["peak_ratio_exo_over_fw"], 1.0)} for k, v in computed.inertia.items()}
+    other = ntu.readme(dataclasses.replace(computed, inertia=capped, table12_reading=None))
+    assert "In no case does the exoskeleton need more peak torque than the dumbbell." in other
+    assert "Unreproduced cells (each with its reason in the tables above): l_CP = " in other
