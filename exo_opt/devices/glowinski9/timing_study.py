@@ -35,7 +35,6 @@ from . import model as dev
 from ...report import write_report
 from ...studies import study_name
 from ...studies.compare import Comparison, Verdict, check_value, comparison_json, render_report
-from ...templating import render
 
 VARIANTS = ("variant1", "variant2", "variant3")
 SAMPLES = 201  # per motion (the `exo-opt size` default is 401): sizing cost hardly depends on it
@@ -355,7 +354,7 @@ def _variant_numbers(study: TimingStudy, v: str) -> dict:
 
 def discussion(study: TimingStudy) -> list[str]:
     """Sentences computed from the points (each number is one of the study's; words in templates/timing_*.md.j2)."""
-    out = [render(__package__, "timing_discussion.md.j2", LAW_LABEL=LAW_LABEL, pct=_pct, **_variant_numbers(study, v))
+    out = [render_report(__package__, "timing_discussion.md.j2", LAW_LABEL=LAW_LABEL, pct=_pct, **_variant_numbers(study, v))
            for v in VARIANTS]
     opt = {v: (at_duration(study, v, "optimal", dev.DURATION_S), at_duration(study, v, "cosine", dev.DURATION_S))
            for v in VARIANTS}
@@ -364,8 +363,8 @@ def discussion(study: TimingStudy) -> list[str]:
     efforts = [(v, study.effort_2s[(v, "optimal")], study.effort_2s[(v, "cosine")]) for v in VARIANTS
                if (v, "optimal") in study.effort_2s and (v, "cosine") in study.effort_2s]
     if lighter or heavier:
-        out.append(render(__package__, "timing_effort.md.j2", T2=dev.DURATION_S, efforts=efforts, lighter=lighter,
-                          heavier=heavier))
+        out.append(render_report(__package__, "timing_effort.md.j2", T2=dev.DURATION_S, efforts=efforts, lighter=lighter,
+                                 heavier=heavier))
     return out
 
 
