@@ -2,6 +2,7 @@
 
 import importlib
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -96,6 +97,8 @@ def test_each_device_writes_its_assumptions_once(device):
     study = importlib.import_module(f"exo_opt.devices.{device}.study")
     source = importlib.util.find_spec(study.__name__).origin
     text = open(source, encoding="utf-8").read()
+    # the study's README prose may live in its templates (exo_opt.templating): they count as the study's text
+    text += "".join(p.read_text(encoding="utf-8") for p in sorted(Path(source).parent.glob("templates/*.j2")))
     assert "assumptions_markdown(" in text and "Assumptions and deviations\n1." not in text
     # no numbered assumption list of its own: the study's source quotes none of the device's items
     assert not any(x[:60] in text for x in items)
