@@ -2,7 +2,8 @@
 
 Cross-device (exo_opt.studies.CROSS_DEVICE): it runs the sweep configs shipped in
 exo_opt/studies/sweep_configs/ through the same code as `exo-opt sweep CONFIG.toml`
-(exo_opt.devices.plan_for), in memory, and writes worst-case tables and figures.
+(exo_opt.devices.plan_for), in memory (`compute()` -> `SweepsStudy`), and writes worst-case tables and figures
+(`write`: the words in exo_opt/studies/templates/sweeps_readme.md.j2).
 
 1. glowinski9 (001_ab6dbec3f0a6a0d3.txt): drive sizing for the six percentile people (5th / 50th /
    95th, female and male; stature and body mass from Fryar et al. 2025, exo_opt.anthropometry) and

@@ -1,7 +1,7 @@
 """Study `bones`: BONES kinematics, force capability, design study and weight compensation (seed 003, Ch. 4-5).
 
-`compute()` returns a `BonesStudy` (numbers, polytopes, fits, comparison rows); `readme`,
-`results_json` and `figures` write reports/bones/: README.md (our numbers beside the
+`compute()` returns a `BonesStudy` (numbers, polytopes, fits, comparison rows); `readme` (words in
+templates/readme.md.j2), `results_json` and `figures` (one `_fig_*` each, FIGURES) write reports/bones/: README.md (our numbers beside the
 dissertation's, verdicts, assumptions), results.json and figures (lift ratio vs Parameter 1, axis
 ratio vs Parameters 2-3, the torque polytope with the 22 N m sphere, the spring linearisation, the
 single-spring residual, the cylinder strokes over the joint box).

@@ -3,7 +3,8 @@
 Checks the chosen geometry (exo_opt/devices/cramer/model.py) against Table 3.1 (per axis and
 over the whole box of combinations), maps where the mechanism stops and why, and computes
 the wrist torque the four 30 kg-cm servos can apply (tau = J^T tau_servo) over the ROM.
-`compute()` returns a `CramerStudy`; `readme`, `results_json` and `figures` write it.
+`compute()` returns a `CramerStudy`; `readme` (words in templates/readme.md.j2), `results_json` and
+`figures` (one `_fig_*` each, FIGURES) write it.
 """
 
 from __future__ import annotations

@@ -18,7 +18,7 @@ sequential, the packaged catalog, every check made) for the motion as timed by e
   limit LOOP_ACC) at LOOP_DURATIONS: the lightest drives found whose envelopes admit the motion in <= T.
 
 The Pareto front of a variant: at each duration the lightest drives of any point no longer than it.
-`compute()` returns a `TimingStudy`; `readme`, `results_json` and `figures` write it; `run` writes
+`compute()` returns a `TimingStudy`; `readme` (words in templates/timing_*.md.j2), `results_json` and `figures` write it; `run` writes
 reports/timing. Run time: about 80 sizings of 84,392 drives (lightest-first search) at SAMPLES samples,
 9 loops, 3 trajectory optimisations and 18 kinopt solves (9 sized, 9 in the law table); before kinopt ~20 s on
 2 cores, with it 106 s wall measured on a shared, loaded 2-core machine (`exo-opt study timing` prints it).

@@ -4,8 +4,8 @@ Regenerates the thesis's stiffness ranges (44)-(46), Tables 4, 5-7 and 12 with a
 (exo_opt.studies.compare), verifies on the Drake model that the designed springs give the
 free-weight torques at every angle, compares with the Biodex data (Table A3, Tables 8-10,
 Fig. 12), and quantifies the thesis's inertia claim (dumbbell vs springs on fast lifts).
-`compute()` returns an `NtuStudy` (numbers, arrays, comparison rows); `readme`, `results_json`
-and `figures` write it; `run` writes reports/ntu/.
+`compute()` returns an `NtuStudy` (numbers, arrays, comparison rows); `readme` (words in
+templates/readme.md.j2), `results_json` and `figures` write it; `run` writes reports/ntu/.
 """
 
 from __future__ import annotations
