@@ -10,9 +10,9 @@ choice or option gets "did you mean ..." (difflib).
 from __future__ import annotations
 
 import argparse
-import importlib
 import sys
 
+from .commands import add_subcommands, import_command  # noqa: F401 (import_command re-exported)
 from .errors import ExoOptError
 
 # subcommand -> (module, one-line help); device packages add theirs (exo_opt.device.Device.commands)
@@ -36,33 +36,6 @@ def all_commands() -> dict[str, tuple[str, str]]:
     from .devices import verbs
 
     return {**COMMANDS, **verbs("commands")}
-
-
-def import_command(module: str):
-    """Import a command module; None only when that module itself does not exist yet."""
-    try:
-        return importlib.import_module(module)
-    except ModuleNotFoundError as exc:
-        if exc.name == module:
-            return None
-        raise
-
-
-def add_subcommands(parser, registry: dict, dest: str, run_key: str, metavar: str) -> None:
-    """One subparser per registry entry {name: (module, help)}; the module adds its arguments."""
-    sub = parser.add_subparsers(dest=dest, metavar=metavar)
-    sub.required = True
-    for name, (module, help_text) in registry.items():
-        mod = import_command(module)
-        if mod is None:
-            continue
-        p = sub.add_parser(name, help=help_text, description=help_text, formatter_class=HelpFormatter, epilog=EPILOG)
-        mod.add_arguments(p)
-        p.set_defaults(**{run_key: mod.run, "_prog": p.prog})
-
-
-EPILOG = ("Terms in the output (margin, binding, unverified, in_rom, singular, theta_k, tau_k, ...) are explained "
-          "in the Glossary of README.md; --json prints one object, the unit in each key's name.")
 
 
 class Parser(argparse.ArgumentParser):
@@ -136,16 +109,6 @@ def did_you_mean(parser, message: str) -> str:
     if hints:
         return f"; did you mean {', '.join(hints)}?"
     return ""
-
-
-class HelpFormatter(argparse.ArgumentDefaultsHelpFormatter):
-    """--help shows every option's default (units are in the option's help text)."""
-
-    def _get_help_string(self, action):
-        text = action.help or ""
-        if action.default in (None, False, argparse.SUPPRESS) or "default" in text or action.nargs == 0:
-            return text
-        return text + " (default: %(default)s)"
 
 
 def build_parser() -> argparse.ArgumentParser:

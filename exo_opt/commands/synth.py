@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 def add_arguments(p) -> None:
-    from ..cli import add_subcommands
+    from . import add_subcommands
     from ..devices import verbs
 
     add_subcommands(p, verbs("synth"), "mechanism", "_synth_run", "MECHANISM")
