@@ -181,6 +181,86 @@ class SubjectScaling:
     length_joints: tuple[str, ...] = ()
 
 
+# [[sessions]]: the duty a drive must survive (exo_opt.actuators.session sizes over it)
+MAX_STEP_S = 3600.0  # a hold or rest of more than an hour is no step of a session
+MAX_REPEAT = 10_000
+
+
+@dataclass(frozen=True)
+class SessionStep:
+    """One step: kind "motion" (motion name, reversed), "hold" or "rest" (seconds)."""
+
+    kind: str
+    motion: str = ""
+    reversed: bool = False
+    seconds: float = 0.0
+
+    def describe(self) -> str:
+        if self.kind == "motion":
+            return f"{self.motion}{' reversed' if self.reversed else ''}"
+        return f"{self.kind} {self.seconds:g} s"
+
+
+@dataclass(frozen=True)
+class SessionSpec:
+    """A validated session: its steps (one period) repeated `repeat` times."""
+
+    name: str
+    steps: tuple[SessionStep, ...]
+    repeat: int = 1
+    description: str = ""
+    source: str = ""
+
+    def describe(self) -> str:
+        return f"{' → '.join(s.describe() for s in self.steps)}, × {self.repeat}"
+
+
+# [requirements]: what each joint's drive must do beyond the motions (exo_opt.actuators.requirements checks it)
+KEYS = ("min_speed_rad_s", "hold_range", "min_peak_torque_Nm", "max_backdrive_torque_Nm",
+        "max_reflected_inertia_ratio", "backdrivable")
+_RANGES = {"min_speed_rad_s": (0.0, 100.0, "rad/s"), "min_peak_torque_Nm": (0.0, 1e5, "N·m"),
+           "max_backdrive_torque_Nm": (0.0, 1e5, "N·m"), "max_reflected_inertia_ratio": (0.0, 1e6, "")}
+
+
+@dataclass(frozen=True)
+class Requirements:
+    """One joint's capability and transparency requirements (None / False: not required); SI."""
+
+    min_speed_rad_s: float | None = None
+    hold_range: bool = False
+    min_peak_torque_Nm: float | None = None
+    max_backdrive_torque_Nm: float | None = None
+    max_reflected_inertia_ratio: float | None = None
+    backdrivable: bool = False
+
+    def __post_init__(self):
+        for k, (lo, hi, unit) in _RANGES.items():
+            v = getattr(self, k)
+            if v is None:
+                continue
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or not lo <= v <= hi:
+                raise ExoOptError(f"{k} {v!r}: give a finite number from {lo:g} to {hi:g}{' ' + unit if unit else ''}")
+            if k != "min_speed_rad_s" and v <= 0:
+                raise ExoOptError(f"{k} {v!r}: give a positive number{' of ' + unit if unit else ''}")
+            object.__setattr__(self, k, float(v))
+        for k in ("hold_range", "backdrivable"):
+            if not isinstance(getattr(self, k), bool):
+                raise ExoOptError(f"{k} must be true or false, got {getattr(self, k)!r}")
+
+    @property
+    def needs_hold(self) -> bool:
+        return bool(self.min_speed_rad_s) or self.hold_range
+
+    def is_empty(self) -> bool:
+        return self == Requirements()
+
+    def as_dict(self) -> dict:
+        return {k: getattr(self, k) for k in KEYS if getattr(self, k) not in (None, False)}
+
+
+PACKAGED_NAME = "packaged"  # in a [catalog] list (and size --catalog): the packaged catalog
+
+
 @dataclass(frozen=True)
 class Design:
     """A validated design file."""
@@ -197,9 +277,9 @@ class Design:
     max_velocity_rad_s: float | None  # [limits]: revolute joints
     passive_tolerance_Nm: float
     subject: SubjectScaling | None
-    # [requirements]: "*" (every joint) and actuator label -> {key: value} (exo_opt.actuators.requirements.KEYS)
+    # [requirements]: "*" (every joint) and actuator label -> {key: value} (KEYS)
     requirements: Mapping[str, Mapping[str, Any]] = field(default_factory=dict)
-    sessions: tuple = ()  # [[sessions]]: exo_opt.actuators.session.SessionSpec, their motions checked
+    sessions: tuple = ()  # [[sessions]]: SessionSpec, their motions checked
     catalog: tuple[str, ...] = ()  # [catalog] files: "packaged" or absolute paths, merged (exo_opt.actuators.catalog)
     springs: tuple = ()  # exo_opt.springs.parallel.ParallelSpring, one per [[springs]]
     spring_catalog: str | None = None  # [spring_catalog] file (absolute), None: the packaged rows only
@@ -340,7 +420,7 @@ class ParsedDesign:
     passive_tolerance_Nm: float
     subject: SubjectScaling | None
     requirements: Mapping[str, Mapping[str, Any]] = field(default_factory=dict)  # "*" / joint key -> values
-    sessions: tuple = ()  # exo_opt.actuators.session.SessionSpec (motion names checked by resolve_design)
+    sessions: tuple = ()  # SessionSpec (motion names checked by resolve_design)
     catalog: tuple[str, ...] = ()  # [catalog] files, resolved against the design file's folder
     springs: tuple = ()  # checked [[springs]] tables (parse_springs)
     spring_catalog: str | None = None
@@ -349,8 +429,6 @@ class ParsedDesign:
 
 def parse_catalog_key(r: "_Reader", data: Any, path: Path) -> tuple[str, ...]:
     """[catalog] files = ["packaged", "my_drives.toml"]: the catalogs `size` merges (names relative to this file)."""
-    from .actuators.catalog import PACKAGED_NAME
-
     t = r.table(data, "[catalog]", {"files"})
     files = r.strings(t, "files", "[catalog]")
     if not files:
@@ -370,8 +448,6 @@ def parse_catalog_key(r: "_Reader", data: Any, path: Path) -> tuple[str, ...]:
 def parse_sessions(r: "_Reader", data: Any) -> tuple:
     """[[sessions]]: name, steps = [{motion = "M", reversed = true?} | {hold_s = S} | {rest_s = S}, ...], repeat = N
     (exo_opt.actuators.session)."""
-    from .actuators.session import MAX_REPEAT, MAX_STEP_S, SessionSpec, SessionStep
-
     if not isinstance(data, list):
         r.fail("[[sessions]]", "must be an array of tables ([[sessions]])")
     out = []
@@ -413,10 +489,8 @@ def parse_sessions(r: "_Reader", data: Any) -> tuple:
 
 
 def parse_requirements(r: "_Reader", data: Any) -> dict[str, dict[str, Any]]:
-    """[requirements]: keys of exo_opt.actuators.requirements.KEYS for every joint, and sub-tables
+    """[requirements]: keys of KEYS (above) for every joint, and sub-tables
     [requirements.JOINT] (label or joint name, checked by resolve_design) with the same keys for one joint."""
-    from .actuators.requirements import KEYS, Requirements
-
     table = r.table(data, "[requirements]", set(data) if isinstance(data, dict) else set())
     out: dict[str, dict[str, Any]] = {}
     flags = ("hold_range", "backdrivable")

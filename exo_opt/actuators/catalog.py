@@ -335,15 +335,14 @@ def _by_id(rows, index, id, kind, path):
     return rows[i]
 
 
-PACKAGED_NAME = "packaged"  # in a catalog list: the packaged catalog
-
-
 def load_catalog(path: str | Path | None = None) -> Catalog:
     """Load and validate a catalog file (default: the packaged catalog, MGDB + the seed's maxon entries).
 
     A comma-separated list ("packaged,my_drives.toml", or a list/tuple of names) merges the files into one catalog
     (`packaged` stands for the packaged catalog; ids must stay unique across the files; each file's motors pair
     with its own gearheads as in a single file)."""
+    from ..design import PACKAGED_NAME  # the word a design's [catalog] list uses
+
     if isinstance(path, (list, tuple)) or (path is not None and ("," in str(path) or str(path) == PACKAGED_NAME)):
         names = list(path) if isinstance(path, (list, tuple)) else [x.strip() for x in str(path).split(",")]
         if not names or not all(str(x).strip() for x in names):

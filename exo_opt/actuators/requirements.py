@@ -37,52 +37,12 @@ from typing import Mapping
 
 import numpy as np
 
+from ..design import Requirements  # declared with the design file's other sections ([requirements])
 from ..errors import ExoOptError
 
 HOLD_ANGLES = 181  # states over a joint's range of motion for its worst holding torque
 HOLD_MAX_COMBINATIONS = 729  # 3^6: the other joints at ends and middles of their box; beyond: ends only
 POSES_PER_MOTION = 21  # poses along each motion's straight joint path for the least limb inertia
-KEYS = ("min_speed_rad_s", "hold_range", "min_peak_torque_Nm", "max_backdrive_torque_Nm",
-        "max_reflected_inertia_ratio", "backdrivable")
-_RANGES = {"min_speed_rad_s": (0.0, 100.0, "rad/s"), "min_peak_torque_Nm": (0.0, 1e5, "N·m"),
-           "max_backdrive_torque_Nm": (0.0, 1e5, "N·m"), "max_reflected_inertia_ratio": (0.0, 1e6, "")}
-
-
-@dataclass(frozen=True)
-class Requirements:
-    """One joint's capability and transparency requirements (None / False: not required); SI."""
-
-    min_speed_rad_s: float | None = None
-    hold_range: bool = False
-    min_peak_torque_Nm: float | None = None
-    max_backdrive_torque_Nm: float | None = None
-    max_reflected_inertia_ratio: float | None = None
-    backdrivable: bool = False
-
-    def __post_init__(self):
-        for k, (lo, hi, unit) in _RANGES.items():
-            v = getattr(self, k)
-            if v is None:
-                continue
-            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or not lo <= v <= hi:
-                raise ExoOptError(f"{k} {v!r}: give a finite number from {lo:g} to {hi:g}{' ' + unit if unit else ''}")
-            if k != "min_speed_rad_s" and v <= 0:
-                raise ExoOptError(f"{k} {v!r}: give a positive number{' of ' + unit if unit else ''}")
-            object.__setattr__(self, k, float(v))
-        for k in ("hold_range", "backdrivable"):
-            if not isinstance(getattr(self, k), bool):
-                raise ExoOptError(f"{k} must be true or false, got {getattr(self, k)!r}")
-
-    @property
-    def needs_hold(self) -> bool:
-        return bool(self.min_speed_rad_s) or self.hold_range
-
-    def is_empty(self) -> bool:
-        return self == Requirements()
-
-    def as_dict(self) -> dict:
-        return {k: getattr(self, k) for k in KEYS if getattr(self, k) not in (None, False)}
-
 
 NONE = Requirements()
 

@@ -20,44 +20,12 @@ and rest two samples), the steps laid end to end in time. Sizing treats it as on
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
-from typing import Sequence
+from dataclasses import replace
 
 import numpy as np
 
+from ..design import SessionSpec, SessionStep  # noqa: F401 (declared with the design file's [[sessions]]; SessionStep re-exported)
 from ..errors import ExoOptError
-
-MAX_STEP_S = 3600.0  # a hold or rest of more than an hour is no step of a session
-MAX_REPEAT = 10_000
-
-
-@dataclass(frozen=True)
-class SessionStep:
-    """One step: kind "motion" (motion name, reversed), "hold" or "rest" (seconds)."""
-
-    kind: str
-    motion: str = ""
-    reversed: bool = False
-    seconds: float = 0.0
-
-    def describe(self) -> str:
-        if self.kind == "motion":
-            return f"{self.motion}{' reversed' if self.reversed else ''}"
-        return f"{self.kind} {self.seconds:g} s"
-
-
-@dataclass(frozen=True)
-class SessionSpec:
-    """A validated session: its steps (one period) repeated `repeat` times."""
-
-    name: str
-    steps: tuple[SessionStep, ...]
-    repeat: int = 1
-    description: str = ""
-    source: str = ""
-
-    def describe(self) -> str:
-        return f"{' → '.join(s.describe() for s in self.steps)}, × {self.repeat}"
 
 
 def design_session(design, name: str) -> SessionSpec:

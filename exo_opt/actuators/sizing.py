@@ -71,7 +71,7 @@ class JointOptions:
 
 @dataclass(frozen=True)
 class JointNeed:
-    """What one joint's drive must do beyond the motions (requirements.Requirements) and the states of its
+    """What one joint's drive must do beyond the motions (exo_opt.design.Requirements) and the states of its
     worst holding torque (requirements.HoldStates; None when no requirement needs it)."""
 
     requirements: Requirements
