@@ -1,6 +1,6 @@
 """`exo-opt report DESIGN.toml --out DIR`: one folder about a designer's own exoskeleton, for a design review.
 
-The folder (written atomically by exo_opt.report.write_report, like the study reports) holds
+The folder (written atomically by exo_opt.report_writer.write_report, like the study reports) holds
 - README.md: the design, the torques per motion, the drives chosen and every check's margin, the
   mass-versus-duration front, the assumptions, with the figures beside it;
 - report.html: the same page self-contained (figures embedded as data URIs, the tables) with the
@@ -391,10 +391,10 @@ def transparency_figure(front: Mapping, design_name: str):
 
 
 def png_bytes(fig) -> bytes:
-    """The figure as PNG bytes, drawn as the study reports draw theirs (exo_opt.report.save_png); closed."""
+    """The figure as PNG bytes, drawn as the study reports draw theirs (exo_opt.report_writer.save_png); closed."""
     import matplotlib.pyplot as plt
 
-    from .report import save_png
+    from .report_writer import save_png
 
     buffer = BytesIO()
     try:
@@ -432,7 +432,7 @@ def object_lists(value: Mapping) -> dict[str, list[Mapping]]:
 
 
 def _cell(value: Any) -> str:
-    from .report import fmt
+    from .report_writer import fmt
 
     if isinstance(value, float):
         return "—" if not math.isfinite(value) else (f"{value:.4g}" if abs(value) >= 1e-3 or value == 0 else f"{value:.3e}")
@@ -511,7 +511,7 @@ def build(design, samples: int = TORQUE_SAMPLES, size_samples: int = SIZE_SAMPLE
                                     title=f"{design.name}: {', '.join(m.name for m in design.motions)}")
     elif playback:
         results["playback"] = None
-    from .report import stamped, to_jsonable
+    from .report_writer import stamped, to_jsonable
 
     results = stamped(to_jsonable(results))
     return DesignReport(results, readme(results), html_page(results, figures), figures, page)
@@ -778,12 +778,12 @@ REPORT_MARKERS = ("report.html", "results.json")  # a folder holding both is a d
 
 
 def check_report_folder(out_dir) -> Path:
-    """The report folder `out_dir`, checked before any computing: writable (exo_opt.report.check_writable), and,
+    """The report folder `out_dir`, checked before any computing: writable (exo_opt.report_writer.check_writable), and,
     when it exists, empty or a design report already (REPORT_MARKERS). The folder is replaced as a whole, so
     any other existing folder (the current folder for `--out ''` or `.`, a folder of one's own files) is refused
     rather than deleted (issue 26, second pass)."""
     from .errors import ExoOptError
-    from .report import check_writable
+    from .report_writer import check_writable
 
     if str(out_dir).strip() in ("", "."):
         raise ExoOptError(f"--out {str(out_dir)!r} is the current folder, which the report would replace with all "
@@ -802,8 +802,8 @@ def check_report_folder(out_dir) -> Path:
 
 
 def write(design, out_dir, samples: int = TORQUE_SAMPLES, size_samples: int = SIZE_SAMPLES) -> tuple[Path, DesignReport]:
-    """Build the report of a design and write its folder atomically (exo_opt.report.write_report)."""
-    from .report import write_report
+    """Build the report of a design and write its folder atomically (exo_opt.report_writer.write_report)."""
+    from .report_writer import write_report
 
     out = check_report_folder(out_dir)  # before any computing
     rep = build(design, samples, size_samples)

@@ -193,7 +193,7 @@ def session_design(tmp_path_factory):
 @pytest.fixture(scope="module")
 def session_results(session_design):
     from exo_opt.design import load_design
-    from exo_opt.report import to_jsonable
+    from exo_opt.report_writer import to_jsonable
 
     return json.loads(json.dumps(to_jsonable(dr.build(load_design(session_design), playback=False).results)))
 
@@ -201,7 +201,7 @@ def session_results(session_design):
 @pytest.fixture(scope="module")
 def springs_results():
     from exo_opt.design import load_design
-    from exo_opt.report import to_jsonable
+    from exo_opt.report_writer import to_jsonable
 
     return json.loads(json.dumps(to_jsonable(dr.build(load_design(SPRINGS), playback=False).results)))
 

@@ -162,7 +162,7 @@ def test_a_failing_write_of_every_writer_is_an_exo_opt_error(tmp_path, monkeypat
     """The atomic writers and the report writer turn an OSError into ExoOptError naming the path."""
     import exo_opt.files as files
     from exo_opt.errors import ExoOptError
-    from exo_opt.report import write_report
+    from exo_opt.report_writer import write_report
 
     def full(path, data):
         raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))

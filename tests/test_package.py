@@ -11,7 +11,7 @@ from exo_opt.cli import all_commands, import_command
 from exo_opt.device import resolve
 from exo_opt.devices import check_generated, generated_files, verbs
 from exo_opt.paths import REPO_ROOT
-from exo_opt.report import write_report
+from exo_opt.report_writer import write_report
 from exo_opt.studies import studies
 
 

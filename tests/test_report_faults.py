@@ -8,12 +8,12 @@ import sys
 import time
 
 
-from exo_opt.report import STAGING_PREFIX, clean_stale_staging, write_report
+from exo_opt.report_writer import STAGING_PREFIX, clean_stale_staging, write_report
 
 WRITER = r"""
 import sys, time
 from pathlib import Path
-from exo_opt.report import write_report
+from exo_opt.report_writer import write_report
 out, tag, n = Path(sys.argv[1]), sys.argv[2], int(sys.argv[3])
 for i in range(n):
     body = f"{tag}-{i}"

@@ -8,7 +8,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from exo_opt.report import dumps_json
+from exo_opt.report_writer import dumps_json
 from exo_opt.studies.compare import (VERDICT_MEANING, Comparison, Verdict, agreement_sentence, assumptions,
                                      assumptions_markdown, check_value, comparison_json, comparison_table, tally,
                                      verdict_legend)

@@ -14,7 +14,7 @@ from hypothesis import strategies as st
 
 from exo_opt import playback as pb
 from exo_opt.errors import ExoOptError
-from exo_opt.report import write_report
+from exo_opt.report_writer import write_report
 from exo_opt.studies.playback import PLAYBACK_FILE, with_playback
 from test_playback import animation
 

@@ -493,7 +493,7 @@ def cosize_json(r: CoSizeResult) -> dict:
 
 def print_springs(j: dict) -> None:
     """The readable part of `size --springs auto`: the springs, their loads, failure holding, power-off."""
-    from ..report import text_table
+    from ..report_writer import text_table
 
     print("\nparallel springs chosen with the drives (zfl: zero-free-length extension spring across the joint):")
     rows = []

@@ -7,7 +7,7 @@ import sys
 from typing import Any
 
 from ..errors import ExoOptError
-from ..report import dumps_json, stamped
+from ..report_writer import dumps_json, stamped
 
 
 def print_json(obj: Any) -> None:

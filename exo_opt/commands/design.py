@@ -17,7 +17,7 @@ def add_arguments(p) -> None:
 
 
 def run(args) -> int:
-    from ..report import text_table
+    from ..report_writer import text_table
     from .common import design_argument, print_json
 
     import sys

@@ -265,7 +265,7 @@ def _partial(args, result, note: str) -> int:
     """Print (or --json) the drives of the joints that fit and, per joint no drive fits, the binding check, the value
     required and the closest drive's shortfall; exit status 1 ("no feasible design")."""
     from ..actuators.sizing import sizing_json
-    from ..report import text_table
+    from ..report_writer import text_table
     from .common import print_json
 
     obj = sizing_json(result)
@@ -383,7 +383,7 @@ def run(args) -> int:
     from ..actuators.sizing_loop import (check_duration_max, fastest_json, fastest_motions, kinematic_timing,
                                          loop_json, size_for_duration)
     from ..design import motion_from_file
-    from ..report import text_table
+    from ..report_writer import text_table
     from .common import design_argument, parse_csv_list, print_json
 
     from .common import check_outputs

@@ -46,7 +46,7 @@ def run(args) -> int:
 def _run(args) -> int:
     from ..files import FolderLock, resolve_path
     from ..paths import default_reports_dir
-    from ..report import check_writable
+    from ..report_writer import check_writable
     from ..studies import studies
 
     STUDIES = studies()

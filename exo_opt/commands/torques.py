@@ -193,7 +193,7 @@ def run(args) -> int:
     from ..actuators.drives_file import load_drives_file
     from ..paths import repo_relative
     from ..pipeline import load_parts_file, timed_torques
-    from ..report import text_table
+    from ..report_writer import text_table
     from .common import design_argument, motion_argument, print_json
 
     from .common import check_outputs
@@ -275,7 +275,7 @@ def session_command(args, design) -> int:
 
     from ..actuators.session import design_session, session_torques
     from ..errors import ExoOptError
-    from ..report import text_table
+    from ..report_writer import text_table
     from .common import print_json
 
     for flag, value in (("--drives", args.drives), ("--parts-file", getattr(args, "parts_file", None)),

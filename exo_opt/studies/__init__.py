@@ -6,7 +6,7 @@ listed in CROSS_DEVICE below and runs after the device studies.
 
 A study is a function `run(report_dir: Path) -> Path` that computes its results and writes
 README.md, results.json and figures into report_dir (e.g. reports/glowinski) through
-`exo_opt.report.write_report`. `exo-opt study all` runs them in worker processes and reports them in
+`exo_opt.report_writer.write_report`. `exo-opt study all` runs them in worker processes and reports them in
 registry order; a study module may split its run into compute/write and name independent PARTS for
 the runner (exo_opt/studies/runner.py).
 """

@@ -33,7 +33,7 @@ from typing import Any, Iterable, Mapping, Sequence
 
 import numpy as np
 
-from ..report import fmt, markdown_table
+from ..report_writer import fmt, markdown_table
 
 
 class Verdict(StrEnum):

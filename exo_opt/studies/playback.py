@@ -1,7 +1,7 @@
 """The 3-D playback page of a study report: its file name and the README section that links it.
 
 A study writes one page (exo_opt.playback) beside its figures through
-`exo_opt.report.write_report(..., files={PLAYBACK_FILE: page})`; several motions play in turn in
+`exo_opt.report_writer.write_report(..., files={PLAYBACK_FILE: page})`; several motions play in turn in
 that one page, so a report carries the ~2.8 MB viewer once.
 """
 
@@ -34,10 +34,10 @@ def write_with_playback(report_dir, readme: str, results: dict, figures: dict, p
 
     playback: the device's playback module (`page()` -> the HTML, `ABOUT` -> what it shows). The figures
     pass exo_opt.plots.check_figures (a labelled y axis with its unit on every panel) before anything is
-    written; the folder is swapped in atomically (exo_opt.report.write_report).
+    written; the folder is swapped in atomically (exo_opt.report_writer.write_report).
     """
     from ..plots import check_figures
-    from ..report import write_report
+    from ..report_writer import write_report
 
     page = playback.page()
     return write_report(report_dir, with_playback(readme, page, playback.ABOUT), results, check_figures(figures),

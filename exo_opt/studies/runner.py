@@ -2,7 +2,7 @@
 
 `exo-opt study all` runs every registered study (exo_opt.studies.studies(): the device studies and
 the cross-device ones). Studies are independent: each computes from the packaged data alone and writes
-its own folder atomically (exo_opt.report.write_report), so running them in separate processes changes
+its own folder atomically (exo_opt.report_writer.write_report), so running them in separate processes changes
 no number and no byte of any report (benchmarks/bench_studies.py checks it), only the wall time.
 
 A study is its `run(report_dir)` function. A study module may also offer, for the runner:

@@ -59,7 +59,7 @@ def population_section():
     import numpy as np
 
     from ..anthropometry import PEOPLE, PERCENTILE_SOURCE
-    from ..report import markdown_table
+    from ..report_writer import markdown_table
 
     _, people = _run("glowinski9_people")
     _, grid = _run("glowinski9_mass_height")
@@ -158,7 +158,7 @@ height.
 def springs_section():
     import matplotlib.pyplot as plt
 
-    from ..report import markdown_table
+    from ..report_writer import markdown_table
 
     _, tbw = _run("ntu4_payload_tbw")
     _, people = _run("ntu4_people")
@@ -224,7 +224,7 @@ identical for every body weight); the shaded band is the 0-120 mm lead-screw tra
 
 
 def run(report_dir: Path) -> Path:
-    from ..report import write_report
+    from ..report_writer import write_report
 
     md1, res1, fig1 = population_section()
     md2, res2, fig2 = springs_section()

@@ -11,7 +11,7 @@ import math
 from collections import Counter
 from pathlib import Path
 
-from ..report import markdown_table
+from ..report_writer import markdown_table
 
 MAX_PANELS = 8
 MAX_LINES = 8

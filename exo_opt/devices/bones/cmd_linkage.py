@@ -130,7 +130,7 @@ def evaluate(theta_deg, geom, ignore_rom: bool = False) -> dict:
 
 
 def run(args) -> int:
-    from ...report import text_table
+    from ...report_writer import text_table
     from ...commands.common import print_json
 
     import sys

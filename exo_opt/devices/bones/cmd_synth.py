@@ -16,7 +16,7 @@ def add_arguments(p) -> None:
 
 
 def run(args) -> int:
-    from ...report import text_table
+    from ...report_writer import text_table
     from .synthesis import synthesis_summary
     from ...commands.common import print_json
     from .cmd_linkage import geometry_from_args

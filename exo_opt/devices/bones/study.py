@@ -400,7 +400,7 @@ def figures(study: BonesStudy) -> dict:
 def readme(study: BonesStudy) -> str:
     """README.md of reports/bones from the computed study (no computation here)."""
     from . import model as dev
-    from ...report import markdown_table
+    from ...report_writer import markdown_table
 
     results, summary, spring, sstats = study.results, study.summary, study.spring, study.spring_stats
     lift, mirrored, lift_p23 = study.lift, study.mirrored, study.lift_p23

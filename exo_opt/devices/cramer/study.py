@@ -20,7 +20,7 @@ from .model import ROM_DEG, SERVOS, WRIST_ANGLES
 from . import kinematics as k
 from . import statics as st
 from ...numerics import finite_difference_jacobian
-from ...report import markdown_table, write_report
+from ...report_writer import markdown_table, write_report
 from ...studies.compare import Comparison, Verdict, assumptions_markdown, comparison_json, comparison_table, verdict_legend
 
 GRID_N = 11  # points per axis over the Table 3.1 box (corners included)

@@ -329,7 +329,7 @@ def write(study: SizingStudy):
     import matplotlib.pyplot as plt
 
     from ...actuators.sizing import sizing_json
-    from ...report import markdown_table
+    from ...report_writer import markdown_table
 
     allr = study.ours[ALL]
     order = tuple(allr.history[-1])  # distal to proximal
@@ -625,7 +625,7 @@ def write_requirements(part: dict, paper_total: float, order):
     import matplotlib.pyplot as plt
 
     from ...actuators.sizing import sizing_json
-    from ...report import markdown_table
+    from ...report_writer import markdown_table
 
     default, plain = part["default"], part["plain"]
     rows = []

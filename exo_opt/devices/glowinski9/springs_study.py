@@ -117,7 +117,7 @@ def _g(x, d=3) -> str:
 
 
 def markdown(data: dict) -> str:
-    from ...report import markdown_table
+    from ...report_writer import markdown_table
 
     cases = data["cases"]
     summary = []

@@ -18,7 +18,7 @@ import numpy as np
 from . import model as dev
 from . import sizing_study
 from .sizing_study import SizingStudy, compute_caps, compute_global
-from ...report import markdown_table
+from ...report_writer import markdown_table
 from ...studies.runner import part
 from ...studies.compare import (Comparison, Verdict, agreement_sentence, assumptions_markdown, comparison_json,
                                 comparison_table, verdict_legend)

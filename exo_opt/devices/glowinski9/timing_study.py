@@ -32,7 +32,7 @@ from pathlib import Path
 import numpy as np
 
 from . import model as dev
-from ...report import markdown_table, write_report
+from ...report_writer import markdown_table, write_report
 from ...studies.compare import Comparison, Verdict, check_value, comparison_json, comparison_table, verdict_legend
 
 VARIANTS = ("variant1", "variant2", "variant3")

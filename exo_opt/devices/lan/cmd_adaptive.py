@@ -60,7 +60,7 @@ def linkage(theta_p_deg=None, theta_y_deg=None, d_mm=None, R_a_mm=180.0, R_i_mm=
 
 
 def run(args) -> int:
-    from ...report import text_table
+    from ...report_writer import text_table
     from ...commands.common import print_json
 
     from ...commands.common import check_outputs

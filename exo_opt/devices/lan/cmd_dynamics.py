@@ -79,7 +79,7 @@ def evaluate(args) -> dict:
 
 def run(args) -> int:
     from ...commands.common import print_json
-    from ...report import text_table
+    from ...report_writer import text_table
 
     res = evaluate(args)
     if args.json:

@@ -139,7 +139,7 @@ def solve(theta_p_deg=None, theta_y_deg=None, D_p_mm=None, D_y_mm=None, F_p_N=22
 
 
 def run(args) -> int:
-    from ...report import text_table
+    from ...report_writer import text_table
     from ...commands.common import print_json
     from ...commands.common import check_outputs
 

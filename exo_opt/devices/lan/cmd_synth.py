@@ -41,7 +41,7 @@ def result_dict(res, settings) -> dict:
 
 def run(args) -> int:
     from ...errors import cli_flags
-    from ...report import text_table
+    from ...report_writer import text_table
     from . import synthesis as syn
     from ...commands.common import print_json
 

@@ -612,7 +612,7 @@ def selection_heading(scen: str, s: dict) -> str:
 
 
 def _markdown(res: dict) -> str:
-    from ...report import markdown_table
+    from ...report_writer import markdown_table
 
     L = ["## Dynamics, SEA impedance control, gravity balancer and selection (Sect. 2.2-2.3, 4.4, V)\n"]
     L.append("Computed by `exo_opt.devices.lan.dynamics_study` (`compute_dynamics`, `dynamics_section`). Single queries: "

@@ -18,7 +18,7 @@ import numpy as np
 from . import mechanism as lan
 from . import adaptive as ad
 from ...numerics import finite_difference_jacobian
-from ...report import markdown_table
+from ...report_writer import markdown_table
 from ...studies.runner import part
 from ...studies.compare import (Comparison, Verdict, agreement_sentence, assumptions_markdown, check_value,
                                 comparison_table, results_with_comparisons, verdict_legend)

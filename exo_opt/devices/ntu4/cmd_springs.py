@@ -72,7 +72,7 @@ def result(subj, payload_kg: float, catalog_path=None) -> dict:
 
 
 def run(args) -> int:
-    from ...report import text_table
+    from ...report_writer import text_table
     from ...commands.common import print_json
 
     if args.model not in MODELS:

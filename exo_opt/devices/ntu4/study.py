@@ -19,7 +19,7 @@ import numpy as np
 from ...anthropometry import DESIGN_POPULATION, MEASURED_SUBJECTS, SUBJECTS
 from . import model as ntu4
 from ...motion.profiles import Trajectory, cosine_profile
-from ...report import markdown_table
+from ...report_writer import markdown_table
 from ...studies.compare import (Comparison, Verdict, agreement_sentence, assumptions_markdown, comparison_json,
                                 comparison_table, verdict_legend)
 from .spring_catalog import load_catalog, select_rates

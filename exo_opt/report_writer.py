@@ -286,18 +286,3 @@ def _swap_in(tmp: Path, out_dir: Path) -> None:
         old.rename(tmp)
         return
     raise OSError(f"could not put the report in place at {out_dir}")
-
-
-class _CallableModule(type(os)):
-    """This module, callable: `exo_opt.report(design, out)` is exo_opt.api.report (the design-review folder),
-    whichever of the module and the function `import exo_opt` met first."""
-
-    def __call__(self, *args, **kwargs):
-        from .api import report
-
-        return report(*args, **kwargs)
-
-
-import sys as _sys  # noqa: E402
-
-_sys.modules[__name__].__class__ = _CallableModule
