@@ -480,7 +480,8 @@ def build(design, samples: int = TORQUE_SAMPLES, size_samples: int = SIZE_SAMPLE
         torques[m.name] = {**numbers, "figure": f"{stem}.png"}
     size_obj, result, drive_sets, bases = sizing(design, size_samples)
     if result is not None:
-        from .plots import sizing_figure, sizing_operating_points
+        from .actuators.operating_points import sizing_operating_points
+        from .plots import sizing_figure
 
         points = sizing_operating_points(design, result, list(design.motions), drive_sets, size_samples, bases)
         figures["sizing"] = png_bytes(sizing_figure(points, f"{design.name}: required against available, per drive"))

@@ -70,7 +70,8 @@ def test_torques_figure_draws_limits_and_labels_every_panel():
 def test_size_plot_shows_the_points_the_sizing_checked(cli, tmp_path):
     from exo_opt.actuators.sizing import run_sizing
     from exo_opt.design import load_design
-    from exo_opt.plots import sizing_figure, sizing_operating_points
+    from exo_opt.actuators.operating_points import sizing_operating_points
+    from exo_opt.plots import sizing_figure
 
     design = load_design(PLANAR)
     result = run_sizing(design, list(design.motions))

@@ -49,7 +49,8 @@ def write_size_plot(args, design, result, motions, drive_sets, bases=None) -> li
     default rebuilt from `motions`."""
     if args.plot is None:
         return []
-    from ..plots import save_figure, sizing_figure, sizing_operating_points
+    from ..actuators.operating_points import sizing_operating_points
+    from ..plots import save_figure, sizing_figure
 
     points = sizing_operating_points(design, result, motions, drive_sets, args.samples, bases)
     title = f"{result.mode} sizing of {design.name} over {', '.join(result.motions)}"
