@@ -51,6 +51,8 @@ class Device:
     designs: Mapping[str, str] = field(default_factory=dict)  # built-in name -> design file in `folder`
     generated: tuple[GeneratedFile, ...] = ()
     studies: Mapping[str, str] = field(default_factory=dict)  # study name -> "module:function(report_dir)"
+    # a study's former name -> its name now (`exo-opt study OLD` still runs it, saying the new name on stderr)
+    study_aliases: Mapping[str, str] = field(default_factory=dict)
     commands: Mapping[str, tuple[str, str]] = field(default_factory=dict)  # verb -> (module, help)
     linkage: Mapping[str, tuple[str, str]] = field(default_factory=dict)  # `exo-opt linkage NAME`
     synth: Mapping[str, tuple[str, str]] = field(default_factory=dict)  # `exo-opt synth NAME`

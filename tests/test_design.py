@@ -96,11 +96,11 @@ def test_drive_mass_at_its_site_changes_torque_by_m_g_lever(arm):
 
 
 def test_glowinski9_design_reproduces_its_report():
-    # the packaged design file through the generic pipeline gives the numbers reports/glowinski was
+    # the packaged design file through the generic pipeline gives the numbers reports/glowinski9 was
     # written with (same Drake model, same timing): peaks equal to 1e-9 N·m
     from exo_opt.devices.glowinski9 import model as g9
 
-    report = json.loads((REPO_ROOT / "reports" / "glowinski" / "results.json").read_text())
+    report = json.loads((REPO_ROOT / "reports" / "glowinski9" / "results.json").read_text())
     for name, entry in report["motions"].items():
         for exo, key in ((False, "arm"), (True, "exo")):
             ts = g9.torques_for_motion(name, exo=exo, samples=report["samples"])
@@ -236,33 +236,37 @@ def test_cli_design_file_errors_exit_2_without_traceback(cli, tmp_path):
     assert code == 2 and "does not exist" in err
 
 
+def _module_name(path: Path) -> str:
+    return ".".join(path.relative_to(REPO_ROOT).with_suffix("").parts)
+
+
+def _imports(path: Path) -> set[str]:
+    """Every dotted name a module imports (module level and inside functions alike), relative imports resolved;
+    `from a import b` gives both a and a.b."""
+    import ast
+
+    pkg_parts = _module_name(path).split(".")[:-1]
+    out = set()
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.Import):
+            out |= {a.name for a in node.names}
+        elif isinstance(node, ast.ImportFrom):
+            base = pkg_parts[: len(pkg_parts) - node.level + 1] if node.level else []
+            target = ".".join(base + ([node.module] if node.module else []))
+            out.add(target)
+            out |= {f"{target}.{a.name}" for a in node.names}
+    return out
+
+
 def test_architecture_engines_never_import_a_device():
     # the import graph, from the source: no module outside exo_opt/devices, exo_opt/commands and the CLI
     # imports exo_opt.devices, except the interface layers (the Python API, the studies) which may call the
     # registry exo_opt.devices (its functions) but import no device; no device imports another device or
     # the CLI (its verbs may use the CLI's shared helpers in exo_opt.commands.common)
-    import ast
-
     pkg = REPO_ROOT / "exo_opt"
     glue = {"exo_opt.cli", "exo_opt.__init__", "exo_opt.__main__", "exo_opt.studies.__init__"}
     device_names = {p.parent.name for p in (pkg / "devices").glob("*/__init__.py")}
-
-    def module_name(path: Path) -> str:
-        return ".".join(path.relative_to(REPO_ROOT).with_suffix("").parts)
-
-    def imports(path: Path) -> set[str]:
-        mod = module_name(path)
-        pkg_parts = mod.split(".")[:-1] if path.name != "__init__.py" else mod.split(".")[:-1]
-        out = set()
-        for node in ast.walk(ast.parse(path.read_text())):
-            if isinstance(node, ast.Import):
-                out |= {a.name for a in node.names}
-            elif isinstance(node, ast.ImportFrom):
-                base = pkg_parts[: len(pkg_parts) - node.level + 1] if node.level else []
-                target = ".".join(base + ([node.module] if node.module else []))
-                out.add(target)
-                out |= {f"{target}.{a.name}" for a in node.names}
-        return out
+    module_name, imports = _module_name, _imports
 
     violations = []
     for path in pkg.rglob("*.py"):
@@ -284,7 +288,73 @@ def test_architecture_engines_never_import_a_device():
                 registry_ok and (t.split(".") + [""])[2] not in device_names)]
             violations += [(mod, t) for t in imp if t.startswith(("exo_opt.commands", "exo_opt.cli"))]  # nor the CLI
     assert violations == []
-    assert len(list((pkg / "devices").glob("*/__init__.py"))) == 5
+    from exo_opt.devices import devices
+
+    assert device_names == set(devices()) and device_names  # it walked every registered device, none other
+
+
+def package_graph() -> dict[str, set[str]]:
+    """The import graph between exo_opt's packages, from the source: a node is a top-level module or subpackage
+    of exo_opt (each device package its own node, the registry exo_opt/devices/__init__.py the node "devices");
+    an edge a -> b when a module of a imports a module of b, at module level or inside a function."""
+    pkg = REPO_ROOT / "exo_opt"
+
+    def node(dotted: str) -> str | None:
+        parts = dotted.split(".")[1:]
+        if not parts or parts[0] == "__init__":
+            return None
+        if parts[0] == "devices" and len(parts) > 1 and parts[1] != "__init__":
+            return f"devices.{parts[1]}"
+        return parts[0]
+
+    def is_module(dotted: str) -> bool:  # a module or package, not a name imported from one
+        p = REPO_ROOT.joinpath(*dotted.split("."))
+        return p.with_suffix(".py").is_file() or p.is_dir()
+
+    graph: dict[str, set[str]] = {}
+    for path in pkg.rglob("*.py"):
+        a = node(_module_name(path))
+        if a is None:
+            continue
+        graph.setdefault(a, set())
+        for target in _imports(path):
+            b = node(target) if target.startswith("exo_opt.") and is_module(target) else None
+            if b is not None and b != a:
+                graph[a].add(b)
+                graph.setdefault(b, set())
+    return graph
+
+
+def test_no_import_cycle_between_packages():
+    # issue 23 item 3: the packages form layers; an import from a lower package up to a higher one closes a
+    # cycle (report -> api -> ... -> report was one). Every edge a -> b whose target reaches back to a is named.
+    graph = package_graph()
+
+    def reach(start: str) -> set[str]:
+        seen, todo = set(), [start]
+        while todo:
+            for b in graph[todo.pop()] - seen:
+                seen.add(b)
+                todo.append(b)
+        return seen
+
+    back = sorted((a, b) for a, targets in graph.items() for b in targets if a in reach(b))
+    assert back == [], f"import cycles between packages through these edges: {back}"
+    assert {"design", "pipeline", "actuators", "cli", "commands", "devices.glowinski9"} <= set(graph)  # it saw them
+    assert "actuators" in graph["sweeps"] and "design" in graph["pipeline"]  # and it sees imports inside functions
+
+
+def test_no_api_name_is_also_a_submodule():
+    # `exo_opt.report(...)` is the design-review function; a submodule exo_opt/report.py would replace it on the
+    # package as soon as anything imported the module (the report helpers are exo_opt/report_writer.py)
+    import exo_opt
+
+    pkg = REPO_ROOT / "exo_opt"
+    clash = [n for n in exo_opt._API if (pkg / f"{n}.py").exists() or (pkg / n).is_dir()]
+    assert clash == []
+    import exo_opt.report_writer  # noqa: F401
+
+    assert exo_opt.report.__module__ == "exo_opt.api"
 
 
 def test_adding_a_device_is_one_folder_and_one_registry_line():

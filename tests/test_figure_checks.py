@@ -68,7 +68,8 @@ def clean(figs: dict) -> dict:
 def test_design_report_figures():
     from exo_opt.api import load_design
     from exo_opt import design_report as dr
-    from exo_opt.plots import sizing_figure, sizing_operating_points, torques_figure
+    from exo_opt.actuators.operating_points import sizing_operating_points
+    from exo_opt.plots import sizing_figure, torques_figure
 
     design = load_design(PLANAR)
     figs = {"design": dr.design_figure(design)}
@@ -169,10 +170,10 @@ def test_every_figure_the_tests_build_passes_after_check_figures(monkeypatch):
         plt.close(f)
 
 
-@pytest.mark.parametrize("study", ["cramer", "bones", "ntu"])
+@pytest.mark.parametrize("study", ["cramer", "bones", "ntu4"])
 def test_quick_studies_figures_pass_the_full_check(study, tmp_path, monkeypatch):
     # the check mode of check_figures (every check, not only y labels) on real study figures: the three studies
-    # that run in seconds (lan, timing, glowinski and sweeps take 1-3 min each; run by hand, see i25's notes)
+    # that run in seconds (lan, timing, glowinski9 and sweeps take 1-3 min each; run by hand, see i25's notes)
     from exo_opt.cli import main
 
     monkeypatch.setenv("EXO_OPT_CHECK_FIGURES", "1")

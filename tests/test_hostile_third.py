@@ -196,12 +196,12 @@ def _read_to_eof(p, deadline):
 
 @pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGKILL], ids=["SIGTERM", "SIGKILL"])
 def test_killed_parallel_study_leaves_no_process_and_no_staging(tmp_path, sig):
-    """Issue 26 item 9: `exo-opt study ntu,lan,cramer --jobs 2` killed (SIGTERM as `timeout` sends, or SIGKILL)
+    """Issue 26 item 9: `exo-opt study ntu4,lan,cramer --jobs 2` killed (SIGTERM as `timeout` sends, or SIGKILL)
     to its pid: within 2 s no forkserver, worker or resource tracker is left holding stdout (a reader of the
     pipe gets EOF), no leaked-semaphore warning, and no `.tmp-*` staging folder survives SIGTERM (after SIGKILL a
     worker cleans its own staging folder before it exits)."""
     out = tmp_path / "reports"
-    p = subprocess.Popen([sys.executable, "-m", "exo_opt", "study", "ntu,lan,cramer", "--jobs", "2", "--out", str(out)],
+    p = subprocess.Popen([sys.executable, "-m", "exo_opt", "study", "ntu4,lan,cramer", "--jobs", "2", "--out", str(out)],
                          stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=ENV, start_new_session=True)
     try:
         time.sleep(6)  # workers started, studies computing

@@ -9,9 +9,9 @@ import exo_opt.devices.glowinski9.timing_study as ts
 from exo_opt.studies import studies
 
 
-def test_timing_study_is_registered_after_glowinski():
+def test_timing_study_is_registered_after_glowinski9():
     names = list(studies())
-    assert names.index("timing") == names.index("glowinski") + 1
+    assert names.index("timing") == names.index("glowinski9") + 1
 
 
 @pytest.fixture(scope="module")

@@ -1,4 +1,4 @@
-"""Study `ntu`: report files, verdict sections, the abrupt-stop profile and the inertia ratios."""
+"""Study `ntu4`: report files, verdict sections, the abrupt-stop profile and the inertia ratios."""
 
 import json
 
@@ -21,7 +21,7 @@ def test_abrupt_stop_profile_is_consistent():
 
 @pytest.fixture(scope="module")
 def report(tmp_path_factory):
-    return ntu.run(tmp_path_factory.mktemp("reports") / "ntu")
+    return ntu.run(tmp_path_factory.mktemp("reports") / "ntu4")
 
 
 def test_report_files_and_sections(report):

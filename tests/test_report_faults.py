@@ -50,7 +50,7 @@ def test_kill_9_at_random_points_leaves_a_complete_report(tmp_path):
 
 
 def test_concurrent_writers_to_the_same_folder(tmp_path):
-    out = tmp_path / "r" / "glowinski"
+    out = tmp_path / "r" / "glowinski9"
     procs = [subprocess.Popen([sys.executable, "-c", WRITER, str(out), tag, "4"], stdout=subprocess.PIPE,
                               stderr=subprocess.PIPE, text=True) for tag in ("a", "b")]
     for p in procs:

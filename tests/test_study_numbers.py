@@ -331,12 +331,28 @@ def test_runner_order_and_parts_of_the_registered_studies():
 
     assert runner.study_parts("lan") == ("synthesis_part", "own_stroke_part", "dynamics_part")
     assert runner.study_parts("cramer") == ()
-    assert set(runner.EXPECTED_SECONDS) >= {"ntu", "bones", "cramer"}
+    assert set(runner.EXPECTED_SECONDS) >= {"ntu4", "bones", "cramer"}
     def answer():
         return 42
 
     assert runner.part({"answer": 7}, answer) == 7 and runner.part(None, answer) == 42 and runner.part({}, answer) == 42
-    assert all(n in studies() for n in ("glowinski", "lan", "cramer"))
+    assert all(n in studies() for n in ("glowinski9", "lan", "cramer"))
+
+
+def test_study_names_are_device_names_and_old_names_still_work(cli, tmp_path):
+    # issue 23 item 7: a device's own study is named after the device (its report folder too); the former names
+    # (Device.study_aliases) still run, saying the new name on stderr, and name only registered studies
+    from exo_opt.devices import devices, study_aliases
+    from exo_opt.studies import current_name, studies
+
+    for d in devices().values():
+        if d.studies:
+            assert d.name in d.studies, d.name
+    assert study_aliases() == {"glowinski": "glowinski9", "ntu": "ntu4"}
+    assert set(study_aliases().values()) <= set(studies()) and not set(study_aliases()) & set(studies())
+    code, _, err = cli("study", "ntu,nosuch", "--out", tmp_path)
+    assert code == 2 and "'ntu' is now called 'ntu4'" in err and "unknown study 'nosuch'" in err
+    assert current_name("cramer") == "cramer" and current_name("nosuch") == "nosuch"
 
 
 def test_study_cli_names_and_jobs(cli, tmp_path):

@@ -47,7 +47,7 @@ def _run(args) -> int:
     from ..files import FolderLock, resolve_path
     from ..paths import default_reports_dir
     from ..report_writer import check_writable
-    from ..studies import studies
+    from ..studies import current_name, studies
 
     STUDIES = studies()
 
@@ -55,7 +55,7 @@ def _run(args) -> int:
     if args.name == "all":
         names = list(STUDIES)
     else:
-        asked = [n.strip() for n in args.name.split(",")]
+        asked = [current_name(n.strip()) for n in args.name.split(",")]
         unknown = [n for n in asked if n not in STUDIES]
         if unknown or not asked:
             raise ExoOptError(f"unknown study {', '.join(repr(n) for n in unknown) or repr(args.name)}; "

@@ -97,6 +97,11 @@ def studies() -> dict[str, str]:
     return {n: ref for d in devices().values() for n, ref in d.studies.items()}
 
 
+def study_aliases() -> dict[str, str]:
+    """A study's former name -> its name now, from every device (Device.study_aliases)."""
+    return {old: new for d in devices().values() for old, new in d.study_aliases.items()}
+
+
 def tasks() -> dict[str, str]:
     """Sweep task name -> "module:attribute" of an exo_opt.sweeps.Task, from every device."""
     return {n: ref for d in devices().values() for n, ref in d.tasks.items()}

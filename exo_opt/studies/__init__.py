@@ -5,7 +5,7 @@ payload sweep) cannot belong to one device package (devices never depend on each
 listed in CROSS_DEVICE below and runs after the device studies.
 
 A study is a function `run(report_dir: Path) -> Path` that computes its results and writes
-README.md, results.json and figures into report_dir (e.g. reports/glowinski) through
+README.md, results.json and figures into report_dir (e.g. reports/glowinski9) through
 `exo_opt.report_writer.write_report`. `exo-opt study all` runs them in worker processes and reports them in
 registry order; a study module may split its run into compute/write and name independent PARTS for
 the runner (exo_opt/studies/runner.py).
@@ -26,6 +26,20 @@ def studies() -> dict[str, str]:
     return {**device_studies(), **CROSS_DEVICE}
 
 
+def current_name(name: str) -> str:
+    """The study's name now: a former name (exo_opt.device.Device.study_aliases, e.g. "glowinski") gives its new
+    one ("glowinski9") with a note on stderr; any other name is returned as given (the caller checks it)."""
+    from ..devices import study_aliases
+
+    new = study_aliases().get(name)
+    if new is None or name in studies():
+        return name
+    import sys
+
+    print(f"exo-opt study: {name!r} is now called {new!r} (its report folder too); running {new}", file=sys.stderr)
+    return new
+
+
 def run_study(name: str, out_dir: Path) -> Path:
     from ..device import resolve
 
@@ -37,4 +51,4 @@ def main(name: str, argv: list[str] | None = None) -> None:
     import sys
 
     args = sys.argv[1:] if argv is None else argv
-    print(run_study(name, Path(args[0]) if args else Path("reports")))
+    print(run_study(current_name(name), Path(args[0]) if args else Path("reports")))

@@ -33,9 +33,9 @@ from ..errors import ExoOptError
 
 # Seconds of each task on the 2-core development machine (benchmarks/bench_studies.py): only the order.
 EXPECTED_SECONDS = {
-    "glowinski:sizing_global_part": 5.9, "glowinski:sizing_caps_part": 3.4, "glowinski:write": 4.3,
+    "glowinski9:sizing_global_part": 5.9, "glowinski9:sizing_caps_part": 3.4, "glowinski9:write": 4.3,
     "lan:synthesis_part": 4.9, "lan:dynamics_part": 7.2, "lan:own_stroke_part": 0.9, "lan:write": 6.6,
-    "ntu": 3.2, "bones": 3.0, "cramer": 1.9, "sweeps": 7.0, "timing": 10.5,
+    "ntu4": 3.2, "bones": 3.0, "cramer": 1.9, "sweeps": 7.0, "timing": 10.5,
 }
 UNKNOWN_SECONDS = 30.0
 # What the fork server imports before forking workers: nothing heavy. Heavy modules (numpy, Drake, scipy,

@@ -20,6 +20,7 @@ DEVICE = Device(
         GeneratedFile(_HERE / "glowinski9_arm.sdf", f"{_MODEL}:sdf_text", (("exo", False),)),
         GeneratedFile(_HERE / "glowinski9.toml", f"{_MODEL}:design_text"),
     ),
-    studies={"glowinski": "exo_opt.devices.glowinski9.study:run",
+    studies={"glowinski9": "exo_opt.devices.glowinski9.study:run",
              "timing": "exo_opt.devices.glowinski9.timing_study:run"},
+    study_aliases={"glowinski": "glowinski9"},  # the study's name until issue 23 (study name = device name)
 )

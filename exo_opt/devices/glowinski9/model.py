@@ -11,7 +11,7 @@ theta_i = sign_i * q_i + offset_i (Table 2 gives no offsets; they follow from pu
 DH zero pose, which has the upper arm abducted 90 deg and the elbow bent 90 deg, onto the
 anatomical zero). World frame: x forward (anterior), y left, z up; gravity -z.
 
-Assumptions and deviations (decided once here; reports/glowinski renders this list):
+Assumptions and deviations (decided once here; reports/glowinski9 renders this list):
 1. Timing: eq. (16) as printed cannot reach the end angle. The cosine profile's mean velocity is
    half its peak, so q_dot_max = dq/T stops halfway; we use q_dot_max = 2 dq/T and refuse motions
    whose peak exceeds the 3 rad/s cap of Sect. 2.6 or whose angles leave Table 1.

@@ -16,7 +16,8 @@ DEVICE = Device(
     designs={"ntu4": "ntu4.toml"},
     generated=(GeneratedFile(_HERE / "ntu4.sdf", "exo_opt.devices.ntu4.model:sdf_text"),
                GeneratedFile(_HERE / "ntu4.toml", "exo_opt.devices.ntu4.model:design_text")),
-    studies={"ntu": "exo_opt.devices.ntu4.study:run"},
+    studies={"ntu4": "exo_opt.devices.ntu4.study:run"},
+    study_aliases={"ntu": "ntu4"},  # the study's name until issue 23 (study name = device name)
     commands={"springs": ("exo_opt.devices.ntu4.cmd_springs",
                           "design the zero-free-length springs of the ntu4 exoskeleton")},
     tasks={"springs": "exo_opt.devices.ntu4.tasks:SPRINGS"},

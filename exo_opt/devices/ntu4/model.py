@@ -19,7 +19,7 @@ Subject and payload are set in the Context (masses, CoMs, the elbow offset), nev
 Spring torques come from V = 1/2 K |p_A - p_B|^2 with p_A, p_B and their Jacobians from the
 plant (exo_opt/springs/zfl.py); the hand-derived eqs. (22)-(24) below are the test oracle.
 
-Assumptions and deviations (decided once here; reports/ntu renders this list):
+Assumptions and deviations (decided once here; reports/ntu4 renders this list):
 1. Joint axes (Fig. 6): Fig. 6 shifts axis z0* parallel to z0 and puts P on z2. The thesis writes
    every energy, eqs. (14)-(24), with all joints through S ("the moments about P are same as ...
    S"); we do the same: exo joints are coaxial with the D-H joints and P = S. Link 1 turns about
