@@ -1,6 +1,6 @@
 """The population sweep as `exo-opt sweep glowinski9 --body-mass-kg ... --height-m ...` evaluates it, beside Pinocchio.
 
-The same config `population_sweep` builds (exo_opt.sweep.population_config: task torques, glowinski9
+The same config `population_sweep` builds (exo_opt.sweeps.population.population_config: task torques, glowinski9
 with the exoskeleton, motion variant3, 201 samples by default, the grid body mass x height), its
 points evaluated by the task's batch function on a warm per-process state (`run_batch`, what every
 chunk of the serial runner and of each pool worker calls); timed per repeat with a fresh basis
@@ -40,7 +40,7 @@ def main(argv=None) -> int:
 
     from exo_opt.devices import builtin_designs
     from exo_opt.design import load_design
-    from exo_opt.sweep import population_config
+    from exo_opt.sweeps.population import population_config
     from exo_opt.sweeps import linear, make_plan, parse_config
     from exo_opt.sweeps import tasks as T
     from exo_opt.sweeps.task import point_values, state_for

@@ -357,6 +357,17 @@ def test_no_api_name_is_also_a_submodule():
     assert exo_opt.report.__module__ == "exo_opt.api"
 
 
+def test_readme_layout_names_every_package():
+    # the README's Layout section is drawn from the tree: every top-level module and package of exo_opt and every
+    # device package is named there (a new module without its line fails here)
+    readme = (REPO_ROOT / "README.md").read_text()
+    layout = readme[readme.index("## Layout"):readme.index("## Performance")]
+    pkg = REPO_ROOT / "exo_opt"
+    names = {p.stem for p in pkg.glob("*.py") if p.stem not in ("__init__", "__main__")}
+    names |= {p.parent.name for p in [*pkg.glob("*/__init__.py"), *pkg.glob("devices/*/__init__.py")]}
+    assert names and [n for n in sorted(names) if n not in layout] == []
+
+
 def test_adding_a_device_is_one_folder_and_one_registry_line():
     # every device folder is registered, and every registered name is a folder with a DEVICE
     from exo_opt.devices import PACKAGES, devices

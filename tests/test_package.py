@@ -26,6 +26,11 @@ def test_every_registered_command_and_study_exists():
 def test_checked_in_generated_files_equal_generators():
     assert generated_files()
     assert check_generated() == []
+    # the models live in their device packages (README, Layout): every model and design file shipped there is
+    # a generated file, so `exo-opt models --check` guards each one
+    devices_dir = REPO_ROOT / "exo_opt" / "devices"
+    shipped = {p.resolve() for ext in ("sdf", "urdf", "toml") for p in devices_dir.glob(f"*/*.{ext}")}
+    assert shipped and shipped <= {f.path.resolve() for f in generated_files()}
 
 
 def test_readme_has_both_commands_and_ci_runs_the_test_one():

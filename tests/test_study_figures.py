@@ -67,7 +67,7 @@ def test_every_study_checks_its_figures_before_writing():
     from exo_opt.device import resolve
     from exo_opt.studies import studies
 
-    from exo_opt.studies.playback import write_with_playback
+    from exo_opt.studies.playback_section import write_with_playback
 
     assert "check_figures(" in inspect.getsource(write_with_playback)
     for name, ref in studies().items():

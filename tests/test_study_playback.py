@@ -15,15 +15,15 @@ from hypothesis import strategies as st
 from exo_opt import playback as pb
 from exo_opt.errors import ExoOptError
 from exo_opt.report_writer import write_report
-from exo_opt.studies.playback import PLAYBACK_FILE, with_playback
+from exo_opt.studies.playback_section import PLAYBACK_FILE, with_playback
 from test_playback import animation
 
 
 @pytest.fixture(scope="module")
 def glowinski_page():
-    from exo_opt.devices.glowinski9 import playback
+    from exo_opt.devices.glowinski9 import scene
 
-    return playback.page()
+    return scene.page()
 
 
 def bar_lengths(tracks: dict, name: str) -> np.ndarray:
@@ -53,10 +53,10 @@ def test_glowinski_page_plays_the_three_variants_in_turn_with_holds(glowinski_pa
 
 def test_bones_page_cylinders_have_the_lengths_of_eq_4_5_and_4_11():
     from exo_opt.devices.bones import kinematics as kin
-    from exo_opt.devices.bones import model, playback
+    from exo_opt.devices.bones import model, scene
     from exo_opt.pipeline import motion_trajectory
 
-    page = playback.page()
+    page = scene.page()
     _, tracks = animation(page)
     d = model.design()
     traj = motion_trajectory(d, d.motion("drop"))
@@ -79,10 +79,10 @@ def test_lan_page_links_stay_rigid_and_the_arm_plant_is_arm_dynamics():
 
     from exo_opt.devices.lan import arm_dynamics as ad
     from exo_opt.devices.lan import mechanism as lan
-    from exo_opt.devices.lan import playback
+    from exo_opt.devices.lan import scene
 
     plant = MultibodyPlant(0.0)
-    Parser(plant).AddModelsFromString(playback.arm_sdf_text(), "sdf")
+    Parser(plant).AddModelsFromString(scene.arm_sdf_text(), "sdf")
     plant.WeldFrames(plant.world_frame(), plant.GetFrameByName("base"))  # frame 1 = the world, as arm_plant
     plant.Finalize()
     ctx = plant.CreateDefaultContext()
@@ -91,11 +91,11 @@ def test_lan_page_links_stay_rigid_and_the_arm_plant_is_arm_dynamics():
         plant.SetPositions(ctx, [tp, ty])
         np.testing.assert_allclose(plant.CalcMassMatrix(ctx), ad.mass_matrix(reference, tp, ty), atol=1e-14)
 
-    _, tracks = animation(playback.page())
-    m, R = lan.table2_design().five_r, playback.LINKAGE_RADIUS_M
+    _, tracks = animation(scene.page())
+    m, R = lan.table2_design().five_r, scene.LINKAGE_RADIUS_M
     for link, arc in (("link1", np.pi / 2), ("link2", m.alpha24), ("link4", m.alpha45), ("link3", m.alpha35)):
         np.testing.assert_allclose(bar_lengths(tracks, link), 2 * R * np.sin(arc / 2), atol=1e-9)
-    t, q = playback.rom_loop()
+    t, q = scene.rom_loop()
     assert np.all(lan.in_rom(q[:, 0], q[:, 1]))  # the sweep stays inside the ROM it outlines
     P, Y = np.radians(lan.ROM_THETA_P_DEG), np.radians(lan.ROM_THETA_Y_DEG)
     assert np.isclose(q[:, 0].min(), P[0]) and np.isclose(q[:, 0].max(), P[1])
@@ -104,10 +104,10 @@ def test_lan_page_links_stay_rigid_and_the_arm_plant_is_arm_dynamics():
 
 def test_ntu_page_draws_each_exercise_springs_at_its_attachments():
     from exo_opt.anthropometry import SUBJECTS
-    from exo_opt.devices.ntu4 import model, playback
+    from exo_opt.devices.ntu4 import model, scene
     from exo_opt.devices.ntu4.spring_catalog import design_for
 
-    page = playback.page()
+    page = scene.page()
     options, tracks = animation(page)
     springs, _ = design_for(SUBJECTS["male"], 1.0)
     plant = model.load()

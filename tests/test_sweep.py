@@ -11,7 +11,7 @@ from exo_opt.dynamics import gravity_torques, inverse_dynamics
 from exo_opt.errors import ExoOptError
 from exo_opt.pipeline import motion_trajectory
 from exo_opt.scaling import set_person, set_subject
-from exo_opt.sweep import parse_values, population_sweep
+from exo_opt.sweeps.population import parse_values, population_sweep
 
 DESIGN = g9.design()
 

@@ -2,7 +2,7 @@
 
 import tomllib
 
-from exo_opt.studies import sweeps
+from exo_opt.studies import sweeps_study as sweeps
 
 
 def test_sizing_configs_use_the_packaged_catalog_and_the_study_names_it():

@@ -196,7 +196,7 @@ def list_tasks(args) -> int:
 def population(args) -> int:
     """The documented population form: peak torques over body mass x height, as a table or JSON."""
     from ..report_writer import text_table
-    from ..sweep import parse_values, population_sweep
+    from ..sweeps.population import parse_values, population_sweep
     from .common import design_argument, motion_argument, print_json
 
     unused = [f for f, v in (("--out", args.out), ("--resume", args.resume)) if v]

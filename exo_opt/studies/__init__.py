@@ -16,7 +16,7 @@ from __future__ import annotations
 from pathlib import Path
 
 
-CROSS_DEVICE: dict[str, str] = {"sweeps": "exo_opt.studies.sweeps:run"}
+CROSS_DEVICE: dict[str, str] = {"sweeps": "exo_opt.studies.sweeps_study:run"}
 
 
 def studies() -> dict[str, str]:

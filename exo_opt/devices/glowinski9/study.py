@@ -297,7 +297,7 @@ class GlowinskiStudy:
     comparisons: tuple[Comparison, ...]
     summaries: dict[str, str]
     timing: dict  # case label -> TorqueSeries (variant 1, with the exoskeleton) and the limits used
-    population: dict  # exo_opt.sweep.population_sweep output + the grid
+    population: dict  # exo_opt.sweeps.population.population_sweep output + the grid
     sizing: SizingStudy
     springs: dict | None = None  # the "Parallel springs" section (springs_study.compute)
 
@@ -371,8 +371,8 @@ def run(report_dir: Path) -> Path:
 
 def write(study, report_dir: Path) -> Path:
     """The report folder from a computed study (exo_opt.studies: run = write(compute()))."""
-    from ...studies.playback import write_with_playback
-    from . import playback
+    from ...studies.playback_section import write_with_playback
+    from . import scene
 
     from . import springs_study
 
@@ -380,7 +380,7 @@ def write(study, report_dir: Path) -> Path:
     springs_md, springs_results, springs_figs = springs_study.write(study.springs or springs_study.compute())
     results = {**results_json(study, sizing_results), "parallel_springs": springs_results}
     return write_with_playback(report_dir, readme(study, sizing_md + "\n\n" + springs_md), results,
-                               {**figures(study), **sizing_figs, **springs_figs}, playback)
+                               {**figures(study), **sizing_figs, **springs_figs}, scene)
 
 
 def _without_wall_times(obj):
@@ -444,7 +444,7 @@ POPULATION_JOINTS = ("z4_shoulder_flexion", "z5_elbow_flexion")
 
 def population() -> dict:
     """Variant-1 peaks over a population: Table 4 scaled by body mass and height (Winter's fractions)."""
-    from ...sweep import population_sweep
+    from ...sweeps.population import population_sweep
 
     masses, heights = POPULATION_MASSES_KG, POPULATION_HEIGHTS_M
     out = population_sweep(dev.design(), masses, heights, "variant1", True, 201, backend="serial")

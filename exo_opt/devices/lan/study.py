@@ -450,10 +450,10 @@ def write(study: LanStudy, report_dir: Path) -> Path:
     study = replace(study, comparisons={**study.comparisons, "dynamics": tuple(seed_comparisons(dyn_results))})
     results = {**results_json(study), "dynamics": dyn_results}
     md = readme(study).replace("\n## Verdicts\n", "\n" + dyn_md.rstrip() + "\n\n## Verdicts\n", 1)
-    from ...studies.playback import write_with_playback
-    from . import playback
+    from ...studies.playback_section import write_with_playback
+    from . import scene
 
-    return write_with_playback(report_dir, md, results, {**figures(study), **dyn_figures}, playback)
+    return write_with_playback(report_dir, md, results, {**figures(study), **dyn_figures}, scene)
 
 
 # ------------------------------------------------------------------------------ figures

@@ -464,10 +464,10 @@ def run(report_dir: Path) -> Path:
 
 def write(study, report_dir: Path) -> Path:
     """The report folder from a computed study (exo_opt.studies: run = write(compute()))."""
-    from ...studies.playback import write_with_playback
-    from . import playback
+    from ...studies.playback_section import write_with_playback
+    from . import scene
 
-    return write_with_playback(report_dir, readme(study), results_json(study), figures(study), playback)
+    return write_with_playback(report_dir, readme(study), results_json(study), figures(study), scene)
 
 
 # --------------------------------------------------------------------------- README

@@ -1,4 +1,4 @@
-"""The bones study's 3-D playback: the Sect. 5.6 drop with the Diamond Structure's rods and cylinders.
+"""The bones study's 3-D playback scene: the Sect. 5.6 drop with the Diamond Structure's rods and cylinders.
 
 The two rods run from TEC / BEC on the upper arm through the grounded yokes YT / YB to TTV / BTV,
 and the four Diamond cylinders from TTV / BTV to their grounded bases (eqs. (4.3)-(4.5)): no body

@@ -1,4 +1,4 @@
-"""The ntu study's 3-D playback: the four exercises on the exoskeleton with its springs K1-K3 drawn.
+"""The ntu4 study's 3-D playback scene: the four exercises on the exoskeleton with its springs K1-K3 drawn.
 
 The springs are those `exo-opt springs ntu4 --subject male --payload 1` selects for the model's
 subject and dumbbell (the design of the packaged SDF); each exercise uses its own attachment

@@ -1,4 +1,4 @@
-"""The glowinski study's 3-D playback: variants 1-3 of Sect. 3 (Fig. 9-11) on the arm with the exoskeleton."""
+"""The glowinski9 study's 3-D playback scene: variants 1-3 of Sect. 3 (Fig. 9-11) on the arm with the exoskeleton."""
 
 from __future__ import annotations
 

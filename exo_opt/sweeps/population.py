@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import ExoOptError
+from ..errors import ExoOptError
 
 BACKENDS = ("serial", "process", "dask")
 
@@ -54,7 +54,7 @@ def parse_values(text: str, what: str) -> list[float]:
 def population_config(design, body_masses_kg, heights_m, motion: str, exo: bool = True, samples: int = 201,
                       motion_file=None) -> str:
     """The sweep config (TOML text) of a population sweep."""
-    from .files import dumps_toml, resolve_path
+    from ..files import dumps_toml, resolve_path
 
     fixed = {"samples": int(samples), "no_exo": not exo}
     fixed.update({"motion_file": str(resolve_path(motion_file, "--motion-file"))} if motion_file else {"motion": motion})
@@ -68,9 +68,9 @@ def population_sweep(design, body_masses_kg, heights_m, motion: str, exo: bool =
                      backend: str = "process", workers: int | None = None, scheduler: str | None = None,
                      motion_file=None, progress: bool = False) -> dict:
     """Peak torques over the grid body mass x height; cases in grid order and the wall time (s)."""
-    from .scaling import check_subject
-    from .sweeps import make_plan, parse_config, run_sweep
-    from .sweeps.tasks import ENGINE_TASKS
+    from ..scaling import check_subject
+    from . import make_plan, parse_config, run_sweep
+    from .tasks import ENGINE_TASKS
 
     if backend not in BACKENDS:
         raise ExoOptError(f"unknown backend {backend!r}; backends: {', '.join(BACKENDS)}")

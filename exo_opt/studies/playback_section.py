@@ -29,16 +29,17 @@ def with_playback(readme: str, page: str, what: str) -> str:
     return f"{readme.rstrip()}\n\n{section}"
 
 
-def write_with_playback(report_dir, readme: str, results: dict, figures: dict, playback):
+def write_with_playback(report_dir, readme: str, results: dict, figures: dict, scene):
     """Write a study's report folder with its 3-D playback page beside the figures, linked from the README.
 
-    playback: the device's playback module (`page()` -> the HTML, `ABOUT` -> what it shows). The figures
+    scene: the device's scene module (exo_opt/devices/NAME/scene.py: `page()` -> the HTML, `ABOUT` -> what it
+    shows). The figures
     pass exo_opt.plots.check_figures (a labelled y axis with its unit on every panel) before anything is
     written; the folder is swapped in atomically (exo_opt.report_writer.write_report).
     """
     from ..plots import check_figures
     from ..report_writer import write_report
 
-    page = playback.page()
-    return write_report(report_dir, with_playback(readme, page, playback.ABOUT), results, check_figures(figures),
+    page = scene.page()
+    return write_report(report_dir, with_playback(readme, page, scene.ABOUT), results, check_figures(figures),
                         files={PLAYBACK_FILE: page})
