@@ -13,6 +13,7 @@ from __future__ import annotations
 import math
 import os
 import re
+from contextlib import contextmanager
 from dataclasses import dataclass
 from io import BytesIO
 from pathlib import Path
@@ -38,19 +39,25 @@ def figure_bytes(fig, path, dpi: int = 110) -> bytes:
     """The figure as the bytes of `path`'s format (from its suffix); the figure is closed."""
     import matplotlib.pyplot as plt
 
-    buffer = BytesIO()
     try:
-        fig.savefig(buffer, format=Path(path).suffix.lower().lstrip("."), dpi=dpi, bbox_inches="tight")
+        return rendered_figure(fig, path, dpi)
     finally:
         plt.close(fig)
+
+
+def rendered_figure(fig, path, dpi: int = 110) -> bytes:
+    """The figure as the bytes of `path`'s format, cropped to what it draws; the figure stays open."""
+    buffer = BytesIO()
+    fig.savefig(buffer, format=Path(path).suffix.lower().lstrip("."), dpi=dpi, bbox_inches="tight")
     return buffer.getvalue()
 
 
 def save_figure(fig, path, dpi: int = 110) -> Path:
-    """Write the figure to `path` (format from its suffix) atomically and close it."""
+    """Write the figure to `path` (format from its suffix) atomically and close it, laid out as the reports'
+    figures are (tidy_figure: fewer ticks where tick labels overlap, legends off the data)."""
     from .files import write_bytes_atomic
 
-    return write_bytes_atomic(Path(path), figure_bytes(fig, path, dpi))
+    return write_bytes_atomic(Path(path), figure_bytes(tidy_figure(fig), path, dpi))
 
 
 def draw_limit(ax, values: np.ndarray, limit: float, label: str, unit: str) -> None:
@@ -425,13 +432,15 @@ def _data_boxes(ax, renderer) -> list:
     return boxes
 
 
-def legend_overlaps(fig) -> list[str]:
+def legend_overlaps(fig, drawn: bool = False) -> list[str]:
     """Legends (of axes or of the figure) whose box covers a data point of a 2-D axes in the figure.
 
     Data: the points of the lines (not horizontal / vertical reference lines), scatter points and bars, each
     a 3-pixel box; a legend of an axes is tested against its own axes' data, a figure legend against all.
+    drawn: the figure was just drawn (saved) as it is now, so it is not drawn again.
     """
-    fig.canvas.draw()
+    if not drawn:
+        fig.canvas.draw()
     renderer = fig.canvas.get_renderer()
     out = []
     axes = [ax for ax in fig.axes if ax.get_visible() and ax.name != "3d"]
@@ -451,9 +460,11 @@ def legend_overlaps(fig) -> list[str]:
     return out
 
 
-def drawn_text_boxes(fig) -> dict:
-    """id(Text) -> its display box as drawn (3-D axes place tick labels only while drawing, so a box asked for
-    afterwards is wrong): one draw with Text.draw wrapped."""
+@contextmanager
+def recording_text_boxes():
+    """Inside the block, every visible text drawn records its display box: yields the dict id(Text) -> box
+    (3-D axes place tick labels only while drawing, so a box asked for afterwards is wrong). Wrap a save in it
+    to check the figure on the save's own drawing (figure_problems(fig, boxes))."""
     from matplotlib.text import Text
 
     boxes = {}
@@ -466,15 +477,22 @@ def drawn_text_boxes(fig) -> dict:
 
     Text.draw = draw
     try:
-        fig.canvas.draw()
+        yield boxes
     finally:
         Text.draw = original
+
+
+def drawn_text_boxes(fig) -> dict:
+    """id(Text) -> its display box as drawn: one draw inside recording_text_boxes."""
+    with recording_text_boxes() as boxes:
+        fig.canvas.draw()
     return boxes
 
 
-def tick_overlaps(fig) -> list[str]:
-    """Panels whose drawn tick labels on one axis overlap one another (2-D and 3-D axes)."""
-    drawn = drawn_text_boxes(fig)
+def tick_overlaps(fig, drawn: dict | None = None) -> list[str]:
+    """Panels whose drawn tick labels on one axis overlap one another (2-D and 3-D axes); drawn: the text boxes
+    of a drawing just made (recording_text_boxes), else the figure is drawn once here."""
+    drawn = drawn_text_boxes(fig) if drawn is None else drawn
     out = []
     for i, ax in enumerate(fig.axes):
         if not ax.get_visible() or (not ax.axison and ax.name != "3d"):
@@ -499,11 +517,15 @@ def raw_column_labels(fig) -> list[str]:
     return out
 
 
-def figure_problems(fig) -> list[str]:
+def figure_problems(fig, drawn: dict | None = None) -> list[str]:
     """What the figure check (tests/test_figure_checks.py) refuses in one figure: panels without a y label, raw
-    column names as labels, legends over data, overlapping tick labels, a curve hidden under an identical one."""
+    column names as labels, legends over data, overlapping tick labels, a curve hidden under an identical one.
+
+    drawn: the text boxes recorded (recording_text_boxes) while the figure was just drawn or saved at its
+    current dpi; the check then measures that drawing and draws nothing (tests/conftest.py checks every saved
+    figure so). Without it the figure is drawn twice here."""
     return ([f"no y label: {p}" for p in unlabelled_panels(fig)] + [f"raw column label {x!r}" for x in raw_column_labels(fig)]
-            + legend_overlaps(fig) + tick_overlaps(fig) + hidden_curves(fig))
+            + legend_overlaps(fig, drawn is not None) + tick_overlaps(fig, drawn) + hidden_curves(fig))
 
 
 def _hidden_pairs(fig):

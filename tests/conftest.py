@@ -1,4 +1,4 @@
-"""Shared fixtures: Agg backend, an in-process CLI runner."""
+"""Shared fixtures: Agg backend, an in-process CLI runner, the figure check on every figure a test saves."""
 
 import os
 
@@ -11,6 +11,51 @@ matplotlib.use("Agg")
 import pytest
 
 from exo_opt.cli import main
+
+
+def pytest_configure(config):
+    config.addinivalue_line("markers", "own_figures: the test saves figures it drew itself (fixtures of the test, not "
+                                       "the project's figures): the figure check on save is off")
+
+
+@pytest.fixture(autouse=True)
+def figure_check_on_save(request, monkeypatch):
+    """Issue 25: every figure a test saves through the project's savers (exo_opt.report_writer.save_png: the
+    reports; exo_opt.plots.rendered_figure: --plot files, sweep summaries) passes the project's figure check
+    (exo_opt.plots.figure_problems), measured on the drawing the save made, so a check costs no drawing of its
+    own. The figure's dpi is the save's while it is saved and checked (the save sets it anyway: same bytes).
+    Figures saved in other processes (sweep or study workers, subprocess runs) are not seen here."""
+    if request.node.get_closest_marker("own_figures"):
+        yield
+        return
+    from pathlib import Path
+
+    from exo_opt import plots, report_writer
+
+    problems = []
+
+    def checked(save):
+        def save_and_check(fig, path, dpi=110, **kwargs):
+            original = getattr(fig, "dpi", None)
+            if original is not None:
+                fig.dpi = dpi
+            try:
+                with plots.recording_text_boxes() as boxes:
+                    out = save(fig, path, dpi, **kwargs)
+                found = plots.figure_problems(fig, boxes) if original is not None else []
+            finally:
+                if original is not None:
+                    fig.dpi = original
+            if found:
+                problems.append(f"{Path(path).name}: {'; '.join(found)}")
+            return out
+
+        return save_and_check
+
+    monkeypatch.setattr(report_writer, "save_png", checked(report_writer.save_png))
+    monkeypatch.setattr(plots, "rendered_figure", checked(plots.rendered_figure))
+    yield
+    assert not problems, "saved figures fail the figure check: " + " | ".join(problems)
 
 
 @pytest.fixture
