@@ -28,34 +28,38 @@ def figure_check_on_save(request, monkeypatch):
     if request.node.get_closest_marker("own_figures"):
         yield
         return
-    from pathlib import Path
-
     from exo_opt import plots, report_writer
 
     problems = []
-
-    def checked(save):
-        def save_and_check(fig, path, dpi=110, **kwargs):
-            original = getattr(fig, "dpi", None)
-            if original is not None:
-                fig.dpi = dpi
-            try:
-                with plots.recording_text_boxes() as boxes:
-                    out = save(fig, path, dpi, **kwargs)
-                found = plots.figure_problems(fig, boxes) if original is not None else []
-            finally:
-                if original is not None:
-                    fig.dpi = original
-            if found:
-                problems.append(f"{Path(path).name}: {'; '.join(found)}")
-            return out
-
-        return save_and_check
-
-    monkeypatch.setattr(report_writer, "save_png", checked(report_writer.save_png))
-    monkeypatch.setattr(plots, "rendered_figure", checked(plots.rendered_figure))
+    monkeypatch.setattr(report_writer, "save_png", checked_saver(report_writer.save_png, problems))
+    monkeypatch.setattr(plots, "rendered_figure", checked_saver(plots.rendered_figure, problems))
     yield
     assert not problems, "saved figures fail the figure check: " + " | ".join(problems)
+
+
+def checked_saver(save, problems: list):
+    """`save(fig, path, dpi)` that also runs the figure check on the drawing it made, appending what fails (the
+    file name and the problems) to `problems`; the figure's dpi is the save's meanwhile."""
+    from pathlib import Path
+
+    from exo_opt import plots
+
+    def save_and_check(fig, path, dpi=110, **kwargs):
+        original = getattr(fig, "dpi", None)  # not a Figure (a test's stand-in): saved, not checked
+        if original is not None:
+            fig.dpi = dpi
+        try:
+            with plots.recording_text_boxes() as boxes:
+                out = save(fig, path, dpi, **kwargs)
+            found = plots.figure_problems(fig, boxes) if original is not None else []
+        finally:
+            if original is not None:
+                fig.dpi = original
+        if found:
+            problems.append(f"{Path(path).name}: {'; '.join(found)}")
+        return out
+
+    return save_and_check
 
 
 @pytest.fixture

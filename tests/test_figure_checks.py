@@ -179,3 +179,41 @@ def test_quick_studies_figures_pass_the_full_check(study, tmp_path, monkeypatch)
     monkeypatch.setenv("EXO_OPT_CHECK_FIGURES", "1")
     assert main(["study", study, "--out", str(tmp_path), "--jobs", "1"]) == 0
     assert list((tmp_path / study).glob("*.png"))
+
+
+@pytest.mark.own_figures
+@pytest.mark.parametrize("kind", ["2d", "3d"])
+def test_the_check_on_save_finds_what_the_full_check_finds_and_keeps_the_bytes(tmp_path, kind):
+    # tests/conftest.py checks every figure a test saves on the save's own drawing (no drawing of its own): it
+    # finds the same problems as figure_problems drawing the figure itself, and the file is byte for byte the
+    # one the save writes unchecked (the dpi it sets while saving is the save's own)
+    import matplotlib.pyplot as plt
+    from conftest import checked_saver
+
+    from exo_opt import plots, report_writer
+
+    def figure():
+        fig = plt.figure(figsize=(3.0, 2.2), dpi=72)
+        ax = fig.add_subplot(projection="3d" if kind == "3d" else None)
+        x = np.linspace(0.0, 1.0, 50)
+        ax.plot(x, x * x, *([x] if kind == "3d" else []), label="a legend over the data")
+        ax.legend(loc="upper left")
+        ax.set_xticks(x[::3], [f"{v:.5f}" for v in x[::3]])  # crowded tick labels; no y label
+        return fig
+
+    reference = figure()
+    reference.dpi = 110  # the full check at the save's dpi (data points are 3-pixel boxes)
+    expected = plots.figure_problems(reference)
+    assert any("tick labels overlap" in p for p in expected) and any("no y label" in p for p in expected)
+    for save, name in ((report_writer.save_png, "a.png"), (plots.rendered_figure, "b.png")):
+        problems, target, plain = [], tmp_path / f"checked-{name}", tmp_path / f"plain-{name}"
+
+        def write(fn, fig, path):
+            out = fn(fig, path, 110)
+            if isinstance(out, bytes):
+                path.write_bytes(out)
+
+        write(checked_saver(save, problems), figure(), target)
+        write(save, figure(), plain)
+        assert problems == [f"{target.name}: {'; '.join(expected)}"]
+        assert target.read_bytes() == plain.read_bytes()
