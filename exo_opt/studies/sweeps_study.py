@@ -245,7 +245,7 @@ summary.md, summary.png in `sweeps/<name>/`).
 - ntu4 arms of percentile people: r_SE = 0.186 H, r_EH = (0.146 + 0.506 x 0.108) H (elbow to the middle of the
   palm), CoMs at Winter's 0.436 / 0.430 fractions; the thesis's own subjects keep its Table 2 / Table 11 values.
 - Sizing uses 201 samples per motion (the `exo-opt size` default is 401) and 26 subjects to keep `study all`
-  short: each subject's selection runs over the whole packaged catalog (exo_opt/studies/sweeps_study.py).
+  short: each subject's selection runs over the whole packaged catalog (exo_opt/studies/sweeps.py).
 """
     from ..plots import check_figures
 
