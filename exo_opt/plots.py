@@ -129,7 +129,8 @@ def torques_figure(ts, kinds: Sequence[str], lower, upper, velocity_limits, torq
 
 
 def sizing_figure(points: Sequence, title: str = ""):
-    """Per joint (points: exo_opt.actuators.operating_points.sizing_operating_points): the motions' (speed, torque) operating points against the drive's peak and continuous
+    """Per joint (points from exo_opt.actuators.operating_points.sizing_operating_points):
+    the motions' (speed, torque) operating points against the drive's peak and continuous
     torque, its speed limit and its speed–torque line; the worst-motion RMS torque as a marker."""
     import matplotlib.pyplot as plt
 

@@ -24,7 +24,7 @@ from dataclasses import replace
 
 import numpy as np
 
-from ..design import SessionSpec, SessionStep  # noqa: F401 (declared with the design file's [[sessions]]; SessionStep re-exported)
+from ..design import SessionSpec, SessionStep  # noqa: F401 (declared with [[sessions]]; SessionStep re-exported)
 from ..errors import ExoOptError
 
 
