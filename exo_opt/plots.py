@@ -13,6 +13,7 @@ from __future__ import annotations
 import math
 import os
 import re
+from contextlib import contextmanager
 from dataclasses import dataclass
 from io import BytesIO
 from pathlib import Path
@@ -38,19 +39,25 @@ def figure_bytes(fig, path, dpi: int = 110) -> bytes:
     """The figure as the bytes of `path`'s format (from its suffix); the figure is closed."""
     import matplotlib.pyplot as plt
 
-    buffer = BytesIO()
     try:
-        fig.savefig(buffer, format=Path(path).suffix.lower().lstrip("."), dpi=dpi, bbox_inches="tight")
+        return rendered_figure(fig, path, dpi)
     finally:
         plt.close(fig)
+
+
+def rendered_figure(fig, path, dpi: int = 110) -> bytes:
+    """The figure as the bytes of `path`'s format, cropped to what it draws; the figure stays open."""
+    buffer = BytesIO()
+    fig.savefig(buffer, format=Path(path).suffix.lower().lstrip("."), dpi=dpi, bbox_inches="tight")
     return buffer.getvalue()
 
 
 def save_figure(fig, path, dpi: int = 110) -> Path:
-    """Write the figure to `path` (format from its suffix) atomically and close it."""
+    """Write the figure to `path` (format from its suffix) atomically and close it, laid out as the reports'
+    figures are (tidy_figure: fewer ticks where tick labels overlap, legends off the data)."""
     from .files import write_bytes_atomic
 
-    return write_bytes_atomic(Path(path), figure_bytes(fig, path, dpi))
+    return write_bytes_atomic(Path(path), figure_bytes(tidy_figure(fig), path, dpi))
 
 
 def draw_limit(ax, values: np.ndarray, limit: float, label: str, unit: str) -> None:
@@ -121,66 +128,9 @@ def torques_figure(ts, kinds: Sequence[str], lower, upper, velocity_limits, torq
 # ------------------------------------------------------------------------------ drives against requirements
 
 
-@dataclass(frozen=True)
-class DriveOperatingPoints:
-    """One joint's chosen drive and what the motions ask of it, at the joint (output) side (SI).
-
-    torque: |τ + J N² q̈| per sample (N·m), the drive's own reflected inertia included as sizing
-    checks it; speed: |q̇| per sample (rad/s); motion: the motion name of each sample.
-    line: (no-load output speed rad/s, torque intercept N·m) of the speed–torque line, None if unknown.
-    """
-
-    joint: str
-    axis: str
-    drive: str
-    torque: np.ndarray
-    speed: np.ndarray
-    motion: tuple[str, ...]
-    peak_available_Nm: float
-    continuous_available_Nm: float
-    rms_required_Nm: float
-    speed_available_rad_s: float
-    line: tuple[float, float] | None
-    binding: str
-    margin: float
-
-
-def sizing_operating_points(design, result, motions, drive_sets=None, samples: int = 401, bases=None,
-                            catalog_path=None, paper_kits: bool = False,
-                            allow_unverified: bool = False) -> list[DriveOperatingPoints]:
-    """Per joint of a SizingResult: the chosen drive's ratings and the motions' operating points.
-
-    motions: the MotionSpecs the result was sized for; drive_sets: the DriveSets it was sized on
-    (exo_opt.actuators.sizing.prepare_drives; default: prepared again from catalog_path, paper_kits,
-    allow_unverified and the result's options); bases: the torque bases it was sized for (e.g. timed
-    motions; default rebuilt from `motions`). The requirements are taken with the chosen drives' masses
-    in place, so the chosen drive's speed–torque line is the one its checks used.
-    """
-    from .actuators.sizing import build_bases, joint_requirement_for, prepare_drives
-
-    if drive_sets is None:
-        drive_sets = prepare_drives(design, catalog_path, allow_unverified, paper_kits, result.options)
-    dsets = drive_sets.sets
-    bases = build_bases(design, list(motions), samples) if bases is None else list(bases)
-    out = []
-    for site in result.sites:
-        c = result.selections[site.label].best
-        drives = dsets[site.label]
-        ids = drives.ids
-        i = c.index if 0 <= c.index < len(ids) and ids[c.index] == c.drive_id else ids.index(c.drive_id)
-        req = joint_requirement_for(bases, site.label, result.masses_kg)
-        w0, ts = float(drives.no_load_speed_out[i]), float(drives.stall_torque_out[i])
-        line = (w0, ts) if math.isfinite(w0) and math.isfinite(ts) and w0 > 0 and ts > 0 else None
-        names = tuple(n for b in bases for n in [b.motion] * len(b.traj.t))
-        out.append(DriveOperatingPoints(site.joint, site.label, c.drive_id,
-                                        np.abs(req.tau + c.reflected_inertia_kg_m2 * req.qdd), np.asarray(req.speed),
-                                        names, c.peak_available_Nm, c.continuous_available_Nm, c.rms_required_Nm,
-                                        c.speed_available_rad_s, line, c.binding, c.margin))
-    return out
-
-
-def sizing_figure(points: Sequence[DriveOperatingPoints], title: str = ""):
-    """Per joint: the motions' (speed, torque) operating points against the drive's peak and continuous
+def sizing_figure(points: Sequence, title: str = ""):
+    """Per joint (points from exo_opt.actuators.operating_points.sizing_operating_points):
+    the motions' (speed, torque) operating points against the drive's peak and continuous
     torque, its speed limit and its speed–torque line; the worst-motion RMS torque as a marker."""
     import matplotlib.pyplot as plt
 
@@ -483,13 +433,15 @@ def _data_boxes(ax, renderer) -> list:
     return boxes
 
 
-def legend_overlaps(fig) -> list[str]:
+def legend_overlaps(fig, drawn: bool = False) -> list[str]:
     """Legends (of axes or of the figure) whose box covers a data point of a 2-D axes in the figure.
 
     Data: the points of the lines (not horizontal / vertical reference lines), scatter points and bars, each
     a 3-pixel box; a legend of an axes is tested against its own axes' data, a figure legend against all.
+    drawn: the figure was just drawn (saved) as it is now, so it is not drawn again.
     """
-    fig.canvas.draw()
+    if not drawn:
+        fig.canvas.draw()
     renderer = fig.canvas.get_renderer()
     out = []
     axes = [ax for ax in fig.axes if ax.get_visible() and ax.name != "3d"]
@@ -509,9 +461,11 @@ def legend_overlaps(fig) -> list[str]:
     return out
 
 
-def drawn_text_boxes(fig) -> dict:
-    """id(Text) -> its display box as drawn (3-D axes place tick labels only while drawing, so a box asked for
-    afterwards is wrong): one draw with Text.draw wrapped."""
+@contextmanager
+def recording_text_boxes():
+    """Inside the block, every visible text drawn records its display box: yields the dict id(Text) -> box
+    (3-D axes place tick labels only while drawing, so a box asked for afterwards is wrong). Wrap a save in it
+    to check the figure on the save's own drawing (figure_problems(fig, boxes))."""
     from matplotlib.text import Text
 
     boxes = {}
@@ -524,15 +478,22 @@ def drawn_text_boxes(fig) -> dict:
 
     Text.draw = draw
     try:
-        fig.canvas.draw()
+        yield boxes
     finally:
         Text.draw = original
+
+
+def drawn_text_boxes(fig) -> dict:
+    """id(Text) -> its display box as drawn: one draw inside recording_text_boxes."""
+    with recording_text_boxes() as boxes:
+        fig.canvas.draw()
     return boxes
 
 
-def tick_overlaps(fig) -> list[str]:
-    """Panels whose drawn tick labels on one axis overlap one another (2-D and 3-D axes)."""
-    drawn = drawn_text_boxes(fig)
+def tick_overlaps(fig, drawn: dict | None = None) -> list[str]:
+    """Panels whose drawn tick labels on one axis overlap one another (2-D and 3-D axes); drawn: the text boxes
+    of a drawing just made (recording_text_boxes), else the figure is drawn once here."""
+    drawn = drawn_text_boxes(fig) if drawn is None else drawn
     out = []
     for i, ax in enumerate(fig.axes):
         if not ax.get_visible() or (not ax.axison and ax.name != "3d"):
@@ -557,11 +518,15 @@ def raw_column_labels(fig) -> list[str]:
     return out
 
 
-def figure_problems(fig) -> list[str]:
+def figure_problems(fig, drawn: dict | None = None) -> list[str]:
     """What the figure check (tests/test_figure_checks.py) refuses in one figure: panels without a y label, raw
-    column names as labels, legends over data, overlapping tick labels, a curve hidden under an identical one."""
+    column names as labels, legends over data, overlapping tick labels, a curve hidden under an identical one.
+
+    drawn: the text boxes recorded (recording_text_boxes) while the figure was just drawn or saved at its
+    current dpi; the check then measures that drawing and draws nothing (tests/conftest.py checks every saved
+    figure so). Without it the figure is drawn twice here."""
     return ([f"no y label: {p}" for p in unlabelled_panels(fig)] + [f"raw column label {x!r}" for x in raw_column_labels(fig)]
-            + legend_overlaps(fig) + tick_overlaps(fig) + hidden_curves(fig))
+            + legend_overlaps(fig, drawn is not None) + tick_overlaps(fig, drawn) + hidden_curves(fig))
 
 
 def _hidden_pairs(fig):

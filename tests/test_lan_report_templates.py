@@ -19,7 +19,7 @@ import pytest
 
 from exo_opt.devices.lan import DEVICE, dynamics_study, playback, study
 from exo_opt.studies.compare import comparison_json
-from exo_opt.studies.playback import PLAYBACK_FILE, with_playback
+from exo_opt.studies.playback_section import PLAYBACK_FILE, with_playback
 from exo_opt.templating import render
 
 REPORT = Path(__file__).resolve().parents[1] / "reports" / "lan"

@@ -1,4 +1,4 @@
-"""Study `ntu`: report files, verdict sections, the abrupt-stop profile and the inertia ratios."""
+"""Study `ntu4`: report files, verdict sections, the abrupt-stop profile and the inertia ratios."""
 
 import dataclasses
 import json
@@ -27,7 +27,7 @@ def computed():
 
 @pytest.fixture(scope="module")
 def report(computed, tmp_path_factory):
-    return ntu.write(computed, tmp_path_factory.mktemp("reports") / "ntu")  # as run()
+    return ntu.write(computed, tmp_path_factory.mktemp("reports") / "ntu4")  # as run()
 
 
 def test_report_files_and_sections(report):

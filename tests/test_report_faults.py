@@ -8,12 +8,12 @@ import sys
 import time
 
 
-from exo_opt.report import STAGING_PREFIX, clean_stale_staging, write_report
+from exo_opt.report_writer import STAGING_PREFIX, clean_stale_staging, write_report
 
 WRITER = r"""
 import sys, time
 from pathlib import Path
-from exo_opt.report import write_report
+from exo_opt.report_writer import write_report
 out, tag, n = Path(sys.argv[1]), sys.argv[2], int(sys.argv[3])
 for i in range(n):
     body = f"{tag}-{i}"
@@ -50,7 +50,7 @@ def test_kill_9_at_random_points_leaves_a_complete_report(tmp_path):
 
 
 def test_concurrent_writers_to_the_same_folder(tmp_path):
-    out = tmp_path / "r" / "glowinski"
+    out = tmp_path / "r" / "glowinski9"
     procs = [subprocess.Popen([sys.executable, "-c", WRITER, str(out), tag, "4"], stdout=subprocess.PIPE,
                               stderr=subprocess.PIPE, text=True) for tag in ("a", "b")]
     for p in procs:

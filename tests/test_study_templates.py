@@ -15,7 +15,7 @@ from exo_opt.devices.glowinski9 import timing_study as ts
 from exo_opt.templating import render
 
 STUDIES = ("exo_opt.devices.ntu4.study", "exo_opt.devices.bones.study", "exo_opt.devices.cramer.study",
-           "exo_opt.devices.glowinski9.timing_study", "exo_opt.studies.sweeps")
+           "exo_opt.devices.glowinski9.timing_study", "exo_opt.studies.sweeps_study")
 
 
 @pytest.mark.parametrize("module", STUDIES)

@@ -5,8 +5,8 @@ payload sweep) cannot belong to one device package (devices never depend on each
 listed in CROSS_DEVICE below and runs after the device studies.
 
 A study is a function `run(report_dir: Path) -> Path` that computes its results and writes
-README.md, results.json and figures into report_dir (e.g. reports/glowinski) through
-`exo_opt.report.write_report`. `exo-opt study all` runs them in worker processes and reports them in
+README.md, results.json and figures into report_dir (e.g. reports/glowinski9) through
+`exo_opt.report_writer.write_report`. `exo-opt study all` runs them in worker processes and reports them in
 registry order; a study module may split its run into compute/write and name independent PARTS for
 the runner (exo_opt/studies/runner.py).
 """
@@ -16,7 +16,7 @@ from __future__ import annotations
 from pathlib import Path
 
 
-CROSS_DEVICE: dict[str, str] = {"sweeps": "exo_opt.studies.sweeps:run"}
+CROSS_DEVICE: dict[str, str] = {"sweeps": "exo_opt.studies.sweeps_study:run"}
 
 
 def studies() -> dict[str, str]:
@@ -43,4 +43,4 @@ def main(name: str, argv: list[str] | None = None) -> None:
     import sys
 
     args = sys.argv[1:] if argv is None else argv
-    print(run_study(name, Path(args[0]) if args else Path("reports")))
+    print(run_study(current_name(name), Path(args[0]) if args else Path("reports")))

@@ -21,7 +21,7 @@ from .model import ROM_DEG, SERVOS, WRIST_ANGLES
 from . import kinematics as k
 from . import statics as st
 from ...numerics import finite_difference_jacobian
-from ...report import write_report
+from ...report_writer import write_report
 from ...studies import study_name
 from ...studies.compare import Comparison, Verdict, comparison_json, render_report
 

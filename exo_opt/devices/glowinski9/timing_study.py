@@ -32,7 +32,7 @@ from pathlib import Path
 import numpy as np
 
 from . import model as dev
-from ...report import write_report
+from ...report_writer import write_report
 from ...studies import study_name
 from ...studies.compare import Comparison, Verdict, check_value, comparison_json, render_report
 

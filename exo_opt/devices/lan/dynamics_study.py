@@ -32,7 +32,7 @@ from . import balancer as bl
 from . import chain_adapter as chain
 from . import mechanism as lan
 from . import reflected_mass as rm
-from ...report import fmt as cell
+from ...report_writer import fmt as cell
 from ...studies.compare import comparison_table
 from ...templating import render
 from . import sea

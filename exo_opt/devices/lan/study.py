@@ -19,7 +19,7 @@ import numpy as np
 from . import mechanism as lan
 from . import adaptive as ad
 from ...numerics import finite_difference_jacobian
-from ...report import fmt as cell
+from ...report_writer import fmt as cell
 from ...templating import render
 from ...studies.runner import part
 from ...studies.compare import (Comparison, Verdict, agreement_sentence, assumptions_markdown, check_value,
@@ -471,10 +471,10 @@ def write(study: LanStudy, report_dir: Path) -> Path:
     # the dynamics section's seed comparisons count in the report's verdict summary and results.json
     study = replace(study, comparisons={**study.comparisons, "dynamics": tuple(seed_comparisons(dyn_results))})
     results = {**results_json(study), "dynamics": dyn_results}
-    from ...studies.playback import write_with_playback
-    from . import playback
+    from ...studies.playback_section import write_with_playback
+    from . import scene
 
-    return write_with_playback(report_dir, readme(study, dyn_md), results, {**figures(study), **dyn_figures}, playback)
+    return write_with_playback(report_dir, readme(study, dyn_md), results, {**figures(study), **dyn_figures}, scene)
 
 
 # ------------------------------------------------------------------------------ figures

@@ -193,7 +193,7 @@ def write(study: SweepsStudy, report_dir: Path) -> Path:
     """The report folder from the computed sweeps: README.md (templates/sweeps_readme.md.j2), results.json, figures."""
     from ..anthropometry import PERCENTILE_SOURCE
     from ..plots import check_figures
-    from ..report import write_report
+    from ..report_writer import write_report
     from . import study_name
     from .compare import render_report
 
