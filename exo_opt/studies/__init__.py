@@ -26,8 +26,22 @@ def studies() -> dict[str, str]:
     return {**device_studies(), **CROSS_DEVICE}
 
 
+def current_name(name: str) -> str:
+    """The study's name now: a former name (exo_opt.device.Device.study_aliases, e.g. "glowinski") gives its new
+    one ("glowinski9") with a note on stderr; any other name is returned as given (the caller checks it)."""
+    from ..devices import study_aliases
+
+    new = study_aliases().get(name)
+    if new is None or name in studies():
+        return name
+    import sys
+
+    print(f"exo-opt study: {name!r} is now called {new!r} (its report folder too); running {new}", file=sys.stderr)
+    return new
+
+
 def study_name(module: str) -> str:
-    """The registry name of the study whose run is in `module` ("ntu" for exo_opt.devices.ntu4.study): a report
+    """The registry name of the study whose run is in `module` ("ntu4" for exo_opt.devices.ntu4.study): a report
     names its study and folder from the registry, never literally."""
     return next(n for n, ref in studies().items() if ref.partition(":")[0] == module)
 
