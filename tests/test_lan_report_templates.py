@@ -17,7 +17,7 @@ from types import SimpleNamespace
 import jinja2
 import pytest
 
-from exo_opt.devices.lan import DEVICE, dynamics_study, playback, study
+from exo_opt.devices.lan import DEVICE, dynamics_study, scene, study
 from exo_opt.studies.compare import comparison_json
 from exo_opt.studies.playback_section import PLAYBACK_FILE, with_playback
 from exo_opt.templating import render
@@ -54,7 +54,7 @@ def test_templates_rebuild_the_committed_readme_from_its_results():
     assert {k: comparison_json(v) for k, v in s.comparisons.items()} == results["comparisons"]
     md = study.readme(s, dynamics_study._markdown(results["dynamics"]))
     page = (REPORT / PLAYBACK_FILE).read_text(encoding="utf-8")
-    assert with_playback(md, page, playback.ABOUT) == readme
+    assert with_playback(md, page, scene.ABOUT) == readme
 
 
 @pytest.mark.skipif(not (REPORT / "results.json").exists(), reason="no committed lan report")

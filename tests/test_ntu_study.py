@@ -75,11 +75,11 @@ def test_readme_words_come_from_the_template_and_numbers_from_the_study(computed
     text = (report / "README.md").read_text()
     above = [k for k, v in computed.inertia.items() if v["peak_ratio_exo_over_fw"] > 1.0 + 1e-6]
     assert f"The exoskeleton needs more peak torque than the dumbbell in {len(above)} of {len(computed.inertia)} cases" in text
-    assert text.startswith("# ntu — ") and "    exo-opt study ntu\n" in text  # the registry's name
+    assert text.startswith("# ntu4 — ") and "    exo-opt study ntu4\n" in text  # the registry's name
     # the study's name is the registry's, not the template's: a renamed study renames its report
-    monkeypatch.setattr(ntu, "study_name", lambda module: "ntu4")
+    monkeypatch.setattr(ntu, "study_name", lambda module: "ntu5")
     renamed = ntu.readme(computed)
-    assert renamed.startswith("# ntu4 — ") and "    exo-opt study ntu4\n" in renamed
+    assert renamed.startswith("# ntu5 — ") and "    exo-opt study ntu5\n" in renamed
     # the branches the packaged data does not take render too (StrictUndefined: a missing name would raise)
     capped = {k: {**v, "peak_ratio_exo_over_fw": min(v["peak_ratio_exo_over_fw"], 1.0)} for k, v in computed.inertia.items()}
     other = ntu.readme(dataclasses.replace(computed, inertia=capped, table12_reading=None))
