@@ -262,13 +262,8 @@ def assumptions(design, size_obj: Mapping) -> list[str]:
 # ---------------------------------------------------------------- figures
 
 
-def design_figure(design):
-    """A labelled 3-D picture of the model at the first motion's start pose (default pose without motions):
-    links joint to joint, joints, centres of mass (area ∝ mass), drive sites and the payload."""
-    import matplotlib.pyplot as plt
-
-    from . import plots
-    from .playback import _segments
+def _posed(design):
+    """(model, plant, context) at the first motion's start pose (the default pose without motions)."""
     from .pipeline import endpoints
 
     model = design.plant()
@@ -279,17 +274,16 @@ def design_figure(design):
     for k, name in enumerate(model.joint_names):
         positions[plant.GetJointByName(name).position_start()] = q0[k]
     plant.SetPositions(ctx, positions)
-    fig = plt.figure(figsize=(9.0, 6.5))
-    ax = fig.add_subplot(1, 1, 1, projection="3d")
+    return model, plant, ctx
+
+
+def _draw_joints(ax, design, model, plant, ctx) -> list:
+    """Joints as grey dots, those at one origin under one label ("z2, z3, z4"); their positions (mm)."""
+    groups: list[tuple[np.ndarray, list[str]]] = []
     P = []
-    for body, a, b in _segments(plant):
-        X = plant.EvalBodyPoseInWorld(ctx, body)
-        pa, pb = 1e3 * X.multiply(a), 1e3 * X.multiply(b)
-        ax.plot(*zip(pa, pb), color="#35598f", linewidth=3, solid_capstyle="round")
-        P += [pa, pb]
-    groups: list[tuple[np.ndarray, list[str]]] = []  # joints at one origin get one label: "z2, z3, z4"
     for name in model.joint_names:
         p = 1e3 * plant.GetJointByName(name).frame_on_child().CalcPoseInWorld(ctx).translation()
+        P.append(p)
         label = next((a.label for a in design.actuators if a.joint == name), None)
         short = (label or name) + ("" if label is not None else " (passive)")
         for q, names in groups:
@@ -298,12 +292,17 @@ def design_figure(design):
                 break
         else:
             groups.append((p, [short]))
-        P.append(p)
     for p, names in groups:
         ax.scatter(*p, s=40, color="#404048", depthshade=False)
         ax.text(*p, ", ".join(names) + "  ", fontsize=8, color="#202024", ha="right")
+    return P
+
+
+def _draw_masses(ax, design, plant, ctx) -> list:
+    """Centres of mass (area ∝ mass; drives red squares) and the payload; their positions (mm)."""
     from .model import body_names
 
+    P = []
     drive_bodies = {a.drive_body: a for a in design.actuators}
     for name in body_names(plant):
         body = plant.GetBodyByName(name)
@@ -326,6 +325,27 @@ def design_figure(design):
         ax.scatter(*p, s=30 + 60 * pl.mass_kg, marker="D", color="black", depthshade=False)
         ax.text(*p, f"  payload {pl.mass_kg:.3g} kg", fontsize=7)
         P.append(p)
+    return P
+
+
+def design_figure(design):
+    """A labelled 3-D picture of the model at the first motion's start pose (default pose without motions):
+    links joint to joint, joints, centres of mass (area ∝ mass), drive sites and the payload."""
+    import matplotlib.pyplot as plt
+
+    from . import plots
+    from .playback import _segments
+
+    model, plant, ctx = _posed(design)
+    fig = plt.figure(figsize=(9.0, 6.5))
+    ax = fig.add_subplot(1, 1, 1, projection="3d")
+    P = []
+    for body, a, b in _segments(plant):
+        X = plant.EvalBodyPoseInWorld(ctx, body)
+        pa, pb = 1e3 * X.multiply(a), 1e3 * X.multiply(b)
+        ax.plot(*zip(pa, pb), color="#35598f", linewidth=3, solid_capstyle="round")
+        P += [pa, pb]
+    P += _draw_joints(ax, design, model, plant, ctx) + _draw_masses(ax, design, plant, ctx)
     X = np.array(P) if P else np.zeros((1, 3))
     lo, hi = X.min(axis=0), X.max(axis=0)
     centre, half = (lo + hi) / 2, max(float(np.max(hi - lo)) / 2 * 1.1, 1.0)
@@ -422,21 +442,15 @@ def flatten(value: Any, prefix: str = "") -> list[tuple[str, Any]]:
     if isinstance(value, list):
         if not value:
             return [(prefix, "none")]
-        return [(prefix, "; ".join(_cell(x) for x in value))]
+        from .report_blocks import cell
+
+        return [(prefix, "; ".join(cell(x) for x in value))]
     return [(prefix, value)]
 
 
 def object_lists(value: Mapping) -> dict[str, list[Mapping]]:
     """The fields of an object holding lists of objects (e.g. a joint's ranked candidates `top`)."""
     return {k: v for k, v in value.items() if isinstance(v, list) and v and all(isinstance(x, Mapping) for x in v)}
-
-
-def _cell(value: Any) -> str:
-    from .report import fmt
-
-    if isinstance(value, float):
-        return "—" if not math.isfinite(value) else (f"{value:.4g}" if abs(value) >= 1e-3 or value == 0 else f"{value:.3e}")
-    return fmt(value)
 
 
 def transposed_rows(objects: Mapping[str, Mapping]) -> tuple[list[str], list[list[Any]]]:
@@ -521,26 +535,16 @@ def _stem(name: str) -> str:
     return re.sub(r"[^A-Za-z0-9_.-]+", "_", name)
 
 
-def _md_table(header: Sequence[str], rows: Sequence[Sequence[Any]]) -> str:
-    def cell(x):
-        return _cell(x).replace("|", "\\|").replace("\n", " ")
-
-    lines = ["| " + " | ".join(cell(h) for h in header) + " |", "|" + "|".join("---" for _ in header) + "|"]
-    return "\n".join(lines + ["| " + " | ".join(cell(c) for c in row) + " |" for row in rows])
-
-
-def sections(results: Mapping) -> list[tuple[str, list[tuple[str, Any]]]]:
-    """The report as (heading, blocks); a block is ('text', str), ('table', (header, rows)), ('figure', file),
-    ('list', [str]). README.md and report.html render the same blocks."""
+def _design_section(results: Mapping) -> list:
+    """The design: file, model, gravity, the figure, joints, bodies, drive sites, payload, warnings."""
     d = results["design"]
-    out = []
     blocks = [("text", f"Design file `{d['design']}`, model `{d['model_file']}`, gravity "
                        f"({', '.join(f'{g:g}' for g in d['gravity_m_s2'])}) m/s². Total mass {d['total_mass_kg']:.4g} kg."),
               ("figure", "design.png"),
               ("table", (["joint", "type", "lower", "upper", "unit", "actuator"],
                          [[j["joint"], j["type"], j["lower"], j["upper"], j["unit"], j["actuator"] or "passive"]
-                          for j in d["joints"]]))]
-    blocks.append(("table", (["body", "mass (kg)"], [[b, m] for b, m in d["bodies_kg"].items()])))
+                          for j in d["joints"]])),
+              ("table", (["body", "mass (kg)"], [[b, m] for b, m in d["bodies_kg"].items()]))]
     if d["actuators"]:
         blocks.append(("table", (["actuator", "joint", "drive body", "site", "offset (m)", "drive mass (kg)", "added"],
                                  [[a["label"], a["joint"], a["drive_body"], a["site"], a["offset_m"], a["drive_mass_kg"],
@@ -548,12 +552,13 @@ def sections(results: Mapping) -> list[tuple[str, list[tuple[str, Any]]]]:
     if d.get("payload"):
         p = d["payload"]
         blocks.append(("text", f"Payload {p['mass_kg']:g} kg on `{p['body']}` at {p['offset_m']} m."))
-    for w in d.get("warnings", []):
-        blocks.append(("text", f"Warning: {w}"))
-    out.append(("The design", blocks))
-    if results.get("playback"):
-        out.append(("Playback", [("text", "Every motion of the design in turn, in 3-D (drag to orbit, scroll to zoom): "
-                                          "[playback.html](playback.html), offline.")]))
+    blocks += [("text", f"Warning: {w}") for w in d.get("warnings", [])]
+    return blocks
+
+
+def _torques_section(results: Mapping) -> list:
+    """Per motion the peaks `torques --json` prints (the reports' shared torque table) and its figure."""
+    from .report_blocks import TORQUE_COLUMNS, torque_label, torque_table
 
     blocks = [("text", "Per motion, as `exo-opt torques DESIGN --motion M --json` prints it (the design's drive "
                        "masses; N·m, W, rad/s).")]
@@ -561,180 +566,195 @@ def sections(results: Mapping) -> list[tuple[str, list[tuple[str, Any]]]]:
         blocks.append(("text", f"**{name}**{': ' + t['description'] if t.get('description') else ''} — {t['timing']} "
                                f"timing, {t['duration_s']:.4g} s, {t['samples']} samples (limits verified at "
                                f"{t['verified_points']} states)."))
-        blocks.append(("table", (["joint", "peak |τ| (N·m)", "RMS τ (N·m)", "peak |power| (W)", "peak |q̇| (rad/s)"],
-                                 [[j, t["peak_abs_tau"][j], t["rms_tau"][j], t["peak_abs_power"][j],
-                                   t["peak_abs_velocity"][j]] for j in t["joints"]])))
+        cols = {torque_label(k): {j: t[k][j] for j in t["joints"]} for k in TORQUE_COLUMNS}
+        blocks.append(("table", torque_table({name: cols}, motion_column=False)))
         blocks.append(("figure", t["figure"]))
-    for name, tau in d.get("static_torque_at_end_Nm", {}).items():
+    for name, tau in results["design"].get("static_torque_at_end_Nm", {}).items():
         blocks.append(("text", f"Static torque holding the end pose of {name} (N·m): "
                                + ", ".join(f"{j} {v:.4g}" for j, v in tau.items()) + "."))
-    out.append(("Torques per motion", blocks))
+    return blocks
+
+
+def _drives_section(results: Mapping) -> list:
+    """The sizing: the selected drives (the reports' shared drive table), then every field of `size --json`."""
+    from .report_blocks import drive_table
 
     s = results["sizing"]
     if "refused" in s:
-        blocks = [("text", f"Sizing refused: {s['refused']}")]
-    else:
-        top = {k: v for k, v in s.items() if (not isinstance(v, (Mapping, list)) or k in ("motions",))
-               and k not in VOLATILE}
-        blocks = [("text", "As `exo-opt size DESIGN --json` prints it: per joint every field of the sizing "
-                           "(required and available values, the binding check, every check's margin "
-                           "1 − required/available, unverified checks)."),
-                  ("table", (["", "value"], [[field_label(k), v] for k, v in flatten(top)]))]
-        header, rows = transposed_rows(s["joints"])
-        blocks.append(("table", (header, [[field_label(r[0]), *r[1:]] for r in rows])))
-        unverified = {j: v.get("unverified") for j, v in s["joints"].items() if v.get("unverified")}
-        blocks.append(("text", "Unverified checks: " + ("; ".join(f"{j}: {', '.join(map(str, v))}" for j, v in
-                                                              unverified.items()) if unverified else
+        return [("text", f"Sizing refused: {s['refused']}")]
+    top = {k: v for k, v in s.items() if (not isinstance(v, (Mapping, list)) or k in ("motions",)) and k not in VOLATILE}
+    blocks = [("text", "The selected drives (product names; N·m, rad/s, kg·m²; margin = 1 − required/available of "
+                       "the binding check; ≥: the gearhead's inertia unknown, J·N² counts the rotor only):"),
+              ("table", drive_table(s["joints"])),
+              ("text", "As `exo-opt size DESIGN --json` prints it: per joint every field of the sizing "
+                       "(required and available values, the binding check, every check's margin "
+                       "1 − required/available, unverified checks)."),
+              ("table", (["", "value"], [[field_label(k), v] for k, v in flatten(top)]))]
+    header, rows = transposed_rows(s["joints"])
+    blocks.append(("table", (header, [[field_label(r[0]), *r[1:]] for r in rows])))
+    blocks.append(("text", "Unverified checks: " + (_unverified(s["joints"]) or
                                                     "none (every check of every selected drive was made).")))
-        for joint, j in s["joints"].items():
-            for key, items in object_lists(j).items():
-                cols = list(dict.fromkeys(k for it in items for k in it))
-                blocks.append(("text", f"{joint}: {key}"))
-                blocks.append(("table", (cols, [[it.get(c, "—") for c in cols] for it in items])))
-        for key, value in s.items():
-            if isinstance(value, Mapping) and value and all(isinstance(v, Mapping) for v in value.values()) \
-                    and key != "joints":
-                header, rows = transposed_rows(value)
-                blocks.append(("text", f"{field_label(key)}:"))
-                blocks.append(("table", (header, [[field_label(r[0]), *r[1:]] for r in rows])))
-        if "sizing.png" in results["figures"]:
-            blocks.append(("figure", "sizing.png"))
-    out.append(("Drives", blocks))
+    for joint, j in s["joints"].items():
+        for key, items in object_lists(j).items():
+            cols = list(dict.fromkeys(k for it in items for k in it))
+            blocks += [("text", f"{joint}: {key}"), ("table", (cols, [[it.get(c, "—") for c in cols] for it in items]))]
+    for key, value in s.items():
+        if isinstance(value, Mapping) and value and all(isinstance(v, Mapping) for v in value.values()) \
+                and key != "joints":
+            header, rows = transposed_rows(value)
+            blocks += [("text", f"{field_label(key)}:"),
+                       ("table", (header, [[field_label(r[0]), *r[1:]] for r in rows]))]
+    if "sizing.png" in results["figures"]:
+        blocks.append(("figure", "sizing.png"))
+    return blocks
 
+
+def _unverified(joints: Mapping) -> str:
+    """'z2: rms_torque; …' of the joints with unverified checks ('' when none)."""
+    return "; ".join(f"{j}: {', '.join(map(str, v['unverified']))}" for j, v in joints.items() if v.get("unverified"))
+
+
+def _duration_section(f: Mapping) -> list:
+    if not f["points"]:
+        return [("text", "No front: no motion of the design is timed over a given duration (cosine or minimum "
+                         "jerk), or no drive was sized.")]
+    return [("text", f"The durations of {', '.join(f['scaled_motions'])} (the motions timed over a given "
+                     "duration) scaled, every motion sized together, as above."),
+            ("table", (["scale", "durations (s)", "total drive mass (kg)", "note"],
+                       [[p["scale"], ", ".join(f"{k} {v:.4g}" for k, v in p["durations_s"].items()),
+                         p["total_mass_kg"], p.get("refused", "")] for p in f["points"]])),
+            ("figure", "front_duration.png")]
+
+
+def _transparency_front_section(tf: Mapping, figures: Sequence[str]) -> list:
+    blocks = [("text", "The lightest drive set when every joint's back-drive torque and reflected-inertia ratio "
+                       "J·N²/M_jj are bounded (on top of the design's own requirements; — = no bound), every "
+                       "motion sized together; the Pareto front: the sets no other set beats in mass, worst "
+                       "back-drive torque and worst ratio at once."),
+              ("table", (["max back-drive (N·m)", "max ratio", "total drive mass (kg)", "worst back-drive (N·m)",
+                          "worst ratio", "note"],
+                         [[g["max_backdrive_torque_Nm"], g["max_reflected_inertia_ratio"], g["total_mass_kg"],
+                           g["worst_backdrive_Nm"], g["worst_inertia_ratio"], g["refused"] or ""] for g in tf["grid"]])),
+              ("text", "Pareto front:"),
+              ("table", (["total drive mass (kg)", "worst back-drive (N·m)", "worst ratio",
+                          "max back-drive bound (N·m)", "max ratio bound"],
+                         [[p["total_mass_kg"], p["worst_backdrive_Nm"], p["worst_inertia_ratio"],
+                           p["max_backdrive_torque_Nm"], p["max_reflected_inertia_ratio"]] for p in tf["pareto_front"]]))]
+    if "front_transparency.png" in figures:
+        blocks.append(("figure", "front_transparency.png"))
+    return blocks
+
+
+def sections(results: Mapping) -> list[tuple[str, list[tuple[str, Any]]]]:
+    """The report as (heading, blocks); a block is ('text', str), ('table', (header, rows[, formats])),
+    ('figure', file), ('list', [str]). README.md and report.html render the same blocks (exo_opt.report_blocks)."""
+    out = [("The design", _design_section(results))]
+    if results.get("playback"):
+        out.append(("Playback", [("text", "Every motion of the design in turn, in 3-D (drag to orbit, scroll to zoom): "
+                                          "[playback.html](playback.html), offline.")]))
+    out += [("Torques per motion", _torques_section(results)), ("Drives", _drives_section(results))]
     out += _sizing_extras(results)
-    f = results["fronts"]["mass_vs_duration"]
-    if f["points"]:
-        blocks = [("text", f"The durations of {', '.join(f['scaled_motions'])} (the motions timed over a given "
-                           "duration) scaled, every motion sized together, as above."),
-                  ("table", (["scale", "durations (s)", "total drive mass (kg)", "note"],
-                             [[p["scale"], ", ".join(f"{k} {v:.4g}" for k, v in p["durations_s"].items()),
-                               p["total_mass_kg"], p.get("refused", "")] for p in f["points"]])),
-                  ("figure", "front_duration.png")]
-    else:
-        blocks = [("text", "No front: no motion of the design is timed over a given duration (cosine or minimum "
-                           "jerk), or no drive was sized.")]
-    out.append(("Drive mass against motion duration", blocks))
+    out.append(("Drive mass against motion duration", _duration_section(results["fronts"]["mass_vs_duration"])))
     tf = results["fronts"].get("mass_vs_transparency") or {"grid": [], "pareto_front": []}
     if tf["grid"]:
-        blocks = [("text", "The lightest drive set when every joint's back-drive torque and reflected-inertia ratio "
-                           "J·N²/M_jj are bounded (on top of the design's own requirements; — = no bound), every "
-                           "motion sized together; the Pareto front: the sets no other set beats in mass, worst "
-                           "back-drive torque and worst ratio at once."),
-                  ("table", (["max back-drive (N·m)", "max ratio", "total drive mass (kg)", "worst back-drive (N·m)",
-                              "worst ratio", "note"],
-                             [[g["max_backdrive_torque_Nm"], g["max_reflected_inertia_ratio"], g["total_mass_kg"],
-                               g["worst_backdrive_Nm"], g["worst_inertia_ratio"], g["refused"] or ""]
-                              for g in tf["grid"]])),
-                  ("text", "Pareto front:"),
-                  ("table", (["total drive mass (kg)", "worst back-drive (N·m)", "worst ratio",
-                              "max back-drive bound (N·m)", "max ratio bound"],
-                             [[p["total_mass_kg"], p["worst_backdrive_Nm"], p["worst_inertia_ratio"],
-                               p["max_backdrive_torque_Nm"], p["max_reflected_inertia_ratio"]]
-                              for p in tf["pareto_front"]]))]
-        if "front_transparency.png" in results["figures"]:
-            blocks.append(("figure", "front_transparency.png"))
-        out.append(("Drive mass against transparency", blocks))
+        out.append(("Drive mass against transparency", _transparency_front_section(tf, results["figures"])))
     out.append(("Assumptions", [("list", results["assumptions"])]))
     return out
+
+
+def _requirements_section(s: Mapping) -> list:
+    """Transparency of each chosen drive, the unverified checks and the requirements' mass cost."""
+    joints = s["joints"]
+    rows = [[label, *[joints[j].get(k) for j in joints]] for k, label in TRANSPARENCY_FIELDS
+            if any(k in joints[j] for j in joints)]
+    blocks = [("text", "What the wearer feels through each chosen drive (exo_opt.actuators.requirements: "
+                       "back-drive torque τ_f·N/η_back, reflected inertia against the joint's least own inertia)."),
+              ("table", (["", *joints], rows)),
+              ("text", "Unverified checks: " + (_unverified(joints) or "none."))]
+    plain = s.get("mass_without_requirements_kg")
+    if plain is None:
+        blocks.append(("text", "Requirements: none of the design's joints has a capability or transparency "
+                               "requirement, so they cost no mass."))
+    elif isinstance(plain, str):
+        blocks.append(("text", f"Requirements: without them the sizing finds {plain}."))
+    else:
+        blocks.append(("text", f"Requirements' mass cost: {s['total_mass_kg']:.4g} kg with the design's "
+                               f"requirements, {plain:.4g} kg without ({s['total_mass_kg'] - plain:+.4g} kg)."))
+    return blocks
+
+
+def _sessions_section(ses: Mapping) -> list:
+    """Per session its torques (`torques --session S --json`) and the sizing of every session together."""
+    blocks = [("text", "Per session, as `exo-opt torques DESIGN --session S --json` prints it (the design's "
+                       "drive masses; RMS over one period).")]
+    for name, t in ses["torques"].items():
+        blocks.append(("text", f"**{name}**: {t['steps']}, period {t['period_s']:.4g} s."))
+        blocks.append(("table", (["joint", "peak |τ| (N·m)", "RMS τ (N·m)", "peak |q̇| (rad/s)"],
+                                 [[j, r["peak_Nm"], r["rms_Nm"], r["peak_speed_rad_s"]] for j, r in t["joints"].items()])))
+    z = ses.get("sizing")
+    if z is not None and "refused" in z:
+        blocks.append(("text", f"Sizing for the sessions refused: {z['refused']}"))
+    elif z is not None:
+        blocks.append(("text", f"Sized for every session together, as `exo-opt size DESIGN --session "
+                               f"{','.join(ses['torques'])} --json`: total drive mass {z['total_mass_kg']:.4g} kg."))
+        blocks.append(("table", (["joint", "drive", "mass (kg)", "binding", "margin", "RMS required (N·m)", "winding °C"],
+                                 [[j, v.get("drive"), v.get("mass_kg"), v.get("binding"), v.get("margin"),
+                                   v.get("rms_required_Nm"), v.get("winding_temperature_C")]
+                                  for j, v in z["joints"].items()])))
+        blocks += [("text", f"{name}: {x['assumption']}") for name, x in z.get("sessions", {}).items()]
+    return blocks
+
+
+def _springs_section(sp: Mapping) -> list:
+    """Peak torques with and without the design's springs; the springs chosen with the drives (the reports' shared
+    spring table, with what each drive must hold if its spring breaks)."""
+    from .report_blocks import cell, spring_table
+
+    rows = [[m, j, x["with_springs"][j], x["without_springs"][j]]
+            for m, x in sp["peak_abs_tau_Nm"].items() for j in x["with_springs"]]
+    blocks = [("text", "Peak |τ| the drives supply per motion with the design's springs as written and without "
+                       "their torque (their mass still carried with the drives; N·m, `exo-opt torques --json`)."),
+              ("table", (["motion", "joint", "with springs", "without springs"], rows))]
+    c = sp.get("cosized")
+    if c is not None and "refused" in c:
+        blocks.append(("text", f"Springs chosen with the drives: refused: {c['refused']}"))
+    elif c is not None:
+        blocks.append(("text", f"Springs chosen with the drives, as `exo-opt size DESIGN --springs auto --json`: "
+                               f"drives {c['drive_mass_kg']:.4g} kg + springs {c['spring_mass_kg']:.4g} kg = "
+                               f"{c['total_mass_kg']:.4g} kg (drives alone, no springs: {cell(c['drives_alone_kg'])} kg). "
+                               f"Largest extension and force along the motions; if a spring breaks (spring failure: "
+                               f"{c['spring_failure']}), its drive must hold the joint alone:"))
+        blocks.append(("table", spring_table(c)))
+    return blocks
 
 
 def _sizing_extras(results: Mapping) -> list[tuple[str, list]]:
     """Sections of the sizing's transparency and requirements' cost, the sessions and the springs."""
     out = []
-    s = results["sizing"]
-    if "refused" not in s:
-        joints = s["joints"]
-        rows = [[label, *[joints[j].get(k) for j in joints]] for k, label in TRANSPARENCY_FIELDS
-                if any(k in joints[j] for j in joints)]
-        blocks = [("text", "What the wearer feels through each chosen drive (exo_opt.actuators.requirements: "
-                           "back-drive torque τ_f·N/η_back, reflected inertia against the joint's least own inertia)."),
-                  ("table", (["", *joints], rows))]
-        unverified = {j: v.get("unverified") for j, v in joints.items() if v.get("unverified")}
-        blocks.append(("text", "Unverified checks: " + ("; ".join(f"{j}: {', '.join(map(str, v))}" for j, v in
-                                                              unverified.items()) if unverified else "none.")))
-        plain = s.get("mass_without_requirements_kg")
-        if plain is None:
-            blocks.append(("text", "Requirements: none of the design's joints has a capability or transparency "
-                                   "requirement, so they cost no mass."))
-        elif isinstance(plain, str):
-            blocks.append(("text", f"Requirements: without them the sizing finds {plain}."))
-        else:
-            blocks.append(("text", f"Requirements' mass cost: {s['total_mass_kg']:.4g} kg with the design's "
-                                   f"requirements, {plain:.4g} kg without ({s['total_mass_kg'] - plain:+.4g} kg)."))
-        out.append(("Transparency and requirements", blocks))
-    ses = results.get("sessions") or {}
-    if ses:
-        blocks = [("text", "Per session, as `exo-opt torques DESIGN --session S --json` prints it (the design's "
-                           "drive masses; RMS over one period).")]
-        for name, t in ses["torques"].items():
-            blocks.append(("text", f"**{name}**: {t['steps']}, period {t['period_s']:.4g} s."))
-            blocks.append(("table", (["joint", "peak |τ| (N·m)", "RMS τ (N·m)", "peak |q̇| (rad/s)"],
-                                     [[j, r["peak_Nm"], r["rms_Nm"], r["peak_speed_rad_s"]]
-                                      for j, r in t["joints"].items()])))
-        z = ses.get("sizing")
-        if z is None:
-            pass
-        elif "refused" in z:
-            blocks.append(("text", f"Sizing for the sessions refused: {z['refused']}"))
-        else:
-            blocks.append(("text", f"Sized for every session together, as `exo-opt size DESIGN --session "
-                                   f"{','.join(ses['torques'])} --json`: total drive mass {z['total_mass_kg']:.4g} kg."))
-            blocks.append(("table", (["joint", "drive", "mass (kg)", "binding", "margin", "RMS required (N·m)",
-                                      "winding °C"],
-                                     [[j, v.get("drive"), v.get("mass_kg"), v.get("binding"), v.get("margin"),
-                                       v.get("rms_required_Nm"), v.get("winding_temperature_C")]
-                                      for j, v in z["joints"].items()])))
-            for name, x in z.get("sessions", {}).items():
-                blocks.append(("text", f"{name}: {x['assumption']}"))
-        out.append(("Sessions", blocks))
-    sp = results.get("springs")
-    if sp:
-        blocks = [("text", "Peak |τ| the drives supply per motion with the design's springs as written and without "
-                           "their torque (their mass still carried with the drives; N·m, `exo-opt torques --json`).")]
-        rows = []
-        for m, x in sp["peak_abs_tau_Nm"].items():
-            for j in x["with_springs"]:
-                rows.append([m, j, x["with_springs"][j], x["without_springs"][j]])
-        blocks.append(("table", (["motion", "joint", "with springs", "without springs"], rows)))
-        c = sp.get("cosized")
-        if c is not None and "refused" in c:
-            blocks.append(("text", f"Springs chosen with the drives: refused: {c['refused']}"))
-        elif c is not None:
-            blocks.append(("text", f"Springs chosen with the drives, as `exo-opt size DESIGN --springs auto --json`: "
-                                   f"drives {c['drive_mass_kg']:.4g} kg + springs {c['spring_mass_kg']:.4g} kg = "
-                                   f"{c['total_mass_kg']:.4g} kg (drives alone, no springs: "
-                                   f"{_cell(c['drives_alone_kg'])} kg)."))
-            cols = ["name", "kind", "joint", "stiffness", "stiffness_unit", "mass_kg", "max_deflection", "max_load",
-                    "part", "source"]
-            blocks.append(("table", (cols, [[x.get(k, "—") for k in cols] for x in c["springs"]])))
-            if c["failure_holding"]:
-                blocks.append(("text", f"If a spring breaks (spring failure: {c['spring_failure']}), the drive must "
-                                       "hold its joint alone:"))
-                blocks.append(("table", (["spring", "axis", "required (N·m)", "peak available (N·m)", "held"],
-                                         [[f["spring"], f["axis"], f["required_Nm"], f["peak_available_Nm"], f["held"]]
-                                          for f in c["failure_holding"]])))
-        out.append(("Parallel springs", blocks))
+    if "refused" not in results["sizing"]:
+        out.append(("Transparency and requirements", _requirements_section(results["sizing"])))
+    if results.get("sessions"):
+        out.append(("Sessions", _sessions_section(results["sessions"])))
+    if results.get("springs"):
+        out.append(("Parallel springs", _springs_section(results["springs"])))
     return out
 
 
 def readme(results: Mapping) -> str:
-    """README.md of the folder (markdown; figures beside it)."""
+    """README.md of the folder (markdown; figures beside it), the blocks through exo_opt.report_blocks."""
+    from .report_blocks import bullets, md_table
+
     d = results["design"]
     lines = [f"# Design report: {d['model']}", "",
              f"Written by `exo-opt report {d['design']}` (exo_opt {results.get('exo_opt_version', '')}). "
              "`report.html` is this page with the figures embedded and the 3-D playback; every number is in "
              "`results.json`.".replace(" ()", ""), ""]
+    render = {"text": lambda v: v, "figure": lambda v: f"![{v}]({v})", "table": lambda v: md_table(*v),
+              "list": bullets}
     for heading, blocks in sections(results):
         lines += [f"## {heading}", ""]
         for kind, value in blocks:
-            if kind == "text":
-                lines += [value, ""]
-            elif kind == "figure":
-                lines += [f"![{value}]({value})", ""]
-            elif kind == "table":
-                lines += [_md_table(*value), ""]
-            elif kind == "list":
-                lines += [f"- {x}" for x in value] + [""]
+            lines += [render[kind](value), ""]
     return "\n".join(lines)
 
 
@@ -746,27 +766,32 @@ def _md_inline(text: str) -> str:
     return re.sub(r"\[(.+?)\]\((.+?)\)", r'<a href="\2">\1</a>', t)
 
 
+def _html_table(header: Sequence, rows: Sequence[Sequence], formats=None) -> str:
+    """A table block as HTML, its cells as the Markdown's (exo_opt.report_blocks.cell)."""
+    from .report_blocks import cell
+
+    specs = list(formats) if isinstance(formats, (list, tuple)) else [formats] * len(header)
+    head = "".join(f"<th>{html.escape(cell(h))}</th>" for h in header)
+    body = "".join("<tr>" + "".join(f"<td>{html.escape(cell(c, s))}</td>" for c, s in zip(row, specs)) + "</tr>"
+                   for row in rows)
+    return f'<div class="scroll"><table><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table></div>'
+
+
 def html_page(results: Mapping, figures: Mapping[str, bytes]) -> str:
     """report.html: every block of `sections`, the figures as data URIs, the playback in a frame."""
     from string import Template
 
+    def figure(value):
+        data = base64.b64encode(figures[Path(value).stem]).decode("ascii")
+        return (f'<figure><img class="figure" alt="{html.escape(value)}" src="data:image/png;base64,{data}">'
+                f'<figcaption>{html.escape(value)}</figcaption></figure>')
+
+    render = {"text": lambda v: f"<p>{_md_inline(v)}</p>", "figure": figure, "table": lambda v: _html_table(*v),
+              "list": lambda v: "<ul>" + "".join(f"<li>{_md_inline(x)}</li>" for x in v) + "</ul>"}
     body = []
     for heading, blocks in sections(results):
         body.append(f"<h2>{html.escape(heading)}</h2>")
-        for kind, value in blocks:
-            if kind == "text":
-                body.append(f"<p>{_md_inline(value)}</p>")
-            elif kind == "figure":
-                data = base64.b64encode(figures[Path(value).stem]).decode("ascii")
-                body.append(f'<figure><img class="figure" alt="{html.escape(value)}" '
-                            f'src="data:image/png;base64,{data}"><figcaption>{html.escape(value)}</figcaption></figure>')
-            elif kind == "table":
-                header, rows = value
-                head = "".join(f"<th>{html.escape(_cell(h))}</th>" for h in header)
-                cells = "".join("<tr>" + "".join(f"<td>{html.escape(_cell(c))}</td>" for c in row) + "</tr>" for row in rows)
-                body.append(f'<div class="scroll"><table><thead><tr>{head}</tr></thead><tbody>{cells}</tbody></table></div>')
-            elif kind == "list":
-                body.append("<ul>" + "".join(f"<li>{_md_inline(x)}</li>" for x in value) + "</ul>")
+        body += [render[kind](value) for kind, value in blocks]
         if heading == "Playback":
             body.append('<iframe id="playback" src="playback.html" title="3-D playback"></iframe>')
     d = results["design"]

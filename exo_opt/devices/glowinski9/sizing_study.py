@@ -19,7 +19,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from ...errors import ExoOptError
+from . import DEVICE
 from . import model as dev
+
+DESIGN_NAME = next(iter(DEVICE.designs))  # the built-in design sized here ("glowinski9")
 
 PAPER_CHOICE = {  # Sect. 2.7, 001_ab6dbec3f0a6a0d3.txt: (kit, mass kg, max torque N·m)
     "z8": ("EC32 flat 267121 + GP32A 166164", 0.24, 1.19), "z7": ("EC32 flat 267121 + GP32A 166164", 0.24, 1.19),
@@ -279,18 +282,7 @@ def paper_kit_checks(catalog, bases, loads: dict) -> tuple[KitCheck, ...]:
     return tuple(out)
 
 
-# ---------------------------------------------------------------- writer
-def _failure(c, check: str) -> str:
-    """One failed check of a Candidate, with the value needed and the value available."""
-    return {
-        "peak_torque": f"the peak torque ({c.peak_required_Nm:.3g} N·m needed, {c.peak_available_Nm:.3g} available)",
-        "rms_torque": f"the RMS torque ({c.rms_required_Nm:.3g} N·m needed, {c.continuous_available_Nm:.3g} continuous)",
-        "speed_torque_line": f"the speed–torque line at the nominal voltage (its operating points exceed it by "
-                             f"{100 * (c.line_usage - 1):.3g} %; peak speed {c.speed_required_rad_s:.3g} rad/s, "
-                             f"output speed limit {c.speed_available_rad_s:.3g} rad/s)",
-        "peak_speed": f"the peak speed ({c.speed_required_rad_s:.3g} rad/s needed, {c.speed_available_rad_s:.3g} available)",
-        "thermal": f"the winding temperature ({c.winding_temperature_C:.3g} °C, max {c.max_winding_temperature_C:.3g} °C)",
-    }[check]
+# ---------------------------------------------------------------- writer: numbers for sizing.md.j2, figures, JSON
 
 
 def _short(message: str) -> str:
@@ -311,134 +303,100 @@ def _jn2(c, scale: float = 1.0) -> str:
     return ("≥" if low else "") + _g(c.reflected_inertia_kg_m2 / scale)
 
 
-def _case_rows(study: SizingStudy, order):
-    rows = []
-    for case in (*study.motions, ALL):
-        res = study.ours[case]
-        for a in order:
-            c = res.selections[a].best
-            rows.append((case, a, f"{c.motor} + {c.gearhead}", c.mass_kg, _g(c.ratio, 4), c.peak_required_Nm,
-                         c.peak_available_Nm, c.rms_required_Nm, c.continuous_available_Nm,
-                         c.speed_required_rad_s, c.speed_available_rad_s, _jn2(c), c.binding))
-        rows.append((case, "total", "", res.total_mass_kg, "", "", "", "", "", "", "", "", ""))
-    return rows
+def _order(study: SizingStudy) -> tuple:
+    return tuple(study.ours[ALL].history[-1])  # distal to proximal
 
 
-def write(study: SizingStudy):
-    """(markdown, results dict, figures) of the sizing section."""
-    import matplotlib.pyplot as plt
-
+def case_table(study: SizingStudy) -> str:
+    """Section 1's table: the selected drives of each case in the reports' shared drive table (exo_opt.report_blocks)."""
     from ...actuators.sizing import sizing_json
-    from ...report import markdown_table
+    from ...report_blocks import drive_table, md_table
 
+    order, rows = _order(study), []
+    for case in (*study.motions, ALL):
+        by_axis = {j["axis"]: j for j in sizing_json(study.ours[case])["joints"].values()}
+        header, body, formats = drive_table({a: by_axis[a] for a in order})
+        rows += [[case, *r] for r in body]
+        rows.append([case, "total", "", "", study.ours[case].total_mass_kg, *[""] * (len(header) - 4)])
+    return md_table(["motions", *header], rows, [None, *formats])
+
+
+def _kit_values(study: SizingStudy, order) -> dict:
+    """Sections 1-2: per joint against the paper, the re-checked kits' rows and where their printed maximum lies."""
     allr = study.ours[ALL]
-    order = tuple(allr.history[-1])  # distal to proximal
-    paper_total = sum(PAPER_CHOICE[a][1] for a in order)
-    glob = study.ours_global
-    same_global = all(glob.selections[a].best.drive_id == allr.selections[a].best.drive_id for a in order)
-
-    # --- the strict default against --allow-unverified
-    loose = study.allow_unverified
-    changed = [a for a in order if loose.selections[a].best.drive_id != allr.selections[a].best.drive_id]
-    loose_text = "; ".join(
-        f"{a}: {loose.selections[a].best.drive_id} {loose.selections[a].best.mass_kg:.3f} kg (unverified: "
-        f"{', '.join(loose.selections[a].best.unverified) or 'none'}) instead of {allr.selections[a].best.drive_id} "
-        f"{allr.selections[a].best.mass_kg:.3f} kg" for a in changed)
-
-    # --- per joint against the paper
-    cmp_rows, reasons = [], []
-    for a in order:
-        c = allr.selections[a].best
-        kit = study.paper_kits.selections[a].best
-        cmp_rows.append((a, PAPER_CHOICE[a][0], PAPER_CHOICE[a][1], PAPER_CHOICE[a][2], study.table4_peak_Nm[a],
-                         c.drive_id, c.mass_kg, _g(c.ratio, 4), c.peak_required_Nm, c.peak_available_Nm,
-                         PAPER_CHOICE[a][1] / c.mass_kg, kit.motor, kit.mass_kg))
-        reasons.append(
-            f"- **{a}**: the paper's kit offers {PAPER_CHOICE[a][2]:g} N·m for a peak we compute as "
-            f"{study.table4_peak_Nm[a]:.3g} N·m with the paper's drive masses (Table 4) in the arm and "
-            f"{c.peak_required_Nm:.3g} N·m with ours ({100 * (PAPER_CHOICE[a][2] / study.table4_peak_Nm[a] - 1):.0f} % "
-            f"torque reserve in the paper's choice); our drive covers {c.peak_available_Nm:.3g} N·m peak and "
-            f"{c.continuous_available_Nm:.3g} N·m continuous (RMS needed {c.rms_required_Nm:.3g}) through a "
-            f"{c.ratio:.4g}:1 gearhead, binding check {c.binding}, and weighs {c.mass_kg:.3f} kg, "
-            f"{PAPER_CHOICE[a][1] / c.mass_kg:.1f}× less than the paper's {PAPER_CHOICE[a][1]:g} kg.")
-
-    # --- the paper's kits with datasheet ratings
-    kit_rows, kit_notes = [], []
-    for k in study.kit_checks:
-        for axis, c in k.checks:
-            kit_rows.append((k.kit, axis, c.drive_id, c.mass_kg, k.paper_mass_kg, _g(c.ratio, 4), c.peak_required_Nm,
-                             c.peak_available_Nm, k.paper_max_torque_Nm, c.rms_required_Nm, c.continuous_available_Nm,
-                             c.speed_required_rad_s, c.speed_available_rad_s, c.winding_temperature_C,
-                             _g(c.reflected_inertia_kg_m2), c.binding, c.margin, c.feasible))
-        parts = [f"**{k.kit}** ({', '.join(k.axes)}; paper: motor {k.motor_part} + gearhead {k.gearhead_part}, "
-                 f"{k.paper_mass_kg:g} kg, {k.paper_max_torque_Nm:g} N·m): "
-                 + (f"in MGDB: {', '.join(k.found)}" if k.found else "no part in MGDB")
-                 + (f"; missing: {', '.join(k.missing)}" if k.missing else "")]
-        if k.substitutes:
-            parts.append("checked instead with the MGDB windings of the same frame: " + "; ".join(k.substitutes))
-        elif k.missing and not k.checks:
-            parts.append("no drive can be formed from datasheet data, so this kit is checked only with its printed "
-                         "figures (peak check, table above)")
-        if k.reference:
-            parts.append(k.reference)
-        kit_notes.append("- " + "; ".join(parts) + ".")
-    kit_verdicts = []
-    for k in study.kit_checks:
-        for axis, c in k.checks:
-            kit_verdicts.append(f"{c.drive_id} at {axis}: " + ("passes every check (margin "
-                                f"{c.margin:.2f}, binding {c.binding})" if c.feasible
-                                else "fails " + ", ".join(_failure(c, n) for n, m in c.margins.items() if m < -1e-6)))
-
-    rule_text = []
+    cmp_rows = [(a, PAPER_CHOICE[a][0], PAPER_CHOICE[a][1], PAPER_CHOICE[a][2], study.table4_peak_Nm[a], c.drive_id,
+                 c.mass_kg, _g(c.ratio, 4), c.peak_required_Nm, c.peak_available_Nm, PAPER_CHOICE[a][1] / c.mass_kg,
+                 kit.motor, kit.mass_kg)
+                for a in order for c, kit in [(allr.selections[a].best, study.paper_kits.selections[a].best)]]
+    checks = [(k, axis, c) for k in study.kit_checks for axis, c in k.checks]
+    kit_rows = [(k.kit, axis, c.drive_id, c.mass_kg, k.paper_mass_kg, _g(c.ratio, 4), c.peak_required_Nm,
+                 c.peak_available_Nm, k.paper_max_torque_Nm, c.rms_required_Nm, c.continuous_available_Nm,
+                 c.speed_required_rad_s, c.speed_available_rad_s, c.winding_temperature_C,
+                 _g(c.reflected_inertia_kg_m2), c.binding, c.margin, c.feasible) for k, axis, c in checks]
+    rules = []
     for k in study.kit_checks:
         for axis, c in k.checks[:1] if len({x.drive_id for _, x in k.checks}) == 1 else k.checks:
             f = k.paper_max_torque_Nm
             where = ("below its continuous rating" if f < c.continuous_available_Nm else
                      "between its continuous and our peak rating" if f <= c.peak_available_Nm else
                      "above our peak rating")
-            rule_text.append(f"{f:g} N·m for {c.drive_id} ({k.kit}) lies {where} "
-                             f"({c.continuous_available_Nm:.3g} / {c.peak_available_Nm:.3g} N·m)")
+            rules.append({"f": f, "c": c, "kit": k.kit, "where": where})
     covers = [a for a in order if allr.masses_kg[a] >= max(study.ours[n].masses_kg[a] for n in study.motions) - 1e-12]
-    cover_text = ("at every joint the drive for all three is as heavy as the heaviest any variant alone needs "
-                  "(one variant sets each joint: " + ", ".join(
-                      f"{a} {max(study.motions, key=lambda n: study.ours[n].masses_kg[a])}" for a in order) + ")"
-                  if len(covers) == len(order) else
-                  f"at {', '.join(a for a in order if a not in covers)} the drive for all three is lighter than one "
-                  "variant's alone (mass feedback: that variant's choice was loaded by heavier distal drives)")
+    cover = {"lighter": [a for a in order if a not in covers] if len(covers) != len(order) else [],
+             "setters": [(a, max(study.motions, key=lambda n: study.ours[n].masses_kg[a])) for a in order]}
+    changed = [a for a in order if study.allow_unverified.selections[a].best.drive_id != allr.selections[a].best.drive_id]
+    return {"cmp_rows": cmp_rows, "kit_rows": kit_rows, "kit_checks": [(axis, c) for _, axis, c in checks],
+            "rules": rules, "cover": cover, "changed": changed,
+            "same_global": all(study.ours_global.selections[a].best.drive_id == allr.selections[a].best.drive_id
+                               for a in order)}
 
-    # --- ratio caps and backdrivability
-    limb = study.limb_inertia_kg_m2
+
+def _cap_values(study: SizingStudy, order) -> dict:
+    """Section 3: the ratio caps, the limb's inertia against J·N², the caps on J·N²."""
+    allr, limb = study.ours[ALL], study.limb_inertia_kg_m2
     cap_rows, cap_points = [], []
     for cap, res, msg in study.ratio_caps:
         label = "none" if cap is None else f"{cap}"
         if res is None:
             cap_rows.append((label, None, None, None, None, "refused: " + _short(msg)))
             continue
-        shoulder = sum(res.masses_kg[a] for a in ("z2", "z3", "z4"))
         worst = max(order, key=lambda a: res.selections[a].best.reflected_inertia_kg_m2 / limb[a][0])
-        cap_rows.append((label, res.total_mass_kg, res.masses_kg["z4"], shoulder,
+        cap_rows.append((label, res.total_mass_kg, res.masses_kg["z4"], sum(res.masses_kg[a] for a in ("z2", "z3", "z4")),
                          f"{worst} {_jn2(res.selections[worst].best, limb[worst][0])}", ""))
         cap_points.append((cap, res))
-    at200 = next((r for c, r, _ in study.ratio_caps if c == 200 and r is not None), None)
-    feasible_caps = [c for c, r, _ in study.ratio_caps if r is not None and c is not None]
-    refused_caps = [c for c, r, _ in study.ratio_caps if r is None and c is not None]
-    inertia_rows = []
     kit_jn2 = {axis: c.reflected_inertia_kg_m2 for k in study.kit_checks for axis, c in k.checks}
-    for a in order:
-        c = allr.selections[a].best
-        inertia_rows.append((a, _g(limb[a][0]), _g(limb[a][1]), _jn2(c), _jn2(c, limb[a][0]), _g(c.ratio, 4),
-                             _g(kit_jn2.get(a)), _g(kit_jn2[a] / limb[a][0]) if a in kit_jn2 else "—"))
-    icap_rows = []
-    for f, res, msg in study.inertia_caps:
-        if res is None:
-            icap_rows.append((f"{f:g}", None, None, "refused: " + _short(msg)))
-        else:
-            icap_rows.append((f"{f:g}", res.total_mass_kg, res.masses_kg["z4"],
-                              ", ".join(f"{a} {res.selections[a].best.ratio:.0f}" for a in order)))
-    worst_all = max(order, key=lambda a: allr.selections[a].best.reflected_inertia_kg_m2 / limb[a][0])
-    ione = next((r for f, r, _ in study.inertia_caps if f == 1.0), None)
+    inertia_rows = [(a, _g(limb[a][0]), _g(limb[a][1]), _jn2(c), _jn2(c, limb[a][0]), _g(c.ratio, 4),
+                     _g(kit_jn2.get(a)), _g(kit_jn2[a] / limb[a][0]) if a in kit_jn2 else "—")
+                    for a in order for c in [allr.selections[a].best]]
+    icap_rows = [(f"{f:g}", None, None, "refused: " + _short(msg)) if res is None else
+                 (f"{f:g}", res.total_mass_kg, res.masses_kg["z4"],
+                  ", ".join(f"{a} {res.selections[a].best.ratio:.0f}" for a in order))
+                 for f, res, msg in study.inertia_caps]
+    return {"cap_rows": cap_rows, "cap_points": cap_points, "inertia_rows": inertia_rows, "icap_rows": icap_rows,
+            "at200": next((r for c, r, _ in study.ratio_caps if c == 200 and r is not None), None),
+            "feasible_caps": [c for c, r, _ in study.ratio_caps if r is not None and c is not None],
+            "refused_caps": [c for c, r, _ in study.ratio_caps if r is None and c is not None], "limb": limb,
+            "worst_all": max(order, key=lambda a: allr.selections[a].best.reflected_inertia_kg_m2 / limb[a][0]),
+            "ione": next((r for f, r, _ in study.inertia_caps if f == 1.0), None)}
 
-    # --- figures
+
+def markdown(study: SizingStudy, design_name: str) -> str:
+    """The sizing section (templates/sizing.md.j2) from the study's numbers."""
+    from ...report_blocks import md_table
+    from ...templating import render
+
+    order = _order(study)
+    return render(__package__, "sizing.md.j2", study=study, ALL=ALL, order=order, paper=PAPER_CHOICE,
+                  paper_total=sum(PAPER_CHOICE[a][1] for a in order), design_name=design_name,
+                  case_table=case_table(study), md_table=md_table, jn2=_jn2, **_kit_values(study, order),
+                  **_cap_values(study, order))
+
+
+def mass_figure(study: SizingStudy):
+    """sizing.png: drive mass per joint, the paper's kits against ours (each variant alone, all three)."""
+    import matplotlib.pyplot as plt
+
+    order, allr = _order(study), study.ours[ALL]
     fig, ax = plt.subplots(figsize=(10, 4.2))
     x = np.arange(len(order))
     series = [("paper (Sect. 2.7)", [PAPER_CHOICE[a][1] for a in order])]
@@ -451,6 +409,16 @@ def write(study: SizingStudy):
     ax.set_title("drive mass per joint: the paper's kits vs our selection (packaged catalog, every check made)")
     ax.legend(fontsize=8)
     fig.tight_layout()
+    return fig
+
+
+def ratio_cap_figure(study: SizingStudy):
+    """sizing_ratio_cap.png: total and z4 mass against the ratio cap; J·N² over the limb's inertia per joint."""
+    import matplotlib.pyplot as plt
+
+    order, limb = _order(study), study.limb_inertia_kg_m2
+    v = _cap_values(study, order)
+    cap_points, refused_caps, paper_total = v["cap_points"], v["refused_caps"], sum(PAPER_CHOICE[a][1] for a in order)
     fig2, (ax1, ax2) = plt.subplots(1, 2, figsize=(12, 4.2))
     caps_x = [c if c is not None else 3000 for c, _ in cap_points]
     ax1.plot(caps_x, [r.total_mass_kg for _, r in cap_points], "o-", label="total, 7 drives")
@@ -470,190 +438,107 @@ def write(study: SizingStudy):
     ax2.set_ylabel("J·N² / limb inertia about the joint")
     ax2.set_title("reflected inertia of the chosen drives (backdrivability)"), ax2.legend(fontsize=8, ncol=2)
     fig2.tight_layout()
+    return fig2
 
-    results = {
+
+def _kit_check_json(k: KitCheck) -> dict:
+    return {"kit": k.kit, "axes": list(k.axes), "motor_part": k.motor_part, "gearhead_part": k.gearhead_part,
+            "paper_mass_kg": k.paper_mass_kg, "paper_max_torque_Nm": k.paper_max_torque_Nm,
+            "in_mgdb": list(k.found), "missing": list(k.missing), "substitutes": list(k.substitutes),
+            "reference": k.reference,
+            "checks": [{"axis": axis, "drive": c.drive_id, "mass_kg": c.mass_kg, "ratio": c.ratio,
+                        "peak_required_Nm": c.peak_required_Nm, "peak_available_Nm": c.peak_available_Nm,
+                        "rms_required_Nm": c.rms_required_Nm, "continuous_available_Nm": c.continuous_available_Nm,
+                        "speed_required_rad_s": c.speed_required_rad_s,
+                        "speed_available_rad_s": c.speed_available_rad_s,
+                        "winding_temperature_C": c.winding_temperature_C,
+                        "reflected_inertia_kg_m2": c.reflected_inertia_kg_m2, "margins": dict(c.margins),
+                        "binding": c.binding, "feasible": c.feasible} for axis, c in k.checks]}
+
+
+def results(study: SizingStudy) -> dict:
+    """The sizing section's part of results.json."""
+    from ...actuators.sizing import sizing_json
+
+    order = _order(study)
+    v = _kit_values(study, order)
+    return {
         "motions": list(study.motions), "samples": study.samples, "catalog_drives": study.catalog_drives,
         "catalog_excluded": study.excluded,
         "ours": {case: sizing_json(r) for case, r in study.ours.items()},
-        "ours_global": sizing_json(glob), "global_equals_sequential": same_global,
-        "allow_unverified": sizing_json(loose), "allow_unverified_changes": changed,
+        "ours_global": sizing_json(study.ours_global), "global_equals_sequential": v["same_global"],
+        "allow_unverified": sizing_json(study.allow_unverified), "allow_unverified_changes": v["changed"],
         "paper_kits_printed_figures": sizing_json(study.paper_kits),
         "peak_required_with_table4_masses_Nm": study.table4_peak_Nm,
-        "paper_total_kg": paper_total,
-        "paper_kits_datasheet_check": [
-            {"kit": k.kit, "axes": list(k.axes), "motor_part": k.motor_part, "gearhead_part": k.gearhead_part,
-             "paper_mass_kg": k.paper_mass_kg, "paper_max_torque_Nm": k.paper_max_torque_Nm,
-             "in_mgdb": list(k.found), "missing": list(k.missing), "substitutes": list(k.substitutes),
-             "reference": k.reference,
-             "checks": [{"axis": axis, "drive": c.drive_id, "mass_kg": c.mass_kg, "ratio": c.ratio,
-                         "peak_required_Nm": c.peak_required_Nm, "peak_available_Nm": c.peak_available_Nm,
-                         "rms_required_Nm": c.rms_required_Nm, "continuous_available_Nm": c.continuous_available_Nm,
-                         "speed_required_rad_s": c.speed_required_rad_s,
-                         "speed_available_rad_s": c.speed_available_rad_s,
-                         "winding_temperature_C": c.winding_temperature_C,
-                         "reflected_inertia_kg_m2": c.reflected_inertia_kg_m2, "margins": dict(c.margins),
-                         "binding": c.binding, "feasible": c.feasible} for axis, c in k.checks]}
-            for k in study.kit_checks],
+        "paper_total_kg": sum(PAPER_CHOICE[a][1] for a in order),
+        "paper_kits_datasheet_check": [_kit_check_json(k) for k in study.kit_checks],
         "ratio_caps": [{"max_ratio": c, "total_mass_kg": None if r is None else r.total_mass_kg,
                         "masses_kg": None if r is None else dict(r.masses_kg),
                         "ratios": None if r is None else {a: r.selections[a].best.ratio for a in order},
                         "reflected_inertia_kg_m2": None if r is None else
                         {a: r.selections[a].best.reflected_inertia_kg_m2 for a in order},
                         "refused": m or None} for c, r, m in study.ratio_caps],
-        "limb_inertia_kg_m2": {a: list(v) for a, v in limb.items()},
+        "limb_inertia_kg_m2": {a: list(v) for a, v in study.limb_inertia_kg_m2.items()},
         "reflected_inertia_caps": [{"factor_of_limb_inertia": f, "total_mass_kg": None if r is None else r.total_mass_kg,
                                     "masses_kg": None if r is None else dict(r.masses_kg), "refused": m or None}
                                    for f, r, m in study.inertia_caps],
     }
-    z4_200 = f"{at200.masses_kg['z4']:.3f} kg ({at200.selections['z4'].best.drive_id}, " \
-             f"{at200.selections['z4'].best.ratio:.4g}:1)" if at200 is not None else "refused"
-    md = f"""## Drive sizing (Sect. 2.7; `exo-opt size glowinski9`)
 
-The seed picks its drives by hand, wrist first (Sect. 2.7): an EC 32 flat + GP 32 A kit at z6–z8 (0.24 kg,
-1.19 N·m), an EC 45 flat + GP 42 C kit at z5 (0.57 kg, 10.88 N·m) and an EC 90 flat + GP 62 A kit at z2–z4
-(2.14 kg, 39.2 N·m): {paper_total:.2f} kg for the seven drives. We redo the selection on the packaged catalog
-(MGDB's Maxon, Faulhaber and T-motor datasheets; {study.catalog_drives:,} motor + gearhead pairs with a known
-mass, peak and continuous rating; left out: {', '.join(f'{k} {v}' for k, v in study.excluded.items())}).
-Sequential sizing runs distal to proximal (z8 → z2), feeding each chosen drive's mass back into the Drake
-model at its actuator site, and repeats until the selection is stable. Every drive is checked on every
-sample of every motion given: peak and RMS torque including its own reflected inertia J·N²·q̈ and the
-gearhead efficiency, the speed–torque line at the motor's nominal voltage, peak speed, and the steady
-winding temperature at 25 °C ambient (maximum winding temperature BLDC 125 °C / DC 100 °C where MGDB has
-none; peak current 2 × the continuous current). Only drives whose every check can be made are selected
-(the default; `--allow-unverified` relaxes it).
 
-**1. Our selection, each variant alone and all three together** (`exo-opt size glowinski9 --motions
-variant1`, …, and `exo-opt size glowinski9`). N·m, rad/s, kg·m².
-
-{markdown_table(["motions", "axis", "drive", "kg", "ratio", "peak req.", "peak avail.", "RMS req.", "cont. avail.",
-                 "speed req.", "speed avail.", "J·N²", "binding"], _case_rows(study, order), 3)}
-
-All three together need {allr.total_mass_kg:.3f} kg ({allr.iterations} iterations), against the paper's
-{paper_total:.2f} kg ({paper_total / allr.total_mass_kg:.1f}× ours). Each variant alone needs
-{', '.join(f'{n} {study.ours[n].total_mass_kg:.3f} kg' for n in study.motions)}; {cover_text}. Global mode (`--mode global`, branch and bound over the
-lightest mass levels of all joints, {glob.nodes} nodes) finds {glob.total_mass_kg:.3f} kg:
-{'the same drives: no lighter assignment exists among the six lightest feasible mass levels of each joint, so the wrist-first order of the paper loses nothing here' if same_global else f'a lighter assignment than the sequential one ({allr.total_mass_kg - glob.total_mass_kg:.3f} kg less)'}.
-
-Per joint, against the paper (`{PAPER_CHOICE['z4'][0]}` etc. as printed; "paper kit at our loads": the
-lightest of the paper's three kits whose printed maximum torque covers our peak, `--paper-kits`):
-
-{markdown_table(["axis", "paper's kit", "paper kg", "paper max N·m", "peak req. with Table 4 masses N·m", "our drive",
-                 "kg", "ratio", "peak req. N·m", "peak avail. N·m", "paper kg / ours", "paper kit at our loads", "kg"],
-                cmp_rows, 3)}
-
-Why ours are lighter, joint by joint (all numbers computed above):
-{chr(10).join(reasons)}
-
-Three effects add up. (a) The paper's kits carry large torque reserves over our requirement (column
-"peak req. with Table 4 masses"). (b) MGDB offers far more parts than the three kits: small motors behind
-high reductions ({', '.join(f"{a} {allr.selections[a].best.ratio:.0f}:1" for a in order)}), where the
-paper's known ratios are 51:1 (GP 32 A 166164) and 156:1 (GP 42 C 203129). (c) Mass feedback: our lighter
-distal drives lower the proximal requirement, e.g. z4 {study.table4_peak_Nm['z4']:.3g} N·m with Table 4's
-masses against {allr.selections['z4'].best.peak_required_Nm:.3g} N·m with ours. Restricting ourselves to
-the paper's three kits at our loads gives {study.paper_kits.total_mass_kg:.2f} kg (only the printed peak can
-be checked for a kit): at z2 and z3 the 0.57 kg kit covers our peak and the paper's uniform shoulder kit is
-not needed by torque.
-
-The default refuses unverified checks. With `--allow-unverified` the same run gives
-{loose.total_mass_kg:.3f} kg: {loose_text or 'the same drives'}. A drive whose catalog row lacks the data
-of a check (listed as unverified) is left out by default, at a cost of
-{allr.total_mass_kg - loose.total_mass_kg:.3f} kg here; a drive of another winding but the same mass can
-take the place of one left out (mass feedback then changes the loads slightly).
-
-**2. The paper's kits with their datasheet ratings**, at the paper's loads (Table 4's drive masses in the
-arm, all three motions, every check):
-
-{markdown_table(["kit", "axis", "drive", "kg", "paper kg", "ratio", "peak req.", "peak avail.", "paper max N·m",
-                 "RMS req.", "cont. avail.", "speed req.", "speed avail.", "winding °C", "J·N²", "binding", "margin",
-                 "feasible"], kit_rows, 3)}
-
-{chr(10).join(kit_notes)}
-
-Verdicts: {'; '.join(kit_verdicts)}. Our peak ratings assume 2 × the rated current; the paper does not
-say how its "maximum torque" is defined: {'; '.join(rule_text)}. A margin is 1 − required/available of
-the binding check: where a re-checked kit passes, it shows how much of the kit the motions leave unused.
-
-**3. Total drive mass against a cap on the gear ratio, and backdrivability.** The lightest drives sit
-behind high reductions. The table sizes all three motions with every ratio capped (`exo-opt size
-glowinski9 --max-ratio N`); "worst J·N²/limb" is the largest ratio of a drive's reflected inertia to the
-least inertia of the limb (arm + exoskeleton + the other drives, Drake's mass matrix over the motions' end
-poses) about its joint.
-
-{markdown_table(["ratio cap", "total kg", "z4 kg", "z2–z4 kg", "worst J·N²/limb", "note"], cap_rows, 3)}
-
-A cap at {max(refused_caps) if refused_caps else '—'}:1 or below leaves some joint without a drive (the
-refusal names the joint, its binding check and the closest drive); from {min(feasible_caps) if feasible_caps else '—'}:1 up
-every joint has one. At 200:1 the lightest z4 drive weighs {z4_200}; the issue's rough
-estimate on MGDB was about 0.6 kg against the paper's 2.14 kg. Capping the ratio costs mass: the curve
-falls from {cap_points[0][1].total_mass_kg:.2f} kg at {cap_points[0][0]}:1 to {allr.total_mass_kg:.3f} kg
-without a cap.
-
-At such ratios backdrivability is the real question. A drive's rotor inertia appears at the joint
-multiplied by N²; the patient (or a collision) moving the joint feels it. Without a cap the worst case is
-{worst_all}: J·N² = {_jn2(allr.selections[worst_all].best)} kg·m², {_jn2(allr.selections[worst_all].best, limb[worst_all][0])}× the
-limb's own inertia about that joint ("≥": the gearhead's inertia is not in the catalog, so J·N² counts the
-rotor only; such drives pass no cap on J·N²):
-
-{markdown_table(["axis", "limb inertia least kg·m²", "largest kg·m²", "our J·N² kg·m²", "J·N² / least",
-                 "our ratio", "paper kit (datasheet) J·N²", "J·N² / least"], inertia_rows, 3)}
-
-A designer who wants each drive to add at most a multiple f of the limb's inertia gives that as a per-joint
-cap (`--max-reflected-inertia-kg-m2 z2=…,z3=…`, here computed from the column "least"):
-
-{markdown_table(["f", "total kg", "z4 kg", "ratios z8 … z2"], icap_rows, 3)}
-
-{f"J·N² no larger than the limb's inertia (f = 1) costs {ione.total_mass_kg - allr.total_mass_kg:.3f} kg over the unconstrained {allr.total_mass_kg:.3f} kg." if ione is not None else "f = 1 is refused (message above)."}
-Friction and the back-driving efficiency of multi-stage gearheads (which falls at high ratios, and makes
-some irreversible) are not in the catalog data and not modelled: J·N² is a lower bound on how hard a drive
-is to back-drive.
-
-Figures: `sizing.png` (drive mass per joint, ours vs the paper's), `sizing_ratio_cap.png` (total and z4
-mass against the ratio cap; J·N² over the limb's inertia per joint, a lower bound where the gearhead's
-inertia is unknown).
-"""
-    figs = {"sizing": fig, "sizing_ratio_cap": fig2}
+def write(study: SizingStudy, design_name: str = DESIGN_NAME):
+    """(markdown, results dict, figures) of the sizing section."""
+    md, res = markdown(study, design_name), results(study)
+    figs = {"sizing": mass_figure(study), "sizing_ratio_cap": ratio_cap_figure(study)}
     if study.issue20 is not None:
-        md2, res2, figs2 = write_requirements(study.issue20, paper_total, order)
+        order = _order(study)
+        md2, res2, figs2 = write_requirements(study.issue20, sum(PAPER_CHOICE[a][1] for a in order), order,
+                                              design_name)
         md += "\n" + md2
-        results["requirements"] = res2
+        res["requirements"] = res2
         figs.update(figs2)
-    return md, results, figs
+    return md, res, figs
 
 
-def write_requirements(part: dict, paper_total: float, order):
-    """(markdown, results, figures) of issue 20's part: default requirements, the transparency front, the session."""
-    import matplotlib.pyplot as plt
-
+def _requirement_values(part: dict, order) -> dict:
+    """Issue 20's numbers for requirements.md.j2: per joint with and without the default requirements, hold_range,
+    the transparency grid and its Pareto front, the session sizing."""
     from ...actuators.sizing import sizing_json
-    from ...report import markdown_table
 
     default, plain = part["default"], part["plain"]
-    rows = []
-    dj = sizing_json(default)["joints"]
-    joint_of = {s.label: s.joint for s in default.sites}
-    for a in order:
-        c, p = default.selections[a].best, plain.selections[a].best
-        j = dj[joint_of[a]]
-        rows.append((a, p.drive_id, p.mass_kg, p.speed_available_rad_s, c.drive_id, c.mass_kg,
-                     j["no_load_speed_out_rad_s"], c.hold_torque_Nm, c.binding,
-                     _g(c.reflected_inertia_kg_m2 / default.limb_inertia[a]), _g(c.backdrive_torque_Nm)))
+    dj, joint_of = sizing_json(default)["joints"], {s.label: s.joint for s in default.sites}
+    rows = [(a, p.drive_id, p.mass_kg, p.speed_available_rad_s, c.drive_id, c.mass_kg,
+             dj[joint_of[a]]["no_load_speed_out_rad_s"], c.hold_torque_Nm, c.binding,
+             _g(c.reflected_inertia_kg_m2 / default.limb_inertia[a]), _g(c.backdrive_torque_Nm))
+            for a in order for c, p in [(default.selections[a].best, plain.selections[a].best)]]
     held, held_msg = part.get("hold_range", (None, "not computed"))
-    hold_text = (f"Adding `hold_range = true` (every drive holds that worst gravity torque continuously: "
-                 f"`--hold-range`) gives {held.total_mass_kg:.3f} kg, {held.total_mass_kg - default.total_mass_kg:+.3f} kg "
-                 "over the default." if held is not None else f"`hold_range = true` is refused: {held_msg}")
-    pts = []
-    grid_rows = []
+    pts, grid_rows = [], []
     for bd, ir, res, msg in part["grid"]:
-        label_bd = "none" if bd is None else f"{bd:g}"
-        label_ir = "none" if ir is None else f"{ir:g}"
+        label_bd, label_ir = ("none" if x is None else f"{x:g}" for x in (bd, ir))
         if res is None:
             grid_rows.append((label_bd, label_ir, None, None, None, "refused: " + msg))
             continue
         wb, wr = transparency_of(res)
         pts.append((res.total_mass_kg, wb, wr, label_bd, label_ir))
         grid_rows.append((label_bd, label_ir, res.total_mass_kg, _g(wb), _g(wr), ""))
-    front = pareto_front(pts)
     dwb, dwr = transparency_of(default)
+    out = {"default": default, "plain": plain, "rows": rows, "held": held, "held_msg": held_msg, "pts": pts,
+           "grid_rows": grid_rows, "front": pareto_front(pts), "dwb": dwb, "dwr": dwr, "session": part["session"],
+           "transient": part.get("transient"),
+           "slowest": min(plain.selections[a].best.speed_available_rad_s for a in order)}
+    if part["session"] is not None:
+        sres = part["session"][1]
+        out["session_rows"] = [(a, default.selections[a].best.rms_required_Nm, sres.selections[a].best.rms_required_Nm,
+                                default.selections[a].best.peak_required_Nm, sres.selections[a].best.peak_required_Nm,
+                                sres.selections[a].best.drive_id, sres.selections[a].best.mass_kg) for a in order]
+        out["rms_up"] = [r[0] for r in out["session_rows"] if r[2] > r[1]]
+    return out
+
+
+def transparency_figure(v: dict, paper_total: float):
+    """sizing_transparency.png: total drive mass against the worst back-drive torque, the ratio as colour."""
+    import matplotlib.pyplot as plt
+
+    pts, front, default, dwb = v["pts"], v["front"], v["default"], v["dwb"]
     fig, ax = plt.subplots(figsize=(7.5, 4.6))
     finite = [p for p in pts if np.isfinite(p[1])]
     sc = ax.scatter([p[1] for p in finite], [p[0] for p in finite], c=[np.log10(p[2]) for p in finite], cmap="viridis",
@@ -672,83 +557,36 @@ def write_requirements(part: dict, paper_total: float, order):
     ax.set_title("mass against transparency (every set meets 3 rad/s at every joint)", fontsize=10)
     ax.legend(fontsize=7)
     fig.tight_layout()
-    ses_md, ses_res = "", None
-    figs_extra = {}
-    if part["session"] is not None:
-        ses, sres = part["session"]
-        srows = [(a, default.selections[a].best.rms_required_Nm, sres.selections[a].best.rms_required_Nm,
-                  default.selections[a].best.peak_required_Nm, sres.selections[a].best.peak_required_Nm,
-                  sres.selections[a].best.drive_id, sres.selections[a].best.mass_kg) for a in order]
-        up = [r[0] for r in srows if r[2] > r[1]]
-        rms_text = (f"The RMS requirement rises at {', '.join(up)} (the holds at the end poses against gravity weigh "
-                    "more than the rests) and falls elsewhere." if up else
-                    "The RMS requirement falls at every joint: the 5 s rests (no torque) and the holds weigh less over "
-                    "the 42 s period than a motion repeated back to back, the single motions' assumption.")
-        ses_md = f"""
-**Session sizing.** The seed sizes for single motions; a therapy session repeats them with holds and rests. The
-design's default session `{ses.name}` ({ses.describe()}; every number an ASSUMPTION, the seed gives none)
-is sized as one load cycle (`exo-opt size glowinski9 --session {ses.name}`): peak over every sample, RMS over
-one period ({float(sres.timings[0].duration_s):.4g} s; valid if the period is short against the motors'
-thermal time constants, which MGDB does not give, so no winding transient can be simulated for these rows).
-Total {sres.total_mass_kg:.3f} kg against {default.total_mass_kg:.3f} kg for the single motions (both with the
-default requirements). {rms_text}
+    return fig
 
-{markdown_table(["axis", "RMS req. single motions N·m", "RMS req. session N·m", "peak single", "peak session",
-                 "session drive", "kg"], srows, 3)}
-"""
-        ses_res = sizing_json(sres)
-        tr = part.get("transient")
-        if tr is not None:
-            fig_t, axt = plt.subplots(figsize=(8, 3.4))
-            ht, hw = tr["history"]
-            axt.plot(ht / 60.0, hw, lw=0.8)
-            axt.axhline(tr["max_winding_C"], color="r", ls="--", lw=1, label=f"max winding {tr['max_winding_C']:g} °C")
-            axt.set_xlabel("time, min"), axt.set_ylabel("winding temperature, °C")
-            axt.set_title(f"{tr['drive']} at {tr['axis']}: {ses.name} repeated ({tr['periods']} periods, two-node model)",
-                          fontsize=9)
-            axt.legend(fontsize=8)
-            fig_t.tight_layout()
-            figs_extra["sizing_session_thermal"] = fig_t
-            ses_md += f"""
-Winding transient (`exo_opt/actuators/session.py` winding_transient): no MGDB row gives thermal time constants,
-so none of the chosen drives can be simulated; the seed's own wrist motor row (EC 32 flat 267121: τ_w 8.1 s,
-τ_m 108 s) with the GP 32 A 166167 gearhead at z7, under the session's loads, reaches
-{tr['peak_winding_C']:.4g} °C (max {tr['max_winding_C']:g} °C) after {tr['periods']} period(s)
-({'periodic steady state' if tr['steady'] else 'the session ends before the periodic steady state'}).
-Figure `sizing_session_thermal.png`.
-"""
-    md = f"""### Requirements beyond the motions, transparency and sessions (issue 20)
 
-**Default requirements.** A joint's drive must do what the device is for, not only the three motions listed:
-glowinski9's design file asks every drive to reach the seed's 3 rad/s cap (Sect. 2.6) while giving the joint's
-worst holding torque over its range of motion (the other joints over the motions' box; `[requirements]
-min_speed_rad_s = 3.0`). Without it the lightest set is {plain.total_mass_kg:.3f} kg; with it
-**{default.total_mass_kg:.3f} kg**, against the seed's {paper_total:.2f} kg. Per joint (speeds rad/s, torques
-N·m; "speed avail." of the unconstrained drive is its output speed limit):
+def thermal_figure(tr: dict, ses):
+    """sizing_session_thermal.png: the seed's wrist motor's winding temperature over the repeated session."""
+    import matplotlib.pyplot as plt
 
-{markdown_table(["axis", "unconstrained drive", "kg", "speed avail.", "with 3 rad/s", "kg", "no-load out rad/s",
-                 "hold torque", "binding", "J·N²/limb", "back-drive N·m"], rows, 3)}
+    fig_t, axt = plt.subplots(figsize=(8, 3.4))
+    ht, hw = tr["history"]
+    axt.plot(ht / 60.0, hw, lw=0.8)
+    axt.axhline(tr["max_winding_C"], color="r", ls="--", lw=1, label=f"max winding {tr['max_winding_C']:g} °C")
+    axt.set_xlabel("time, min"), axt.set_ylabel("winding temperature, °C")
+    axt.set_title(f"{tr['drive']} at {tr['axis']}: {ses.name} repeated ({tr['periods']} periods, two-node model)",
+                  fontsize=9)
+    axt.legend(fontsize=8)
+    fig_t.tight_layout()
+    return fig_t
 
-{hold_text}
 
-The seed's 3 rad/s is a peak-speed cap of its motions, not a stated drive requirement; we read it as the speed
-the device must be able to reach at every joint. The unconstrained set has joints that barely move (the
-smallest output speed limit is {min(plain.selections[a].best.speed_available_rad_s for a in order):.3g} rad/s).
+def write_requirements(part: dict, paper_total: float, order, design_name: str = DESIGN_NAME):
+    """(markdown, results, figures) of issue 20's part: default requirements, the transparency front, the session."""
+    from ...actuators.sizing import sizing_json
+    from ...report_blocks import md_table
+    from ...templating import render
 
-**Mass against transparency.** For each pair of bounds on the worst back-drive torque (motor Coulomb friction,
-or k_t·I₀, through the gearhead with the reverse efficiency 2 − 1/η) and the worst ratio of J·N² to the limb's
-least own inertia at its joint (Drake's mass matrix over the motions' poses), the lightest set meeting both
-and the default requirements (`--max-backdrive-torque-Nm`, `--max-reflected-inertia-ratio`):
-
-{markdown_table(["back-drive bound N·m", "J·N² ratio bound", "total kg", "worst back-drive N·m", "worst ratio",
-                 "note"], grid_rows, 3)}
-
-Pareto front (no other set is lighter and at least as transparent in both): {"; ".join(f"{p[0]:.3f} kg, {p[1]:.3g} N·m, ratio {p[2]:.3g}" for p in front)}.
-The chosen set (default requirements, no transparency bound) has worst back-drive torque {_g(dwb)} N·m and worst
-ratio {_g(dwr)}; the seed's {paper_total:.2f} kg of kits cannot be placed on the front (its gearheads' efficiencies
-and friction are not in the catalog). Figure `sizing_transparency.png`.
-{ses_md}"""
-    results = {"default_requirements": sizing_json(default), "without_requirements_kg": plain.total_mass_kg,
+    v = _requirement_values(part, order)
+    md = render(__package__, "requirements.md.j2", md_table=md_table, g=_g, paper_total=paper_total,
+                design_name=design_name, **v)
+    held, tr, front = v["held"], v["transient"], v["front"]
+    results = {"default_requirements": sizing_json(v["default"]), "without_requirements_kg": v["plain"].total_mass_kg,
                "with_hold_range_kg": None if held is None else held.total_mass_kg,
                "transparency_grid": [{"max_backdrive_torque_Nm": bd, "max_reflected_inertia_ratio": ir,
                                       "total_mass_kg": None if r is None else r.total_mass_kg,
@@ -756,8 +594,10 @@ and friction are not in the catalog). Figure `sizing_transparency.png`.
                                      for bd, ir, r, m in part["grid"]],
                "pareto_front": [{"total_mass_kg": p[0], "worst_backdrive_Nm": p[1], "worst_inertia_ratio": p[2]}
                                 for p in front],
-               "session": ses_res}
-    tr = part.get("transient")
+               "session": None if v["session"] is None else sizing_json(v["session"][1])}
+    figs = {"sizing_transparency": transparency_figure(v, paper_total)}
     if tr is not None:
-        results["session_winding_transient"] = {k: v for k, v in tr.items() if k not in ("history", "trace_C")}
-    return md, results, {"sizing_transparency": fig, **figs_extra}
+        results["session_winding_transient"] = {k: x for k, x in tr.items() if k not in ("history", "trace_C")}
+        if v["session"] is not None:
+            figs["sizing_session_thermal"] = thermal_figure(tr, v["session"][0])
+    return md, results, figs

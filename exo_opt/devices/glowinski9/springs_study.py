@@ -116,27 +116,18 @@ def _g(x, d=3) -> str:
     return "—" if x is None or (isinstance(x, float) and not math.isfinite(x)) else f"{x:.{d}g}"
 
 
-def markdown(data: dict) -> str:
-    from ...report import markdown_table
-
-    cases = data["cases"]
-    summary = []
+def _tables(cases: dict, axes) -> tuple[list, list]:
+    """The first two tables: masses per case (summary) and per joint, drives alone against drives with springs."""
+    summary, per_joint = [], []
     for (label, cap), case in cases.items():
-        a, s, c = case["alone"], case["springs"], case["cords"]
-        h = case.get("hold")
-        summary.append((label, _cap(cap), _g(_mass(a), 4),
-                        _g(None if isinstance(c, str) else c.total_mass_kg, 4),
-                        _g(None if isinstance(s, str) else s.continuous_total_kg, 4),
-                        _g(_mass(s), 4),
-                        "—" if isinstance(s, str) else f"{s.sizing.total_mass_kg:.4g} + {s.spring_mass_kg:.3g}",
-                        "—" if isinstance(s, str) or _mass(a) is None else
-                        f"{100 * (1 - s.total_mass_kg / _mass(a)):.0f} %",
+        a, s, c, h = case["alone"], case["springs"], case["cords"], case.get("hold")
+        ok = not isinstance(s, str)
+        summary.append((label, _cap(cap), _g(_mass(a), 4), _g(None if isinstance(c, str) else c.total_mass_kg, 4),
+                        _g(s.continuous_total_kg if ok else None, 4), _g(_mass(s), 4),
+                        f"{s.sizing.total_mass_kg:.4g} + {s.spring_mass_kg:.3g}" if ok else "—",
+                        f"{100 * (1 - s.total_mass_kg / _mass(a)):.0f} %" if ok and _mass(a) is not None else "—",
                         "—" if h is None else ("refused" if isinstance(h, str) else f"{h.total_mass_kg:.4g}")))
-    axes = [a.label for a in dev.design().actuators]
-    per_joint = []
-    for (label, cap), case in cases.items():
-        a, s = case["alone"], case["springs"]
-        if isinstance(a, str) or isinstance(s, str):
+        if isinstance(a, str) or not ok:
             continue
         cells = []
         for ax in axes:
@@ -144,98 +135,45 @@ def markdown(data: dict) -> str:
             cells.append(f"{a.selections[ax].best.mass_kg:.3g} → {s.sizing.selections[ax].best.mass_kg:.3g}"
                          + (f" + {spring:.2g}" if spring else ""))
         per_joint.append((label, _cap(cap), *cells))
+    return summary, per_joint
+
+
+def _key_values(key: dict) -> dict:
+    """The chosen case's (all three motions, FIGURE_CAP) drives, springs, failures, power-off and motionless joints."""
+    from ...actuators.cosize import cosize_json
+    from ...report_blocks import md_table, spring_table
+
+    s, a = key["springs"], key["alone"]
+    drive_rows = [(ax, a.selections[ax].best.drive_id, a.selections[ax].best.mass_kg, sel.best.drive_id,
+                   sel.best.mass_kg, sel.best.binding) for ax, sel in s.sizing.selections.items()]
+    moves = {m: [(j.split("_")[0], p["moved_deg"][j], p["q_deg"][j]) for j in p["moved_deg"] if p["moved_deg"][j] > 0.5]
+             for m, p in s.power_off.items()}
+    still = [x.label for x in s.springs if all(float(np.ptp(b.traj.q[:, next(
+        y.joint_index for y in b.sites if y.label == x.label)])) < 1e-9 for b in s.bases)]
+    return {"key": True, "s": s, "drive_rows": drive_rows, "spring_table": md_table(*spring_table(cosize_json(s))),
+            "unverified": sorted({u for v in s.unverified.values() for u in v}),
+            "not_held": [f for f in s.failures if not f.held], "h": key.get("hold"), "alone_kg": _mass(a),
+            "power_off": list(moves.items()), "still": still}
+
+
+def markdown(data: dict) -> str:
+    """The section (templates/springs.md.j2) from the cases' numbers."""
+    from ...report_blocks import md_table
+    from ...templating import render
+    from .sizing_study import DESIGN_NAME
+
+    cases = data["cases"]
+    axes = [a.label for a in dev.design().actuators]
+    summary, per_joint = _tables(cases, axes)
     key = cases[(ALL, FIGURE_CAP)]
     s, a, c = key["springs"], key["alone"], key["cords"]
-    lines = ["## Parallel springs", "",
-             "A parallel spring shares a joint's load with its drive: the drive supplies the inverse-dynamics torque "
-             "minus the spring's at every sample (`exo_opt.pipeline.design_inverse_dynamics`, the path the torques, "
-             "timing and sizing all take). `exo-opt size glowinski9 --springs auto` puts a zero-free-length (zfl) "
-             "extension spring across every actuated joint, between its parent and child bodies, chooses stiffness "
-             "and attachment points within bounds (80 mm from the joint axis on the parent body, 250 mm on the "
-             "child, 0-5 N/mm) together with the drives, with mass feedback, then the nearest catalog springs; "
-             "the result is rebuilt on a fresh Context and every check re-made at every sample "
-             "(`exo_opt/actuators/cosize.py`). A CORDS-style design (one linear torsion spring per joint, each fitted "
-             "once to its own joint's drives-alone torque, no mass feedback into the springs; stiffness 0-50 "
-             "N·m/rad) goes through the same sizing with the same checks. Springs without a catalog row are custom "
-             "parts: mass from the energy they store at their largest deflection along the motions over music "
-             "wire's energy density, times 2 for hooks, anchors, pulley and cable (`exo_opt.springs.parallel."
-             "MATERIAL`, our assumptions; the seeds give no spring masses).", "",
-             markdown_table(["motions", "gear ratio", "drives alone kg", "CORDS-style torsion kg",
-                             "zfl, custom springs kg", "zfl, catalog springs kg", "drives + springs kg",
-                             "saved", "zfl, hold if a spring breaks kg"], summary), "",
-             "Per joint, kg: drive alone → drive with spring + spring:", "",
-             markdown_table(["motions", "gear ratio", *axes], per_joint), ""]
-    if not isinstance(s, str) and not isinstance(a, str):
-        rows = []
-        for ax, sel in s.sizing.selections.items():
-            sp = next((x for x in s.springs if x.label == ax), None)
-            fail = next((f for f in s.failures if f.axis == ax), None)
-            lim = s.limits.get(sp.name, {}) if sp else {}
-            rows.append((ax, a.selections[ax].best.drive_id, a.selections[ax].best.mass_kg, sel.best.drive_id,
-                         sel.best.mass_kg, sel.best.binding, sp.part if sp else "none",
-                         _g(sp.stiffness / 1e3, 4) if sp else "—", _g(sp.mass_kg) if sp else "—",
-                         _g(lim.get("max_deflection", None) and lim["max_deflection"] * 1e3, 4) if sp else "—",
-                         _g(lim.get("max_load")) if sp else "—",
-                         _g(fail.required_Nm) if fail else "—", _g(fail.peak_available_Nm) if fail else "—"))
-        lines += [f"Per joint, all three motions, gear ratio ≤ {FIGURE_CAP} (`exo-opt size glowinski9 --springs auto "
-                  f"--max-ratio {FIGURE_CAP}`, here at {data['samples']} samples per motion):", "",
-                  markdown_table(["joint", "drive alone", "kg", "drive with spring", "kg", "binding", "spring",
-                                  "rate N/mm", "spring kg", "max extension mm", "max force N",
-                                  "if it breaks: hold N·m", "drive peak N·m"], rows), ""]
-        unver = sorted({u for v in s.unverified.values() for u in v})
-        lines += [f"What binds: {', '.join(f'{ax} {sel.best.binding}' for ax, sel in s.sizing.selections.items())}. "
-                  f"The catalog springs are the seeds' (SPEC K1-K3 of 000, the 1.88 N/mm balancer of 004): their "
-                  f"rates are sourced, their limits and masses are not, so "
-                  f"{'those checks are listed as unverified (' + '; '.join(unver) + ')' if unver else 'every check is made'}"
-                  f" and the masses are the custom-spring estimate. With your own rows "
-                  f"(`--spring-catalog FILE`) the limits are checked at every sample.", ""]
-        held = [f for f in s.failures if not f.held]
-        lines += ["**Spring failure.** If a spring breaks, its drive meets the joint's torque without it: " + (
-            "; ".join(f"{f.axis} needs {f.required_Nm:.3g} N·m against a peak of {f.peak_available_Nm:.3g} N·m"
-                      for f in held) + ". These drives cannot hold the arm alone: the design is flagged "
-            "(`--spring-failure flag`, the default)."
-            if held else "every drive holds its joint without its spring."), ""]
-        h = key.get("hold")
-        if h is not None:
-            lines += [("With `--spring-failure hold` co-selection keeps only drives whose peak torque covers their "
-                       "joint's torque without its spring and runs again: " + (
-                           f"refused ({h})" if isinstance(h, str) else
-                           f"{h.total_mass_kg:.4g} kg ({h.sizing.total_mass_kg:.4g} kg of drives + "
-                           f"{h.spring_mass_kg:.3g} kg of springs), still below the {_mass(a):.4g} kg of the drives "
-                           "alone" if h.total_mass_kg < _mass(a) else f"{h.total_mass_kg:.4g} kg") +
-                       " (last column of the first table for every cap)."), ""]
-        po = s.power_off
-        still = [x.label for x in s.springs if all(float(np.ptp(b.traj.q[:, next(
-            y.joint_index for y in b.sites if y.label == x.label)])) < 1e-9 for b in s.bases)]
-        still_text = (f" The springs at {', '.join(still)} were fitted at joints the motions do not move, so nothing "
-                      "shapes them away from that one angle, and they can push the unpowered arm far out of the "
-                      "motions' range: a reason to size for holding over the joints' range as well." if still else "")
-        lines += ["**Power-off.** With every drive unpowered and back-driven without friction, the arm settles at a "
-                  "local minimum of gravity + spring energy; from each motion's end pose: " + "; ".join(
-                      f"{m}: " + (", ".join(f"{j.split('_')[0]} {p['moved_deg'][j]:.3g}° to {p['q_deg'][j]:.4g}°"
-                                            for j in p["moved_deg"] if p["moved_deg"][j] > 0.5) or "stays")
-                      for m, p in po.items()) + "." + still_text, ""]
-    if not isinstance(c, str):
-        lines += [f"**CORDS-style comparison** (all three motions, ratio ≤ {FIGURE_CAP}): linear torsion springs "
-                  f"give {c.total_mass_kg:.4g} kg (" + ", ".join(
-                      f"{x.label} {x.stiffness:.3g} N·m/rad" for x in c.springs) +
-                  f") against {s.total_mass_kg:.4g} kg for the whole-chain zfl co-design. Below the horizontal a "
-                  "linear spring's torque falls as the arm rises while gravity's grows, so the best torsion spring is "
-                  "the softest allowed, preloaded (`exo_opt.springs.parallel.pendulum_torsion_optimum`); a zfl "
-                  "spring follows gravity's sinusoid at every angle." + (
-                      " Fitted to each joint's torque rather than to the mass, CORDS-style springs are kept whatever "
-                      "they cost; where they make the design heavier than the drives alone (" + ", ".join(
-                          f"{lab} at ratio {_cap(cap)}" for (lab, cap), cs in cases.items()
-                          if not isinstance(cs["cords"], str) and _mass(cs["alone"]) is not None
-                          and cs["cords"].total_mass_kg > _mass(cs["alone"]) + 1e-9) +
-                      ") a designer would drop them." if any(
-                          not isinstance(cs["cords"], str) and _mass(cs["alone"]) is not None
-                          and cs["cords"].total_mass_kg > _mass(cs["alone"]) + 1e-9 for cs in cases.values()) else ""),
-                  ""]
-    lines += ["![Parallel springs](springs.png)", "",
-              f"*Figure: drive torque at z4 and z5 along each motion, drives alone (dashed) and with the co-selected "
-              f"springs (solid), gear ratio ≤ {FIGURE_CAP}.*"]
-    return "\n".join(lines)
+    v = _key_values(key) if not isinstance(s, str) and not isinstance(a, str) else {"key": False, "s": s}
+    heavier = [f"{lab} at ratio {_cap(cap)}" for (lab, cap), cs in cases.items()
+               if not isinstance(cs["cords"], str) and _mass(cs["alone"]) is not None
+               and cs["cords"].total_mass_kg > _mass(cs["alone"]) + 1e-9]
+    return render(__package__, "springs.md.j2", md_table=md_table, design_name=DESIGN_NAME, summary=summary,
+                  axes=axes, per_joint=per_joint, cap=FIGURE_CAP, samples=data["samples"],
+                  cords=None if isinstance(c, str) else c, heavier=heavier, **v)
 
 
 def figure(data: dict):

@@ -17,11 +17,12 @@ import numpy as np
 
 from . import model as dev
 from . import sizing_study
-from .sizing_study import SizingStudy, compute_caps, compute_global
-from ...report import markdown_table
+from .sizing_study import DESIGN_NAME, SizingStudy, compute_caps, compute_global
+from . import DEVICE
 from ...studies.runner import part
-from ...studies.compare import (Comparison, Verdict, agreement_sentence, assumptions_markdown, comparison_json,
-                                comparison_table, verdict_legend)
+from ...studies.compare import Comparison, Verdict, comparison_json
+
+STUDY = next(n for n, target in DEVICE.studies.items() if target == f"{__name__}:run")  # this study's name
 
 DEG = np.pi / 180
 SAMPLES = 401
@@ -549,107 +550,58 @@ def _optimum_text(timing: dict) -> str:
     return describe_motion(ts.t, ts.q, ts.joints, [dev.AXIS_OF_JOINT[j] for j in ts.joints])
 
 
-def _timing_markdown(timing: dict) -> str:
+def _timing_values(timing: dict) -> dict:
+    """The timing section's numbers: the cosine's peaks, one row per timing law, the optimum's description."""
     v_pk, a_pk, j_pk = timing["peaks"]
     rows = [(r["case"], r["duration_s"], r["peak_velocity_rad_s"], r["peak_acceleration_rad_s2"], r["peak_tau_z4_Nm"],
              r["peak_tau_z5_Nm"], r["peak_power_z4_W"], r["effort_N2m2s"]) for r in _timing_rows(timing)]
-    return f"""## Timing laws and trajectory optimisation beyond the paper (variant 1, with the exoskeleton)
-
-The paper times every motion with the cosine profile over 2 s. With the same peak velocity
-({v_pk:.3f} rad/s) and acceleration ({a_pk:.3f} rad/s²) limits, the time-optimal toppra timing needs
-less time; ruckig adds the cosine's peak jerk ({j_pk:.2f} rad/s³) as a limit. The last row is the fastest
-variant-1 motion the paper's own kits allow: toppra under the 3 rad/s cap and the kits' printed maximum
-torques at every joint (z4 ≤ 39.2 N·m, z5 ≤ 10.88 N·m, z6–z8 ≤ 1.19 N·m), the acceleration limit
-(500 rad/s²) only to keep toppra bounded. `exo-opt torques glowinski9 --motion variant1 --timing toppra --max-acc A --max-tau z4=...`.
-
-{markdown_table(["timing", "duration s", "peak v rad/s", "peak a rad/s²", "peak τ z4 N·m", "peak τ z5 N·m", "peak P z4 W", "effort ∫τ² dt N²m²s"], rows, 3)}
-
-The minimum-effort motion (`--timing optimal`: least ∫Στ² dt over 2 s; only z4 and z5 free, joint limits, the
-3 rad/s cap, jerk ≤ 60·Δq/T³ and a 10° corridor around the straight joint path enforced): {_optimum_text(timing)}.
-
-Figure `timing.png`: z4 torque and velocity under each timing.
-"""
+    return {"v_pk": v_pk, "a_pk": a_pk, "j_pk": j_pk, "rows": rows, "optimum": _optimum_text(timing)}
 
 
-def _population_markdown(pop: dict) -> str:
-    masses, heights, out = pop["masses_kg"], pop["heights_m"], pop["sweep"]
-    z4 = pop["grid"]["z4_shoulder_flexion"]
-    return f"""## A population of subjects (variant 1, with the exoskeleton)
+def _population_values(pop: dict) -> dict:
+    """The population section's numbers (the z4 peaks over the grid against the paper's shoulder kit)."""
+    from .sizing_study import PAPER_CHOICE
 
-Table 4's arm is that of a {dev.REFERENCE_BODY_MASS_KG:.1f} kg, {dev.REFERENCE_HEIGHT_M:.2f} m subject by Winter's
-fractions (arm = 0.050 of body mass, 0.440 of height; Winter 2009, the seed's reference [1]). Other subjects scale it
-uniformly (masses with body mass, lengths with height, inertias with m·L²); the exoskeleton links follow the arm's
-lengths and keep their mass, the actuators are unchanged. Parameters are set in the Drake Context, not re-parsed.
-{len(out["cases"])} subjects ({masses[0]:.0f}–{masses[-1]:.0f} kg × {heights[0]:.2f}–{heights[-1]:.2f} m), run serially
-(`exo-opt sweep glowinski9` prints the wall time; process pool or `--backend dask` for larger grids).
+    z4, kit = pop["grid"]["z4_shoulder_flexion"], PAPER_CHOICE["z4"][2]
+    return {"body_mass_kg": dev.REFERENCE_BODY_MASS_KG, "height_m": dev.REFERENCE_HEIGHT_M,
+            "cases": len(pop["sweep"]["cases"]), "masses": pop["masses_kg"], "heights": pop["heights_m"],
+            "z4_min": z4.min(), "z4_max": z4.max(), "kit_Nm": kit, "covered": int(np.sum(z4 <= kit)), "subjects": z4.size}
 
-Peak z4 torque ranges from {z4.min():.1f} N·m to {z4.max():.1f} N·m; the paper's 39.2 N·m shoulder kit covers
-{'every subject' if z4.max() <= 39.2 else f'{int(np.sum(z4 <= 39.2))} of {z4.size} subjects'} of this grid.
-Figure `population.png`.
-"""
+
+def peak_table(study: GlowinskiStudy) -> str:
+    """Peak and RMS torques per motion and joint, arm alone and with the exoskeleton (exo_opt.report_blocks)."""
+    from ...report_blocks import md_table, torque_label, torque_table
+
+    cols = {}
+    for m in study.design.motions:
+        arm, exo = study.series[(m.name, False)], study.series[(m.name, True)]
+        cols[m.name] = {torque_label("peak_abs_tau", "arm"): arm.by_joint(arm.peak_abs_tau),
+                        torque_label("peak_abs_tau", "exo"): exo.by_joint(exo.peak_abs_tau),
+                        torque_label("rms_tau", "arm"): arm.by_joint(arm.rms_tau),
+                        torque_label("rms_tau", "exo"): exo.by_joint(exo.rms_tau),
+                        torque_label("peak_abs_power", "exo"): exo.by_joint(exo.peak_abs_power)}
+    return md_table(*torque_table(cols, 2))
 
 
 def readme(study: GlowinskiStudy, sizing_md: str) -> str:
-    """README.md; sizing_md: the sizing section's markdown (sizing_study.write)."""
+    """README.md; sizing_md: the sizing and springs sections' markdown (sizing_study.write, springs_study.write)."""
+    from ...report_blocks import md_table
+    from ...studies import compare
+    from ...templating import render
+
     motions = {m.name: m for m in study.design.motions}
-    peak_rows = []
-    for name in motions:
-        arm, exo = study.series[(name, False)], study.series[(name, True)]
-        for k, joint in enumerate(dev.JOINT_NAMES):
-            peak_rows.append((name, joint, arm.peak_abs_tau[k], exo.peak_abs_tau[k], arm.rms_tau[k], exo.rms_tau[k],
-                              exo.peak_abs_power[k]))
-    motions_md = markdown_table(
-        ["motion", "start (deg)", "end (deg)", "traced to the text"],
-        [(n, _angles(m.start_deg), _angles(m.end_deg), m.source) for n, m in motions.items()],
-    )
-    return f"""# Study `glowinski`: torques of the 9-DOF arm exoskeleton
+    return render(__package__, "readme.md.j2", study_name=STUDY, design_name=DESIGN_NAME, seed=dev.SEED,
+                  duration_s=dev.DURATION_S, samples=SAMPLES, tol_rel=TOL_REL, site_share=SITE_SHARE,
+                  motion_rows=[(n, _angles(m.start_deg), _angles(m.end_deg), m.source) for n, m in motions.items()],
+                  compare=compare, comparisons=study.comparisons, summaries=study.summaries,
+                  peak_table=peak_table(study), figure_names=", ".join(f"`{n}_fig.png`" for n in motions),
+                  t=_timing_values(study.timing), p=_population_values(study.population), sizing_md=sizing_md,
+                  md_table=md_table, assumptions=_assumptions())
 
-Seed: `{dev.SEED}` (Głowiński et al., *Design of motion trajectory of an arm exoskeleton*, 2014).
-Design: the packaged design file `exo_opt/devices/glowinski9/glowinski9.toml` (built-in name `glowinski9`).
-Model: `glowinski9_arm.sdf` (arm of Table 4 on the DH chain of Table 2) and
-`glowinski9_exo.sdf` (plus the exoskeleton links and actuators z2–z8 of Table 4); seated
-patient, base and spine locked, 7 moving joints. Timing: cosine velocity profile, eq. (15), in the
-consistent form peak = 2·Δq/T, {dev.DURATION_S:g} s, {SAMPLES} samples. Torques by Drake inverse
-dynamics (gravity included).
 
-Regenerate: `exo-opt study glowinski` (single variant: `exo-opt torques glowinski9 --motion variant1 [--no-exo]`).
+def _assumptions() -> str:
+    """The model's numbered assumptions (exo_opt.studies.compare.assumptions), in the reports' one list renderer."""
+    from ...report_blocks import bullets
+    from ...studies.compare import assumptions
 
-## The three motions (Sect. 3, Fig. 9–11)
-
-Anatomical joint angles (0 = arm hanging, elbow and wrist straight; shoulder flexion and abduction
-negative, elbow flexion positive, as Table 1); joints not listed stay at 0.
-
-{motions_md}
-
-## Our figures beside the paper's
-
-Tolerance {100 * TOL_REL:g} % (the paper's figures are 2-3 digits read off its plots; our CoMs and actuator
-positions are assumptions 3 and 7). Every row with the exoskeleton is recomputed with each drive centred on its
-joint: a figure of ours that the assumed offsets carry for {100 * SITE_SHARE:g} % or more checks assumption 7, not
-the paper, and never counts as agreement ("not reproducible" within the tolerance, "deviates (explained)" outside).
-{agreement_sentence(study.comparisons, "figures")}.
-
-{comparison_table(study.comparisons, digits=2, unit="N·m", words=True)}
-
-Per motion:
-{chr(10).join(f"- **{k}**: {v}" for k, v in study.summaries.items())}
-
-Verdicts used:
-
-{verdict_legend(study.comparisons)}
-
-## Peak and RMS torques per joint
-
-{markdown_table(["motion", "joint", "peak abs τ arm N·m", "peak abs τ exo N·m", "RMS τ arm N·m", "RMS τ exo N·m", "peak abs P exo W"], peak_rows, 2)}
-
-Figures: {", ".join(f"`{n}_fig.png`" for n in motions)} — (a) arm at A and B and the elbow, wrist and
-hand paths, (b) angles and velocities of the moving joints, (c) torques without and (d) with the
-exoskeleton, as in Fig. 9–11.
-
-{_timing_markdown(study.timing)}
-{_population_markdown(study.population)}
-{sizing_md}
-## Assumptions and deviations
-
-{assumptions_markdown(dev.__doc__, "exo_opt/devices/glowinski9/model.py")}
-"""
+    return bullets(assumptions(dev.__doc__), numbered=True)
