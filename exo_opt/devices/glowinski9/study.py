@@ -166,67 +166,53 @@ def _facts(series: dict, design) -> Facts:
 VARIANT2_CONTRADICTED = {("z4", "peak"), ("z5", "at B")}
 
 
-def _signed(x: float) -> str:
-    """x in N·m to 3 decimals with its sign, a round-off residue shown as +0.000."""
-    return f"{0.0 if abs(x) < 5e-4 else x:+.3f}"
+def _words(sentence: str, **values) -> str:
+    """One sentence of the study's prose (a macro of templates/reasons.md.j2) filled from computed numbers."""
+    from ...templating import environment
+
+    return str(getattr(environment(__package__).get_template("reasons.md.j2").module, sentence)(**values))
 
 
 def _site_verdict(paper: float, ours: float, site: SiteShare):
     """A row our assumed drive offsets carry: NOT_REPRODUCIBLE if it lies within tolerance (the agreement is our
     choice of site), else DEVIATES_EXPLAINED; the reason says which drives carry how much, and what would fit."""
     carried = sorted(((lab, v) for lab, v in site.by_drive.items() if abs(v) >= 5e-4), key=lambda x: -abs(x[1]))
-    drives = ", ".join(f"{lab} {v:+.3f} N·m ({dev.ACTUATORS[lab][1]:g} kg, {abs(dev.ACTUATOR_SITES[lab][1]):g} m "
-                       f"{dev.ACTUATOR_SITE_WORDS[lab]})" for lab, v in carried)
-    text = (f"{100 * site.share(ours):.0f} % of ours is the moment of drives at sites we assumed (assumption 7; the seed "
-            f"gives none){': ' + drives if drives else ''}; with every drive centred on its joint ours is "
-            f"{_signed(site.centred)} N·m")
+    drives = [{"label": lab, "Nm": v, "kg": dev.ACTUATORS[lab][1], "m": abs(dev.ACTUATOR_SITES[lab][1]),
+               "words": dev.ACTUATOR_SITE_WORDS[lab]} for lab, v in carried]
+    common = {"share": site.share(ours), "drives": drives, "centred": site.centred}
     if abs(ours - paper) <= TOL_REL * abs(paper):
-        return Verdict.NOT_REPRODUCIBLE, text + ". The agreement is that choice of site, not a check of the paper"
+        return Verdict.NOT_REPRODUCIBLE, _words("site", case="agrees", **common)
     if np.sign(ours) != np.sign(paper):
-        return Verdict.DEVIATES_EXPLAINED, text + (f". The sign is that of the side we chose: the opposite side gives "
-                                                   f"{_signed(2 * site.centred - ours)} N·m")
+        return Verdict.DEVIATES_EXPLAINED, _words("site", case="sign", opposite=2 * site.centred - ours, **common)
     if not carried:  # carried by several drives' small shares only: no single site to name
-        return Verdict.DEVIATES_EXPLAINED, text
+        return Verdict.DEVIATES_EXPLAINED, _words("site", case="", **common)
     lab, v = carried[0]
     offset = abs(dev.ACTUATOR_SITES[lab][1])
     need = offset * (1.0 + (abs(paper) - abs(ours)) / abs(v))  # a drive's moment is linear in its offset
-    return Verdict.DEVIATES_EXPLAINED, text + (f". The paper's {abs(paper):g} N·m would need the {lab} drive at "
-                                               f"{need:.3f} m instead of {offset:g} m, the others unchanged")
+    return Verdict.DEVIATES_EXPLAINED, _words("site", case="need", paper=paper, lab=lab, need=need, offset=offset,
+                                              **common)
 
 
 def _verdict_and_reason(motion: str, axis: str, quantity: str, exo, paper: float, ours: float, f: Facts):
     """The verdict of one PAPER_FIGURES row: within TOL_REL, else the cause we found (or none)."""
     if motion == "variant2" and (axis, quantity) in VARIANT2_CONTRADICTED:
-        return Verdict.NOT_REPRODUCIBLE, (
-            f"variant 2 as a whole: the paper's elbow 8.5 N·m at rest exceeds the largest static elbow torque of Table 4's arm "
-            f"({f.static_elbow_max_Nm:.2f} N·m, forearm horizontal, mid-length CoMs; {f.static_elbow_bound_Nm:.2f} N·m even "
-            "with every CoM at its segment's distal end), and its with-exoskeleton torques are below its "
-            "arm-alone torques although the exoskeleton only adds mass")
+        return Verdict.NOT_REPRODUCIBLE, _words("contradicted", f=f)
     site = f.sites.get((motion, axis, quantity, exo))
     if site is not None and site.share(ours) >= SITE_SHARE:
         return _site_verdict(paper, ours, site)
     if abs(ours - paper) <= TOL_REL * abs(paper):
-        return Verdict.WITHIN_TOLERANCE, f"within {100 * TOL_REL:g} %"
+        return Verdict.WITHIN_TOLERANCE, _words("within", tol=TOL_REL)
     if motion == "variant1" and axis == "z5":
         if exo is False:
-            printed = 0.5  # half a unit of the paper's one printed digit
             z4_paper = next(v for m, a, q, e, v, _ in PAPER_FIGURES if (m, a, q, e) == ("variant1", "z4", "peak", False))
-            z4_off = abs(f.peak_shoulder_winter_Nm - z4_paper) / z4_paper
-            return Verdict.DEVIATES_EXPLAINED, (
-                f"the CoMs, which Table 4 does not give: at mid-length (assumption 3) forearm + hand held horizontal at B "
-                f"need {f.static_elbow_max_Nm:.2f} N·m and the motion's peak is {ours:.2f}; with Winter's CoM fractions "
-                f"(the seed's reference [1]) they need {f.static_elbow_winter_Nm:.2f} N·m at B, which the paper's one-digit "
-                f"{paper:g} {'admits' if abs(f.static_elbow_winter_Nm - paper) <= printed else 'does not admit'}, and the "
-                f"peak is {f.peak_elbow_winter_Nm:.2f} ({'within' if abs(f.peak_elbow_winter_Nm - paper) <= printed else 'outside'} "
-                f"its printing), but then the z4 peak is {f.peak_shoulder_winter_Nm:.2f} against the paper's {z4_paper:g} "
-                f"({100 * z4_off:.1f} % off{', outside' if z4_off > TOL_REL else ', within'} {100 * TOL_REL:g} %)")
-        return Verdict.DEVIATES_EXPLAINED, (
-            f"the arm-alone elbow figure's factor: the with/without ratio agrees (ours {f.elbow_ratio_ours:.2f}, "
-            f"paper {f.elbow_ratio_paper:.2f})")
+            return Verdict.DEVIATES_EXPLAINED, _words(
+                "elbow_com", f=f, ours=ours, paper=paper, printed=0.5,  # half a unit of the paper's one printed digit
+                z4_paper=z4_paper, z4_off=abs(f.peak_shoulder_winter_Nm - z4_paper) / z4_paper, tol=TOL_REL)
+        return Verdict.DEVIATES_EXPLAINED, _words("elbow_ratio", f=f)
     if motion == "variant3" and np.sign(ours) != np.sign(paper):
-        return Verdict.DEVIATES, "the paper's magnitude, the opposite sign"
+        return Verdict.DEVIATES, _words("opposite_sign")
     if motion == "variant3":
-        return Verdict.DEVIATES, "posture B is ours, chosen from these z4 figures (assumption 8): partly circular"
+        return Verdict.DEVIATES, _words("circular")
     return Verdict.DEVIATES, ""
 
 
@@ -247,39 +233,22 @@ def summaries(rows: tuple[Comparison, ...], facts: Facts) -> dict[str, str]:
         r = next(r for r in rows if (r.labels["motion"], r.labels["axis"], r.quantity, r.labels["case"]) == (motion, axis, quantity, case))
         return r.deviation_pct
 
-    z4 = [abs(dev_of("variant1", "z4", "peak", c)) for c in ("arm alone", "with exo")]
-    z5 = [dev_of("variant1", "z5", "peak", c) for c in ("arm alone", "with exo")]
     at_a = [r for r in rows if r.labels["motion"] == "variant3" and r.quantity == "exo - arm at A"]
     carried = [facts.sites[("variant3", r.labels["axis"], r.quantity, None)].share(r.ours) for r in at_a]
-    b_exo = dev_of("variant3", "z4", "at B", "with exo")
     arm_at_b = {r.quantity: r for r in rows if r.labels["motion"] == "variant3" and r.labels["axis"] == "z4"}
     implied = arm_at_b["at B"].seed - arm_at_b["exo - arm at B"].seed  # the arm alone at B the text implies
     ours_arm = arm_at_b["at B"].ours - arm_at_b["exo - arm at B"].ours
     return {
-        "variant1": f"shoulder within {max(z4):.0f} %; elbow {min(z5):.0f}-{max(z5):.0f} % above the paper's one-digit figure "
-                    f"(static at B {facts.static_elbow_max_Nm:.2f} N·m with mid-length CoMs, {facts.static_elbow_winter_Nm:.2f} "
-                    f"with Winter's), with/without ratio {facts.elbow_ratio_ours:.2f} against the paper's "
-                    f"{facts.elbow_ratio_paper:.2f}",
-        "variant2": "not reproducible from Table 4: the paper's elbow 8.5 N·m at rest exceeds the largest static elbow "
-                    f"torque the Table 4 arm can have anywhere ({facts.static_elbow_max_Nm:.2f} N·m; "
-                    f"{facts.static_elbow_bound_Nm:.2f} with every CoM at a distal end), and its "
-                    "with-exoskeleton torques are below its without-exoskeleton torques although the exoskeleton only adds "
-                    "mass; its z3 at A is the moment of our assumed drive sites",
-        "variant3": f"close at B (z4 {b_exo:+.0f} % with the exoskeleton, {100 * (ours_arm - implied) / implied:+.0f} % "
-                    f"against the {implied:.1f} N·m the text implies without) for our chosen posture; at A our exo - arm "
-                    f"differences ({', '.join(_signed(r.ours) for r in at_a)} N·m against the paper's "
-                    f"{', '.join(f'{r.seed:+.2f}' for r in at_a)}) are {_share_range(carried)} the moment of "
-                    "drives at sites we assumed, so they check that assumption, not the paper"
-                    + (" (and in Table 1's signs, flexion negative at the shoulder and positive at the elbow, such a drive "
-                       "gives z4 and z5 opposite signs, the paper's two have the same: moving it to the other side flips both)"
-                       if np.sign(at_a[0].ours) != np.sign(at_a[1].ours) and np.sign(at_a[0].seed) == np.sign(at_a[1].seed)
-                       else ""),
+        "variant1": _words("variant1", f=facts, z4=[abs(dev_of("variant1", "z4", "peak", c)) for c in ("arm alone", "with exo")],
+                           z5=[dev_of("variant1", "z5", "peak", c) for c in ("arm alone", "with exo")]),
+        "variant2": _words("variant2", f=facts),
+        "variant3": _words("variant3", b_exo=dev_of("variant3", "z4", "at B", "with exo"),
+                           arm_off=100 * (ours_arm - implied) / implied, implied=implied,
+                           ours_at_a=[r.ours for r in at_a], paper_at_a=[r.seed for r in at_a],
+                           lo=round(100 * min(carried)), hi=round(100 * max(carried)),
+                           opposite=bool(np.sign(at_a[0].ours) != np.sign(at_a[1].ours)
+                                         and np.sign(at_a[0].seed) == np.sign(at_a[1].seed))),
     }
-
-
-def _share_range(shares: list[float]) -> str:
-    lo, hi = round(100 * min(shares)), round(100 * max(shares))
-    return f"{lo} %" if lo == hi else f"{lo}-{hi} %"
 
 
 def comparisons(series: dict, design) -> tuple[tuple[Comparison, ...], Facts]:
