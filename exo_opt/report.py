@@ -59,19 +59,7 @@ def dumps_json(obj: Any, indent: int | None = 2) -> str:
     return json.dumps(to_jsonable(obj), indent=indent, allow_nan=False)
 
 
-def fmt(value: Any, digits: int = 3) -> str:
-    """A table cell: floats with `digits` significant decimals, None as a dash."""
-    if value is None:
-        return "—"
-    if isinstance(value, (bool, np.bool_)):
-        return "yes" if value else "no"
-    if isinstance(value, (int, np.integer)):
-        return str(int(value))
-    if isinstance(value, (float, np.floating)):
-        if not math.isfinite(float(value)):
-            return "—"
-        return f"{float(value):.{digits}f}"
-    return str(value)
+from .report_blocks import fmt  # noqa: E402  (a table cell: the one cell format of every report, in report_blocks)
 
 
 def markdown_table(headers: Sequence[str], rows: Iterable[Sequence[Any]], digits: int = 3) -> str:

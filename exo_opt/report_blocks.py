@@ -14,11 +14,26 @@ import math
 from collections.abc import Mapping, Sequence
 from typing import Any
 
+import numpy as np
+
+
+def fmt(value: Any, digits: int = 3) -> str:
+    """A table cell: floats with `digits` significant decimals, None as a dash."""
+    if value is None:
+        return "—"
+    if isinstance(value, (bool, np.bool_)):
+        return "yes" if value else "no"
+    if isinstance(value, (int, np.integer)):
+        return str(int(value))
+    if isinstance(value, (float, np.floating)):
+        if not math.isfinite(float(value)):
+            return "—"
+        return f"{float(value):.{digits}f}"
+    return str(value)
+
 
 def cell(value: Any, spec: int | str | None = None) -> str:
     """One table cell: None and non-finite as a dash, booleans yes/no, floats by `spec` (see the module)."""
-    from .report import fmt
-
     if isinstance(spec, int):
         return fmt(value, spec)
     if isinstance(value, float) and spec is not None:
@@ -107,18 +122,24 @@ SPRING_FORMATS = (None, None, None, ".4g", None, ".3g", ".4g", ".3g", ".3g", ".3
 
 def spring_rows(cosized: Mapping) -> list[list[Any]]:
     """One row per spring of a `size --springs auto --json` `springs` object: rate, mass, the largest extension and
-    force along the motions, and what its drive must hold if it breaks."""
-    fails = {f["axis"]: f for f in cosized["failure_holding"]}
-    rows = []
+    force along the motions, and what its drive must hold if it breaks; then any spring of `failure_holding` not
+    among them (a continuous spring the catalog stage dropped) with its holding figures only."""
+    fails = list(cosized["failure_holding"])
+    rows, used = [], set()
     for s in cosized["springs"]:
         zfl = s["kind"] != "torsion"
         along = s.get("along_motions") or {}
         defl = along.get("max_deflection")
-        f = fails.get(s["axis"], {})
+        k = next((i for i, f in enumerate(fails) if f["spring"] == s["name"]),
+                 next((i for i, f in enumerate(fails) if f["axis"] == s["axis"]), None))
+        used.add(k)
+        f = fails[k] if k is not None else {}
         rows.append([s["axis"], s["kind"], s["part"], s["stiffness"] / (1e3 if zfl else 1.0),
                      "N/mm" if zfl else "N·m/rad", s["mass_kg"],
                      None if defl is None else defl * (1e3 if zfl else 180 / math.pi), along.get("max_load"),
                      f.get("required_Nm"), f.get("peak_available_Nm"), f.get("held")])
+    rows += [[f["axis"], "—", f["spring"], None, "", None, None, None, f["required_Nm"], f["peak_available_Nm"],
+              f["held"]] for i, f in enumerate(fails) if i not in used]
     return rows
 
 

@@ -274,5 +274,8 @@ def test_springs_equal_size_springs_auto_json(springs_results, capsys, tmp_path)
         assert close(x["without_springs"], without, rel=1e-12) == []
     page = dr.readme(springs_results)
     assert "## Parallel springs" in page
-    for f in sp["cosized"]["failure_holding"]:
-        assert f"{f['required_Nm']:.4g}" in page
+    from exo_opt.report_blocks import md_table, spring_table
+
+    assert md_table(*spring_table(sp["cosized"])) in page  # the springs table every report shares
+    for f in sp["cosized"]["failure_holding"]:  # what each drive must hold if its spring breaks, 3 digits
+        assert f"| {f['required_Nm']:.3g} | {f['peak_available_Nm']:.3g} | {'yes' if f['held'] else 'no'} |" in page
