@@ -9,7 +9,8 @@ the total drive mass under a cap on the gear ratio, and the reflected inertia JÂ
 limb's own inertia about each joint (backdrivability).
 
 `compute(samples)` returns a `SizingStudy`; `write(study)` turns it into (markdown, results dict,
-figures); study.py computes it with its own parts and writes it once into reports/glowinski.
+figures), the words in templates/sizing.md.j2 and requirements.md.j2, the selected-drive table the
+design report's (exo_opt.report_blocks); study.py computes it with its own parts and writes it once.
 """
 
 from __future__ import annotations

@@ -8,7 +8,8 @@ comparison: one linear torsion spring per joint, each fitted once to its own joi
 (no mass feedback into the springs), sized by the same engine with the same checks; CORDS's springs are
 linear torsion springs chosen one joint at a time and the packaged catalog has no torsion row, so both
 sides' continuous springs are custom parts under the same material model (exo_opt.springs.parallel.MATERIAL).
-Every number is computed here.
+Every number is computed here; the words are templates/springs.md.j2, the spring table the design report's
+(exo_opt.report_blocks).
 """
 
 from __future__ import annotations

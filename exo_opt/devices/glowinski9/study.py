@@ -4,8 +4,10 @@ Runs the three motion variants with and without the exoskeleton, compares the pe
 paper's figures (verdicts of exo_opt.studies.compare), draws Fig. 9-11 style figures, times
 variant 1 four ways, sweeps a population, and appends the drive sizing of Sect. 2.7
 (.sizing_study). Everything runs through the packaged design file glowinski9.toml and the
-generic pipeline (exo_opt.pipeline). `compute()` returns a `GlowinskiStudy`; `readme`,
-`results_json` and `figures` write it; `run` writes reports/glowinski/.
+generic pipeline (exo_opt.pipeline). `compute()` returns a `GlowinskiStudy` (numbers); `readme`,
+`results_json` and `figures` write it: the words are Jinja2 templates in templates/ (readme.md.j2; the
+verdicts' reasons and summaries are the macros of reasons.md.j2), the tables it shares with the design
+report come from exo_opt.report_blocks; `run` writes the study's report folder.
 """
 
 from __future__ import annotations
