@@ -221,6 +221,13 @@ def limb_inertia(design, bases, masses: dict) -> dict:
     return {s.label: (float(diag[:, s.joint_index].min()), float(diag[:, s.joint_index].max())) for s in bases[0].sites}
 
 
+def words(template: str, sentence: str, **values) -> str:
+    """One sentence of this package's prose (macro `sentence` of templates/`template`) filled from numbers."""
+    from ...templating import environment
+
+    return str(getattr(environment(__package__).get_template(template).module, sentence)(**values))
+
+
 def _mgdb_row(catalog, part: str, kind: str):
     """The MGDB row (id MM_<part>) of a maxon part number, or None."""
     rows = catalog.motors if kind == "motor" else catalog.gearheads
@@ -259,17 +266,12 @@ def paper_kit_checks(catalog, bases, loads: dict) -> tuple[KitCheck, ...]:
                 motors = [m for m in catalog.motors if m.id.startswith("MM_") and m.rotor_inertia is not None
                           and abs(m.rotor_inertia / frame.rotor_inertia - 1) < 1e-6 and m.mass is not None
                           and abs(m.mass / target - 1) <= MASS_MATCH and gear.id in (m.compatible or ())]
-                why = [f"{m.id} (rotor inertia {m.rotor_inertia * 1e7:.0f} g·cm² as {frame.id}, {m.mass:.3f} kg "
-                       f"= kit {kit.mass:g} kg less {gear.id} {gear.mass:g} kg, {m.nominal_voltage:g} V)" for m in motors]
+                why = [words("kits.md.j2", "substitute", m=m, frame=frame, kit=kit, gear=gear) for m in motors]
             if frame is not None:
                 same = [m.id for m in catalog.motors if m.id.startswith("MM_") and m.rotor_inertia is not None
                         and abs(m.rotor_inertia / frame.rotor_inertia - 1) < 1e-6]
-                reference = (f"{frame.id} ({frame.family}, secondary data{'' if frame is own else ', a sibling winding'}): "
-                             f"rotor inertia {frame.rotor_inertia * 1e7:.0f} g·cm², motor mass "
-                             + (f"{frame.mass:.3f} kg" if frame.mass is not None else "not found")
-                             + (f" ({kit.mass - frame.mass:.2f} kg of the kit's {kit.mass:g} kg left for the gearhead)"
-                                if frame.mass is not None and gear is None else "")
-                             + f"; MGDB motors with that rotor inertia: {', '.join(same) or 'none'}")
+                reference = words("kits.md.j2", "reference", frame=frame, sibling=frame is not own, kit=kit,
+                                  gearless=gear is None, same=same)
         checks = []
         if gear is not None:
             for m in motors:

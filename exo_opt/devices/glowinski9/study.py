@@ -170,9 +170,7 @@ VARIANT2_CONTRADICTED = {("z4", "peak"), ("z5", "at B")}
 
 def _words(sentence: str, **values) -> str:
     """One sentence of the study's prose (a macro of templates/reasons.md.j2) filled from computed numbers."""
-    from ...templating import environment
-
-    return str(getattr(environment(__package__).get_template("reasons.md.j2").module, sentence)(**values))
+    return sizing_study.words("reasons.md.j2", sentence, **values)
 
 
 def _site_verdict(paper: float, ours: float, site: SiteShare):
