@@ -215,5 +215,6 @@ def assumptions(doc: str) -> list[str]:
 
 def assumptions_markdown(doc: str, source: str) -> str:
     """The numbered list of `assumptions(doc)` as markdown, with the module it comes from."""
-    body = "\n".join(f"{i}. {text}" for i, text in enumerate(assumptions(doc), start=1))
-    return f"(From `{source}`, where each decision is made once.)\n\n{body}"
+    from ..report_blocks import bullets  # the one list renderer of every report (the design report's too)
+
+    return f"(From `{source}`, where each decision is made once.)\n\n{bullets(assumptions(doc), numbered=True)}"

@@ -569,8 +569,8 @@ def readme(study: GlowinskiStudy, sizing_md: str) -> str:
 
 
 def _assumptions() -> str:
-    """The model's numbered assumptions (exo_opt.studies.compare.assumptions), in the reports' one list renderer."""
-    from ...report_blocks import bullets
-    from ...studies.compare import assumptions
+    """The model's numbered assumptions, as every study lists them (compare.assumptions_markdown, whose list is
+    exo_opt.report_blocks.bullets like the design report's)."""
+    from ...studies.compare import assumptions_markdown
 
-    return bullets(assumptions(dev.__doc__), numbered=True)
+    return assumptions_markdown(dev.__doc__, f"exo_opt/devices/{DESIGN_NAME}/model.py")
