@@ -4,8 +4,10 @@ Runs the three motion variants with and without the exoskeleton, compares the pe
 paper's figures (verdicts of exo_opt.studies.compare), draws Fig. 9-11 style figures, times
 variant 1 four ways, sweeps a population, and appends the drive sizing of Sect. 2.7
 (.sizing_study). Everything runs through the packaged design file glowinski9.toml and the
-generic pipeline (exo_opt.pipeline). `compute()` returns a `GlowinskiStudy`; `readme`,
-`results_json` and `figures` write it; `run` writes reports/glowinski/.
+generic pipeline (exo_opt.pipeline). `compute()` returns a `GlowinskiStudy` (numbers); `readme`,
+`results_json` and `figures` write it: the words are Jinja2 templates in templates/ (readme.md.j2; the
+verdicts' reasons and summaries are the macros of reasons.md.j2), the tables it shares with the design
+report come from exo_opt.report_blocks; `run` writes the study's report folder.
 """
 
 from __future__ import annotations
@@ -17,11 +19,12 @@ import numpy as np
 
 from . import model as dev
 from . import sizing_study
-from .sizing_study import SizingStudy, compute_caps, compute_global
-from ...report_writer import markdown_table
+from .sizing_study import DESIGN_NAME, SizingStudy, compute_caps, compute_global
+from . import DEVICE
 from ...studies.runner import part
-from ...studies.compare import (Comparison, Verdict, agreement_sentence, assumptions_markdown, comparison_json,
-                                comparison_table, verdict_legend)
+from ...studies.compare import Comparison, Verdict, comparison_json
+
+STUDY = next(n for n, target in DEVICE.studies.items() if target == f"{__name__}:run")  # this study's name
 
 DEG = np.pi / 180
 SAMPLES = 401
@@ -165,67 +168,51 @@ def _facts(series: dict, design) -> Facts:
 VARIANT2_CONTRADICTED = {("z4", "peak"), ("z5", "at B")}
 
 
-def _signed(x: float) -> str:
-    """x in N·m to 3 decimals with its sign, a round-off residue shown as +0.000."""
-    return f"{0.0 if abs(x) < 5e-4 else x:+.3f}"
+def _words(sentence: str, **values) -> str:
+    """One sentence of the study's prose (a macro of templates/reasons.md.j2) filled from computed numbers."""
+    return sizing_study.words("reasons.md.j2", sentence, **values)
 
 
 def _site_verdict(paper: float, ours: float, site: SiteShare):
     """A row our assumed drive offsets carry: NOT_REPRODUCIBLE if it lies within tolerance (the agreement is our
     choice of site), else DEVIATES_EXPLAINED; the reason says which drives carry how much, and what would fit."""
     carried = sorted(((lab, v) for lab, v in site.by_drive.items() if abs(v) >= 5e-4), key=lambda x: -abs(x[1]))
-    drives = ", ".join(f"{lab} {v:+.3f} N·m ({dev.ACTUATORS[lab][1]:g} kg, {abs(dev.ACTUATOR_SITES[lab][1]):g} m "
-                       f"{dev.ACTUATOR_SITE_WORDS[lab]})" for lab, v in carried)
-    text = (f"{100 * site.share(ours):.0f} % of ours is the moment of drives at sites we assumed (assumption 7; the seed "
-            f"gives none){': ' + drives if drives else ''}; with every drive centred on its joint ours is "
-            f"{_signed(site.centred)} N·m")
+    drives = [{"label": lab, "Nm": v, "kg": dev.ACTUATORS[lab][1], "m": abs(dev.ACTUATOR_SITES[lab][1]),
+               "words": dev.ACTUATOR_SITE_WORDS[lab]} for lab, v in carried]
+    common = {"share": site.share(ours), "drives": drives, "centred": site.centred}
     if abs(ours - paper) <= TOL_REL * abs(paper):
-        return Verdict.NOT_REPRODUCIBLE, text + ". The agreement is that choice of site, not a check of the paper"
+        return Verdict.NOT_REPRODUCIBLE, _words("site", case="agrees", **common)
     if np.sign(ours) != np.sign(paper):
-        return Verdict.DEVIATES_EXPLAINED, text + (f". The sign is that of the side we chose: the opposite side gives "
-                                                   f"{_signed(2 * site.centred - ours)} N·m")
+        return Verdict.DEVIATES_EXPLAINED, _words("site", case="sign", opposite=2 * site.centred - ours, **common)
     if not carried:  # carried by several drives' small shares only: no single site to name
-        return Verdict.DEVIATES_EXPLAINED, text
+        return Verdict.DEVIATES_EXPLAINED, _words("site", case="", **common)
     lab, v = carried[0]
     offset = abs(dev.ACTUATOR_SITES[lab][1])
     need = offset * (1.0 + (abs(paper) - abs(ours)) / abs(v))  # a drive's moment is linear in its offset
-    return Verdict.DEVIATES_EXPLAINED, text + (f". The paper's {abs(paper):g} N·m would need the {lab} drive at "
-                                               f"{need:.3f} m instead of {offset:g} m, the others unchanged")
+    return Verdict.DEVIATES_EXPLAINED, _words("site", case="need", paper=paper, lab=lab, need=need, offset=offset,
+                                              **common)
 
 
 def _verdict_and_reason(motion: str, axis: str, quantity: str, exo, paper: float, ours: float, f: Facts):
     """The verdict of one PAPER_FIGURES row: within TOL_REL, else the cause we found (or none)."""
     if motion == "variant2" and (axis, quantity) in VARIANT2_CONTRADICTED:
-        return Verdict.NOT_REPRODUCIBLE, (
-            f"variant 2 as a whole: the paper's elbow 8.5 N·m at rest exceeds the largest static elbow torque of Table 4's arm "
-            f"({f.static_elbow_max_Nm:.2f} N·m, forearm horizontal, mid-length CoMs; {f.static_elbow_bound_Nm:.2f} N·m even "
-            "with every CoM at its segment's distal end), and its with-exoskeleton torques are below its "
-            "arm-alone torques although the exoskeleton only adds mass")
+        return Verdict.NOT_REPRODUCIBLE, _words("contradicted", f=f)
     site = f.sites.get((motion, axis, quantity, exo))
     if site is not None and site.share(ours) >= SITE_SHARE:
         return _site_verdict(paper, ours, site)
     if abs(ours - paper) <= TOL_REL * abs(paper):
-        return Verdict.WITHIN_TOLERANCE, f"within {100 * TOL_REL:g} %"
+        return Verdict.WITHIN_TOLERANCE, _words("within", tol=TOL_REL)
     if motion == "variant1" and axis == "z5":
         if exo is False:
-            printed = 0.5  # half a unit of the paper's one printed digit
             z4_paper = next(v for m, a, q, e, v, _ in PAPER_FIGURES if (m, a, q, e) == ("variant1", "z4", "peak", False))
-            z4_off = abs(f.peak_shoulder_winter_Nm - z4_paper) / z4_paper
-            return Verdict.DEVIATES_EXPLAINED, (
-                f"the CoMs, which Table 4 does not give: at mid-length (assumption 3) forearm + hand held horizontal at B "
-                f"need {f.static_elbow_max_Nm:.2f} N·m and the motion's peak is {ours:.2f}; with Winter's CoM fractions "
-                f"(the seed's reference [1]) they need {f.static_elbow_winter_Nm:.2f} N·m at B, which the paper's one-digit "
-                f"{paper:g} {'admits' if abs(f.static_elbow_winter_Nm - paper) <= printed else 'does not admit'}, and the "
-                f"peak is {f.peak_elbow_winter_Nm:.2f} ({'within' if abs(f.peak_elbow_winter_Nm - paper) <= printed else 'outside'} "
-                f"its printing), but then the z4 peak is {f.peak_shoulder_winter_Nm:.2f} against the paper's {z4_paper:g} "
-                f"({100 * z4_off:.1f} % off{', outside' if z4_off > TOL_REL else ', within'} {100 * TOL_REL:g} %)")
-        return Verdict.DEVIATES_EXPLAINED, (
-            f"the arm-alone elbow figure's factor: the with/without ratio agrees (ours {f.elbow_ratio_ours:.2f}, "
-            f"paper {f.elbow_ratio_paper:.2f})")
+            return Verdict.DEVIATES_EXPLAINED, _words(
+                "elbow_com", f=f, ours=ours, paper=paper, printed=0.5,  # half a unit of the paper's one printed digit
+                z4_paper=z4_paper, z4_off=abs(f.peak_shoulder_winter_Nm - z4_paper) / z4_paper, tol=TOL_REL)
+        return Verdict.DEVIATES_EXPLAINED, _words("elbow_ratio", f=f)
     if motion == "variant3" and np.sign(ours) != np.sign(paper):
-        return Verdict.DEVIATES, "the paper's magnitude, the opposite sign"
+        return Verdict.DEVIATES, _words("opposite_sign")
     if motion == "variant3":
-        return Verdict.DEVIATES, "posture B is ours, chosen from these z4 figures (assumption 8): partly circular"
+        return Verdict.DEVIATES, _words("circular")
     return Verdict.DEVIATES, ""
 
 
@@ -246,39 +233,22 @@ def summaries(rows: tuple[Comparison, ...], facts: Facts) -> dict[str, str]:
         r = next(r for r in rows if (r.labels["motion"], r.labels["axis"], r.quantity, r.labels["case"]) == (motion, axis, quantity, case))
         return r.deviation_pct
 
-    z4 = [abs(dev_of("variant1", "z4", "peak", c)) for c in ("arm alone", "with exo")]
-    z5 = [dev_of("variant1", "z5", "peak", c) for c in ("arm alone", "with exo")]
     at_a = [r for r in rows if r.labels["motion"] == "variant3" and r.quantity == "exo - arm at A"]
     carried = [facts.sites[("variant3", r.labels["axis"], r.quantity, None)].share(r.ours) for r in at_a]
-    b_exo = dev_of("variant3", "z4", "at B", "with exo")
     arm_at_b = {r.quantity: r for r in rows if r.labels["motion"] == "variant3" and r.labels["axis"] == "z4"}
     implied = arm_at_b["at B"].seed - arm_at_b["exo - arm at B"].seed  # the arm alone at B the text implies
     ours_arm = arm_at_b["at B"].ours - arm_at_b["exo - arm at B"].ours
     return {
-        "variant1": f"shoulder within {max(z4):.0f} %; elbow {min(z5):.0f}-{max(z5):.0f} % above the paper's one-digit figure "
-                    f"(static at B {facts.static_elbow_max_Nm:.2f} N·m with mid-length CoMs, {facts.static_elbow_winter_Nm:.2f} "
-                    f"with Winter's), with/without ratio {facts.elbow_ratio_ours:.2f} against the paper's "
-                    f"{facts.elbow_ratio_paper:.2f}",
-        "variant2": "not reproducible from Table 4: the paper's elbow 8.5 N·m at rest exceeds the largest static elbow "
-                    f"torque the Table 4 arm can have anywhere ({facts.static_elbow_max_Nm:.2f} N·m; "
-                    f"{facts.static_elbow_bound_Nm:.2f} with every CoM at a distal end), and its "
-                    "with-exoskeleton torques are below its without-exoskeleton torques although the exoskeleton only adds "
-                    "mass; its z3 at A is the moment of our assumed drive sites",
-        "variant3": f"close at B (z4 {b_exo:+.0f} % with the exoskeleton, {100 * (ours_arm - implied) / implied:+.0f} % "
-                    f"against the {implied:.1f} N·m the text implies without) for our chosen posture; at A our exo - arm "
-                    f"differences ({', '.join(_signed(r.ours) for r in at_a)} N·m against the paper's "
-                    f"{', '.join(f'{r.seed:+.2f}' for r in at_a)}) are {_share_range(carried)} the moment of "
-                    "drives at sites we assumed, so they check that assumption, not the paper"
-                    + (" (and in Table 1's signs, flexion negative at the shoulder and positive at the elbow, such a drive "
-                       "gives z4 and z5 opposite signs, the paper's two have the same: moving it to the other side flips both)"
-                       if np.sign(at_a[0].ours) != np.sign(at_a[1].ours) and np.sign(at_a[0].seed) == np.sign(at_a[1].seed)
-                       else ""),
+        "variant1": _words("variant1", f=facts, z4=[abs(dev_of("variant1", "z4", "peak", c)) for c in ("arm alone", "with exo")],
+                           z5=[dev_of("variant1", "z5", "peak", c) for c in ("arm alone", "with exo")]),
+        "variant2": _words("variant2", f=facts),
+        "variant3": _words("variant3", b_exo=dev_of("variant3", "z4", "at B", "with exo"),
+                           arm_off=100 * (ours_arm - implied) / implied, implied=implied,
+                           ours_at_a=[r.ours for r in at_a], paper_at_a=[r.seed for r in at_a],
+                           lo=round(100 * min(carried)), hi=round(100 * max(carried)),
+                           opposite=bool(np.sign(at_a[0].ours) != np.sign(at_a[1].ours)
+                                         and np.sign(at_a[0].seed) == np.sign(at_a[1].seed))),
     }
-
-
-def _share_range(shares: list[float]) -> str:
-    lo, hi = round(100 * min(shares)), round(100 * max(shares))
-    return f"{lo} %" if lo == hi else f"{lo}-{hi} %"
 
 
 def comparisons(series: dict, design) -> tuple[tuple[Comparison, ...], Facts]:
@@ -549,107 +519,58 @@ def _optimum_text(timing: dict) -> str:
     return describe_motion(ts.t, ts.q, ts.joints, [dev.AXIS_OF_JOINT[j] for j in ts.joints])
 
 
-def _timing_markdown(timing: dict) -> str:
+def _timing_values(timing: dict) -> dict:
+    """The timing section's numbers: the cosine's peaks, one row per timing law, the optimum's description."""
     v_pk, a_pk, j_pk = timing["peaks"]
     rows = [(r["case"], r["duration_s"], r["peak_velocity_rad_s"], r["peak_acceleration_rad_s2"], r["peak_tau_z4_Nm"],
              r["peak_tau_z5_Nm"], r["peak_power_z4_W"], r["effort_N2m2s"]) for r in _timing_rows(timing)]
-    return f"""## Timing laws and trajectory optimisation beyond the paper (variant 1, with the exoskeleton)
-
-The paper times every motion with the cosine profile over 2 s. With the same peak velocity
-({v_pk:.3f} rad/s) and acceleration ({a_pk:.3f} rad/s²) limits, the time-optimal toppra timing needs
-less time; ruckig adds the cosine's peak jerk ({j_pk:.2f} rad/s³) as a limit. The last row is the fastest
-variant-1 motion the paper's own kits allow: toppra under the 3 rad/s cap and the kits' printed maximum
-torques at every joint (z4 ≤ 39.2 N·m, z5 ≤ 10.88 N·m, z6–z8 ≤ 1.19 N·m), the acceleration limit
-(500 rad/s²) only to keep toppra bounded. `exo-opt torques glowinski9 --motion variant1 --timing toppra --max-acc A --max-tau z4=...`.
-
-{markdown_table(["timing", "duration s", "peak v rad/s", "peak a rad/s²", "peak τ z4 N·m", "peak τ z5 N·m", "peak P z4 W", "effort ∫τ² dt N²m²s"], rows, 3)}
-
-The minimum-effort motion (`--timing optimal`: least ∫Στ² dt over 2 s; only z4 and z5 free, joint limits, the
-3 rad/s cap, jerk ≤ 60·Δq/T³ and a 10° corridor around the straight joint path enforced): {_optimum_text(timing)}.
-
-Figure `timing.png`: z4 torque and velocity under each timing.
-"""
+    return {"v_pk": v_pk, "a_pk": a_pk, "j_pk": j_pk, "rows": rows, "optimum": _optimum_text(timing)}
 
 
-def _population_markdown(pop: dict) -> str:
-    masses, heights, out = pop["masses_kg"], pop["heights_m"], pop["sweep"]
-    z4 = pop["grid"]["z4_shoulder_flexion"]
-    return f"""## A population of subjects (variant 1, with the exoskeleton)
+def _population_values(pop: dict) -> dict:
+    """The population section's numbers (the z4 peaks over the grid against the paper's shoulder kit)."""
+    from .sizing_study import PAPER_CHOICE
 
-Table 4's arm is that of a {dev.REFERENCE_BODY_MASS_KG:.1f} kg, {dev.REFERENCE_HEIGHT_M:.2f} m subject by Winter's
-fractions (arm = 0.050 of body mass, 0.440 of height; Winter 2009, the seed's reference [1]). Other subjects scale it
-uniformly (masses with body mass, lengths with height, inertias with m·L²); the exoskeleton links follow the arm's
-lengths and keep their mass, the actuators are unchanged. Parameters are set in the Drake Context, not re-parsed.
-{len(out["cases"])} subjects ({masses[0]:.0f}–{masses[-1]:.0f} kg × {heights[0]:.2f}–{heights[-1]:.2f} m), run serially
-(`exo-opt sweep glowinski9` prints the wall time; process pool or `--backend dask` for larger grids).
+    z4, kit = pop["grid"]["z4_shoulder_flexion"], PAPER_CHOICE["z4"][2]
+    return {"body_mass_kg": dev.REFERENCE_BODY_MASS_KG, "height_m": dev.REFERENCE_HEIGHT_M,
+            "cases": len(pop["sweep"]["cases"]), "masses": pop["masses_kg"], "heights": pop["heights_m"],
+            "z4_min": z4.min(), "z4_max": z4.max(), "kit_Nm": kit, "covered": int(np.sum(z4 <= kit)), "subjects": z4.size}
 
-Peak z4 torque ranges from {z4.min():.1f} N·m to {z4.max():.1f} N·m; the paper's 39.2 N·m shoulder kit covers
-{'every subject' if z4.max() <= 39.2 else f'{int(np.sum(z4 <= 39.2))} of {z4.size} subjects'} of this grid.
-Figure `population.png`.
-"""
+
+def peak_table(study: GlowinskiStudy) -> str:
+    """Peak and RMS torques per motion and joint, arm alone and with the exoskeleton (exo_opt.report_blocks)."""
+    from ...report_blocks import md_table, torque_label, torque_table
+
+    cols = {}
+    for m in study.design.motions:
+        arm, exo = study.series[(m.name, False)], study.series[(m.name, True)]
+        cols[m.name] = {torque_label("peak_abs_tau", "arm"): arm.by_joint(arm.peak_abs_tau),
+                        torque_label("peak_abs_tau", "exo"): exo.by_joint(exo.peak_abs_tau),
+                        torque_label("rms_tau", "arm"): arm.by_joint(arm.rms_tau),
+                        torque_label("rms_tau", "exo"): exo.by_joint(exo.rms_tau),
+                        torque_label("peak_abs_power", "exo"): exo.by_joint(exo.peak_abs_power)}
+    return md_table(*torque_table(cols, 2))
 
 
 def readme(study: GlowinskiStudy, sizing_md: str) -> str:
-    """README.md; sizing_md: the sizing section's markdown (sizing_study.write)."""
+    """README.md; sizing_md: the sizing and springs sections' markdown (sizing_study.write, springs_study.write)."""
+    from ...report_blocks import md_table
+    from ...studies import compare
+    from ...templating import render
+
     motions = {m.name: m for m in study.design.motions}
-    peak_rows = []
-    for name in motions:
-        arm, exo = study.series[(name, False)], study.series[(name, True)]
-        for k, joint in enumerate(dev.JOINT_NAMES):
-            peak_rows.append((name, joint, arm.peak_abs_tau[k], exo.peak_abs_tau[k], arm.rms_tau[k], exo.rms_tau[k],
-                              exo.peak_abs_power[k]))
-    motions_md = markdown_table(
-        ["motion", "start (deg)", "end (deg)", "traced to the text"],
-        [(n, _angles(m.start_deg), _angles(m.end_deg), m.source) for n, m in motions.items()],
-    )
-    return f"""# Study `glowinski`: torques of the 9-DOF arm exoskeleton
+    return render(__package__, "readme.md.j2", study_name=STUDY, design_name=DESIGN_NAME, seed=dev.SEED,
+                  duration_s=dev.DURATION_S, samples=SAMPLES, tol_rel=TOL_REL, site_share=SITE_SHARE,
+                  motion_rows=[(n, _angles(m.start_deg), _angles(m.end_deg), m.source) for n, m in motions.items()],
+                  compare=compare, comparisons=study.comparisons, summaries=study.summaries,
+                  peak_table=peak_table(study), figure_names=", ".join(f"`{n}_fig.png`" for n in motions),
+                  t=_timing_values(study.timing), p=_population_values(study.population), sizing_md=sizing_md,
+                  md_table=md_table, assumptions=_assumptions())
 
-Seed: `{dev.SEED}` (Głowiński et al., *Design of motion trajectory of an arm exoskeleton*, 2014).
-Design: the packaged design file `exo_opt/devices/glowinski9/glowinski9.toml` (built-in name `glowinski9`).
-Model: `glowinski9_arm.sdf` (arm of Table 4 on the DH chain of Table 2) and
-`glowinski9_exo.sdf` (plus the exoskeleton links and actuators z2–z8 of Table 4); seated
-patient, base and spine locked, 7 moving joints. Timing: cosine velocity profile, eq. (15), in the
-consistent form peak = 2·Δq/T, {dev.DURATION_S:g} s, {SAMPLES} samples. Torques by Drake inverse
-dynamics (gravity included).
 
-Regenerate: `exo-opt study glowinski` (single variant: `exo-opt torques glowinski9 --motion variant1 [--no-exo]`).
+def _assumptions() -> str:
+    """The model's numbered assumptions, as every study lists them (compare.assumptions_markdown, whose list is
+    exo_opt.report_blocks.bullets like the design report's)."""
+    from ...studies.compare import assumptions_markdown
 
-## The three motions (Sect. 3, Fig. 9–11)
-
-Anatomical joint angles (0 = arm hanging, elbow and wrist straight; shoulder flexion and abduction
-negative, elbow flexion positive, as Table 1); joints not listed stay at 0.
-
-{motions_md}
-
-## Our figures beside the paper's
-
-Tolerance {100 * TOL_REL:g} % (the paper's figures are 2-3 digits read off its plots; our CoMs and actuator
-positions are assumptions 3 and 7). Every row with the exoskeleton is recomputed with each drive centred on its
-joint: a figure of ours that the assumed offsets carry for {100 * SITE_SHARE:g} % or more checks assumption 7, not
-the paper, and never counts as agreement ("not reproducible" within the tolerance, "deviates (explained)" outside).
-{agreement_sentence(study.comparisons, "figures")}.
-
-{comparison_table(study.comparisons, digits=2, unit="N·m", words=True)}
-
-Per motion:
-{chr(10).join(f"- **{k}**: {v}" for k, v in study.summaries.items())}
-
-Verdicts used:
-
-{verdict_legend(study.comparisons)}
-
-## Peak and RMS torques per joint
-
-{markdown_table(["motion", "joint", "peak abs τ arm N·m", "peak abs τ exo N·m", "RMS τ arm N·m", "RMS τ exo N·m", "peak abs P exo W"], peak_rows, 2)}
-
-Figures: {", ".join(f"`{n}_fig.png`" for n in motions)} — (a) arm at A and B and the elbow, wrist and
-hand paths, (b) angles and velocities of the moving joints, (c) torques without and (d) with the
-exoskeleton, as in Fig. 9–11.
-
-{_timing_markdown(study.timing)}
-{_population_markdown(study.population)}
-{sizing_md}
-## Assumptions and deviations
-
-{assumptions_markdown(dev.__doc__, "exo_opt/devices/glowinski9/model.py")}
-"""
+    return assumptions_markdown(dev.__doc__, f"exo_opt/devices/{DESIGN_NAME}/model.py")
