@@ -286,3 +286,25 @@ def series_summary(tau, v, t, peak_tau, rms_tau, peak_power):
     span = t[N - 1] - t[0]
     for j in range(n):
         rms_tau[j] = np.sqrt(rms_tau[j] / span)
+
+
+@njit(cache=True)  # no fastmath: the IEEE operations of exo_opt.motion.timing's numpy evaluation, in its order
+def ruckig_states(cum, table, t, q, v, a):
+    """ruckig's rest-to-rest profiles (exo_opt.motion.timing._ruckig_path) at times t (m,): q, v, a (m, n).
+
+    cum (n, P): every joint's phase start times (sorted); table (5, n, P): phase start time, p, v, a and jerk
+    per phase. The phase of joint j at t is the last that starts at or before t (numpy's
+    searchsorted(cum[j], t, "right") - 1, at least 0), integrated as ruckig's Trajectory.at_time does."""
+    m, n, P = t.shape[0], cum.shape[0], cum.shape[1]
+    for i in range(m):
+        ti = t[i]
+        for j in range(n):
+            c = 0
+            while c < P and cum[j, c] <= ti:
+                c += 1
+            k = c - 1 if c > 0 else 0
+            dt = ti - table[0, j, k]
+            vv, aa, jj = table[2, j, k], table[3, j, k], table[4, j, k]
+            q[i, j] = table[1, j, k] + dt * (vv + dt * (aa / 2 + dt * jj / 6))
+            v[i, j] = vv + dt * (aa + dt * jj / 2)
+            a[i, j] = aa + dt * jj

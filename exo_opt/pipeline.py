@@ -51,6 +51,8 @@ def endpoints(plant: Plant, motion: MotionSpec) -> tuple[np.ndarray, np.ndarray]
                 raise ExoOptError(f"motion {motion.name}: joint {joint!r} is not in this model; joints: "
                                   f"{', '.join(plant.joint_names)}")
             q[plant.joint_index(joint)] = x
+        if ((q >= plant.lower - 1e-9) & (q <= plant.upper + 1e-9)).all():  # the loop below, at once
+            continue
         for k, joint in enumerate(plant.joint_names):
             if plant.lower[k] - 1e-9 <= q[k] <= plant.upper[k] + 1e-9:
                 continue

@@ -369,6 +369,9 @@ def compile_kernels() -> dict:
     t0 = time.perf_counter()
     mod.requirement_excess(np.zeros(3), np.zeros(3), np.zeros(3), 0.0, 1.0, np.empty(3))
     out["requirement_excess"] = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    mod.ruckig_states(np.zeros((2, 8)), np.zeros((5, 2, 8)), np.zeros(3), *np.empty((3, 3, 2)))
+    out["ruckig_states"] = time.perf_counter() - t0
     return out
 
 

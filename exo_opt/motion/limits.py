@@ -72,8 +72,12 @@ class Limits:
              envelope=None, labels=None, linear=None) -> "Limits":
         """Limits with every missing entry unlimited; numbers broadcast to all n joints; checked."""
         def arr(x, what, lo_ok=False, default=np.inf):
-            a = np.broadcast_to(np.asarray(default if x is None else x, dtype=float), (n,)).copy()
-            if np.any(np.isnan(a)) or (not lo_ok and np.any(a <= 0)):
+            if x is None:
+                return np.full(n, default)
+            a = np.asarray(x, dtype=float)
+            a = a.copy() if a.shape == (n,) else np.broadcast_to(a, (n,)).copy()
+            # (a > 0).all() is False for NaN too: one pass where a limit must be positive
+            if not ((a > 0).all() if not lo_ok else not np.isnan(a).any()):
                 raise ExoOptError(f"{what} limits must be positive numbers (inf: none), got {a.tolist()}")
             return a
 

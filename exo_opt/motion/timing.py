@@ -169,7 +169,8 @@ def timed_motion(q_start, q_end, timing: Timing, duration: float | None, samples
     samples = check_samples(samples)
     n = q0.size
     law = _laws.law(timing.kind)
-    if not law.takes_duration and not law.recorded and (via is None or len(via) == 0) and np.allclose(q0, q1):
+    if not law.takes_duration and not law.recorded and (via is None or len(via) == 0) \
+            and (np.abs(q0 - q1) <= 1e-8 + 1e-5 * np.abs(q1)).all():  # np.allclose(q0, q1), written out
         raise ExoOptError("start and end poses are equal: there is no motion to time")
     if law.takes_duration and duration is None:
         raise ExoOptError(f"timing {timing.kind} needs a duration (--duration S)")
@@ -262,9 +263,17 @@ def check_duration_floor(law: str, q0, q1, limits: Limits, kinds=("velocity", "a
     longer than MAX_DURATION_S (e.g. --max-acc 1e-9: 8e4 s), before a solver is asked (ruckig then fails with an
     error code its Python enum does not know; toppra returns a motion of 10^150 s)."""
     d = np.abs(np.asarray(q1, float) - np.asarray(q0, float))
+    kinds = list(kinds)
+    if not kinds:
+        return
+    lims = np.array([limits.speed_limit() if kind == "velocity" else getattr(limits, kind) for kind in kinds])
+    use = (d > 0) & np.isfinite(lims)
+    with np.errstate(divide="ignore", over="ignore", invalid="ignore"):
+        floors = np.where(use, np.array([DURATION_FLOORS[kind][0](d, lim) for kind, lim in zip(kinds, lims)]), -np.inf)
+    if not use.any() or floors.max() <= MAX_DURATION_S:  # the common case: nothing to refuse
+        return
     worst = None
-    for kind in kinds:
-        lim = limits.speed_limit() if kind == "velocity" else getattr(limits, kind)
+    for kind, lim in zip(kinds, lims):  # the first longest floor (kind, then joint order), as said below
         floor, needed = DURATION_FLOORS[kind]
         for j in np.flatnonzero(d > 0):
             if not np.isfinite(lim[j]):
@@ -282,8 +291,9 @@ def check_duration_floor(law: str, q0, q1, limits: Limits, kinds=("velocity", "a
 
 def _limits(value, n: int, name: str, allow_inf: bool = False) -> np.ndarray:
     """Positive per-joint limits; with allow_inf, inf (no limit) becomes the non-binding UNLIMITED."""
-    arr = np.broadcast_to(np.asarray(value, dtype=float), (n,)).copy()
-    if np.any(np.isnan(arr)) or np.any(arr <= 0) or (not allow_inf and not np.all(np.isfinite(arr))):
+    arr = np.asarray(value, dtype=float)
+    arr = arr.copy() if arr.shape == (n,) else np.broadcast_to(arr, (n,)).copy()
+    if not (arr > 0).all() or (not allow_inf and not np.isfinite(arr).all()):  # (NaN > 0) is False
         raise ExoOptError(f"{name} must be positive and finite for every joint, got {arr.tolist()}")
     return np.where(np.isfinite(arr), arr, UNLIMITED)
 
@@ -554,33 +564,49 @@ def _ruckig_path(q0, q1, limits: Limits) -> tuple[TimedPath, dict, tuple | None]
     if code not in (int(Result.Working.value), int(Result.Finished.value)):
         raise ExoOptError(ruckig_failure(code, q0, q1, limits))
     duration = float(traj.duration)
-    profiles = traj.profiles[0]
+    every = traj.profiles  # one pybind copy of all sections' profiles
+    profiles = every[0]
     # every joint's profile: 7 phases of constant jerk, phase start times cum (n, 8), jerks J (n, 8) (the 8th
-    # phase: at rest from the 7th's end on, jerk 0)
-    cum = np.array([p.t for p in profiles], dtype=float)
-    cum = np.column_stack([np.zeros(n), np.cumsum(cum, axis=1)])
-    J = np.column_stack([np.array([p.j for p in profiles], dtype=float), np.zeros(n)])
+    # phase: at rest from the 7th's end on, jerk 0), phase-start p, v, a (n, 8): one conversion of ruckig's lists
+    rows = np.array([p.t + p.j + p.p + p.v + p.a for p in profiles], dtype=float)  # (n, 7 + 7 + 3 * 8)
+    cum = np.zeros((n, 8))
+    np.cumsum(rows[:, :7], axis=1, out=cum[:, 1:])
+    J = np.zeros((n, 8))
+    J[:, :7] = rows[:, 7:14]
     cols = np.arange(n)
     breaks = np.unique(cum[:, 1:-1])
     breaks = breaks[(breaks > 0) & (breaks < duration)]
     bounds = np.concatenate([[0.0], breaks, [duration]])
 
     def phase(t):
-        """(m, n) index of the phase of every joint at times t (m,): the last that starts at or before t."""
-        return np.count_nonzero(t[:, None, None] >= cum[None, :, :], axis=2) - 1
+        """(m, n) index of the phase of every joint at times t (m,): the last that starts at or before t (each
+        row of cum is sorted: the count of its entries <= t, minus one)."""
+        k = np.empty((n, len(t)), dtype=np.intp)
+        for j, row in enumerate(cum):
+            k[j] = row.searchsorted(t, side="right")
+        return k.T - 1
 
     # rest to rest, one section: no brake or pre-acceleration phase (ruckig adds those only for a start state
     # beyond the limits); then the state at any time is ruckig's own integration of its phase-start state
     # (p, v, a, j per phase; Trajectory.at_time), vectorised here
-    plain = len(traj.profiles) == 1 and all(p.brake.duration == 0.0 and p.accel.duration == 0.0 for p in profiles)
+    plain = len(every) == 1 and all(p.brake.duration == 0.0 and p.accel.duration == 0.0 for p in profiles)
     if plain:
-        P, V, A = (np.array([getattr(p, k) for p in profiles], dtype=float) for k in ("p", "v", "a"))  # (n, 8)
+        # (5, n, 8): phase start time, p, v, a, j, gathered with one index per evaluation
+        table = np.stack([cum, rows[:, 14:22], rows[:, 22:30], rows[:, 30:38], J])
+        flat, offset = table.reshape(5, 8 * n), 8 * cols
+
+        kernel = _loaded_kernel("ruckig_states")
 
         def evaluate(t, piece=None):
+            if kernel is not None:  # the same bits as below (tests/test_timing.py)
+                t = np.ascontiguousarray(t, dtype=float)
+                q, v, a = np.empty((3, len(t), n))
+                kernel(cum, table, t, q, v, a)
+                return q, v, a
             k = np.maximum(phase(t), 0)
-            dt = t[:, None] - cum[cols, k]
-            jj, aa, vv = J[cols, k], A[cols, k], V[cols, k]
-            q = P[cols, k] + dt * (vv + dt * (aa / 2 + dt * jj / 6))
+            c0, pp, vv, aa, jj = flat.take(k + offset, axis=1)
+            dt = t[:, None] - c0
+            q = pp + dt * (vv + dt * (aa / 2 + dt * jj / 6))
             return q, vv + dt * (aa + dt * jj / 2), aa + dt * jj
     else:
         def evaluate(t, piece=None):
@@ -593,22 +619,35 @@ def _ruckig_path(q0, q1, limits: Limits) -> tuple[TimedPath, dict, tuple | None]
 
     # ruckig's exact position extrema: the synchronised profiles may overshoot the end poses
     extrema = traj.position_extrema
-    for j, e in enumerate(extrema):
-        for value, t_at, bound, side in ((e.min, e.t_min, limits.lower[j], "lower"),
-                                         (e.max, e.t_max, limits.upper[j], "upper")):
-            if (value < bound - 1e-9) if side == "lower" else (value > bound + 1e-9):
-                raise ExoOptError(f"ruckig timing: {limits.names[j]} overshoots to {value:.4g} at t = {t_at:.4g} s, "
-                                  f"beyond its {side} joint limit {bound:.4g}; raise --max-acc / --max-jerk or use "
-                                  "--timing toppra (straight path)")
-    info = {"position_extrema": [(float(e.min), float(e.max)) for e in extrema]}
+    ext = np.array([(e.min, e.max, e.t_min, e.t_max) for e in extrema], dtype=float)  # (n, 4)
+    if np.any(ext[:, 0] < limits.lower - 1e-9) or np.any(ext[:, 1] > limits.upper + 1e-9):
+        for j in range(n):
+            for value, t_at, bound, side in ((ext[j, 0], ext[j, 2], limits.lower[j], "lower"),
+                                             (ext[j, 1], ext[j, 3], limits.upper[j], "upper")):
+                if (value < bound - 1e-9) if side == "lower" else (value > bound + 1e-9):
+                    raise ExoOptError(f"ruckig timing: {limits.names[j]} overshoots to {value:.4g} at t = {t_at:.4g} s, "
+                                      f"beyond its {side} joint limit {bound:.4g}; raise --max-acc / --max-jerk or use "
+                                      "--timing toppra (straight path)")
+    info = {"position_extrema": list(zip(ext[:, 0].tolist(), ext[:, 1].tolist()))}
     path = TimedPath("ruckig", duration, q0, q1, evaluate, jerk, breaks)
     if not plain:
         return path, info, None
-    t_pos = np.array([[e.t_min, e.t_max] for e in extrema], dtype=float).ravel()
-    return path, info, _ruckig_extrema(path, cum, A, J, t_pos)
+    return path, info, _ruckig_extrema(path, cum, table[3], J, ext[:, 2:].ravel(), bounds)
 
 
-def _ruckig_extrema(path: TimedPath, cum, A, J, t_pos) -> tuple:
+def _loaded_kernel(name: str):
+    """exo_opt._rnea_numba's kernel `name` if this process has loaded the compiled kernels already (any torque
+    computed loads them), else None: a motion without torques does not pay numba's import (~0.6 s) for it."""
+    from .. import rnea
+
+    module = rnea._COMPILED[0] if rnea._COMPILED else None
+    if module is None:
+        return None
+    rnea._announce_compile(name)  # an empty cache: one stderr line before numba compiles it (once per process)
+    return getattr(module, name)
+
+
+def _ruckig_extrema(path: TimedPath, cum, A, J, t_pos, bounds=None) -> tuple:
     """(t, piece, q, v, a, None): the states at which each joint's q, v, a and jerk take their extrema.
 
     A ruckig profile is piecewise cubic in time with constant jerk between `path.breaks` (every
@@ -618,7 +657,7 @@ def _ruckig_extrema(path: TimedPath, cum, A, J, t_pos) -> tuple:
     extrema are ruckig's own (`position_extrema`, t_pos). Checking these states checks every limit
     at every instant (exact up to the polynomial's round-off), no grid needed.
     """
-    b = np.concatenate([[0.0], path.breaks, [path.duration]])
+    b = np.concatenate([[0.0], path.breaks, [path.duration]]) if bounds is None else bounds
     b = np.column_stack([b[:-1], b[1:]])  # path.piece_bounds (the breaks are sorted, unique and inside)
     t = [b.ravel()]
     piece = [np.repeat(np.arange(len(b)), 2)]
