@@ -145,7 +145,7 @@ def ruckig_project_no_torques(plant, q0, q1, samples):
     return tm.path.duration, tm.trajectory.q
 
 
-def ruckig_bare(plant, q0, q1, samples):
+def ruckig_bare(plant, q0, q1, samples, states=False):
     """ruckig's offline trajectory, sampled at the output times (no torques, no verification)."""
     from ruckig import InputParameter, Result, Ruckig, Trajectory
 
@@ -157,7 +157,33 @@ def ruckig_bare(plant, q0, q1, samples):
     traj = Trajectory(n)
     assert Ruckig(n).calculate(inp, traj) == Result.Working
     out = [traj.at_time(t) for t in np.linspace(0.0, traj.duration, samples)]
+    if states:  # (samples, 3, n): q, v, a
+        return float(traj.duration), np.array(out)
     return float(traj.duration), np.array([o[0] for o in out])
+
+
+def ruckig_bare_pinocchio(plant, q0, q1, samples):
+    """bare ruckig, then the torques at its output samples with Pinocchio's RNEA, one call per sample (the model
+    built once): the same work as the command's path with torques, minus the verification."""
+    import pinocchio as pin
+
+    if not _PIN:
+        bare_pinocchio(plant, q0, q1, 3)
+    model, data = _PIN[0]
+    T, x = ruckig_bare(plant, q0, q1, samples, states=True)
+    return T, np.array([pin.rnea(model, data, s[0], s[1], s[2]) for s in x])
+
+
+def ruckig_bare_kernel(plant, q0, q1, samples):
+    """bare ruckig, then the torques at its output samples with this project's batched inverse dynamics (the
+    command's torque call: exo_opt.dynamics.inverse_dynamics on the design's Context, parameters read per call)."""
+    from exo_opt.dynamics import inverse_dynamics
+
+    if not _CMD:
+        ruckig_project(plant, q0, q1, 3)
+    design, _, ctx = _CMD[0]
+    T, x = ruckig_bare(plant, q0, q1, samples, states=True)
+    return T, inverse_dynamics(design.plant().plant, ctx, x[:, 0], x[:, 1], x[:, 2])
 
 
 def drake(plant, q0, q1, samples):
@@ -190,6 +216,12 @@ def drake(plant, q0, q1, samples):
     return float(T), tau
 
 
+def _has_pinocchio() -> bool:
+    import importlib.util
+
+    return importlib.util.find_spec("pinocchio") is not None
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=15)
@@ -207,13 +239,16 @@ def main(argv=None) -> int:
         print("(Pinocchio not installed: pip install pin; no Pinocchio peer)")
     timing_runs = {} if args.only == "toppra" else {"ruckig project": ruckig_project,
                                                          "ruckig project, no torques": ruckig_project_no_torques,
-                                                         "ruckig bare": ruckig_bare}
+                                                         "ruckig bare": ruckig_bare,
+                                                         "ruckig bare + our torques": ruckig_bare_kernel}
+    if args.only != "toppra" and _has_pinocchio():
+        timing_runs["ruckig bare + Pinocchio"] = ruckig_bare_pinocchio
     for f in (*runs.values(), *timing_runs.values()):  # warm up: imports, plant caches
         f(plant, q0, q1, args.samples)
     times = {k: [] for k in (*runs, *timing_runs)}
     cpu = {k: [] for k in times}
     durations = {}
-    peaks = {}
+    peaks, torques = {}, {}
     for _ in range(args.repeats):
         for name, f in (*runs.items(), *timing_runs.items()):  # interleaved, so machine noise hits all alike
             t0, c0 = time.perf_counter(), time.process_time()
@@ -223,6 +258,8 @@ def main(argv=None) -> int:
             durations[name] = T
             if name in runs:
                 peaks[name] = np.max(np.abs(tau), axis=0) / TAU
+            elif name in ("ruckig project", "ruckig bare + Pinocchio", "ruckig bare + our torques"):
+                torques[name] = tau
     med = {k: statistics.median(v) for k, v in times.items()}
     print(f"toppra on glowinski9 variant 1: {GRIDPOINTS} gridpoints, |v|<={VMAX} rad/s, |a|<={AMAX} rad/s², "
           f"|tau|<={TAU.tolist()} N·m, {args.samples} output samples, {args.repeats} repeats")
@@ -243,12 +280,23 @@ def main(argv=None) -> int:
         ref = durations["project"]
         agree = all(abs(durations[k] - ref) <= DURATION_RTOL * ref for k in runs)
     if timing_runs:
-        print(f"ratio ruckig project (timed, torques, verified) / bare ruckig = "
-              f"{med['ruckig project'] / med['ruckig bare']:.2f} (CPU {mc['ruckig project'] / mc['ruckig bare']:.2f}; "
-              f"jerk limit {JMAX:g} rad/s³)")
-        print(f"ratio ruckig project without torques (timed, verified) / bare ruckig = "
-              f"{med['ruckig project, no torques'] / med['ruckig bare']:.2f} "
-              f"(CPU {mc['ruckig project, no torques'] / mc['ruckig bare']:.2f})")
+        def ratio(a, b, what):
+            print(f"ratio {a} / {b} = {med[a] / med[b]:.2f} (CPU {mc[a] / mc[b]:.2f}){what}")
+
+        print(f"ruckig, jerk limit {JMAX:g} rad/s³. 'ruckig project' is the command's path: the timing, the torques at "
+              f"the {args.samples} output samples and both rest poses, and the verification (every limit at the output "
+              "samples, both ends at rest and the profile's exact extrema); 'no torques' leaves the torques out.")
+        ratio("ruckig project, no torques", "ruckig bare", " -- the same work: timing and samples (the project "
+              "also verifies)")
+        if "ruckig bare + Pinocchio" in med:
+            ratio("ruckig project", "ruckig bare + Pinocchio", " -- the same work: timing, samples, torques at the "
+                  "samples (the project also verifies)")
+        ratio("ruckig project", "ruckig bare + our torques", " -- the same work, the peer's torques by our kernel")
+        ratio("ruckig project", "ruckig bare", " -- NOT the same work: the peer computes no torques")
+        for k in torques:
+            if k != "ruckig project":
+                print(f"max |tau| difference, ruckig project vs {k}: "
+                      f"{np.max(np.abs(torques[k] - torques['ruckig project'])):.2e} N·m")
         agree = agree and abs(durations["ruckig project"] - durations["ruckig bare"]) <= 1e-9 * durations["ruckig bare"]
     print(f"durations agree within {DURATION_RTOL:.0%}: {'yes' if agree else 'NO'}")
     return 0 if agree else 1

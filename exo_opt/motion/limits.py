@@ -364,34 +364,37 @@ def check_motion(path: TimedPath, limits: Limits, inverse_dynamics: Callable | N
     return peaks
 
 
-def accept_states(limits: Limits, q, v, a, jerk=None, tau=None) -> Peaks | None:
+def accept_states(limits: Limits, q, v, a, jerk=None, tau=None, points: int | None = None) -> Peaks | None:
     """Peaks of the given states if every one keeps every limit, else None (check_motion then names the
     broken limit). The same test as check_motion's (value <= limit·(1 + REL_TOL) + ABS_TOL, positions
     within the joint range), in a few array operations and without messages: for laws whose states to
     check are all known up front (ruckig's kinematic extrema, exo_opt.motion.timing._ruckig_extrema).
 
     q (m, n); v, a (k, n) (states at rest may be left out of v and a: they add zeros); jerk (j, n) or
-    None; tau (l, n) or None. Drive envelopes are not handled here (None: use check_motion).
+    None; tau (l, n) or None. Drive envelopes are not handled here (None: use check_motion). points: the count of
+    states checked, for Peaks.points (default len(q)).
     """
-    if limits.envelope is not None or (tau is None and limits.needs_dynamics):
+    dynamics = limits.needs_dynamics
+    if limits.envelope is not None or (tau is None and dynamics):
         return None
-    peak = [np.max(np.abs(v), axis=0), np.max(np.abs(a), axis=0), np.max(q, axis=0), -np.min(q, axis=0)]
+    peak = [np.abs(v).max(axis=0), np.abs(a).max(axis=0), q.max(axis=0), -q.min(axis=0)]
     bound = [limits.velocity, limits.acceleration, limits.upper, -limits.lower]
     jk = tq = None
     if jerk is not None:
-        jk = np.max(np.abs(jerk), axis=0)
+        jk = np.abs(jerk).max(axis=0)
         peak.append(jk), bound.append(limits.jerk)
     if tau is not None:
-        tq = np.max(np.abs(tau), axis=0)
+        tq = np.abs(tau).max(axis=0)
         peak.append(tq), bound.append(limits.torque)
     peak, bound = np.concatenate(peak), np.concatenate(bound)
-    if not np.all(peak <= bound + REL_TOL * np.abs(bound) + ABS_TOL):
+    if not (peak <= bound + REL_TOL * np.abs(bound) + ABS_TOL).all():
         return None
     margin = None
-    if limits.needs_dynamics:
+    if dynamics:
         with np.errstate(invalid="ignore", divide="ignore"):
             margin = np.where(np.isfinite(limits.torque), (limits.torque - tq) / limits.torque, np.inf)
-    return Peaks(peak[:len(limits.names)], peak[len(limits.names):2 * len(limits.names)], jk, tq, margin, len(q))
+    return Peaks(peak[:len(limits.names)], peak[len(limits.names):2 * len(limits.names)], jk, tq, margin,
+                 len(q) if points is None else points)
 
 
 def midpoint_times(path: TimedPath) -> tuple[np.ndarray, np.ndarray]:

@@ -232,9 +232,11 @@ def timed_motion(q_start, q_end, timing: Timing, duration: float | None, samples
                                                np.vstack([traj.a, z])), float)
             tau, rest_tau = both[:-2], both[-2:]
         t_k, piece_k, q_k, v_k, a_k, _ = kinematic
-        peaks = accept_states(limits, np.vstack([q0, q1, traj.q, q_k]), np.vstack([traj.v, v_k]),
-                              np.vstack([traj.a, a_k]), path.jerk(t_k, piece_k),
-                              None if tau is None else np.vstack([rest_tau, tau]))
+        # the output samples hold both end poses exactly (TimedPath.sample), so q0 and q1 need no rows of their own;
+        # `both` holds the torques at the samples and at both rest poses
+        peaks = accept_states(limits, np.vstack([traj.q, q_k]), np.vstack([traj.v, v_k]),
+                              np.vstack([traj.a, a_k]), path.jerk(t_k, piece_k), None if tau is None else both,
+                              points=2 + len(traj.t) + len(t_k))
         if peaks is None:  # a limit is broken: the full check names it (joint, limit, value, where)
             peaks = check_motion(path, limits, inverse_dynamics, samples=(traj, tau), hint=hint, grid="none",
                                  extra=[kinematic], refine=False, rest_tau=rest_tau)
@@ -574,8 +576,8 @@ def _ruckig_path(q0, q1, limits: Limits) -> tuple[TimedPath, dict, tuple | None]
     J = np.zeros((n, 8))
     J[:, :7] = rows[:, 7:14]
     cols = np.arange(n)
-    breaks = np.unique(cum[:, 1:-1])
-    breaks = breaks[(breaks > 0) & (breaks < duration)]
+    breaks = np.sort(cum[:, 1:-1], axis=None)  # np.unique, written out
+    breaks = breaks[np.concatenate([[True], breaks[1:] != breaks[:-1]]) & (breaks > 0) & (breaks < duration)]
     bounds = np.concatenate([[0.0], breaks, [duration]])
 
     def phase(t):
@@ -615,7 +617,7 @@ def _ruckig_path(q0, q1, limits: Limits) -> tuple[TimedPath, dict, tuple | None]
 
     def jerk(t, piece=None):
         tt = t if piece is None else 0.5 * (bounds[np.asarray(piece)] + bounds[np.asarray(piece) + 1])
-        return J[cols, np.clip(phase(tt), 0, 6)]
+        return J[cols, np.minimum(np.maximum(phase(tt), 0), 6)]  # np.clip(phase, 0, 6)
 
     # ruckig's exact position extrema: the synchronised profiles may overshoot the end poses
     extrema = traj.position_extrema
@@ -658,17 +660,17 @@ def _ruckig_extrema(path: TimedPath, cum, A, J, t_pos, bounds=None) -> tuple:
     at every instant (exact up to the polynomial's round-off), no grid needed.
     """
     b = np.concatenate([[0.0], path.breaks, [path.duration]]) if bounds is None else bounds
-    b = np.column_stack([b[:-1], b[1:]])  # path.piece_bounds (the breaks are sorted, unique and inside)
-    t = [b.ravel()]
-    piece = [np.repeat(np.arange(len(b)), 2)]
-    T = np.diff(cum, axis=1)  # (n, 7) phase durations
-    with np.errstate(divide="ignore", invalid="ignore"):
-        dt = np.where(J[:, :7] != 0.0, -A[:, :7] / J[:, :7], np.nan)
+    # path.piece_bounds (the breaks are sorted, unique and inside): every piece's start and end, in turn
+    P = len(b) - 1
+    T = cum[:, 1:] - cum[:, :-1]  # (n, 7) phase durations
+    Jp = J[:, :7]
+    jerking = Jp != 0.0
+    dt = np.where(jerking, -A[:, :7] / np.where(jerking, Jp, 1.0), np.nan)  # where a = 0 inside a phase
     inside = np.isfinite(dt) & (dt > 0.0) & (dt < T)
     extra = np.concatenate([(cum[:, :7] + dt)[inside], t_pos[(t_pos > 0.0) & (t_pos < path.duration)]])
-    t.append(extra)
-    piece.append(np.clip(np.searchsorted(b[:, 0], extra, side="right") - 1, 0, len(b) - 1))
-    t, piece = np.concatenate(t), np.concatenate(piece)
+    t = np.concatenate([np.repeat(b, 2)[1:-1], extra])
+    piece = np.concatenate([np.repeat(np.arange(P), 2),
+                            np.minimum(np.maximum(b[:-1].searchsorted(extra, side="right") - 1, 0), P - 1)])  # clip
     q, v, a = path.state(t, piece)
     return t, piece, q, v, a, None
 
