@@ -3,7 +3,7 @@
 The same straight joint path (variant 1), the same limits (|v| <= 3 rad/s, |a| <= 50 rad/s²,
 |τ| <= 5, 5, 23, 7.5, 2, 2, 2 N·m), 100 gridpoints, the Interpolation discretisation, three ways:
 
-- project: exo_opt.motion.timing.timed_motion(..., Timing("toppra", ...)): the batched torque
+- project: exo_opt.pipeline.timed(design, motion, Timing("toppra", ...)), the command's path: the batched torque
   constraint (one inverse-dynamics call for all 3·100 path coefficients), the solve, and the
   verification of its output (both ends at rest, every gridpoint from both sides, every interval
   midpoint, interior maxima) and the output samples with their torques;
@@ -54,16 +54,17 @@ def setup():
 
 
 def project(plant, q0, q1, samples):
-    from exo_opt.dynamics import inverse_dynamics
-    from exo_opt.motion.timing import Timing, timed_motion
+    """The path `exo-opt torques glowinski9 --motion variant1 --timing toppra --max-vel 3 --max-acc 50 --max-tau
+    ...` takes: exo_opt.pipeline.timed on the design's plant (its Context made once, as the command makes it),
+    the torque-limited solve, its verification and the torques at the output samples."""
+    from exo_opt.motion.timing import Timing
+    from exo_opt.pipeline import timed
 
-    ctx = plant.new_context()
-
-    def inv_dyn(q, v, a):
-        return inverse_dynamics(plant.plant, ctx, q, v, a)
-
-    tm = timed_motion(q0, q1, Timing("toppra", VMAX, AMAX, None, tuple(TAU)), None, samples, inv_dyn,
-                      gridpoints=GRIDPOINTS)
+    if not _CMD:
+        ruckig_project(plant, q0, q1, 3)
+    design, motion, ctx = _CMD[0]
+    tm = timed(design, motion, Timing("toppra", VMAX, AMAX, None, tuple(TAU)), samples, context=ctx)
+    assert tm.info["gridpoints"] == GRIDPOINTS
     return tm.path.duration, tm.tau
 
 

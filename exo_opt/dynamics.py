@@ -130,6 +130,29 @@ def _reduced_tree_inverse_dynamics(plant, context, q, v, a, kernel):
     return None if params is None else rnea(tree, params, q, v, a, kernel)
 
 
+def inverse_dynamics_parameters_kept(plant, context):
+    """f(q, v, a) -> `inverse_dynamics(plant, context, q, v, a)` (method and kernel "auto"), the same torques, for a
+    caller that calls it several times while `context`'s parameters stay as they are (e.g. one timed motion:
+    exo_opt.pipeline.timed): the reduced tree's parameters are read from `context` on the first call that uses the
+    tree and kept (a read costs ~0.1 ms: a Context copy and 4 Drake calls per joint)."""
+    kept = []
+
+    def f(q, v, a):
+        q, v, a = validated_trajectory(plant, q, v, a)
+        if q.shape[0] >= _rnea_min_samples():
+            from .rnea import reduced_tree, rnea, tree_parameters
+
+            tree = reduced_tree(plant)
+            if tree is not None:
+                if not kept:
+                    kept.append(tree_parameters(plant, context, tree))
+                if kept[0] is not None:
+                    return rnea(tree, kept[0], q, v, a, "auto")
+        return drake_inverse_dynamics(plant, context, q, v, a)
+
+    return f
+
+
 def drake_inverse_dynamics(plant, context, q: np.ndarray, v: np.ndarray, a: np.ndarray) -> np.ndarray:
     """Drake's CalcInverseDynamics with the force elements, one sample at a time.
 

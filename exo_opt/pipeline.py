@@ -15,7 +15,7 @@ from typing import TYPE_CHECKING, Mapping
 import numpy as np
 
 from .design import Design, MotionSpec
-from .dynamics import TorqueSeries, gravity_torques, inverse_dynamics
+from .dynamics import TorqueSeries, gravity_torques, inverse_dynamics, inverse_dynamics_parameters_kept
 from .errors import ExoOptError
 from .model import (MAX_BODY_MASS_KG, MAX_COM_OFFSET_M, Plant, body_names, check_spatial_inertia, point_mass,
                     rigid_body_problem)
@@ -199,8 +199,12 @@ def timed(design: Design, motion: MotionSpec, timing: Timing | None = None, samp
         if laws.takes_duration(timing.kind):  # at the recording's own times, scaled to the duration asked
             via_times = tuple(times[1:-1] * (T / times[-1]))
 
+    # the Context's parameters stay as they are until timed_motion returns: its inverse-dynamics calls (toppra: the
+    # path coefficients, the verification, the output samples) read the reduced tree's parameters once
+    kept = inverse_dynamics_parameters_kept(plant.plant, context)
+
     def inv_dyn(q, v, a):
-        return design_inverse_dynamics(design, plant, context, q, v, a)
+        return design_inverse_dynamics(design, plant, context, q, v, a, kept)
 
     try:
         tm = timed_motion(q0, q1, timing, T, samples, inv_dyn, joint_labels(design, plant), None, vcap,
@@ -215,13 +219,14 @@ def timed(design: Design, motion: MotionSpec, timing: Timing | None = None, samp
     return tm
 
 
-def design_inverse_dynamics(design: Design, plant: Plant, context, q, v, a) -> np.ndarray:
+def design_inverse_dynamics(design: Design, plant: Plant, context, q, v, a, inverse=None) -> np.ndarray:
     """The joint torques the drives supply (N, nv): inverse dynamics minus the design's parallel springs' torques.
 
     The one place spring torques enter the torque path (timing limits, `torques`, the sizing bases, sweeps,
     the sizing loop's verification): tau_drive = tau_ID(q, v, a) + dV_s/dq (exo_opt.springs.parallel).
     """
-    return inverse_dynamics(plant.plant, context, q, v, a) - spring_torque_term(design, plant, context, q)
+    tau = inverse_dynamics(plant.plant, context, q, v, a) if inverse is None else inverse(q, v, a)
+    return tau - spring_torque_term(design, plant, context, q)
 
 
 def spring_torque_term(design: Design, plant: Plant, context, q) -> np.ndarray | float:

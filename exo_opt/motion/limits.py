@@ -177,19 +177,21 @@ class _Checker:
         self.dyn = inverse_dynamics is not None
 
     def quantities(self, t, q, v, a, jerk, tau):
-        """kind -> (value (m, n), limit (m, n)) for the given states; value <= limit must hold."""
+        """kind -> (value (m, n), limit (n,) per joint or (m, n) per state) for the given states; value <= limit
+        must hold (a per-joint limit applies to every state: numpy broadcasts it)."""
         L = self.limits
-        out = {"velocity": (np.abs(v), np.broadcast_to(L.velocity, v.shape)),
-               "acceleration": (np.abs(a), np.broadcast_to(L.acceleration, a.shape)),
-               "position_hi": (q, np.broadcast_to(L.upper, q.shape)),
-               "position_lo": (-q, np.broadcast_to(-L.lower, q.shape))}
+        out = {"velocity": (np.abs(v), L.velocity),
+               "acceleration": (np.abs(a), L.acceleration),
+               "position_hi": (q, L.upper),
+               "position_lo": (-q, -L.lower)}
         if jerk is not None:
-            out["jerk"] = (np.abs(jerk), np.broadcast_to(L.jerk, jerk.shape))
+            out["jerk"] = (np.abs(jerk), L.jerk)
         if tau is not None:
-            out["torque"] = (np.abs(tau), np.broadcast_to(L.torque, tau.shape))
+            abs_tau = np.abs(tau)
+            out["torque"] = (abs_tau, L.torque)
             if L.envelope is not None:
-                out["envelope"] = (np.abs(tau), L.envelope.torque_limit(v))
-                out["drive_speed"] = (np.abs(v), np.broadcast_to(L.envelope.speed_limit, v.shape))
+                out["envelope"] = (abs_tau, L.envelope.torque_limit(v))
+                out["drive_speed"] = (np.abs(v), L.envelope.speed_limit)
         return out
 
     def evaluate(self, t, piece=None, tau=None, states=None):
@@ -208,23 +210,24 @@ class _Checker:
         if tau is not None:
             self.peak["torque"] = np.maximum(self.peak["torque"], np.max(np.abs(tau), axis=0))
         worst = {}
-        for kind, (value, limit) in self.quantities(t, q, v, a, jerk, tau).items():
-            with np.errstate(invalid="ignore"):
-                excess = value - limit - REL_TOL * np.abs(limit) - ABS_TOL
-            bad = excess > 0
-            if np.any(bad):
-                with np.errstate(invalid="ignore", divide="ignore"):
+        # (a tiny limit: ratio inf; inf - inf: NaN, never "bad")
+        with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+            for kind, (value, limit) in self.quantities(t, q, v, a, jerk, tau).items():
+                abs_limit = np.abs(limit)
+                excess = value - limit - REL_TOL * abs_limit - ABS_TOL
+                bad = excess > 0
+                if bad.any():
+                    limit = np.broadcast_to(limit, value.shape)
                     rel = np.where(bad, excess / np.maximum(np.abs(limit), 1e-12), -np.inf)
-                for j in np.flatnonzero(np.any(bad, axis=0)):  # the worst sample of every joint
-                    k = int(np.argmax(rel[:, j]))
-                    self.fail(kind, int(j), float(value[k, j]), float(limit[k, j]), t[k], q[k], v[k], where)
-            if kind in ("torque", "envelope"):
-                with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
-                    rel = np.where(np.isfinite(limit), (limit - value) / np.abs(limit), np.inf)
-                self.margin = np.minimum(self.margin, np.min(rel, axis=0))
-            if not kind.startswith("position"):  # the straight laws stay between their (checked) ends
-                with np.errstate(invalid="ignore", divide="ignore", over="ignore"):  # a tiny limit: ratio inf
-                    worst[kind] = np.where(np.isfinite(limit) & (np.abs(limit) > 0), value / np.abs(limit), -np.inf)
+                    for j in np.flatnonzero(np.any(bad, axis=0)):  # the worst sample of every joint
+                        k = int(np.argmax(rel[:, j]))
+                        self.fail(kind, int(j), float(value[k, j]), float(limit[k, j]), t[k], q[k], v[k], where)
+                finite = np.isfinite(limit)
+                if kind in ("torque", "envelope"):
+                    rel = np.where(finite, (limit - value) / abs_limit, np.inf)
+                    self.margin = np.minimum(self.margin, rel.min(axis=0))
+                if not kind.startswith("position"):  # the straight laws stay between their (checked) ends
+                    worst[kind] = np.where(finite & (abs_limit > 0), value / abs_limit, -np.inf)
         return worst
 
     def fail(self, kind, j, value, limit, t, q, v, where=None):
