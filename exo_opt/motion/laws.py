@@ -78,6 +78,7 @@ class LawEnv:
     via_times: Any = None  # (k,) s, or None: the law's choice
     recording: Any = None  # (exo_opt.motion.recorded.Recording, q of the other joints (n,), plant index per column)
     objective: str | None = None  # optimal: "effort" (default) or "jerk"
+    rest_tau: Any = None  # (2, n) static torques at q0 and q1 (N·m) where timed_motion computed them, for the checks
 
 
 @dataclass(frozen=True)

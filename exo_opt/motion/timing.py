@@ -178,11 +178,12 @@ def timed_motion(q_start, q_end, timing: Timing, duration: float | None, samples
     default_jerk = law.jerk_default(q0, q1, duration, via_arr, via_times) if timing.max_jerk is None else None
     limits = motion_limits(timing, n, names, velocity_cap, lower, upper, envelope, default_jerk, linear)
     needs_dynamics = limits.needs_dynamics
+    rest_tau = None  # the static torques at both end poses (2, n), once computed
     if needs_dynamics:
         if inverse_dynamics is None:
             raise ExoOptError(f"timing {timing.kind}: torque limits and drives need the plant's inverse dynamics")
         if not law.recorded:  # refuse early: no rest-to-rest law can hold an end pose it cannot hold
-            check_static(q0, q1, limits, inverse_dynamics)
+            rest_tau = check_static(q0, q1, limits, inverse_dynamics)
     ends = np.vstack([q0, q1])
     for j in np.flatnonzero(~np.all((ends >= limits.lower - 1e-12) & (ends <= limits.upper + 1e-12), axis=0)):
         for pose, q in (("start", q0), ("end", q1)):
@@ -210,7 +211,7 @@ def timed_motion(q_start, q_end, timing: Timing, duration: float | None, samples
         raise ExoOptError(f"timing {timing.kind} is for recorded motions ([[motions]] file = ...) only" if law.recorded
                           else f"a recorded motion keeps its recorded timing (timing recorded), not {timing.kind}")
     env = _laws.LawEnv(inverse_dynamics, plant, context, gridpoints, timing.corridor, optimizer, via=via,
-                       via_times=via_times, recording=recording, objective=timing.objective)
+                       via_times=via_times, recording=recording, objective=timing.objective, rest_tau=rest_tau)
     res = law.time(q0, q1, duration, limits, env)
     path, grid_peaks, info, hint, kinematic = res.path, res.grid_peaks, res.info, res.hint, res.kinematic
     if not path.duration <= MAX_DURATION_S:  # e.g. toppra under --max-acc 1e-300: 10^150 s is no motion
@@ -243,7 +244,9 @@ def timed_motion(q_start, q_end, timing: Timing, duration: float | None, samples
         return TimedMotion(path, traj, tau, peaks, limits, info)
     tau = None if inverse_dynamics is None else np.asarray(inverse_dynamics(traj.q, traj.v, traj.a), float)
     if grid_peaks is None:
-        peaks = check_motion(path, limits, inverse_dynamics, samples=(traj, tau), hint=hint, ends=path.rest_ends)
+        same_ends = rest_tau is not None and np.array_equal(path.q_start, q0) and np.array_equal(path.q_end, q1)
+        peaks = check_motion(path, limits, inverse_dynamics, samples=(traj, tau), hint=hint, ends=path.rest_ends,
+                             rest_tau=rest_tau if same_ends else None)  # the static torques at these very poses
     else:  # toppra verified its own grid (gridpoints from both sides, midpoints, refined maxima)
         peaks = grid_peaks.merge(check_motion(path, limits, inverse_dynamics, samples=(traj, tau), grid="none",
                                               ends=False))
@@ -304,7 +307,7 @@ def _limits(value, n: int, name: str, allow_inf: bool = False) -> np.ndarray:
 
 
 def time_toppra(q0, q1, duration, limits: Limits, env) -> "_laws.LawResult":
-    path, grid_peaks, info = toppra_path(q0, q1, limits, env.inverse_dynamics, env.gridpoints, env.via)
+    path, grid_peaks, info = toppra_path(q0, q1, limits, env.inverse_dynamics, env.gridpoints, env.via, env.rest_tau)
     if env.via is not None and len(env.via):
         info = {**info, "path": "natural cubic spline through the via-points, chord-length parameter"}
     return _laws.LawResult(path, grid_peaks, info)
@@ -383,7 +386,7 @@ def _kinematic_constraints(vmax: bytes, amax: bytes) -> tuple:
 
 
 def toppra_path(q0, q1, limits: Limits, inverse_dynamics: Callable | None = None,
-                gridpoints: int = GRIDPOINTS, via=None) -> tuple[TimedPath, Peaks | None, dict]:
+                gridpoints: int = GRIDPOINTS, via=None, rest_tau=None) -> tuple[TimedPath, Peaks | None, dict]:
     """Fastest motion along the straight path under `limits` (toppra); verified on its own grid.
 
     via (k, n): via-points; the path is then the natural cubic spline through q0, via, q1 in the chord-length
@@ -392,6 +395,7 @@ def toppra_path(q0, q1, limits: Limits, inverse_dynamics: Callable | None = None
     Returns (path, peaks over the gridpoints from both sides + midpoints + refined maxima, info).
     A torque excess between gridpoints tightens that joint's rows and re-solves (TIGHTEN_TRIES);
     with drives the envelope's tangent points are refined (ENVELOPE_PASSES; toppra_constraints).
+    rest_tau (2, n): the static torques at q0 and q1 if the caller computed them (check_static), for the checks.
     """
     import toppra as ta
     import toppra.algorithm as algo
@@ -465,7 +469,7 @@ def toppra_path(q0, q1, limits: Limits, inverse_dynamics: Callable | None = None
         if tc is None:
             return tp, None, info
         peaks = check_motion(tp, limits, inverse_dynamics, grid="midpoints", extra=[_gridpoint_states(tp, grid, x, tc, geometry)],
-                             strict=False)
+                             strict=False, rest_tau=rest_tau if geometry is None else None)  # (curved: p(0), p(1))
         dyn_bad = [v for v in peaks.violations if v.kind in ("torque", "envelope")]
         if peaks.violations and (not dyn_bad or tries >= TIGHTEN_TRIES):
             if best is not None:
