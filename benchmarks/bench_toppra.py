@@ -13,7 +13,8 @@ The same straight joint path (variant 1), the same limits (|v| <= 3 rad/s, |a| <
 - Drake: pydrake.multibody.optimization.Toppra (its own context, limits through AddJoint*Limit),
   the s(t) it returns composed with the path, then the same output samples and their torques.
 
-Prints the median wall time per solve of each over --repeats runs, the ratios project / bare and
+"project, cold caches" is project with the toppra objects kept per poses and limits made afresh. Prints the
+median wall time per solve of each over --repeats runs, the ratios project / bare and
 project / Drake, and the durations (they must agree within DURATION_RTOL: the project asks toppra
 for 1e-4 below every torque limit, and Drake's discretisation differs in detail).
 
@@ -66,6 +67,16 @@ def project(plant, q0, q1, samples):
     tm = timed(design, motion, Timing("toppra", VMAX, AMAX, None, tuple(TAU)), samples, context=ctx)
     assert tm.info["gridpoints"] == GRIDPOINTS
     return tm.path.duration, tm.tau
+
+
+def project_cold(plant, q0, q1, samples):
+    """project, with the toppra objects the project keeps per poses and limits (the straight path's spline, the
+    joint velocity / acceleration constraints: exo_opt.motion.timing.clear_caches) made afresh, as in a process's
+    first solve of a motion."""
+    from exo_opt.motion.timing import clear_caches
+
+    clear_caches()
+    return project(plant, q0, q1, samples)
 
 
 def bare(plant, q0, q1, samples, inv_dyn=None):
@@ -230,7 +241,8 @@ def main(argv=None) -> int:
     ap.add_argument("--only", choices=("toppra", "ruckig"), help="time one law and its peers only")
     args = ap.parse_args(argv)
     plant, q0, q1 = setup()
-    runs = {} if args.only == "ruckig" else {"project": project, "bare toppra": bare, "Drake Toppra": drake}
+    runs = {} if args.only == "ruckig" else {"project": project, "project, cold caches": project_cold,
+                                              "bare toppra": bare, "Drake Toppra": drake}
     try:
         import pinocchio  # noqa: F401
 
@@ -275,9 +287,9 @@ def main(argv=None) -> int:
         print(f"ratio project / bare toppra  = {med['project'] / med['bare toppra']:.2f}")
         print(f"ratio project / Drake Toppra = {med['project'] / med['Drake Toppra']:.2f}")
         if "bare toppra, Pinocchio" in med:
-            print(f"ratio project / bare toppra with a Pinocchio callable = "
-                  f"{med['project'] / med['bare toppra, Pinocchio']:.2f} (CPU "
-                  f"{mc['project'] / mc['bare toppra, Pinocchio']:.2f})")
+            for k in ("project", "project, cold caches"):
+                print(f"ratio {k} / bare toppra with a Pinocchio callable = "
+                      f"{med[k] / med['bare toppra, Pinocchio']:.2f} (CPU {mc[k] / mc['bare toppra, Pinocchio']:.2f})")
         ref = durations["project"]
         agree = all(abs(durations[k] - ref) <= DURATION_RTOL * ref for k in runs)
     if timing_runs:

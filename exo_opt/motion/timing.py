@@ -374,6 +374,22 @@ def _toppra_timed_path(geometry, grid, x, q0, q1, straight: bool = False) -> Tim
 
 
 @functools.lru_cache(maxsize=64)
+def _straight_spline(q0: bytes, q1: bytes):
+    """toppra's path of the straight joint segment q0 -> q1 (float64 bytes): the natural cubic spline through both
+    ends on s in [0, 1], made once per pair of poses (a scipy CubicSpline costs ~10 % of a torque-limited solve; the
+    sizing loop and sweeps re-time the same motion many times). toppra only evaluates it."""
+    import toppra as ta
+
+    return ta.SplineInterpolator([0.0, 1.0], np.vstack([np.frombuffer(q0), np.frombuffer(q1)]), bc_type="natural")
+
+
+def clear_caches() -> None:
+    """Forget the toppra objects kept per poses and per limits (benchmarks time a solve without them)."""
+    _straight_spline.cache_clear()
+    _kinematic_constraints.cache_clear()
+
+
+@functools.lru_cache(maxsize=64)
 def _kinematic_constraints(vmax: bytes, amax: bytes) -> tuple:
     """toppra's joint velocity and acceleration constraints for these limits (float64 bytes), made once:
     their constructors format every joint's limits into a description string (issue 24: ~8 % of a
@@ -409,7 +425,7 @@ def toppra_path(q0, q1, limits: Limits, inverse_dynamics: Callable | None = None
     grid = np.linspace(0.0, 1.0, int(gridpoints))
     if via is None or len(via) == 0:
         via, geometry = None, None
-        path = ta.SplineInterpolator([0.0, 1.0], np.vstack([q0, q1]), bc_type="natural")
+        path = _straight_spline(q0.tobytes(), q1.tobytes())
     else:
         from .via import chord_parameters
 
