@@ -357,8 +357,11 @@ def check_motion(path: TimedPath, limits: Limits, inverse_dynamics: Callable | N
     if ts and refine:
         t, piece = np.concatenate(ts), np.concatenate(pieces)
         order = np.lexsort((t, piece))
-        merged = {k: np.vstack([r[k] for r in ratios])[order] for k in ratios[0]}
-        _refine(chk, t[order], piece[order], merged)
+        # only the near-binding quantities are refined (_refine): the others are not merged
+        near = [k for k in ratios[0] if any((r[k] >= 1 - REFINE_WITHIN).any() for r in ratios)]
+        merged = {k: np.vstack([r[k] for r in ratios])[order] for k in near}
+        if merged:
+            _refine(chk, t[order], piece[order], merged)
     peaks = Peaks(chk.peak["velocity"], chk.peak["acceleration"], chk.peak["jerk"] if chk.has_jerk else None,
                   chk.peak["torque"] if inverse_dynamics is not None else None,
                   chk.margin if limits.needs_dynamics else None, chk.points, tuple(chk.violations))
@@ -419,21 +422,26 @@ def _refine(chk: _Checker, t, piece, ratios) -> None:
         return
     t0, t1, t2 = t[:-2], t[1:-1], t[2:]
     same = (piece[:-2] == piece[1:-1]) & (piece[1:-1] == piece[2:]) & (t0 < t1) & (t1 < t2)
+    # every key's ratios side by side (m, K n): the same elementwise arithmetic once for all of them
+    n = ratios[keys[0]].shape[1]
+    r = ratios[keys[0]] if len(keys) == 1 else np.hstack([ratios[k] for k in keys])
+    r0, r1, r2 = r[:-2], r[1:-1], r[2:]
+    c0, c1 = t0[:, None], t1[:, None]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        # Newton form of the parabola through (t0, r0), (t1, r1), (t2, r2)
+        d1 = (r1 - r0) / (t1 - t0)[:, None]
+        d2 = (r2 - r1) / (t2 - t1)[:, None]
+        curv = (d2 - d1) / (t2 - t0)[:, None]
+        vertex = 0.5 * (t0 + t1)[:, None] - d1 / (2.0 * curv)
+        peak = r0 + d1 * (vertex - c0) + curv * (vertex - c0) * (vertex - c1)
+    ok = (same[:, None] & np.isfinite(vertex) & (curv < 0) & (vertex > c0) & (vertex < t2[:, None])
+          & (np.maximum(np.maximum(r0, r1), np.maximum(r2, peak)) >= 1 - REFINE_WITHIN))
     found_t, found_p = [], []
-    for k in keys:
-        r = ratios[k]
-        r0, r1, r2 = r[:-2], r[1:-1], r[2:]
-        with np.errstate(invalid="ignore", divide="ignore"):
-            # Newton form of the parabola through (t0, r0), (t1, r1), (t2, r2)
-            d1 = (r1 - r0) / (t1 - t0)[:, None]
-            d2 = (r2 - r1) / (t2 - t1)[:, None]
-            curv = (d2 - d1) / (t2 - t0)[:, None]
-            vertex = 0.5 * (t0 + t1)[:, None] - d1 / (2.0 * curv)
-            peak = r0 + d1 * (vertex - t0[:, None]) + curv * (vertex - t0[:, None]) * (vertex - t1[:, None])
-        ok = (same[:, None] & np.isfinite(vertex) & (curv < 0) & (vertex > t0[:, None]) & (vertex < t2[:, None])
-              & (np.maximum(np.maximum(r0, r1), np.maximum(r2, peak)) >= 1 - REFINE_WITHIN))
-        rows, _ = np.nonzero(ok)
-        found_t.append(vertex[ok])
+    for b in range(len(keys)):  # key by key, in the keys' order
+        cols = slice(b * n, (b + 1) * n)
+        ok_b = ok[:, cols]
+        rows, _ = np.nonzero(ok_b)
+        found_t.append(vertex[:, cols][ok_b])
         found_p.append(piece[1:-1][rows])
     x = np.concatenate(found_t)
     if x.size == 0:
