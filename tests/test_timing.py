@@ -374,3 +374,78 @@ def test_accept_states_refuses_what_check_motion_refuses():
             check_motion(path, tight, grid="none", extra=[(t, piece, q, v, a, None)], refine=False)
     upper = Limits.make(2, upper=np.max(q, axis=0) - 1e-6, velocity=3.0, acceleration=5.0, jerk=20.0)
     assert accept_states(upper, q, v, a, jerk) is None
+
+
+def test_compiled_ruckig_evaluation_has_the_numpy_bits():
+    """ruckig's profiles evaluated by the compiled kernel (used once the kernels are loaded) and by numpy: the same
+    phase and the same IEEE operations, so the same bits, at the output samples, random times (before 0 and past
+    the end included), every break and the exact-extrema states; 200 random motions of 1-7 joints."""
+    pytest.importorskip("numba")
+    from exo_opt import rnea
+    from exo_opt.motion.timing import _ruckig_path
+
+    rng = np.random.default_rng(24)
+    loaded = list(rnea._COMPILED)
+    try:
+        for _ in range(200):
+            n = int(rng.integers(1, 8))
+            q0 = rng.uniform(-1.0, 1.0, n)
+            q1 = q0 + rng.uniform(-2.0, 2.0, n) * (rng.random(n) > 0.2)
+            if np.allclose(q0, q1):
+                continue
+            limits = Limits.make(n, velocity=rng.uniform(0.1, 5.0, n), acceleration=rng.uniform(1.0, 100.0, n),
+                                 jerk=rng.uniform(10.0, 5000.0, n))
+            rnea._COMPILED[:] = [None]  # as in a process that has not loaded the kernels
+            path_np, _, ext_np = _ruckig_path(q0, q1, limits)
+            rnea._COMPILED[:] = []
+            assert rnea.compiled_kernels_available()
+            path_nb, _, ext_nb = _ruckig_path(q0, q1, limits)
+            t = np.concatenate([np.linspace(0.0, path_np.duration, 201), path_np.breaks,
+                                rng.uniform(-0.1, 1.1 * path_np.duration, 50)])
+            for x, y in zip(path_np.state(t), path_nb.state(t)):
+                assert np.array_equal(x, y)
+            for x, y in zip(ext_np[:5], ext_nb[:5]):
+                assert np.array_equal(x, y)
+    finally:
+        rnea._COMPILED[:] = loaded
+
+
+def test_inverse_dynamics_with_kept_parameters_is_inverse_dynamics():
+    """The callable pipeline.timed uses (parameters read once per timed motion) gives inverse_dynamics' torques bit
+    for bit, on both of its paths (Drake per sample below RNEA_MIN_SAMPLES, the reduced tree above), and a new one
+    sees a changed Context (the parameters are kept per callable, not per Context)."""
+    from exo_opt.devices.glowinski9 import model as g9
+    from exo_opt.dynamics import inverse_dynamics, inverse_dynamics_parameters_kept
+
+    plant = g9.design().plant()
+    ctx = plant.new_context()
+    rng = np.random.default_rng(5)
+    kept = inverse_dynamics_parameters_kept(plant.plant, ctx)
+    for m in (2, 3, 40, 203):
+        q, v, a = (rng.uniform(-1.0, 1.0, (m, plant.plant.num_velocities())) for _ in range(3))
+        assert np.array_equal(kept(q, v, a), inverse_dynamics(plant.plant, ctx, q, v, a))
+    body = plant.plant.GetJointByName(plant.joint_names[-1]).child_body()  # the distal link
+    body.SetMass(ctx, body.get_mass(ctx) + 1.0)
+    q, v, a = (rng.uniform(-1.0, 1.0, (50, plant.plant.num_velocities())) for _ in range(3))
+    fresh = inverse_dynamics_parameters_kept(plant.plant, ctx)(q, v, a)
+    assert np.array_equal(fresh, inverse_dynamics(plant.plant, ctx, q, v, a))
+    assert not np.array_equal(fresh, kept(q, v, a))  # the old callable kept the old parameters, as documented
+
+
+def test_toppra_kept_spline_and_constraints_change_nothing():
+    """The straight path's spline and the joint velocity / acceleration constraints kept per poses and limits give
+    the motion a fresh solve gives, bit for bit."""
+    from exo_opt.motion.timing import clear_caches
+
+    q0, q1 = np.array([0.1, -0.4, 0.8]), np.array([1.2, 0.5, -0.3])
+
+    def solve():
+        tm = timed_motion(q0, q1, Timing("toppra", 2.0, 9.0), None, 101)
+        return tm.path.duration, tm.trajectory.q, tm.trajectory.a, tm.peaks.velocity, tm.peaks.acceleration
+
+    clear_caches()
+    cold = solve()
+    warm = solve()
+    assert cold[0] == warm[0]
+    for x, y in zip(cold[1:], warm[1:]):
+        assert np.array_equal(x, y)
