@@ -449,3 +449,22 @@ def test_toppra_kept_spline_and_constraints_change_nothing():
     assert cold[0] == warm[0]
     for x, y in zip(cold[1:], warm[1:]):
         assert np.array_equal(x, y)
+
+
+def test_lean_toppra_kinematic_constraints_are_toppras_but_for_the_description():
+    """The joint velocity / acceleration constraints the toppra law builds hold the state toppra's own constructors
+    give (every attribute but the description string), so toppra's methods see the same constraint."""
+    import toppra.constraint as constraint
+
+    from exo_opt.motion.timing import _lean_kinematic_classes
+
+    lim = np.column_stack([-np.array([1.0, 2.5, 3.0]), np.array([1.0, 2.5, 3.0])])
+    for lean, theirs in zip(_lean_kinematic_classes(), (constraint.JointVelocityConstraint,
+                                                         constraint.JointAccelerationConstraint)):
+        ours, ref = vars(lean(lim)), vars(theirs(lim))
+        assert set(ours) == set(ref)
+        for key in ref:
+            if key != "_format_string":
+                assert np.array_equal(ours[key], ref[key]) if isinstance(ref[key], np.ndarray) else ours[key] == ref[key]
+    with pytest.raises(ValueError, match="Bad velocity limits"):
+        _lean_kinematic_classes()[0](np.array([[1.0, 0.5]]))

@@ -394,11 +394,42 @@ def _kinematic_constraints(vmax: bytes, amax: bytes) -> tuple:
     """toppra's joint velocity and acceleration constraints for these limits (float64 bytes), made once:
     their constructors format every joint's limits into a description string (issue 24: ~8 % of a
     torque-limited toppra solve); toppra only reads them afterwards (compute_constraint_params)."""
-    import toppra.constraint as constraint
-
+    velocity, acceleration = _lean_kinematic_classes()
     v, a = np.frombuffer(vmax), np.frombuffer(amax)
-    return (constraint.JointVelocityConstraint(np.column_stack([-v, v])),
-            constraint.JointAccelerationConstraint(np.column_stack([-a, a])))
+    return velocity(np.column_stack([-v, v])), acceleration(np.column_stack([-a, a]))
+
+
+@functools.lru_cache(maxsize=None)
+def _lean_kinematic_classes() -> tuple:
+    """toppra's JointVelocityConstraint and JointAccelerationConstraint (their rows and bounds: the methods are
+    toppra's) without the per-joint description their constructors format with numpy's array printing (~0.2 ms
+    each at 7 joints, more than the rest of a constraint's making); `repr` says the limits' count instead.
+    tests/test_timing.py checks that their state equals toppra's own constraints' (all but that string)."""
+    import toppra.constraint as constraint
+    from toppra.constraint import DiscretizationType
+    from toppra.constraint.linear_constraint import LinearConstraint
+
+    class JointVelocity(constraint.JointVelocityConstraint):
+        def _assert_valid_limits(self):  # toppra's checks, the description string left out
+            assert self.vlim.shape[1] == 2, "Wrong input shape."
+            for i in np.flatnonzero(self.vlim[:, 0] >= self.vlim[:, 1])[:1]:
+                raise ValueError("Bad velocity limits: {:} (lower limit) > {:} (higher limit)".format(
+                    self.vlim[i, 0], self.vlim[i, 1]))
+            self._format_string = f"    Velocity limit: {self.dof} joints\n"
+
+    class JointAcceleration(constraint.JointAccelerationConstraint):
+        def __init__(self, alim):  # toppra's constructor (Interpolation), the description string left out
+            LinearConstraint.__init__(self)
+            self.alim = np.array(alim, dtype=float)
+            if np.isnan(self.alim).any():
+                raise ValueError("Bad acceleration given: %s" % self.alim)
+            self.dof = self.alim.shape[0]
+            self.set_discretization_type(DiscretizationType.Interpolation)
+            assert self.alim.shape[1] == 2, "Wrong input shape."
+            self._format_string = f"    Acceleration limit: {self.dof} joints\n"
+            self.identical = True
+
+    return JointVelocity, JointAcceleration
 
 
 def toppra_path(q0, q1, limits: Limits, inverse_dynamics: Callable | None = None,
@@ -415,7 +446,6 @@ def toppra_path(q0, q1, limits: Limits, inverse_dynamics: Callable | None = None
     """
     import toppra as ta
     import toppra.algorithm as algo
-    import toppra.constraint as constraint
 
     from .toppra_constraints import TorqueEnvelopeConstraint
 
@@ -478,9 +508,9 @@ def toppra_path(q0, q1, limits: Limits, inverse_dynamics: Callable | None = None
                 for v in kin_bad:
                     kin_scale[v.kind][v.joint] /= v.ratio * (1 + 1e-4)
                     info["tightened"][f"{limits.names[v.joint]} {v.kind}"] = float(kin_scale[v.kind][v.joint])
-                cons[0] = constraint.JointVelocityConstraint(np.column_stack([-vmax, vmax]) * kin_scale["velocity"][:, None])
-                cons[1] = constraint.JointAccelerationConstraint(
-                    np.column_stack([-amax, amax]) * kin_scale["acceleration"][:, None])
+                velocity, acceleration = _lean_kinematic_classes()
+                cons[0] = velocity(np.column_stack([-vmax, vmax]) * kin_scale["velocity"][:, None])
+                cons[1] = acceleration(np.column_stack([-amax, amax]) * kin_scale["acceleration"][:, None])
                 continue
         if tc is None:
             return tp, None, info
