@@ -264,6 +264,7 @@ def main(argv=None) -> int:
     peaks, torques = {}, {}
     for _ in range(args.repeats):
         for name, f in (*runs.items(), *timing_runs.items()):  # interleaved, so machine noise hits all alike
+            time.sleep(0.002)  # yield first: on a shared machine a call right after a long one is often preempted
             t0, c0 = time.perf_counter(), time.process_time()
             T, tau = f(plant, q0, q1, args.samples)
             times[name].append(time.perf_counter() - t0)
