@@ -8,7 +8,8 @@ Adding a law is one module with a function of the signature below and one row in
 q0, q1: end poses (rad); duration: s (laws that take one) or None; limits: exo_opt.motion.limits.Limits
 (what the law must keep); env: LawEnv (inverse dynamics, the plant and its Context, gridpoints,
 corridor). The function returns the exact TimedPath; timing.timed_motion verifies it at every output
-sample and on a dense grid whatever the law says (exo_opt.motion.limits).
+sample, both ends at rest and on a dense grid (or, where the law returns them, at its exact extrema:
+LawResult.kinematic) whatever the law says (exo_opt.motion.limits).
 
 This module imports nothing heavy (design.py reads it); each law's function is imported when used.
 """
