@@ -8,7 +8,8 @@ Adding a law is one module with a function of the signature below and one row in
 q0, q1: end poses (rad); duration: s (laws that take one) or None; limits: exo_opt.motion.limits.Limits
 (what the law must keep); env: LawEnv (inverse dynamics, the plant and its Context, gridpoints,
 corridor). The function returns the exact TimedPath; timing.timed_motion verifies it at every output
-sample and on a dense grid whatever the law says (exo_opt.motion.limits).
+sample, both ends at rest and on a dense grid (or, where the law returns them, at its exact extrema:
+LawResult.kinematic) whatever the law says (exo_opt.motion.limits).
 
 This module imports nothing heavy (design.py reads it); each law's function is imported when used.
 """
@@ -78,6 +79,7 @@ class LawEnv:
     via_times: Any = None  # (k,) s, or None: the law's choice
     recording: Any = None  # (exo_opt.motion.recorded.Recording, q of the other joints (n,), plant index per column)
     objective: str | None = None  # optimal: "effort" (default) or "jerk"
+    rest_tau: Any = None  # (2, n) static torques at q0 and q1 (N·m) where timed_motion computed them, for the checks
 
 
 @dataclass(frozen=True)

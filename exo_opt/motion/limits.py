@@ -72,8 +72,12 @@ class Limits:
              envelope=None, labels=None, linear=None) -> "Limits":
         """Limits with every missing entry unlimited; numbers broadcast to all n joints; checked."""
         def arr(x, what, lo_ok=False, default=np.inf):
-            a = np.broadcast_to(np.asarray(default if x is None else x, dtype=float), (n,)).copy()
-            if np.any(np.isnan(a)) or (not lo_ok and np.any(a <= 0)):
+            if x is None:
+                return np.full(n, default)
+            a = np.asarray(x, dtype=float)
+            a = a.copy() if a.shape == (n,) else np.broadcast_to(a, (n,)).copy()
+            # (a > 0).all() is False for NaN too: one pass where a limit must be positive
+            if not ((a > 0).all() if not lo_ok else not np.isnan(a).any()):
                 raise ExoOptError(f"{what} limits must be positive numbers (inf: none), got {a.tolist()}")
             return a
 
@@ -173,19 +177,21 @@ class _Checker:
         self.dyn = inverse_dynamics is not None
 
     def quantities(self, t, q, v, a, jerk, tau):
-        """kind -> (value (m, n), limit (m, n)) for the given states; value <= limit must hold."""
+        """kind -> (value (m, n), limit (n,) per joint or (m, n) per state) for the given states; value <= limit
+        must hold (a per-joint limit applies to every state: numpy broadcasts it)."""
         L = self.limits
-        out = {"velocity": (np.abs(v), np.broadcast_to(L.velocity, v.shape)),
-               "acceleration": (np.abs(a), np.broadcast_to(L.acceleration, a.shape)),
-               "position_hi": (q, np.broadcast_to(L.upper, q.shape)),
-               "position_lo": (-q, np.broadcast_to(-L.lower, q.shape))}
+        out = {"velocity": (np.abs(v), L.velocity),
+               "acceleration": (np.abs(a), L.acceleration),
+               "position_hi": (q, L.upper),
+               "position_lo": (-q, -L.lower)}
         if jerk is not None:
-            out["jerk"] = (np.abs(jerk), np.broadcast_to(L.jerk, jerk.shape))
+            out["jerk"] = (np.abs(jerk), L.jerk)
         if tau is not None:
-            out["torque"] = (np.abs(tau), np.broadcast_to(L.torque, tau.shape))
+            abs_tau = np.abs(tau)
+            out["torque"] = (abs_tau, L.torque)
             if L.envelope is not None:
-                out["envelope"] = (np.abs(tau), L.envelope.torque_limit(v))
-                out["drive_speed"] = (np.abs(v), np.broadcast_to(L.envelope.speed_limit, v.shape))
+                out["envelope"] = (abs_tau, L.envelope.torque_limit(v))
+                out["drive_speed"] = (np.abs(v), L.envelope.speed_limit)
         return out
 
     def evaluate(self, t, piece=None, tau=None, states=None):
@@ -204,23 +210,24 @@ class _Checker:
         if tau is not None:
             self.peak["torque"] = np.maximum(self.peak["torque"], np.max(np.abs(tau), axis=0))
         worst = {}
-        for kind, (value, limit) in self.quantities(t, q, v, a, jerk, tau).items():
-            with np.errstate(invalid="ignore"):
-                excess = value - limit - REL_TOL * np.abs(limit) - ABS_TOL
-            bad = excess > 0
-            if np.any(bad):
-                with np.errstate(invalid="ignore", divide="ignore"):
+        # (a tiny limit: ratio inf; inf - inf: NaN, never "bad")
+        with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+            for kind, (value, limit) in self.quantities(t, q, v, a, jerk, tau).items():
+                abs_limit = np.abs(limit)
+                excess = value - limit - REL_TOL * abs_limit - ABS_TOL
+                bad = excess > 0
+                if bad.any():
+                    limit = np.broadcast_to(limit, value.shape)
                     rel = np.where(bad, excess / np.maximum(np.abs(limit), 1e-12), -np.inf)
-                for j in np.flatnonzero(np.any(bad, axis=0)):  # the worst sample of every joint
-                    k = int(np.argmax(rel[:, j]))
-                    self.fail(kind, int(j), float(value[k, j]), float(limit[k, j]), t[k], q[k], v[k], where)
-            if kind in ("torque", "envelope"):
-                with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
-                    rel = np.where(np.isfinite(limit), (limit - value) / np.abs(limit), np.inf)
-                self.margin = np.minimum(self.margin, np.min(rel, axis=0))
-            if not kind.startswith("position"):  # the straight laws stay between their (checked) ends
-                with np.errstate(invalid="ignore", divide="ignore", over="ignore"):  # a tiny limit: ratio inf
-                    worst[kind] = np.where(np.isfinite(limit) & (np.abs(limit) > 0), value / np.abs(limit), -np.inf)
+                    for j in np.flatnonzero(np.any(bad, axis=0)):  # the worst sample of every joint
+                        k = int(np.argmax(rel[:, j]))
+                        self.fail(kind, int(j), float(value[k, j]), float(limit[k, j]), t[k], q[k], v[k], where)
+                finite = np.isfinite(limit)
+                if kind in ("torque", "envelope"):
+                    rel = np.where(finite, (limit - value) / abs_limit, np.inf)
+                    self.margin = np.minimum(self.margin, rel.min(axis=0))
+                if not kind.startswith("position"):  # the straight laws stay between their (checked) ends
+                    worst[kind] = np.where(finite & (abs_limit > 0), value / abs_limit, -np.inf)
         return worst
 
     def fail(self, kind, j, value, limit, t, q, v, where=None):
@@ -350,8 +357,11 @@ def check_motion(path: TimedPath, limits: Limits, inverse_dynamics: Callable | N
     if ts and refine:
         t, piece = np.concatenate(ts), np.concatenate(pieces)
         order = np.lexsort((t, piece))
-        merged = {k: np.vstack([r[k] for r in ratios])[order] for k in ratios[0]}
-        _refine(chk, t[order], piece[order], merged)
+        # only the near-binding quantities are refined (_refine): the others are not merged
+        near = [k for k in ratios[0] if any((r[k] >= 1 - REFINE_WITHIN).any() for r in ratios)]
+        merged = {k: np.vstack([r[k] for r in ratios])[order] for k in near}
+        if merged:
+            _refine(chk, t[order], piece[order], merged)
     peaks = Peaks(chk.peak["velocity"], chk.peak["acceleration"], chk.peak["jerk"] if chk.has_jerk else None,
                   chk.peak["torque"] if inverse_dynamics is not None else None,
                   chk.margin if limits.needs_dynamics else None, chk.points, tuple(chk.violations))
@@ -360,34 +370,37 @@ def check_motion(path: TimedPath, limits: Limits, inverse_dynamics: Callable | N
     return peaks
 
 
-def accept_states(limits: Limits, q, v, a, jerk=None, tau=None) -> Peaks | None:
+def accept_states(limits: Limits, q, v, a, jerk=None, tau=None, points: int | None = None) -> Peaks | None:
     """Peaks of the given states if every one keeps every limit, else None (check_motion then names the
     broken limit). The same test as check_motion's (value <= limit·(1 + REL_TOL) + ABS_TOL, positions
     within the joint range), in a few array operations and without messages: for laws whose states to
     check are all known up front (ruckig's kinematic extrema, exo_opt.motion.timing._ruckig_extrema).
 
     q (m, n); v, a (k, n) (states at rest may be left out of v and a: they add zeros); jerk (j, n) or
-    None; tau (l, n) or None. Drive envelopes are not handled here (None: use check_motion).
+    None; tau (l, n) or None. Drive envelopes are not handled here (None: use check_motion). points: the count of
+    states checked, for Peaks.points (default len(q)).
     """
-    if limits.envelope is not None or (tau is None and limits.needs_dynamics):
+    dynamics = limits.needs_dynamics
+    if limits.envelope is not None or (tau is None and dynamics):
         return None
-    peak = [np.max(np.abs(v), axis=0), np.max(np.abs(a), axis=0), np.max(q, axis=0), -np.min(q, axis=0)]
+    peak = [np.abs(v).max(axis=0), np.abs(a).max(axis=0), q.max(axis=0), -q.min(axis=0)]
     bound = [limits.velocity, limits.acceleration, limits.upper, -limits.lower]
     jk = tq = None
     if jerk is not None:
-        jk = np.max(np.abs(jerk), axis=0)
+        jk = np.abs(jerk).max(axis=0)
         peak.append(jk), bound.append(limits.jerk)
     if tau is not None:
-        tq = np.max(np.abs(tau), axis=0)
+        tq = np.abs(tau).max(axis=0)
         peak.append(tq), bound.append(limits.torque)
     peak, bound = np.concatenate(peak), np.concatenate(bound)
-    if not np.all(peak <= bound + REL_TOL * np.abs(bound) + ABS_TOL):
+    if not (peak <= bound + REL_TOL * np.abs(bound) + ABS_TOL).all():
         return None
     margin = None
-    if limits.needs_dynamics:
+    if dynamics:
         with np.errstate(invalid="ignore", divide="ignore"):
             margin = np.where(np.isfinite(limits.torque), (limits.torque - tq) / limits.torque, np.inf)
-    return Peaks(peak[:len(limits.names)], peak[len(limits.names):2 * len(limits.names)], jk, tq, margin, len(q))
+    return Peaks(peak[:len(limits.names)], peak[len(limits.names):2 * len(limits.names)], jk, tq, margin,
+                 len(q) if points is None else points)
 
 
 def midpoint_times(path: TimedPath) -> tuple[np.ndarray, np.ndarray]:
@@ -409,21 +422,26 @@ def _refine(chk: _Checker, t, piece, ratios) -> None:
         return
     t0, t1, t2 = t[:-2], t[1:-1], t[2:]
     same = (piece[:-2] == piece[1:-1]) & (piece[1:-1] == piece[2:]) & (t0 < t1) & (t1 < t2)
+    # every key's ratios side by side (m, K n): the same elementwise arithmetic once for all of them
+    n = ratios[keys[0]].shape[1]
+    r = ratios[keys[0]] if len(keys) == 1 else np.hstack([ratios[k] for k in keys])
+    r0, r1, r2 = r[:-2], r[1:-1], r[2:]
+    c0, c1 = t0[:, None], t1[:, None]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        # Newton form of the parabola through (t0, r0), (t1, r1), (t2, r2)
+        d1 = (r1 - r0) / (t1 - t0)[:, None]
+        d2 = (r2 - r1) / (t2 - t1)[:, None]
+        curv = (d2 - d1) / (t2 - t0)[:, None]
+        vertex = 0.5 * (t0 + t1)[:, None] - d1 / (2.0 * curv)
+        peak = r0 + d1 * (vertex - c0) + curv * (vertex - c0) * (vertex - c1)
+    ok = (same[:, None] & np.isfinite(vertex) & (curv < 0) & (vertex > c0) & (vertex < t2[:, None])
+          & (np.maximum(np.maximum(r0, r1), np.maximum(r2, peak)) >= 1 - REFINE_WITHIN))
     found_t, found_p = [], []
-    for k in keys:
-        r = ratios[k]
-        r0, r1, r2 = r[:-2], r[1:-1], r[2:]
-        with np.errstate(invalid="ignore", divide="ignore"):
-            # Newton form of the parabola through (t0, r0), (t1, r1), (t2, r2)
-            d1 = (r1 - r0) / (t1 - t0)[:, None]
-            d2 = (r2 - r1) / (t2 - t1)[:, None]
-            curv = (d2 - d1) / (t2 - t0)[:, None]
-            vertex = 0.5 * (t0 + t1)[:, None] - d1 / (2.0 * curv)
-            peak = r0 + d1 * (vertex - t0[:, None]) + curv * (vertex - t0[:, None]) * (vertex - t1[:, None])
-        ok = (same[:, None] & np.isfinite(vertex) & (curv < 0) & (vertex > t0[:, None]) & (vertex < t2[:, None])
-              & (np.maximum(np.maximum(r0, r1), np.maximum(r2, peak)) >= 1 - REFINE_WITHIN))
-        rows, _ = np.nonzero(ok)
-        found_t.append(vertex[ok])
+    for b in range(len(keys)):  # key by key, in the keys' order
+        cols = slice(b * n, (b + 1) * n)
+        ok_b = ok[:, cols]
+        rows, _ = np.nonzero(ok_b)
+        found_t.append(vertex[:, cols][ok_b])
         found_p.append(piece[1:-1][rows])
     x = np.concatenate(found_t)
     if x.size == 0:

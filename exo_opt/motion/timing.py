@@ -169,7 +169,8 @@ def timed_motion(q_start, q_end, timing: Timing, duration: float | None, samples
     samples = check_samples(samples)
     n = q0.size
     law = _laws.law(timing.kind)
-    if not law.takes_duration and not law.recorded and (via is None or len(via) == 0) and np.allclose(q0, q1):
+    if not law.takes_duration and not law.recorded and (via is None or len(via) == 0) \
+            and (np.abs(q0 - q1) <= 1e-8 + 1e-5 * np.abs(q1)).all():  # np.allclose(q0, q1), written out
         raise ExoOptError("start and end poses are equal: there is no motion to time")
     if law.takes_duration and duration is None:
         raise ExoOptError(f"timing {timing.kind} needs a duration (--duration S)")
@@ -177,11 +178,12 @@ def timed_motion(q_start, q_end, timing: Timing, duration: float | None, samples
     default_jerk = law.jerk_default(q0, q1, duration, via_arr, via_times) if timing.max_jerk is None else None
     limits = motion_limits(timing, n, names, velocity_cap, lower, upper, envelope, default_jerk, linear)
     needs_dynamics = limits.needs_dynamics
+    rest_tau = None  # the static torques at both end poses (2, n), once computed
     if needs_dynamics:
         if inverse_dynamics is None:
             raise ExoOptError(f"timing {timing.kind}: torque limits and drives need the plant's inverse dynamics")
         if not law.recorded:  # refuse early: no rest-to-rest law can hold an end pose it cannot hold
-            check_static(q0, q1, limits, inverse_dynamics)
+            rest_tau = check_static(q0, q1, limits, inverse_dynamics)
     ends = np.vstack([q0, q1])
     for j in np.flatnonzero(~np.all((ends >= limits.lower - 1e-12) & (ends <= limits.upper + 1e-12), axis=0)):
         for pose, q in (("start", q0), ("end", q1)):
@@ -209,7 +211,7 @@ def timed_motion(q_start, q_end, timing: Timing, duration: float | None, samples
         raise ExoOptError(f"timing {timing.kind} is for recorded motions ([[motions]] file = ...) only" if law.recorded
                           else f"a recorded motion keeps its recorded timing (timing recorded), not {timing.kind}")
     env = _laws.LawEnv(inverse_dynamics, plant, context, gridpoints, timing.corridor, optimizer, via=via,
-                       via_times=via_times, recording=recording, objective=timing.objective)
+                       via_times=via_times, recording=recording, objective=timing.objective, rest_tau=rest_tau)
     res = law.time(q0, q1, duration, limits, env)
     path, grid_peaks, info, hint, kinematic = res.path, res.grid_peaks, res.info, res.hint, res.kinematic
     if not path.duration <= MAX_DURATION_S:  # e.g. toppra under --max-acc 1e-300: 10^150 s is no motion
@@ -231,16 +233,20 @@ def timed_motion(q_start, q_end, timing: Timing, duration: float | None, samples
                                                np.vstack([traj.a, z])), float)
             tau, rest_tau = both[:-2], both[-2:]
         t_k, piece_k, q_k, v_k, a_k, _ = kinematic
-        peaks = accept_states(limits, np.vstack([q0, q1, traj.q, q_k]), np.vstack([traj.v, v_k]),
-                              np.vstack([traj.a, a_k]), path.jerk(t_k, piece_k),
-                              None if tau is None else np.vstack([rest_tau, tau]))
+        # the output samples hold both end poses exactly (TimedPath.sample), so q0 and q1 need no rows of their own;
+        # `both` holds the torques at the samples and at both rest poses
+        peaks = accept_states(limits, np.vstack([traj.q, q_k]), np.vstack([traj.v, v_k]),
+                              np.vstack([traj.a, a_k]), path.jerk(t_k, piece_k), None if tau is None else both,
+                              points=2 + len(traj.t) + len(t_k))
         if peaks is None:  # a limit is broken: the full check names it (joint, limit, value, where)
             peaks = check_motion(path, limits, inverse_dynamics, samples=(traj, tau), hint=hint, grid="none",
                                  extra=[kinematic], refine=False, rest_tau=rest_tau)
         return TimedMotion(path, traj, tau, peaks, limits, info)
     tau = None if inverse_dynamics is None else np.asarray(inverse_dynamics(traj.q, traj.v, traj.a), float)
     if grid_peaks is None:
-        peaks = check_motion(path, limits, inverse_dynamics, samples=(traj, tau), hint=hint, ends=path.rest_ends)
+        same_ends = rest_tau is not None and np.array_equal(path.q_start, q0) and np.array_equal(path.q_end, q1)
+        peaks = check_motion(path, limits, inverse_dynamics, samples=(traj, tau), hint=hint, ends=path.rest_ends,
+                             rest_tau=rest_tau if same_ends else None)  # the static torques at these very poses
     else:  # toppra verified its own grid (gridpoints from both sides, midpoints, refined maxima)
         peaks = grid_peaks.merge(check_motion(path, limits, inverse_dynamics, samples=(traj, tau), grid="none",
                                               ends=False))
@@ -262,9 +268,17 @@ def check_duration_floor(law: str, q0, q1, limits: Limits, kinds=("velocity", "a
     longer than MAX_DURATION_S (e.g. --max-acc 1e-9: 8e4 s), before a solver is asked (ruckig then fails with an
     error code its Python enum does not know; toppra returns a motion of 10^150 s)."""
     d = np.abs(np.asarray(q1, float) - np.asarray(q0, float))
+    kinds = list(kinds)
+    if not kinds:
+        return
+    lims = np.array([limits.speed_limit() if kind == "velocity" else getattr(limits, kind) for kind in kinds])
+    use = (d > 0) & np.isfinite(lims)
+    with np.errstate(divide="ignore", over="ignore", invalid="ignore"):
+        floors = np.where(use, np.array([DURATION_FLOORS[kind][0](d, lim) for kind, lim in zip(kinds, lims)]), -np.inf)
+    if not use.any() or floors.max() <= MAX_DURATION_S:  # the common case: nothing to refuse
+        return
     worst = None
-    for kind in kinds:
-        lim = limits.speed_limit() if kind == "velocity" else getattr(limits, kind)
+    for kind, lim in zip(kinds, lims):  # the first longest floor (kind, then joint order), as said below
         floor, needed = DURATION_FLOORS[kind]
         for j in np.flatnonzero(d > 0):
             if not np.isfinite(lim[j]):
@@ -282,8 +296,9 @@ def check_duration_floor(law: str, q0, q1, limits: Limits, kinds=("velocity", "a
 
 def _limits(value, n: int, name: str, allow_inf: bool = False) -> np.ndarray:
     """Positive per-joint limits; with allow_inf, inf (no limit) becomes the non-binding UNLIMITED."""
-    arr = np.broadcast_to(np.asarray(value, dtype=float), (n,)).copy()
-    if np.any(np.isnan(arr)) or np.any(arr <= 0) or (not allow_inf and not np.all(np.isfinite(arr))):
+    arr = np.asarray(value, dtype=float)
+    arr = arr.copy() if arr.shape == (n,) else np.broadcast_to(arr, (n,)).copy()
+    if not (arr > 0).all() or (not allow_inf and not np.isfinite(arr).all()):  # (NaN > 0) is False
         raise ExoOptError(f"{name} must be positive and finite for every joint, got {arr.tolist()}")
     return np.where(np.isfinite(arr), arr, UNLIMITED)
 
@@ -292,7 +307,7 @@ def _limits(value, n: int, name: str, allow_inf: bool = False) -> np.ndarray:
 
 
 def time_toppra(q0, q1, duration, limits: Limits, env) -> "_laws.LawResult":
-    path, grid_peaks, info = toppra_path(q0, q1, limits, env.inverse_dynamics, env.gridpoints, env.via)
+    path, grid_peaks, info = toppra_path(q0, q1, limits, env.inverse_dynamics, env.gridpoints, env.via, env.rest_tau)
     if env.via is not None and len(env.via):
         info = {**info, "path": "natural cubic spline through the via-points, chord-length parameter"}
     return _laws.LawResult(path, grid_peaks, info)
@@ -359,19 +374,66 @@ def _toppra_timed_path(geometry, grid, x, q0, q1, straight: bool = False) -> Tim
 
 
 @functools.lru_cache(maxsize=64)
+def _straight_spline(q0: bytes, q1: bytes):
+    """toppra's path of the straight joint segment q0 -> q1 (float64 bytes): the natural cubic spline through both
+    ends on s in [0, 1], made once per pair of poses (a scipy CubicSpline costs ~10 % of a torque-limited solve; the
+    sizing loop and sweeps re-time the same motion many times). toppra only evaluates it."""
+    import toppra as ta
+
+    return ta.SplineInterpolator([0.0, 1.0], np.vstack([np.frombuffer(q0), np.frombuffer(q1)]), bc_type="natural")
+
+
+def clear_caches() -> None:
+    """Forget the toppra objects kept per poses and per limits (benchmarks time a solve without them)."""
+    _straight_spline.cache_clear()
+    _kinematic_constraints.cache_clear()
+
+
+@functools.lru_cache(maxsize=64)
 def _kinematic_constraints(vmax: bytes, amax: bytes) -> tuple:
     """toppra's joint velocity and acceleration constraints for these limits (float64 bytes), made once:
     their constructors format every joint's limits into a description string (issue 24: ~8 % of a
     torque-limited toppra solve); toppra only reads them afterwards (compute_constraint_params)."""
-    import toppra.constraint as constraint
-
+    velocity, acceleration = _lean_kinematic_classes()
     v, a = np.frombuffer(vmax), np.frombuffer(amax)
-    return (constraint.JointVelocityConstraint(np.column_stack([-v, v])),
-            constraint.JointAccelerationConstraint(np.column_stack([-a, a])))
+    return velocity(np.column_stack([-v, v])), acceleration(np.column_stack([-a, a]))
+
+
+@functools.lru_cache(maxsize=None)
+def _lean_kinematic_classes() -> tuple:
+    """toppra's JointVelocityConstraint and JointAccelerationConstraint (their rows and bounds: the methods are
+    toppra's) without the per-joint description their constructors format with numpy's array printing (~0.2 ms
+    each at 7 joints, more than the rest of a constraint's making); `repr` says the limits' count instead.
+    tests/test_timing.py checks that their state equals toppra's own constraints' (all but that string)."""
+    import toppra.constraint as constraint
+    from toppra.constraint import DiscretizationType
+    from toppra.constraint.linear_constraint import LinearConstraint
+
+    class JointVelocity(constraint.JointVelocityConstraint):
+        def _assert_valid_limits(self):  # toppra's checks, the description string left out
+            assert self.vlim.shape[1] == 2, "Wrong input shape."
+            for i in np.flatnonzero(self.vlim[:, 0] >= self.vlim[:, 1])[:1]:
+                raise ValueError("Bad velocity limits: {:} (lower limit) > {:} (higher limit)".format(
+                    self.vlim[i, 0], self.vlim[i, 1]))
+            self._format_string = f"    Velocity limit: {self.dof} joints\n"
+
+    class JointAcceleration(constraint.JointAccelerationConstraint):
+        def __init__(self, alim):  # toppra's constructor (Interpolation), the description string left out
+            LinearConstraint.__init__(self)
+            self.alim = np.array(alim, dtype=float)
+            if np.isnan(self.alim).any():
+                raise ValueError("Bad acceleration given: %s" % self.alim)
+            self.dof = self.alim.shape[0]
+            self.set_discretization_type(DiscretizationType.Interpolation)
+            assert self.alim.shape[1] == 2, "Wrong input shape."
+            self._format_string = f"    Acceleration limit: {self.dof} joints\n"
+            self.identical = True
+
+    return JointVelocity, JointAcceleration
 
 
 def toppra_path(q0, q1, limits: Limits, inverse_dynamics: Callable | None = None,
-                gridpoints: int = GRIDPOINTS, via=None) -> tuple[TimedPath, Peaks | None, dict]:
+                gridpoints: int = GRIDPOINTS, via=None, rest_tau=None) -> tuple[TimedPath, Peaks | None, dict]:
     """Fastest motion along the straight path under `limits` (toppra); verified on its own grid.
 
     via (k, n): via-points; the path is then the natural cubic spline through q0, via, q1 in the chord-length
@@ -380,10 +442,10 @@ def toppra_path(q0, q1, limits: Limits, inverse_dynamics: Callable | None = None
     Returns (path, peaks over the gridpoints from both sides + midpoints + refined maxima, info).
     A torque excess between gridpoints tightens that joint's rows and re-solves (TIGHTEN_TRIES);
     with drives the envelope's tangent points are refined (ENVELOPE_PASSES; toppra_constraints).
+    rest_tau (2, n): the static torques at q0 and q1 if the caller computed them (check_static), for the checks.
     """
     import toppra as ta
     import toppra.algorithm as algo
-    import toppra.constraint as constraint
 
     from .toppra_constraints import TorqueEnvelopeConstraint
 
@@ -393,7 +455,7 @@ def toppra_path(q0, q1, limits: Limits, inverse_dynamics: Callable | None = None
     grid = np.linspace(0.0, 1.0, int(gridpoints))
     if via is None or len(via) == 0:
         via, geometry = None, None
-        path = ta.SplineInterpolator([0.0, 1.0], np.vstack([q0, q1]), bc_type="natural")
+        path = _straight_spline(q0.tobytes(), q1.tobytes())
     else:
         from .via import chord_parameters
 
@@ -446,14 +508,14 @@ def toppra_path(q0, q1, limits: Limits, inverse_dynamics: Callable | None = None
                 for v in kin_bad:
                     kin_scale[v.kind][v.joint] /= v.ratio * (1 + 1e-4)
                     info["tightened"][f"{limits.names[v.joint]} {v.kind}"] = float(kin_scale[v.kind][v.joint])
-                cons[0] = constraint.JointVelocityConstraint(np.column_stack([-vmax, vmax]) * kin_scale["velocity"][:, None])
-                cons[1] = constraint.JointAccelerationConstraint(
-                    np.column_stack([-amax, amax]) * kin_scale["acceleration"][:, None])
+                velocity, acceleration = _lean_kinematic_classes()
+                cons[0] = velocity(np.column_stack([-vmax, vmax]) * kin_scale["velocity"][:, None])
+                cons[1] = acceleration(np.column_stack([-amax, amax]) * kin_scale["acceleration"][:, None])
                 continue
         if tc is None:
             return tp, None, info
         peaks = check_motion(tp, limits, inverse_dynamics, grid="midpoints", extra=[_gridpoint_states(tp, grid, x, tc, geometry)],
-                             strict=False)
+                             strict=False, rest_tau=rest_tau if geometry is None else None)  # (curved: p(0), p(1))
         dyn_bad = [v for v in peaks.violations if v.kind in ("torque", "envelope")]
         if peaks.violations and (not dyn_bad or tries >= TIGHTEN_TRIES):
             if best is not None:
@@ -554,33 +616,49 @@ def _ruckig_path(q0, q1, limits: Limits) -> tuple[TimedPath, dict, tuple | None]
     if code not in (int(Result.Working.value), int(Result.Finished.value)):
         raise ExoOptError(ruckig_failure(code, q0, q1, limits))
     duration = float(traj.duration)
-    profiles = traj.profiles[0]
+    every = traj.profiles  # one pybind copy of all sections' profiles
+    profiles = every[0]
     # every joint's profile: 7 phases of constant jerk, phase start times cum (n, 8), jerks J (n, 8) (the 8th
-    # phase: at rest from the 7th's end on, jerk 0)
-    cum = np.array([p.t for p in profiles], dtype=float)
-    cum = np.column_stack([np.zeros(n), np.cumsum(cum, axis=1)])
-    J = np.column_stack([np.array([p.j for p in profiles], dtype=float), np.zeros(n)])
+    # phase: at rest from the 7th's end on, jerk 0), phase-start p, v, a (n, 8): one conversion of ruckig's lists
+    rows = np.array([p.t + p.j + p.p + p.v + p.a for p in profiles], dtype=float)  # (n, 7 + 7 + 3 * 8)
+    cum = np.zeros((n, 8))
+    np.cumsum(rows[:, :7], axis=1, out=cum[:, 1:])
+    J = np.zeros((n, 8))
+    J[:, :7] = rows[:, 7:14]
     cols = np.arange(n)
-    breaks = np.unique(cum[:, 1:-1])
-    breaks = breaks[(breaks > 0) & (breaks < duration)]
+    breaks = np.sort(cum[:, 1:-1], axis=None)  # np.unique, written out
+    breaks = breaks[np.concatenate([[True], breaks[1:] != breaks[:-1]]) & (breaks > 0) & (breaks < duration)]
     bounds = np.concatenate([[0.0], breaks, [duration]])
 
     def phase(t):
-        """(m, n) index of the phase of every joint at times t (m,): the last that starts at or before t."""
-        return np.count_nonzero(t[:, None, None] >= cum[None, :, :], axis=2) - 1
+        """(m, n) index of the phase of every joint at times t (m,): the last that starts at or before t (each
+        row of cum is sorted: the count of its entries <= t, minus one)."""
+        k = np.empty((n, len(t)), dtype=np.intp)
+        for j, row in enumerate(cum):
+            k[j] = row.searchsorted(t, side="right")
+        return k.T - 1
 
     # rest to rest, one section: no brake or pre-acceleration phase (ruckig adds those only for a start state
     # beyond the limits); then the state at any time is ruckig's own integration of its phase-start state
     # (p, v, a, j per phase; Trajectory.at_time), vectorised here
-    plain = len(traj.profiles) == 1 and all(p.brake.duration == 0.0 and p.accel.duration == 0.0 for p in profiles)
+    plain = len(every) == 1 and all(p.brake.duration == 0.0 and p.accel.duration == 0.0 for p in profiles)
     if plain:
-        P, V, A = (np.array([getattr(p, k) for p in profiles], dtype=float) for k in ("p", "v", "a"))  # (n, 8)
+        # (5, n, 8): phase start time, p, v, a, j, gathered with one index per evaluation
+        table = np.stack([cum, rows[:, 14:22], rows[:, 22:30], rows[:, 30:38], J])
+        flat, offset = table.reshape(5, 8 * n), 8 * cols
+
+        kernel = _loaded_kernel("ruckig_states")
 
         def evaluate(t, piece=None):
+            if kernel is not None:  # the same bits as below (tests/test_timing.py)
+                t = np.ascontiguousarray(t, dtype=float)
+                q, v, a = np.empty((3, len(t), n))
+                kernel(cum, table, t, q, v, a)
+                return q, v, a
             k = np.maximum(phase(t), 0)
-            dt = t[:, None] - cum[cols, k]
-            jj, aa, vv = J[cols, k], A[cols, k], V[cols, k]
-            q = P[cols, k] + dt * (vv + dt * (aa / 2 + dt * jj / 6))
+            c0, pp, vv, aa, jj = flat.take(k + offset, axis=1)
+            dt = t[:, None] - c0
+            q = pp + dt * (vv + dt * (aa / 2 + dt * jj / 6))
             return q, vv + dt * (aa + dt * jj / 2), aa + dt * jj
     else:
         def evaluate(t, piece=None):
@@ -589,26 +667,39 @@ def _ruckig_path(q0, q1, limits: Limits) -> tuple[TimedPath, dict, tuple | None]
 
     def jerk(t, piece=None):
         tt = t if piece is None else 0.5 * (bounds[np.asarray(piece)] + bounds[np.asarray(piece) + 1])
-        return J[cols, np.clip(phase(tt), 0, 6)]
+        return J[cols, np.minimum(np.maximum(phase(tt), 0), 6)]  # np.clip(phase, 0, 6)
 
     # ruckig's exact position extrema: the synchronised profiles may overshoot the end poses
     extrema = traj.position_extrema
-    for j, e in enumerate(extrema):
-        for value, t_at, bound, side in ((e.min, e.t_min, limits.lower[j], "lower"),
-                                         (e.max, e.t_max, limits.upper[j], "upper")):
-            if (value < bound - 1e-9) if side == "lower" else (value > bound + 1e-9):
-                raise ExoOptError(f"ruckig timing: {limits.names[j]} overshoots to {value:.4g} at t = {t_at:.4g} s, "
-                                  f"beyond its {side} joint limit {bound:.4g}; raise --max-acc / --max-jerk or use "
-                                  "--timing toppra (straight path)")
-    info = {"position_extrema": [(float(e.min), float(e.max)) for e in extrema]}
+    ext = np.array([(e.min, e.max, e.t_min, e.t_max) for e in extrema], dtype=float)  # (n, 4)
+    if np.any(ext[:, 0] < limits.lower - 1e-9) or np.any(ext[:, 1] > limits.upper + 1e-9):
+        for j in range(n):
+            for value, t_at, bound, side in ((ext[j, 0], ext[j, 2], limits.lower[j], "lower"),
+                                             (ext[j, 1], ext[j, 3], limits.upper[j], "upper")):
+                if (value < bound - 1e-9) if side == "lower" else (value > bound + 1e-9):
+                    raise ExoOptError(f"ruckig timing: {limits.names[j]} overshoots to {value:.4g} at t = {t_at:.4g} s, "
+                                      f"beyond its {side} joint limit {bound:.4g}; raise --max-acc / --max-jerk or use "
+                                      "--timing toppra (straight path)")
+    info = {"position_extrema": list(zip(ext[:, 0].tolist(), ext[:, 1].tolist()))}
     path = TimedPath("ruckig", duration, q0, q1, evaluate, jerk, breaks)
     if not plain:
         return path, info, None
-    t_pos = np.array([[e.t_min, e.t_max] for e in extrema], dtype=float).ravel()
-    return path, info, _ruckig_extrema(path, cum, A, J, t_pos)
+    return path, info, _ruckig_extrema(path, cum, table[3], J, ext[:, 2:].ravel(), bounds)
 
 
-def _ruckig_extrema(path: TimedPath, cum, A, J, t_pos) -> tuple:
+def _loaded_kernel(name: str):
+    """exo_opt._rnea_numba's kernel `name` if this process has loaded the compiled kernels already (any torque
+    computed loads them), else None: a motion without torques does not pay numba's import (~0.6 s) for it."""
+    from .. import rnea
+
+    module = rnea._COMPILED[0] if rnea._COMPILED else None
+    if module is None:
+        return None
+    rnea._announce_compile(name)  # an empty cache: one stderr line before numba compiles it (once per process)
+    return getattr(module, name)
+
+
+def _ruckig_extrema(path: TimedPath, cum, A, J, t_pos, bounds=None) -> tuple:
     """(t, piece, q, v, a, None): the states at which each joint's q, v, a and jerk take their extrema.
 
     A ruckig profile is piecewise cubic in time with constant jerk between `path.breaks` (every
@@ -618,18 +709,18 @@ def _ruckig_extrema(path: TimedPath, cum, A, J, t_pos) -> tuple:
     extrema are ruckig's own (`position_extrema`, t_pos). Checking these states checks every limit
     at every instant (exact up to the polynomial's round-off), no grid needed.
     """
-    b = np.concatenate([[0.0], path.breaks, [path.duration]])
-    b = np.column_stack([b[:-1], b[1:]])  # path.piece_bounds (the breaks are sorted, unique and inside)
-    t = [b.ravel()]
-    piece = [np.repeat(np.arange(len(b)), 2)]
-    T = np.diff(cum, axis=1)  # (n, 7) phase durations
-    with np.errstate(divide="ignore", invalid="ignore"):
-        dt = np.where(J[:, :7] != 0.0, -A[:, :7] / J[:, :7], np.nan)
+    b = np.concatenate([[0.0], path.breaks, [path.duration]]) if bounds is None else bounds
+    # path.piece_bounds (the breaks are sorted, unique and inside): every piece's start and end, in turn
+    P = len(b) - 1
+    T = cum[:, 1:] - cum[:, :-1]  # (n, 7) phase durations
+    Jp = J[:, :7]
+    jerking = Jp != 0.0
+    dt = np.where(jerking, -A[:, :7] / np.where(jerking, Jp, 1.0), np.nan)  # where a = 0 inside a phase
     inside = np.isfinite(dt) & (dt > 0.0) & (dt < T)
     extra = np.concatenate([(cum[:, :7] + dt)[inside], t_pos[(t_pos > 0.0) & (t_pos < path.duration)]])
-    t.append(extra)
-    piece.append(np.clip(np.searchsorted(b[:, 0], extra, side="right") - 1, 0, len(b) - 1))
-    t, piece = np.concatenate(t), np.concatenate(piece)
+    t = np.concatenate([np.repeat(b, 2)[1:-1], extra])
+    piece = np.concatenate([np.repeat(np.arange(P), 2),
+                            np.minimum(np.maximum(b[:-1].searchsorted(extra, side="right") - 1, 0), P - 1)])  # clip
     q, v, a = path.state(t, piece)
     return t, piece, q, v, a, None
 
