@@ -143,20 +143,42 @@ def time_motion(design, motion, timing=None, samples: int = 201, duration_s: flo
     return motion_trajectory(design, _motion(design, motion), _timing(timing, timing_options), samples, duration_s, exo)
 
 
-def torques(design, motion, timing=None, samples: int = 201, duration_s: float | None = None, exo: bool = True,
-            **timing_options):
-    """Joint torques by inverse dynamics along a timed motion (as ``exo-opt torques``).
+def torques(design, motion=None, timing=None, samples: int = 201, duration_s: float | None = None, exo: bool = True, *,
+            motion_file=None, trajectory=None, columns=None, filter_hz: float | None = None, session: str | None = None,
+            drives=None, parts_file=None, max_velocity=None, max_acceleration=None, max_jerk=None, torque_limits=None,
+            objective: str | None = None, corridor_deg: float | None = None):
+    """Joint torques by inverse dynamics along a timed motion (as ``exo-opt torques``, every option of it).
 
     Parameters
     ----------
-    design, motion, timing, samples, duration_s, exo, **timing_options
-        As `time_motion`.
+    design : exo_opt.design.Design, str or pathlib.Path
+        From `load_design`, or a built-in name / design file.
+    motion, samples, duration_s, exo
+        As `time_motion`; motion None: the design's first [[motions]] entry.
+    timing : str or exo_opt.motion.timing.Timing, optional
+        A law's name (default: the motion's own, else cosine) or a Timing (then no limit keyword beside it).
+    motion_file, trajectory, columns, filter_hz : optional
+        A motion file (JSON / TOML); a recorded motion (.mot/.sto/CSV) with its joint=column pairs (a string
+        ``'z4=col,...'`` or a mapping) and low-pass cut-off, Hz (`--motion-file`, `--trajectory`, `--columns`,
+        `--filter-hz`).
+    session : str, optional
+        A [[sessions]] entry: then the peak and RMS over one period (a dict, ``torques --session S --json``).
+    drives, parts_file : str or pathlib.Path, optional
+        A drives file (masses, rotor inertias and torque–speed envelopes as limits); part overrides (JSON).
+    max_velocity, max_acceleration, max_jerk : float, optional
+        Timing limits in rad/s, rad/s², rad/s³ (`--max-vel`, `--max-acc`, `--max-jerk`); a limit given keeps the
+        motion's own law and its other limits.
+    torque_limits : str, mapping or sequence, optional
+        N·m: ``'z4=23,z5=7.5'`` (labels or joints), {joint: N·m} or one value per joint (`--max-tau`).
+    objective, corridor_deg : optional
+        The optimal law's ``"effort"`` or ``"jerk"`` and its corridor half-width, deg.
 
     Returns
     -------
-    exo_opt.dynamics.TorqueSeries
-        ``joints``, ``t`` (s), ``q``, ``v``, ``a``, ``tau`` (N·m), ``power`` (W) per sample; ``peak_abs_tau``,
-        ``rms_tau``, ``peak_abs_power`` per joint; ``by_joint(values)`` keys them by joint name.
+    exo_opt.runs.TorquesResult
+        ``series`` (exo_opt.dynamics.TorqueSeries: ``t``, ``q``, ``v``, ``a``, ``tau`` N·m, ``power`` W, ``by_joint``),
+        ``timed`` (the verified motion: peaks over the law's dense check, limits), ``timing`` (the law used);
+        ``exo_opt.serialize.to_json(result)`` is the ``exo-opt torques --json`` object. With `session`: a dict.
 
     Raises
     ------
@@ -166,13 +188,16 @@ def torques(design, motion, timing=None, samples: int = 201, duration_s: float |
     Examples
     --------
     >>> import exo_opt
-    >>> ts = exo_opt.torques(exo_opt.load_design("glowinski9"), "variant1")
-    >>> round(ts.by_joint(ts.peak_abs_tau)["z4_shoulder_flexion"], 1)
+    >>> r = exo_opt.torques(exo_opt.load_design("glowinski9"), "variant1")
+    >>> round(r.series.by_joint(r.series.peak_abs_tau)["z4_shoulder_flexion"], 1)
     21.9
     """
-    from .pipeline import torques as pipeline_torques
+    from .runs import torques_run
 
-    return pipeline_torques(design, _motion(design, motion), _timing(timing, timing_options), samples, duration_s, exo)
+    return torques_run(design, motion, timing, samples, duration_s, exo, motion_file=motion_file,
+                       trajectory=trajectory, columns=columns, filter_hz=filter_hz, session=session, drives=drives,
+                       parts_file=parts_file, max_velocity=max_velocity, max_acceleration=max_acceleration,
+                       max_jerk=max_jerk, torque_limits=torque_limits, objective=objective, corridor_deg=corridor_deg)
 
 
 def size(design, motions: Sequence | None = None, catalog=None, mode: str = "sequential", top: int = 1,

@@ -7,11 +7,9 @@ so a failure never leaves a half-written report behind.
 
 from __future__ import annotations
 
-import json
 import math
 import os
 import shutil
-from dataclasses import asdict, is_dataclass
 from pathlib import Path
 from typing import Any, Iterable, Mapping, Sequence
 
@@ -19,44 +17,10 @@ import numpy as np
 
 os.environ.setdefault("MPLBACKEND", "Agg")
 
-
-def to_jsonable(obj: Any) -> Any:
-    """Convert numpy arrays/scalars, dataclasses, paths and tuples to JSON types."""
-    if is_dataclass(obj) and not isinstance(obj, type):
-        return to_jsonable(asdict(obj))
-    if isinstance(obj, Mapping):
-        return {str(k): to_jsonable(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [to_jsonable(v) for v in obj]
-    if isinstance(obj, np.ndarray):
-        return to_jsonable(obj.tolist())
-    if isinstance(obj, (np.bool_,)):
-        return bool(obj)
-    if isinstance(obj, np.integer):
-        return int(obj)
-    if isinstance(obj, (np.floating, float)):
-        value = float(obj)
-        return value if math.isfinite(value) else None
-    if isinstance(obj, Path):
-        return str(obj)
-    return obj
-
-
-SCHEMA_VERSION = 1  # of every JSON object the CLI prints and of every results.json; bump on a breaking change
-
-
-def stamped(obj: Any) -> Any:
-    """obj with `schema_version` and the tool's version first (dicts only)."""
-    from . import __version__
-
-    if isinstance(obj, Mapping):
-        return {"schema_version": SCHEMA_VERSION, "exo_opt_version": __version__, **obj}
-    return obj
-
-
-def dumps_json(obj: Any, indent: int | None = 2) -> str:
-    """JSON text of obj with numpy and dataclasses converted; NaN/inf become null."""
-    return json.dumps(to_jsonable(obj), indent=indent, allow_nan=False)
+# the one serialiser (exo_opt.serialize), under the names the report writers and tests use
+from .serialize import SCHEMA_VERSION, stamped  # noqa: E402,F401
+from .serialize import dumps as dumps_json  # noqa: E402
+from .serialize import to_json as to_jsonable  # noqa: E402,F401
 
 
 def fmt(value: Any, digits: int = 3) -> str:

@@ -37,7 +37,7 @@ def add_arguments(p) -> None:
     p.add_argument("--out", type=Path, required=True, metavar="FILE.html",
                    help="the HTML file to write (.html; self-contained, plays offline)")
     p.add_argument("--no-exo", action="store_true", help="the human arm alone (the design's [model] file_without_exo)")
-    from .torques import add_timing_arguments
+    from .common import add_timing_arguments
 
     add_timing_arguments(p)  # every timing law and limit `exo-opt torques` takes, defined once
     p.add_argument("--samples", type=sample_count, default=None, help="samples along the motion, 3 to 200,000 (default: 201)")
@@ -99,7 +99,7 @@ def torque_loads(args, joints, t, q) -> dict:
                           "the torques come from the design's drives and payload")
     from ..pipeline import torques
     from .common import design_argument, motion_argument
-    from .torques import timing_from_args
+    from .common import timing_from_args
 
     design = design_argument(args.model)
     motion = motion_argument(design, args.motion, args.motion_file, args.duration)
@@ -137,7 +137,7 @@ def resolve(args):
     from ..pipeline import motion_trajectory
     from ..playback import design_markers
     from .common import design_argument, motion_argument
-    from .torques import timing_from_args
+    from .common import timing_from_args
 
     if args.weld:
         raise ExoOptError("--weld applies to an SDF / URDF file; a design welds its frames in [model] weld")
@@ -148,7 +148,7 @@ def resolve(args):
     who = f"{design.name}{'' if exo else ' (arm alone)'}"
     if args.trajectory is not None and not _recording(args):
         return (*files, f"{who}: {args.trajectory.name}", read_trajectory(args.trajectory))
-    from .torques import recorded_argument
+    from .common import recorded_argument
 
     motion = (recorded_argument(design, args) if args.trajectory is not None
               else motion_argument(design, args.motion, args.motion_file, args.duration))

@@ -26,45 +26,14 @@ def design_argument(text: str):
 
 
 def motion_argument(design, name: str | None, file, duration_s: float | None = None):
-    """The motion named on the command line (--motion NAME), read from --motion-file FILE (--duration
-    `duration_s` stands in for a duration_s the file leaves out), or with neither the design's first motion."""
-    from ..design import motion_from_file
+    """The motion of --motion NAME or --motion-file FILE (--duration `duration_s` stands in for a duration_s the
+    file leaves out), with neither the design's first motion (exo_opt.runs.motion_of)."""
+    from ..runs import motion_of
 
-    if name is not None:  # '' is a name (design.motion refuses it)
-        return design.motion(name)
-    if file is not None:
-        return motion_from_file(file, design, duration_s)
-    if not design.motions:
-        raise ExoOptError(f"design {design.name} has no [[motions]]; give --motion-file FILE")
-    return design.motions[0]
+    return motion_of(design, name, file, duration_s)
 
 
 MOTION_HELP = "a motion of the design (default: its first [[motions]] entry; e.g. variant1 of glowinski9)"
-
-
-def parse_joint_values(text: str, design, what: str, unit: str, hi: float = math.inf) -> dict[str, float]:
-    """'z4=23,z5_elbow_flexion=7.5' -> {joint name: value}; labels or joint names, each once, in (0, hi]."""
-    plant = design.plant()
-    labels = design.labels
-    out: dict[str, float] = {}
-    for item in text.split(","):
-        key, sep, value = item.partition("=")
-        key = key.strip()
-        joint = labels.get(key, key)
-        if not sep or joint not in plant.joint_names:
-            raise ExoOptError(f"{what}: {item!r} is not JOINT={unit} with a joint of {design.name} "
-                              f"(labels {', '.join(labels) or 'none'} or joints {', '.join(plant.joint_names)})")
-        if joint in out:
-            raise ExoOptError(f"{what}: {key} is given twice; give each joint once")
-        try:
-            x = float(value)
-        except ValueError:
-            raise ExoOptError(f"{what}: {value!r} for {key} is not a number of {unit}") from None
-        if not (math.isfinite(x) and 0 < x <= hi):
-            raise ExoOptError(f"{what}: {key} = {value} {unit} must be a positive finite number"
-                              + (f" up to {hi:g} {unit}" if math.isfinite(hi) else ""))
-        out[joint] = x
-    return out
 
 
 class Number:
@@ -169,3 +138,120 @@ def check_outputs(args) -> None:
 
 
 CSV_SUFFIXES = (".csv",)
+
+
+# ---------------------------------------------------------------- the timing options (torques, size, animate)
+
+def timing_types():
+    """The argparse types of --duration, --max-vel, --max-acc, --max-jerk (ranges of exo_opt.motion.timing)."""
+    from ..motion import timing as tm
+
+    return (Number(tm.MIN_DURATION_S, tm.MAX_DURATION_S, "s"), Number(0.0, tm.MAX_VELOCITY_RAD_S, "rad/s", lo_open=True),
+            Number(0.0, tm.MAX_ACCELERATION_RAD_S2, "rad/s^2", lo_open=True),
+            Number(0.0, tm.MAX_JERK_RAD_S3, "rad/s^3", lo_open=True))
+
+
+def add_timing_arguments(p) -> None:
+    """The timing options `torques`, `size` and `animate` share (--duration, --timing, --max-vel, --max-acc, --max-jerk,
+    --max-tau, --objective, --corridor-deg); `timing_from_args` reads them back, KEYWORDS names their API keywords."""
+    from ..motion import timing as tm
+    from ..motion.timing import TIMINGS
+
+    DURATION, MAX_VEL, MAX_ACC, MAX_JERK = timing_types()
+    p.add_argument("--duration", type=DURATION, default=None,
+                   help=f"motion time in s for the {tm.laws.duration_text()} timings (default: the motion's)")
+    p.add_argument("--timing", choices=TIMINGS, default=None,
+                   help=f"default cosine, unless the motion names its own. {tm.laws.help_text()}")
+    p.add_argument("--max-vel", type=MAX_VEL, default=None,
+                   help="joint speed limit, rad/s (default: the design's [limits] max_velocity_rad_s)")
+    p.add_argument("--max-acc", type=MAX_ACC, default=None,
+                   help=f"joint acceleration limit, rad/s^2 ({_kept('acceleration')})")
+    p.add_argument("--max-jerk", type=MAX_JERK, default=None,
+                   help=f"joint jerk limit, rad/s^3 ({_kept('jerk')}; optimal's default: the minimum-jerk law's peak "
+                        "60·max|Δq|/T³)")
+    p.add_argument("--max-tau", default=None,
+                   help="joint torque limits, N·m: 'z4=23,z5=7.5' (actuator labels or joint names; others free); "
+                        f"{_kept('torque')}")
+    p.add_argument("--objective", choices=("effort", "jerk"), default=None,
+                   help="optimal only: minimise effort ∫Στ² dt (default) or jerk ∫Σq‴² dt (human-like, Flash & Hogan) "
+                        "under the same limits")
+    p.add_argument("--corridor-deg", type=Number(0.0, tm.MAX_CORRIDOR_DEG, "deg", lo_open=True), default=None,
+                   help="optimal only: half-width of the corridor around the straight joint path, deg (default 10)")
+
+
+def _kept(kind: str) -> str:
+    from ..motion import timing as tm
+
+    """'toppra, ruckig, kinopt: a constraint; cosine, minjerk: checked' from the registry (exo_opt.motion.laws)."""
+    keep = [n for n, w in tm.laws.LAWS.items() if kind in w.keeps]
+    refuse = [n for n, w in tm.laws.LAWS.items() if kind in w.refuses]
+    check = [n for n in tm.laws.LAWS if n not in keep and n not in refuse]
+    return "; ".join(part for part in (f"{', '.join(keep)}: a constraint" if keep else "",
+                                       f"{', '.join(check)}: checked" if check else "",
+                                       f"{', '.join(refuse)}: refused" if refuse else "") if part)
+
+
+def timing_from_args(args, design, motion):
+    """The Timing the options ask for (None: the motion's own timing, else the cosine law)."""
+    import math
+
+    from ..motion.timing import Timing
+    from .common import parse_joint_values
+
+    corridor_deg = args.corridor_deg
+    objective = getattr(args, "objective", None)
+    given = (args.max_vel, args.max_acc, args.max_jerk, args.max_tau, corridor_deg, objective)
+    if args.timing is None and not any(x is not None for x in given):
+        return None
+    base = motion.timing or Timing()
+    kind = args.timing or base.kind
+    keep = kind == base.kind
+    torque = None
+    if args.max_tau is not None:
+        limits = parse_joint_values(args.max_tau, design, "--max-tau", "N·m", tm.MAX_TORQUE_NM)
+        torque = tuple(limits.get(j, math.inf) for j in design.plant().joint_names)
+    elif keep:
+        torque = base.torque_limits
+
+    def pick(arg, own):
+        return arg if arg is not None else (own if keep else None)
+
+    corridor = None if corridor_deg is None else math.radians(corridor_deg)
+    return Timing(kind, pick(args.max_vel, base.max_velocity), pick(args.max_acc, base.max_acceleration),
+                  pick(args.max_jerk, base.max_jerk), torque, "cli", pick(corridor, base.corridor),
+                  pick(objective, base.objective))
+
+
+def timing_from_args(args, design, motion):
+    """The Timing the timing options ask for (None: the motion's own timing, else the cosine law; exo_opt.runs)."""
+    from ..runs import timing_for
+
+    return timing_for(design, motion, args.timing, args.max_vel, args.max_acc, args.max_jerk, args.max_tau,
+                      args.corridor_deg, getattr(args, "objective", None))
+
+
+def recorded_argument(design, args):
+    """The motion of --trajectory FILE --columns joint=col,... (None without --trajectory)."""
+    from ..runs import motion_of
+
+    if getattr(args, "trajectory", None) is None and getattr(args, "columns", None) is None \
+            and getattr(args, "filter_hz", None) is None:
+        return None
+    return motion_of(design, trajectory=args.trajectory, columns=args.columns, filter_hz=args.filter_hz)
+
+
+# ---------------------------------------------------------------- one API call per command
+
+# option dest -> the API keyword where the two differ (every other dest is its API keyword); --no-exo is
+# dest="exo" (store_false) where the API takes exo. tests/test_cli_api_equal.py walks the parser against this.
+KEYWORDS = {"model": "design", "duration": "duration_s", "max_vel": "max_velocity", "max_acc": "max_acceleration",
+            "max_tau": "torque_limits"}
+OUTPUT_FLAGS = ("json", "plot", "csv")  # what a command writes; the API returns the result object instead
+SELECTORS = ("command", "design_command", "catalog_command", "mechanism")  # which (sub)command: not an option
+
+
+def api_keywords(args, outputs=OUTPUT_FLAGS) -> dict:
+    """The parsed options as the keywords of the command's API function: every option but the output flags and the
+    subcommand selectors, renamed by KEYWORDS (a dest the function lacks is a TypeError at the call: no drift)."""
+    return {KEYWORDS.get(k, k): v for k, v in vars(args).items()
+            if not k.startswith("_") and k not in outputs and k not in SELECTORS}

@@ -100,16 +100,16 @@ def add_arguments(p) -> None:
                    help="only back-drivable gearheads (reverse efficiency 2 − 1/η > 0)")
     p.add_argument("--no-requirements", action="store_true",
                    help="ignore the design's [requirements] (size for the listed motions alone)")
-    from .torques import add_timing_arguments
+    from .common import add_timing_arguments
 
     add_timing_arguments(p)
     p.add_argument("--fastest", action="store_true",
                    help="also the fastest motion the chosen drives can perform: toppra along the straight joint path "
                         "under their torque–speed envelopes, --max-vel and --max-acc (needed), with every sizing check "
                         "re-made along it (JSON key 'fastest')")
-    from .torques import DURATION
+    from .common import timing_types
 
-    p.add_argument("--duration-max", type=DURATION, default=None,
+    p.add_argument("--duration-max", type=timing_types()[0], default=None,
                    help="required duration, s: the lightest drives found whose envelopes admit every motion in this "
                         "time (the timing-sizing loop: start from --timing cosine|minjerk|optimal at S s, then toppra "
                         "under the drives' envelopes to a fixed point; needs --max-acc; JSON key 'loop')")
@@ -340,7 +340,7 @@ def timings_from_args(args, design, motions) -> tuple[list, dict]:
 
     from ..motion import laws as tm_laws
     from ..motion.timing import Timing
-    from .torques import timing_from_args
+    from .common import timing_from_args
 
     if args.max_tau is not None:
         raise ExoOptError("--max-tau does not apply to size: the torques follow from the drives it chooses; bound the "

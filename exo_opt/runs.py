@@ -1,0 +1,280 @@
+"""The engines behind the commands: each takes a command's options as keywords (SI, or the unit in the name)
+and returns a result object that exo_opt.serialize.to_json turns into the command's `--json` object.
+
+exo_opt.api documents them for scripts and the command modules call them, so a script and the command line
+share one code path (tests/test_cli_api_equal.py compares their JSON on every command).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from .errors import ExoOptError
+
+
+def design_of(design):
+    """A Design as given, or loaded from a built-in name / design file (exo_opt.devices.design_named)."""
+    from .design import Design
+    from .devices import design_named
+
+    return design if isinstance(design, Design) else design_named(str(design))
+
+
+# ---------------------------------------------------------------- motions and timing options
+
+
+def motion_of(design, motion=None, motion_file=None, duration_s: float | None = None, trajectory=None, columns=None,
+              filter_hz: float | None = None):
+    """The motion the options name: a MotionSpec or motion name (`motion`), a motion file (JSON / TOML; `duration_s`
+    stands in for a duration_s it leaves out), a recorded `trajectory` with `columns` ('joint=column,...' or a
+    mapping) and `filter_hz`, else the design's first [[motions]] entry."""
+    from .design import MotionSpec, motion_from_file, motion_from_recording
+
+    if trajectory is None and (columns is not None or filter_hz is not None):
+        raise ExoOptError("--columns and --filter-hz apply to --trajectory FILE only")
+    if trajectory is not None:
+        if not columns:
+            raise ExoOptError("--trajectory needs --columns joint=column,... (which file column is which joint)")
+        return motion_from_recording(Path(trajectory), design, _columns(columns), filter_hz)
+    if isinstance(motion, MotionSpec):
+        return motion
+    if isinstance(motion, Path) or (isinstance(motion, str) and motion.lower().endswith((".json", ".toml"))):
+        motion_file, motion = motion, None  # the API's motion may be a file path
+    if motion is not None:  # '' is a name (design.motion refuses it)
+        return design.motion(str(motion))
+    if motion_file is not None:
+        return motion_from_file(Path(motion_file), design, duration_s)
+    if not design.motions:
+        raise ExoOptError(f"design {design.name} has no [[motions]]; give --motion-file FILE")
+    return design.motions[0]
+
+
+def _columns(columns) -> dict[str, str]:
+    if not isinstance(columns, str):
+        return dict(columns)
+    out = {}
+    for item in columns.split(","):
+        key, sep, col = (x.strip() for x in item.partition("="))
+        if not sep or not key or not col:
+            raise ExoOptError(f"--columns: {item!r} is not JOINT=COLUMN")
+        if key in out:
+            raise ExoOptError(f"--columns: {key} is given twice")
+        out[key] = col
+    return out
+
+
+def joint_values(text: str, design, what: str, unit: str, hi: float = math.inf) -> dict[str, float]:
+    """'z4=23,z5_elbow_flexion=7.5' -> {joint name: value}; labels or joint names, each once, in (0, hi]."""
+    plant = design.plant()
+    labels = design.labels
+    out: dict[str, float] = {}
+    for item in text.split(","):
+        key, sep, value = item.partition("=")
+        key = key.strip()
+        joint = labels.get(key, key)
+        if not sep or joint not in plant.joint_names:
+            raise ExoOptError(f"{what}: {item!r} is not JOINT={unit} with a joint of {design.name} "
+                              f"(labels {', '.join(labels) or 'none'} or joints {', '.join(plant.joint_names)})")
+        if joint in out:
+            raise ExoOptError(f"{what}: {key} is given twice; give each joint once")
+        try:
+            x = float(value)
+        except ValueError:
+            raise ExoOptError(f"{what}: {value!r} for {key} is not a number of {unit}") from None
+        if not (math.isfinite(x) and 0 < x <= hi):
+            raise ExoOptError(f"{what}: {key} = {value} {unit} must be a positive finite number"
+                              + (f" up to {hi:g} {unit}" if math.isfinite(hi) else ""))
+        out[joint] = x
+    return out
+
+
+def timing_for(design, motion, timing=None, max_velocity=None, max_acceleration=None, max_jerk=None,
+               torque_limits=None, corridor_deg=None, objective=None):
+    """The Timing the options ask for; None: the motion's own timing (else the cosine law).
+
+    timing: a law's name or a Timing (then no limit may be given beside it). A limit given keeps the motion's
+    own law and its other limits unless `timing` names another law. torque_limits, N·m: 'z4=23,z5=7.5' (labels or
+    joint names, the others free), a {joint: N·m} mapping, or one value per joint of the plant."""
+    from .motion import timing as tm
+    from .motion.timing import Timing
+
+    given = (max_velocity, max_acceleration, max_jerk, torque_limits, corridor_deg, objective)
+    if isinstance(timing, Timing):
+        if any(x is not None for x in given):
+            raise ExoOptError("give the timing limits either in the Timing or as keywords, not both")
+        return timing
+    if timing is None and not any(x is not None for x in given):
+        return None
+    base = motion.timing or Timing()
+    kind = timing or base.kind
+    keep = kind == base.kind
+    torque = None
+    if torque_limits is not None:
+        joints = design.plant().joint_names
+        limits = (joint_values(torque_limits, design, "--max-tau", "N·m", tm.MAX_TORQUE_NM)
+                  if isinstance(torque_limits, str) else
+                  dict(torque_limits) if hasattr(torque_limits, "items") else dict(zip(joints, torque_limits)))
+        torque = tuple(float(limits.get(j, math.inf)) for j in joints)
+    elif keep:
+        torque = base.torque_limits
+
+    def pick(arg, own):
+        return arg if arg is not None else (own if keep else None)
+
+    corridor = None if corridor_deg is None else math.radians(corridor_deg)
+    return Timing(kind, pick(max_velocity, base.max_velocity), pick(max_acceleration, base.max_acceleration),
+                  pick(max_jerk, base.max_jerk), torque, "cli", pick(corridor, base.corridor),
+                  pick(objective, base.objective))
+
+
+# ---------------------------------------------------------------- torques
+
+
+@dataclass(frozen=True)
+class TorquesResult:
+    """A torques run (`exo-opt torques`): the design and motion, the timing law used, the torque series
+    (exo_opt.dynamics.TorqueSeries: t, q, v, a, tau, power) and the verified timed motion (peaks over the law's
+    dense check, limits kept, drive envelope). Its JSON (`__json__`) is the `torques --json` object."""
+
+    design: Any
+    motion: Any
+    exo: bool
+    timing: Any  # exo_opt.motion.timing.Timing
+    series: Any
+    timed: Any  # exo_opt.pipeline.TimedMotion
+    files_written: tuple[Path, ...] = field(default=())
+
+    def __json__(self) -> dict:
+        import numpy as np
+
+        from .paths import repo_relative
+
+        design, ts, tm, used, exo = self.design, self.series, self.timed, self.timing, self.exo
+        lim, peaks, kinds = tm.limits, tm.peaks, design.plant(exo).joint_kinds
+        return {
+            "model": design.name,
+            "design": repo_relative(design.path),
+            "motion": self.motion.name,
+            "exo": exo,
+            "timing": {"kind": used.kind, "duration_s": float(ts.t[-1]),
+                       **velocity_caps(lim.velocity, ts.joints, kinds),
+                       "max_acceleration_rad_s2": used.max_acceleration,
+                       "max_jerk_rad_s3": (finite_or_none(lim.jerk, ts.joints) if np.any(np.isfinite(lim.jerk))
+                                           else None),
+                       "torque_limits_Nm": None if used.torque_limits is None
+                       else finite_or_none(used.torque_limits, ts.joints),
+                       "corridor_deg": (None if tm.info.get("corridor_rad") is None
+                                        else float(np.degrees(tm.info["corridor_rad"]))),
+                       "verified_points": peaks.points,
+                       "law": {k: v for k, v in tm.info.items() if k != "position_extrema"}},
+            "drives": drive_facts(tm, ts),
+            "joints": list(ts.joints),
+            "t": ts.t, "q": ts.q, "v": ts.v, "a": ts.a, "tau": ts.tau,
+            "power": ts.power,
+            "peak_abs_tau": ts.by_joint(peaks.torque),
+            "peak_abs_tau_at_samples": ts.by_joint(ts.peak_abs_tau),
+            "peak_abs_velocity": ts.by_joint(peaks.velocity),
+            "peak_abs_acceleration": ts.by_joint(peaks.acceleration),
+            "peak_abs_jerk": None if peaks.jerk is None else ts.by_joint(peaks.jerk),
+            "rms_tau": ts.by_joint(ts.rms_tau),
+            "peak_abs_power": ts.by_joint(ts.peak_abs_power),
+            "units": json_units(kinds),
+            "joint_units": {j: joint_units(k) for j, k in zip(ts.joints, kinds)},
+            "conventions": {"a_at_ends": "one-sided: a at t = 0 is the limit from t = 0+, at t = T from T-; toppra's "
+                                         "first / last interval's constant acceleration, tau from it"},
+            "sdf": repo_relative(Path(design.spec(exo).file)),
+            "files_written": [str(f) for f in self.files_written],
+        }
+
+
+def torques_run(design, motion=None, timing=None, samples: int = 201, duration_s: float | None = None,
+                exo: bool = True, *, motion_file=None, trajectory=None, columns=None, filter_hz=None, session=None,
+                drives=None, parts_file=None, max_velocity=None, max_acceleration=None, max_jerk=None,
+                torque_limits=None, objective=None, corridor_deg=None):
+    """`exo-opt torques`: a TorquesResult, or with `session` the session's peak / RMS object (a dict)."""
+    from .actuators.drives_file import load_drives_file
+    from .motion.timing import Timing
+    from .pipeline import load_parts_file, timed_torques
+
+    design = design_of(design)
+    limits = dict(max_velocity=max_velocity, max_acceleration=max_acceleration, max_jerk=max_jerk,
+                  torque_limits=torque_limits, corridor_deg=corridor_deg, objective=objective)
+    if session is not None:
+        for flag, value in (("--drives", drives), ("--parts-file", parts_file), ("--no-exo", not exo),
+                            ("--motion", motion), ("--motion-file", motion_file), ("--trajectory", trajectory)):
+            if value:
+                raise ExoOptError(f"{flag} does not apply to --session (a session's torques are reported as peak "
+                                  "and RMS per joint); drop one")
+        return session_torques_run(design, session, samples, duration_s, timing, limits)
+    motion = motion_of(design, motion, motion_file, duration_s, trajectory, columns, filter_hz)
+    overrides = load_parts_file(Path(parts_file)) if parts_file else None
+    drive_set = load_drives_file(Path(drives), design) if drives else None
+    used = timing_for(design, motion, timing, **limits)
+    result = timed_torques(design, motion, used, samples, duration_s, exo, overrides, drives=drive_set)
+    return TorquesResult(design, motion, exo, used or motion.timing or Timing(), result.series, result.motion)
+
+
+def session_torques_run(design, session: str, samples: int, duration_s, timing, limits: dict) -> dict:
+    """`torques --session NAME`: per actuated joint the peak |τ| and the RMS τ over one period, with the design's
+    drive masses (exo_opt.actuators.session.session_torques)."""
+    from dataclasses import replace
+
+    from .actuators.session import design_session, session_torques
+
+    ses = design_session(design, session)
+    names = list(dict.fromkeys(st.motion for st in ses.steps if st.kind == "motion"))
+    motions = {n: design.motion(n) for n in names}
+    if duration_s is not None:
+        motions = {n: replace(m, duration_s=duration_s) for n, m in motions.items()}
+    timings = {n: timing_for(design, m, timing, **limits) for n, m in motions.items()}
+    return session_torques(design, ses.name, samples, timings, motions)
+
+
+def joint_units(kind: str) -> dict[str, str]:
+    """The units of q, v, a and tau for a joint of type `kind` (a prismatic joint's are linear)."""
+    if kind == "prismatic":
+        return {"q": "m", "v": "m/s", "a": "m/s^2", "tau": "N"}
+    return {"q": "rad", "v": "rad/s", "a": "rad/s^2", "tau": "N*m"}
+
+
+def json_units(kinds) -> dict[str, str]:
+    """`units` of torques --json: one unit per array where every joint has the same type, else 'per joint'."""
+    kinds = set(kinds)
+    per = joint_units(kinds.pop()) if len(kinds) == 1 else {k: "per joint: see joint_units" for k in ("q", "v", "a", "tau")}
+    return {"t": "s", **per, "power": "W"}
+
+
+def velocity_caps(caps, joints, kinds) -> dict:
+    """The speed caps: max_velocity_rad_s of the revolute joints, max_velocity_m_s of the prismatic ones (if any)."""
+    out = {"max_velocity_rad_s": finite_or_none([c for c, k in zip(caps, kinds) if k != "prismatic"],
+                                                [j for j, k in zip(joints, kinds) if k != "prismatic"])}
+    if "prismatic" in kinds:
+        out["max_velocity_m_s"] = finite_or_none([c for c, k in zip(caps, kinds) if k == "prismatic"],
+                                                 [j for j, k in zip(joints, kinds) if k == "prismatic"])
+    return out
+
+
+def finite_or_none(values, joints) -> dict:
+    return {j: (float(v) if math.isfinite(v) else None) for j, v in zip(joints, values)}
+
+
+def drive_facts(tm, ts) -> dict | None:
+    """Per driven joint: the drive, its ratings, and how close the motion comes to its envelope."""
+    env = tm.limits.envelope
+    if env is None:
+        return None
+    out = {}
+    for j, (joint, d) in enumerate(zip(env.joints, env.drives)):
+        if d is None:
+            continue
+        out[joint] = {"drive": d.drive_id, "gear_ratio": d.gear_ratio, "mass_kg": d.mass_kg,
+                      "peak_torque_Nm": d.peak_torque, "stall_torque_Nm": d.stall_torque,
+                      "no_load_speed_rad_s": d.no_load_speed, "speed_limit_rad_s": d.speed_limit,
+                      "rotor_inertia_kg_m2": d.rotor_inertia, "reflected_inertia_kg_m2": d.reflected_inertia,
+                      "envelope_Nm": env.torque_limit(ts.v)[:, j],
+                      "min_envelope_margin": float(tm.peaks.torque_margin[j]),
+                      "notes": list(d.notes)}
+    return out
