@@ -7,7 +7,8 @@ SI units inside; mm and degrees only at the boundary, with the unit in the name.
 From Python (each documented in exo_opt/api.py; imported on first use, so `import exo_opt` is fast):
 `load_design`, `load_model`, `time_motion`, `torques`, `size`, `size_with_springs`, `sizing_json`,
 `design_springs` (the ntu4 springs; `exo_opt.springs` is the spring engine package), `solve_linkage`, `report` (a
-design-review folder); `Timing` (exo_opt.motion.timing) and `ExoOptError` (exo_opt.errors).
+design-review folder), `design_check`, `sweep_tasks`; `to_json` (exo_opt.serialize: a result object as the
+command's --json object), `Timing` (exo_opt.motion.timing) and `ExoOptError` (exo_opt.errors).
 """
 
 __version__ = "0.1.0"
@@ -16,7 +17,8 @@ _API = {
     "load_design": "exo_opt.api", "load_model": "exo_opt.api", "time_motion": "exo_opt.api", "torques": "exo_opt.api",
     "size": "exo_opt.api", "sizing_json": "exo_opt.api", "design_springs": "exo_opt.api", "solve_linkage": "exo_opt.api",
     "report": "exo_opt.api",
-    "size_with_springs": "exo_opt.api",
+    "size_with_springs": "exo_opt.api", "design_check": "exo_opt.api", "sweep_tasks": "exo_opt.api",
+    "to_json": "exo_opt.serialize",
     "Timing": "exo_opt.motion.timing", "ExoOptError": "exo_opt.errors",
 }
 __all__ = ["__version__", *_API]

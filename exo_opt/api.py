@@ -403,6 +403,35 @@ def sizing_json(result) -> dict[str, Any]:
     return to_json(result)
 
 
+def design_check(design) -> dict:
+    """Validate a design and summarise it (as ``exo-opt design check DESIGN --json``).
+
+    Returns the summary object: joints (limits, actuators), bodies (kg), actuators, springs, total mass, the
+    motions timed and checked, the static torque holding each motion's end pose (N·m), and ``warnings``.
+
+    >>> import exo_opt
+    >>> exo_opt.design_check("examples/planar_arm/planar_arm.toml")["model"]
+    'planar_arm'
+    """
+    from .design_facts import design_summary
+    from .runs import design_of
+
+    return design_summary(design_of(design))
+
+
+def sweep_tasks(design=None) -> dict:
+    """The sweep tasks, their parameters and result columns (as ``exo-opt sweep [DESIGN] --list-tasks --json``);
+    with a design (built-in name or design file) the columns are named after its joints.
+
+    >>> import exo_opt
+    >>> "torques" in exo_opt.sweep_tasks()["tasks"]
+    True
+    """
+    from .runs import sweep_task_list
+
+    return sweep_task_list(design)
+
+
 def report(design, out, samples: int = 201, size_samples: int = 401):
     """Write a design-review folder for a design (as ``exo-opt report DESIGN --out DIR``).
 
@@ -411,8 +440,9 @@ def report(design, out, samples: int = 201, size_samples: int = 401):
     design : exo_opt.design.Design, str or pathlib.Path
         From `load_design`, or a design file / built-in name.
     out : str or pathlib.Path
-        The folder to write (replaced atomically): README.md, report.html (figures embedded, playback in a
-        frame), results.json (``schema_version``), the figures as PNG, playback.html.
+        The folder to write (replaced atomically; an existing one must be empty or an earlier report):
+        README.md, report.html (figures embedded, playback in a frame), results.json (``schema_version``), the
+        figures as PNG, playback.html.
     samples : int, optional
         Samples per motion for the torques (``exo-opt torques``' default 201).
     size_samples : int, optional
@@ -420,9 +450,10 @@ def report(design, out, samples: int = 201, size_samples: int = 401):
 
     Returns
     -------
-    dict
-        The results.json object: ``design``, ``torques`` (per motion, the numbers of ``torques --json``),
-        ``sizing`` (the ``size --json`` object), ``fronts``, ``assumptions``.
+    exo_opt.runs.ReportResult
+        ``out`` (the folder), ``files`` (its file names) and ``results``, the results.json object: ``design``,
+        ``torques`` (per motion, the numbers of ``torques --json``), ``sizing`` (the ``size --json`` object),
+        ``fronts``, ``assumptions``; ``to_json(result)`` is the ``report --json`` object.
 
     Raises
     ------
@@ -433,11 +464,9 @@ def report(design, out, samples: int = 201, size_samples: int = 401):
     --------
     >>> import exo_opt, tempfile
     >>> r = exo_opt.report("examples/planar_arm/planar_arm.toml", tempfile.mkdtemp() + "/r")
-    >>> sorted(r["torques"])
+    >>> sorted(r.results["torques"])
     ['raise', 'reach']
     """
-    from .design import Design
-    from .design_report import write
+    from .runs import report_run
 
-    d = design if isinstance(design, Design) else load_design(design)
-    return write(d, Path(out), samples, size_samples)[1].results
+    return report_run(design, out, samples, size_samples)

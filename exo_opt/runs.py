@@ -278,3 +278,60 @@ def drive_facts(tm, ts) -> dict | None:
                       "min_envelope_margin": float(tm.peaks.torque_margin[j]),
                       "notes": list(d.notes)}
     return out
+
+
+# ---------------------------------------------------------------- design check, report, sweep tasks
+
+
+def sweep_task_list(design=None) -> dict:
+    """`sweep [DESIGN] --list-tasks`: every sweep task, its parameters and result columns; with a design, the
+    columns of the tasks that take any design are that design's (its joints and labels)."""
+    from .devices import LOADER, builtin_designs, sweep_tasks
+    from .sweeps import state_for
+
+    if design is not None:
+        design = str(design)
+        design_of(design)  # a missing or bad design file is refused here, by name
+    out = {}
+    for name, task in sweep_tasks().items():
+        if task.models:
+            if design is not None and design not in task.models:
+                continue  # a device task: it runs on its own models only
+            model = task.models[0]
+        else:
+            model = design if design is not None else sorted(builtin_designs())[0]
+        state = state_for(task, model, None if task.models else LOADER)
+        out[name] = {
+            "summary": task.summary, "models": list(task.models) or "any design (built-in name or design file)",
+            "columns_for": model,
+            "parameters": [{"name": p.name, "kind": p.kind, "help": p.help, "default": p.default,
+                            "range": p.describe() if not (p.choices and p.name == "motion") else "a motion of the design",
+                            **({"choices": list(p.choices)} if p.choices else {})} for p in state.parameters],
+            "columns": list(state.columns),
+        }
+    return {"design": design, "tasks": out}
+
+
+@dataclass(frozen=True)
+class ReportResult:
+    """A design-review folder written (`exo-opt report`): the folder, its file names, the results.json object.
+    Its JSON is what `report --json` prints: the folder, its files and the sized total mass."""
+
+    out: Path
+    files: tuple[str, ...]
+    results: dict
+
+    def __json__(self) -> dict:
+        return {"out": str(self.out), "files": list(self.files), "total_mass_kg": self.results["sizing"].get("total_mass_kg")}
+
+
+def report_run(design, out, samples: int = 201, size_samples: int = 401) -> ReportResult:
+    """Check the folder `out` (before any computing), build the design's report and write it atomically."""
+    from .design_report import check_report_folder, write
+    from .files import check_folder_writable
+
+    folder = check_report_folder(out)  # its parent takes the new folder
+    if folder.is_dir():  # an existing folder is swapped out: one nobody can write in (/proc, read-only) is refused now
+        check_folder_writable(folder, "--out")
+    written, rep = write(design_of(design), folder, samples, size_samples)
+    return ReportResult(written, tuple(sorted(p.name for p in written.iterdir())), rep.results)

@@ -113,6 +113,16 @@ def angle_deg(limit: float = 360.0, why: str = "") -> Number:
     return Number(-limit, limit, "deg", why=why)
 
 
+def folder_path(text: str):
+    """An --out folder: a non-empty path ('' would be the current folder, silently)."""
+    import argparse
+    from pathlib import Path
+
+    if not text.strip():
+        raise argparse.ArgumentTypeError("the folder is empty; give a folder path (. for the current one)")
+    return Path(text)
+
+
 # --plot / --csv: the options every command shares (their writers: exo_opt.commands.outputs)
 
 def add_plot_argument(p, what: str) -> None:

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-from ..design_facts import design_summary  # `design check` and `report` share it
-
 
 def add_arguments(p) -> None:
     sub = p.add_subparsers(dest="design_command", metavar="ACTION")
@@ -17,13 +15,13 @@ def add_arguments(p) -> None:
 
 
 def run(args) -> int:
-    from ..report import text_table
-    from .common import design_argument, print_json
-
     import sys
 
-    design = design_argument(args.model)
-    s = design_summary(design)
+    from .. import api
+    from ..report import text_table
+    from .common import api_keywords, print_json
+
+    s = api.design_check(**api_keywords(args))
     for w in s["warnings"]:
         print(f"exo-opt design check: warning: {w}", file=sys.stderr)
     if args.json:

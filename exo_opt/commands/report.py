@@ -14,19 +14,12 @@ def add_arguments(p) -> None:
 
 
 def run(args) -> int:
-    from ..design_report import check_report_folder, write
-    from .common import design_argument, print_json
+    from .. import api
+    from .common import api_keywords, print_json
 
-    out = check_report_folder(args.out)  # before any computing: its parent takes the new folder
-    if out.is_dir():  # an existing folder is swapped out: one nobody can write in (/proc, read-only) is refused now
-        from ..files import check_folder_writable
-
-        check_folder_writable(out, "--out")
-    design = design_argument(args.model)
-    folder, rep = write(design, out)
-    files = sorted(p.name for p in folder.iterdir())
+    rep = api.report(**api_keywords(args))
     if args.json:
-        print_json({"out": str(folder), "files": files, "total_mass_kg": rep.results["sizing"].get("total_mass_kg")})
+        print_json(rep)
         return 0
-    print(f"wrote {folder}: {', '.join(files)}; open {folder / 'report.html'} in a browser (offline)")
+    print(f"wrote {rep.out}: {', '.join(rep.files)}; open {rep.out / 'report.html'} in a browser (offline)")
     return 0

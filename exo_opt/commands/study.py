@@ -6,15 +6,13 @@ import time
 from pathlib import Path
 
 from ..errors import ExoOptError
-from .common import Number
+from .common import Number, folder_path
 
 
 def add_arguments(p) -> None:
     from ..studies import studies
 
     p.add_argument("name", help=f"a study ({', '.join(studies())}), several joined by commas, or 'all'")
-    from .sweep import folder_path
-
     p.add_argument("--out", type=folder_path, default=None, help="reports folder (default: ./reports)")
     p.add_argument("--json", action="store_true",
                    help="one JSON object on stdout: the studies run, the folders written, their verdict counts")

@@ -14,7 +14,7 @@ import signal
 import sys
 from pathlib import Path
 
-from ..devices import LOADER, plan_for, sweep_tasks  # the registry's; the CLI's run uses them
+from ..devices import plan_for  # the registry's; the CLI's run uses it
 from ..errors import ExoOptError
 
 ALL_FAILED = 1  # exit status of a config sweep whose every point failed (bad input files are refused before: 2)
@@ -24,7 +24,7 @@ _LEGACY = ("motion", "motion_file", "body_mass_kg", "height_m", "no_exo", "sampl
 def add_arguments(p) -> None:
     p.add_argument("target", nargs="?", help="a sweep config (TOML with a [sweep] table), or a built-in design / "
                                              "design file for the population form")
-    from .common import Number, sample_count
+    from .common import Number, folder_path, sample_count
 
     p.add_argument("--workers", type=Number(1, None, "workers", whole=True), default=None,
                    help="local worker processes (default: automatic, one per core when the sweep is long enough "
@@ -47,15 +47,6 @@ def add_arguments(p) -> None:
     g.add_argument("--samples", type=sample_count, default=None, help="samples along the motion, 3 to 200,000 (default 201)")
     g.add_argument("--backend", choices=("serial", "process", "dask"), default=None,
                    help="serial: this process; process: a local pool (default); dask: the cluster at --scheduler")
-
-
-def folder_path(text: str) -> Path:
-    """An --out folder: a non-empty path ('' would be the current folder, silently)."""
-    import argparse
-
-    if not text.strip():
-        raise argparse.ArgumentTypeError("the folder is empty; give a folder path (. for the current one)")
-    return Path(text)
 
 
 def _is_config(target: str) -> bool:
@@ -152,38 +143,18 @@ def config_sweep(args) -> int:
 
 
 def list_tasks(args) -> int:
-    """Every task, its parameters and result columns; with a design (`exo-opt sweep DESIGN --list-tasks`) the
-    columns of the tasks that take any design are that design's (its joints and labels); --json: one object."""
-    from ..devices import builtin_designs
-    from ..sweeps import state_for
-    from .common import design_argument, print_json
+    """Every task, its parameters and result columns (exo_opt.api.sweep_tasks); --json: one object."""
+    from .. import api
+    from .common import print_json
 
     target = args.target
     if target is not None and _is_config(target):
         raise ExoOptError(f"--list-tasks takes a design (built-in name or design file), not the sweep config {target}")
-    if target is not None:
-        design_argument(target)  # a missing or bad design file is refused here, by name
-    out = {}
-    for name, task in sweep_tasks().items():
-        if task.models:
-            if target is not None and target not in task.models:
-                continue  # a device task: it runs on its own models only
-            model = task.models[0]
-        else:
-            model = target if target is not None else sorted(builtin_designs())[0]
-        state = state_for(task, model, None if task.models else LOADER)
-        out[name] = {
-            "summary": task.summary, "models": list(task.models) or "any design (built-in name or design file)",
-            "columns_for": model,
-            "parameters": [{"name": p.name, "kind": p.kind, "help": p.help, "default": p.default,
-                            "range": p.describe() if not (p.choices and p.name == "motion") else "a motion of the design",
-                            **({"choices": list(p.choices)} if p.choices else {})} for p in state.parameters],
-            "columns": list(state.columns),
-        }
+    obj = api.sweep_tasks(target)
     if args.json:
-        print_json({"design": target, "tasks": out})
+        print_json(obj)
         return 0
-    for name, t in out.items():
+    for name, t in obj["tasks"].items():
         print(f"{name}: {t['summary']}")
         print(f"  model: {', '.join(t['models']) if isinstance(t['models'], list) else t['models']}")
         for p in t["parameters"]:
