@@ -432,6 +432,54 @@ def sweep_tasks(design=None) -> dict:
     return sweep_task_list(design)
 
 
+def catalog_list(kind: str = "motor", manufacturer: str | None = None, type: str | None = None,
+                 max_mass_kg: float | None = None, min_cont_torque_Nm: float | None = None, catalog=None,
+                 max_winding_C: float | None = None, peak_current_A: float | None = None,
+                 peak_current_multiple: float | None = None, supply_V: float | None = None):
+    """Motors (``kind="motor"``: continuous and peak torque at the shaft under the drive assumptions) or gearheads
+    of a catalog, filtered by manufacturer, type, mass (kg) and continuous torque (N·m) (as ``exo-opt catalog list``).
+
+    The drive assumptions (motors only): the max winding temperature, °C; the drive's peak current, A, or as a
+    multiple of the continuous current; the supply voltage, V. ``catalog``: a catalog file (default: packaged).
+    Returns an exo_opt.runs.CatalogView: ``to_json(view)`` is the ``--json`` object (``parts``, ``count``, ...).
+
+    >>> import exo_opt
+    >>> exo_opt.catalog_list(manufacturer="Maxon", max_mass_kg=0.02).json["kind"]
+    'motor'
+    """
+    from .runs import catalog_list as run
+
+    return run(kind, manufacturer, type, max_mass_kg, min_cont_torque_Nm, catalog, max_winding_C, peak_current_A,
+               peak_current_multiple, supply_V)
+
+
+def catalog_show(part: str, catalog=None, max_winding_C: float | None = None, peak_current_A: float | None = None,
+                 peak_current_multiple: float | None = None, supply_V: float | None = None):
+    """Every value of one part (id or part number) with its SI unit and source, and a motor's ratings under the
+    drive assumptions (as ``exo-opt catalog show PART_ID``; the assumptions as `catalog_list`). Returns a
+    CatalogView (``to_json``: the ``--json`` object)."""
+    from .runs import catalog_show as run
+
+    return run(part, catalog, max_winding_C, peak_current_A, peak_current_multiple, supply_V)
+
+
+def catalog_drives(motor: str, catalog=None, max_winding_C: float | None = None, peak_current_A: float | None = None,
+                   peak_current_multiple: float | None = None, supply_V: float | None = None):
+    """The gearheads a motor mounts on, as drives: mass (kg), ratio, peak and continuous output torque (N·m), speed
+    limit (rad/s), reflected inertia (kg·m²) (as ``exo-opt catalog drives --motor ID``). Returns a CatalogView."""
+    from .runs import catalog_drives as run
+
+    return run(motor, catalog, max_winding_C, peak_current_A, peak_current_multiple, supply_V)
+
+
+def catalog_import_mgdb(directory, out):
+    """Convert MGDB's CSV files (the folder holding Maxon/, Faulhaber/, ...) into a compact catalog file `out`
+    (as ``exo-opt catalog import-mgdb DIR --out FILE``); returns the exo_opt.actuators.mgdb.MgdbSummary."""
+    from .actuators.mgdb import import_mgdb
+
+    return import_mgdb(directory, out)
+
+
 def report(design, out, samples: int = 201, size_samples: int = 401):
     """Write a design-review folder for a design (as ``exo-opt report DESIGN --out DIR``).
 

@@ -335,3 +335,193 @@ def report_run(design, out, samples: int = 201, size_samples: int = 401) -> Repo
         check_folder_writable(folder, "--out")
     written, rep = write(design_of(design), folder, samples, size_samples)
     return ReportResult(written, tuple(sorted(p.name for p in written.iterdir())), rep.results)
+
+
+# ---------------------------------------------------------------- catalog list | show | drives
+
+_MOTOR_ONLY = (("--max-winding-C", "max_winding_C"), ("--peak-current-A", "peak_current_A"),
+               ("--peak-current-multiple", "peak_current_multiple"), ("--supply-V", "supply_V"))
+
+
+def drive_assumptions(max_winding_C=None, peak_current_A=None, peak_current_multiple=None, supply_V=None):
+    """The DriveAssumptions of the catalog's options (exo_opt.actuators.drive)."""
+    from .actuators.drive import DEFAULT_PEAK_CURRENT_MULTIPLE, DriveAssumptions
+
+    if peak_current_multiple is not None and peak_current_A is not None:
+        raise ExoOptError("give either --peak-current-A or --peak-current-multiple, not both")
+    try:
+        return DriveAssumptions(max_winding_C, peak_current_A, DEFAULT_PEAK_CURRENT_MULTIPLE
+                                if peak_current_multiple is None else peak_current_multiple, supply_V)
+    except ExoOptError as exc:
+        raise ExoOptError(f"{exc} (--max-winding-C, --peak-current-A, --peak-current-multiple, --supply-V)") from None
+
+
+def _part_id(option: str, text: str) -> str:
+    """A part id or part number as given, refused when empty (it would match nothing or anything)."""
+    if not text.strip():
+        raise ExoOptError(f"{option} is empty; give a part id (MM_267121) or part number (267121), "
+                          "see `exo-opt catalog list`")
+    return text
+
+
+def _norm(text: str) -> str:
+    from .actuators.sizing import normalized_name
+
+    return normalized_name(text)
+
+
+def _fnum(x):
+    return None if x is None or not math.isfinite(float(x)) else float(x)
+
+
+@dataclass(frozen=True)
+class CatalogView:
+    """What a `catalog` action found: its JSON object (`json`, printed by --json) and, for the text output, the
+    drive assumptions used and the number of parts of that kind in the catalog."""
+
+    json: dict
+    assumptions: Any = None  # exo_opt.actuators.drive.DriveAssumptions
+    total: int = 0
+
+    def __json__(self) -> dict:
+        return self.json
+
+
+def catalog_list(kind: str = "motor", manufacturer=None, type=None, max_mass_kg=None, min_cont_torque_Nm=None,
+                 catalog=None, max_winding_C=None, peak_current_A=None, peak_current_multiple=None,
+                 supply_V=None) -> CatalogView:
+    """`catalog list`: motors (ratings at the shaft under the drive assumptions) or gearheads, filtered."""
+    import numpy as np
+
+    from .actuators.catalog import load_catalog
+    from .actuators.drive import motor_ratings
+
+    if kind == "gearhead":
+        given = [opt for opt, value in zip((o for o, _ in _MOTOR_ONLY),
+                                           (max_winding_C, peak_current_A, peak_current_multiple, supply_V))
+                 if value is not None]
+        if given:
+            raise ExoOptError(f"{', '.join(given)}: drive assumptions for motors, which do not apply to "
+                              "--kind gearhead; drop them, or list motors (--kind motor)")
+    assumptions = drive_assumptions(max_winding_C, peak_current_A, peak_current_multiple, supply_V)
+    cat = load_catalog(None if catalog is None else Path(catalog))
+    rows = cat.motors if kind == "motor" else cat.gearheads
+    if type is not None:
+        types = sorted({r.type for r in rows if r.type})
+        if _norm(type) not in {_norm(t) for t in types}:
+            raise ExoOptError(f"--type {type!r}: the catalog's {kind}s are of type {', '.join(types)}")
+    mans = sorted({r.manufacturer for r in rows if r.manufacturer})
+    if manufacturer is not None and _norm(manufacturer) not in {_norm(m) for m in mans}:
+        raise ExoOptError(f"--manufacturer {manufacturer!r}: the catalog's manufacturers are {', '.join(mans)}")
+    mi, gi = cat.pairs()
+    if kind == "motor":
+        rat = motor_ratings(rows, assumptions)
+        n_gear = np.bincount(mi, minlength=len(rows))
+        cont, peak, mass = rat["continuous_torque"], rat["peak_torque"], rat["mass"]
+    else:
+        n_gear = np.bincount(gi, minlength=len(rows))
+        cont = np.array([np.nan if g.max_continuous_torque is None else g.max_continuous_torque for g in rows])
+        peak = np.array([np.nan if g.max_intermittent_torque is None else g.max_intermittent_torque for g in rows])
+        mass = np.array([np.nan if g.mass is None else g.mass for g in rows])
+    keep = np.ones(len(rows), bool)
+    if manufacturer is not None:
+        keep &= np.array([_norm(r.manufacturer) == _norm(manufacturer) for r in rows])
+    if type is not None:
+        keep &= np.array([_norm(r.type) == _norm(type) for r in rows])
+    with np.errstate(invalid="ignore"):
+        if max_mass_kg is not None:
+            keep &= mass <= max_mass_kg  # unknown mass (NaN) never passes a mass filter
+        if min_cont_torque_Nm is not None:
+            keep &= cont >= min_cont_torque_Nm
+    parts = []
+    for i in np.flatnonzero(keep):
+        r = rows[i]
+        item = {"id": r.id, "manufacturer": r.manufacturer, "part_number": r.part_number, "type": r.type,
+                "mass_kg": _fnum(mass[i]), "continuous_torque_Nm": _fnum(cont[i]), "peak_torque_Nm": _fnum(peak[i])}
+        if kind == "motor":
+            item.update(nominal_voltage_V=r.nominal_voltage, compatible_gearheads=int(n_gear[i]),
+                        max_winding_C=_fnum(rat["max_winding_C"][i]))
+        else:
+            item.update(ratio=r.ratio, efficiency=r.efficiency, motors_mounting=int(n_gear[i]))
+        parts.append(item)
+    return CatalogView({"catalog": str(cat.path), "kind": kind, "count": len(parts),
+                        "assumptions": assumptions.as_dict() if kind == "motor" else None, "parts": parts},
+                       assumptions, len(rows))
+
+
+def catalog_show(part: str, catalog=None, max_winding_C=None, peak_current_A=None, peak_current_multiple=None,
+                 supply_V=None) -> CatalogView:
+    """`catalog show PART_ID`: every value of a part (id or part number) with its SI unit and source."""
+    from .actuators.catalog import Motor, load_catalog, part_fields, part_kind
+    from .actuators.drive import motor_ratings
+
+    _part_id("PART_ID", part)
+    assumptions = drive_assumptions(max_winding_C, peak_current_A, peak_current_multiple, supply_V)
+    cat = load_catalog(None if catalog is None else Path(catalog))
+    found = cat.find(part)
+    if not found:
+        raise ExoOptError(f"no part with id or part number {part!r} in {cat.path}; "
+                          "see `exo-opt catalog list` (ids look like MM_267121, FH_2264W012BP4, EC32flat-267121)")
+    mi, gi = cat.pairs()
+    out = []
+    for row in found:
+        kind = part_kind(row)
+        item = {"kind": kind, "id": row.id, "row": row.row, "name": row.name, "manufacturer": row.manufacturer,
+                "part_number": row.part_number, "type": row.type, "family": row.family, "notes": row.notes,
+                "fields": part_fields(row)}
+        if isinstance(row, Motor):
+            rat = motor_ratings([row], assumptions)
+            item["compatible_gearheads"] = int((mi == cat._motor_index[row.id]).sum())
+            item["derived"] = {
+                "continuous_torque": {"value": _fnum(rat["continuous_torque"][0]), "unit": "N·m"},
+                "peak_torque": {"value": _fnum(rat["peak_torque"][0]), "unit": "N·m"},
+                "no_load_speed_at_supply": {"value": _fnum(rat["no_load_speed"][0]), "unit": "rad/s"},
+                "line_torque": {"value": _fnum(rat["line_torque"][0]), "unit": "N·m"},
+                "max_winding_temperature": {"value": _fnum(rat["max_winding_C"][0]), "unit": "°C"},
+            }
+            item["assumptions"] = assumptions.as_dict()
+        elif kind == "gearhead":
+            item["motors_mounting"] = int((gi == cat._gear_index[row.id]).sum())
+        out.append(item)
+    return CatalogView({"catalog": str(cat.path), "query": part, "parts": out}, assumptions)
+
+
+def catalog_drives(motor: str, catalog=None, max_winding_C=None, peak_current_A=None, peak_current_multiple=None,
+                   supply_V=None) -> CatalogView:
+    """`catalog drives --motor ID`: the gearheads a motor mounts on, as drives (mass, ratio, output torques)."""
+    import numpy as np
+
+    from .actuators.catalog import Motor, load_catalog
+    from .actuators.drive import RATINGS_REQUIRED, Drive, drive_arrays
+
+    _part_id("--motor", motor)
+    assumptions = drive_assumptions(max_winding_C, peak_current_A, peak_current_multiple, supply_V)
+    cat = load_catalog(None if catalog is None else Path(catalog))
+    motors = [r for r in cat.find(motor) if isinstance(r, Motor)]
+    if not motors:
+        raise ExoOptError(f"--motor {motor!r}: no motor with that id or part number in {cat.path}; "
+                          "see `exo-opt catalog list`")
+    if len(motors) > 1:
+        raise ExoOptError(f"--motor {motor!r} names {len(motors)} motors ({', '.join(m.id for m in motors)}); "
+                          "give one id")
+    m = motors[0]
+    mi, gi = cat.pairs()
+    gears = [cat.gearheads[j] for j in gi[mi == cat._motor_index[m.id]]]
+    rows = []
+    if gears:
+        arr = drive_arrays([Drive(m, g, assumptions) for g in gears], assumptions=assumptions, exclude_unknown=False)
+        for k in np.argsort(arr.ratio, kind="stable"):
+            missing = [c for c in RATINGS_REQUIRED if not arr.known[c][k]]
+            rows.append({
+                "gearhead": gears[k].id, "ratio": float(arr.ratio[k]),
+                "mass_kg": _fnum(arr.mass[k]),
+                "peak_torque_Nm": _fnum(arr.peak_torque[k]) if arr.known["peak_torque"][k] else None,
+                "continuous_torque_Nm": _fnum(arr.continuous_torque[k]) if arr.known["rms_torque"][k] else None,
+                "speed_limit_rad_s": _fnum(arr.speed_limit[k]) if arr.known["peak_speed"][k] else None,
+                "reflected_inertia_kg_m2": _fnum(arr.reflected_inertia[k]) if arr.known["reflected_inertia"][k] else None,
+                "efficiency": _fnum(arr.efficiency[k]),
+                "usable": not missing,
+                "unknown": [u.replace("rms_torque", "continuous_torque") for u in missing],
+            })
+    return CatalogView({"catalog": str(cat.path), "motor": m.id, "count": len(rows),
+                        "assumptions": assumptions.as_dict(), "drives": rows}, assumptions)

@@ -116,6 +116,8 @@ class MgdbSummary:
                 "total_pairs": sum(self.pairs.values()), "notes": list(self.notes),
                 "out": None if self.out is None else str(self.out)}
 
+    __json__ = as_dict  # its JSON (exo_opt.serialize) is the `catalog import-mgdb --json` object
+
 
 def _read_csv(path: Path) -> list[list[str]]:
     try:
