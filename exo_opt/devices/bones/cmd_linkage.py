@@ -27,7 +27,7 @@ def upper_arm_type():
 def add_arguments(p) -> None:
     from ...commands.common import Number, angle_deg
 
-    p.add_argument("--theta", nargs=4, type=angle_deg(360.0), required=True,
+    p.add_argument("--theta", nargs=4, type=angle_deg(360.0), required=True, dest="theta_deg",
                    metavar=("YAW_DEG", "PITCH_DEG", "ROLL_DEG", "ELBOW_DEG"),
                    help="joint angles in deg: yaw (+ towards the body), pitch (+ up), roll (+ forearm up), elbow flexion")
     p.add_argument("--upper-arm-mm", type=upper_arm_type(), default=None, help="upper-arm length LH, 279-444 mm (default 288)")
@@ -130,18 +130,17 @@ def evaluate(theta_deg, geom, ignore_rom: bool = False) -> dict:
 
 
 def run(args) -> int:
-    from ...report import text_table
-    from ...commands.common import print_json
-
     import sys
 
-    from ...commands.common import check_outputs
+    from ...api import solve_linkage
+    from ...commands.common import api_keywords, check_outputs, print_json
+    from ...report import text_table
 
     if args.strict_rom:
         print("exo-opt linkage bones: --strict-rom is deprecated and does nothing (poses outside Table 4.1 are "
               "refused unless --ignore-rom)", file=sys.stderr)
     check_outputs(args)
-    res = linkage(args.theta, args.upper_arm_mm, args.param1_in, args.param2_in, args.param3_in, args.ignore_rom)
+    res = solve_linkage("bones", **api_keywords(args, ("json", "plot", "strict_rom")))
     if args.plot is not None:
         geom = geometry_from_args(args.upper_arm_mm, args.param1_in, args.param2_in, args.param3_in)
         from ...plots import save_figure

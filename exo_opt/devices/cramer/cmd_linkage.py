@@ -13,7 +13,7 @@ import math
 def add_arguments(p) -> None:
     from ...commands.common import angle_deg
 
-    p.add_argument("--theta", nargs=3, type=angle_deg(180.0), required=True,
+    p.add_argument("--theta", nargs=3, type=angle_deg(180.0), required=True, dest="theta_deg",
                    metavar=("THETA_F_DEG", "THETA_R_DEG", "THETA_S_DEG"),
                    help="wrist angles in deg: flexion(+)/extension(-), radial(+)/ulnar(-) deviation, "
                         "supination(+)/pronation(-)")
@@ -85,13 +85,12 @@ def evaluate(theta_deg, ignore_rom: bool = False) -> dict:
 
 
 def run(args) -> int:
+    from ...api import solve_linkage
+    from ...commands.common import api_keywords, check_outputs, print_json
     from ...report import text_table
-    from ...commands.common import print_json
-
-    from ...commands.common import check_outputs
 
     check_outputs(args)
-    res = linkage(args.theta, args.ignore_rom)
+    res = solve_linkage("cramer", **api_keywords(args))
     if args.plot is not None:
         from ...plots import save_figure
         from .model import DEFAULT_GEOMETRY

@@ -17,16 +17,18 @@ def add_arguments(p) -> None:
     lo, hi = RADIUS_RANGE_MM
     radius = Number(lo, hi, "mm", why="links arcing around a shoulder; Sect. 4.4: 180")
     misalignment = Number(-hi, hi, "mm")
-    p.add_argument("--dx", type=misalignment, required=True, help="shoulder misalignment d_x along x1 (mm; |d| < R_a)")
-    p.add_argument("--dy", type=misalignment, required=True, help="misalignment d_y along y1 (mm)")
-    p.add_argument("--dz", type=misalignment, required=True, help="misalignment d_z along z1 (mm)")
-    p.add_argument("--ra", type=radius, default=180.0, help=f"R_a (mm, {lo:g}..{hi:g}; default 180)")
-    p.add_argument("--ri", type=radius, default=180.0, help=f"R_i (mm, {lo:g}..{hi:g}; default 180)")
+    p.add_argument("--dx", type=misalignment, required=True, dest="d_x_mm", help="shoulder misalignment d_x along x1 (mm; |d| < R_a)")
+    p.add_argument("--dy", type=misalignment, required=True, dest="d_y_mm", help="misalignment d_y along y1 (mm)")
+    p.add_argument("--dz", type=misalignment, required=True, dest="d_z_mm", help="misalignment d_z along z1 (mm)")
+    p.add_argument("--ra", type=radius, default=180.0, dest="R_a_mm", help=f"R_a (mm, {lo:g}..{hi:g}; default 180)")
+    p.add_argument("--ri", type=radius, default=180.0, dest="R_i_mm", help=f"R_i (mm, {lo:g}..{hi:g}; default 180)")
 
 
-def linkage(theta_p_deg=None, theta_y_deg=None, d_mm=None, R_a_mm=180.0, R_i_mm=180.0, ignore_rom=False) -> dict:
-    """Passive joints and arm angles at a pose and shoulder misalignment d_mm = (d_x, d_y, d_z): the engine
-    entry of `exo-opt linkage lan-adaptive` and exo_opt.solve_linkage("lan-adaptive", ...)."""
+def linkage(theta_p_deg=None, theta_y_deg=None, d_mm=None, R_a_mm=180.0, R_i_mm=180.0, ignore_rom=False,
+            d_x_mm=None, d_y_mm=None, d_z_mm=None) -> dict:
+    """Passive joints and arm angles at a pose and shoulder misalignment d_mm = (d_x, d_y, d_z) (or d_x_mm, d_y_mm,
+    d_z_mm, as --dx --dy --dz give it): the engine entry of `exo-opt linkage lan-adaptive` and
+    exo_opt.solve_linkage("lan-adaptive", ...)."""
     import numpy as np
 
     from ...errors import ExoOptError, cli_flags
@@ -34,6 +36,8 @@ def linkage(theta_p_deg=None, theta_y_deg=None, d_mm=None, R_a_mm=180.0, R_i_mm=
     from . import mechanism as lan
     from .cmd_linkage import check_rom
 
+    if d_mm is None and None not in (d_x_mm, d_y_mm, d_z_mm):
+        d_mm = (d_x_mm, d_y_mm, d_z_mm)
     if theta_p_deg is None or theta_y_deg is None or d_mm is None or len(d_mm) != 3:
         raise ExoOptError("linkage lan-adaptive: give theta_p_deg, theta_y_deg and d_mm = (d_x, d_y, d_z)")
     tp, ty = float(theta_p_deg), float(theta_y_deg)
@@ -60,13 +64,12 @@ def linkage(theta_p_deg=None, theta_y_deg=None, d_mm=None, R_a_mm=180.0, R_i_mm=
 
 
 def run(args) -> int:
+    from ...api import solve_linkage
+    from ...commands.common import api_keywords, check_outputs, print_json
     from ...report import text_table
-    from ...commands.common import print_json
-
-    from ...commands.common import check_outputs
 
     check_outputs(args)
-    res = linkage(args.theta_p, args.theta_y, (args.dx, args.dy, args.dz), args.ra, args.ri, args.ignore_rom)
+    res = solve_linkage("lan-adaptive", **api_keywords(args))
     if args.plot is not None:
         from ...plots import save_figure
         from .sketch import adaptive_sketch_figure

@@ -16,9 +16,9 @@ def add_pose_arguments(p, required: bool) -> None:
     """--theta-p, --theta-y (deg) of the output pose, --ignore-rom, --json and --plot (shared with `lan-adaptive`)."""
     from ...commands.common import add_plot_argument, angle_deg
 
-    p.add_argument("--theta-p", type=angle_deg(180.0), required=required, default=None,
+    p.add_argument("--theta-p", type=angle_deg(180.0), required=required, default=None, dest="theta_p_deg",
                    help="exoskeleton pitch theta_p (deg, -180..180); ROM -20..75")
-    p.add_argument("--theta-y", type=angle_deg(180.0), required=required, default=None,
+    p.add_argument("--theta-y", type=angle_deg(180.0), required=required, default=None, dest="theta_y_deg",
                    help="exoskeleton yaw theta_y (deg, -180..180); ROM -40..70")
     p.add_argument("--ignore-rom", action="store_true",
                    help="accept a pose outside the ROM of Sect. 2.1 (theta_p -20..75, theta_y -40..70 deg) and motor "
@@ -60,21 +60,21 @@ def add_arguments(p) -> None:
 
     add_pose_arguments(p, required=False)
     displacement = Number(-lan.MAX_DISPLACEMENT_MM, lan.MAX_DISPLACEMENT_MM, "mm")
-    p.add_argument("--dp", type=displacement, default=None,
+    p.add_argument("--dp", type=displacement, default=None, dest="D_p_mm",
                    help="pitch motor displacement D_p (mm, from the theta_p = theta_y = 0 pose); Table 2 travel "
                         f"{lan.TABLE2_D_P_MM[0]:g}..{lan.TABLE2_D_P_MM[1]:g}")
-    p.add_argument("--dy", type=displacement, default=None,
+    p.add_argument("--dy", type=displacement, default=None, dest="D_y_mm",
                    help=f"yaw motor displacement D_y (mm, from the neutral pose); Table 2 travel "
                         f"{lan.TABLE2_D_Y_MM[0]:g}..{lan.TABLE2_D_Y_MM[1]:g}")
     travel = lan.SEA_TRAVEL_M / lan.MM
     deflection = Number(-travel, travel, "mm", why="what the SEA's potentiometer reads: half its 12.70 mm travel")
-    p.add_argument("--xp", type=deflection, default=0.0,
+    p.add_argument("--xp", type=deflection, default=0.0, dest="x_p_mm",
                    help=f"pitch SEA spring deflection x_p (mm, + = tension, |x_p| <= {travel:g}; default 0)")
-    p.add_argument("--xy", type=deflection, default=0.0, help=f"yaw SEA spring deflection x_y (mm, |x_y| <= {travel:g}; default 0)")
+    p.add_argument("--xy", type=deflection, default=0.0, dest="x_y_mm", help=f"yaw SEA spring deflection x_y (mm, |x_y| <= {travel:g}; default 0)")
     force = Number(-lan.MAX_MOTOR_FORCE_N, lan.MAX_MOTOR_FORCE_N, "N")
-    p.add_argument("--fp", type=force, default=220.0,
+    p.add_argument("--fp", type=force, default=220.0, dest="F_p_N",
                    help="pitch motor force F_p (N, along +D_p; default 220 = Haydon size 14)")
-    p.add_argument("--fy", type=force, default=220.0, help="yaw motor force F_y (N; default 220)")
+    p.add_argument("--fy", type=force, default=220.0, dest="F_y_N", help="yaw motor force F_y (N; default 220)")
 
 
 def linkage(theta_p_deg=None, theta_y_deg=None, D_p_mm=None, D_y_mm=None, F_p_N=220.0, F_y_N=220.0,
@@ -139,13 +139,11 @@ def solve(theta_p_deg=None, theta_y_deg=None, D_p_mm=None, D_y_mm=None, F_p_N=22
 
 
 def run(args) -> int:
+    from ...commands.common import api_keywords, check_outputs, print_json
     from ...report import text_table
-    from ...commands.common import print_json
-    from ...commands.common import check_outputs
 
     check_outputs(args)
-    res, st, design, s = solve(args.theta_p, args.theta_y, args.dp, args.dy, args.fp, args.fy, args.xp, args.xy,
-                               args.ignore_rom)
+    res, st, design, s = solve(**api_keywords(args))  # `linkage` (the API's) is solve(...)[0]
     if args.plot is not None:
         from ...plots import save_figure
         from .sketch import sketch_figure
