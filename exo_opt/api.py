@@ -307,17 +307,24 @@ def size_with_springs(design, motions: Sequence | None = None, catalog=None, spr
     return co_size(design, items, prepare_drives(design, None if catalog is None else Path(catalog)), bases, rows,
                    mode, ambient_C, spring_failure)
 
-def design_springs(subject: str = "male", payload_kg: float = 1.0, catalog=None) -> dict:
-    """Zero-free-length springs of the ntu4 exoskeleton for a person and a dumbbell (as ``exo-opt springs``).
+def design_springs(subject: str | None = "male", payload_kg: float = 1.0, catalog=None, *, model: str = "ntu4",
+                   tbw_kg: float | None = None, upper_arm_mm: float | None = None, forearm_mm: float | None = None,
+                   com_upper_mm: float | None = None, com_forearm_mm: float | None = None) -> dict:
+    """Zero-free-length springs of the ntu4 exoskeleton for a person and a dumbbell (as ``exo-opt springs ntu4``).
 
     Parameters
     ----------
-    subject : str, optional
-        A named subject: ``male``, ``female`` (Table 2 of Wang 2010), ``small``, ``mid``, ``large`` (Table 11).
+    subject : str or None, optional
+        A named subject: ``male``, ``female`` (Table 2 of Wang 2010), ``small``, ``mid``, ``large`` (Table 11); None
+        with the five custom measures instead (``--tbw``, ``--upper-arm``, ...).
     payload_kg : float, optional
         The dumbbell mass to emulate, kg (1-7 kg is the design's range).
     catalog : str or pathlib.Path, optional
         A spring catalog CSV (``name,rate_N_per_mm``); default the thesis's springs.
+    model : str, optional
+        The device (only ``ntu4`` has springs).
+    tbw_kg, upper_arm_mm, forearm_mm, com_upper_mm, com_forearm_mm : float, optional
+        A custom subject: total body weight (kg), shoulder-elbow and elbow-palm lengths, the segments' CoM (mm).
 
     Returns
     -------
@@ -338,10 +345,35 @@ def design_springs(subject: str = "male", payload_kg: float = 1.0, catalog=None)
     >>> sorted(s["springs_N_per_mm"])
     ['K1', 'K2', 'K3']
     """
-    from .anthropometry import subject as named_subject
     from .devices import api_entry
 
-    return api_entry("springs")(named_subject(subject), payload_kg, catalog)
+    return api_entry("springs")(model, subject, payload_kg, catalog, tbw_kg, upper_arm_mm, forearm_mm, com_upper_mm,
+                                com_forearm_mm)
+
+
+def synthesize(mechanism: str, **options) -> dict:
+    """Dimensional synthesis of a device's linkage (as ``exo-opt synth MECHANISM --json``).
+
+    lan: ``motor_force_N`` (default 890), ``stroke_mm`` (63), ``starts`` (12 per chain), ``seed`` (0); bones:
+    ``upper_arm_mm`` (288). Returns the optimum beside the seed's design (the command's JSON object).
+
+    >>> import exo_opt
+    >>> sorted(exo_opt.synthesize("bones"))[:2]
+    ['axis_pose_deg', 'final_design']
+    """
+    from .devices import api_entry
+
+    return api_entry(f"synth {mechanism}")(**options)
+
+
+def lan_dynamics(arm_mass_kg: float, arm_com_mm: float, arm_gyration_mm: float = 0.0, grid_step_deg: float = 1.0,
+                 theta_p_deg: float | None = None, theta_y_deg: float | None = None, no_maps: bool = False) -> dict:
+    """Reflected masses of an arm on the lan shoulder over the ROM, seed 004 eqs. (29)-(30) (as ``exo-opt
+    lan-dynamics --json``): arm mass kg, CoM distance and gyration radius mm, grid step deg, one pose (deg)."""
+    from .devices import api_entry
+
+    return api_entry("lan-dynamics")(arm_mass_kg, arm_com_mm, arm_gyration_mm, grid_step_deg, theta_p_deg, theta_y_deg,
+                                     no_maps)
 
 
 def solve_linkage(mechanism: str, ignore_rom: bool = False, **pose) -> dict:

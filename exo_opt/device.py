@@ -60,7 +60,8 @@ class Device:
     # linkage name (as in `linkage`) -> "module:function(**keywords) -> result dict": the engine entry that
     # `exo-opt linkage NAME` and exo_opt.solve_linkage(NAME, ...) both call
     linkage_solvers: Mapping[str, str] = field(default_factory=dict)
-    # Python-API entry name -> "module:function" (e.g. "springs": exo_opt.design_springs's computation)
+    # command ("springs", "synth lan", "lan-dynamics") -> "module:function(**the command's options) -> result": the
+    # engine entry the command and its Python-API function (exo_opt.design_springs, synthesize, lan_dynamics) call
     api: Mapping[str, str] = field(default_factory=dict)
 
     def design_path(self, name: str) -> Path:

@@ -112,11 +112,20 @@ def linkage_solvers() -> dict[str, str]:
     return {n: ref for d in devices().values() for n, ref in d.linkage_solvers.items()}
 
 
-def api_entry(name: str):
-    """The function a device declares for the Python API entry `name` (Device.api)."""
-    from ..device import resolve
+def api_entries() -> dict[str, str]:
+    """Command ("springs", "synth lan", ...) -> "module:function" of its engine entry, from every device (Device.api)."""
+    return {n: ref for d in devices().values() for n, ref in d.api.items()}
 
-    return resolve(next(d.api[name] for d in devices().values() if name in d.api))
+
+def api_entry(name: str):
+    """The function a device declares for the command `name` (Device.api); unknown: ExoOptError naming the known."""
+    from ..device import resolve
+    from ..errors import ExoOptError
+
+    entries = api_entries()
+    if name not in entries:
+        raise ExoOptError(f"unknown {name!r}; known: {', '.join(entries)}")
+    return resolve(entries[name])
 
 
 def check_generated() -> list[str]:

@@ -22,4 +22,5 @@ DEVICE = Device(
     linkage_solvers={"bones": "exo_opt.devices.bones.cmd_linkage:linkage"},
     synth={"bones": ("exo_opt.devices.bones.cmd_synth",
                      "BONES Diamond Structure parameters (lift ratio, polytope roundness), seed 003")},
+    api={"synth bones": "exo_opt.devices.bones.cmd_synth:synth"},
 )

@@ -15,13 +15,20 @@ def add_arguments(p) -> None:
     p.add_argument("--json", action="store_true", help="print one JSON object")
 
 
-def run(args) -> int:
-    from ...report import text_table
-    from .synthesis import synthesis_summary
-    from ...commands.common import print_json
+def synth(upper_arm_mm: float | None = None) -> dict:
+    """Parameters 1-3 optimised beside the paper's choice for an upper-arm length (mm; default 288): the engine
+    entry of `exo-opt synth bones` and exo_opt.synthesize("bones", ...) (Device.api)."""
     from .cmd_linkage import geometry_from_args
+    from .synthesis import synthesis_summary
 
-    res = synthesis_summary(geometry_from_args(args.upper_arm_mm))
+    return synthesis_summary(geometry_from_args(upper_arm_mm))
+
+
+def run(args) -> int:
+    from ...commands.common import api_keywords, print_json
+    from ...report import text_table
+
+    res = synth(**api_keywords(args))
     if args.json:
         print_json(res)
         return 0

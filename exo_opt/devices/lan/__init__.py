@@ -23,4 +23,5 @@ DEVICE = Device(
     tasks={"lan": "exo_opt.devices.lan.tasks:LAN", "synth": "exo_opt.devices.lan.tasks:SYNTH"},
     linkage_solvers={"lan": "exo_opt.devices.lan.cmd_linkage:linkage",
                      "lan-adaptive": "exo_opt.devices.lan.cmd_adaptive:linkage"},
+    api={"synth lan": "exo_opt.devices.lan.cmd_synth:synth", "lan-dynamics": "exo_opt.devices.lan.cmd_dynamics:evaluate"},
 )

@@ -19,23 +19,26 @@ def add_arguments(p) -> None:
     from .arm_dynamics import MAX_ARM_COM_M, MAX_ARM_MASS_KG, MIN_ARM_COM_M, MIN_ARM_MASS_KG
 
     com_mm = MAX_ARM_COM_M * 1e3
-    p.add_argument("--arm-mass", type=Number(MIN_ARM_MASS_KG, MAX_ARM_MASS_KG, "kg"), required=True,
+    p.add_argument("--arm-mass", dest="arm_mass_kg", type=Number(MIN_ARM_MASS_KG, MAX_ARM_MASS_KG, "kg"), required=True,
                    help=f"upper-arm mass m (kg, {MIN_ARM_MASS_KG:g}..{MAX_ARM_MASS_KG:g}); Sect. 5.1: 2.44")
-    p.add_argument("--arm-com", type=Number(MIN_ARM_COM_M * 1e3, com_mm, "mm"), required=True,
+    p.add_argument("--arm-com", dest="arm_com_mm", type=Number(MIN_ARM_COM_M * 1e3, com_mm, "mm"), required=True,
                    help=f"shoulder centre -> arm CoM r (mm, {MIN_ARM_COM_M * 1e3:g}..{com_mm:g}); Sect. 5.1: 135")
-    p.add_argument("--arm-gyration", type=Number(0.0, com_mm, "mm"), default=0.0,
+    p.add_argument("--arm-gyration", dest="arm_gyration_mm", type=Number(0.0, com_mm, "mm"), default=0.0,
                    help=f"transverse radius of gyration about the CoM (mm, 0..{com_mm:g}; default 0 = point mass)")
-    p.add_argument("--grid-step", type=Number(*GRID_STEP_DEG, "deg"), default=1.0,
+    p.add_argument("--grid-step", dest="grid_step_deg", type=Number(*GRID_STEP_DEG, "deg"), default=1.0,
                    help=f"ROM grid step (deg, {GRID_STEP_DEG[0]:g}..{GRID_STEP_DEG[1]:g}; default 1, the paper's reading)")
-    p.add_argument("--theta-p", type=angle_deg(180.0), default=None,
+    p.add_argument("--theta-p", dest="theta_p_deg", type=angle_deg(180.0), default=None,
                    help="also report the 2 x 2 mass matrix at this pitch (deg)")
-    p.add_argument("--theta-y", type=angle_deg(180.0), default=None, help="... and this yaw (deg)")
+    p.add_argument("--theta-y", dest="theta_y_deg", type=angle_deg(180.0), default=None, help="... and this yaw (deg)")
     p.add_argument("--no-maps", action="store_true", help="leave the ROM maps out of the JSON")
     p.add_argument("--json", action="store_true", help="print one JSON object")
 
 
-def evaluate(args) -> dict:
-    """The result dict of one query (also used by the tests)."""
+def evaluate(arm_mass_kg: float, arm_com_mm: float, arm_gyration_mm: float = 0.0, grid_step_deg: float = 1.0,
+             theta_p_deg: float | None = None, theta_y_deg: float | None = None, no_maps: bool = False) -> dict:
+    """The reflected-mass facts of an arm (mass kg, CoM and gyration radius mm) over the ROM grid (step deg), at one
+    pose (deg) if given, with the maps unless no_maps: the engine entry of `exo-opt lan-dynamics` and
+    exo_opt.lan_dynamics (Device.api)."""
     import math
 
     import numpy as np
@@ -44,13 +47,13 @@ def evaluate(args) -> dict:
     from . import reflected_mass as rm
     from .arm_dynamics import arm_params
 
-    arm = arm_params(args.arm_mass, args.arm_com * 1e-3, args.arm_gyration * 1e-3, "arm")
-    step = args.grid_step
+    arm = arm_params(arm_mass_kg, arm_com_mm * 1e-3, arm_gyration_mm * 1e-3, "arm")
+    step = grid_step_deg
     if not (math.isfinite(step) and GRID_STEP_DEG[0] <= step <= GRID_STEP_DEG[1]):
         raise ExoOptError(f"--grid-step {step:g} deg: give a step between {GRID_STEP_DEG[0]:g} and {GRID_STEP_DEG[1]:g} deg")
     n_p = int(round(np.ptp(lan.ROM_THETA_P_DEG) / step)) + 1
     n_y = int(round(np.ptp(lan.ROM_THETA_Y_DEG) / step)) + 1
-    if (args.theta_p is None) != (args.theta_y is None):
+    if (theta_p_deg is None) != (theta_y_deg is None):
         raise ExoOptError("give both --theta-p and --theta-y (deg) for a single pose, or neither")
     m = rm.reflected_mass_map(arm, n_p, n_y)
     out = {
@@ -68,20 +71,20 @@ def evaluate(args) -> dict:
         "paper": {"M_ap_avg_kg": rm.PAPER_M_AP_KG, "M_ay_avg_kg": rm.PAPER_M_AY_KG, "arm_mass_kg": 2.44, "arm_com_mm": 135.0},
         "average": "plain mean over the grid (the paper's reading); integral means over the ROM box beside it",
     }
-    if args.theta_p is not None:
-        M = rm.reflected_mass_at(arm, math.radians(args.theta_p), math.radians(args.theta_y))
-        out["pose"] = {"theta_p_deg": args.theta_p, "theta_y_deg": args.theta_y, "M_kg": M.tolist()}
-    if not args.no_maps:
+    if theta_p_deg is not None:
+        M = rm.reflected_mass_at(arm, math.radians(theta_p_deg), math.radians(theta_y_deg))
+        out["pose"] = {"theta_p_deg": theta_p_deg, "theta_y_deg": theta_y_deg, "M_kg": M.tolist()}
+    if not no_maps:
         out["maps"] = {"theta_p_deg": np.degrees(m.theta_p).tolist(), "theta_y_deg": np.degrees(m.theta_y).tolist(),
                        "M_ap_kg": m.M_ap.tolist(), "M_ay_kg": m.M_ay.tolist(), "M_apy_kg": m.M_apy.tolist()}
     return out
 
 
 def run(args) -> int:
-    from ...commands.common import print_json
+    from ...commands.common import api_keywords, print_json
     from ...report import text_table
 
-    res = evaluate(args)
+    res = evaluate(**api_keywords(args))
     if args.json:
         print_json(res)
         return 0

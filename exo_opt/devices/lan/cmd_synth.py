@@ -3,17 +3,15 @@
 from __future__ import annotations
 
 
-
-
 def add_arguments(p) -> None:
     from ...commands.common import Number
     from . import mechanism as lan
     from .synthesis import MAX_SEED, MAX_STARTS, STROKE_RANGE_M
 
-    p.add_argument("--motor-force", type=Number(0.0, lan.MAX_MOTOR_FORCE_N, "N", lo_open=True), default=890.0,
+    p.add_argument("--motor-force", type=Number(0.0, lan.MAX_MOTOR_FORCE_N, "N", lo_open=True), default=890.0, dest="motor_force_N",
                    help=f"motor force limit (N, up to {lan.MAX_MOTOR_FORCE_N:g}; default 890 = Haydon size 23)")
     lo, hi = (v / lan.MM for v in STROKE_RANGE_M)
-    p.add_argument("--stroke", type=Number(lo, hi, "mm"), default=63.0, help=f"motor stroke (mm, {lo:g}..{hi:g}; default 63)")
+    p.add_argument("--stroke", type=Number(lo, hi, "mm"), default=63.0, dest="stroke_mm", help=f"motor stroke (mm, {lo:g}..{hi:g}; default 63)")
     p.add_argument("--starts", type=Number(0, MAX_STARTS, "starts", whole=True), default=12,
                    help=f"Latin-hypercube starts per chain besides Table 2 (0..{MAX_STARTS}; default 12)")
     p.add_argument("--seed", type=Number(0, MAX_SEED, whole=True), default=0, help="random seed of the starts (0..2^32-1)")
@@ -39,16 +37,22 @@ def result_dict(res, settings) -> dict:
     }  # fmt: skip
 
 
-def run(args) -> int:
+def synth(motor_force_N: float = 890.0, stroke_mm: float = 63.0, starts: int = 12, seed: int = 0) -> dict:
+    """The optimum beside Table 2 (result_dict) for a motor force limit (N), stroke (mm), Latin-hypercube starts per
+    chain and seed: the engine entry of `exo-opt synth lan` and exo_opt.synthesize("lan", ...) (Device.api)."""
     from ...errors import cli_flags
-    from ...report import text_table
     from . import synthesis as syn
-    from ...commands.common import print_json
 
-    settings = syn.SynthSettings(force_n=args.motor_force, stroke_m=args.stroke * 1e-3, starts=args.starts, seed=args.seed)
+    settings = syn.SynthSettings(force_n=motor_force_N, stroke_m=stroke_mm * 1e-3, starts=starts, seed=seed)
     with cli_flags({"force_n": "--motor-force", "stroke_m": "--stroke"}):
-        res = syn.synthesize(settings)
-    out = result_dict(res, settings)
+        return result_dict(syn.synthesize(settings), settings)
+
+
+def run(args) -> int:
+    from ...commands.common import api_keywords, print_json
+    from ...report import text_table
+
+    out = synth(**api_keywords(args))
     if args.json:
         print_json(out)
         return 0
@@ -60,6 +64,7 @@ def run(args) -> int:
         rows.append((f"{chain} stroke used (mm)", t[chain]["D_range_mm"], o[chain]["D_range_mm"]))
         rows.append((f"{chain} feasible", t[chain]["feasible"], o[chain]["feasible"]))
     rows.append(("objective J (N·m)", t["objective_Nm"], o["objective_Nm"]))
-    print(f"lan synthesis: F = {args.motor_force:g} N, stroke = {args.stroke:g} mm ({settings.starts + 1} starts per chain)")
+    print(f"lan synthesis: F = {args.motor_force_N:g} N, stroke = {args.stroke_mm:g} mm "
+          f"({out['settings']['starts_per_chain']} starts per chain)")
     print(text_table(["parameter", "Table 2", "optimum"], rows))
     return 0

@@ -20,5 +20,5 @@ DEVICE = Device(
     commands={"springs": ("exo_opt.devices.ntu4.cmd_springs",
                           "design the zero-free-length springs of the ntu4 exoskeleton")},
     tasks={"springs": "exo_opt.devices.ntu4.tasks:SPRINGS"},
-    api={"springs": "exo_opt.devices.ntu4.cmd_springs:result"},
+    api={"springs": "exo_opt.devices.ntu4.cmd_springs:springs"},
 )

@@ -10,8 +10,8 @@ from __future__ import annotations
 from ...errors import ExoOptError, cli_flags
 
 MODELS = ("ntu4",)
-_CUSTOM = (("tbw", "--tbw"), ("upper_arm", "--upper-arm"), ("forearm", "--forearm"),
-           ("com_upper", "--com-upper"), ("com_forearm", "--com-forearm"))
+_CUSTOM = (("tbw_kg", "--tbw"), ("upper_arm_mm", "--upper-arm"), ("forearm_mm", "--forearm"),
+           ("com_upper_mm", "--com-upper"), ("com_forearm_mm", "--com-forearm"))
 
 
 def add_arguments(p) -> None:
@@ -25,31 +25,43 @@ def add_arguments(p) -> None:
 
     p.add_argument("model", help="device model (only ntu4 has springs)")
     p.add_argument("--subject", help="named subject: male, female (Table 2), small, mid, large (Table 11)")
-    p.add_argument("--tbw", type=measure("tbw_kg"), help="custom subject: total body weight, kg")
-    p.add_argument("--upper-arm", type=measure("upper_arm_mm"), help="custom subject: shoulder-elbow length r_SE, mm")
-    p.add_argument("--forearm", type=measure("forearm_mm"), help="custom subject: elbow-palm length r_EH, mm")
-    p.add_argument("--com-upper", type=measure("com_upper_mm"), help="custom subject: shoulder -> upper-arm CoM, mm")
-    p.add_argument("--com-forearm", type=measure("com_forearm_mm"), help="custom subject: elbow -> forearm CoM, mm")
-    p.add_argument("--payload", type=Number(0.0, MAX_PAYLOAD_KG, "kg", lo_open=True), required=True,
+    p.add_argument("--tbw", type=measure("tbw_kg"), dest="tbw_kg", help="custom subject: total body weight, kg")
+    p.add_argument("--upper-arm", type=measure("upper_arm_mm"), dest="upper_arm_mm", help="custom subject: shoulder-elbow length r_SE, mm")
+    p.add_argument("--forearm", type=measure("forearm_mm"), dest="forearm_mm", help="custom subject: elbow-palm length r_EH, mm")
+    p.add_argument("--com-upper", type=measure("com_upper_mm"), dest="com_upper_mm", help="custom subject: shoulder -> upper-arm CoM, mm")
+    p.add_argument("--com-forearm", type=measure("com_forearm_mm"), dest="com_forearm_mm", help="custom subject: elbow -> forearm CoM, mm")
+    p.add_argument("--payload", type=Number(0.0, MAX_PAYLOAD_KG, "kg", lo_open=True), required=True, dest="payload_kg",
                    help=f"dumbbell mass to emulate, kg (up to {MAX_PAYLOAD_KG:g})")
     p.add_argument("--catalog", help="spring catalog CSV (name,rate_N_per_mm); default: the thesis's SPEC springs")
     p.add_argument("--json", action="store_true", help="print one JSON object")
 
 
-def resolve_subject(args):
-    """The subject named by --subject, or built from the five custom measures."""
+def resolve_subject(name: str | None, measures: dict):
+    """The subject named `name`, or built from the five custom measures (kg, mm; keys of _CUSTOM)."""
     from ...anthropometry import make_subject, subject
 
-    given = [flag for attr, flag in _CUSTOM if getattr(args, attr) is not None]
-    if args.subject is not None:
+    given = [flag for attr, flag in _CUSTOM if measures.get(attr) is not None]
+    if name is not None:
         if given:
             raise ExoOptError(f"give either --subject or the custom measures, not both (got --subject and {', '.join(given)})")
-        return subject(args.subject)
+        return subject(name)
     if len(given) != len(_CUSTOM):
-        missing = [flag for attr, flag in _CUSTOM if getattr(args, attr) is None]
+        missing = [flag for attr, flag in _CUSTOM if measures.get(attr) is None]
         raise ExoOptError(f"give --subject NAME or all of --tbw --upper-arm --forearm --com-upper --com-forearm "
                           f"(missing {', '.join(missing)})")
-    return make_subject("custom", *(getattr(args, attr) for attr, _ in _CUSTOM))
+    return make_subject("custom", *(measures[attr] for attr, _ in _CUSTOM))
+
+
+def springs(model: str = "ntu4", subject: str | None = None, payload_kg: float | None = None, catalog=None,
+            tbw_kg=None, upper_arm_mm=None, forearm_mm=None, com_upper_mm=None, com_forearm_mm=None) -> dict:
+    """The spring design (`result`) of a named subject, or (subject None) of the five custom measures, for a
+    payload (kg): the engine entry of `exo-opt springs ntu4` and exo_opt.design_springs (Device.api)."""
+    if model not in MODELS:
+        raise ExoOptError(f"model {model!r} has no spring design; spring models: {', '.join(MODELS)}")
+    subj = resolve_subject(subject, dict(tbw_kg=tbw_kg, upper_arm_mm=upper_arm_mm, forearm_mm=forearm_mm,
+                                         com_upper_mm=com_upper_mm, com_forearm_mm=com_forearm_mm))
+    with cli_flags({"payload_kg": "--payload"}):
+        return result(subj, payload_kg, catalog)
 
 
 def result(subj, payload_kg: float, catalog_path=None) -> dict:
@@ -72,20 +84,16 @@ def result(subj, payload_kg: float, catalog_path=None) -> dict:
 
 
 def run(args) -> int:
+    from ...commands.common import api_keywords, print_json
     from ...report import text_table
-    from ...commands.common import print_json
 
-    if args.model not in MODELS:
-        raise ExoOptError(f"model {args.model!r} has no spring design; spring models: {', '.join(MODELS)}")
-    subj = resolve_subject(args)
-    with cli_flags({"payload_kg": "--payload"}):
-        res = result(subj, args.payload, args.catalog)
+    res = springs(**api_keywords(args))
     if args.json:
         print_json(res)
         return 0
     s = res["subject"]
     print(f"ntu4 springs for {s['name']} (TBW {s['tbw_kg']:g} kg, m_u {s['m_u_kg']:.3f} kg, m_f {s['m_f_kg']:.3f} kg, "
-          f"r_SE {s['upper_arm_mm']:g} mm, r_EH {s['forearm_mm']:g} mm), payload {args.payload:g} kg")
+          f"r_SE {s['upper_arm_mm']:g} mm, r_EH {s['forearm_mm']:g} mm), payload {res['payload_kg']:g} kg")
     k = res["springs_N_per_mm"]
     rows = [(name, k[name], res["admissible_N_per_mm"][name]["min"], res["admissible_N_per_mm"][name]["max"]) for name in k]
     print(text_table(["spring", "K N/mm", "min N/mm", "max N/mm"], rows))
