@@ -260,6 +260,18 @@ OUTPUT_FLAGS = ("json", "plot", "csv")  # what a command writes; the API returns
 SELECTORS = ("command", "design_command", "catalog_command", "mechanism")  # which (sub)command: not an option
 
 
+def declare_api(p, function: str) -> None:
+    """Name the API function ("module:function") a (sub)command's options are the keywords of (api_call calls it)."""
+    p.set_defaults(_api=function)
+
+
+def api_call(args, outputs=OUTPUT_FLAGS):
+    """The command's one call: its declared API function (declare_api) with the parsed options as keywords."""
+    from ..device import resolve
+
+    return resolve(args._api)(**api_keywords(args, outputs))
+
+
 def api_keywords(args, outputs=OUTPUT_FLAGS) -> dict:
     """The parsed options as the keywords of the command's API function: every option but the output flags and the
     subcommand selectors, renamed by KEYWORDS (a dest the function lacks is a TypeError at the call: no drift)."""

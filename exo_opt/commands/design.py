@@ -12,16 +12,18 @@ def add_arguments(p) -> None:
                                    "each motion's end pose.")
     c.add_argument("model", help="a design file (DESIGN.toml) or a built-in design (see `exo-opt models`)")
     c.add_argument("--json", action="store_true", help="one JSON object on stdout")
+    from .common import declare_api
+
+    declare_api(c, "exo_opt.api:design_check")
 
 
 def run(args) -> int:
     import sys
 
-    from .. import api
     from ..report import text_table
-    from .common import api_keywords, print_json
+    from .common import api_call, print_json
 
-    s = api.design_check(**api_keywords(args))
+    s = api_call(args)
     for w in s["warnings"]:
         print(f"exo-opt design check: warning: {w}", file=sys.stderr)
     if args.json:

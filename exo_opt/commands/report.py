@@ -11,13 +11,15 @@ def add_arguments(p) -> None:
                    help="the report folder (README.md, report.html, results.json, figures, playback.html); "
                         "replaced atomically; an existing DIR must be empty or an earlier report")
     p.add_argument("--json", action="store_true", help="one JSON object on stdout (the folder and its files)")
+    from .common import declare_api
+
+    declare_api(p, "exo_opt.api:report")
 
 
 def run(args) -> int:
-    from .. import api
-    from .common import api_keywords, print_json
+    from .common import api_call, print_json
 
-    rep = api.report(**api_keywords(args))
+    rep = api_call(args)
     if args.json:
         print_json(rep)
         return 0

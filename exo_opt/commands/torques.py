@@ -7,7 +7,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..errors import ExoOptError
-from .common import Number, add_timing_arguments, sample_count
+from .common import Number, add_timing_arguments, declare_api, sample_count
 
 def add_arguments(p) -> None:
     p.add_argument("model", help="a design file (DESIGN.toml) or a built-in design (see `exo-opt models`)")
@@ -42,12 +42,12 @@ def add_arguments(p) -> None:
     from .outputs import add_torque_outputs
 
     add_torque_outputs(p)  # --plot FILE.png, --csv FILE
+    declare_api(p, "exo_opt.api:torques")
 
 
 def run(args) -> int:
-    from .. import api
     from ..report import text_table
-    from .common import api_keywords, check_outputs, print_json
+    from .common import api_call, check_outputs, print_json
     from .outputs import write_torque_outputs
 
     check_outputs(args)  # --plot / --csv paths before any computing
@@ -56,7 +56,7 @@ def run(args) -> int:
             if value:
                 raise ExoOptError(f"{flag} does not apply to --session (a session's torques are reported as peak "
                                   "and RMS per joint); drop one")
-    result = api.torques(**api_keywords(args))
+    result = api_call(args)
     if args.session is not None:
         return print_session(result, args.json)
     design, ts, peaks, exo = result.design, result.series, result.timed.peaks, result.exo

@@ -44,6 +44,9 @@ def add_arguments(p) -> None:
     from ...commands.common import add_plot_argument
 
     add_plot_argument(p, "a labelled 3-D sketch of the mechanism at the pose with its cylinder lengths and torques")
+    from ...commands.common import declare_api
+
+    declare_api(p, "exo_opt.devices.bones.cmd_linkage:linkage")
 
 
 def geometry_from_args(upper_arm_mm=None, p1_in=None, p2_in=None, p3_in=None):
@@ -132,15 +135,14 @@ def evaluate(theta_deg, geom, ignore_rom: bool = False) -> dict:
 def run(args) -> int:
     import sys
 
-    from ...api import solve_linkage
-    from ...commands.common import api_keywords, check_outputs, print_json
+    from ...commands.common import api_call, check_outputs, print_json
     from ...report import text_table
 
     if args.strict_rom:
         print("exo-opt linkage bones: --strict-rom is deprecated and does nothing (poses outside Table 4.1 are "
               "refused unless --ignore-rom)", file=sys.stderr)
     check_outputs(args)
-    res = solve_linkage("bones", **api_keywords(args, ("json", "plot", "strict_rom")))
+    res = api_call(args, ("json", "plot", "strict_rom"))  # --strict-rom: deprecated, does nothing
     if args.plot is not None:
         geom = geometry_from_args(args.upper_arm_mm, args.param1_in, args.param2_in, args.param3_in)
         from ...plots import save_figure

@@ -13,6 +13,9 @@ def add_arguments(p) -> None:
 
     p.add_argument("--upper-arm-mm", type=upper_arm_type(), default=None, help="upper-arm length LH, 279-444 mm (default 288)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
+    from ...commands.common import declare_api
+
+    declare_api(p, "exo_opt.devices.bones.cmd_synth:synth")
 
 
 def synth(upper_arm_mm: float | None = None) -> dict:
@@ -25,10 +28,10 @@ def synth(upper_arm_mm: float | None = None) -> dict:
 
 
 def run(args) -> int:
-    from ...commands.common import api_keywords, print_json
+    from ...commands.common import api_call, print_json
     from ...report import text_table
 
-    res = synth(**api_keywords(args))
+    res = api_call(args)
     if args.json:
         print_json(res)
         return 0

@@ -20,6 +20,9 @@ def add_arguments(p) -> None:
     p.add_argument("--ignore-rom", action="store_true",
                    help="accept angles outside Table 3.1's range of motion (reachability is still checked)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
+    from ...commands.common import declare_api
+
+    declare_api(p, "exo_opt.devices.cramer.cmd_linkage:linkage")
     from ...commands.common import add_plot_argument
 
     add_plot_argument(p, "a labelled 3-D sketch of the mechanism at the pose with its servo angles and torques")
@@ -85,12 +88,11 @@ def evaluate(theta_deg, ignore_rom: bool = False) -> dict:
 
 
 def run(args) -> int:
-    from ...api import solve_linkage
-    from ...commands.common import api_keywords, check_outputs, print_json
+    from ...commands.common import api_call, check_outputs, print_json
     from ...report import text_table
 
     check_outputs(args)
-    res = solve_linkage("cramer", **api_keywords(args))
+    res = api_call(args)
     if args.plot is not None:
         from ...plots import save_figure
         from .model import DEFAULT_GEOMETRY

@@ -22,6 +22,9 @@ def add_arguments(p) -> None:
     p.add_argument("--dz", type=misalignment, required=True, dest="d_z_mm", help="misalignment d_z along z1 (mm)")
     p.add_argument("--ra", type=radius, default=180.0, dest="R_a_mm", help=f"R_a (mm, {lo:g}..{hi:g}; default 180)")
     p.add_argument("--ri", type=radius, default=180.0, dest="R_i_mm", help=f"R_i (mm, {lo:g}..{hi:g}; default 180)")
+    from ...commands.common import declare_api
+
+    declare_api(p, "exo_opt.devices.lan.cmd_adaptive:linkage")
 
 
 def linkage(theta_p_deg=None, theta_y_deg=None, d_mm=None, R_a_mm=180.0, R_i_mm=180.0, ignore_rom=False,
@@ -64,12 +67,11 @@ def linkage(theta_p_deg=None, theta_y_deg=None, d_mm=None, R_a_mm=180.0, R_i_mm=
 
 
 def run(args) -> int:
-    from ...api import solve_linkage
-    from ...commands.common import api_keywords, check_outputs, print_json
+    from ...commands.common import api_call, check_outputs, print_json
     from ...report import text_table
 
     check_outputs(args)
-    res = solve_linkage("lan-adaptive", **api_keywords(args))
+    res = api_call(args)
     if args.plot is not None:
         from ...plots import save_figure
         from .sketch import adaptive_sketch_figure

@@ -32,6 +32,9 @@ def add_arguments(p) -> None:
     p.add_argument("--theta-y", dest="theta_y_deg", type=angle_deg(180.0), default=None, help="... and this yaw (deg)")
     p.add_argument("--no-maps", action="store_true", help="leave the ROM maps out of the JSON")
     p.add_argument("--json", action="store_true", help="print one JSON object")
+    from ...commands.common import declare_api
+
+    declare_api(p, "exo_opt.devices.lan.cmd_dynamics:evaluate")
 
 
 def evaluate(arm_mass_kg: float, arm_com_mm: float, arm_gyration_mm: float = 0.0, grid_step_deg: float = 1.0,
@@ -81,10 +84,10 @@ def evaluate(arm_mass_kg: float, arm_com_mm: float, arm_gyration_mm: float = 0.0
 
 
 def run(args) -> int:
-    from ...commands.common import api_keywords, print_json
+    from ...commands.common import api_call, print_json
     from ...report import text_table
 
-    res = evaluate(**api_keywords(args))
+    res = api_call(args)
     if args.json:
         print_json(res)
         return 0

@@ -55,7 +55,7 @@ def check_stroke(st, ignore_rom: bool) -> None:
 
 
 def add_arguments(p) -> None:
-    from ...commands.common import Number
+    from ...commands.common import Number, declare_api
     from . import mechanism as lan
 
     add_pose_arguments(p, required=False)
@@ -75,6 +75,7 @@ def add_arguments(p) -> None:
     p.add_argument("--fp", type=force, default=220.0, dest="F_p_N",
                    help="pitch motor force F_p (N, along +D_p; default 220 = Haydon size 14)")
     p.add_argument("--fy", type=force, default=220.0, dest="F_y_N", help="yaw motor force F_y (N; default 220)")
+    declare_api(p, "exo_opt.devices.lan.cmd_linkage:linkage")  # = solve(...)[0]; run calls solve for the sketch
 
 
 def linkage(theta_p_deg=None, theta_y_deg=None, D_p_mm=None, D_y_mm=None, F_p_N=220.0, F_y_N=220.0,

@@ -16,6 +16,9 @@ def add_arguments(p) -> None:
                    help=f"Latin-hypercube starts per chain besides Table 2 (0..{MAX_STARTS}; default 12)")
     p.add_argument("--seed", type=Number(0, MAX_SEED, whole=True), default=0, help="random seed of the starts (0..2^32-1)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
+    from ...commands.common import declare_api
+
+    declare_api(p, "exo_opt.devices.lan.cmd_synth:synth")
 
 
 def result_dict(res, settings) -> dict:
@@ -49,10 +52,10 @@ def synth(motor_force_N: float = 890.0, stroke_mm: float = 63.0, starts: int = 1
 
 
 def run(args) -> int:
-    from ...commands.common import api_keywords, print_json
+    from ...commands.common import api_call, print_json
     from ...report import text_table
 
-    out = synth(**api_keywords(args))
+    out = api_call(args)
     if args.json:
         print_json(out)
         return 0

@@ -34,6 +34,9 @@ def add_arguments(p) -> None:
                    help=f"dumbbell mass to emulate, kg (up to {MAX_PAYLOAD_KG:g})")
     p.add_argument("--catalog", help="spring catalog CSV (name,rate_N_per_mm); default: the thesis's SPEC springs")
     p.add_argument("--json", action="store_true", help="print one JSON object")
+    from ...commands.common import declare_api
+
+    declare_api(p, "exo_opt.devices.ntu4.cmd_springs:springs")
 
 
 def resolve_subject(name: str | None, measures: dict):
@@ -84,10 +87,10 @@ def result(subj, payload_kg: float, catalog_path=None) -> dict:
 
 
 def run(args) -> int:
-    from ...commands.common import api_keywords, print_json
+    from ...commands.common import api_call, print_json
     from ...report import text_table
 
-    res = springs(**api_keywords(args))
+    res = api_call(args)
     if args.json:
         print_json(res)
         return 0
