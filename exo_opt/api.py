@@ -307,7 +307,7 @@ def size_with_springs(design, motions: Sequence | None = None, catalog=None, spr
     return co_size(design, items, prepare_drives(design, None if catalog is None else Path(catalog)), bases, rows,
                    mode, ambient_C, spring_failure)
 
-def design_springs(subject: str | None = "male", payload_kg: float = 1.0, catalog=None, *, model: str = "ntu4",
+def design_springs(subject: str | None = "male", payload_kg: float = 1.0, catalog=None, *, design: str = "ntu4",
                    tbw_kg: float | None = None, upper_arm_mm: float | None = None, forearm_mm: float | None = None,
                    com_upper_mm: float | None = None, com_forearm_mm: float | None = None) -> dict:
     """Zero-free-length springs of the ntu4 exoskeleton for a person and a dumbbell (as ``exo-opt springs ntu4``).
@@ -321,8 +321,8 @@ def design_springs(subject: str | None = "male", payload_kg: float = 1.0, catalo
         The dumbbell mass to emulate, kg (1-7 kg is the design's range).
     catalog : str or pathlib.Path, optional
         A spring catalog CSV (``name,rate_N_per_mm``); default the thesis's springs.
-    model : str, optional
-        The device (only ``ntu4`` has springs).
+    design : str, optional
+        The device model (only ``ntu4`` has springs; the command's MODEL).
     tbw_kg, upper_arm_mm, forearm_mm, com_upper_mm, com_forearm_mm : float, optional
         A custom subject: total body weight (kg), shoulder-elbow and elbow-palm lengths, the segments' CoM (mm).
 
@@ -347,7 +347,7 @@ def design_springs(subject: str | None = "male", payload_kg: float = 1.0, catalo
     """
     from .devices import api_entry
 
-    return api_entry("springs")(model, subject, payload_kg, catalog, tbw_kg, upper_arm_mm, forearm_mm, com_upper_mm,
+    return api_entry("springs")(design, subject, payload_kg, catalog, tbw_kg, upper_arm_mm, forearm_mm, com_upper_mm,
                                 com_forearm_mm)
 
 

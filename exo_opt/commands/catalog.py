@@ -37,7 +37,7 @@ def _common(p, assumptions: bool = False) -> None:
 
 
 def add_arguments(p) -> None:
-    from .common import Number
+    from .common import Number, declare_api
 
     sub = p.add_subparsers(dest="catalog_command", metavar="ACTION")
     sub.required = True
@@ -52,29 +52,33 @@ def add_arguments(p) -> None:
     q.add_argument("--limit", type=Number(1, None, "rows", whole=True), default=None,
                    help="print at most N rows (text output)")
     _common(q, assumptions=True)
-    q.set_defaults(_catalog_run=_list, _api="exo_opt.api:catalog_list")
+    q.set_defaults(_catalog_run=_list)
+    declare_api(q, "exo_opt.api:catalog_list", outputs=("limit",))  # --limit: rows of the text table
     s = sub.add_parser("show", help="every value of one part with unit and source",
                        description="every value of one part (id or part number) with unit and source")
     s.add_argument("part", metavar="PART_ID", help="a part id (MM_267121) or part number (267121)")
     _common(s, assumptions=True)
-    s.set_defaults(_catalog_run=_show, _api="exo_opt.api:catalog_show")
+    s.set_defaults(_catalog_run=_show)
+    declare_api(s, "exo_opt.api:catalog_show")
     d = sub.add_parser("drives", help="the gearheads a motor mounts on, as drives",
                        description="the gearheads a motor mounts on, with the drive's mass, ratio and output torques")
     d.add_argument("--motor", required=True, help="motor id or part number")
     _common(d, assumptions=True)
-    d.set_defaults(_catalog_run=_drives, _api="exo_opt.api:catalog_drives")
+    d.set_defaults(_catalog_run=_drives)
+    declare_api(d, "exo_opt.api:catalog_drives")
     m = sub.add_parser("import-mgdb", help="convert MGDB's CSV files into a catalog file",
                        description="convert the MGDB motor-gearbox database (CSV files) into a compact catalog file")
     m.add_argument("directory", type=Path, metavar="DIR", help="the MGDB folder (holding Maxon/, Faulhaber/, ...)")
     m.add_argument("--out", type=Path, required=True, metavar="FILE", help="the catalog file to write (.toml)")
     m.add_argument("--json", action="store_true", help="one JSON object on stdout")
-    m.set_defaults(_catalog_run=_import, _api="exo_opt.api:catalog_import_mgdb")
+    m.set_defaults(_catalog_run=_import)
+    declare_api(m, "exo_opt.api:catalog_import_mgdb")
 
 
 def run(args) -> int:
     from .common import api_call, print_json
 
-    view = api_call(args, ("json", "limit"))  # --limit: rows of the text table
+    view = api_call(args)
     if args.json:
         print_json(view)
         return 0

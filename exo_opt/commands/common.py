@@ -260,16 +260,17 @@ OUTPUT_FLAGS = ("json", "plot", "csv")  # what a command writes; the API returns
 SELECTORS = ("command", "design_command", "catalog_command", "mechanism")  # which (sub)command: not an option
 
 
-def declare_api(p, function: str) -> None:
-    """Name the API function ("module:function") a (sub)command's options are the keywords of (api_call calls it)."""
-    p.set_defaults(_api=function)
+def declare_api(p, function: str, outputs: tuple[str, ...] = ()) -> None:
+    """Name the API function ("module:function") a (sub)command's options are the keywords of (api_call calls it);
+    `outputs`: its options that shape only the printed output, besides OUTPUT_FLAGS (no keyword of the function)."""
+    p.set_defaults(_api=function, _outputs=OUTPUT_FLAGS + tuple(outputs))
 
 
-def api_call(args, outputs=OUTPUT_FLAGS):
+def api_call(args):
     """The command's one call: its declared API function (declare_api) with the parsed options as keywords."""
     from ..device import resolve
 
-    return resolve(args._api)(**api_keywords(args, outputs))
+    return resolve(args._api)(**api_keywords(args, args._outputs))
 
 
 def api_keywords(args, outputs=OUTPUT_FLAGS) -> dict:

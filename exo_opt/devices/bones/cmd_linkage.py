@@ -46,7 +46,7 @@ def add_arguments(p) -> None:
     add_plot_argument(p, "a labelled 3-D sketch of the mechanism at the pose with its cylinder lengths and torques")
     from ...commands.common import declare_api
 
-    declare_api(p, "exo_opt.devices.bones.cmd_linkage:linkage")
+    declare_api(p, "exo_opt.devices.bones.cmd_linkage:linkage", outputs=("strict_rom",))  # deprecated, does nothing
 
 
 def geometry_from_args(upper_arm_mm=None, p1_in=None, p2_in=None, p3_in=None):
@@ -142,7 +142,7 @@ def run(args) -> int:
         print("exo-opt linkage bones: --strict-rom is deprecated and does nothing (poses outside Table 4.1 are "
               "refused unless --ignore-rom)", file=sys.stderr)
     check_outputs(args)
-    res = api_call(args, ("json", "plot", "strict_rom"))  # --strict-rom: deprecated, does nothing
+    res = api_call(args)
     if args.plot is not None:
         geom = geometry_from_args(args.upper_arm_mm, args.param1_in, args.param2_in, args.param3_in)
         from ...plots import save_figure

@@ -144,7 +144,7 @@ def run(args) -> int:
     from ...report import text_table
 
     check_outputs(args)
-    res, st, design, s = solve(**api_keywords(args))  # `linkage` (the API's) is solve(...)[0]
+    res, st, design, s = solve(**api_keywords(args, args._outputs))  # `linkage` (the API's) is solve(...)[0]
     if args.plot is not None:
         from ...plots import save_figure
         from .sketch import sketch_figure

@@ -55,12 +55,13 @@ def resolve_subject(name: str | None, measures: dict):
     return make_subject("custom", *(measures[attr] for attr, _ in _CUSTOM))
 
 
-def springs(model: str = "ntu4", subject: str | None = None, payload_kg: float | None = None, catalog=None,
+def springs(design: str = "ntu4", subject: str | None = None, payload_kg: float | None = None, catalog=None,
             tbw_kg=None, upper_arm_mm=None, forearm_mm=None, com_upper_mm=None, com_forearm_mm=None) -> dict:
     """The spring design (`result`) of a named subject, or (subject None) of the five custom measures, for a
-    payload (kg): the engine entry of `exo-opt springs ntu4` and exo_opt.design_springs (Device.api)."""
-    if model not in MODELS:
-        raise ExoOptError(f"model {model!r} has no spring design; spring models: {', '.join(MODELS)}")
+    payload (kg): the engine entry of `exo-opt springs ntu4` and exo_opt.design_springs (Device.api). design: the
+    device model (the command's MODEL)."""
+    if design not in MODELS:
+        raise ExoOptError(f"model {design!r} has no spring design; spring models: {', '.join(MODELS)}")
     subj = resolve_subject(subject, dict(tbw_kg=tbw_kg, upper_arm_mm=upper_arm_mm, forearm_mm=forearm_mm,
                                          com_upper_mm=com_upper_mm, com_forearm_mm=com_forearm_mm))
     with cli_flags({"payload_kg": "--payload"}):

@@ -1,0 +1,195 @@
+"""Issue 23 item 4: the command line and the Python API are one surface.
+
+- Every command with --json declares the API function its options are the keywords of (commands.common.declare_api),
+  or is listed in NO_API with the reason; every option of a declared command is a keyword of that function after
+  commands.common.KEYWORDS' renames, except the output flags (--json, --plot, --csv, and those a command declares:
+  catalog list's --limit of the text table, linkage bones' deprecated no-op --strict-rom).
+- For the same inputs, `exo-opt CMD ... --json` prints exactly what exo_opt.serialize.to_json makes of the API's
+  result (compared as parsed JSON after the same dumps, so float digits must agree too).
+"""
+
+from __future__ import annotations
+
+import argparse
+import inspect
+import json
+from pathlib import Path
+
+import pytest
+
+import exo_opt
+from exo_opt.cli import build_parser
+from exo_opt.commands.common import KEYWORDS, SELECTORS, api_keywords
+from exo_opt.device import resolve
+from exo_opt.serialize import dumps, stamped
+
+ROOT = Path(__file__).resolve().parents[1]
+PLANAR = str(ROOT / "examples" / "planar_arm" / "planar_arm.toml")
+
+# commands with --json and no API function, and why (the list is checked: a command leaving it fails the test)
+NO_API = {
+    ("models",): "lists, checks or rewrites the packaged generated files: a maintenance verb, not a computation",
+    ("animate",): "writes an HTML playback (exo_opt.playback); its JSON is the file written",
+    ("study",): "runs seed studies into reports/ (exo_opt.studies.runner); its JSON is the folders written",
+    ("sweep",): "three forms in one parser: --list-tasks is exo_opt.sweep_tasks (tested below); the config and "
+                "population forms run exo_opt.sweeps / exo_opt.sweep (no single API function yet)",
+    ("size",): "owned by the declare-once quantities work (b23): exo_opt.size; checked below once size declares it",
+}
+
+
+def leaves(parser=None, path=()):
+    """(path, parser) of every leaf (sub)command."""
+    parser = parser or build_parser()
+    subs = [a for a in parser._actions if isinstance(a, argparse._SubParsersAction)]
+    if not subs:
+        yield path, parser
+        return
+    for name, sub in subs[0].choices.items():
+        yield from leaves(sub, path + (name,))
+
+
+def option_dests(parser) -> list[str]:
+    return [a.dest for a in parser._actions if a.dest not in ("help", "version") and not isinstance(a, argparse._SubParsersAction)]
+
+
+LEAVES = dict(leaves())
+JSON_COMMANDS = [p for p, parser in LEAVES.items() if "json" in option_dests(parser)]
+
+
+def test_the_parser_walk_finds_every_command():
+    names = {" ".join(p) for p in JSON_COMMANDS}
+    assert {"torques", "design check", "size", "catalog list", "catalog show", "catalog drives", "catalog import-mgdb",
+            "sweep", "linkage lan", "linkage lan-adaptive", "linkage bones", "linkage cramer", "synth lan", "synth bones",
+            "springs", "lan-dynamics", "report"} <= names
+
+
+@pytest.mark.parametrize("path", JSON_COMMANDS, ids=" ".join)
+def test_every_option_is_an_api_keyword(path):
+    parser = LEAVES[path]
+    declared = parser.get_default("_api")
+    if declared is None:
+        assert path in NO_API, f"{' '.join(path)} has --json but declares no API function (declare_api) and no reason"
+        if path == ("size",):  # b23 makes the size API equal; until then this is the known gap, listed
+            missing = _missing_keywords(parser, exo_opt.api.size, ("json", "plot", "csv", "wide"))
+            if missing:
+                pytest.xfail(f"size: options not yet keywords of exo_opt.size: {', '.join(missing)}")
+        return
+    assert path not in NO_API, f"{' '.join(path)} declares {declared}: drop it from NO_API"
+    missing = _missing_keywords(parser, resolve(declared), parser.get_default("_outputs"))
+    assert missing == [], f"{' '.join(path)}: options that are no keyword of {declared}: {missing}"
+
+
+def _missing_keywords(parser, function, outputs) -> list[str]:
+    params = inspect.signature(function).parameters
+    return [d for d in option_dests(parser) if not d.startswith("_") and d not in outputs and d not in SELECTORS
+            and KEYWORDS.get(d, d) not in params]
+
+
+def test_api_keywords_renames_and_drops_what_it_should():
+    args = build_parser().parse_args(["torques", PLANAR, "--no-exo", "--duration", "2", "--max-vel", "1", "--json"])
+    kw = api_keywords(args, args._outputs)
+    assert kw["design"] == PLANAR and kw["exo"] is False and kw["duration_s"] == 2.0 and kw["max_velocity"] == 1.0
+    assert "json" not in kw and "plot" not in kw and "command" not in kw and not any(k.startswith("_") for k in kw)
+
+
+def _api_json(result) -> dict:
+    return json.loads(dumps(stamped(result), indent=None))
+
+
+def _cli_json(cli, *argv) -> dict:
+    code, out, err = cli(*argv)
+    assert code == 0, err
+    return json.loads(out)
+
+
+# (argv of the command, the API call with the same inputs)
+CASES = {
+    "torques": (["torques", PLANAR, "--motion", "raise", "--samples", "51"],
+                lambda: exo_opt.torques(PLANAR, "raise", samples=51)),
+    "torques-limits": (["torques", PLANAR, "--timing", "toppra", "--max-vel", "2", "--max-acc", "8",
+                        "--max-tau", "shoulder=30", "--samples", "41"],
+                       lambda: exo_opt.torques(exo_opt.load_design(PLANAR), timing="toppra", max_velocity=2.0,
+                                               max_acceleration=8.0, torque_limits={"shoulder": 30.0}, samples=41)),
+    "torques-no-exo": (["torques", "glowinski9", "--no-exo", "--duration", "3", "--samples", "31"],
+                       lambda: exo_opt.torques("glowinski9", exo=False, duration_s=3.0, samples=31)),
+    "torques-session": (["torques", "glowinski9", "--session", "therapy", "--samples", "31"],
+                        lambda: exo_opt.torques("glowinski9", session="therapy", samples=31)),
+    "design-check": (["design", "check", PLANAR], lambda: exo_opt.design_check(PLANAR)),
+    "catalog-list": (["catalog", "list", "--manufacturer", "maxon", "--max-mass-kg", "0.05", "--peak-current-multiple", "3"],
+                     lambda: exo_opt.catalog_list(manufacturer="maxon", max_mass_kg=0.05, peak_current_multiple=3.0)),
+    "catalog-list-gearheads": (["catalog", "list", "--kind", "gearhead", "--min-cont-torque-Nm", "1"],
+                               lambda: exo_opt.catalog_list("gearhead", min_cont_torque_Nm=1.0)),
+    "catalog-show": (["catalog", "show", "MM_267121", "--supply-V", "12"],
+                     lambda: exo_opt.catalog_show("MM_267121", supply_V=12.0)),
+    "catalog-drives": (["catalog", "drives", "--motor", "MM_267121", "--peak-current-A", "3"],
+                       lambda: exo_opt.catalog_drives("MM_267121", peak_current_A=3.0)),
+    "sweep-list-tasks": (["sweep", "--list-tasks"], lambda: exo_opt.sweep_tasks()),
+    "sweep-list-tasks-design": (["sweep", PLANAR, "--list-tasks"], lambda: exo_opt.sweep_tasks(PLANAR)),
+    "linkage-lan": (["linkage", "lan", "--dp", "10", "--dy", "5", "--xp", "1", "--fp", "100"],
+                    lambda: exo_opt.solve_linkage("lan", D_p_mm=10, D_y_mm=5, x_p_mm=1, F_p_N=100)),
+    "linkage-lan-adaptive": (["linkage", "lan-adaptive", "--theta-p", "30", "--theta-y", "20", "--dx", "5", "--dy", "0",
+                              "--dz", "3", "--ra", "200"],
+                             lambda: exo_opt.solve_linkage("lan-adaptive", theta_p_deg=30, theta_y_deg=20,
+                                                           d_mm=(5, 0, 3), R_a_mm=200)),
+    "linkage-bones": (["linkage", "bones", "--theta", "10", "20", "30", "40", "--upper-arm-mm", "300"],
+                      lambda: exo_opt.solve_linkage("bones", theta_deg=(10, 20, 30, 40), upper_arm_mm=300)),
+    "linkage-cramer": (["linkage", "cramer", "--theta", "10", "5", "5"],
+                       lambda: exo_opt.solve_linkage("cramer", theta_deg=(10, 5, 5))),
+    "linkage-cramer-outside-rom": (["linkage", "cramer", "--theta", "10", "20", "5", "--ignore-rom"],
+                                   lambda: exo_opt.solve_linkage("cramer", theta_deg=(10, 20, 5), ignore_rom=True)),
+    "synth-bones": (["synth", "bones", "--upper-arm-mm", "300"], lambda: exo_opt.synthesize("bones", upper_arm_mm=300)),
+    "synth-lan": (["synth", "lan", "--starts", "0", "--stroke", "50"],
+                  lambda: exo_opt.synthesize("lan", starts=0, stroke_mm=50)),
+    "springs": (["springs", "ntu4", "--subject", "female", "--payload", "2"], lambda: exo_opt.design_springs("female", 2.0)),
+    "springs-custom": (["springs", "ntu4", "--tbw", "70", "--upper-arm", "300", "--forearm", "350", "--com-upper", "130",
+                        "--com-forearm", "150", "--payload", "2"],
+                       lambda: exo_opt.design_springs(None, 2.0, tbw_kg=70, upper_arm_mm=300, forearm_mm=350,
+                                                      com_upper_mm=130, com_forearm_mm=150)),
+    "lan-dynamics": (["lan-dynamics", "--arm-mass", "2.44", "--arm-com", "135", "--grid-step", "5", "--theta-p", "10",
+                      "--theta-y", "5"],
+                     lambda: exo_opt.lan_dynamics(2.44, 135, grid_step_deg=5, theta_p_deg=10, theta_y_deg=5)),
+}
+
+
+@pytest.mark.parametrize("name", CASES)
+def test_cli_json_equals_the_api_result(cli, name):
+    argv, call = CASES[name]
+    assert _cli_json(cli, *argv, "--json") == _api_json(call())
+
+
+def test_cli_json_equals_the_api_result_report(cli, tmp_path):
+    cmd = _cli_json(cli, "report", PLANAR, "--out", tmp_path / "a", "--json")
+    api = _api_json(exo_opt.report(PLANAR, tmp_path / "b"))
+    assert cmd.pop("out") == str(tmp_path / "a") and api.pop("out") == str(tmp_path / "b")
+    assert cmd == api
+    assert json.loads((tmp_path / "a" / "results.json").read_text())["sizing"]["total_mass_kg"] == cmd["total_mass_kg"]
+
+
+def test_cli_json_equals_the_api_result_import_mgdb(cli, tmp_path):
+    from test_mgdb import mgdb_dir
+
+    folder = mgdb_dir()
+    if folder is None:
+        pytest.skip("no MGDB CSV folder ($EXO_OPT_MGDB or ../shared/data/mgdb)")
+    cmd = _cli_json(cli, "catalog", "import-mgdb", folder, "--out", tmp_path / "a.toml", "--json")
+    api = _api_json(exo_opt.catalog_import_mgdb(folder, tmp_path / "b.toml"))
+    assert cmd.pop("out") == str(tmp_path / "a.toml") and api.pop("out") == str(tmp_path / "b.toml")
+    assert cmd == api and (tmp_path / "a.toml").read_bytes() == (tmp_path / "b.toml").read_bytes()
+
+
+def test_cli_json_equals_the_api_result_size(cli):
+    """size with the options it has now: the sizing object of exo_opt.size (b23 makes the rest of it equal)."""
+    cmd = _cli_json(cli, "size", PLANAR, "--samples", "101", "--json")
+    api = _api_json(exo_opt.sizing_json(exo_opt.size(exo_opt.load_design(PLANAR), samples=101)))
+    if LEAVES[("size",)].get_default("_api") is None and cmd != api:
+        extra = sorted(set(cmd) ^ set(api)) or sorted(k for k in cmd if cmd[k] != api.get(k))
+        pytest.xfail(f"size --json and exo_opt.size differ in {extra} until size declares its API (b23)")
+    assert cmd == api
+
+
+def test_a_failing_api_call_is_the_commands_refusal(cli):
+    """The same refusal, word for word, whichever surface is used (the API raises, the command prints it)."""
+    code, _, err = cli("torques", PLANAR, "--columns", "x")
+    with pytest.raises(exo_opt.ExoOptError) as exc:
+        exo_opt.torques(PLANAR, columns="x")
+    assert code == 2 and str(exc.value) in err
