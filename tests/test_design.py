@@ -238,7 +238,8 @@ def test_cli_design_file_errors_exit_2_without_traceback(cli, tmp_path):
 
 def test_architecture_engines_never_import_a_device():
     # the import graph, from the source: no module outside exo_opt/devices, exo_opt/commands and the CLI
-    # imports exo_opt.devices, except the interface layers (the Python API, the studies) which may call the
+    # imports exo_opt.devices, except the interface layers (the Python API and the commands' engines exo_opt.runs,
+    # the studies) which may call the
     # registry exo_opt.devices (its functions) but import no device; no device imports another device or
     # the CLI (its verbs may use the CLI's shared helpers in exo_opt.commands.common)
     import ast
@@ -279,7 +280,7 @@ def test_architecture_engines_never_import_a_device():
                         "exo_opt.commands.common"):  # the CLI's shared helpers (JSON output, parsing) are allowed
                     violations.append((mod, target))
         elif not mod.startswith("exo_opt.commands") and mod not in glue:
-            registry_ok = mod == "exo_opt.api" or mod.startswith("exo_opt.studies.")  # the registry, no device
+            registry_ok = mod in ("exo_opt.api", "exo_opt.runs") or mod.startswith("exo_opt.studies.")  # the registry
             violations += [(mod, t) for t in imp if t.startswith("exo_opt.devices") and not (
                 registry_ok and (t.split(".") + [""])[2] not in device_names)]
             violations += [(mod, t) for t in imp if t.startswith(("exo_opt.commands", "exo_opt.cli"))]  # nor the CLI
