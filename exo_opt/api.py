@@ -76,27 +76,10 @@ def load_model(path, weld: Sequence[str] = ()):
 
 
 def _motion(design, motion):
-    from .design import MotionSpec, motion_from_file
+    """A MotionSpec, a motion of the design by name, or a motion file (exo_opt.runs.motion_of)."""
+    from .runs import motion_of
 
-    if isinstance(motion, MotionSpec):
-        return motion
-    if isinstance(motion, Path) or (isinstance(motion, str) and motion.lower().endswith((".json", ".toml"))):
-        return motion_from_file(Path(motion), design)
-    return design.motion(str(motion))
-
-
-def _timing(timing, options: dict):
-    from .motion.timing import Timing
-
-    if timing is None and not options:
-        return None
-    if isinstance(timing, Timing):
-        if options:
-            from .errors import ExoOptError
-
-            raise ExoOptError("give the timing limits either in the Timing or as keywords, not both")
-        return timing
-    return Timing(timing or "cosine", **options)
+    return motion_of(design, motion)
 
 
 def time_motion(design, motion, timing=None, samples: int = 201, duration_s: float | None = None, exo: bool = True,
@@ -110,7 +93,8 @@ def time_motion(design, motion, timing=None, samples: int = 201, duration_s: flo
     motion : str, pathlib.Path or exo_opt.design.MotionSpec
         A motion of the design by name, a motion file (JSON / TOML), or a MotionSpec.
     timing : str or exo_opt.motion.timing.Timing, optional
-        ``"cosine"`` (default unless the motion names its own), ``"toppra"``, ``"ruckig"``, ``"optimal"``.
+        ``"cosine"`` (default unless the motion names its own), ``"toppra"``, ``"ruckig"``, ``"optimal"``; a limit
+        given keeps the motion's own law and its other limits (as ``exo-opt torques``).
     samples : int, optional
         Samples along the motion, both ends included (default 201).
     duration_s : float, optional
@@ -139,8 +123,10 @@ def time_motion(design, motion, timing=None, samples: int = 201, duration_s: flo
     2.0
     """
     from .pipeline import motion_trajectory
+    from .runs import timing_for
 
-    return motion_trajectory(design, _motion(design, motion), _timing(timing, timing_options), samples, duration_s, exo)
+    spec = _motion(design, motion)
+    return motion_trajectory(design, spec, timing_for(design, spec, timing, **timing_options), samples, duration_s, exo)
 
 
 def torques(design, motion=None, timing=None, samples: int = 201, duration_s: float | None = None, exo: bool = True, *,

@@ -148,7 +148,7 @@ def run(capsys, monkeypatch):
     original = common.print_json
 
     def capture(obj):
-        printed.append(obj)
+        printed.append(obj.__json__() if hasattr(obj, "__json__") else obj)  # a result object: its JSON view, NaN kept
         original(obj)
 
     monkeypatch.setattr(common, "print_json", capture)
