@@ -339,6 +339,9 @@ def report_run(design, out, samples: int = 201, size_samples: int = 401) -> Repo
 
 # ---------------------------------------------------------------- catalog list | show | drives
 
+# list filters: beyond these no catalog part exists (the catalog's own plausibility bounds are in catalog.py)
+MAX_FILTER_MASS_KG = 1000.0
+MAX_FILTER_TORQUE_NM = 1e5
 _MOTOR_ONLY = (("--max-winding-C", "max_winding_C"), ("--peak-current-A", "peak_current_A"),
                ("--peak-current-multiple", "peak_current_multiple"), ("--supply-V", "supply_V"))
 
@@ -396,6 +399,12 @@ def catalog_list(kind: str = "motor", manufacturer=None, type=None, max_mass_kg=
     from .actuators.catalog import load_catalog
     from .actuators.drive import motor_ratings
 
+    if kind not in ("motor", "gearhead"):
+        raise ExoOptError(f"--kind {kind!r}: give motor or gearhead")
+    for name, value, hi, unit in (("--max-mass-kg", max_mass_kg, MAX_FILTER_MASS_KG, "kg"),
+                                  ("--min-cont-torque-Nm", min_cont_torque_Nm, MAX_FILTER_TORQUE_NM, "N·m")):
+        if value is not None and not (isinstance(value, (int, float)) and 0.0 <= value <= hi):  # NaN fails too
+            raise ExoOptError(f"{name} {value!r}: give a finite number of {unit} in [0, {hi:g}]")
     if kind == "gearhead":
         given = [opt for opt, value in zip((o for o, _ in _MOTOR_ONLY),
                                            (max_winding_C, peak_current_A, peak_current_multiple, supply_V))

@@ -193,3 +193,46 @@ def test_a_failing_api_call_is_the_commands_refusal(cli):
     with pytest.raises(exo_opt.ExoOptError) as exc:
         exo_opt.torques(PLANAR, columns="x")
     assert code == 2 and str(exc.value) in err
+
+
+def _same_answer(cli, argv, call):
+    """The command and the API agree: the same JSON, or the same refusal (the API's message in the command's line)."""
+    code, out, err = cli(*argv, "--json")
+    try:
+        result = call()
+    except exo_opt.ExoOptError as exc:
+        assert code == 2 and str(exc) in err, (argv, str(exc), err)
+        return
+    assert code == 0, (argv, err)
+    assert json.loads(out) == _api_json(result)
+
+
+from hypothesis import HealthCheck, given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+
+ANGLE = st.floats(-180, 180, allow_nan=False)
+
+
+@settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(tp=ANGLE, ty=ANGLE, fp=st.floats(-5000, 5000), ignore=st.booleans())
+def test_linkage_lan_cli_equals_api_at_any_pose(cli, tp, ty, fp, ignore):
+    """Any pose and force the options accept: the same numbers or the same refusal (ROM, singularity)."""
+    argv = ["linkage", "lan", "--theta-p", repr(tp), "--theta-y", repr(ty), "--fp", repr(fp)] + ["--ignore-rom"] * ignore
+    _same_answer(cli, argv, lambda: exo_opt.solve_linkage("lan", theta_p_deg=tp, theta_y_deg=ty, F_p_N=fp,
+                                                          ignore_rom=ignore))
+
+
+@settings(max_examples=20, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(mass=st.floats(0, 1000), torque=st.floats(0, 1e5), kind=st.sampled_from(["motor", "gearhead"]))
+def test_catalog_list_cli_equals_api_for_any_filter(cli, mass, torque, kind):
+    argv = ["catalog", "list", "--kind", kind, "--max-mass-kg", repr(mass), "--min-cont-torque-Nm", repr(torque)]
+    _same_answer(cli, argv, lambda: exo_opt.catalog_list(kind, max_mass_kg=mass, min_cont_torque_Nm=torque))
+
+
+@pytest.mark.parametrize("bad", [-1.0, float("nan"), float("inf"), 1001.0])
+def test_the_api_refuses_what_the_option_refuses(cli, bad):
+    """An out-of-range filter: the option refuses it (exit 2) and so does the API (no silent empty list)."""
+    code, _, err = cli("catalog", "list", "--max-mass-kg", repr(bad))
+    assert code == 2 and "--max-mass-kg" in err
+    with pytest.raises(exo_opt.ExoOptError, match="--max-mass-kg"):
+        exo_opt.catalog_list(max_mass_kg=bad)

@@ -14,10 +14,7 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-
-# list filters: beyond these no catalog part exists (the catalog's own plausibility bounds are in catalog.py)
-MAX_FILTER_MASS_KG = 1000.0
-MAX_FILTER_TORQUE_NM = 1e5
+from ..runs import MAX_FILTER_MASS_KG, MAX_FILTER_TORQUE_NM  # the list filters' ranges
 
 
 def _common(p, assumptions: bool = False) -> None:
