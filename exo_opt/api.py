@@ -498,6 +498,30 @@ def catalog_import_mgdb(directory, out):
     return import_mgdb(directory, out)
 
 
+def run_sweep(target=None, workers: int | None = None, scheduler: str | None = None, out=None, resume: bool = False,
+          progress: bool = True, list_tasks: bool = False, motion=None, motion_file=None, body_mass_kg=None,
+          height_m=None, exo: bool | None = None, samples: int | None = None, backend: str | None = None):
+    """A parameter sweep (as ``exo-opt sweep``, every option of it; not `exo_opt.sweep`, the population module).
+
+    target: a sweep config (TOML with a [sweep] table: its points run on `workers` local processes or the Dask
+    `scheduler`, results.csv and summary.md in `out`, `resume` keeps finished rows), or a design (built-in name or
+    file) for the population form: the peak torques of `motion` (or `motion_file`) over `body_mass_kg` x `height_m`
+    ('START:STOP:COUNT' or lists, kg and m; `exo`, `samples`, `backend` serial|process|dask). `list_tasks`: the sweep
+    tasks (as `sweep_tasks`). Returns an exo_opt.runs.SweepRun: ``to_json(run)`` is the ``--json`` object, ``form``
+    says which, ``all_failed`` that every point of a config failed (the command's exit 1).
+
+    >>> import exo_opt
+    >>> r = exo_opt.run_sweep("glowinski9", body_mass_kg="60,80", height_m="1.7", samples=11, backend="serial",
+    ...                       progress=False)
+    >>> [c["body_mass_kg"] for c in r.json["cases"]]
+    [60.0, 80.0]
+    """
+    from .runs import sweep_run
+
+    return sweep_run(target, workers, scheduler, out, resume, progress, list_tasks, motion, motion_file, body_mass_kg,
+                     height_m, exo, samples, backend)
+
+
 def report(design, out, samples: int = 201, size_samples: int = 401):
     """Write a design-review folder for a design (as ``exo-opt report DESIGN --out DIR``).
 

@@ -534,3 +534,111 @@ def catalog_drives(motor: str, catalog=None, max_winding_C=None, peak_current_A=
             })
     return CatalogView({"catalog": str(cat.path), "motor": m.id, "count": len(rows),
                         "assumptions": assumptions.as_dict(), "drives": rows}, assumptions)
+
+
+# ---------------------------------------------------------------- sweep
+
+
+@dataclass(frozen=True)
+class SweepRun:
+    """A `sweep` run: its JSON object (`json`) and what the text output needs besides. form: "tasks" (--list-tasks),
+    "config" (a sweep config: the summary; all_failed when every point failed) or "population" (a design's peak
+    torques over body mass x height; design, motion and backend for the table)."""
+
+    json: dict
+    form: str
+    all_failed: bool = False
+    design: Any = None
+    motion: str | None = None
+    backend: str | None = None
+
+    def __json__(self) -> dict:
+        return self.json
+
+
+def is_sweep_config(target) -> bool:
+    """Whether `target` is a sweep config (a .toml file with a [sweep] table) rather than a design."""
+    import tomllib
+
+    path = Path(target)
+    if path.suffix.lower() == ".toml" and path.is_dir():
+        return True  # the config reader says it is a folder
+    if path.suffix.lower() != ".toml" or not path.is_file():
+        return False
+    try:
+        return "sweep" in tomllib.loads(path.read_text(encoding="utf-8"))
+    except (tomllib.TOMLDecodeError, OSError, UnicodeDecodeError, RecursionError):
+        return True  # let the config reader name the problem
+
+
+def sweep_run(target=None, workers=None, scheduler=None, out=None, resume: bool = False, progress: bool = True,
+              list_tasks: bool = False, motion=None, motion_file=None, body_mass_kg=None, height_m=None, exo=None,
+              samples=None, backend=None) -> SweepRun:
+    """`exo-opt sweep`: --list-tasks; a sweep config (its points on a local pool or Dask, resumable CSV in `out`);
+    or, given a design or any population option, the population form (peak torques over body mass x height)."""
+    from .files import check_input_file
+
+    if list_tasks:
+        if target is not None and is_sweep_config(target):
+            raise ExoOptError(f"--list-tasks takes a design (built-in name or design file), not the sweep config {target}")
+        return SweepRun(sweep_task_list(target), "tasks")
+    if not target:
+        raise ExoOptError("give a sweep config (CONFIG.toml with a [sweep] table), or --list-tasks")
+    if Path(target).suffix.lower() == ".toml" and not Path(target).is_file():  # missing, a folder, a loop, a device
+        check_input_file(Path(target), "sweep config or design file", "give a sweep config (CONFIG.toml with a "
+                                                                      "[sweep] table) or a design file")
+    population = (motion, motion_file, body_mass_kg, height_m, exo, samples, backend)
+    if any(v is not None for v in population) or not is_sweep_config(target):
+        if out is not None or resume:
+            unused = [f for f, v in (("--out", out), ("--resume", resume)) if v]
+            raise ExoOptError(f"{' and '.join(unused)} {'apply' if len(unused) > 1 else 'applies'} to a sweep config "
+                              "(CONFIG.toml with a [sweep] table); the population form prints its table (use --json to "
+                              "keep it)")
+        return population_run(target, workers, scheduler, progress, *population)
+    return config_run(target, workers, scheduler, out, resume, progress)
+
+
+def config_run(target, workers, scheduler, out, resume: bool, progress: bool) -> SweepRun:
+    from .devices import plan_for
+    from .sweeps import SweepInterrupted, run_sweep
+
+    plan = plan_for(target)
+    out = Path(out) if out is not None else Path.cwd() / "sweeps" / Path(target).stem
+    try:
+        outcome = run_sweep(plan, out, workers, scheduler, resume, progress=progress)
+    except SweepInterrupted as exc:
+        exc.kept = f"the finished rows are in {out / 'results.csv'}; "
+        raise
+    st, ok = outcome.stats, outcome.ok
+    summary = {"task": plan.task.name, "model": plan.model, "points": len(plan.points), "ok": ok,
+               "errors": outcome.finished - ok, "ran": st.done, "kept_from_earlier_run": outcome.skipped,
+               "seconds": st.seconds, "points_per_s": st.done / st.seconds if st.seconds > 0 else None, "mode": st.mode,
+               "workers": st.workers, "results": str(out / "results.csv")}
+    # every point failed: no result at all, so not a success (exit 1, README "Sweeps"); some failed: exit 0, counted
+    all_failed = outcome.complete and len(plan.points) > 0 and ok == 0
+    if all_failed:
+        summary["first_error"] = next(r["error"] for r in outcome.rows if r["status"] == "error")
+    return SweepRun(summary, "config", all_failed)
+
+
+def population_run(target, workers, scheduler, progress: bool, motion=None, motion_file=None, body_mass_kg=None,
+                   height_m=None, exo=None, samples=None, backend=None) -> SweepRun:
+    """The population form: peak torques over body mass (kg) x height (m), 'START:STOP:COUNT' or lists."""
+    from .sweep import parse_values, population_sweep
+
+    design = design_of(target)
+    backend = backend or "process"
+    if scheduler and backend != "dask":
+        raise ExoOptError("--scheduler is a Dask address; add --backend dask")
+    if workers is not None and backend != "process":
+        raise ExoOptError(f"--workers {workers} sizes a local process pool; --backend {backend} "
+                          f"{'runs in this process' if backend == 'serial' else 'uses the cluster workers'}: drop "
+                          "--workers or use --backend process")
+    if backend == "dask" and not scheduler:
+        raise ExoOptError("--backend dask runs on a Dask cluster: give its address, --scheduler tcp://HOST:PORT")
+    spec = motion_of(design, None, motion_file) if motion_file else motion_of(design, motion)
+    masses = parse_values("50:110:7" if body_mass_kg is None else body_mass_kg, "--body-mass-kg")
+    heights = parse_values("1.55:1.95:5" if height_m is None else height_m, "--height-m")
+    out = population_sweep(design, masses, heights, spec.name, exo is not False, samples or 201, backend, workers,
+                           scheduler, motion_file=motion_file, progress=progress)
+    return SweepRun(out, "population", design=design, motion=spec.name, backend=backend)

@@ -51,9 +51,11 @@ def to_json(obj: Any) -> Any:
 
 
 def stamped(obj: Any) -> Any:
-    """obj with `schema_version` and the tool's version first (dicts only)."""
+    """obj (a result object: its JSON, to_json) with `schema_version` and the tool's version first (objects only)."""
     from . import __version__
 
+    if not isinstance(obj, Mapping):
+        obj = to_json(obj)
     if isinstance(obj, Mapping):
         return {"schema_version": SCHEMA_VERSION, "exo_opt_version": __version__, **obj}
     return obj

@@ -31,8 +31,6 @@ NO_API = {
     ("models",): "lists, checks or rewrites the packaged generated files: a maintenance verb, not a computation",
     ("animate",): "writes an HTML playback (exo_opt.playback); its JSON is the file written",
     ("study",): "runs seed studies into reports/ (exo_opt.studies.runner); its JSON is the folders written",
-    ("sweep",): "three forms in one parser: --list-tasks is exo_opt.sweep_tasks (tested below); the config and "
-                "population forms run exo_opt.sweeps / exo_opt.sweep (no single API function yet)",
     ("size",): "owned by the declare-once quantities work (b23): exo_opt.size; checked below once size declares it",
 }
 
@@ -93,6 +91,7 @@ def test_api_keywords_renames_and_drops_what_it_should():
 
 
 def _api_json(result) -> dict:
+    """What print_json prints of a result: stamped(to_json(result)), through the same dumps."""
     return json.loads(dumps(stamped(result), indent=None))
 
 
@@ -124,6 +123,7 @@ CASES = {
     "catalog-drives": (["catalog", "drives", "--motor", "MM_267121", "--peak-current-A", "3"],
                        lambda: exo_opt.catalog_drives("MM_267121", peak_current_A=3.0)),
     "sweep-list-tasks": (["sweep", "--list-tasks"], lambda: exo_opt.sweep_tasks()),
+    "sweep-list-tasks-run": (["sweep", "--list-tasks"], lambda: exo_opt.run_sweep(list_tasks=True)),
     "sweep-list-tasks-design": (["sweep", PLANAR, "--list-tasks"], lambda: exo_opt.sweep_tasks(PLANAR)),
     "linkage-lan": (["linkage", "lan", "--dp", "10", "--dy", "5", "--xp", "1", "--fp", "100"],
                     lambda: exo_opt.solve_linkage("lan", D_p_mm=10, D_y_mm=5, x_p_mm=1, F_p_N=100)),
@@ -163,6 +163,24 @@ def test_cli_json_equals_the_api_result_report(cli, tmp_path):
     assert cmd.pop("out") == str(tmp_path / "a") and api.pop("out") == str(tmp_path / "b")
     assert cmd == api
     assert json.loads((tmp_path / "a" / "results.json").read_text())["sizing"]["total_mass_kg"] == cmd["total_mass_kg"]
+
+
+def test_cli_json_equals_the_api_result_sweep(cli, tmp_path):
+    """The population form and a config sweep (the wall-clock fields and the folder aside)."""
+    argv = ["glowinski9", "--body-mass-kg", "60,80", "--height-m", "1.7", "--samples", "11", "--backend", "serial"]
+    api = _api_json(exo_opt.run_sweep("glowinski9", body_mass_kg="60,80", height_m="1.7", samples=11, backend="serial",
+                                      progress=False))
+    cmd = _cli_json(cli, "sweep", *argv, "--no-progress", "--json")
+    assert cmd.pop("seconds") > 0 and api.pop("seconds") > 0 and cmd == api and len(cmd["cases"]) == 2
+    config = tmp_path / "springs.toml"
+    config.write_text('[sweep]\ntask = "springs"\nmodel = "ntu4"\n[sweep.grid]\npayload_kg = [1, 2]\n')
+    cmd = _cli_json(cli, "sweep", config, "--workers", "1", "--out", tmp_path / "a", "--no-progress", "--json")
+    api = _api_json(exo_opt.run_sweep(config, workers=1, out=tmp_path / "b", progress=False))
+    for obj, folder in ((cmd, "a"), (api, "b")):
+        assert obj.pop("results") == str(tmp_path / folder / "results.csv")
+        obj.pop("seconds"), obj.pop("points_per_s")
+    assert cmd == api and cmd["ok"] == 2
+    assert (tmp_path / "a" / "results.csv").read_text().count("\n") == (tmp_path / "b" / "results.csv").read_text().count("\n")
 
 
 def test_cli_json_equals_the_api_result_import_mgdb(cli, tmp_path):
