@@ -6,7 +6,6 @@ import math
 import sys
 from typing import Any
 
-from ..errors import ExoOptError
 from ..report import dumps_json, stamped
 
 
@@ -190,46 +189,15 @@ def add_timing_arguments(p) -> None:
 
 
 def _kept(kind: str) -> str:
+    """'toppra, ruckig, kinopt: a constraint; cosine, minjerk: checked' from the registry (exo_opt.motion.laws)."""
     from ..motion import timing as tm
 
-    """'toppra, ruckig, kinopt: a constraint; cosine, minjerk: checked' from the registry (exo_opt.motion.laws)."""
     keep = [n for n, w in tm.laws.LAWS.items() if kind in w.keeps]
     refuse = [n for n, w in tm.laws.LAWS.items() if kind in w.refuses]
     check = [n for n in tm.laws.LAWS if n not in keep and n not in refuse]
     return "; ".join(part for part in (f"{', '.join(keep)}: a constraint" if keep else "",
                                        f"{', '.join(check)}: checked" if check else "",
                                        f"{', '.join(refuse)}: refused" if refuse else "") if part)
-
-
-def timing_from_args(args, design, motion):
-    """The Timing the options ask for (None: the motion's own timing, else the cosine law)."""
-    import math
-
-    from ..motion.timing import Timing
-    from .common import parse_joint_values
-
-    corridor_deg = args.corridor_deg
-    objective = getattr(args, "objective", None)
-    given = (args.max_vel, args.max_acc, args.max_jerk, args.max_tau, corridor_deg, objective)
-    if args.timing is None and not any(x is not None for x in given):
-        return None
-    base = motion.timing or Timing()
-    kind = args.timing or base.kind
-    keep = kind == base.kind
-    torque = None
-    if args.max_tau is not None:
-        limits = parse_joint_values(args.max_tau, design, "--max-tau", "N·m", tm.MAX_TORQUE_NM)
-        torque = tuple(limits.get(j, math.inf) for j in design.plant().joint_names)
-    elif keep:
-        torque = base.torque_limits
-
-    def pick(arg, own):
-        return arg if arg is not None else (own if keep else None)
-
-    corridor = None if corridor_deg is None else math.radians(corridor_deg)
-    return Timing(kind, pick(args.max_vel, base.max_velocity), pick(args.max_acc, base.max_acceleration),
-                  pick(args.max_jerk, base.max_jerk), torque, "cli", pick(corridor, base.corridor),
-                  pick(objective, base.objective))
 
 
 def timing_from_args(args, design, motion):
