@@ -254,3 +254,18 @@ def test_the_api_refuses_what_the_option_refuses(cli, bad):
     assert code == 2 and "--max-mass-kg" in err
     with pytest.raises(exo_opt.ExoOptError, match="--max-mass-kg"):
         exo_opt.catalog_list(max_mass_kg=bad)
+
+
+@settings(max_examples=15, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(vel=st.one_of(st.none(), st.floats(0.05, 20)), duration=st.one_of(st.none(), st.floats(0.2, 10)),
+       timing=st.sampled_from([None, "cosine", "minjerk", "toppra"]))
+def test_torques_cli_equals_api_for_any_limits(cli, vel, duration, timing):
+    """Timing limits a user types: the same timed torques (every sample) or the same refusal from both surfaces."""
+    argv = ["torques", PLANAR, "--motion", "raise", "--samples", "21"]
+    argv += [] if vel is None else ["--max-vel", repr(vel)]
+    argv += [] if duration is None else ["--duration", repr(duration)]
+    argv += [] if timing is None else ["--timing", timing]
+    acc = 20.0 if timing == "toppra" else None  # toppra needs an acceleration limit
+    argv += [] if acc is None else ["--max-acc", "20"]
+    _same_answer(cli, argv, lambda: exo_opt.torques(PLANAR, "raise", timing=timing, samples=21, duration_s=duration,
+                                                    max_velocity=vel, max_acceleration=acc))
