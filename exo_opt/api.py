@@ -522,6 +522,20 @@ def run_sweep(target=None, workers: int | None = None, scheduler: str | None = N
                      height_m, exo, samples, backend)
 
 
+def models(check: bool = False, write: bool = False):
+    """The built-in designs and device models (as ``exo-opt models``): ``to_json(result)["models"]`` lists each
+    device's name, description, seed, built-in designs and generated files; `check` refuses a generated file that
+    differs from its generator, `write` regenerates them (``result.wrote``: the paths).
+
+    >>> import exo_opt
+    >>> "glowinski9" in [m["name"] for m in exo_opt.models().json["models"]]
+    True
+    """
+    from .runs import models_run
+
+    return models_run(check, write)
+
+
 def report(design, out, samples: int = 201, size_samples: int = 401):
     """Write a design-review folder for a design (as ``exo-opt report DESIGN --out DIR``).
 

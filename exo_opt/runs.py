@@ -642,3 +642,39 @@ def population_run(target, workers, scheduler, progress: bool, motion=None, moti
     out = population_sweep(design, masses, heights, spec.name, exo is not False, samples or 201, backend, workers,
                            scheduler, motion_file=motion_file, progress=progress)
     return SweepRun(out, "population", design=design, motion=spec.name, backend=backend)
+
+
+# ---------------------------------------------------------------- models
+
+
+@dataclass(frozen=True)
+class ModelsRun:
+    """`exo-opt models`: the devices with their built-in designs and generated files (`json`), or the files
+    rewritten (`write`), or the check that every generated file matches its generator (`check`)."""
+
+    json: dict
+    wrote: tuple[Path, ...] = ()
+
+    def __json__(self) -> dict:
+        return self.json
+
+
+def models_run(check: bool = False, write: bool = False) -> ModelsRun:
+    """The built-in designs and device models; `write` regenerates their files, `check` refuses stale ones."""
+    from .devices import check_generated, devices, write_generated
+    from .paths import repo_relative
+
+    if check and write:
+        raise ExoOptError("give either --check or --write, not both")
+    if write:
+        wrote = tuple(write_generated())
+        return ModelsRun({"wrote": [repo_relative(p) for p in wrote]}, wrote)
+    if check:
+        stale = check_generated()
+        if stale:
+            raise ExoOptError(f"generated files differ from their generators: {', '.join(stale)}; "
+                              "run `exo-opt models --write`")
+        return ModelsRun({"stale": []})
+    return ModelsRun({"models": [{"name": d.name, "description": d.description, "seed": d.seed,
+                                  "designs": {n: repo_relative(d.design_path(n)) for n in d.designs},
+                                  "files": [repo_relative(f.path) for f in d.generated]} for d in devices().values()]})

@@ -28,7 +28,6 @@ PLANAR = str(ROOT / "examples" / "planar_arm" / "planar_arm.toml")
 
 # commands with --json and no API function, and why (the list is checked: a command leaving it fails the test)
 NO_API = {
-    ("models",): "lists, checks or rewrites the packaged generated files: a maintenance verb, not a computation",
     ("animate",): "writes an HTML playback (exo_opt.playback); its JSON is the file written",
     ("study",): "runs seed studies into reports/ (exo_opt.studies.runner); its JSON is the folders written",
     ("size",): "owned by the declare-once quantities work (b23): exo_opt.size; checked below once size declares it",
@@ -113,6 +112,7 @@ CASES = {
                        lambda: exo_opt.torques("glowinski9", exo=False, duration_s=3.0, samples=31)),
     "torques-session": (["torques", "glowinski9", "--session", "therapy", "--samples", "31"],
                         lambda: exo_opt.torques("glowinski9", session="therapy", samples=31)),
+    "models": (["models"], lambda: exo_opt.models()),
     "design-check": (["design", "check", PLANAR], lambda: exo_opt.design_check(PLANAR)),
     "catalog-list": (["catalog", "list", "--manufacturer", "maxon", "--max-mass-kg", "0.05", "--peak-current-multiple", "3"],
                      lambda: exo_opt.catalog_list(manufacturer="maxon", max_mass_kg=0.05, peak_current_multiple=3.0)),
