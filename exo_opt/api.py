@@ -536,6 +536,25 @@ def models(check: bool = False, write: bool = False):
     return models_run(check, write)
 
 
+def animate(design, out, motion=None, motion_file=None, trajectory=None, columns=None, filter_hz=None,
+            exo: bool = True, duration_s=None, timing=None, max_velocity=None, max_acceleration=None, max_jerk=None,
+            torque_limits=None, objective=None, corridor_deg=None, samples=None, weld=(), visuals: str = "auto",
+            camera: str = "iso", colour: str = "none"):
+    """Write a 3-D playback of a motion as one HTML file that plays offline (as ``exo-opt animate``).
+
+    design: a design (or built-in name / design file), whose motion is timed as `torques` times it (the motion and
+    timing keywords as there), or an SDF / URDF file with `trajectory` (the ``torques --json`` output) and `weld`
+    (frames welded to the world). `visuals` auto|model|generated|both|none; `camera` iso|front|side|back|top or
+    "AZ,EL" (deg); `colour` "torque": each drive by its joint's |τ|. Returns an exo_opt.runs.AnimateRun: ``json``
+    (``to_json``) is the ``--json`` object: the file, frames, frames per second, duration (s), bytes.
+    """
+    from .runs import animate_run
+
+    return animate_run(design, out, motion, motion_file, trajectory, columns, filter_hz, exo, duration_s, timing,
+                       max_velocity, max_acceleration, max_jerk, torque_limits, objective, corridor_deg, samples, weld,
+                       visuals, camera, colour)
+
+
 def report(design, out, samples: int = 201, size_samples: int = 401):
     """Write a design-review folder for a design (as ``exo-opt report DESIGN --out DIR``).
 

@@ -678,3 +678,172 @@ def models_run(check: bool = False, write: bool = False) -> ModelsRun:
     return ModelsRun({"models": [{"name": d.name, "description": d.description, "seed": d.seed,
                                   "designs": {n: repo_relative(d.design_path(n)) for n in d.designs},
                                   "files": [repo_relative(f.path) for f in d.generated]} for d in devices().values()]})
+
+
+# ---------------------------------------------------------------- animate
+
+MODEL_SUFFIXES = (".sdf", ".urdf")
+HTML_SUFFIXES = (".html", ".htm")
+RECORDING_SUFFIXES = (".mot", ".sto", ".csv")  # --trajectory of a recording: filtered and timed as a recorded motion
+
+
+@dataclass(frozen=True)
+class AnimateRun:
+    """`exo-opt animate`: the playback page written; `json` is what --json prints (file, frames, duration, size)."""
+
+    json: dict
+
+    def __json__(self) -> dict:
+        return self.json
+
+
+def animate_run(design, out, motion=None, motion_file=None, trajectory=None, columns=None, filter_hz=None,
+                exo: bool = True, duration_s=None, timing=None, max_velocity=None, max_acceleration=None,
+                max_jerk=None, torque_limits=None, objective=None, corridor_deg=None, samples=None, weld=(),
+                visuals: str = "auto", camera: str = "iso", colour: str = "none") -> AnimateRun:
+    """A 3-D playback of a design's motion (timed as `torques` times it) or of a model file's `trajectory`, written
+    to `out` (.html, self-contained); colour="torque" colours each drive by its joint's |τ| along the motion."""
+    from .files import check_output_path
+    from .playback import animation_frames, camera_direction, check_trajectory, subject_context, write_playback_html
+
+    out = check_output_path(Path(out), "--out", HTML_SUFFIXES)  # the playback is a web page
+    view = camera_direction(camera)
+    timing_options = dict(timing=timing, max_velocity=max_velocity, max_acceleration=max_acceleration,
+                          max_jerk=max_jerk, torque_limits=torque_limits, objective=objective, corridor_deg=corridor_deg)
+    flags = {"--timing": timing, "--duration": duration_s, "--max-vel": max_velocity, "--max-acc": max_acceleration,
+             "--max-jerk": max_jerk, "--max-tau": torque_limits, "--corridor-deg": corridor_deg, "--samples": samples}
+    given = [f for f, v in flags.items() if v is not None]
+    recording = trajectory is not None and _recording(trajectory, columns, filter_hz)
+    if trajectory is not None and given and not recording:
+        raise ExoOptError(f"{', '.join(given)} time a motion; a --trajectory file is already timed")
+    model_file = _model_file(design)
+    if model_file is not None:
+        from .files import check_input_file
+
+        check_input_file(model_file, "model file", "give an SDF or URDF file, a design file or a built-in design")
+        if trajectory is None:
+            raise ExoOptError(f"model file {model_file}: give its motion with --trajectory FILE.json, or write a design "
+                              "file with [[motions]] for it (see `exo-opt design`)")
+        if recording:
+            raise ExoOptError(f"--trajectory {Path(trajectory).name}: a recording maps its columns onto a design's "
+                              "joints; give a design file (or a built-in design) instead of the model file")
+        if not exo:
+            raise ExoOptError("--no-exo applies to a design with [model] file_without_exo")
+        files = (model_file, tuple(("world", frame) for frame in weld), (), ())
+        title, (joints, t, q) = f"{model_file.name}: {Path(trajectory).name}", read_trajectory(Path(trajectory))
+        d = None
+    else:
+        from .playback import design_markers
+
+        if weld:
+            raise ExoOptError("--weld applies to an SDF / URDF file; a design welds its frames in [model] weld")
+        d = design_of(design)
+        spec = d.spec(exo)
+        files = (spec.file, tuple(("world", frame) for frame in spec.weld), spec.packages, design_markers(d, exo))
+        title, (joints, t, q) = _design_motion(d, exo, motion, motion_file, trajectory, columns, filter_hz, recording,
+                                               duration_s, samples, timing_options)
+    joints, t, q = check_trajectory(joints, t, q)
+    context = () if d is None else subject_context(d, exo)  # a human-worn design gets its subject drawn
+    loads = None
+    if colour == "torque":
+        if d is None or trajectory is not None or not exo:
+            raise ExoOptError("--colour torque needs a design's motion (not a model file, a --trajectory or --no-exo): "
+                              "the torques come from the design's drives and payload")
+        loads = _torque_loads(d, motion, motion_file, duration_s, samples, timing_options, t)
+    model, welds, packages, markers = files
+    written = write_playback_html(model, welds, joints, t, q, out, markers, title=title, visuals=visuals,
+                                  packages=packages, view_direction=view, context=context, loads=loads)
+    fps, frames = animation_frames(t, q)
+    return AnimateRun({"out": str(written), "model_file": str(model), "title": title, "frames": len(frames),
+                       "frames_per_second": fps, "duration_s": float(t[-1] - t[0]), "bytes": written.stat().st_size})
+
+
+def _model_file(design) -> Path | None:
+    """design as an SDF / URDF file path, or None (a design or built-in name)."""
+    if isinstance(design, (str, Path)) and Path(design).suffix.lower() in MODEL_SUFFIXES:
+        return Path(design)
+    return None
+
+
+def _design_motion(design, exo, motion, motion_file, trajectory, columns, filter_hz, recording, duration_s, samples,
+                   timing_options):
+    """(title, (joint names, t, q)) of a design's motion, timed as `torques` times it, or of its timed --trajectory."""
+    from .motion.timing import Timing
+    from .pipeline import motion_trajectory
+
+    who = f"{design.name}{'' if exo else ' (arm alone)'}"
+    if trajectory is not None and not recording:
+        return f"{who}: {Path(trajectory).name}", read_trajectory(Path(trajectory))
+    spec = motion_of(design, motion, motion_file, duration_s, trajectory, columns, filter_hz)
+    used = timing_for(design, spec, **timing_options)
+    traj = motion_trajectory(design, spec, used, 201 if samples is None else samples, duration_s, exo)
+    kind = (used or spec.timing or Timing()).kind  # as the pipeline picks it
+    about = f": {spec.description}" if spec.description else ""
+    return (f"{who}, {spec.name}{about}; {kind} timing, {traj.t[-1]:.3g} s",
+            (design.plant(exo).joint_names, traj.t, traj.q))
+
+
+def _torque_loads(design, motion, motion_file, duration_s, samples, timing_options, t) -> dict:
+    """Drive label -> |τ(t)| / max |τ| of its joint along the played motion (inverse dynamics on the design)."""
+    import numpy as np
+
+    from .pipeline import torques
+
+    spec = motion_of(design, motion, motion_file, duration_s)
+    ts = torques(design, spec, timing_for(design, spec, **timing_options), 201 if samples is None else samples,
+                 duration_s, True)  # as the playback times it, so its samples are the played ones
+    if ts.t.shape != np.shape(t) or not np.allclose(ts.t, t):
+        raise ExoOptError("--colour torque: the torques' samples differ from the played motion's")
+    out = {}
+    for act in design.actuators:
+        k = list(ts.joints).index(act.joint)
+        peak = float(np.max(np.abs(ts.tau[:, k])))
+        out[act.label] = np.abs(ts.tau[:, k]) / peak if peak > 0 else np.zeros_like(t)
+    return out
+
+
+def _recording(trajectory, columns, filter_hz) -> bool:
+    """--trajectory names a recording (exo_opt.motion.recorded) rather than a timed JSON trajectory."""
+    is_rec = Path(trajectory).suffix.lower() in RECORDING_SUFFIXES
+    if not is_rec and (columns is not None or filter_hz is not None):
+        raise ExoOptError("--columns and --filter-hz apply to a recording (.mot, .sto or .csv), not a JSON trajectory")
+    return is_rec
+
+
+def read_trajectory(path: Path):
+    """(joint names, t, q) of a trajectory JSON file, checked (shapes, finite, increasing time)."""
+    import json
+
+    from .files import read_json
+    from .playback import check_trajectory
+
+    data = read_json(path, "trajectory file")
+    if not isinstance(data, dict) or not all(k in data for k in ("joints", "t", "q")):
+        raise ExoOptError(f"trajectory file {path}: needs an object with 'joints', 't' (s) and 'q' (rad or m), "
+                          "as `exo-opt torques ... --json` writes")
+    joints = data["joints"]
+    if not isinstance(joints, list) or not all(isinstance(j, str) for j in joints):
+        raise ExoOptError(f"trajectory file {path}: 'joints' must be a list of joint names")
+    for key in ("t", "q"):
+        bad = _not_numbers(data[key])
+        if bad is not _NUMBERS:
+            raise ExoOptError(f"trajectory file {path}: '{key}' holds {json.dumps(bad)}: give finite numbers (s, rad "
+                              "or m); null, true and false are not numbers")
+    try:
+        return check_trajectory(joints, data["t"], data["q"])
+    except ExoOptError as exc:
+        raise ExoOptError(f"trajectory file {path}: {exc}") from None
+
+
+_NUMBERS = object()  # _not_numbers found nothing else
+
+
+def _not_numbers(value):
+    """The first item of a (nested) list that is not an int or float (booleans are not), else _NUMBERS."""
+    if isinstance(value, list):
+        for v in value:
+            bad = _not_numbers(v)
+            if bad is not _NUMBERS:
+                return bad
+        return _NUMBERS
+    return _NUMBERS if isinstance(value, (int, float)) and not isinstance(value, bool) else value

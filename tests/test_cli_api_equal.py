@@ -28,7 +28,6 @@ PLANAR = str(ROOT / "examples" / "planar_arm" / "planar_arm.toml")
 
 # commands with --json and no API function, and why (the list is checked: a command leaving it fails the test)
 NO_API = {
-    ("animate",): "writes an HTML playback (exo_opt.playback); its JSON is the file written",
     ("study",): "runs seed studies into reports/ (exo_opt.studies.runner); its JSON is the folders written",
     ("size",): "owned by the declare-once quantities work (b23): exo_opt.size; checked below once size declares it",
 }
@@ -155,6 +154,15 @@ CASES = {
 def test_cli_json_equals_the_api_result(cli, name):
     argv, call = CASES[name]
     assert _cli_json(cli, *argv, "--json") == _api_json(call())
+
+
+def test_cli_json_equals_the_api_result_animate(cli, tmp_path):
+    """The same page, byte for byte, and the same JSON (the file name aside)."""
+    cmd = _cli_json(cli, "animate", "glowinski9", "--colour", "torque", "--samples", "21", "--out", tmp_path / "a.html",
+                    "--json")
+    api = _api_json(exo_opt.animate("glowinski9", tmp_path / "b.html", colour="torque", samples=21))
+    assert cmd.pop("out") == str(tmp_path / "a.html") and api.pop("out") == str(tmp_path / "b.html")
+    assert cmd == api and (tmp_path / "a.html").read_bytes() == (tmp_path / "b.html").read_bytes()
 
 
 def test_cli_json_equals_the_api_result_report(cli, tmp_path):

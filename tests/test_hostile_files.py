@@ -304,7 +304,7 @@ TRAJECTORY = {"joints": ["shoulder", "elbow"], "t": [0.0, 0.5, 1.0], "q": [[0.0,
 @SETTINGS
 @given(data=st.data())
 def test_trajectory_files(tmp_path, data):
-    from exo_opt.commands.animate import read_trajectory
+    from exo_opt.runs import read_trajectory
 
     out = hostile(data, TRAJECTORY, tmp_path / "hostile_trajectory.json", read_trajectory)
     if out is not None:
@@ -328,7 +328,7 @@ def test_spring_catalogs(tmp_path, rows):
 def test_broken_syntax_is_one_error_naming_the_file(planar, planar_design, text):
     """Bytes that are not TOML / JSON at all, given to every reader: one ExoOptError naming the file."""
     from exo_opt.actuators.catalog import load_catalog
-    from exo_opt.commands.animate import read_trajectory
+    from exo_opt.runs import read_trajectory
     from exo_opt.devices import plan_for
     from exo_opt.design import load_design, motion_from_file
     from exo_opt.actuators.drives_file import load_drives_file
@@ -353,7 +353,7 @@ def numeric_paths(doc):
 def test_booleans_are_not_numbers_in_any_file(planar, planar_design, catalog_doc, tmp_path):
     """Every number of every document, replaced by true: refused, naming the file (JSON and TOML alike)."""
     from exo_opt.actuators.catalog import load_catalog
-    from exo_opt.commands.animate import read_trajectory
+    from exo_opt.runs import read_trajectory
     from exo_opt.devices import plan_for
     from exo_opt.design import load_design, motion_from_file
     from exo_opt.pipeline import apply_part_overrides, load_parts_file
