@@ -8,7 +8,7 @@ From Python (each documented in exo_opt/api.py; imported on first use, so `impor
 `load_design`, `load_model`, `time_motion`, `torques`, `size`, `size_with_springs`, `sizing_json`,
 `design_springs` (the ntu4 springs; `exo_opt.springs` is the spring engine package), `solve_linkage`, `report` (a
 design-review folder), `design_check`, `run_sweep` (every form of `exo-opt sweep`), `sweep_tasks`, `catalog_list|show|drives|import_mgdb`,
-`synthesize`, `lan_dynamics`, `models`, `animate`; `to_json` (exo_opt.serialize: a result object as the
+`synthesize`, `lan_dynamics`, `models`, `animate`, `run_studies`; `to_json` (exo_opt.serialize: a result object as the
 command's --json object), `Timing` (exo_opt.motion.timing) and `ExoOptError` (exo_opt.errors).
 """
 
@@ -22,6 +22,7 @@ _API = {
     "catalog_list": "exo_opt.api", "catalog_show": "exo_opt.api", "catalog_drives": "exo_opt.api",
     "catalog_import_mgdb": "exo_opt.api", "synthesize": "exo_opt.api", "lan_dynamics": "exo_opt.api",
     "run_sweep": "exo_opt.api", "models": "exo_opt.api", "animate": "exo_opt.api",
+    "run_studies": "exo_opt.api",
     "to_json": "exo_opt.serialize",
     "Timing": "exo_opt.motion.timing", "ExoOptError": "exo_opt.errors",
 }

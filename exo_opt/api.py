@@ -555,6 +555,15 @@ def animate(design, out, motion=None, motion_file=None, trajectory=None, columns
                        visuals, camera, colour)
 
 
+def run_studies(name: str, out=None, jobs: int | None = None, on_written=None) -> dict:
+    """Run seed studies and write their reports under out/<study>/ (as ``exo-opt study NAME[,NAME...]|all``;
+    default out: ./reports) on `jobs` worker processes; on_written(run) is called as each report is written.
+    Returns the ``study --json`` object: per study its folder, seconds, tasks and verdict counts."""
+    from .runs import study_run
+
+    return study_run(name, out, jobs, on_written)
+
+
 def report(design, out, samples: int = 201, size_samples: int = 401):
     """Write a design-review folder for a design (as ``exo-opt report DESIGN --out DIR``).
 

@@ -847,3 +847,76 @@ def _not_numbers(value):
                 return bad
         return _NUMBERS
     return _NUMBERS if isinstance(value, (int, float)) and not isinstance(value, bool) else value
+
+
+# ---------------------------------------------------------------- study
+
+
+def study_run(name: str, out=None, jobs: int | None = None, on_written=None) -> dict:
+    """`exo-opt study NAME[,NAME...]|all`: run seed studies into out/<study>/ (default ./reports) on `jobs` worker
+    processes; {"studies": [per study its folder, seconds, tasks and verdict counts]}. on_written(run): called as each
+    report is written (the command prints a line)."""
+    from .files import FolderLock, resolve_path
+    from .paths import default_reports_dir
+    from .report import check_writable
+    from .studies import studies
+
+    known = studies()
+    out = resolve_path(out or default_reports_dir(), "--out")
+    if name == "all":
+        names = list(known)
+    else:
+        asked = [n.strip() for n in name.split(",")]
+        unknown = [n for n in asked if n not in known]
+        if unknown or not asked:
+            raise ExoOptError(f"unknown study {', '.join(repr(n) for n in unknown) or repr(name)}; "
+                              f"studies: {', '.join(known)} (several joined by commas) or 'all'")
+        names = [n for n in known if n in asked]  # registry order, each once
+    for n in names:  # before any computing: an unwritable --out fails now, not after minutes of work
+        check_writable(out / n)
+    locks = []  # one writer per report folder (a lock beside it; the kernel drops it if this process dies)
+    try:
+        for n in names:
+            locks.append(FolderLock(out, f"--out (study {n})", f".{n}.exo-opt.lock"))
+        return {"studies": _studies(names, out, jobs, on_written)}
+    finally:
+        for lock in locks:
+            lock.release()
+
+
+def _studies(names, out, jobs, on_written) -> list[dict]:
+    from .progress import describe
+    from .studies.runner import run_studies
+
+    summary = []
+    describe(f"exo-opt study {', '.join(names)} (0/{len(names)} written)")
+    for i, run in enumerate(run_studies(names, out, jobs), start=1):  # registry order, whichever ends first
+        describe(f"exo-opt study {', '.join(names)} ({i}/{len(names)} written)")
+        summary.append({"study": run.name, "path": str(run.path), "seconds": run.seconds, "cpu_seconds": run.cpu_seconds,
+                        "tasks": [{"task": t, "seconds": w, "cpu_seconds": c} for t, w, c in run.tasks],
+                        "verdicts": verdict_counts(run.path)})
+        if on_written is not None:
+            on_written(run)
+    return summary
+
+
+def verdict_counts(report_dir: Path) -> dict[str, int]:
+    """How many times each verdict appears in a report's results.json (keys named "verdict")."""
+    import json
+    from collections import Counter
+
+    counts: Counter = Counter()
+
+    def walk(x):
+        if isinstance(x, dict):
+            for k, v in x.items():
+                if k == "verdict" and isinstance(v, str):
+                    counts[v] += 1
+                else:
+                    walk(v)
+        elif isinstance(x, list):
+            for v in x:
+                walk(v)
+
+    walk(json.loads((Path(report_dir) / "results.json").read_text()))
+    return dict(counts)

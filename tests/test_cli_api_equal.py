@@ -28,7 +28,6 @@ PLANAR = str(ROOT / "examples" / "planar_arm" / "planar_arm.toml")
 
 # commands with --json and no API function, and why (the list is checked: a command leaving it fails the test)
 NO_API = {
-    ("study",): "runs seed studies into reports/ (exo_opt.studies.runner); its JSON is the folders written",
     ("size",): "owned by the declare-once quantities work (b23): exo_opt.size; checked below once size declares it",
 }
 
@@ -211,6 +210,15 @@ def test_cli_json_equals_the_api_result_size(cli):
         extra = sorted(set(cmd) ^ set(api)) or sorted(k for k in cmd if cmd[k] != api.get(k))
         pytest.xfail(f"size --json and exo_opt.size differ in {extra} until size declares its API (b23)")
     assert cmd == api
+
+
+def test_study_refusals_are_the_apis(cli, tmp_path):
+    """A study run takes minutes: its refusals (an unknown name, an unwritable folder) are compared instead."""
+    for argv, call in ((["study", "nosuch,glowinski"], lambda: exo_opt.run_studies("nosuch,glowinski")),
+                       (["study", "ntu", "--out", "/proc/x"], lambda: exo_opt.run_studies("ntu", "/proc/x"))):
+        _same_answer(cli, argv, call)
+        with pytest.raises(exo_opt.ExoOptError):
+            call()
 
 
 def test_a_failing_api_call_is_the_commands_refusal(cli):
