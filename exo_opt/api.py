@@ -347,8 +347,11 @@ def synthesize(mechanism: str, **options) -> dict:
     >>> sorted(exo_opt.synthesize("bones"))[:2]
     ['axis_pose_deg', 'final_design']
     """
-    from .devices import api_entry
+    from .devices import api_entry, verbs
+    from .errors import ExoOptError
 
+    if mechanism not in verbs("synth"):
+        raise ExoOptError(f"unknown synthesis {mechanism!r}; syntheses: {', '.join(verbs('synth'))}")
     return api_entry(f"synth {mechanism}")(**options)
 
 

@@ -263,6 +263,21 @@ def test_catalog_list_cli_equals_api_for_any_filter(cli, mass, torque, kind):
     _same_answer(cli, argv, lambda: exo_opt.catalog_list(kind, max_mass_kg=mass, min_cont_torque_Nm=torque))
 
 
+@pytest.mark.parametrize("argv, call", [
+    (["synth", "lan", "--starts", "-1"], lambda: exo_opt.synthesize("lan", starts=-1)),
+    (["synth", "lan", "--seed", "4294967296"], lambda: exo_opt.synthesize("lan", seed=2**32)),
+    (["synth", "lan", "--starts", "1.5"], lambda: exo_opt.synthesize("lan", starts=1.5)),
+    (["synth", "nosuch"], lambda: exo_opt.synthesize("nosuch")),
+])
+def test_the_api_refuses_what_the_command_refuses(cli, argv, call):
+    """Refused by the option's type (exit 2) and by the API (one ExoOptError naming the input), not run."""
+    code, _, err = cli(*argv)
+    assert code == 2
+    with pytest.raises(exo_opt.ExoOptError) as exc:
+        call()
+    assert argv[-2].lstrip("-") in str(exc.value) or argv[-1] in str(exc.value)
+
+
 @pytest.mark.parametrize("bad", [-1.0, float("nan"), float("inf"), 1001.0])
 def test_the_api_refuses_what_the_option_refuses(cli, bad):
     """An out-of-range filter: the option refuses it (exit 2) and so does the API (no silent empty list)."""
