@@ -76,27 +76,10 @@ def load_model(path, weld: Sequence[str] = ()):
 
 
 def _motion(design, motion):
-    from .design import MotionSpec, motion_from_file
+    """A MotionSpec, a motion of the design by name, or a motion file (exo_opt.runs.motion_of)."""
+    from .runs import motion_of
 
-    if isinstance(motion, MotionSpec):
-        return motion
-    if isinstance(motion, Path) or (isinstance(motion, str) and motion.lower().endswith((".json", ".toml"))):
-        return motion_from_file(Path(motion), design)
-    return design.motion(str(motion))
-
-
-def _timing(timing, options: dict):
-    from .motion.timing import Timing
-
-    if timing is None and not options:
-        return None
-    if isinstance(timing, Timing):
-        if options:
-            from .errors import ExoOptError
-
-            raise ExoOptError("give the timing limits either in the Timing or as keywords, not both")
-        return timing
-    return Timing(timing or "cosine", **options)
+    return motion_of(design, motion)
 
 
 def time_motion(design, motion, timing=None, samples: int = 201, duration_s: float | None = None, exo: bool = True,
@@ -110,7 +93,8 @@ def time_motion(design, motion, timing=None, samples: int = 201, duration_s: flo
     motion : str, pathlib.Path or exo_opt.design.MotionSpec
         A motion of the design by name, a motion file (JSON / TOML), or a MotionSpec.
     timing : str or exo_opt.motion.timing.Timing, optional
-        ``"cosine"`` (default unless the motion names its own), ``"toppra"``, ``"ruckig"``, ``"optimal"``.
+        ``"cosine"`` (default unless the motion names its own), ``"toppra"``, ``"ruckig"``, ``"optimal"``; a limit
+        given keeps the motion's own law and its other limits (as ``exo-opt torques``).
     samples : int, optional
         Samples along the motion, both ends included (default 201).
     duration_s : float, optional
@@ -139,24 +123,48 @@ def time_motion(design, motion, timing=None, samples: int = 201, duration_s: flo
     2.0
     """
     from .pipeline import motion_trajectory
+    from .runs import timing_for
 
-    return motion_trajectory(design, _motion(design, motion), _timing(timing, timing_options), samples, duration_s, exo)
+    spec = _motion(design, motion)
+    return motion_trajectory(design, spec, timing_for(design, spec, timing, **timing_options), samples, duration_s, exo)
 
 
-def torques(design, motion, timing=None, samples: int = 201, duration_s: float | None = None, exo: bool = True,
-            **timing_options):
-    """Joint torques by inverse dynamics along a timed motion (as ``exo-opt torques``).
+def torques(design, motion=None, timing=None, samples: int = 201, duration_s: float | None = None, exo: bool = True, *,
+            motion_file=None, trajectory=None, columns=None, filter_hz: float | None = None, session: str | None = None,
+            drives=None, parts_file=None, max_velocity=None, max_acceleration=None, max_jerk=None, torque_limits=None,
+            objective: str | None = None, corridor_deg: float | None = None):
+    """Joint torques by inverse dynamics along a timed motion (as ``exo-opt torques``, every option of it).
 
     Parameters
     ----------
-    design, motion, timing, samples, duration_s, exo, **timing_options
-        As `time_motion`.
+    design : exo_opt.design.Design, str or pathlib.Path
+        From `load_design`, or a built-in name / design file.
+    motion, samples, duration_s, exo
+        As `time_motion`; motion None: the design's first [[motions]] entry.
+    timing : str or exo_opt.motion.timing.Timing, optional
+        A law's name (default: the motion's own, else cosine) or a Timing (then no limit keyword beside it).
+    motion_file, trajectory, columns, filter_hz : optional
+        A motion file (JSON / TOML); a recorded motion (.mot/.sto/CSV) with its joint=column pairs (a string
+        ``'z4=col,...'`` or a mapping) and low-pass cut-off, Hz (`--motion-file`, `--trajectory`, `--columns`,
+        `--filter-hz`).
+    session : str, optional
+        A [[sessions]] entry: then the peak and RMS over one period (a dict, ``torques --session S --json``).
+    drives, parts_file : str or pathlib.Path, optional
+        A drives file (masses, rotor inertias and torque–speed envelopes as limits); part overrides (JSON).
+    max_velocity, max_acceleration, max_jerk : float, optional
+        Timing limits in rad/s, rad/s², rad/s³ (`--max-vel`, `--max-acc`, `--max-jerk`); a limit given keeps the
+        motion's own law and its other limits.
+    torque_limits : str, mapping or sequence, optional
+        N·m: ``'z4=23,z5=7.5'`` (labels or joints), {joint: N·m} or one value per joint (`--max-tau`).
+    objective, corridor_deg : optional
+        The optimal law's ``"effort"`` or ``"jerk"`` and its corridor half-width, deg.
 
     Returns
     -------
-    exo_opt.dynamics.TorqueSeries
-        ``joints``, ``t`` (s), ``q``, ``v``, ``a``, ``tau`` (N·m), ``power`` (W) per sample; ``peak_abs_tau``,
-        ``rms_tau``, ``peak_abs_power`` per joint; ``by_joint(values)`` keys them by joint name.
+    exo_opt.runs.TorquesResult
+        ``series`` (exo_opt.dynamics.TorqueSeries: ``t``, ``q``, ``v``, ``a``, ``tau`` N·m, ``power`` W, ``by_joint``),
+        ``timed`` (the verified motion: peaks over the law's dense check, limits), ``timing`` (the law used);
+        ``exo_opt.serialize.to_json(result)`` is the ``exo-opt torques --json`` object. With `session`: a dict.
 
     Raises
     ------
@@ -166,13 +174,16 @@ def torques(design, motion, timing=None, samples: int = 201, duration_s: float |
     Examples
     --------
     >>> import exo_opt
-    >>> ts = exo_opt.torques(exo_opt.load_design("glowinski9"), "variant1")
-    >>> round(ts.by_joint(ts.peak_abs_tau)["z4_shoulder_flexion"], 1)
+    >>> r = exo_opt.torques(exo_opt.load_design("glowinski9"), "variant1")
+    >>> round(r.series.by_joint(r.series.peak_abs_tau)["z4_shoulder_flexion"], 1)
     21.9
     """
-    from .pipeline import torques as pipeline_torques
+    from .runs import torques_run
 
-    return pipeline_torques(design, _motion(design, motion), _timing(timing, timing_options), samples, duration_s, exo)
+    return torques_run(design, motion, timing, samples, duration_s, exo, motion_file=motion_file,
+                       trajectory=trajectory, columns=columns, filter_hz=filter_hz, session=session, drives=drives,
+                       parts_file=parts_file, max_velocity=max_velocity, max_acceleration=max_acceleration,
+                       max_jerk=max_jerk, torque_limits=torque_limits, objective=objective, corridor_deg=corridor_deg)
 
 
 def size(design, motions: Sequence | None = None, catalog=None, mode: str = "sequential", top: int = 1,
@@ -282,17 +293,24 @@ def size_with_springs(design, motions: Sequence | None = None, catalog=None, spr
     return co_size(design, items, prepare_drives(design, None if catalog is None else Path(catalog)), bases, rows,
                    mode, ambient_C, spring_failure)
 
-def design_springs(subject: str = "male", payload_kg: float = 1.0, catalog=None) -> dict:
-    """Zero-free-length springs of the ntu4 exoskeleton for a person and a dumbbell (as ``exo-opt springs``).
+def design_springs(subject: str | None = "male", payload_kg: float = 1.0, catalog=None, *, design: str = "ntu4",
+                   tbw_kg: float | None = None, upper_arm_mm: float | None = None, forearm_mm: float | None = None,
+                   com_upper_mm: float | None = None, com_forearm_mm: float | None = None) -> dict:
+    """Zero-free-length springs of the ntu4 exoskeleton for a person and a dumbbell (as ``exo-opt springs ntu4``).
 
     Parameters
     ----------
-    subject : str, optional
-        A named subject: ``male``, ``female`` (Table 2 of Wang 2010), ``small``, ``mid``, ``large`` (Table 11).
+    subject : str or None, optional
+        A named subject: ``male``, ``female`` (Table 2 of Wang 2010), ``small``, ``mid``, ``large`` (Table 11); None
+        with the five custom measures instead (``--tbw``, ``--upper-arm``, ...).
     payload_kg : float, optional
         The dumbbell mass to emulate, kg (1-7 kg is the design's range).
     catalog : str or pathlib.Path, optional
         A spring catalog CSV (``name,rate_N_per_mm``); default the thesis's springs.
+    design : str, optional
+        The device model (only ``ntu4`` has springs; the command's MODEL).
+    tbw_kg, upper_arm_mm, forearm_mm, com_upper_mm, com_forearm_mm : float, optional
+        A custom subject: total body weight (kg), shoulder-elbow and elbow-palm lengths, the segments' CoM (mm).
 
     Returns
     -------
@@ -313,10 +331,38 @@ def design_springs(subject: str = "male", payload_kg: float = 1.0, catalog=None)
     >>> sorted(s["springs_N_per_mm"])
     ['K1', 'K2', 'K3']
     """
-    from .anthropometry import subject as named_subject
     from .devices import api_entry
 
-    return api_entry("springs")(named_subject(subject), payload_kg, catalog)
+    return api_entry("springs")(design, subject, payload_kg, catalog, tbw_kg, upper_arm_mm, forearm_mm, com_upper_mm,
+                                com_forearm_mm)
+
+
+def synthesize(mechanism: str, **options) -> dict:
+    """Dimensional synthesis of a device's linkage (as ``exo-opt synth MECHANISM --json``).
+
+    lan: ``motor_force_N`` (default 890), ``stroke_mm`` (63), ``starts`` (12 per chain), ``seed`` (0); bones:
+    ``upper_arm_mm`` (288). Returns the optimum beside the seed's design (the command's JSON object).
+
+    >>> import exo_opt
+    >>> sorted(exo_opt.synthesize("bones"))[:2]
+    ['axis_pose_deg', 'final_design']
+    """
+    from .devices import api_entry, verbs
+    from .errors import ExoOptError
+
+    if mechanism not in verbs("synth"):
+        raise ExoOptError(f"unknown synthesis {mechanism!r}; syntheses: {', '.join(verbs('synth'))}")
+    return api_entry(f"synth {mechanism}")(**options)
+
+
+def lan_dynamics(arm_mass_kg: float, arm_com_mm: float, arm_gyration_mm: float = 0.0, grid_step_deg: float = 1.0,
+                 theta_p_deg: float | None = None, theta_y_deg: float | None = None, no_maps: bool = False) -> dict:
+    """Reflected masses of an arm on the lan shoulder over the ROM, seed 004 eqs. (29)-(30) (as ``exo-opt
+    lan-dynamics --json``): arm mass kg, CoM distance and gyration radius mm, grid step deg, one pose (deg)."""
+    from .devices import api_entry
+
+    return api_entry("lan-dynamics")(arm_mass_kg, arm_com_mm, arm_gyration_mm, grid_step_deg, theta_p_deg, theta_y_deg,
+                                     no_maps)
 
 
 def solve_linkage(mechanism: str, ignore_rom: bool = False, **pose) -> dict:
@@ -378,6 +424,149 @@ def sizing_json(result) -> dict[str, Any]:
     return to_json(result)
 
 
+def design_check(design) -> dict:
+    """Validate a design and summarise it (as ``exo-opt design check DESIGN --json``).
+
+    Returns the summary object: joints (limits, actuators), bodies (kg), actuators, springs, total mass, the
+    motions timed and checked, the static torque holding each motion's end pose (N·m), and ``warnings``.
+
+    >>> import exo_opt
+    >>> exo_opt.design_check("examples/planar_arm/planar_arm.toml")["model"]
+    'planar_arm'
+    """
+    from .design_facts import design_summary
+    from .runs import design_of
+
+    return design_summary(design_of(design))
+
+
+def sweep_tasks(design=None) -> dict:
+    """The sweep tasks, their parameters and result columns (as ``exo-opt sweep [DESIGN] --list-tasks --json``);
+    with a design (built-in name or design file) the columns are named after its joints.
+
+    >>> import exo_opt
+    >>> "torques" in exo_opt.sweep_tasks()["tasks"]
+    True
+    """
+    from .runs import sweep_task_list
+
+    return sweep_task_list(design)
+
+
+def catalog_list(kind: str = "motor", manufacturer: str | None = None, type: str | None = None,
+                 max_mass_kg: float | None = None, min_cont_torque_Nm: float | None = None, catalog=None,
+                 max_winding_C: float | None = None, peak_current_A: float | None = None,
+                 peak_current_multiple: float | None = None, supply_V: float | None = None):
+    """Motors (``kind="motor"``: continuous and peak torque at the shaft under the drive assumptions) or gearheads
+    of a catalog, filtered by manufacturer, type, mass (kg) and continuous torque (N·m) (as ``exo-opt catalog list``).
+
+    The drive assumptions (motors only): the max winding temperature, °C; the drive's peak current, A, or as a
+    multiple of the continuous current; the supply voltage, V. ``catalog``: a catalog file (default: packaged).
+    Returns an exo_opt.runs.CatalogView: ``to_json(view)`` is the ``--json`` object (``parts``, ``count``, ...).
+
+    >>> import exo_opt
+    >>> exo_opt.catalog_list(manufacturer="Maxon", max_mass_kg=0.02).json["kind"]
+    'motor'
+    """
+    from .runs import catalog_list as run
+
+    return run(kind, manufacturer, type, max_mass_kg, min_cont_torque_Nm, catalog, max_winding_C, peak_current_A,
+               peak_current_multiple, supply_V)
+
+
+def catalog_show(part: str, catalog=None, max_winding_C: float | None = None, peak_current_A: float | None = None,
+                 peak_current_multiple: float | None = None, supply_V: float | None = None):
+    """Every value of one part (id or part number) with its SI unit and source, and a motor's ratings under the
+    drive assumptions (as ``exo-opt catalog show PART_ID``; the assumptions as `catalog_list`). Returns a
+    CatalogView (``to_json``: the ``--json`` object)."""
+    from .runs import catalog_show as run
+
+    return run(part, catalog, max_winding_C, peak_current_A, peak_current_multiple, supply_V)
+
+
+def catalog_drives(motor: str, catalog=None, max_winding_C: float | None = None, peak_current_A: float | None = None,
+                   peak_current_multiple: float | None = None, supply_V: float | None = None):
+    """The gearheads a motor mounts on, as drives: mass (kg), ratio, peak and continuous output torque (N·m), speed
+    limit (rad/s), reflected inertia (kg·m²) (as ``exo-opt catalog drives --motor ID``). Returns a CatalogView."""
+    from .runs import catalog_drives as run
+
+    return run(motor, catalog, max_winding_C, peak_current_A, peak_current_multiple, supply_V)
+
+
+def catalog_import_mgdb(directory, out):
+    """Convert MGDB's CSV files (the folder holding Maxon/, Faulhaber/, ...) into a compact catalog file `out`
+    (as ``exo-opt catalog import-mgdb DIR --out FILE``); returns the exo_opt.actuators.mgdb.MgdbSummary."""
+    from .actuators.mgdb import import_mgdb
+
+    return import_mgdb(directory, out)
+
+
+def run_sweep(target=None, workers: int | None = None, scheduler: str | None = None, out=None, resume: bool = False,
+          progress: bool = True, list_tasks: bool = False, motion=None, motion_file=None, body_mass_kg=None,
+          height_m=None, exo: bool | None = None, samples: int | None = None, backend: str | None = None):
+    """A parameter sweep (as ``exo-opt sweep``, every option of it; `exo_opt.sweeps.population` is the population form).
+
+    target: a sweep config (TOML with a [sweep] table: its points run on `workers` local processes or the Dask
+    `scheduler`, results.csv and summary.md in `out`, `resume` keeps finished rows), or a design (built-in name or
+    file) for the population form: the peak torques of `motion` (or `motion_file`) over `body_mass_kg` x `height_m`
+    ('START:STOP:COUNT' or lists, kg and m; `exo`, `samples`, `backend` serial|process|dask). `list_tasks`: the sweep
+    tasks (as `sweep_tasks`). Returns an exo_opt.runs.SweepRun: ``to_json(run)`` is the ``--json`` object, ``form``
+    says which, ``all_failed`` that every point of a config failed (the command's exit 1).
+
+    >>> import exo_opt
+    >>> r = exo_opt.run_sweep("glowinski9", body_mass_kg="60,80", height_m="1.7", samples=11, backend="serial",
+    ...                       progress=False)
+    >>> [c["body_mass_kg"] for c in r.json["cases"]]
+    [60.0, 80.0]
+    """
+    from .runs import sweep_run
+
+    return sweep_run(target, workers, scheduler, out, resume, progress, list_tasks, motion, motion_file, body_mass_kg,
+                     height_m, exo, samples, backend)
+
+
+def models(check: bool = False, write: bool = False):
+    """The built-in designs and device models (as ``exo-opt models``): ``to_json(result)["models"]`` lists each
+    device's name, description, seed, built-in designs and generated files; `check` refuses a generated file that
+    differs from its generator, `write` regenerates them (``result.wrote``: the paths).
+
+    >>> import exo_opt
+    >>> "glowinski9" in [m["name"] for m in exo_opt.models().json["models"]]
+    True
+    """
+    from .runs import models_run
+
+    return models_run(check, write)
+
+
+def animate(design, out, motion=None, motion_file=None, trajectory=None, columns=None, filter_hz=None,
+            exo: bool = True, duration_s=None, timing=None, max_velocity=None, max_acceleration=None, max_jerk=None,
+            torque_limits=None, objective=None, corridor_deg=None, samples=None, weld=(), visuals: str = "auto",
+            camera: str = "iso", colour: str = "none"):
+    """Write a 3-D playback of a motion as one HTML file that plays offline (as ``exo-opt animate``).
+
+    design: a design (or built-in name / design file), whose motion is timed as `torques` times it (the motion and
+    timing keywords as there), or an SDF / URDF file with `trajectory` (the ``torques --json`` output) and `weld`
+    (frames welded to the world). `visuals` auto|model|generated|both|none; `camera` iso|front|side|back|top or
+    "AZ,EL" (deg); `colour` "torque": each drive by its joint's |τ|. Returns an exo_opt.runs.AnimateRun: ``json``
+    (``to_json``) is the ``--json`` object: the file, frames, frames per second, duration (s), bytes.
+    """
+    from .runs import animate_run
+
+    return animate_run(design, out, motion, motion_file, trajectory, columns, filter_hz, exo, duration_s, timing,
+                       max_velocity, max_acceleration, max_jerk, torque_limits, objective, corridor_deg, samples, weld,
+                       visuals, camera, colour)
+
+
+def run_studies(name: str, out=None, jobs: int | None = None, on_written=None) -> dict:
+    """Run seed studies and write their reports under out/<study>/ (as ``exo-opt study NAME[,NAME...]|all``;
+    default out: ./reports) on `jobs` worker processes; on_written(run) is called as each report is written.
+    Returns the ``study --json`` object: per study its folder, seconds, tasks and verdict counts."""
+    from .runs import study_run
+
+    return study_run(name, out, jobs, on_written)
+
+
 def report(design, out, samples: int = 201, size_samples: int = 401):
     """Write a design-review folder for a design (as ``exo-opt report DESIGN --out DIR``).
 
@@ -386,8 +575,9 @@ def report(design, out, samples: int = 201, size_samples: int = 401):
     design : exo_opt.design.Design, str or pathlib.Path
         From `load_design`, or a design file / built-in name.
     out : str or pathlib.Path
-        The folder to write (replaced atomically): README.md, report.html (figures embedded, playback in a
-        frame), results.json (``schema_version``), the figures as PNG, playback.html.
+        The folder to write (replaced atomically; an existing one must be empty or an earlier report):
+        README.md, report.html (figures embedded, playback in a frame), results.json (``schema_version``), the
+        figures as PNG, playback.html.
     samples : int, optional
         Samples per motion for the torques (``exo-opt torques``' default 201).
     size_samples : int, optional
@@ -395,9 +585,10 @@ def report(design, out, samples: int = 201, size_samples: int = 401):
 
     Returns
     -------
-    dict
-        The results.json object: ``design``, ``torques`` (per motion, the numbers of ``torques --json``),
-        ``sizing`` (the ``size --json`` object), ``fronts``, ``assumptions``.
+    exo_opt.runs.ReportResult
+        ``out`` (the folder), ``files`` (its file names) and ``results``, the results.json object: ``design``,
+        ``torques`` (per motion, the numbers of ``torques --json``), ``sizing`` (the ``size --json`` object),
+        ``fronts``, ``assumptions``; ``to_json(result)`` is the ``report --json`` object.
 
     Raises
     ------
@@ -408,11 +599,9 @@ def report(design, out, samples: int = 201, size_samples: int = 401):
     --------
     >>> import exo_opt, tempfile
     >>> r = exo_opt.report("examples/planar_arm/planar_arm.toml", tempfile.mkdtemp() + "/r")
-    >>> sorted(r["torques"])
+    >>> sorted(r.results["torques"])
     ['raise', 'reach']
     """
-    from .design import Design
-    from .design_report import write
+    from .runs import report_run
 
-    d = design if isinstance(design, Design) else load_design(design)
-    return write(d, Path(out), samples, size_samples)[1].results
+    return report_run(design, out, samples, size_samples)

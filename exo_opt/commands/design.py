@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-from ..design_facts import design_summary  # `design check` and `report` share it
-
 
 def add_arguments(p) -> None:
     sub = p.add_subparsers(dest="design_command", metavar="ACTION")
@@ -14,16 +12,18 @@ def add_arguments(p) -> None:
                                    "each motion's end pose.")
     c.add_argument("model", help="a design file (DESIGN.toml) or a built-in design (see `exo-opt models`)")
     c.add_argument("--json", action="store_true", help="one JSON object on stdout")
+    from .common import declare_api
+
+    declare_api(c, "exo_opt.api:design_check")
 
 
 def run(args) -> int:
-    from ..report_writer import text_table
-    from .common import design_argument, print_json
-
     import sys
 
-    design = design_argument(args.model)
-    s = design_summary(design)
+    from ..report_writer import text_table
+    from .common import api_call, print_json
+
+    s = api_call(args)
     for w in s["warnings"]:
         print(f"exo-opt design check: warning: {w}", file=sys.stderr)
     if args.json:

@@ -11,22 +11,17 @@ def add_arguments(p) -> None:
                    help="the report folder (README.md, report.html, results.json, figures, playback.html); "
                         "replaced atomically; an existing DIR must be empty or an earlier report")
     p.add_argument("--json", action="store_true", help="one JSON object on stdout (the folder and its files)")
+    from .common import declare_api
+
+    declare_api(p, "exo_opt.api:report")
 
 
 def run(args) -> int:
-    from ..design_report import check_report_folder, write
-    from .common import design_argument, print_json
+    from .common import api_call, print_json
 
-    out = check_report_folder(args.out)  # before any computing: its parent takes the new folder
-    if out.is_dir():  # an existing folder is swapped out: one nobody can write in (/proc, read-only) is refused now
-        from ..files import check_folder_writable
-
-        check_folder_writable(out, "--out")
-    design = design_argument(args.model)
-    folder, rep = write(design, out)
-    files = sorted(p.name for p in folder.iterdir())
+    rep = api_call(args)
     if args.json:
-        print_json({"out": str(folder), "files": files, "total_mass_kg": rep.results["sizing"].get("total_mass_kg")})
+        print_json(rep)
         return 0
-    print(f"wrote {folder}: {', '.join(files)}; open {folder / 'report.html'} in a browser (offline)")
+    print(f"wrote {rep.out}: {', '.join(rep.files)}; open {rep.out / 'report.html'} in a browser (offline)")
     return 0

@@ -27,7 +27,7 @@ def upper_arm_type():
 def add_arguments(p) -> None:
     from ...commands.common import Number, angle_deg
 
-    p.add_argument("--theta", nargs=4, type=angle_deg(360.0), required=True,
+    p.add_argument("--theta", nargs=4, type=angle_deg(360.0), required=True, dest="theta_deg",
                    metavar=("YAW_DEG", "PITCH_DEG", "ROLL_DEG", "ELBOW_DEG"),
                    help="joint angles in deg: yaw (+ towards the body), pitch (+ up), roll (+ forearm up), elbow flexion")
     p.add_argument("--upper-arm-mm", type=upper_arm_type(), default=None, help="upper-arm length LH, 279-444 mm (default 288)")
@@ -44,6 +44,9 @@ def add_arguments(p) -> None:
     from ...commands.common import add_plot_argument
 
     add_plot_argument(p, "a labelled 3-D sketch of the mechanism at the pose with its cylinder lengths and torques")
+    from ...commands.common import declare_api
+
+    declare_api(p, "exo_opt.devices.bones.cmd_linkage:linkage", outputs=("strict_rom",))  # deprecated, does nothing
 
 
 def geometry_from_args(upper_arm_mm=None, p1_in=None, p2_in=None, p3_in=None):
@@ -130,18 +133,16 @@ def evaluate(theta_deg, geom, ignore_rom: bool = False) -> dict:
 
 
 def run(args) -> int:
-    from ...report_writer import text_table
-    from ...commands.common import print_json
-
     import sys
 
-    from ...commands.common import check_outputs
+    from ...commands.common import api_call, check_outputs, print_json
+    from ...report_writer import text_table
 
     if args.strict_rom:
         print("exo-opt linkage bones: --strict-rom is deprecated and does nothing (poses outside Table 4.1 are "
               "refused unless --ignore-rom)", file=sys.stderr)
     check_outputs(args)
-    res = linkage(args.theta, args.upper_arm_mm, args.param1_in, args.param2_in, args.param3_in, args.ignore_rom)
+    res = api_call(args)
     if args.plot is not None:
         geom = geometry_from_args(args.upper_arm_mm, args.param1_in, args.param2_in, args.param3_in)
         from ...plots import save_figure

@@ -13,15 +13,25 @@ def add_arguments(p) -> None:
 
     p.add_argument("--upper-arm-mm", type=upper_arm_type(), default=None, help="upper-arm length LH, 279-444 mm (default 288)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
+    from ...commands.common import declare_api
+
+    declare_api(p, "exo_opt.devices.bones.cmd_synth:synth")
+
+
+def synth(upper_arm_mm: float | None = None) -> dict:
+    """Parameters 1-3 optimised beside the paper's choice for an upper-arm length (mm; default 288): the engine
+    entry of `exo-opt synth bones` and exo_opt.synthesize("bones", ...) (Device.api)."""
+    from .cmd_linkage import geometry_from_args
+    from .synthesis import synthesis_summary
+
+    return synthesis_summary(geometry_from_args(upper_arm_mm))
 
 
 def run(args) -> int:
+    from ...commands.common import api_call, print_json
     from ...report_writer import text_table
-    from .synthesis import synthesis_summary
-    from ...commands.common import print_json
-    from .cmd_linkage import geometry_from_args
 
-    res = synthesis_summary(geometry_from_args(args.upper_arm_mm))
+    res = api_call(args)
     if args.json:
         print_json(res)
         return 0

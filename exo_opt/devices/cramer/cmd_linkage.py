@@ -13,13 +13,16 @@ import math
 def add_arguments(p) -> None:
     from ...commands.common import angle_deg
 
-    p.add_argument("--theta", nargs=3, type=angle_deg(180.0), required=True,
+    p.add_argument("--theta", nargs=3, type=angle_deg(180.0), required=True, dest="theta_deg",
                    metavar=("THETA_F_DEG", "THETA_R_DEG", "THETA_S_DEG"),
                    help="wrist angles in deg: flexion(+)/extension(-), radial(+)/ulnar(-) deviation, "
                         "supination(+)/pronation(-)")
     p.add_argument("--ignore-rom", action="store_true",
                    help="accept angles outside Table 3.1's range of motion (reachability is still checked)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
+    from ...commands.common import declare_api
+
+    declare_api(p, "exo_opt.devices.cramer.cmd_linkage:linkage")
     from ...commands.common import add_plot_argument
 
     add_plot_argument(p, "a labelled 3-D sketch of the mechanism at the pose with its servo angles and torques")
@@ -85,13 +88,11 @@ def evaluate(theta_deg, ignore_rom: bool = False) -> dict:
 
 
 def run(args) -> int:
+    from ...commands.common import api_call, check_outputs, print_json
     from ...report_writer import text_table
-    from ...commands.common import print_json
-
-    from ...commands.common import check_outputs
 
     check_outputs(args)
-    res = linkage(args.theta, args.ignore_rom)
+    res = api_call(args)
     if args.plot is not None:
         from ...plots import save_figure
         from .model import DEFAULT_GEOMETRY
