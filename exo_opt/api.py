@@ -175,57 +175,56 @@ def torques(design, motion, timing=None, samples: int = 201, duration_s: float |
     return pipeline_torques(design, _motion(design, motion), _timing(timing, timing_options), samples, duration_s, exo)
 
 
-def size(design, motions: Sequence | None = None, catalog=None, mode: str = "sequential", top: int = 1,
-         ambient_C: float = 25.0, allow_unverified: bool = False, samples: int = 401, paper_kits: bool = False):
-    """Select a motor + gearhead for every actuated joint, each drive's mass fed back (as ``exo-opt size``).
+def size(design, **options):
+    """Select a motor + gearhead for every actuated joint, each drive's mass fed back: ``exo-opt size`` as a call.
+
+    Every keyword is an option of ``exo-opt size`` under its quantity's name (``--max-ratio`` -> ``max_ratio``,
+    ``--ambient`` -> ``ambient_C``), declared once in exo_opt.actuators.sizing_run.OPTIONS; per-joint options take a
+    number for every joint or a dict ``{"z4": 100, "*": 150}`` (labels or joint names).
 
     Parameters
     ----------
     design : exo_opt.design.Design
         From `load_design`.
-    motions : sequence of str, pathlib.Path or MotionSpec, optional
-        The motions every drive must meet (default: all of the design's).
-    catalog : str or pathlib.Path, optional
-        A catalog TOML file (default: the packaged MGDB + seed catalog).
-    mode : {"sequential", "global"}, optional
-        Distal to proximal until stable (default), or least total mass by branch and bound.
-    top : int, optional
-        Candidates ranked per joint.
-    ambient_C : float, optional
-        Ambient temperature for the thermal check, °C.
-    allow_unverified : bool, optional
-        Also select drives whose missing datasheet fields leave a check unverified (default: every check of
-        a selected drive is made).
-    samples : int, optional
-        Samples per motion.
-    paper_kits : bool, optional
-        Choose among the three kits of Głowiński et al. (Sect. 2.7) instead of datasheet drives.
+{PARAMETERS}
 
     Returns
     -------
-    exo_opt.actuators.sizing.SizingResult
-        ``selections`` (per actuator label: the chosen drive with required and available torque, speed,
-        the binding check and its margin), ``masses_kg``, ``total_mass_kg``; ``sizing_json(result)`` gives
-        the ``exo-opt size --json`` object.
+    exo_opt.actuators.sizing_run.SizeRun
+        ``result`` (a SizingResult: per actuated joint the chosen drive with required and available torque, speed,
+        the binding check and its margin; ``total_mass_kg``), and what the options added (``fastest``, ``loop``,
+        ``cosized``, ``sessions``); ``exo_opt.actuators.sizing_run.size_json(run)`` is the ``exo-opt size --json``
+        object. A valid input without a drive at some joint gives ``feasible`` False (the CLI's exit status 1).
 
     Raises
     ------
     ExoOptError
-        No drive meets a joint's requirement (the joint, the check and the value needed), a bad catalog.
+        A bad option (named), a bad catalog, a timing law that cannot meet a limit.
 
     Examples
     --------
     >>> import exo_opt
-    >>> r = exo_opt.size(exo_opt.load_design("examples/planar_arm/planar_arm.toml"))
-    >>> sorted(r.selections)
-    ['elbow', 'shoulder']
+    >>> r = exo_opt.size(exo_opt.load_design("examples/planar_arm/planar_arm.toml"), max_ratio=300, samples=101)
+    >>> sorted(r.result.selections), r.feasible
+    (['elbow', 'shoulder'], True)
     """
-    from .actuators.sizing import run_sizing
+    from .actuators.sizing_run import size_design
 
-    items = list(design.motions) if motions is None else [_motion(design, m) for m in motions]
-    return run_sizing(design, items, None if catalog is None else Path(catalog), mode, top, ambient_C,
-                      allow_unverified=allow_unverified, samples=samples, paper_kits=paper_kits)
+    return size_design(design, **options)
 
+
+def _declare_size():
+    """size's signature and parameter list, generated from the declarations (exo_opt.actuators.sizing_run)."""
+    import inspect
+
+    from .actuators.sizing_run import OPTIONS
+    from .quantities import docstring, signature
+
+    size.__signature__ = signature(OPTIONS, inspect.Parameter("design", inspect.Parameter.POSITIONAL_OR_KEYWORD))
+    size.__doc__ = size.__doc__.replace("{PARAMETERS}", docstring(OPTIONS))
+
+
+_declare_size()
 
 
 def size_with_springs(design, motions: Sequence | None = None, catalog=None, spring_catalog=None,

@@ -293,14 +293,15 @@ class _Reader:
 
     def check_number(self, value: Any, key: str, lo: float = -math.inf, hi: float = math.inf,
                      lo_open: bool = False, unit: str = "") -> float:
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            self.fail(key, f"must be a number{' in ' + unit if unit else ''}, got {value!r}")
-        x = float(value)
-        bad_lo = x <= lo if lo_open else x < lo
-        if not math.isfinite(x) or bad_lo or x > hi:
-            rng = f"{'(' if lo_open else '['}{lo:g}, {hi:g}]"
-            self.fail(key, f"{value!r} is outside {rng}{' ' + unit if unit else ''}")
-        return x
+        """The value as a float, checked by the one checker (exo_opt.quantities.Quantity)."""
+        from .quantities import Quantity
+
+        q = Quantity(key, lo=lo if math.isfinite(lo) else None, hi=hi if math.isfinite(hi) else None,
+                     lo_open=lo_open, unit=unit)
+        problem = q.fault(value)
+        if problem is not None:
+            self.fail(key, f"{value!r} {problem}")
+        return float(value)
 
     def vector3(self, data: dict, key: str, where: str, default=None, bound: float = MAX_OFFSET_M) -> tuple:
         value = data.get(key, default)
@@ -413,38 +414,33 @@ def parse_sessions(r: "_Reader", data: Any) -> tuple:
 
 
 def parse_requirements(r: "_Reader", data: Any) -> dict[str, dict[str, Any]]:
-    """[requirements]: keys of exo_opt.actuators.requirements.KEYS for every joint, and sub-tables
-    [requirements.JOINT] (label or joint name, checked by resolve_design) with the same keys for one joint."""
-    from .actuators.requirements import KEYS, Requirements
+    """[requirements]: keys of exo_opt.actuators.requirements.QUANTITIES for every joint (and DESIGN_QUANTITIES for
+    the design), and sub-tables [requirements.JOINT] (label or joint name, checked by resolve_design) with the joint
+    keys for one joint; each value checked by its declaration."""
+    from .actuators.requirements import DESIGN_QUANTITIES, QUANTITIES
+    from .errors import InputError
 
     table = r.table(data, "[requirements]", set(data) if isinstance(data, dict) else set())
     out: dict[str, dict[str, Any]] = {}
-    flags = ("hold_range", "backdrivable")
 
-    def values(t: Mapping, where: str) -> dict[str, Any]:
+    def values(t: Mapping, where: str, allowed) -> dict[str, Any]:
         got: dict[str, Any] = {}
         for k, v in t.items():
-            if k not in KEYS:
-                r.fail(where, f"unknown key {k!r}; allowed: {', '.join(KEYS)} (or a [requirements.JOINT] table)")
-            if k in flags:
-                if not isinstance(v, bool):
-                    r.fail(f"{where}.{k}", f"must be true or false, got {v!r}")
-                got[k] = v
-            else:
-                lo = 0.0
-                got[k] = r.check_number(v, f"{where}.{k}", lo, 1e6, lo_open=k != "min_speed_rad_s")
-        try:
-            Requirements(**got)
-        except ExoOptError as exc:
-            r.fail(where, str(exc))
+            if k not in allowed:
+                r.fail(where, f"unknown key {k!r}; allowed: {', '.join(allowed)} (or a [requirements.JOINT] table)")
+            try:
+                got[k] = allowed[k].check(v, k)
+            except InputError as exc:
+                r.fail(f"{where}.{k}", str(exc).removeprefix(f"{k}: "))
         return got
 
+    joint_keys = {q.name: q for q in QUANTITIES}
     top = {k: v for k, v in table.items() if not isinstance(v, dict)}
     if top:
-        out["*"] = values(top, "[requirements]")
+        out["*"] = values(top, "[requirements]", {**joint_keys, **{q.name: q for q in DESIGN_QUANTITIES}})
     for k, v in table.items():
         if isinstance(v, dict):
-            out[k] = values(v, f"[requirements.{k}]")
+            out[k] = values(v, f"[requirements.{k}]", joint_keys)
     return out
 
 

@@ -79,7 +79,7 @@ def test_whole_number_ranges_print_in_full():
     from exo_opt.sweeps.task import Param
 
     assert "4,294,967,295" in Number(0, 2**32 - 1, whole=True).describe()
-    assert "[0, 2147483647]" in Param("seed", "int", "s", lo=0, hi=2**31 - 1).describe()
+    assert "[0, 2,147,483,647]" in Param("seed", "int", "s", lo=0, hi=2**31 - 1).describe()
 
 
 def test_non_dask_reply_is_said_plainly(monkeypatch):

@@ -70,27 +70,47 @@ from typing import Iterable, Mapping
 
 import numpy as np
 
-from ..errors import ExoOptError
-from .catalog import ABSOLUTE_ZERO_C, NO_CAP_WHEN_UNSPECIFIED, Catalog, Gearhead, Motor
+from ..errors import ExoOptError, InputError
+from ..quantities import Quantity
+from .catalog import NO_CAP_WHEN_UNSPECIFIED, Catalog, Gearhead, Motor
 
 COPPER_ALPHA = 0.0039  # 1/K, copper resistance temperature coefficient (0.39 %/K)
 REFERENCE_TEMPERATURE_C = 25.0  # datasheet terminal resistance temperature and rated ambient
-AMBIENT_RANGE_C = (-40.0, 85.0)  # ambient of the thermal check: the industrial range drive electronics are rated for
 DEFAULT_MAX_WINDING_C: dict[str, float] = {"BLDC": 125.0, "DC": 100.0}
 DEFAULT_MAX_WINDING_UNKNOWN_TYPE_C = 100.0  # the lower of the two when the type is unknown
 DEFAULT_PEAK_CURRENT_MULTIPLE = 2.0
 MAX_PLAUSIBLE_WINDING_C = 300.0
+# The ambient of the thermal check: -40 to 85 °C, the industrial range drive electronics are rated for (the one
+# range of the CLI, the API, sweeps and select.evaluate). A maximum winding temperature must lie above the ambient,
+# so its lower bound is the ambient's lower bound, open (checked against the ambient itself where both are known).
+AMBIENT = Quantity("ambient_C", help="ambient temperature for the thermal check, °C", default=25.0, lo=-40.0,
+                   hi=85.0, unit="°C", flag="--ambient")
+AMBIENT_RANGE_C = (AMBIENT.lo, AMBIENT.hi)
+ASSUMPTIONS = (  # DriveAssumptions' fields, declared once (CLI options, API keywords, sweep parameters)
+    Quantity("max_winding_C", help="max winding temperature, °C (default: the catalog's, else BLDC 125, DC 100)",
+             lo=AMBIENT.lo, lo_open=True, hi=MAX_PLAUSIBLE_WINDING_C, unit="°C", per_joint=True),
+    Quantity("peak_current_A", help="drive electronics' peak current, A (default: 2 × the motor's continuous current)",
+             lo=0.0, lo_open=True, hi=1e4, unit="A", per_joint=True),
+    Quantity("peak_current_multiple", help="peak current as a multiple of the continuous current (default 2)",
+             lo=1.0, hi=20.0, unit="× continuous current", per_joint=True),
+    Quantity("supply_V", help="supply voltage, V (default: each motor's nominal voltage)", lo=0.0, lo_open=True,
+             hi=1e4, unit="V", per_joint=True),
+)
+CONSTRAINTS = (  # DriveConstraints' designer filters
+    Quantity("max_ratio", help="largest gear ratio allowed", lo=1.0, hi=1e6, per_joint=True),
+    Quantity("max_reflected_inertia_kg_m2", help="largest reflected inertia J·N² at the output, kg·m² "
+             "(backdrivability)", lo=0.0, lo_open=True, hi=1e3, unit="kg·m²", per_joint=True),
+    Quantity("max_diameter_mm", help="largest drive diameter, mm (only drives whose catalog rows give it can pass)",
+             lo=0.0, lo_open=True, hi=1e5, unit="mm", per_joint=True),
+)
+_BY_NAME = {q.name: q for q in ASSUMPTIONS + CONSTRAINTS}
 
 
-def _check_number(name: str, value, lo: float, hi: float, lo_open: bool = True) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise ExoOptError(f"{name} {value!r} is not a number")
-    value = float(value)
-    ok = math.isfinite(value) and (value > lo if lo_open else value >= lo) and value <= hi
-    if not ok:
-        raise ExoOptError(f"{name} {value!r} is outside the physical range "
-                          f"{'(' if lo_open else '['}{lo:g}, {hi:g}]; give a finite value in it")
-    return value
+def check_winding_above_ambient(max_winding_C: float | None, ambient_C: float) -> None:
+    """Refuse a maximum winding temperature at or below the ambient: no winding could be cooled."""
+    if max_winding_C is not None and max_winding_C <= ambient_C:
+        raise InputError(f"max_winding_C = {max_winding_C:g} °C: give a maximum winding temperature above the ambient "
+                         f"temperature (ambient_C = {ambient_C:g} °C): no winding could be cooled", "max_winding_C")
 
 
 @dataclass(frozen=True)
@@ -103,13 +123,9 @@ class DriveAssumptions:
     supply_V: float | None = None  # V; None: each motor's nominal voltage
 
     def __post_init__(self):
-        if self.max_winding_C is not None:
-            _check_number("max winding temperature (°C)", self.max_winding_C, ABSOLUTE_ZERO_C, MAX_PLAUSIBLE_WINDING_C)
-        if self.peak_current_A is not None:
-            _check_number("peak current (A)", self.peak_current_A, 0.0, 1e4)
-        _check_number("peak current multiple", self.peak_current_multiple, 1.0, 20.0, lo_open=False)
-        if self.supply_V is not None:
-            _check_number("supply voltage (V)", self.supply_V, 0.0, 1e4)
+        for q in ASSUMPTIONS:
+            if getattr(self, q.name) is not None:
+                object.__setattr__(self, q.name, q.check(getattr(self, q.name)))
 
     def describe(self) -> tuple[str, ...]:
         """One sentence per assumption, for reports and JSON."""
@@ -143,16 +159,11 @@ class DriveConstraints:
     backdrivable: bool = False  # True: the gearhead's reverse efficiency 2 − 1/η must be > 0
 
     def __post_init__(self):
-        if self.max_ratio is not None:
-            _check_number("max ratio", self.max_ratio, 1.0, 1e6, lo_open=False)
-        if self.max_reflected_inertia_kg_m2 is not None:
-            _check_number("max reflected inertia (kg·m²)", self.max_reflected_inertia_kg_m2, 0.0, 1e3)
-        if self.max_diameter_mm is not None:
-            _check_number("max diameter (mm)", self.max_diameter_mm, 0.0, 1e5)
-        if self.max_backdrive_torque_Nm is not None:
-            _check_number("max back-drive torque (N·m)", self.max_backdrive_torque_Nm, 0.0, 1e5)
-        if not isinstance(self.backdrivable, bool):
-            raise ExoOptError(f"backdrivable must be true or false, got {self.backdrivable!r}")
+        from .requirements import BY_NAME as REQUIREMENT
+
+        for q in (*CONSTRAINTS, REQUIREMENT["max_backdrive_torque_Nm"], REQUIREMENT["backdrivable"]):
+            if getattr(self, q.name) is not None:
+                object.__setattr__(self, q.name, q.check(getattr(self, q.name)))
 
     def is_empty(self) -> bool:
         return (self.max_ratio is None and self.max_reflected_inertia_kg_m2 is None and self.max_diameter_mm is None

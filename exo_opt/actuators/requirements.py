@@ -38,14 +38,31 @@ from typing import Mapping
 import numpy as np
 
 from ..errors import ExoOptError
+from ..quantities import Quantity
 
 HOLD_ANGLES = 181  # states over a joint's range of motion for its worst holding torque
 HOLD_MAX_COMBINATIONS = 729  # 3^6: the other joints at ends and middles of their box; beyond: ends only
 POSES_PER_MOTION = 21  # poses along each motion's straight joint path for the least limb inertia
-KEYS = ("min_speed_rad_s", "hold_range", "min_peak_torque_Nm", "max_backdrive_torque_Nm",
-        "max_reflected_inertia_ratio", "backdrivable")
-_RANGES = {"min_speed_rad_s": (0.0, 100.0, "rad/s"), "min_peak_torque_Nm": (0.0, 1e5, "N·m"),
-           "max_backdrive_torque_Nm": (0.0, 1e5, "N·m"), "max_reflected_inertia_ratio": (0.0, 1e6, "")}
+QUANTITIES = (  # one joint's requirements ([requirements] keys, `size` options, API keywords), declared once
+    Quantity("min_speed_rad_s", help="output speed, rad/s, the drive must reach while giving the joint's worst "
+             "holding torque over its range (on its speed–torque line; default the design's [requirements], "
+             "glowinski9: 3; 0: none)", lo=0.0, hi=100.0, unit="rad/s", flag="--min-speed", per_joint=True),
+    Quantity("hold_range", "bool", "every drive holds its joint's worst gravity torque over its range continuously"),
+    Quantity("min_peak_torque_Nm", help="least peak output torque, N·m", lo=0.0, lo_open=True, hi=1e5, unit="N·m",
+             per_joint=True),
+    Quantity("max_backdrive_torque_Nm", help="largest output torque that back-drives the drive (motor friction "
+             "through the gearhead's 2 − 1/η), N·m", lo=0.0, lo_open=True, hi=1e5, unit="N·m", per_joint=True),
+    Quantity("max_reflected_inertia_ratio", help="largest J·N² over the limb's own least inertia at the joint",
+             lo=0.0, lo_open=True, hi=1e6, per_joint=True),
+    Quantity("backdrivable", "bool", "only back-drivable gearheads (reverse efficiency 2 − 1/η > 0)"),
+)
+KEYS = tuple(q.name for q in QUANTITIES)
+# requirements of the whole design (the top [requirements] table only, not per joint)
+DESIGN_QUANTITIES = (
+    Quantity("spring_failure", "str", "with springs: hold refuses a design whose drive cannot hold the arm if a "
+             "spring breaks; flag (default) reports it", choices=("hold", "flag")),
+)
+BY_NAME = {q.name: q for q in QUANTITIES + DESIGN_QUANTITIES}
 
 
 @dataclass(frozen=True)
@@ -60,18 +77,9 @@ class Requirements:
     backdrivable: bool = False
 
     def __post_init__(self):
-        for k, (lo, hi, unit) in _RANGES.items():
-            v = getattr(self, k)
-            if v is None:
-                continue
-            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or not lo <= v <= hi:
-                raise ExoOptError(f"{k} {v!r}: give a finite number from {lo:g} to {hi:g}{' ' + unit if unit else ''}")
-            if k != "min_speed_rad_s" and v <= 0:
-                raise ExoOptError(f"{k} {v!r}: give a positive number{' of ' + unit if unit else ''}")
-            object.__setattr__(self, k, float(v))
-        for k in ("hold_range", "backdrivable"):
-            if not isinstance(getattr(self, k), bool):
-                raise ExoOptError(f"{k} must be true or false, got {getattr(self, k)!r}")
+        for q in QUANTITIES:
+            if getattr(self, q.name) is not None:
+                object.__setattr__(self, q.name, q.check(getattr(self, q.name)))
 
     @property
     def needs_hold(self) -> bool:
@@ -90,7 +98,7 @@ NONE = Requirements()
 def design_requirements(design, label: str) -> dict:
     """The keys of a design's [requirements] for one actuator label: the global ones, replaced by the joint's own."""
     req = getattr(design, "requirements", {}) or {}
-    return {**req.get("*", {}), **req.get(label, {})}
+    return {k: v for k, v in {**req.get("*", {}), **req.get(label, {})}.items() if k in KEYS}
 
 
 @dataclass(frozen=True)

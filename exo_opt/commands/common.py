@@ -7,6 +7,7 @@ import sys
 from typing import Any
 
 from ..errors import ExoOptError
+from ..quantities import Quantity
 from ..report import dumps_json, stamped
 
 
@@ -67,50 +68,14 @@ def parse_joint_values(text: str, design, what: str, unit: str, hi: float = math
     return out
 
 
-class Number:
-    """argparse type: a finite number (or whole number) in a stated range, checked once where it enters.
-
-    Number(lo, hi, "mm", why="the SEA's travel") refuses NaN, ±inf, words, values outside
-    [lo, hi] (an open end with lo_open / hi_open) with one message that names the value, the range
-    and its unit; argparse puts the option in front ("argument --xp: ..."). whole=True takes only
-    integer literals ("12", not "12.5" or "1e3").
-    """
+class Number(Quantity):
+    """argparse type: a finite number (or whole number, whole=True: integer literals only) in a stated range,
+    an exo_opt.quantities.Quantity without a name (its checker and messages: "'x' is out of range: give ...")."""
 
     def __init__(self, lo: float | None = None, hi: float | None = None, unit: str = "", *, lo_open: bool = False,
                  hi_open: bool = False, whole: bool = False, why: str = ""):
-        self.lo, self.hi, self.unit, self.lo_open, self.hi_open = lo, hi, unit, lo_open, hi_open
-        self.whole, self.why = whole, why
-        self.__name__ = "whole number" if whole else "number"  # argparse names the type by it
-
-    def describe(self) -> str:
-        """'a finite number of mm in [-6.35, 6.35] (the SEA's travel)', for messages and tests."""
-        kind = ("a whole number" if self.whole else "a finite number") + (f" of {self.unit}" if self.unit else "")
-        fmt = (lambda x: f"{int(x):,}") if self.whole else (lambda x: f"{x:,g}")  # 2**32 - 1 in full
-        if self.lo is None and self.hi is None:
-            rng = ""
-        elif self.hi is None:
-            rng = f" {'>' if self.lo_open else '>='} {fmt(self.lo)}"
-        elif self.lo is None:
-            rng = f" {'<' if self.hi_open else '<='} {fmt(self.hi)}"
-        else:
-            rng = f" in {'(' if self.lo_open else '['}{fmt(self.lo)}, {fmt(self.hi)}{')' if self.hi_open else ']'}"
-        return kind + rng + (f" ({self.why})" if self.why else "")
-
-    def __call__(self, text: str):
-        import argparse
-
-        raw = str(text).strip()
-        try:
-            x = int(raw) if self.whole else float(raw)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"{text!r} is not {'a whole number' if self.whole else 'a number'}: "
-                                             f"give {self.describe()}") from None
-        if not math.isfinite(x):
-            raise argparse.ArgumentTypeError(f"{text!r} is not finite: give {self.describe()}")
-        if (self.lo is not None and (x <= self.lo if self.lo_open else x < self.lo)) \
-                or (self.hi is not None and (x >= self.hi if self.hi_open else x > self.hi)):
-            raise argparse.ArgumentTypeError(f"{text!r} is out of range: give {self.describe()}")
-        return x
+        super().__init__("", "int" if whole else "float", lo=lo, hi=hi, lo_open=lo_open, hi_open=hi_open, unit=unit,
+                         why=why)
 
     def __repr__(self) -> str:
         return f"Number({self.describe()})"

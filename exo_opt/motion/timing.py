@@ -42,6 +42,7 @@ import numpy as np
 
 from ..errors import ExoOptError
 from ..numerics import ceil_text
+from ..quantities import Quantity
 from .limits import UNITS, Limits, Peaks, accept_states, check_motion, check_static
 from .profiles import TimedPath, Trajectory, check_samples, cosine_path, end_poses, minimum_jerk_path
 
@@ -60,6 +61,29 @@ MAX_ACCELERATION_RAD_S2 = 1e6
 MAX_JERK_RAD_S3 = 1e7
 MAX_TORQUE_NM = 1e5  # a joint torque limit
 MAX_CORRIDOR_DEG = 180.0  # optimal law: half-width of the corridor around the straight path
+
+
+def _needing(kind: str) -> str:
+    return ", ".join(n for n, w in _laws.LAWS.items() if kind in w.requires)
+
+
+# The timing options a user gives (CLI --duration ... --corridor-deg, API keywords, sweep parameters), declared once
+OPTIONS = (
+    Quantity("duration_s", help=f"motion time, s, of the {_laws.duration_text()} timings (default: the motion's)",
+             lo=MIN_DURATION_S, hi=MAX_DURATION_S, unit="s", flag="--duration"),
+    Quantity("timing", "str", f"timing law, default cosine unless the motion names its own. {_laws.help_text()}",
+             choices=TIMINGS),
+    Quantity("max_vel_rad_s", help="joint speed limit, rad/s (default: the design's [limits] max_velocity_rad_s)",
+             lo=0.0, lo_open=True, hi=MAX_VELOCITY_RAD_S, unit="rad/s", flag="--max-vel"),
+    Quantity("max_acc_rad_s2", help=f"joint acceleration limit, rad/s^2 ({_needing('acceleration')})", lo=0.0,
+             lo_open=True, hi=MAX_ACCELERATION_RAD_S2, unit="rad/s^2", flag="--max-acc"),
+    Quantity("max_jerk_rad_s3", help=f"joint jerk limit, rad/s^3 ({_needing('jerk')})", lo=0.0, lo_open=True,
+             hi=MAX_JERK_RAD_S3, unit="rad/s^3", flag="--max-jerk"),
+    Quantity("objective", "str", "optimal only: minimise effort ∫Στ² dt (default) or jerk ∫Σq‴² dt (human-like, "
+             "Flash & Hogan) under the same limits", choices=("effort", "jerk")),
+    Quantity("corridor_deg", help="optimal only: half-width of the corridor around the straight joint path, deg "
+             "(default 10)", lo=0.0, lo_open=True, hi=MAX_CORRIDOR_DEG, unit="deg"),
+)
 
 
 @dataclass(frozen=True)

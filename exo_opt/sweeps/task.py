@@ -30,60 +30,11 @@ from typing import Any
 
 from ..device import resolve
 from ..errors import ExoOptError
+from ..quantities import Quantity
 
-KINDS = ("float", "int", "str", "bool", "path")
-
-
-def _bound_text(x: float, whole: bool) -> str:
-    """A range end as printed: a whole-number bound in full (2**32 - 1 = 4294967295, not 4.29497e+09)."""
-    return f"{int(x)}" if whole and float(x).is_integer() else f"{x:g}"
-
-
-@dataclass(frozen=True)
-class Param:
-    """A task parameter: name = the CLI option with its unit as suffix (`--payload` -> payload_kg)."""
-
-    name: str
-    kind: str  # one of KINDS; "path": a file, relative paths are relative to the config file
-    help: str
-    default: Any = None  # None: not set (the task decides what that means)
-    lo: float | None = None  # inclusive bounds for numbers (lo exclusive with lo_open)
-    hi: float | None = None
-    lo_open: bool = False
-    choices: tuple[str, ...] = ()  # allowed strings
-
-    def describe(self) -> str:
-        """The type and range, for error messages and `exo-opt sweep --list-tasks`."""
-        if self.kind in ("float", "int"):
-            lo = "-inf" if self.lo is None else _bound_text(self.lo, self.kind == "int")
-            hi = "inf" if self.hi is None else _bound_text(self.hi, self.kind == "int")
-            return f"{'a whole number' if self.kind == 'int' else 'a number'} in {'(' if self.lo_open else '['}{lo}, {hi}]"
-        if self.choices:
-            return "one of " + ", ".join(repr(c) for c in self.choices)
-        return {"str": "a string", "bool": "true or false", "path": "a file path (relative to the config file)"}[self.kind]
-
-    def check(self, value: Any, where: str) -> Any:
-        """The value if it has this parameter's type and range; else ExoOptError naming `where`."""
-        bad = f"{where}: {value!r} is not {self.describe()}"
-        if self.kind in ("float", "int"):
-            if isinstance(value, bool) or not isinstance(value, (int, float)):
-                raise ExoOptError(bad)
-            if self.kind == "int" and not (isinstance(value, int) or float(value).is_integer()):
-                raise ExoOptError(bad)
-            x = float(value)
-            if not math.isfinite(x) or (self.lo is not None and (x <= self.lo if self.lo_open else x < self.lo)) \
-                    or (self.hi is not None and x > self.hi):
-                raise ExoOptError(bad)
-            return int(x) if self.kind == "int" else x
-        if self.kind == "bool":
-            if not isinstance(value, bool):
-                raise ExoOptError(bad)
-            return value
-        if not isinstance(value, str) or not value.strip():
-            raise ExoOptError(bad)
-        if self.choices and value not in self.choices:
-            raise ExoOptError(bad)
-        return value
+# A task parameter is a user quantity (exo_opt.quantities): name = the CLI option with its unit as suffix
+# (`--payload` -> payload_kg), one checker and one message style with the command line and the design files.
+Param = Quantity
 
 
 @dataclass(frozen=True)

@@ -351,12 +351,11 @@ SIZE_JOINT_TEXTS = ("unverified", "notes", "excluded", "unchecked_limits")
 SIZE_JOINT_KEYS += ("motor_name", "gearhead_name")  # issue 25 item 4: product names beside the catalog ids  # JSON objects / lists as one text cell each
 SIZE_TOTAL_KEYS = ("total_mass_kg", "iterations")
 _UNIT_SUFFIXES = ("_kg_m2", "_rad_s", "_Nm", "_kg", "_C", "_mm")
-# the drive options of `exo-opt size` (one value for every joint here): parameter -> JointOptions part and field
-SIZE_OPTIONS = {"max_winding_C": ("assumptions", "max_winding_C"), "peak_current_A": ("assumptions", "peak_current_A"),
-                "peak_current_multiple": ("assumptions", "peak_current_multiple"),
-                "supply_V": ("assumptions", "supply_V"), "max_ratio": ("constraints", "max_ratio"),
-                "max_reflected_inertia_kg_m2": ("constraints", "max_reflected_inertia_kg_m2"),
-                "max_diameter_mm": ("constraints", "max_diameter_mm")}
+# the drive options and requirements of `exo-opt size`, one value for every joint here (their declarations:
+# exo_opt.actuators.drive, .requirements; the engine: exo_opt.actuators.sizing_run)
+SIZE_OPTIONS = ("max_winding_C", "peak_current_A", "peak_current_multiple", "supply_V", "max_ratio",
+                "max_reflected_inertia_kg_m2", "max_diameter_mm", "min_speed_rad_s", "hold_range", "min_peak_torque_Nm",
+                "max_backdrive_torque_Nm", "max_reflected_inertia_ratio", "backdrivable", "no_requirements")
 
 
 def joint_column(key: str, label: str) -> str:
@@ -380,36 +379,18 @@ class SizeState(DesignState):
 
     @property
     def parameters(self):
-        from ..actuators.drive import AMBIENT_RANGE_C, DEFAULT_PEAK_CURRENT_MULTIPLE
+        from ..actuators.sizing_run import BY_NAME
 
         return (
             Param("motions", "str", "comma-separated motions every drive must satisfy (default: all of the design's)"),
             Param("session", "str", "comma-separated [[sessions]] of the design to size for instead of single motions "
                                     "(exo_opt/actuators/session.py)"),
             Param("catalog", "path", "motor / gearhead catalog TOML (default: the packaged one)"),
-            Param("mode", "str", "sizing mode", default="sequential", choices=("sequential", "global")),
-            Param("ambient_degC", "float", "ambient temperature of the thermal check, degC", default=25.0,
-                  lo=AMBIENT_RANGE_C[0], hi=AMBIENT_RANGE_C[1]),  # validation (hostile branch): one range
-            Param("allow_unverified", "bool", "also select drives whose datasheet misses a field a check needs "
-                  "(as exo-opt size --allow-unverified)", default=False),
-            Param("paper_kits", "bool", "choose among the seed's three combined kits", default=False),
+            BY_NAME["mode"], BY_NAME["ambient_C"], BY_NAME["allow_unverified"], BY_NAME["paper_kits"],
             Param("count_feasible", "bool", "count every joint's feasible drives (n_feasible_<j>, as exo-opt size "
                   "--json); false: the same choice, found lightest first, n_feasible empty", default=True),
             Param("manufacturer", "str", "motor makers allowed, comma-separated (e.g. Maxon,Faulhaber; default: all)"),
-            Param("max_winding_C", "float", "max winding temperature of every motor, degC, above ambient_degC "
-                  "(default: the catalog's, else BLDC 125, DC 100)", lo=-40.0, hi=300.0, lo_open=True),
-            Param("peak_current_A", "float", "drive electronics' peak current, A (default: a multiple of the motor's "
-                  "continuous current)", lo=0.0, hi=1e4, lo_open=True),
-            Param("peak_current_multiple", "float", "peak current as a multiple of the continuous current",
-                  default=DEFAULT_PEAK_CURRENT_MULTIPLE, lo=1.0, hi=20.0),
-            Param("supply_V", "float", "supply voltage, V (default: each motor's nominal voltage)", lo=0.0, hi=1e4,
-                  lo_open=True),
-            Param("max_ratio", "float", "largest gear ratio allowed", lo=1.0, hi=1e6),
-            Param("max_reflected_inertia_kg_m2", "float", "largest reflected inertia J·N² at the output, kg·m²",
-                  lo=0.0, hi=1e3, lo_open=True),
-            Param("max_diameter_mm", "float", "largest drive diameter, mm (only drives whose catalog rows give it pass)",
-                  lo=0.0, hi=1e5, lo_open=True),
-            _samples(401), *SUBJECT_PARAMS)
+            *(BY_NAME[n] for n in SIZE_OPTIONS), _samples(401), *SUBJECT_PARAMS)
 
     def load_file(self, name: str, path: str) -> None:
         if name == "catalog":
@@ -441,29 +422,18 @@ class SizeState(DesignState):
     def drive_sets(self, p: dict):
         """The point's drive sets (exo_opt.actuators.sizing.prepare_drives, as `exo-opt size` builds them from
         its options), once per process and options."""
-        from ..actuators.drive import DriveAssumptions, DriveConstraints
-        from ..actuators.sizing import JointOptions, prepare_drives
+        from ..actuators.sizing import prepare_drives
+        from ..actuators.sizing_run import check_options, joint_options
 
-        parts = {"assumptions": {}, "constraints": {}}
-        for name, (part, field) in SIZE_OPTIONS.items():
-            if p.get(name) is not None:
-                parts[part][field] = p[name]
-        if p.get("max_winding_C") is not None and p["max_winding_C"] <= p["ambient_degC"]:
-            raise ExoOptError(f"max_winding_C = {p['max_winding_C']:g} degC is not above ambient_degC = "
-                              f"{p['ambient_degC']:g}: no winding could be cooled; give a higher maximum")
         makers = tuple(m.strip() for m in (p.get("manufacturer") or "").replace("+", ",").split(",") if m.strip())
-        opt = JointOptions(DriveAssumptions(**parts["assumptions"]), DriveConstraints(**parts["constraints"]), makers)
+        o = check_options({**{n: p.get(n) for n in (*SIZE_OPTIONS, "ambient_C", "paper_kits")},
+                           "manufacturer": makers or None})
+        opts = joint_options(self.design, o)  # the design's [requirements] and these options, as `size` does
         motions = self.size_motions(p)  # they bound the holding states and the limb inertia (as `size` does)
-        key = (p.get("catalog"), p["paper_kits"], opt, p["allow_unverified"], tuple(m.name for m in motions))
+        key = (p.get("catalog"), p["paper_kits"], tuple(opts.items()), p["allow_unverified"],
+               tuple(m.name for m in motions))
         if key not in self._drive_sets:
-            from dataclasses import replace
-
-            from ..actuators.requirements import Requirements, design_requirements
-
             path = Path(p["catalog"]) if p.get("catalog") else None
-            opts = {a.label: replace(opt, requirements=Requirements(  # the design's [requirements], as `size` does
-                **({} if p["paper_kits"] else design_requirements(self.design, a.label))))
-                    for a in self.design.actuators}
             self._drive_sets[key] = prepare_drives(self.design, path, p["allow_unverified"], p["paper_kits"], opts,
                                                    motions)
         return self._drive_sets[key]
@@ -552,7 +522,7 @@ def size_results(state: SizeState, p: dict, bases) -> dict:
     """Size every joint on the point's torque bases as `exo-opt size` does; the columns are its --json fields."""
     from ..actuators.sizing import size_bases, sizing_json
 
-    result = size_bases(state.drive_sets(p), bases, p["mode"], 1, p["ambient_degC"], count=p["count_feasible"])
+    result = size_bases(state.drive_sets(p), bases, p["mode"], 1, p["ambient_C"], count=p["count_feasible"])
     return flatten_sizing_json(sizing_json(result))
 
 
