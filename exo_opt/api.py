@@ -221,7 +221,8 @@ def _declare_size():
     from .quantities import docstring, signature
 
     size.__signature__ = signature(OPTIONS, inspect.Parameter("design", inspect.Parameter.POSITIONAL_OR_KEYWORD))
-    size.__doc__ = size.__doc__.replace("{PARAMETERS}", docstring(OPTIONS))
+    size.template = getattr(size, "template", size.__doc__)
+    size.__doc__ = size.template.replace("{PARAMETERS}", docstring(OPTIONS))
 
 
 _declare_size()

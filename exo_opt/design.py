@@ -70,6 +70,8 @@ min_peak_torque_Nm = 2.0
 max_backdrive_torque_Nm = 1.0  # transparency: torque that back-drives the drive at the output
 max_reflected_inertia_ratio = 5.0   # J·N² over the limb's own least inertia at the joint
 backdrivable = true            # gearhead reverse efficiency 2 − 1/η > 0
+spring_failure = "hold"        # design-wide (not per joint): size --springs auto refuses a design whose drive
+                               # cannot hold the arm if a spring breaks ("flag", the default: reports it)
 [requirements.z8]              # per joint (label or joint name): its own values replace the global ones
 min_speed_rad_s = 2.0
 

@@ -33,15 +33,23 @@ class InputError(ExoOptError):
 
 
 @contextmanager
-def cli_flags(flags: Mapping[str, str]) -> Iterator[None]:
-    """Re-raise an InputError from the block with the command-line flags of its quantities in front."""
+def cli_flags(flags: Mapping[str, str], substitute: bool = False) -> Iterator[None]:
+    """Re-raise an InputError from the block with the command-line flags of its quantities in front; with
+    substitute, each quantity the message names is replaced by its flag and only the others lead."""
     try:
         yield
     except InputError as exc:
-        named = [flags[q] for q in exc.quantities if q in flags]
+        named = [q for q in exc.quantities if q in flags]
         if not named:
             raise
-        raise ExoOptError(f"{' '.join(named)}: {exc}") from None
+        text = str(exc)
+        if substitute:
+            import re
+
+            for q in named:
+                text = re.sub(rf"(?<![\w-]){re.escape(q)}(?!\w)", flags[q], text)
+        lead = [flags[q] for q in named if not substitute or flags[q] not in text]
+        raise ExoOptError(f"{' '.join(lead)}: {text}" if lead else text) from None
 
 
 def parse_csv_list(text: str, what: str) -> list[str]:

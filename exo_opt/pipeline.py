@@ -408,12 +408,9 @@ def apply_part_overrides(plant, context, overrides: Mapping, source: str = "part
 
 
 def _number(x, what: str, lo: float, hi: float, unit: str, open_lo: bool = False) -> float:
-    if isinstance(x, bool) or not isinstance(x, (int, float)):
-        raise ExoOptError(f"{what} = {x!r} is not a number of {unit}")
-    v = float(x)
-    if not np.isfinite(v) or (v <= lo if open_lo else v < lo) or v > hi:
-        raise ExoOptError(f"{what} = {v!r} {unit} is outside {'(' if open_lo else '['}{lo:g}, {hi:g}] {unit}")
-    return v
+    from .quantities import Quantity
+
+    return Quantity(what, lo=lo, hi=hi, lo_open=open_lo, unit=unit).check(x, what)
 
 
 def _vector(x, what: str, n: int, bound: float, unit: str) -> np.ndarray:

@@ -112,13 +112,9 @@ def _vec3(value, what: str) -> np.ndarray:
 
 
 def _positive(value, what: str) -> float:
-    try:
-        x = float(value)
-    except (TypeError, ValueError):
-        raise ExoOptError(f"{what} must be a number, got {value!r}") from None
-    if not (math.isfinite(x) and x > 0):
-        raise ExoOptError(f"{what} = {value!r} must be a positive finite number")
-    return x
+    from .quantities import Quantity
+
+    return Quantity(what, lo=0.0, lo_open=True).check(value, what)
 
 
 @dataclass(frozen=True)

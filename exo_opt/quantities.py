@@ -12,11 +12,13 @@ from __future__ import annotations
 
 import inspect
 import math
+import numbers
 from dataclasses import dataclass
 from typing import Any, Iterable
 
 from .errors import InputError
 
+from numpy import bool_ as np_bool
 KINDS = ("float", "int", "bool", "str", "path", "list")
 
 
@@ -43,6 +45,10 @@ class Quantity:
     why: str = ""
     flag: str = ""
     per_joint: bool = False
+
+    def __post_init__(self):
+        if self.kind == "bool" and self.default is None:  # a switch is off unless given
+            object.__setattr__(self, "default", False)
 
     @property
     def cli(self) -> str:
@@ -72,7 +78,7 @@ class Quantity:
         """What is wrong with a Python value ('is out of range: give ...'), or None if it is valid."""
         give = f": give {self.describe()}"
         if self.kind in ("float", "int"):
-            if isinstance(value, bool) or not isinstance(value, (int, float)):
+            if isinstance(value, (bool, np_bool)) or not isinstance(value, numbers.Real):  # numpy scalars too
                 return ("is not a whole number" if self.kind == "int" and isinstance(value, str) else
                         "is not a number") + give
             x = float(value)
@@ -121,18 +127,21 @@ class Quantity:
         return raw if self.kind != "bool" else {"true": True, "false": False}.get(raw.lower(), text)
 
     def parse(self, text: str, where: str | None = None) -> Any:
-        """A command-line text, checked (`check`); a text that is no number reads "'x' is not a number: ..."."""
-        return self.check(self.text_value(text), where)
+        """A command-line text, checked as `check` does; the message quotes the text ("'x' is not a number: ...")."""
+        value = self.text_value(text)
+        problem = self.fault(value)
+        if problem is not None:
+            raise InputError(f"{where or self.name}: {str(text)!r} {problem}", *(() if where else (self.name,)))
+        return self.check(value)
 
     def __call__(self, text: str):
         """argparse type: argparse puts the option in front ("argument --top: '0' is out of range: give ...")."""
         import argparse
 
-        value = self.text_value(text)
-        problem = self.fault(value)
-        if problem is not None:
-            raise argparse.ArgumentTypeError(f"{str(text)!r} {problem}")
-        return self.check(value)
+        try:
+            return self.parse(text, "-")
+        except InputError as exc:
+            raise argparse.ArgumentTypeError(str(exc).removeprefix("-: ")) from None
 
 
 def flags(quantities: Iterable[Quantity]) -> dict[str, str]:

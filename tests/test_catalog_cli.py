@@ -78,7 +78,7 @@ def test_drives_of_a_motor(cli):
     (("list", "--type", "stepper"), "--type 'stepper'"),
     (("list", "--manufacturer", "Acme"), "--manufacturer 'Acme'"),
     (("drives", "--motor", "MM_267121", "--max-winding-C", "-400"), "--max-winding-C: '-400' is out of range: give a "
-                                                                    "finite number of °C in (-273.15, 300]"),
+                                                                    "finite number of °C in (-40, 300]"),
     (("drives", "--motor", "MM_267121", "--supply-V", "inf"), "--supply-V: 'inf' is not finite"),
     (("drives", "--motor", "MM_267121", "--peak-current-A", "2", "--peak-current-multiple", "3"), "either"),
     # an empty id matched a paper kit (no part number) and showed it with exit 0

@@ -26,12 +26,12 @@ def test_hostile_values_are_refused(cli, option, value):
 
 
 @pytest.mark.parametrize("args, message", [
-    (("--max-ratio", "0.5"), "at least 1"),
-    (("--peak-current-multiple", "0.9"), "at least 1"),
-    (("--peak-current-multiple", "25"), "at most 20"),
+    (("--max-ratio", "0.5"), "out of range: give a finite number in [1, 1e+06]"),
+    (("--peak-current-multiple", "0.9"), "out of range: give a finite number in [1, 20]"),
+    (("--peak-current-multiple", "25"), "in [1, 20]"),
     (("--max-winding-C", "20"), "above the ambient temperature"),
     (("--max-winding-C", "70", "--ambient", "80"), "above the ambient temperature"),
-    (("--max-winding-C", "400"), "at most 300"),
+    (("--max-winding-C", "400"), "of °C in (-40, 300]"),
     (("--max-ratio", "z4=5,z4=6"), "joint z4 is given twice"),
     (("--max-ratio", "z4=5,z4_shoulder_flexion=6"), "joint z4 is given twice"),
     (("--max-ratio", "z9=5"), "'z9' is not an actuated joint of glowinski9"),

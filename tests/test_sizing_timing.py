@@ -141,7 +141,8 @@ def refused(cli, *args):
     (("--timing", "cosine", "--corridor-deg", "5"), "corridor applies to --timing optimal only"),
     (("--timing", "cosine", "--duration", "0.5"), "lengthen the duration to at least 1.048 s"),  # pi/3 = 1.0472, up
     (("--timing", "cosine", "--max-acc", "1"), "lengthen the duration to at least"),
-    (("--max-tau", "z4=20"), "--max-tau does not apply to size"),
+    # size has no --max-tau (the torques follow from the drives it chooses): the parser refuses it
+    (("--max-tau", "z4=20"), "unrecognized arguments: --max-tau"),
     (("--timing", "toppra", "--max-acc", "nan"), "--max-acc: 'nan' is not finite"),
     (("--timing", "toppra", "--max-acc=-inf"), "--max-acc: '-inf' is not finite"),
     (("--timing", "toppra", "--max-acc", "0"), "--max-acc: '0' is out of range"),

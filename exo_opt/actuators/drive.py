@@ -92,7 +92,7 @@ ASSUMPTIONS = (  # DriveAssumptions' fields, declared once (CLI options, API key
     Quantity("peak_current_A", help="drive electronics' peak current, A (default: 2 × the motor's continuous current)",
              lo=0.0, lo_open=True, hi=1e4, unit="A", per_joint=True),
     Quantity("peak_current_multiple", help="peak current as a multiple of the continuous current (default 2)",
-             lo=1.0, hi=20.0, unit="× continuous current", per_joint=True),
+             lo=1.0, hi=20.0, per_joint=True),
     Quantity("supply_V", help="supply voltage, V (default: each motor's nominal voltage)", lo=0.0, lo_open=True,
              hi=1e4, unit="V", per_joint=True),
 )
@@ -110,7 +110,7 @@ def check_winding_above_ambient(max_winding_C: float | None, ambient_C: float) -
     """Refuse a maximum winding temperature at or below the ambient: no winding could be cooled."""
     if max_winding_C is not None and max_winding_C <= ambient_C:
         raise InputError(f"max_winding_C = {max_winding_C:g} °C: give a maximum winding temperature above the ambient "
-                         f"temperature (ambient_C = {ambient_C:g} °C): no winding could be cooled", "max_winding_C")
+                         f"temperature (ambient_C = {ambient_C:g} °C): no winding could be cooled", "max_winding_C", "ambient_C")
 
 
 @dataclass(frozen=True)

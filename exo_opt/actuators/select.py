@@ -406,8 +406,9 @@ def evaluate(
     constraints: one DriveConstraints for every joint, or a dict joint -> DriveConstraints
     (key "*" for the others); they only filter (`Evaluation.allowed`).
     """
-    if not (isinstance(ambient_C, (int, float)) and np.isfinite(ambient_C) and -50.0 <= ambient_C <= 150.0):
-        raise ExoOptError(f"ambient temperature {ambient_C} °C is not physical; give a value between -50 and 150 °C")
+    from .drive import AMBIENT
+
+    ambient_C = AMBIENT.check(ambient_C)  # the one range of the thermal check's ambient (drive.AMBIENT)
     con = _resolve(constraints, req.joint)
     allowed, excluded = constraint_mask(drives, con)
     a = drives.reflected_inertia

@@ -15,7 +15,7 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any, Callable, Mapping
 
-from ..errors import ExoOptError, InputError
+from ..errors import InputError
 from ..motion.profiles import MAX_SAMPLES, MIN_SAMPLES
 from ..motion.timing import OPTIONS as TIMING
 from ..quantities import Quantity
@@ -61,6 +61,13 @@ OPTIONS: tuple[Quantity, ...] = (
     REQUIREMENT["spring_failure"],  # also a [requirements] key of the design
 )
 BY_NAME = {q.name: q for q in OPTIONS}
+
+
+def sweep_options() -> tuple[Quantity, ...]:
+    """The options a `size` sweep takes as parameters, one value for every joint: the per-joint numbers (drive
+    options, requirements) and the requirement switches."""
+    return tuple(q for q in OPTIONS if (q.per_joint and q.kind in ("float", "int"))
+                 or q.name in ("hold_range", "backdrivable", "no_requirements"))
 PER_JOINT = "globally (150), per joint (z4=100,z8=300) or both (150,z8=300)"
 
 
@@ -88,9 +95,10 @@ class SizeRun:
 
 def check_options(given: Mapping[str, Any]) -> dict[str, Any]:
     """Every option of `size`: the given values checked by their declarations, the others their defaults."""
-    unknown = sorted(set(given) - set(BY_NAME))
+    names = [q.name for q in OPTIONS]
+    unknown = sorted(set(given) - set(names))
     if unknown:
-        raise TypeError(f"size() got unexpected keyword(s) {', '.join(unknown)}; it takes {', '.join(BY_NAME)}")
+        raise TypeError(f"size() got unexpected keyword(s) {', '.join(unknown)}; it takes {', '.join(names)}")
     out = {}
     for q in OPTIONS:
         v = given.get(q.name)
@@ -232,10 +240,10 @@ def _refuse_combinations(o, motions, sessions) -> None:
         no("top applies to a single sizing, not to the duration_max_s loop; drop one", "top", "duration_max_s")
     if (loop or o["fastest"]) and o["paper_kits"]:
         no("the paper's kits have no speed–torque data: fastest and duration_max_s need the drives' envelopes; drop "
-           "paper_kits", "paper_kits")
+           "paper_kits", "paper_kits", "fastest", "duration_max_s")
     if o["springs"] and (loop or o["fastest"] or o["paper_kits"]):
         no("springs auto sizes for the motions as timed; it does not combine with duration_max_s, fastest or "
-           "paper_kits yet", "springs")
+           "paper_kits yet", "springs", "duration_max_s", "fastest", "paper_kits")
     if o["springs"] and o["top"] > 1:
         no("top lists the candidates of one sizing; springs auto sizes many times: drop top", "top", "springs")
     for name in ("spring_catalog", "spring_failure"):
@@ -243,8 +251,8 @@ def _refuse_combinations(o, motions, sessions) -> None:
             no(f"{name} applies with springs auto", name)
     n = len(motions)
     if n and o["samples"] * n > MAX_SAMPLES:
-        no(f"{n} motion(s) x {o['samples']:,} samples exceed the {MAX_SAMPLES:,} samples per joint sizing takes over "
-           f"all motions; give samples {MAX_SAMPLES // n:,} or fewer", "samples")
+        no(f"samples = {o['samples']:,}: {n} motion(s) × {o['samples']:,} exceed the {MAX_SAMPLES:,} a joint's sizing "
+           f"takes over all motions; give samples {MAX_SAMPLES // n:,} or fewer", "samples")
     if o["duration_s"] is not None:
         for m in motions:
             kind = (_timing(o, m) or m.timing or Timing()).kind

@@ -10,7 +10,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..actuators.sizing_run import BY_NAME, OPTIONS, PER_JOINT
+from ..actuators import sizing_run as engine
+from ..actuators.sizing_run import PER_JOINT
 from ..errors import ExoOptError
 from ..quantities import add_argument, flags
 
@@ -24,13 +25,13 @@ _ARGUMENT = {  # argparse details beyond a quantity's kind
 
 def option_type(option: str):
     """The argparse type of one drive option given as a single global value (e.g. in `exo-opt catalog`)."""
-    return next(q for q in OPTIONS if q.cli == option)
+    return next(q for q in engine.OPTIONS if q.cli == option)
 
 
 def add_arguments(p) -> None:
     p.add_argument("model", help="a design file (DESIGN.toml) or a built-in design (see `exo-opt models`)")
     group = p.add_mutually_exclusive_group()
-    for q in OPTIONS:
+    for q in engine.OPTIONS:
         kw = dict(_ARGUMENT.get(q.name, {}))
         suffix = f"; {PER_JOINT}" if q.per_joint else ""
         if q.kind in ("float", "int") and not q.per_joint:
@@ -85,7 +86,7 @@ def options_of(args) -> dict:
     from .common import parse_csv_list
 
     out = {}
-    for q in OPTIONS:
+    for q in engine.OPTIONS:
         v = getattr(args, q.name)
         if v is None or v is False:
             continue
@@ -99,19 +100,18 @@ def options_of(args) -> dict:
 
 
 def run(args) -> int:
-    from ..actuators.sizing_run import size_design, size_json
     from ..errors import cli_flags
     from .common import check_outputs, design_argument, print_json
     from ..report import text_table
     from .outputs import write_size_plot
 
     check_outputs(args)  # --plot path before any computing
-    with cli_flags(flags(OPTIONS)):
+    with cli_flags(flags(engine.OPTIONS), substitute=True):
         options = options_of(args)
         design = design_argument(args.model)
         progress = None if args.json else (lambda text: print(text, flush=True))
-        sized = size_design(design, progress=progress, **options)
-    obj = size_json(sized)
+        sized = engine.size_design(design, progress=progress, **options)
+    obj = engine.size_json(sized)
     if not sized.feasible:  # the joints that fit, and per failing joint why not: exit 1 (README)
         return _partial(args, obj)
     written = write_size_plot(args, sized.design, sized.result, list(sized.motions), sized.drive_sets,
@@ -228,18 +228,19 @@ def _partial(args, obj: dict) -> int:
     if args.json:
         print_json(obj)
         return 1
-    print(f"NO FEASIBLE DESIGN: no drive of the catalog fits {', '.join(obj['infeasible'])}; the other joints' "
+    emit = print if args.wide else _fit
+    emit(f"NO FEASIBLE DESIGN: no drive of the catalog fits {', '.join(obj['infeasible'])}; the other joints' "
           f"drives below carry the design's drive mass at the failing joints"
           + "".join(obj["message"].partition("; the motions")[1:]))
     rows = [(joint, j["drive"], j["ratio"], j["mass_kg"], j["binding"], j["margin"]) for joint, j in obj["joints"].items()]
     if rows:
-        print(text_table(["joint", "drive", "ratio", "kg", "binding", "margin"], rows, digits=3))
-        print(f"drive mass of the joints that fit {obj['total_mass_kg']:.3f} kg")
-    print(text_table(["failing joint", "binding", "required", "available", "shortfall", "unit", "closest drive"],
+        emit(text_table(["joint", "drive", "ratio", "kg", "binding", "margin"], rows, digits=3))
+        emit(f"drive mass of the joints that fit {obj['total_mass_kg']:.3f} kg")
+    emit(text_table(["failing joint", "binding", "required", "available", "shortfall", "unit", "closest drive"],
                      [(joint, v["binding"], v.get("required"), v.get("available"), v.get("shortfall"), v.get("unit"),
                        v.get("closest")) for joint, v in obj["infeasible"].items()], digits=4))
     for joint, v in obj["infeasible"].items():
-        print(f"{joint}: {v['message']}")
+        emit(f"{joint}: {v['message']}")
     return 1
 
 

@@ -46,18 +46,7 @@ SUBJECT_PARAMS = (
     Param("no_exo", "bool", "the human arm alone (the design's file_without_exo)", default=False),
 )
 # validation (hostile branch): the timing ranges of exo_opt.motion.timing, shared with the CLI and design files
-TIMING_PARAMS = (
-    Param("duration_s", "float", f"motion time of the {' / '.join(_tm.FIXED_DURATION)} timings, s", lo=_tm.MIN_DURATION_S,
-          hi=_tm.MAX_DURATION_S),
-    Param("timing", "str", "timing law (default: the motion's own)", choices=_tm.TIMINGS),  # every law `torques` takes
-    Param("max_vel_rad_s", "float", "joint speed limit, rad/s", lo=0.0, hi=_tm.MAX_VELOCITY_RAD_S, lo_open=True),
-    Param("max_acc_rad_s2", "float", "joint acceleration limit, rad/s^2 ("
-          + ", ".join(n for n, w in _tm.laws.LAWS.items() if "acceleration" in w.requires) + ")", lo=0.0,
-          hi=_tm.MAX_ACCELERATION_RAD_S2, lo_open=True),
-    Param("max_jerk_rad_s3", "float", "joint jerk limit, rad/s^3 ("
-          + ", ".join(n for n, w in _tm.laws.LAWS.items() if "jerk" in w.requires) + ")", lo=0.0, hi=_tm.MAX_JERK_RAD_S3,
-          lo_open=True),
-)
+TIMING_PARAMS = _tm.OPTIONS[:5]  # duration_s, timing, max_vel_rad_s, max_acc_rad_s2, max_jerk_rad_s3
 
 
 def _samples(default: int) -> Param:
@@ -351,11 +340,7 @@ SIZE_JOINT_TEXTS = ("unverified", "notes", "excluded", "unchecked_limits")
 SIZE_JOINT_KEYS += ("motor_name", "gearhead_name")  # issue 25 item 4: product names beside the catalog ids  # JSON objects / lists as one text cell each
 SIZE_TOTAL_KEYS = ("total_mass_kg", "iterations")
 _UNIT_SUFFIXES = ("_kg_m2", "_rad_s", "_Nm", "_kg", "_C", "_mm")
-# the drive options and requirements of `exo-opt size`, one value for every joint here (their declarations:
-# exo_opt.actuators.drive, .requirements; the engine: exo_opt.actuators.sizing_run)
-SIZE_OPTIONS = ("max_winding_C", "peak_current_A", "peak_current_multiple", "supply_V", "max_ratio",
-                "max_reflected_inertia_kg_m2", "max_diameter_mm", "min_speed_rad_s", "hold_range", "min_peak_torque_Nm",
-                "max_backdrive_torque_Nm", "max_reflected_inertia_ratio", "backdrivable", "no_requirements")
+
 
 
 def joint_column(key: str, label: str) -> str:
@@ -379,7 +364,7 @@ class SizeState(DesignState):
 
     @property
     def parameters(self):
-        from ..actuators.sizing_run import BY_NAME
+        from ..actuators.sizing_run import BY_NAME, sweep_options
 
         return (
             Param("motions", "str", "comma-separated motions every drive must satisfy (default: all of the design's)"),
@@ -390,7 +375,7 @@ class SizeState(DesignState):
             Param("count_feasible", "bool", "count every joint's feasible drives (n_feasible_<j>, as exo-opt size "
                   "--json); false: the same choice, found lightest first, n_feasible empty", default=True),
             Param("manufacturer", "str", "motor makers allowed, comma-separated (e.g. Maxon,Faulhaber; default: all)"),
-            *(BY_NAME[n] for n in SIZE_OPTIONS), _samples(401), *SUBJECT_PARAMS)
+            *sweep_options(), _samples(401), *SUBJECT_PARAMS)
 
     def load_file(self, name: str, path: str) -> None:
         if name == "catalog":
@@ -406,7 +391,9 @@ class SizeState(DesignState):
             raise ExoOptError("size sizes the exoskeleton's drives: no_exo does not apply")
         if {"session", "motions"} <= names:
             raise ExoOptError("give either motions or session, not both")
-        if "paper_kits" in names and names & {"manufacturer", *SIZE_OPTIONS}:
+        from ..actuators.sizing_run import sweep_options
+
+        if "paper_kits" in names and names & {"manufacturer", *(q.name for q in sweep_options())}:
             raise ExoOptError("paper_kits takes no drive options (assumptions, constraints, manufacturer): the kits are "
                               "the paper's printed mass and maximum torque only")
 
@@ -423,10 +410,11 @@ class SizeState(DesignState):
         """The point's drive sets (exo_opt.actuators.sizing.prepare_drives, as `exo-opt size` builds them from
         its options), once per process and options."""
         from ..actuators.sizing import prepare_drives
-        from ..actuators.sizing_run import check_options, joint_options
+        from ..actuators.sizing_run import check_options, joint_options, sweep_options
 
         makers = tuple(m.strip() for m in (p.get("manufacturer") or "").replace("+", ",").split(",") if m.strip())
-        o = check_options({**{n: p.get(n) for n in (*SIZE_OPTIONS, "ambient_C", "paper_kits")},
+        o = check_options({**{q.name: p.get(q.name) for q in sweep_options()}, "ambient_C": p["ambient_C"],
+                           "paper_kits": p.get("paper_kits"),
                            "manufacturer": makers or None})
         opts = joint_options(self.design, o)  # the design's [requirements] and these options, as `size` does
         motions = self.size_motions(p)  # they bound the holding states and the limb inertia (as `size` does)

@@ -69,13 +69,10 @@ class ArmParams:
 
 
 def _finite_number(name: str, value) -> float:
-    try:
-        x = float(value)
-    except (TypeError, ValueError):
-        raise ExoOptError(f"{name} = {value!r} is not a number; give a number") from None
-    if not math.isfinite(x):
-        raise ExoOptError(f"{name} = {value!r} is not a finite number; give a finite number")
-    return x
+    from ...quantities import Quantity
+
+    q = Quantity(name)
+    return q.parse(value, name) if isinstance(value, str) else q.check(value, name)
 
 
 def arm_params(mass_kg, com_m, gyration_m=0.0, name: str = "arm") -> ArmParams:

@@ -64,10 +64,9 @@ class Balancer:
 
 
 def _positive(name, x, hi=None) -> float:
-    x = float(x)
-    if not (math.isfinite(x) and x > 0 and (hi is None or x <= hi)):
-        raise ExoOptError(f"{name} = {x:g}: give a positive finite value" + (f" up to {hi:g}" if hi else ""))
-    return x
+    from ...quantities import Quantity
+
+    return Quantity(name, lo=0.0, lo_open=True, hi=hi).check(x, name)
 
 
 def design_balancer(moment_N_m: float, stiffness_N_per_m: float = PAPER_STIFFNESS_N_PER_M, a_over_b: float = 1.0,
