@@ -51,6 +51,10 @@ class Quantity:
             object.__setattr__(self, "default", False)
 
     @property
+    def whole(self) -> bool:
+        return self.kind == "int"
+
+    @property
     def cli(self) -> str:
         """The command-line option of this quantity."""
         return self.flag or "--" + self.name.replace("_", "-")

@@ -29,6 +29,7 @@ from hypothesis import strategies as st
 
 from exo_opt.cli import build_parser, main
 from exo_opt.commands import common
+from exo_opt.quantities import Quantity
 
 REPO = Path(__file__).resolve().parents[1]
 PLANAR = str(REPO / "examples" / "planar_arm" / "planar_arm.toml")
@@ -58,7 +59,7 @@ def options(parser):
 
 
 def numeric(action) -> bool:
-    return isinstance(action.type, common.Number) or action.type is common.positive_float
+    return isinstance(action.type, Quantity) or action.type is common.positive_float
 
 
 def flag(action) -> str:
@@ -207,7 +208,7 @@ def test_every_command_has_a_base_and_every_number_a_stated_range():
     assert raw == [], f"options still typed float/int (route them through exo_opt.commands.common.Number): {raw}"
     for path, p in LEAVES.items():
         for a in options(p):
-            if isinstance(a.type, common.Number):
+            if isinstance(a.type, Quantity) and a.type.kind in ("float", "int"):
                 text = a.type.describe()
                 assert "number" in text and (a.type.lo is not None or a.type.hi is not None or path == ()), (path, text)
 
@@ -264,7 +265,7 @@ def hostile_number():
 def in_range(action):
     """A valid value of a numeric option: the computed path gets exercised too."""
     t = action.type
-    if not isinstance(t, common.Number) or t.lo is None or t.hi is None:
+    if not isinstance(t, Quantity) or t.lo is None or t.hi is None:
         return st.floats(min_value=1e-3, max_value=1e3).map(lambda x: f"{x:.6g}")
     if t.whole:
         return st.integers(min_value=int(t.lo), max_value=int(min(t.hi, t.lo + 50))).map(str)

@@ -279,11 +279,17 @@ def test_animate_takes_every_timing_option_torques_takes():
 
     def timing_options(path):
         p = dict(leaves(build_parser()))[path]
-        return {a.option_strings[0]: (a.choices, repr(a.type), a.default) for a in p._actions
-                if a.option_strings and a.dest in ("timing", "duration", "max_vel", "max_acc", "max_jerk", "max_tau",
-                                                   "corridor_deg")}
+        return {a.option_strings[0]: (a.choices and tuple(a.choices), getattr(a.type, "describe", lambda: a.type)(),
+                                      a.default) for a in p._actions
+                if a.option_strings and a.option_strings[0] in ("--timing", "--duration", "--max-vel", "--max-acc",
+                                                                "--max-jerk", "--max-tau", "--corridor-deg",
+                                                                "--objective")}
 
-    assert timing_options(("animate",)) == timing_options(("torques",)) == timing_options(("size",))
+    torques = timing_options(("torques",))
+    assert timing_options(("animate",)) == torques and len(torques) == 8
+    # size's are generated from exo_opt.motion.timing.OPTIONS: the same choices, ranges and defaults; no --max-tau
+    # (the torques follow from the drives size chooses)
+    assert timing_options(("size",)) == {k: v for k, v in torques.items() if k != "--max-tau"}
     assert tuple(timing_options(("animate",))["--timing"][0]) == TIMINGS
 
 

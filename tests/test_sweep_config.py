@@ -58,7 +58,7 @@ def test_random_axes_are_reproducible_truncated_and_shared_by_every_grid_point()
     (SPRINGS + '[sweep.grid]\npayload_kg = { start = 1, stop = 2, num = 0 }\n', "num: must be a whole number"),
     (SPRINGS + '[sweep.grid]\npayload_kg = "heavy"\n', "must be a list of values"),
     (SPRINGS + '[sweep.grid]\npayload_kg = [1, nan]\n', "is not a finite number"),
-    (SPRINGS + '[sweep.grid]\npayload_kg = [1, -2]\n', "kg): -2 is not a number in (0, 100]"),
+    (SPRINGS + '[sweep.grid]\npayload_kg = [1, -2]\n', "kg): -2 is out of range: give a finite number in (0, 100]"),
     (SPRINGS + '[sweep.grid]\npayload_kg = [true]\n', "True is not a number"),
     (SPRINGS + '[sweep.fixed]\npayload_kg = 2\n[sweep.grid]\npayload_kg = [1]\n', "is also in [sweep.fixed]"),
     (SPRINGS + '[sweep.fixed]\nwing_span_mm = 2\n', "has no parameter 'wing_span_mm'"),

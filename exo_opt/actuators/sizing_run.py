@@ -248,10 +248,10 @@ def _refuse_combinations(o, motions, sessions) -> None:
         no("top lists the candidates of one sizing; springs auto sizes many times: drop top", "top", "springs")
     for name in ("spring_catalog", "spring_failure"):
         if o[name] is not None and not o["springs"]:
-            no(f"{name} applies with springs auto", name)
+            no(f"{name} applies with springs auto", name, "springs")
     n = len(motions)
     if n and o["samples"] * n > MAX_SAMPLES:
-        no(f"samples = {o['samples']:,}: {n} motion(s) × {o['samples']:,} exceed the {MAX_SAMPLES:,} a joint's sizing "
+        no(f"samples {o['samples']}: {n} motion(s) × {o['samples']:,} exceed the {MAX_SAMPLES:,} a joint's sizing "
            f"takes over all motions; give samples {MAX_SAMPLES // n:,} or fewer", "samples")
     if o["duration_s"] is not None:
         for m in motions:
