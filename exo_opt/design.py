@@ -214,6 +214,10 @@ class Design:
         known = ", ".join(m.name for m in self.motions) or "none"
         raise ExoOptError(f"design {self.name}: unknown motion {name!r}; its motions: {known} (or --motion-file FILE)")
 
+    def motion_file(self, path: str | Path, duration_s: float | None = None) -> MotionSpec:
+        """A motion of this design read from a file (`motion_from_file`), for engines that do not import this module."""
+        return motion_from_file(path, self, duration_s)
+
     def actuator(self, key: str) -> Actuator:
         """The actuator of a joint name or label."""
         for a in self.actuators:

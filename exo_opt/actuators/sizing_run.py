@@ -32,7 +32,7 @@ OPTIONS: tuple[Quantity, ...] = (
        "packaged,my_drives.toml); default: the design's [catalog] files, else the packaged one"),
     _Q("mode", "str", "sequential: the paper's distal-to-proximal procedure; global: least total mass",
        default="sequential", choices=("sequential", "global")),
-    _Q("top", "int", "list the N best candidates per joint (1 to 1000)", default=1, lo=1, hi=1000, unit="candidates"),
+    _Q("top", "int", "list the N best candidates per joint", default=1, lo=1, hi=1000, unit="candidates"),
     AMBIENT,
     _Q("samples", "int", "samples per motion", default=401, lo=MIN_SAMPLES, hi=MAX_SAMPLES, unit="samples"),
     _Q("allow_unverified", "bool", "also select drives whose missing datasheet fields leave a check unverified, and "
@@ -197,8 +197,6 @@ def _timing(o: Mapping[str, Any], motion):
 
 def _motions(design, o):
     """(motions, sessions or None) the options name."""
-    from ..design import motion_from_file
-
     chosen = [k for k in ("motions", "motion_file", "session") if o[k] is not None]
     if len(chosen) > 1:
         raise InputError(f"give one of {', '.join(chosen)}, not several", *chosen)
@@ -209,7 +207,7 @@ def _motions(design, o):
         names = dict.fromkeys(st.motion for ses in sessions for st in ses.steps if st.kind == "motion")
         return [design.motion(n) for n in names], sessions
     if o["motion_file"] is not None:
-        return [motion_from_file(Path(f), design, o["duration_s"]) for f in o["motion_file"]], None
+        return [design.motion_file(Path(f), o["duration_s"]) for f in o["motion_file"]], None
     if o["motions"] is not None:
         return [design.motion(n) if isinstance(n, str) else n for n in o["motions"]], None  # names or MotionSpecs
     return list(design.motions), None

@@ -34,8 +34,8 @@ def add_arguments(p) -> None:
     for q in engine.OPTIONS:
         kw = dict(_ARGUMENT.get(q.name, {}))
         suffix = f"; {PER_JOINT}" if q.per_joint else ""
-        if q.kind in ("float", "int") and not q.per_joint:
-            suffix = f" ({q.describe().removeprefix('a finite number of ').removeprefix('a whole number of ')})"
+        if q.kind in ("float", "int"):
+            suffix += f"; {'each ' if q.per_joint else ''}{q.describe()}"
         if "type" in kw or "action" in kw:
             (group if q.name == "motion_file" else p).add_argument(q.cli, dest=q.name, default=None, help=q.help,
                                                                    **kw)
