@@ -102,7 +102,6 @@ def options_of(args) -> dict:
 def run(args) -> int:
     from ..errors import cli_flags
     from .common import check_outputs, design_argument, print_json
-    from ..report import text_table
     from .outputs import write_size_plot
 
     check_outputs(args)  # --plot path before any computing
@@ -118,7 +117,15 @@ def run(args) -> int:
                               list(sized.bases))
     if args.json:
         print_json({**obj, "files_written": [str(f) for f in written]})
-        return 0
+    else:
+        print_text(args, sized, obj, written)
+    return 0
+
+
+def print_text(args, sized, obj: dict, written) -> None:
+    """The text report of a feasible run: the table fits 100 columns (names below it) unless --wide."""
+    from ..report import text_table
+
     result, design, unconstrained = sized.result, sized.design, sized.unconstrained
     fastest, lr, kinematic, cosized = sized.fastest, sized.loop, sized.kinematic, sized.cosized
     loop = lr is not None
@@ -216,7 +223,6 @@ def run(args) -> int:
             emit(text_table(["drive", "ratio", "kg", "J·N²", "margin", "binding"],
                              [(c["drive"], c["ratio"], c["mass_kg"], c["reflected_inertia_kg_m2"], c["margin"],
                                c["binding"]) for c in j["top"]]))
-    return 0
 
 
 def _partial(args, obj: dict) -> int:
