@@ -300,10 +300,10 @@ def test_adding_a_device_is_one_folder_and_one_registry_line():
     ('{"hand": {"mass_kg": 1, "mass_kg": 2}}', "given twice"),
     ('{"hand": {"com_m": [NaN, 0, 0]}}', "NaN is not a number"),
     ('{"hand": {"mass_kg": Infinity}}', "Infinity is not a number"),
-    ('{"hand": {"mass_kg": true}}', "is not a number of kg"),
-    ('{"hand": {"mass_kg": 0}}', "outside [1e-06, 500] kg"),
-    ('{"hand": {"mass_kg": 1e-300}}', "outside [1e-06, 500] kg"),
-    ('{"hand": {"com_m": [1000, 0, 0]}}', "outside [-2, 2] m"),
+    ('{"hand": {"mass_kg": true}}', "is not a number: give a finite number of kg"),
+    ('{"hand": {"mass_kg": 0}}', "out of range: give a finite number of kg in [1e-06, 500]"),
+    ('{"hand": {"mass_kg": 1e-300}}', "out of range: give a finite number of kg in [1e-06, 500]"),
+    ('{"hand": {"com_m": [1000, 0, 0]}}', "out of range: give a finite number of m in [-2, 2]"),
     ('[' * 100000, "not valid JSON"),
 ])
 def test_hostile_parts_files_are_refused(cli, tmp_path, text, needle):

@@ -257,7 +257,7 @@ def test_part_mass_below_a_milligram_is_refused(cli, tmp_path, mass):
     f = tmp_path / "parts.json"
     f.write_text(json.dumps({"forearm": {"mass_kg": mass}}))
     refused(*cli("torques", "glowinski9", "--motion", "variant1", "--parts-file", f), "part 'forearm' mass_kg",
-            "outside [1e-06, 500] kg")
+            "out of range: give a finite number of kg in [1e-06, 500]")
 
 
 def test_rigid_body_problem_accepts_rounding_and_names_a_real_violation():
