@@ -68,11 +68,11 @@ def test_supply_voltage_and_peak_current_assumptions(cat):
     # a 20 A limit: the line intercept (the motor's stall at 24 V) binds, then the gearhead would at higher N
     d20 = Drive(m, g, DriveAssumptions(peak_current_A=20.0))
     assert d20.peak_torque == pytest.approx(474.380490692059 * 0.049**2 / 13.8 * n * eta, rel=REL)
-    with pytest.raises(ExoOptError, match="peak current"):
+    with pytest.raises(ExoOptError, match="peak_current_A: nan is not finite"):
         DriveAssumptions(peak_current_A=float("nan"))
-    with pytest.raises(ExoOptError, match="max winding temperature"):
+    with pytest.raises(ExoOptError, match=r"max_winding_C: -400 is out of range: give a finite number of °C in \(-40, 300\]"):
         DriveAssumptions(max_winding_C=-400)
-    with pytest.raises(ExoOptError, match="supply voltage"):
+    with pytest.raises(ExoOptError, match="supply_V"):
         DriveAssumptions(supply_V=0)
 
 
@@ -201,7 +201,7 @@ def test_constraints_filter_and_unknown_dimensions_do_not_pass(cat):
     # MGDB has dimensions only for the T-motor AK modules (76 and 98 mm): only the AK60-6 passes
     assert [a.ids[i] for i in np.flatnonzero(ok)] == ["TM_AK_60_6+TM_AK_60_6_GB"]
     assert why["diameter unknown"] == len(a) - 2
-    with pytest.raises(ExoOptError, match="max ratio"):
+    with pytest.raises(ExoOptError, match="max_ratio: 0.5 is out of range"):
         DriveConstraints(max_ratio=0.5)
 
 

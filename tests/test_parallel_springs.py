@@ -227,7 +227,7 @@ neutral_deg = 80
 @pytest.mark.parametrize("text, message", [
     ('kind = "coil"\njoint = "hinge"', "kind: 'coil' is not one of"),
     ('kind = "torsion"\njoint = "nope"', "not an actuated joint"),
-    ('kind = "torsion"\njoint = "hinge"\nstiffness_Nm_per_rad = -1', "outside"),
+    ('kind = "torsion"\njoint = "hinge"\nstiffness_Nm_per_rad = -1', "out of range"),
     ('kind = "torsion"\njoint = "hinge"\nneutral_deg = 1\npreload_Nm = 1', "either neutral_deg"),
     ('kind = "zfl"\njoint = "hinge"\nneutral_deg = 3', "neutral_deg is not a key of a zfl spring"),
     ('kind = "zfl"\njoint = "hinge"\npart = "NOPE"', "no spring 'NOPE'"),

@@ -274,7 +274,7 @@ def test_bad_trajectories_are_refused_and_nothing_is_written(tmp_path, joints, t
     ({"visuals": "sometimes"}, "auto, model, generated, both, none"),
     ({"weld": [("world", "no_frame")]}, "no frame 'no_frame'"),
     ({"weld": [("world", "torso", np.eye(3))]}, "4x4"),
-    ({"frames_per_second": 0.0}, "positive"),
+    ({"frames_per_second": 0.0}, "frames per second: 0.0 is out of range: give a finite number > 0"),
     ({"view_direction": (0, 0, 0)}, "view direction"),
 ])
 def test_bad_options_are_refused(tmp_path, kwargs, message):
