@@ -113,7 +113,8 @@ def test_hostile_row_values(tmp_path, edits):
 
 ASSUMPTIONS = st.builds(
     DriveAssumptions,
-    max_winding_C=st.one_of(st.none(), st.floats(-273.0, 300.0)),
+    # the declared ranges (exo_opt.actuators.drive): a winding maximum above -40 °C, the ambient in [-40, 85] °C
+    max_winding_C=st.one_of(st.none(), st.floats(-40.0, 300.0, exclude_min=True)),
     peak_current_A=st.one_of(st.none(), st.floats(1e-3, 1e3)),
     peak_current_multiple=st.floats(1.0, 20.0),
     supply_V=st.one_of(st.none(), st.floats(0.05, 100.0)),
@@ -121,7 +122,7 @@ ASSUMPTIONS = st.builds(
 
 
 @settings(max_examples=40, deadline=None)
-@given(ASSUMPTIONS, st.floats(0.0, 50.0), st.floats(0.0, 20.0), st.floats(-50.0, 150.0), st.integers(0, 10**6))
+@given(ASSUMPTIONS, st.floats(0.0, 50.0), st.floats(0.0, 20.0), st.floats(-40.0, 85.0), st.integers(0, 10**6))
 def test_hostile_assumptions_and_demands_on_real_drives(assumptions, torque, speed, ambient, seed):
     # 300 MGDB drives under any valid assumptions and a random demand: exact, consistent, never NaN
     cat = _mgdb()
