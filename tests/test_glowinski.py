@@ -233,7 +233,7 @@ def test_cli_refuses_bad_input(cli, tmp_path):
                   "triangle inequality", "hand")
     negative = tmp_path / "neg.json"
     negative.write_text(json.dumps({"forearm": {"mass_kg": -1}}))
-    check_refused(cli("torques", "glowinski9", "--motion", "variant1", "--parts-file", negative), "mass_kg", "[1e-06, 500] kg")
+    check_refused(cli("torques", "glowinski9", "--motion", "variant1", "--parts-file", negative), "mass_kg", "of kg in [1e-06, 500]")
 
 
 def test_part_override_changes_torque_linearly(cli, tmp_path):

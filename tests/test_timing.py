@@ -170,7 +170,7 @@ def test_limits_accepted_only_where_kept():
     with pytest.raises(ExoOptError, match="corridor"):
         Timing("toppra", 3.0, 5.0, corridor=0.1)
     for bad in (float("nan"), float("inf"), 0.0, -1.0, True):
-        with pytest.raises(ExoOptError, match="positive finite"):
+        with pytest.raises(ExoOptError, match=r"max_velocity: .* give a finite number > 0"):
             Timing("cosine", bad)
     with pytest.raises(ExoOptError, match="no motion"):
         toppra_profile([0.1], [0.1], 1.0, 1.0)

@@ -106,11 +106,9 @@ class Timing:
 
     def __post_init__(self):
         law = _laws.law(self.kind)
-        for name in ("max_velocity", "max_acceleration", "max_jerk", "corridor"):
-            value = getattr(self, name)
-            if value is not None and (isinstance(value, bool) or not isinstance(value, (int, float, np.floating))
-                                      or not np.isfinite(value) or value <= 0):
-                raise ExoOptError(f"{name.replace('_', ' ')} {value!r} must be a positive finite number")
+        for name in ("max_velocity", "max_acceleration", "max_jerk", "corridor"):  # SI, > 0 (the one checker)
+            if getattr(self, name) is not None:
+                Quantity(name, lo=0.0, lo_open=True).check(getattr(self, name))
         if self.torque_limits is not None:
             tl = np.asarray(self.torque_limits, dtype=float)
             if tl.ndim != 1 or np.any(np.isnan(tl)) or np.any(tl <= 0):
