@@ -57,14 +57,8 @@ def parse_joint_values(text: str, design, what: str, unit: str, hi: float = math
                               f"(labels {', '.join(labels) or 'none'} or joints {', '.join(plant.joint_names)})")
         if joint in out:
             raise ExoOptError(f"{what}: {key} is given twice; give each joint once")
-        try:
-            x = float(value)
-        except ValueError:
-            raise ExoOptError(f"{what}: {value!r} for {key} is not a number of {unit}") from None
-        if not (math.isfinite(x) and 0 < x <= hi):
-            raise ExoOptError(f"{what}: {key} = {value} {unit} must be a positive finite number"
-                              + (f" up to {hi:g} {unit}" if math.isfinite(hi) else ""))
-        out[joint] = x
+        out[joint] = Quantity(key, lo=0.0, lo_open=True, hi=hi if math.isfinite(hi) else None, unit=unit).parse(
+            value, f"{what} {key}")
     return out
 
 
