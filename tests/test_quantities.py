@@ -178,3 +178,21 @@ def test_size_output_fits_100_columns(cli, model, args):
     if not args:
         code, wide, _ = cli("size", model, "--samples", "51", "--wide")
         assert code == 0 and max(len(line) for line in wide.splitlines()) > 100  # --wide: every value on its line
+
+
+def test_a_size_sweep_point_is_the_api_sizing_with_the_same_requirement():
+    """The size task's parameters are the declarations (requirements included): a point with min_speed_rad_s = 4
+    sizes as exo_opt.size(..., min_speed_rad_s=4) does, and differently from the one without it."""
+    from exo_opt.sweeps.task import point_values
+    from exo_opt.sweeps.tasks import size_run, size_setup
+
+    state = size_setup(str(PLANAR), None)
+    design = exo_opt.load_design(PLANAR)
+    masses = []
+    for given in ({"min_speed_rad_s": 4.0}, {}):
+        p = point_values(state, {"samples": 51, "max_ratio": 300.0, **given})
+        row = size_run(state, p)
+        api = exo_opt.size(design, samples=51, max_ratio=300.0, **given).result
+        assert row["total_mass_kg"] == pytest.approx(api.total_mass_kg, rel=1e-12)
+        masses.append(row["total_mass_kg"])
+    assert masses[0] > masses[1]  # the requirement binds (0.811 against 0.761 kg)
