@@ -75,6 +75,11 @@ spring_failure = "hold"        # design-wide (not per joint): size --springs aut
 [requirements.z8]              # per joint (label or joint name): its own values replace the global ones
 min_speed_rad_s = 2.0
 
+[drive]                        # optional: drive options of `size` (exo_opt.actuators.drive ASSUMPTIONS, CONSTRAINTS)
+max_ratio = 150                # for every joint; [drive.z8] for one joint; the command-line options replace them
+[drive.z8]
+max_ratio = 300
+
 [[sessions]]                   # optional: a therapy session `size --session therapy` sizes for
 name = "therapy"
 repeat = 10                    # the steps, repeated (RMS over one period)
@@ -206,6 +211,7 @@ class Design:
     springs: tuple = ()  # exo_opt.springs.parallel.ParallelSpring, one per [[springs]]
     spring_catalog: str | None = None  # [spring_catalog] file (absolute), None: the packaged rows only
     max_velocity_m_s: float | None = None  # [limits]: prismatic joints (a separate key: m/s is not rad/s)
+    drive: Mapping[str, Mapping[str, Any]] = field(default_factory=dict)  # [drive]: "*" / label -> drive options
 
     def motion(self, name: str) -> MotionSpec:
         for m in self.motions:
@@ -245,7 +251,7 @@ class Design:
 
 # ---------------------------------------------------------------- reading
 
-_TOP = {"design", "model", "limits", "actuators", "motions", "payload", "subject", "requirements", "sessions",
+_TOP = {"design", "model", "limits", "actuators", "motions", "payload", "subject", "requirements", "drive", "sessions",
         "catalog", "springs", "spring_catalog"}
 _KEYS = {
     "design": {"name", "description", "source"},
@@ -352,6 +358,7 @@ class ParsedDesign:
     springs: tuple = ()  # checked [[springs]] tables (parse_springs)
     spring_catalog: str | None = None
     max_velocity_m_s: float | None = None
+    drive: Mapping[str, Mapping[str, Any]] = field(default_factory=dict)  # "*" / joint key -> values
 
 
 def parse_catalog_key(r: "_Reader", data: Any, path: Path) -> tuple[str, ...]:
@@ -419,34 +426,36 @@ def parse_sessions(r: "_Reader", data: Any) -> tuple:
     return tuple(out)
 
 
-def parse_requirements(r: "_Reader", data: Any) -> dict[str, dict[str, Any]]:
-    """[requirements]: keys of exo_opt.actuators.requirements.QUANTITIES for every joint (and DESIGN_QUANTITIES for
-    the design), and sub-tables [requirements.JOINT] (label or joint name, checked by resolve_design) with the joint
-    keys for one joint; each value checked by its declaration."""
+def parse_requirements(r: "_Reader", data: Any, name: str = "requirements") -> dict[str, dict[str, Any]]:
+    """[requirements] (or [drive]): keys of exo_opt.actuators.requirements.QUANTITIES (drive.ASSUMPTIONS and
+    CONSTRAINTS) for every joint, DESIGN_QUANTITIES for the design, and sub-tables [requirements.JOINT] (label or
+    joint name, checked by resolve_design) with the joint keys for one joint; each value checked by its declaration."""
+    from .actuators.drive import ASSUMPTIONS, CONSTRAINTS
     from .actuators.requirements import DESIGN_QUANTITIES, QUANTITIES
     from .errors import InputError
 
-    table = r.table(data, "[requirements]", set(data) if isinstance(data, dict) else set())
+    joint_qs, design_qs = (ASSUMPTIONS + CONSTRAINTS, ()) if name == "drive" else (QUANTITIES, DESIGN_QUANTITIES)
+    table = r.table(data, f"[{name}]", set(data) if isinstance(data, dict) else set())
     out: dict[str, dict[str, Any]] = {}
 
     def values(t: Mapping, where: str, allowed) -> dict[str, Any]:
         got: dict[str, Any] = {}
         for k, v in t.items():
             if k not in allowed:
-                r.fail(where, f"unknown key {k!r}; allowed: {', '.join(allowed)} (or a [requirements.JOINT] table)")
+                r.fail(where, f"unknown key {k!r}; allowed: {', '.join(allowed)} (or a [{name}.JOINT] table)")
             try:
                 got[k] = allowed[k].check(v, k)
             except InputError as exc:
                 r.fail(f"{where}.{k}", str(exc).removeprefix(f"{k}: "))
         return got
 
-    joint_keys = {q.name: q for q in QUANTITIES}
+    joint_keys = {q.name: q for q in joint_qs}
     top = {k: v for k, v in table.items() if not isinstance(v, dict)}
     if top:
-        out["*"] = values(top, "[requirements]", {**joint_keys, **{q.name: q for q in DESIGN_QUANTITIES}})
+        out["*"] = values(top, f"[{name}]", {**joint_keys, **{q.name: q for q in design_qs}})
     for k, v in table.items():
         if isinstance(v, dict):
-            out[k] = values(v, f"[requirements.{k}]", joint_keys)
+            out[k] = values(v, f"[{name}.{k}]", joint_keys)
     return out
 
 
@@ -535,11 +544,12 @@ def parse_design(data: Mapping[str, Any], path: Path) -> ParsedDesign:
         if not subject.segments:
             r.fail("[subject].segments", "name at least one human segment body")
     requirements = parse_requirements(r, data["requirements"]) if "requirements" in data else {}
+    drive = parse_requirements(r, data["drive"], "drive") if "drive" in data else {}
     sessions = parse_sessions(r, data["sessions"]) if "sessions" in data else ()
     catalog = parse_catalog_key(r, data["catalog"], path) if "catalog" in data else ()
     springs, spring_catalog = parse_springs(r, data, path)
     return ParsedDesign(path, meta, spec, spec_without, tuple(actuators), tuple(motions), payload, vcap, tol, subject,
-                        requirements, sessions, catalog, springs, spring_catalog, lcap)
+                        requirements, sessions, catalog, springs, spring_catalog, lcap, drive)
 
 
 def _model_file(r: _Reader, path: Path, name: str, key: str) -> str:
@@ -829,15 +839,17 @@ def resolve_design(parsed: ParsedDesign) -> Design:
                                                        "model lacks")
     meta = parsed.meta
     keys = {a.joint: a.label for a in actuators} | {a.label: a.label for a in actuators}
-    requirements = {}
-    for k, v in parsed.requirements.items():
-        if k != "*" and k not in keys:
-            r.fail(f"[requirements.{k}]", f"{k!r} is not an actuated joint; give a label "
-                                          f"({', '.join(a.label for a in actuators)}) or a joint name")
-        label = "*" if k == "*" else keys[k]
-        if label in requirements:
-            r.fail(f"[requirements.{k}]", f"joint {label} is given twice; give each joint once")
-        requirements[label] = dict(v)
+    tables = {"requirements": {}, "drive": {}}  # per joint: labels as keys
+    for name, out in tables.items():
+        for k, v in getattr(parsed, name).items():
+            if k != "*" and k not in keys:
+                r.fail(f"[{name}.{k}]", f"{k!r} is not an actuated joint; give a label "
+                                        f"({', '.join(a.label for a in actuators)}) or a joint name")
+            label = "*" if k == "*" else keys[k]
+            if label in out:
+                r.fail(f"[{name}.{k}]", f"joint {label} is given twice; give each joint once")
+            out[label] = dict(v)
+    requirements = tables["requirements"]
     known = {mo.name for mo in motions}
     for i, ses in enumerate(parsed.sessions, start=1):
         for k, st in enumerate(ses.steps, start=1):
@@ -848,7 +860,7 @@ def resolve_design(parsed: ParsedDesign) -> Design:
                   meta.get("source", ""), spec, without, tuple(actuators), motions, parsed.payload,
                   parsed.max_velocity_rad_s, parsed.passive_tolerance_Nm, parsed.subject, requirements,
                   tuple(parsed.sessions), tuple(parsed.catalog), springs, parsed.spring_catalog,
-                  parsed.max_velocity_m_s)
+                  parsed.max_velocity_m_s, tables["drive"])
 
 
 def _load(r: _Reader, spec: ModelSpec, key: str) -> Plant:

@@ -196,3 +196,33 @@ def test_a_size_sweep_point_is_the_api_sizing_with_the_same_requirement():
         assert row["total_mass_kg"] == pytest.approx(api.total_mass_kg, rel=1e-12)
         masses.append(row["total_mass_kg"])
     assert masses[0] > masses[1]  # the requirement binds (0.811 against 0.761 kg)
+
+
+def test_drive_table_of_a_design_is_the_drive_options(tmp_path, cli):
+    """[drive] takes the drive options' keys (drive.ASSUMPTIONS, CONSTRAINTS), globally and per joint, checked by
+    their declarations; size uses them as the options would; an option replaces the design's value."""
+    for f in PLANAR.parent.iterdir():
+        if f.is_file() and f.suffix != ".toml":
+            (tmp_path / f.name).write_bytes(f.read_bytes())
+    copy = tmp_path / "planar_arm.toml"
+
+    def sized(table, *args):
+        copy.write_text(table + "\n" + PLANAR.read_text())
+        return cli("size", copy, "--samples", "51", *args, "--json")
+
+    code, out, err = sized("[drive]\nmax_ratio = 200\npeak_current_A = 3\n[drive.elbow]\nmax_ratio = 250\n")
+    assert code == 0, err
+    code, ref, err = cli("size", PLANAR, "--samples", "51", "--max-ratio", "200,elbow=250", "--peak-current-A", "3",
+                         "--json")
+    assert code == 0, err
+    a, b = json.loads(out), json.loads(ref)
+    assert a["total_mass_kg"] == b["total_mass_kg"] and a["joints"]["elbow"]["constraints"] == {"max_ratio": 250.0}
+    assert without_times({**a, "design": None}) == without_times({**b, "design": None})
+    code, out, err = sized("[drive]\nmax_ratio = 200\n", "--max-ratio", "300")
+    assert code == 0 and json.loads(out)["joints"]["shoulder"]["constraints"] == {"max_ratio": 300.0}
+    for table, words in (("[drive]\nmax_ratio = 0.5\n", "[drive].max_ratio: 0.5 is out of range"),
+                         ("[drive]\nmax_rato = 5\n", "unknown key 'max_rato'"),
+                         ("[drive.knee]\nmax_ratio = 5\n", "'knee' is not an actuated joint"),
+                         ("[drive]\nmax_winding_C = 20\n", "above the ambient temperature")):
+        code, _, err = sized(table)
+        assert code == 2 and words in err, (table, err)

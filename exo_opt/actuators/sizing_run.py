@@ -149,18 +149,28 @@ def joint_options(design, o: Mapping[str, Any]) -> dict:
         who = "every joint" if both == ["*"] else ", ".join(k for k in both if k != "*")
         raise InputError(f"give either peak_current_A or peak_current_multiple for {who}, not both",
                          "peak_current_A", "peak_current_multiple")
-    for label, v in given.get("max_winding_C", {}).items():
+    for v in [*given.get("max_winding_C", {}).values(),
+              *(t.get("max_winding_C") for t in (getattr(design, "drive", {}) or {}).values())]:
         check_winding_above_ambient(v, o["ambient_C"])
     out = {}
+    own = getattr(design, "drive", {}) or {}  # the design's [drive]: "*", then the joint's own; the options replace it
     for a in design.actuators:
+        mine = {**own.get("*", {}), **own.get(a.label, {})}
+
         def pick(name, default=None):
             d = given.get(name, {})
-            return d.get(a.label, d.get("*", default))
+            return d.get(a.label, d.get("*", mine.get(name, default)))
 
         if a.label in amps or (a.label not in mult and "*" in amps):
-            peak_a, multiple = pick("peak_current_A"), DEFAULT_PEAK_CURRENT_MULTIPLE
+            peak_a, multiple = amps.get(a.label, amps.get("*")), DEFAULT_PEAK_CURRENT_MULTIPLE
+        elif mult:
+            peak_a, multiple = None, mult.get(a.label, mult.get("*", DEFAULT_PEAK_CURRENT_MULTIPLE))
+        elif {"peak_current_A", "peak_current_multiple"} <= set(mine):
+            raise InputError(f"[drive] of {design.name}: give either peak_current_A or peak_current_multiple for "
+                             f"{a.label}, not both", "peak_current_A", "peak_current_multiple")
         else:
-            peak_a, multiple = None, pick("peak_current_multiple", DEFAULT_PEAK_CURRENT_MULTIPLE)
+            peak_a, multiple = mine.get("peak_current_A"), mine.get("peak_current_multiple",
+                                                                     DEFAULT_PEAK_CURRENT_MULTIPLE)
         assumptions = DriveAssumptions(pick("max_winding_C"), peak_a, multiple, pick("supply_V"))
         constraints = DriveConstraints(*(pick(q.name) for q in CONSTRAINTS))
         req = {} if o["no_requirements"] or o["paper_kits"] else design_requirements(design, a.label)
