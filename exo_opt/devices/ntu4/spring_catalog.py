@@ -46,7 +46,7 @@ def load_catalog(path: Path | str = DEFAULT_CATALOG) -> tuple[CatalogSpring, ...
         raise ExoOptError(f"spring catalog {path}: needs a header with columns name,rate_N_per_mm")
     out = []
     seen: dict[str, int] = {}
-    header = list(rows[0])
+    header = [k for k in rows[0] if k is not None]  # an extra cell of the first row sits under None
     for n, row in enumerate(rows, 2):
         if None in row:  # DictReader keeps the cells beyond the header under None: a shifted or extra column
             raise ExoOptError(f"spring catalog {path}, row {n}: {len(header) + len(row[None])} cells but the header "
