@@ -70,8 +70,15 @@ min_peak_torque_Nm = 2.0
 max_backdrive_torque_Nm = 1.0  # transparency: torque that back-drives the drive at the output
 max_reflected_inertia_ratio = 5.0   # J·N² over the limb's own least inertia at the joint
 backdrivable = true            # gearhead reverse efficiency 2 − 1/η > 0
+spring_failure = "hold"        # design-wide (not per joint): size --springs auto refuses a design whose drive
+                               # cannot hold the arm if a spring breaks ("flag", the default: reports it)
 [requirements.z8]              # per joint (label or joint name): its own values replace the global ones
 min_speed_rad_s = 2.0
+
+[drive]                        # optional: drive options of `size` (exo_opt.actuators.drive ASSUMPTIONS, CONSTRAINTS)
+max_ratio = 150                # for every joint; [drive.z8] for one joint; the command-line options replace them
+[drive.z8]
+max_ratio = 300
 
 [[sessions]]                   # optional: a therapy session `size --session therapy` sizes for
 name = "therapy"
@@ -120,6 +127,7 @@ from .files import read_toml, resolve_path
 from .model import MAX_BODY_MASS_KG, AddedBody, ModelSpec, Plant, body_names, load_plant
 from .motion import timing as tm
 from .motion.timing import TIMINGS, Timing
+from .sizing_quantities import ASSUMPTIONS, CONSTRAINTS, DESIGN_QUANTITIES, KEYS, QUANTITIES
 
 DEG = math.pi / 180.0
 # [[motions]] keys of a recorded motion (exo_opt.motion.recorded); `file` makes a motion a recording
@@ -216,12 +224,6 @@ class SessionSpec:
 
 
 # [requirements]: what each joint's drive must do beyond the motions (exo_opt.actuators.requirements checks it)
-KEYS = ("min_speed_rad_s", "hold_range", "min_peak_torque_Nm", "max_backdrive_torque_Nm",
-        "max_reflected_inertia_ratio", "backdrivable")
-_RANGES = {"min_speed_rad_s": (0.0, 100.0, "rad/s"), "min_peak_torque_Nm": (0.0, 1e5, "N·m"),
-           "max_backdrive_torque_Nm": (0.0, 1e5, "N·m"), "max_reflected_inertia_ratio": (0.0, 1e6, "")}
-
-
 @dataclass(frozen=True)
 class Requirements:
     """One joint's capability and transparency requirements (None / False: not required); SI."""
@@ -234,18 +236,9 @@ class Requirements:
     backdrivable: bool = False
 
     def __post_init__(self):
-        for k, (lo, hi, unit) in _RANGES.items():
-            v = getattr(self, k)
-            if v is None:
-                continue
-            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or not lo <= v <= hi:
-                raise ExoOptError(f"{k} {v!r}: give a finite number from {lo:g} to {hi:g}{' ' + unit if unit else ''}")
-            if k != "min_speed_rad_s" and v <= 0:
-                raise ExoOptError(f"{k} {v!r}: give a positive number{' of ' + unit if unit else ''}")
-            object.__setattr__(self, k, float(v))
-        for k in ("hold_range", "backdrivable"):
-            if not isinstance(getattr(self, k), bool):
-                raise ExoOptError(f"{k} must be true or false, got {getattr(self, k)!r}")
+        for q in QUANTITIES:
+            if getattr(self, q.name) is not None:
+                object.__setattr__(self, q.name, q.check(getattr(self, q.name)))
 
     @property
     def needs_hold(self) -> bool:
@@ -284,6 +277,7 @@ class Design:
     springs: tuple = ()  # exo_opt.springs.parallel.ParallelSpring, one per [[springs]]
     spring_catalog: str | None = None  # [spring_catalog] file (absolute), None: the packaged rows only
     max_velocity_m_s: float | None = None  # [limits]: prismatic joints (a separate key: m/s is not rad/s)
+    drive: Mapping[str, Mapping[str, Any]] = field(default_factory=dict)  # [drive]: "*" / label -> drive options
 
     def motion(self, name: str) -> MotionSpec:
         for m in self.motions:
@@ -291,6 +285,10 @@ class Design:
                 return m
         known = ", ".join(m.name for m in self.motions) or "none"
         raise ExoOptError(f"design {self.name}: unknown motion {name!r}; its motions: {known} (or --motion-file FILE)")
+
+    def motion_file(self, path: str | Path, duration_s: float | None = None) -> MotionSpec:
+        """A motion of this design read from a file (`motion_from_file`), for engines that do not import this module."""
+        return motion_from_file(path, self, duration_s)
 
     def actuator(self, key: str) -> Actuator:
         """The actuator of a joint name or label."""
@@ -319,7 +317,7 @@ class Design:
 
 # ---------------------------------------------------------------- reading
 
-_TOP = {"design", "model", "limits", "actuators", "motions", "payload", "subject", "requirements", "sessions",
+_TOP = {"design", "model", "limits", "actuators", "motions", "payload", "subject", "requirements", "drive", "sessions",
         "catalog", "springs", "spring_catalog"}
 _KEYS = {
     "design": {"name", "description", "source"},
@@ -373,14 +371,15 @@ class _Reader:
 
     def check_number(self, value: Any, key: str, lo: float = -math.inf, hi: float = math.inf,
                      lo_open: bool = False, unit: str = "") -> float:
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            self.fail(key, f"must be a number{' in ' + unit if unit else ''}, got {value!r}")
-        x = float(value)
-        bad_lo = x <= lo if lo_open else x < lo
-        if not math.isfinite(x) or bad_lo or x > hi:
-            rng = f"{'(' if lo_open else '['}{lo:g}, {hi:g}]"
-            self.fail(key, f"{value!r} is outside {rng}{' ' + unit if unit else ''}")
-        return x
+        """The value as a float, checked by the one checker (exo_opt.quantities.Quantity)."""
+        from .quantities import Quantity
+
+        q = Quantity(key, lo=lo if math.isfinite(lo) else None, hi=hi if math.isfinite(hi) else None,
+                     lo_open=lo_open, unit=unit)
+        problem = q.fault(value)
+        if problem is not None:
+            self.fail(key, f"{value!r} {problem}")
+        return float(value)
 
     def vector3(self, data: dict, key: str, where: str, default=None, bound: float = MAX_OFFSET_M) -> tuple:
         value = data.get(key, default)
@@ -425,6 +424,7 @@ class ParsedDesign:
     springs: tuple = ()  # checked [[springs]] tables (parse_springs)
     spring_catalog: str | None = None
     max_velocity_m_s: float | None = None
+    drive: Mapping[str, Mapping[str, Any]] = field(default_factory=dict)  # "*" / joint key -> values
 
 
 def parse_catalog_key(r: "_Reader", data: Any, path: Path) -> tuple[str, ...]:
@@ -488,37 +488,34 @@ def parse_sessions(r: "_Reader", data: Any) -> tuple:
     return tuple(out)
 
 
-def parse_requirements(r: "_Reader", data: Any) -> dict[str, dict[str, Any]]:
-    """[requirements]: keys of KEYS (above) for every joint, and sub-tables
-    [requirements.JOINT] (label or joint name, checked by resolve_design) with the same keys for one joint."""
-    table = r.table(data, "[requirements]", set(data) if isinstance(data, dict) else set())
-    out: dict[str, dict[str, Any]] = {}
-    flags = ("hold_range", "backdrivable")
+def parse_requirements(r: "_Reader", data: Any, name: str = "requirements") -> dict[str, dict[str, Any]]:
+    """[requirements] (or [drive]): keys of exo_opt.sizing_quantities.QUANTITIES (ASSUMPTIONS and
+    CONSTRAINTS) for every joint, DESIGN_QUANTITIES for the design, and sub-tables [requirements.JOINT] (label or
+    joint name, checked by resolve_design) with the joint keys for one joint; each value checked by its declaration."""
+    from .errors import InputError
 
-    def values(t: Mapping, where: str) -> dict[str, Any]:
+    joint_qs, design_qs = (ASSUMPTIONS + CONSTRAINTS, ()) if name == "drive" else (QUANTITIES, DESIGN_QUANTITIES)
+    table = r.table(data, f"[{name}]", set(data) if isinstance(data, dict) else set())
+    out: dict[str, dict[str, Any]] = {}
+
+    def values(t: Mapping, where: str, allowed) -> dict[str, Any]:
         got: dict[str, Any] = {}
         for k, v in t.items():
-            if k not in KEYS:
-                r.fail(where, f"unknown key {k!r}; allowed: {', '.join(KEYS)} (or a [requirements.JOINT] table)")
-            if k in flags:
-                if not isinstance(v, bool):
-                    r.fail(f"{where}.{k}", f"must be true or false, got {v!r}")
-                got[k] = v
-            else:
-                lo = 0.0
-                got[k] = r.check_number(v, f"{where}.{k}", lo, 1e6, lo_open=k != "min_speed_rad_s")
-        try:
-            Requirements(**got)
-        except ExoOptError as exc:
-            r.fail(where, str(exc))
+            if k not in allowed:
+                r.fail(where, f"unknown key {k!r}; allowed: {', '.join(allowed)} (or a [{name}.JOINT] table)")
+            try:
+                got[k] = allowed[k].check(v, k)
+            except InputError as exc:
+                r.fail(f"{where}.{k}", str(exc).removeprefix(f"{k}: "))
         return got
 
+    joint_keys = {q.name: q for q in joint_qs}
     top = {k: v for k, v in table.items() if not isinstance(v, dict)}
     if top:
-        out["*"] = values(top, "[requirements]")
+        out["*"] = values(top, f"[{name}]", {**joint_keys, **{q.name: q for q in design_qs}})
     for k, v in table.items():
         if isinstance(v, dict):
-            out[k] = values(v, f"[requirements.{k}]")
+            out[k] = values(v, f"[{name}.{k}]", joint_keys)
     return out
 
 
@@ -607,11 +604,12 @@ def parse_design(data: Mapping[str, Any], path: Path) -> ParsedDesign:
         if not subject.segments:
             r.fail("[subject].segments", "name at least one human segment body")
     requirements = parse_requirements(r, data["requirements"]) if "requirements" in data else {}
+    drive = parse_requirements(r, data["drive"], "drive") if "drive" in data else {}
     sessions = parse_sessions(r, data["sessions"]) if "sessions" in data else ()
     catalog = parse_catalog_key(r, data["catalog"], path) if "catalog" in data else ()
     springs, spring_catalog = parse_springs(r, data, path)
     return ParsedDesign(path, meta, spec, spec_without, tuple(actuators), tuple(motions), payload, vcap, tol, subject,
-                        requirements, sessions, catalog, springs, spring_catalog, lcap)
+                        requirements, sessions, catalog, springs, spring_catalog, lcap, drive)
 
 
 def _model_file(r: _Reader, path: Path, name: str, key: str) -> str:
@@ -901,15 +899,17 @@ def resolve_design(parsed: ParsedDesign) -> Design:
                                                        "model lacks")
     meta = parsed.meta
     keys = {a.joint: a.label for a in actuators} | {a.label: a.label for a in actuators}
-    requirements = {}
-    for k, v in parsed.requirements.items():
-        if k != "*" and k not in keys:
-            r.fail(f"[requirements.{k}]", f"{k!r} is not an actuated joint; give a label "
-                                          f"({', '.join(a.label for a in actuators)}) or a joint name")
-        label = "*" if k == "*" else keys[k]
-        if label in requirements:
-            r.fail(f"[requirements.{k}]", f"joint {label} is given twice; give each joint once")
-        requirements[label] = dict(v)
+    tables = {"requirements": {}, "drive": {}}  # per joint: labels as keys
+    for name, out in tables.items():
+        for k, v in getattr(parsed, name).items():
+            if k != "*" and k not in keys:
+                r.fail(f"[{name}.{k}]", f"{k!r} is not an actuated joint; give a label "
+                                        f"({', '.join(a.label for a in actuators)}) or a joint name")
+            label = "*" if k == "*" else keys[k]
+            if label in out:
+                r.fail(f"[{name}.{k}]", f"joint {label} is given twice; give each joint once")
+            out[label] = dict(v)
+    requirements = tables["requirements"]
     known = {mo.name for mo in motions}
     for i, ses in enumerate(parsed.sessions, start=1):
         for k, st in enumerate(ses.steps, start=1):
@@ -920,7 +920,7 @@ def resolve_design(parsed: ParsedDesign) -> Design:
                   meta.get("source", ""), spec, without, tuple(actuators), motions, parsed.payload,
                   parsed.max_velocity_rad_s, parsed.passive_tolerance_Nm, parsed.subject, requirements,
                   tuple(parsed.sessions), tuple(parsed.catalog), springs, parsed.spring_catalog,
-                  parsed.max_velocity_m_s)
+                  parsed.max_velocity_m_s, tables["drive"])
 
 
 def _load(r: _Reader, spec: ModelSpec, key: str) -> Plant:

@@ -38,7 +38,9 @@ from typing import Mapping
 import numpy as np
 
 from ..design import Requirements  # declared with the design file's other sections ([requirements])
+from ..sizing_quantities import BY_NAME, DESIGN_QUANTITIES, KEYS, QUANTITIES  # noqa: F401  (declared once, below design)
 from ..errors import ExoOptError
+from ..quantities import Quantity
 
 HOLD_ANGLES = 181  # states over a joint's range of motion for its worst holding torque
 HOLD_MAX_COMBINATIONS = 729  # 3^6: the other joints at ends and middles of their box; beyond: ends only
@@ -50,7 +52,7 @@ NONE = Requirements()
 def design_requirements(design, label: str) -> dict:
     """The keys of a design's [requirements] for one actuator label: the global ones, replaced by the joint's own."""
     req = getattr(design, "requirements", {}) or {}
-    return {**req.get("*", {}), **req.get(label, {})}
+    return {k: v for k, v in {**req.get("*", {}), **req.get(label, {})}.items() if k in KEYS}
 
 
 @dataclass(frozen=True)
