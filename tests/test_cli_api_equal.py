@@ -28,7 +28,8 @@ PLANAR = str(ROOT / "examples" / "planar_arm" / "planar_arm.toml")
 
 # commands with --json and no API function, and why (the list is checked: a command leaving it fails the test)
 NO_API = {
-    ("size",): "owned by the declare-once quantities work (b23): exo_opt.size; checked below once size declares it",
+    ("size",): "size parses its options into the quantity names of exo_opt.actuators.sizing_run.OPTIONS and calls "
+               "sizing_run.size_design, which exo_opt.size is: checked below against exo_opt.size itself",
 }
 
 
@@ -64,10 +65,11 @@ def test_every_option_is_an_api_keyword(path):
     declared = parser.get_default("_api")
     if declared is None:
         assert path in NO_API, f"{' '.join(path)} has --json but declares no API function (declare_api) and no reason"
-        if path == ("size",):  # b23 makes the size API equal; until then this is the known gap, listed
-            missing = _missing_keywords(parser, exo_opt.api.size, ("json", "plot", "csv", "wide"))
-            if missing:
-                pytest.xfail(f"size: options not yet keywords of exo_opt.size: {', '.join(missing)}")
+        if path == ("size",):
+            from exo_opt.commands import size as size_cmd
+
+            outputs = tuple(a.dest for a in parser._actions if set(a.option_strings) & set(size_cmd.OUTPUT_FLAGS))
+            assert _missing_keywords(parser, exo_opt.api.size, outputs) == []
         return
     assert path not in NO_API, f"{' '.join(path)} declares {declared}: drop it from NO_API"
     missing = _missing_keywords(parser, resolve(declared), parser.get_default("_outputs"))
@@ -203,12 +205,11 @@ def test_cli_json_equals_the_api_result_import_mgdb(cli, tmp_path):
 
 
 def test_cli_json_equals_the_api_result_size(cli):
-    """size with the options it has now: the sizing object of exo_opt.size (b23 makes the rest of it equal)."""
-    cmd = _cli_json(cli, "size", PLANAR, "--samples", "101", "--json")
-    api = _api_json(exo_opt.sizing_json(exo_opt.size(exo_opt.load_design(PLANAR), samples=101)))
-    if LEAVES[("size",)].get_default("_api") is None and cmd != api:
-        extra = sorted(set(cmd) ^ set(api)) or sorted(k for k in cmd if cmd[k] != api.get(k))
-        pytest.xfail(f"size --json and exo_opt.size differ in {extra} until size declares its API (b23)")
+    """size --json is exo_opt.to_json of exo_opt.size's result, but for the files the command wrote (none here)."""
+    cmd = _cli_json(cli, "size", PLANAR, "--samples", "101", "--max-ratio", "300", "--json")
+    assert cmd.pop("files_written") == []
+    api = _api_json(exo_opt.size(exo_opt.load_design(PLANAR), samples=101, max_ratio=300))
+    assert cmd.pop("seconds") > 0 and api.pop("seconds") > 0  # the selection's wall time: the one field that differs
     assert cmd == api
 
 

@@ -92,6 +92,10 @@ class SizeRun:
     def feasible(self) -> bool:
         return not self.result.infeasible
 
+    def __json__(self) -> dict:
+        """The `exo-opt size --json` object (exo_opt.serialize.to_json: the one serialiser)."""
+        return size_json(self)
+
 
 def check_options(given: Mapping[str, Any]) -> dict[str, Any]:
     """Every option of `size`: the given values checked by their declarations, the others their defaults."""
