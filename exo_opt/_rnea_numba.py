@@ -238,6 +238,31 @@ def skyline(ys_sorted, zs_sorted, keep):
             L += 1
 
 
+@njit(cache=True)  # no fastmath: the same IEEE products and comparisons as the Python loop, bit for bit
+def envelope_hull(c, m, keep):
+    """exo_opt.actuators.select._envelope's convex-hull-trick pass over lines (c[k] + m[k]·a), sorted by slope:
+    keep[k] True for the lines of the upper envelope (a line is dropped when its neighbours meet above it),
+    returns how many. The same test, on the same numbers, as the Python loop (tests/test_select.py)."""
+    n = c.shape[0]
+    stack = np.empty(n, dtype=np.int64)
+    top = 0
+    for k in range(n):
+        ci, mi = c[k], m[k]
+        while top >= 2:
+            a, b = stack[top - 2], stack[top - 1]
+            if (c[a] - ci) * (m[b] - m[a]) <= (c[a] - c[b]) * (mi - m[a]):
+                top -= 1
+            else:
+                break
+        stack[top] = k
+        top += 1
+    for k in range(n):
+        keep[k] = False
+    for j in range(top):
+        keep[stack[j]] = True
+    return top
+
+
 @njit(cache=True)  # no fastmath: numpy's elementwise IEEE operations, bit for bit
 def requirement_excess(lo, hi, a, r_lo, r_hi, sq):
     """exo_opt.actuators.sizing._MassBound._bounds's elementwise part, per sample i: the interval

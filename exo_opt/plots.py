@@ -455,14 +455,22 @@ def legend_outside(ax, **kwargs):
                      fontsize=STYLE["legend.fontsize"], **kwargs)
 
 
-def _data_boxes(ax, renderer) -> list:
-    """Display-space bounding boxes of the data an axes draws (lines' points, collections' offsets, bars)."""
+def _data_extents(ax, renderer) -> np.ndarray:
+    """(n, 4) display-space extents (x0, y0, x1, y1) of the data an axes draws: each point of its lines (not
+    horizontal / vertical reference lines) and of its collections' offsets a 3-pixel box, and its bars' boxes.
+    Arrays, not one Bbox per point: a figure's data runs to thousands of points (issue 24: the legend search
+    made ~200,000 Bbox objects per lan figure)."""
     from matplotlib.collections import Collection
     from matplotlib.lines import Line2D
     from matplotlib.patches import Rectangle
-    from matplotlib.transforms import Bbox
 
-    boxes = []
+    parts = []
+
+    def points(pts):
+        pts = pts[np.all(np.isfinite(pts), axis=1)]
+        lo = pts - 1.5  # Bbox.from_bounds(x - 1.5, y - 1.5, 3, 3): the same floating-point operations
+        parts.append(np.column_stack([lo, lo + 3.0]))
+
     for artist in ax.get_children():
         if not artist.get_visible():
             continue
@@ -471,16 +479,31 @@ def _data_boxes(ax, renderer) -> list:
             if len(xy) == 0 or artist.get_label() == "_nolegend_" and len(xy) == 2 and (
                     np.allclose(xy[:, 0], xy[0, 0]) or np.allclose(xy[:, 1], xy[0, 1])):
                 continue  # axhline / axvline: a reference line, not data
-            pts = artist.get_transform().transform(np.asarray(xy, float))
-            boxes += [Bbox.from_bounds(x - 1.5, y - 1.5, 3, 3) for x, y in pts[np.all(np.isfinite(pts), axis=1)]]
+            points(artist.get_transform().transform(np.asarray(xy, float)))
         elif isinstance(artist, Collection):
             offsets = artist.get_offsets()
             if len(offsets):
-                pts = artist.get_offset_transform().transform(np.asarray(offsets, float))
-                boxes += [Bbox.from_bounds(x - 1.5, y - 1.5, 3, 3) for x, y in pts[np.all(np.isfinite(pts), axis=1)]]
+                points(artist.get_offset_transform().transform(np.asarray(offsets, float)))
         elif isinstance(artist, Rectangle) and artist is not ax.patch:
-            boxes.append(artist.get_window_extent(renderer))
-    return boxes
+            parts.append(np.array([artist.get_window_extent(renderer).extents], float))
+    return np.concatenate(parts) if parts else np.empty((0, 4))
+
+
+def _overlapping(extents: np.ndarray, box) -> np.ndarray:
+    """Bool (n,): which extents overlap `box` (a Bbox), by Bbox.overlaps's rule (edges touching count)."""
+    ax1, ax2 = np.minimum(extents[:, 0], extents[:, 2]), np.maximum(extents[:, 0], extents[:, 2])
+    ay1, ay2 = np.minimum(extents[:, 1], extents[:, 3]), np.maximum(extents[:, 1], extents[:, 3])
+    bx1, by1, bx2, by2 = box.extents
+    bx1, bx2 = min(bx1, bx2), max(bx1, bx2)
+    by1, by2 = min(by1, by2), max(by1, by2)
+    return ~((bx2 < ax1) | (bx1 > ax2) | (by2 < ay1) | (by1 > ay2))
+
+
+def _data_boxes(ax, renderer) -> list:
+    """Display-space bounding boxes of the data an axes draws (lines' points, collections' offsets, bars)."""
+    from matplotlib.transforms import Bbox
+
+    return [Bbox.from_extents(*e) for e in _data_extents(ax, renderer).tolist()]
 
 
 def legend_overlaps(fig) -> list[str]:
@@ -500,11 +523,10 @@ def legend_overlaps(fig) -> list[str]:
             continue
         box = leg.get_window_extent(renderer)
         for ax in ([owner] if owner is not None else axes):
-            clip = ax.get_window_extent(renderer)
-            hits = [b for b in _data_boxes(ax, renderer) if b.overlaps(box) and b.overlaps(clip)]
+            hits = _legend_hits(ax, leg, renderer, box)
             if hits:
                 out.append(f"legend of {(owner.get_title() if owner is not None else 'the figure') or 'a panel'} "
-                           f"covers {len(hits)} data point(s) of {ax.get_title() or 'a panel'}")
+                           f"covers {hits} data point(s) of {ax.get_title() or 'a panel'}")
                 break
     return out
 
@@ -594,10 +616,11 @@ LEGEND_PLACES = ("upper right", "upper left", "lower left", "lower right", "cent
                  "upper center", "lower center")
 
 
-def _legend_hits(ax, leg, renderer) -> int:
-    box = leg.get_window_extent(renderer)
-    clip = ax.get_window_extent(renderer)
-    return sum(1 for b in _data_boxes(ax, renderer) if b.overlaps(box) and b.overlaps(clip))
+def _legend_hits(ax, leg, renderer, box=None) -> int:
+    """How many of the axes' data boxes inside the axes the legend's box (default: as drawn) covers."""
+    box = leg.get_window_extent(renderer) if box is None else box
+    ext = _data_extents(ax, renderer)
+    return int(np.count_nonzero(_overlapping(ext, box) & _overlapping(ext, ax.get_window_extent(renderer))))
 
 
 def tidy_figure(fig):
@@ -621,6 +644,7 @@ def tidy_figure(fig):
         for h, t in zip(getattr(leg, "legend_handles", []) if leg else [], leg.get_texts() if leg else []):
             if t.get_text() == lb.get_label() and hasattr(h, "set_linestyle"):
                 h.set_linestyle(lb.get_linestyle())
+    drawn = None
     for i, ax in enumerate(fig.axes):  # overlapping tick labels: fewer ticks
         if not ax.get_visible() or (not ax.axison and ax.name != "3d"):
             continue
@@ -632,11 +656,13 @@ def tidy_figure(fig):
             if isinstance(axis.get_major_locator(), FixedLocator):  # categories: their ticks are the data
                 continue
             for nbins in (5, 4, 3, 2):
-                drawn = drawn_text_boxes(fig)
+                if drawn is None:  # drawn again only after a change (issue 24: one draw per axis before)
+                    drawn = drawn_text_boxes(fig)
                 boxes = [drawn[id(t)].shrunk(0.9, 0.9) for t in axis.get_ticklabels() if id(t) in drawn]
                 if not any(p.overlaps(q) for k, p in enumerate(boxes) for q in boxes[k + 1:]):
                     break
                 axis.set_major_locator(MaxNLocator(nbins))
+                drawn = None
     fig.canvas.draw()  # the ticks as changed above
     for _pass in range(3):  # a legend moved out re-lays the panels, which can put another legend over data
         moved = False
@@ -663,7 +689,7 @@ def tidy_figure(fig):
     axes2d = [ax for ax in fig.axes if ax.get_visible() and ax.name != "3d"]
     for leg in fig.legends:
         box = leg.get_window_extent(renderer)
-        if any(b.overlaps(box) for ax in axes2d for b in _data_boxes(ax, renderer)):
+        if any(_overlapping(_data_extents(ax, renderer), box).any() for ax in axes2d):
             leg.set_loc("upper center")
             leg.set_bbox_to_anchor((0.5, 0.0), transform=fig.transFigure)
             moved_out = True

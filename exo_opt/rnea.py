@@ -369,6 +369,9 @@ def compile_kernels() -> dict:
     t0 = time.perf_counter()
     mod.requirement_excess(np.zeros(3), np.zeros(3), np.zeros(3), 0.0, 1.0, np.empty(3))
     out["requirement_excess"] = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    mod.envelope_hull(np.zeros(3), np.arange(3.0), np.empty(3, dtype=np.bool_))
+    out["envelope_hull"] = time.perf_counter() - t0
     return out
 
 

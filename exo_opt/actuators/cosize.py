@@ -40,6 +40,7 @@ from typing import Mapping, Sequence
 import numpy as np
 
 from ..errors import ExoOptError
+from ..springs.zfl import reuse_kinematics
 from ..springs.parallel import (ParallelSpring, SpringBounds, as_custom, check_limits, deflection_and_load, fit_coefficients,
                        fit_peak_coefficients, fit_torsion, power_off_equilibrium, spring_mass_by_label, spring_torques,
                        zfl_points)
@@ -247,8 +248,8 @@ def co_size(design, motions, drive_sets, bases, rows=(), mode: str = "sequential
     the masses chosen, so up to HOLD_ATTEMPTS times); refused, naming the joint and torque, when none can."""
     if spring_failure not in FAILURE_MODES:
         raise ExoOptError(f"spring_failure {spring_failure!r}: use hold or flag")
-    first = _co_size(design, motions, drive_sets, bases, rows, mode, ambient_C, spring_failure, candidates,
-                     catalog_stage, rounds)
+    first = _first_co_size(design, motions, drive_sets, bases, rows, mode, ambient_C, spring_failure, candidates,
+                           catalog_stage, rounds)
     r, need = first, {}
     for attempt in range(HOLD_ATTEMPTS):
         bad = [f for f in r.failures if not f.held]
@@ -277,6 +278,30 @@ def co_size(design, motions, drive_sets, bases, rows=(), mode: str = "sequential
                       f"{HOLD_ATTEMPTS} re-selections; choose spring_failure = \"flag\" to accept it")
 
 
+_FIRST: list = []  # the last few (inputs, result) of _first_co_size
+
+
+def _first_co_size(design, motions, drive_sets, bases, rows, mode, ambient_C, spring_failure, candidates, catalog_stage,
+                   rounds) -> CoSizeResult:
+    """co_size's first co-selection: `_co_size`, reused when the same inputs (the same objects) come again with the
+    other spring_failure (the first co-selection does not depend on it: it only decides what happens after), as a
+    study asking for "flag" and then "hold" on the same case does (issue 24)."""
+    inputs = (design, tuple(motions), drive_sets, tuple(bases), rows, candidates)
+    values = (mode, float(ambient_C), bool(catalog_stage), int(rounds))
+    for old_inputs, old_values, r in _FIRST:
+        if (old_values == values and len(old_inputs[1]) == len(inputs[1]) and len(old_inputs[3]) == len(inputs[3])
+                and all(a is b for a, b in zip(old_inputs[:1] + old_inputs[2:3] + old_inputs[4:],
+                                                 inputs[:1] + inputs[2:3] + inputs[4:]))
+                and all(a is b for a, b in zip(old_inputs[1], inputs[1]))
+                and all(a is b for a, b in zip(old_inputs[3], inputs[3]))):
+            return replace(r, spring_failure=spring_failure)
+    r = _co_size(design, motions, drive_sets, bases, rows, mode, ambient_C, spring_failure, candidates, catalog_stage,
+                 rounds)
+    _FIRST.append((inputs, values, r))
+    del _FIRST[:-4]
+    return r
+
+
 def _co_size(design, motions, drive_sets, bases, rows=(), mode: str = "sequential", ambient_C: float = 25.0,
              spring_failure: str = "flag", candidates: Sequence[ParallelSpring] | None = None,
              catalog_stage: bool = True, rounds: int = ROUNDS) -> CoSizeResult:
@@ -294,68 +319,69 @@ def _co_size(design, motions, drive_sets, bases, rows=(), mode: str = "sequentia
     t0 = time.perf_counter()
     model = design.plant()
     context = model.new_context()
-    cands = list(candidate_springs(design) if candidates is None else candidates)
-    fixed = tuple(s for s in design.springs if s.bounds is None)
-    if fixed:  # the bases carry the fixed springs' torques and masses (design_inverse_dynamics)
-        cands = [s for s in cands if s.name not in {f.name for f in fixed}]
-    if any(s.bounds is not None for s in design.springs):  # bases made with the springs to shape as written:
-        from .sizing import build_bases      # rebuild them without those (same timings and samples)
+    with reuse_kinematics(context):  # the context is only read here: spring kinematics along each motion once
+        cands = list(candidate_springs(design) if candidates is None else candidates)
+        fixed = tuple(s for s in design.springs if s.bounds is None)
+        if fixed:  # the bases carry the fixed springs' torques and masses (design_inverse_dynamics)
+            cands = [s for s in cands if s.name not in {f.name for f in fixed}]
+        if any(s.bounds is not None for s in design.springs):  # bases made with the springs to shape as written:
+            from .sizing import build_bases      # rebuild them without those (same timings and samples)
 
-        bases = build_bases(replace(design, springs=fixed), [b.motion for b in bases], len(bases[0].traj.t),
-                            {b.motion: b.timing for b in bases})
-    alone = size_bases(drive_sets, bases, mode, 1, ambient_C, count=False)
-    history = [("drives alone", float(alone.total_mass_kg), "")]
-    masses = dict(alone.masses_kg)
-    springs = [replace(s, stiffness=0.0) for s in cands]
-    best_total, best = math.inf, None
-    for round_ in range(1, rounds + 1):
-        total, res = math.inf, None
-        for i, s in enumerate(springs):  # each spring in turn: the objective (RMS, peak, blend) sizing likes best
-            others = springs[:i] + springs[i + 1:]
-            samples = _joint_samples(bases, others, model, context, model.joint_index(s.joint), masses)
-            trials = []
-            for w in CONTINUOUS_OBJECTIVES:
-                cand = _custom(_fit(s, samples, model, context, w_peak=w), bases, model, context)
-                trial = others[:i] + [cand] + others[i:]
-                try:
-                    r_, t_ = _size(drive_sets, bases, trial, model, context, mode, ambient_C)
-                except ExoOptError:
-                    continue
-                trials.append((t_, w, cand, r_))
-            if not trials:
-                raise ExoOptError(f"co-selection, continuous stage round {round_}: no spring at {s.label} leaves a "
-                                  "feasible set of drives")
-            total, _, springs[i], res = min(trials, key=lambda x: (x[0], x[1]))
-        history.append((f"continuous round {round_}", total, ", ".join(
-            f"{s.name} {s.stiffness:.4g} {s.units[0]}" for s in springs if s.stiffness)))
-        masses = dict(res.masses_kg)
-        if total < best_total - 1e-9:
-            best_total, best = total, (list(springs), res)
-        else:
-            break
-    continuous, cont_total = tuple(best[0]), best_total
-    springs = list(best[0])
-    if total > best_total:  # the last round was worse: refit from the best round's masses
-        masses = dict(best[1].masses_kg)
-    unverified: dict = {}
-    stated = {c.name: (c.max_deflection, c.max_load) for c in cands}
-    if catalog_stage:
-        springs, unverified, steps = _catalog_stage(drive_sets, bases, springs, rows, model, context, mode, ambient_C,
-                                                   masses, stated)
-        history += steps
-    chosen = tuple(s for s in springs if s.stiffness > 0)
-    selected, _ = _size(drive_sets, bases, springs, model, context, mode, ambient_C)
-    final = replace(design, springs=fixed + chosen)
-    result, limits, failures, power_off, fresh = verify(final, motions, drive_sets, bases, mode, ambient_C,
-                                                        spring_failure)
-    differ = [a for a in result.selections
-              if result.selections[a].best.drive_id != selected.selections[a].best.drive_id]
-    history.append(("verification", float(result.total_mass_kg) + sum(s.mass_kg for s in chosen),
-                    "re-sized on the fresh bases: the same drives" if not differ else
-                    f"re-sized on the fresh bases: other drives at {', '.join(differ)} (reported: the fresh ones)"))
-    return CoSizeResult(result, chosen, continuous, cont_total, float(alone.total_mass_kg), tuple(history),
-                        failures, power_off, limits, {s.name: unverified.get(s.name, ()) for s in chosen},
-                        spring_failure, time.perf_counter() - t0, final, tuple(fresh))
+            bases = build_bases(replace(design, springs=fixed), [b.motion for b in bases], len(bases[0].traj.t),
+                                {b.motion: b.timing for b in bases})
+        alone = size_bases(drive_sets, bases, mode, 1, ambient_C, count=False)
+        history = [("drives alone", float(alone.total_mass_kg), "")]
+        masses = dict(alone.masses_kg)
+        springs = [replace(s, stiffness=0.0) for s in cands]
+        best_total, best = math.inf, None
+        for round_ in range(1, rounds + 1):
+            total, res = math.inf, None
+            for i, s in enumerate(springs):  # each spring in turn: the objective (RMS, peak, blend) sizing likes best
+                others = springs[:i] + springs[i + 1:]
+                samples = _joint_samples(bases, others, model, context, model.joint_index(s.joint), masses)
+                trials = []
+                for w in CONTINUOUS_OBJECTIVES:
+                    cand = _custom(_fit(s, samples, model, context, w_peak=w), bases, model, context)
+                    trial = others[:i] + [cand] + others[i:]
+                    try:
+                        r_, t_ = _size(drive_sets, bases, trial, model, context, mode, ambient_C)
+                    except ExoOptError:
+                        continue
+                    trials.append((t_, w, cand, r_))
+                if not trials:
+                    raise ExoOptError(f"co-selection, continuous stage round {round_}: no spring at {s.label} leaves a "
+                                      "feasible set of drives")
+                total, _, springs[i], res = min(trials, key=lambda x: (x[0], x[1]))
+            history.append((f"continuous round {round_}", total, ", ".join(
+                f"{s.name} {s.stiffness:.4g} {s.units[0]}" for s in springs if s.stiffness)))
+            masses = dict(res.masses_kg)
+            if total < best_total - 1e-9:
+                best_total, best = total, (list(springs), res)
+            else:
+                break
+        continuous, cont_total = tuple(best[0]), best_total
+        springs = list(best[0])
+        if total > best_total:  # the last round was worse: refit from the best round's masses
+            masses = dict(best[1].masses_kg)
+        unverified: dict = {}
+        stated = {c.name: (c.max_deflection, c.max_load) for c in cands}
+        if catalog_stage:
+            springs, unverified, steps = _catalog_stage(drive_sets, bases, springs, rows, model, context, mode, ambient_C,
+                                                       masses, stated)
+            history += steps
+        chosen = tuple(s for s in springs if s.stiffness > 0)
+        selected, _ = _size(drive_sets, bases, springs, model, context, mode, ambient_C)
+        final = replace(design, springs=fixed + chosen)
+        result, limits, failures, power_off, fresh = verify(final, motions, drive_sets, bases, mode, ambient_C,
+                                                            spring_failure)
+        differ = [a for a in result.selections
+                  if result.selections[a].best.drive_id != selected.selections[a].best.drive_id]
+        history.append(("verification", float(result.total_mass_kg) + sum(s.mass_kg for s in chosen),
+                        "re-sized on the fresh bases: the same drives" if not differ else
+                        f"re-sized on the fresh bases: other drives at {', '.join(differ)} (reported: the fresh ones)"))
+        return CoSizeResult(result, chosen, continuous, cont_total, float(alone.total_mass_kg), tuple(history),
+                            failures, power_off, limits, {s.name: unverified.get(s.name, ()) for s in chosen},
+                            spring_failure, time.perf_counter() - t0, final, tuple(fresh))
 
 
 def _catalog_stage(drive_sets, bases, springs, rows, model, context, mode, ambient_C, masses, stated=None,

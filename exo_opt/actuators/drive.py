@@ -489,22 +489,36 @@ class Drive:
 class DriveList(Sequence):
     """The drives of a DriveArrays, built on demand from (motor, gearhead) indices (85k objects cost seconds)."""
 
-    def __init__(self, motors, gearheads, motor_index, gear_index, assumptions: DriveAssumptions):
+    def __init__(self, motors, gearheads, motor_index, gear_index, assumptions: DriveAssumptions, _built=None):
         self.motors, self.gearheads = motors, gearheads
         self.motor_index, self.gear_index = np.asarray(motor_index), np.asarray(gear_index)
         self.assumptions = assumptions
+        # (motor, gearhead) -> its Drive, shared with every slice and take of this list: a Drive is immutable and
+        # its missing-data facts are cached on it, so a drive met again (sizing's ~20,000 selections) is not rebuilt
+        self._built = {} if _built is None else _built
+
+    def __getstate__(self):  # the built drives are a cache: not sent to worker processes
+        return {**self.__dict__, "_built": {}}
 
     def __len__(self) -> int:
         return len(self.motor_index)
 
     def __getitem__(self, i):
         if isinstance(i, slice):
-            return DriveList(self.motors, self.gearheads, self.motor_index[i], self.gear_index[i], self.assumptions)
-        return Drive(self.motors[int(self.motor_index[i])], self.gearheads[int(self.gear_index[i])], self.assumptions)
+            return DriveList(self.motors, self.gearheads, self.motor_index[i], self.gear_index[i], self.assumptions,
+                             self._built)
+        key = (int(self.motor_index[i]), int(self.gear_index[i]))
+        d = self._built.get(key)
+        if d is None:
+            if len(self._built) >= 100_000:
+                self._built.clear()
+            d = self._built[key] = Drive(self.motors[key[0]], self.gearheads[key[1]], self.assumptions)
+        return d
 
     def take(self, index) -> "DriveList":
         idx = np.asarray(index).ravel()
-        return DriveList(self.motors, self.gearheads, self.motor_index[idx], self.gear_index[idx], self.assumptions)
+        return DriveList(self.motors, self.gearheads, self.motor_index[idx], self.gear_index[idx], self.assumptions,
+                         self._built)
 
     @cached_property
     def ids(self) -> tuple[str, ...]:

@@ -181,6 +181,30 @@ def _envelope(tau: np.ndarray, qdd: np.ndarray) -> tuple[np.ndarray, np.ndarray,
     later_best = np.r_[np.maximum.accumulate(c[::-1])[::-1][1:], -np.inf]
     keep = c > later_best
     m, c = m[keep], c[keep]
+    hc_a, hm_a = _hull(c, m)
+    with np.errstate(over="ignore"):  # near-equal slopes: the neighbour takes over at ±inf (never, or always)
+        breaks = (hc_a[:-1] - hc_a[1:]) / (hm_a[1:] - hm_a[:-1])
+    first = int(np.searchsorted(breaks, 0.0, side="right"))  # lines maximal only for a < 0 are dropped
+    return hc_a[first:], hm_a[first:], breaks[first:]
+
+
+def _hull(c: np.ndarray, m: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(intercepts, slopes) of the upper envelope of the lines c + m·a sorted by slope (the hull trick's pass):
+    compiled (exo_opt._rnea_numba.envelope_hull; ~19,000 requirements in the glowinski report) where numba is
+    installed, else `_hull_python`; the same lines either way."""
+    from ..rnea import compiled_kernels_available
+
+    if not compiled_kernels_available():
+        return _hull_python(c, m)
+    from .. import _rnea_numba
+
+    keep = np.empty(len(c), dtype=np.bool_)
+    _rnea_numba.envelope_hull(np.ascontiguousarray(c, dtype=float), np.ascontiguousarray(m, dtype=float), keep)
+    return c[keep], m[keep]
+
+
+def _hull_python(c: np.ndarray, m: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """`_hull` in plain Python (the fallback and the tests' oracle)."""
     hc: list[float] = []
     hm: list[float] = []
     for ci, mi in zip(c.tolist(), m.tolist()):
@@ -189,11 +213,7 @@ def _envelope(tau: np.ndarray, qdd: np.ndarray) -> tuple[np.ndarray, np.ndarray,
             hm.pop()
         hc.append(ci)
         hm.append(mi)
-    hc_a, hm_a = np.array(hc), np.array(hm)
-    with np.errstate(over="ignore"):  # near-equal slopes: the neighbour takes over at ±inf (never, or always)
-        breaks = (hc_a[:-1] - hc_a[1:]) / (hm_a[1:] - hm_a[:-1])
-    first = int(np.searchsorted(breaks, 0.0, side="right"))  # lines maximal only for a < 0 are dropped
-    return hc_a[first:], hm_a[first:], breaks[first:]
+    return np.array(hc), np.array(hm)
 
 
 def _line_points(tau: np.ndarray, qdd: np.ndarray, speed: np.ndarray) -> np.ndarray:

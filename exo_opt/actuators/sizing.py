@@ -310,6 +310,46 @@ def mass_order(drives: DriveArrays) -> tuple[np.ndarray, np.ndarray]:
 FIRST_BLOCK = 512  # lightest-first search: drives in the first block; each next block is 4× larger
 
 
+@dataclass(frozen=True)
+class _SortedView:
+    """The drives a joint's constraints allow (and, strict, with every check verified), lightest first, with the
+    arrays select_for's necessary conditions read, in that order; and the whole set's exclusion counts."""
+
+    drives: DriveArrays
+    constraints: object
+    index: np.ndarray  # into drives, lightest first (stable: equal masses in index order)
+    mass: np.ndarray  # their masses (unknown: inf, last)
+    peak: np.ndarray
+    continuous: np.ndarray
+    speed: np.ndarray
+    continuous_speed: np.ndarray
+    excluded: dict  # {**drives.excluded, **constraint exclusions}: a Selection's `excluded`
+
+
+_VIEWS: dict = {}  # (id(DriveArrays), id(constraints), strict) -> _SortedView
+
+
+def _sorted_view(drives: DriveArrays, constraints, strict: bool) -> _SortedView:
+    """The _SortedView of (drives, resolved constraints, strict), built once (issue 24: select_for ran the
+    constraint mask and the necessary conditions over all 84,392 drives at each of ~19,000 selections)."""
+    key = (id(drives), id(constraints), bool(strict))
+    hit = _VIEWS.get(key)
+    if hit is not None and hit.drives is drives and hit.constraints is constraints:
+        return hit
+    allowed, excluded = constraint_mask(drives, constraints)
+    if strict:
+        allowed = allowed & (drives.n_unverified == 0)
+    order, mass = mass_order(drives)
+    inside = allowed[order]
+    idx = order[inside]
+    view = _SortedView(drives, constraints, idx, mass[inside], drives.peak_torque[idx], drives.continuous_torque[idx],
+                       drives.speed_limit[idx], drives.continuous_speed_limit[idx], {**drives.excluded, **excluded})
+    if len(_VIEWS) >= 64:
+        _VIEWS.clear()
+    _VIEWS[key] = view
+    return view
+
+
 def select_for(drives: DriveArrays, req, top: int = 1, ambient_C: float = 25.0, strict: bool = True,
                constraints: DriveConstraints | None = None, count: bool = True):
     """select.select_drive, exactly, on the drives that meet its necessary conditions only.
@@ -319,33 +359,35 @@ def select_for(drives: DriveArrays, req, top: int = 1, ambient_C: float = 25.0, 
     unverified check cannot be feasible, so the feasible set, the ranking and n_feasible are those of
     the whole set; n_candidates and the constraints' exclusion counts are the whole set's. With no
     feasible drive the whole set is evaluated, for select's message on the closest one.
-    count=False (top 1 only): the remaining drives are searched lightest first in blocks that never
-    split a mass level, stopping at the first block with a feasible drive: the same choice, without
-    counting the feasible drives (n_feasible None).
+    count=False (top 1 only): the remaining drives the joint's constraints allow are searched lightest first
+    in blocks that never split a mass level, stopping at the first block with a feasible drive: the same
+    choice (the ranking is lightest first, so the lightest feasible mass level lies whole in that block, and
+    a drive the constraints exclude is never feasible), without counting the feasible drives (n_feasible None).
     """
-    from .select import select_drive
+    from .select import _resolve, select_drive
 
     peak, rms = requirement_lower_bounds(req)
     slack = 1.0 - 2.0 * MARGIN_TOL
-    keep = ((drives.peak_torque >= peak * slack) & (drives.continuous_torque >= rms * slack)
-            & (drives.speed_limit >= req.peak_speed * slack)
-            & (drives.continuous_speed_limit >= req.rms_speed * slack))
-    if strict:
-        keep &= drives.n_unverified == 0
     if not count and top == 1:
-        order, mass = mass_order(drives)
-        inside = keep[order]
-        idx, mass = order[inside], mass[inside]
+        view = _sorted_view(drives, _resolve(constraints, req.joint), strict)
+        inside = ((view.peak >= peak * slack) & (view.continuous >= rms * slack)
+                  & (view.speed >= req.peak_speed * slack) & (view.continuous_speed >= req.rms_speed * slack))
+        idx, mass = view.index[inside], view.mass[inside]
         start, size = 0, FIRST_BLOCK
         while start < len(idx):
             stop = min(start + size, len(idx))
             while stop < len(idx) and mass[stop] == mass[stop - 1]:
                 stop += 1
-            sel = _select_subset(drives, idx[start:stop], req, top, ambient_C, strict, constraints)
+            sel = _select_subset(drives, idx[start:stop], req, top, ambient_C, strict, constraints, view.excluded)
             if sel is not None:
                 return replace(sel, n_feasible=None)
             start, size = stop, size * 4
         return select_drive(drives, req, top, ambient_C, strict, constraints=constraints)
+    keep = ((drives.peak_torque >= peak * slack) & (drives.continuous_torque >= rms * slack)
+            & (drives.speed_limit >= req.peak_speed * slack)
+            & (drives.continuous_speed_limit >= req.rms_speed * slack))
+    if strict:
+        keep &= drives.n_unverified == 0
     idx = np.flatnonzero(keep)
     if len(idx) > len(drives) // 2:  # copying most of the arrays costs more than it saves
         return select_drive(drives, req, top, ambient_C, strict, constraints=constraints)
@@ -353,8 +395,9 @@ def select_for(drives: DriveArrays, req, top: int = 1, ambient_C: float = 25.0, 
             or select_drive(drives, req, top, ambient_C, strict, constraints=constraints))
 
 
-def _select_subset(drives: DriveArrays, idx, req, top, ambient_C, strict, constraints):
-    """select_drive on drives.subset(idx) with indices, candidate count and exclusions of the whole set; None: none fits."""
+def _select_subset(drives: DriveArrays, idx, req, top, ambient_C, strict, constraints, excluded=None):
+    """select_drive on drives.subset(idx) with indices, candidate count and exclusions of the whole set; None: none
+    fits. excluded: the whole set's exclusions where the caller has them (`_SortedView.excluded`)."""
     from .select import select_drive
 
     if not len(idx):
@@ -363,10 +406,12 @@ def _select_subset(drives: DriveArrays, idx, req, top, ambient_C, strict, constr
         sel = select_drive(drives.subset(idx), req, top, ambient_C, strict, constraints=constraints)
     except ExoOptError:
         return None
-    _, excluded = constraint_mask(drives, sel.constraints)
+    if excluded is None:
+        _, by_constraints = constraint_mask(drives, sel.constraints)
+        excluded = {**drives.excluded, **by_constraints}
     return replace(sel, best=replace(sel.best, index=int(idx[sel.best.index])),
                    candidates=tuple(replace(c, index=int(idx[c.index])) for c in sel.candidates),
-                   n_candidates=len(drives), excluded={**drives.excluded, **excluded})
+                   n_candidates=len(drives), excluded=dict(excluded))
 
 
 class NoFeasibleDesign(ExoOptError):

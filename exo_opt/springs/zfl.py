@@ -19,6 +19,7 @@ Two ways to the kinematics, the same numbers (tests/test_ntu_model.py compares t
 from __future__ import annotations
 
 import weakref
+from contextlib import contextmanager
 
 import numpy as np
 
@@ -168,6 +169,23 @@ class _Structure:
 
 
 _STRUCTURES: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()  # plant -> _Structure or None
+_REUSE: dict = {}  # id(Context) -> {(id(q), bodies): (Context, q, ChainKinematics)} while reuse_kinematics is open
+
+
+@contextmanager
+def reuse_kinematics(context):
+    """Within the block, `chain_kinematics` of this Context along the same q array (the same object) is built
+    once and reused: for a caller that only reads the Context's parameters meanwhile (exo_opt.actuators.cosize
+    evaluates ~1,000 spring sets along the same motions; issue 24). The same numbers: the same object."""
+    key = id(context)
+    if key in _REUSE:  # already open (nested): the outer block owns it
+        yield
+        return
+    _REUSE[key] = {}
+    try:
+        yield
+    finally:
+        _REUSE.pop(key, None)
 
 
 def chain_kinematics(plant, context, q: np.ndarray, bodies=None) -> ChainKinematics | None:
@@ -176,6 +194,19 @@ def chain_kinematics(plant, context, q: np.ndarray, bodies=None) -> ChainKinemat
     bodies: names of the bodies whose points will be asked for (default: every body; () for none,
     e.g. for holding_torques alone).
     """
+    memo = _REUSE.get(id(context))
+    if memo is not None:
+        key = (id(q), None if bodies is None else tuple(sorted(set(bodies))))
+        hit = memo.get(key)
+        if hit is not None and hit[0] is context and hit[1] is q:
+            return hit[2]
+        kin = _chain_kinematics(plant, context, q, bodies)
+        memo[key] = (context, q, kin)
+        return kin
+    return _chain_kinematics(plant, context, q, bodies)
+
+
+def _chain_kinematics(plant, context, q: np.ndarray, bodies=None) -> ChainKinematics | None:
     from ..rnea import read_parameters, reduced_tree, tree_parameters
 
     structure = _STRUCTURES.get(plant, False)
