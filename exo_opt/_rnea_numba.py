@@ -238,6 +238,25 @@ def skyline(ys_sorted, zs_sorted, keep):
             L += 1
 
 
+@njit(cache=True)  # comparisons only
+def next_block(peak, cont, speed, cspeed, mass, p_min, c_min, s_min, cs_min, start, size, out):
+    """exo_opt.actuators.sizing.select_for's lightest-first search, one block: from position `start` of the
+    drives sorted by mass, the positions i with peak[i] >= p_min, cont[i] >= c_min, speed[i] >= s_min and
+    cspeed[i] >= cs_min, into out, until `size` are found and the mass changes (a level is never split).
+    Returns (how many, where the next block starts: len(mass) when the drives are all seen)."""
+    n = 0
+    i = start
+    N = mass.shape[0]
+    while i < N:
+        if peak[i] >= p_min and cont[i] >= c_min and speed[i] >= s_min and cspeed[i] >= cs_min:
+            if n >= size and mass[i] != mass[out[n - 1]]:
+                return n, i
+            out[n] = i
+            n += 1
+        i += 1
+    return n, N
+
+
 @njit(cache=True)  # no fastmath: the same IEEE products and comparisons as the Python loop, bit for bit
 def envelope_hull(c, m, keep):
     """exo_opt.actuators.select._envelope's convex-hull-trick pass over lines (c[k] + m[k]·a), sorted by slope:

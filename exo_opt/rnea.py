@@ -372,6 +372,10 @@ def compile_kernels() -> dict:
     t0 = time.perf_counter()
     mod.envelope_hull(np.zeros(3), np.arange(3.0), np.empty(3, dtype=np.bool_))
     out["envelope_hull"] = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    x = np.zeros(3)
+    mod.next_block(x, x, x, x, x, 0.0, 0.0, 0.0, 0.0, 0, 2, np.empty(3, dtype=np.int64))
+    out["next_block"] = time.perf_counter() - t0
     return out
 
 

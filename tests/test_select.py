@@ -420,3 +420,28 @@ def test_compiled_skyline_keeps_the_points_the_python_sweep_keeps():
         for p in expected:
             assert not np.any(np.all(pts >= p, axis=1) & np.any(pts > p, axis=1))
     assert compiled_kernels_available() in (True, False)
+
+
+def test_compiled_envelope_hull_keeps_the_lines_the_python_pass_keeps():
+    """exo_opt._rnea_numba.envelope_hull is `_envelope`'s Python hull pass step for step (issue 24): the same
+    lines, bit for bit, on random and rounded (tied) samples at several scales; and the envelope it gives is the
+    maximum of the lines on a >= 0."""
+    import numpy as np
+
+    from exo_opt.actuators.select import _envelope, _hull, _hull_python
+
+    rng = np.random.default_rng(3)
+    for trial in range(300):
+        n = int(rng.integers(1, 300))
+        tau, qdd = rng.normal(size=n) * rng.choice([1e-3, 1.0, 1e3]), rng.normal(size=n)
+        if trial % 3 == 0:
+            tau, qdd = np.round(tau, 1), np.round(qdd, 1)
+        c, m = np.concatenate([tau, -tau]), np.concatenate([qdd, -qdd])
+        order = np.lexsort((c, m))
+        for x, y in zip(_hull(c[order], m[order]), _hull_python(c[order], m[order])):
+            assert np.array_equal(x, y), trial
+        hc, hm, breaks = _envelope(tau, qdd)
+        a = np.abs(rng.normal(size=20)) * 10
+        k = np.searchsorted(breaks, a, side="right")
+        direct = np.max(np.abs(tau[None, :] + a[:, None] * qdd[None, :]), axis=1)
+        assert np.allclose(hc[k] + hm[k] * a, direct, rtol=1e-12, atol=1e-12 * np.max(np.abs(c))), trial

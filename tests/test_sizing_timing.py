@@ -125,6 +125,35 @@ def test_count_false_finds_the_same_drives():
             assert fast.selections[a].n_feasible is None and sel.n_feasible >= 1
 
 
+@pytest.mark.parametrize("max_ratio", [None, 100.0, 50.0])
+def test_count_false_with_constraints_equals_the_full_ranking(max_ratio):
+    """The lightest-first search over the drives the joint's constraints allow (issue 24: a cached mass-sorted view,
+    searched by exo_opt._rnea_numba.next_block, or numpy) returns the full ranking's best drive with its numbers, and
+    the whole set's candidate count and exclusions; the compiled and numpy block searches agree."""
+    from exo_opt.actuators import sizing
+    from exo_opt.actuators.drive import DriveConstraints
+    from exo_opt.actuators.select import select_drive
+
+    drives = drive_arrays(load_catalog())
+    cons = None if max_ratio is None else DriveConstraints(max_ratio=max_ratio)
+    bases = build_bases(DESIGN, list(DESIGN.motions), SAMPLES)
+    full = size_sequential(drives, bases, constraints=cons)
+    kernel = list(sizing._BLOCK_KERNEL)
+    try:
+        for compiled in (True, False):
+            sizing._BLOCK_KERNEL[:] = [] if compiled else [None]
+            fast = size_sequential(drives, bases, constraints=cons, count=False)
+            for a, sel in full.selections.items():
+                got = fast.selections[a]
+                assert got.best == sel.best, (a, compiled)
+                assert got.n_candidates == sel.n_candidates == len(drives)
+                assert got.excluded == sel.excluded and got.constraints == sel.constraints
+                req = sizing.joint_requirement_for(bases, a, full.masses_kg)
+                assert select_drive(drives, req, constraints=cons).best == sel.best
+    finally:
+        sizing._BLOCK_KERNEL[:] = kernel
+
+
 def refused(cli, *args):
     code, out, err = cli("size", "glowinski9", "--samples", 51, *args)
     assert code == 2, (args, out, err)

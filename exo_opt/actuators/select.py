@@ -66,6 +66,7 @@ Assumptions and deviations
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from functools import cached_property
 from typing import Mapping, Sequence
@@ -563,10 +564,26 @@ class Selection:
     excluded: Mapping[str, int] = field(default_factory=dict)  # reason -> drives (unknown ratings, constraints)
 
 
+_FMAX = float(np.finfo(float).max)
+
+
+def _nan_to_one(x) -> float:
+    """float(np.nan_to_num(x, nan=1.0)) of one number (NaN -> 1, ±inf -> ±the largest float), without numpy's
+    array machinery (issue 24: ~470,000 calls in the glowinski report)."""
+    x = float(x)
+    if x != x:
+        return 1.0
+    if x == math.inf:
+        return _FMAX
+    if x == -math.inf:
+        return -_FMAX
+    return x
+
+
 def candidate(drives: DriveArrays, ev: Evaluation, i: int, strict: bool = True) -> Candidate:
     """The Candidate record of drive i in an Evaluation (its line usage made exact if it was a bound)."""
     d = drives.drives[i]
-    margins = {c: float(np.nan_to_num(ev.margins[c][i], nan=1.0)) for c in MARGIN_CHECKS}
+    margins = {c: _nan_to_one(ev.margins[c][i]) for c in MARGIN_CHECKS}
     usage = float(ev.line_usage[i])
     if not ev.exact[i] and ev.requirement is not None:
         u, v = _line_coefficients(drives, slice(i, i + 1))

@@ -324,6 +324,7 @@ class _SortedView:
     speed: np.ndarray
     continuous_speed: np.ndarray
     excluded: dict  # {**drives.excluded, **constraint exclusions}: a Selection's `excluded`
+    buffer: np.ndarray  # int64 scratch (len(index),) for the compiled block search
 
 
 _VIEWS: dict = {}  # (id(DriveArrays), id(constraints), strict) -> _SortedView
@@ -342,12 +343,58 @@ def _sorted_view(drives: DriveArrays, constraints, strict: bool) -> _SortedView:
     order, mass = mass_order(drives)
     inside = allowed[order]
     idx = order[inside]
-    view = _SortedView(drives, constraints, idx, mass[inside], drives.peak_torque[idx], drives.continuous_torque[idx],
-                       drives.speed_limit[idx], drives.continuous_speed_limit[idx], {**drives.excluded, **excluded})
+    view = _SortedView(drives, constraints, idx, mass[inside], *(np.ascontiguousarray(x[idx], dtype=float) for x in (
+        drives.peak_torque, drives.continuous_torque, drives.speed_limit, drives.continuous_speed_limit)),
+        {**drives.excluded, **excluded}, np.empty(len(idx), dtype=np.int64))
     if len(_VIEWS) >= 64:
         _VIEWS.clear()
     _VIEWS[key] = view
     return view
+
+
+def _blocks(view: _SortedView, p_min: float, c_min: float, s_min: float, cs_min: float):
+    """The drives of `view` with peak, continuous torque, speed and continuous speed at least these, lightest first,
+    in blocks (indices into the DriveArrays) of FIRST_BLOCK, then 4× larger each, never splitting a mass level.
+    Compiled where numba is installed (exo_opt._rnea_numba.next_block: it stops at the block, not after all
+    84,392 drives), else numpy; the same blocks."""
+    kernel = _block_kernel()
+    size = FIRST_BLOCK
+    if kernel is not None:
+        start, n_all = 0, len(view.index)
+        while start < n_all:
+            n, start = kernel(view.peak, view.continuous, view.speed, view.continuous_speed, view.mass, float(p_min),
+                              float(c_min), float(s_min), float(cs_min), start, size, view.buffer)
+            if n == 0:
+                return
+            yield view.index[view.buffer[:n]]
+            size *= 4
+        return
+    inside = ((view.peak >= p_min) & (view.continuous >= c_min) & (view.speed >= s_min)
+              & (view.continuous_speed >= cs_min))
+    idx, mass = view.index[inside], view.mass[inside]
+    start = 0
+    while start < len(idx):
+        stop = min(start + size, len(idx))
+        while stop < len(idx) and mass[stop] == mass[stop - 1]:
+            stop += 1
+        yield idx[start:stop]
+        start, size = stop, size * 4
+
+
+_BLOCK_KERNEL: list = []  # [exo_opt._rnea_numba.next_block or None] once looked up
+
+
+def _block_kernel():
+    if not _BLOCK_KERNEL:
+        from ..rnea import compiled_kernels_available
+
+        if compiled_kernels_available():
+            from .. import _rnea_numba
+
+            _BLOCK_KERNEL.append(_rnea_numba.next_block)
+        else:
+            _BLOCK_KERNEL.append(None)
+    return _BLOCK_KERNEL[0]
 
 
 def select_for(drives: DriveArrays, req, top: int = 1, ambient_C: float = 25.0, strict: bool = True,
@@ -370,18 +417,10 @@ def select_for(drives: DriveArrays, req, top: int = 1, ambient_C: float = 25.0, 
     slack = 1.0 - 2.0 * MARGIN_TOL
     if not count and top == 1:
         view = _sorted_view(drives, _resolve(constraints, req.joint), strict)
-        inside = ((view.peak >= peak * slack) & (view.continuous >= rms * slack)
-                  & (view.speed >= req.peak_speed * slack) & (view.continuous_speed >= req.rms_speed * slack))
-        idx, mass = view.index[inside], view.mass[inside]
-        start, size = 0, FIRST_BLOCK
-        while start < len(idx):
-            stop = min(start + size, len(idx))
-            while stop < len(idx) and mass[stop] == mass[stop - 1]:
-                stop += 1
-            sel = _select_subset(drives, idx[start:stop], req, top, ambient_C, strict, constraints, view.excluded)
+        for block in _blocks(view, peak * slack, rms * slack, req.peak_speed * slack, req.rms_speed * slack):
+            sel = _select_subset(drives, block, req, top, ambient_C, strict, constraints, view.excluded)
             if sel is not None:
                 return replace(sel, n_feasible=None)
-            start, size = stop, size * 4
         return select_drive(drives, req, top, ambient_C, strict, constraints=constraints)
     keep = ((drives.peak_torque >= peak * slack) & (drives.continuous_torque >= rms * slack)
             & (drives.speed_limit >= req.peak_speed * slack)

@@ -166,14 +166,16 @@ def _vertices(t, piece, quantities) -> tuple[np.ndarray, np.ndarray]:
 
 
 def torque_basis(design, motion, samples: int = 401, timing=None, traj: Trajectory | None = None,
-                 context=None, path=None) -> TorqueBasis:
+                 context=None, path=None, timed_motion=None) -> TorqueBasis:
     """Base and unit-mass torques along a motion of `design`: 1 + (number of sites) inverse-dynamics passes.
 
     context: a Context of the design's plant holding other parameters (a subject's size, a
     payload) to size for; a copy is used (default: the model's defaults). The Timing used (given,
     the motion's own, or the cosine law; its speed cap the design's where it gives none) is recorded in
     the basis; with `traj` given, `timing` only labels it, and `path` (its TimedPath, if given) adds the
-    dense grid (`sizing_trajectory`); without `traj` the law's own output and grid are used.
+    dense grid (`sizing_trajectory`); without `traj` the law's own output and grid are used: `timed_motion`, the
+    TimedMotion of exo_opt.pipeline.timed(design, motion, timing, samples) on a default Context where the caller
+    has it already (a time-optimal law's solve is seconds), else timed here.
     """
     from ..motion.timing import Timing
     from ..pipeline import design_inverse_dynamics, set_drive_masses, timed
@@ -183,7 +185,7 @@ def torque_basis(design, motion, samples: int = 401, timing=None, traj: Trajecto
     plant = model.plant
     context = model.new_context() if context is None else context.Clone()
     if traj is None:
-        tm = timed(design, motion, timing, samples, context=context, torques=False)
+        tm = timed_motion or timed(design, motion, timing, samples, context=context, torques=False)
         traj = sizing_trajectory(tm.path, tm.trajectory)
         timing = timing or motion.timing or Timing()
         if timing.max_velocity is None and design.max_velocity_rad_s is not None:  # record the cap that applied

@@ -117,14 +117,18 @@ def _point(variant, law, setting, fn) -> tuple[Point, object]:
 def compute() -> TimingStudy:
     from ...actuators.sizing import build_bases, prepare_drives, size_bases
     from ...actuators.sizing_loop import kinematic_timing, size_for_duration
+    from ...actuators.torque_basis import torque_basis
     from ...motion.timing import Timing
 
     design = dev.design()
     drive_sets = prepare_drives(design)
     points, bases_2s, loops = [], {}, {}
 
-    def sized(motion, timing):
-        b = build_bases(design, [motion], SAMPLES, timing)[0]
+    def sized(motion, timing, timed_motion=None):
+        if timed_motion is None:
+            b = build_bases(design, [motion], SAMPLES, timing)[0]
+        else:  # the same law's solve on the same motion, done already (time_optimal_row): not solved again
+            b = torque_basis(design, motion, SAMPLES, timing, timed_motion=timed_motion)
         return size_bases(drive_sets, [b], count=False), b
 
     def looped(v, T):
@@ -145,9 +149,10 @@ def compute() -> TimingStudy:
             points.append(_point(v, "ruckig", a, lambda: sized(m, Timing("ruckig", None, a, JERK_PER_ACC * a)))[0])
         tau = torque_limits(design, v)
         for a in KINOPT_ACCELERATIONS:
-            time_optimal.append(time_optimal_row(design, v, a, tau))
+            solved: dict = {}
+            time_optimal.append(time_optimal_row(design, v, a, tau, solved))
             points.append(_point(v, "kinopt", a, lambda: sized(m, Timing("kinopt", None, a, JERK_PER_ACC * a,
-                                                                            tau)))[0])
+                                                                            tau), solved.get("kinopt")))[0])
         for T in OPTIMAL_DURATIONS:
             p, b = _point(v, "optimal", T, lambda: sized(replace(m, duration_s=T), Timing("optimal")))
             points.append(p)
@@ -194,9 +199,10 @@ def torque_limits(design, variant: str) -> tuple[float, ...]:
     return tuple(TORQUE_RESERVE * float(p) if p > 0.5 else np.inf for p in ts.peak_abs_tau)
 
 
-def time_optimal_row(design, variant: str, acc: float, tau) -> dict:
+def time_optimal_row(design, variant: str, acc: float, tau, solved: dict | None = None) -> dict:
     """toppra (torque, no jerk), ruckig (jerk, no torque) and kinopt (both) on the variant's straight path: duration,
-    peak jerk and peak torque / limit over the dense verification, or the refusal."""
+    peak jerk and peak torque / limit over the dense verification, or the refusal. solved: filled with law ->
+    TimedMotion of the laws that were not refused (for a caller sizing the same motion)."""
     from ...errors import ExoOptError
     from ...motion.timing import Timing
     from ...pipeline import timed
@@ -213,6 +219,8 @@ def time_optimal_row(design, variant: str, acc: float, tau) -> dict:
         except ExoOptError as exc:
             row[law] = {"refused": _refusal(str(exc))}
             continue
+        if solved is not None:
+            solved[law] = tm
         p = tm.peaks
         with np.errstate(divide="ignore", invalid="ignore"):
             ratio = np.where(np.isfinite(lim), p.torque / lim, 0.0)
