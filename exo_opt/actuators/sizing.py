@@ -491,10 +491,22 @@ def size_sequential(drives, bases, top: int = 1, ambient_C: float = 25.0, strict
     selections: dict = {}
     history = []
     infeasible: dict = {}
+    # a joint's requirement depends only on the masses whose unit torque at its joint is not exactly zero (a
+    # drive that does not load it adds exactly 0.0 at every sample): where those are the masses of the last
+    # iteration, its requirement is the same numbers and so is select_for's choice, which is kept instead of being
+    # made again (issue 24: the confirming last iteration re-made every selection)
+    loads = {a: tuple(k for k in order if any(np.any(b.unit[k][:, _site(bases, a).joint_index]) for b in bases))
+             for a in order}
+    last: dict = {}  # axis -> the loading masses its kept selection was made under
     for iteration in range(1, MAX_ITERATIONS + 1):
         changed = False
         for axis in order:
-            req = joint_requirement_for(bases, axis, masses, needs.get(axis))
+            need = needs.get(axis)
+            key = tuple(masses[k] for k in loads[axis])
+            if axis in selections and last.get(axis) == key and (need is None or need.requirements.is_empty()):
+                continue  # the same requirement numbers: the same selection, the same fed-back mass
+            last.pop(axis, None)
+            req = joint_requirement_for(bases, axis, masses, need)
             try:
                 sel = select_for(dsets[axis], req, top, ambient_C, strict, cons[axis], count)
             except ExoOptError as exc:
@@ -513,6 +525,7 @@ def size_sequential(drives, bases, top: int = 1, ambient_C: float = 25.0, strict
             infeasible.pop(axis, None)
             selections[axis] = sel
             masses[axis] = feedback_mass(_site(bases, axis), sel.best)
+            last[axis] = key
         history.append({a: selections[a].best.drive_id if a in selections else None for a in order})
         if not changed:
             break
