@@ -635,7 +635,7 @@ def tidy_figure(fig):
     Returns fig."""
     from matplotlib.ticker import MaxNLocator
 
-    fig.canvas.draw()
+    drawn = drawn_text_boxes(fig)  # the first draw (dashing a curve below changes no text box)
     renderer = fig.canvas.get_renderer()
     moved_out = False
     for _, ax, la, lb in _hidden_pairs(fig):  # hidden identical curves: the upper one dashed
@@ -644,7 +644,6 @@ def tidy_figure(fig):
         for h, t in zip(getattr(leg, "legend_handles", []) if leg else [], leg.get_texts() if leg else []):
             if t.get_text() == lb.get_label() and hasattr(h, "set_linestyle"):
                 h.set_linestyle(lb.get_linestyle())
-    drawn = None
     for i, ax in enumerate(fig.axes):  # overlapping tick labels: fewer ticks
         if not ax.get_visible() or (not ax.axison and ax.name != "3d"):
             continue
@@ -663,7 +662,8 @@ def tidy_figure(fig):
                     break
                 axis.set_major_locator(MaxNLocator(nbins))
                 drawn = None
-    fig.canvas.draw()  # the ticks as changed above
+    if drawn is None:
+        fig.canvas.draw()  # the ticks as changed above
     for _pass in range(3):  # a legend moved out re-lays the panels, which can put another legend over data
         moved = False
         for ax in fig.axes:
