@@ -10,7 +10,8 @@ part tasks of the same repeat (pickled, as the runner passes them). Then per stu
 the runner's schedule would take on `--jobs` idle cores with every task at its measured process CPU time
 (bench_studies.idle_makespan: a model; on a shared machine the measured wall mostly tells the load).
 
-Writes nothing under reports/ (a temporary folder). No test guards these times.
+Writes nothing under reports/ (a temporary folder; --out DIR keeps the first repeat's reports there, to compare
+with reports/: benchmarks/compare_results.py). No test guards these times.
 """
 
 from __future__ import annotations
@@ -76,6 +77,8 @@ def main(argv=None) -> int:
     ap.add_argument("--studies", default=None, help="comma-separated study names (default: all)")
     ap.add_argument("--repeats", type=int, default=1)
     ap.add_argument("--jobs", type=int, default=2, help="cores of the idle-schedule model (default 2)")
+    ap.add_argument("--out", type=Path, default=None,
+                    help="keep the reports of the first repeat in OUT/<study> (to compare with reports/; default: none kept)")
     args = ap.parse_args(argv)
     sys.path.insert(0, str(ROOT))
     sys.path.insert(0, str(ROOT / "benchmarks"))
@@ -103,7 +106,8 @@ def main(argv=None) -> int:
                     if kind == "write":
                         with open(parts_file, "wb") as f:
                             pickle.dump(results, f)
-                    runs.setdefault(label, []).append(run_task(kind, name, tmp / f"out-{r}", arg, parts_file, res_file))
+                    out_dir = args.out if (args.out is not None and r == 0) else tmp / f"out-{r}"
+                    runs.setdefault(label, []).append(run_task(kind, name, out_dir, arg, parts_file, res_file))
                     if kind == "part":
                         with open(res_file, "rb") as f:
                             results[arg] = pickle.load(f)

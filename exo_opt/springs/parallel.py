@@ -91,6 +91,25 @@ def spring_torques(springs: Sequence[ParallelSpring], model, context, q: np.ndar
     The drive's torque is the inverse-dynamics torque minus this.
     """
     q = np.atleast_2d(np.asarray(q, dtype=float))
+    from .zfl import reused
+
+    memo = reused(context)
+    if memo is not None:  # inside zfl.reuse_kinematics: the same springs along the same q (object) computed once
+        key = ("spring_torques", id(q), tuple(
+            (s.kind, s.joint, s.stiffness, s.neutral_rad) if s.kind == "torsion" else
+            (s.kind, s.stiffness, s.parent_body, tuple(s.parent_point_m), s.child_body, tuple(s.child_point_m))
+            for s in springs if s.stiffness != 0.0))
+        hit = memo.get(key)
+        if hit is not None and hit[0] is q:
+            return hit[1]
+        out = _spring_torques(springs, model, context, q)
+        out.flags.writeable = False  # shared by every caller that asks again
+        memo[key] = (q, out)
+        return out
+    return _spring_torques(springs, model, context, q)
+
+
+def _spring_torques(springs: Sequence[ParallelSpring], model, context, q: np.ndarray) -> np.ndarray:
     out = np.zeros((q.shape[0], model.plant.num_velocities()))
     zfl = []
     for s in springs:

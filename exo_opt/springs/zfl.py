@@ -169,7 +169,7 @@ class _Structure:
 
 
 _STRUCTURES: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()  # plant -> _Structure or None
-_REUSE: dict = {}  # id(Context) -> {(id(q), bodies): (Context, q, ChainKinematics)} while reuse_kinematics is open
+_REUSE: dict = {}  # id(Context) -> {key: (q, value)} while reuse_kinematics is open (`reused`)
 
 
 @contextmanager
@@ -188,6 +188,12 @@ def reuse_kinematics(context):
         _REUSE.pop(key, None)
 
 
+def reused(context) -> dict | None:
+    """The memo of an open `reuse_kinematics(context)` block (key -> (q, value), q the array the value is along,
+    kept so its id is not reused), or None outside one."""
+    return _REUSE.get(id(context))
+
+
 def chain_kinematics(plant, context, q: np.ndarray, bodies=None) -> ChainKinematics | None:
     """ChainKinematics along q (N, nq), or None where the reduced tree does not cover the plant or its Context.
 
@@ -198,10 +204,10 @@ def chain_kinematics(plant, context, q: np.ndarray, bodies=None) -> ChainKinemat
     if memo is not None:
         key = (id(q), None if bodies is None else tuple(sorted(set(bodies))))
         hit = memo.get(key)
-        if hit is not None and hit[0] is context and hit[1] is q:
-            return hit[2]
+        if hit is not None and hit[0] is q:
+            return hit[1]
         kin = _chain_kinematics(plant, context, q, bodies)
-        memo[key] = (context, q, kin)
+        memo[key] = (q, kin)
         return kin
     return _chain_kinematics(plant, context, q, bodies)
 
