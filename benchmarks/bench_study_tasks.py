@@ -35,6 +35,10 @@ def _child(argv: list[str]) -> int:
     """In the fresh process: run one task, print {"wall", "cpu"} of the task (JSON on the last line)."""
     kind, name, out_dir, arg, parts_file, result_file = argv
     os.environ.setdefault("MPLBACKEND", "Agg")
+    from exo_opt.threads import BLAS_THREAD_ENV
+
+    for var in BLAS_THREAD_ENV:  # as exo_opt.cli.main sets them before numpy loads (the reports are made so)
+        os.environ.setdefault(var, "1")
     from exo_opt.studies import runner
 
     if kind == "write":
