@@ -31,11 +31,12 @@ from typing import Callable, Iterator
 
 from ..errors import ExoOptError
 
-# Seconds of each task on the 2-core development machine (benchmarks/bench_studies.py): only the order.
+# CPU seconds of each task's process on the shared 2-core development machine (benchmarks/bench_study_tasks.py,
+# one fresh process per task, load 6-13): only the order.
 EXPECTED_SECONDS = {
-    "glowinski:sizing_global_part": 5.9, "glowinski:sizing_caps_part": 3.4, "glowinski:write": 4.3,
-    "lan:synthesis_part": 4.9, "lan:dynamics_part": 7.2, "lan:own_stroke_part": 0.9, "lan:write": 6.6,
-    "ntu": 3.2, "bones": 3.0, "cramer": 1.9, "sweeps": 7.0, "timing": 10.5,
+    "glowinski:sizing_global_part": 5.2, "glowinski:sizing_caps_part": 7.7, "glowinski:springs_part": 45.7,
+    "glowinski:write": 8.8, "lan:synthesis_part": 4.5, "lan:dynamics_part": 7.0, "lan:own_stroke_part": 1.5,
+    "lan:write": 12.7, "ntu": 5.6, "bones": 6.2, "cramer": 3.5, "sweeps": 10.2, "timing": 21.7,
 }
 UNKNOWN_SECONDS = 30.0
 # What the fork server imports before forking workers: nothing heavy. Heavy modules (numpy, Drake, scipy,
