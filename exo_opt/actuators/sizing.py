@@ -195,19 +195,52 @@ def joint_requirement_for(bases: list[TorqueBasis], axis: str, masses: dict, nee
     return req
 
 
+_BY_CONTENT: dict = {}  # _joint_requirement's memo: (axis, joint, motions' names and trajectories, torque bytes) -> requirement
+
+
 def _joint_requirement(bases: list[TorqueBasis], axis: str, masses: dict):
+    """The requirement from the joint's torques along the bases' trajectories; the same object for the same
+    torques (bit for bit) along the same trajectories (the same objects): bases that differ only at other joints
+    (co-selection's trials: a parallel spring changes its own joint's torque and, by its mass, the proximal ones')
+    give the distal joints the same requirement, whose selection size_sequential then reuses (issue 24)."""
     from .select import JointMotion, joint_requirement
 
     site = _site(bases, axis)
     j = site.joint_index
-    motions = []
+    taus = []
     for b in bases:
         tau = b.base[:, j].copy()
         for k, m in masses.items():
             if m:
                 tau += m * b.unit[k][:, j]
-        motions.append(JointMotion(b.motion, b.traj.t, tau, b.traj.v[:, j], b.traj.a[:, j]))
-    return joint_requirement(site.joint, motions)
+        taus.append(tau)
+    key = (axis, site.joint, tuple((b.motion, id(b.traj)) for b in bases), b"".join(t.tobytes() for t in taus))
+    hit = _BY_CONTENT.get(key)
+    if hit is not None and len(hit[0]) == len(bases) and all(x is b.traj for x, b in zip(hit[0], bases)):
+        return hit[1]
+    req = joint_requirement(site.joint, [JointMotion(b.motion, b.traj.t, tau, b.traj.v[:, j], b.traj.a[:, j])
+                                         for b, tau in zip(bases, taus)])
+    if len(_BY_CONTENT) >= _REQUIREMENTS_MAX:
+        _BY_CONTENT.clear()
+    _BY_CONTENT[key] = (tuple(b.traj for b in bases), req)  # the trajectories kept: their ids stay theirs
+    return req
+
+
+_SELECTED: dict = {}  # _select_for_once's memo: (ids of requirement, drives, constraints; options) -> (those, Selection)
+
+
+def _select_for_once(drives: DriveArrays, req, top, ambient_C, strict, constraints, count):
+    """select_for, made once per (requirement object, drives, constraints, options): the same inputs give the same
+    Selection (a refusal is not kept: it raises again)."""
+    key = (id(req), id(drives), id(constraints), int(top), float(ambient_C), bool(strict), bool(count))
+    hit = _SELECTED.get(key)
+    if hit is not None and hit[0] is req and hit[1] is drives and hit[2] is constraints:
+        return hit[3]
+    sel = select_for(drives, req, top, ambient_C, strict, constraints, count)
+    if len(_SELECTED) >= 4 * _REQUIREMENTS_MAX:
+        _SELECTED.clear()
+    _SELECTED[key] = (req, drives, constraints, sel)
+    return sel
 
 
 def loading_sites(bases: list[TorqueBasis]) -> dict[str, tuple[str, ...]]:
@@ -508,7 +541,7 @@ def size_sequential(drives, bases, top: int = 1, ambient_C: float = 25.0, strict
             last.pop(axis, None)
             req = joint_requirement_for(bases, axis, masses, need)
             try:
-                sel = select_for(dsets[axis], req, top, ambient_C, strict, cons[axis], count)
+                sel = _select_for_once(dsets[axis], req, top, ambient_C, strict, cons[axis], count)
             except ExoOptError as exc:
                 if not partial:
                     raise _selection_error(exc, "sequential", axis, iteration, masses) from None
