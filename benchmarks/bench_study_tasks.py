@@ -82,7 +82,7 @@ def main(argv=None) -> int:
     ap.add_argument("--repeats", type=int, default=1)
     ap.add_argument("--jobs", type=int, default=2, help="cores of the idle-schedule model (default 2)")
     ap.add_argument("--out", type=Path, default=None,
-                    help="keep the reports of the first repeat in OUT/<study> (to compare with reports/; default: none kept)")
+                    help="keep the reports of the first repeat in OUT/<study> (to compare with reports/; default: none)")
     args = ap.parse_args(argv)
     sys.path.insert(0, str(ROOT))
     sys.path.insert(0, str(ROOT / "benchmarks"))

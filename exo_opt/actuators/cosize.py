@@ -366,8 +366,8 @@ def _co_size(design, motions, drive_sets, bases, rows=(), mode: str = "sequentia
         unverified: dict = {}
         stated = {c.name: (c.max_deflection, c.max_load) for c in cands}
         if catalog_stage:
-            springs, unverified, steps = _catalog_stage(drive_sets, bases, springs, rows, model, context, mode, ambient_C,
-                                                       masses, stated)
+            springs, unverified, steps = _catalog_stage(drive_sets, bases, springs, rows, model, context, mode,
+                                                        ambient_C, masses, stated)
             history += steps
         chosen = tuple(s for s in springs if s.stiffness > 0)
         selected, _ = _size(drive_sets, bases, springs, model, context, mode, ambient_C)

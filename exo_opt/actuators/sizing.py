@@ -195,7 +195,8 @@ def joint_requirement_for(bases: list[TorqueBasis], axis: str, masses: dict, nee
     return req
 
 
-_BY_CONTENT: dict = {}  # _joint_requirement's memo: (axis, joint, motions' names and trajectories, torque bytes) -> requirement
+# _joint_requirement's memo: (axis, joint, the motions' names and trajectories, torque bytes) -> requirement
+_BY_CONTENT: dict = {}
 
 
 def _joint_requirement(bases: list[TorqueBasis], axis: str, masses: dict):
@@ -226,7 +227,7 @@ def _joint_requirement(bases: list[TorqueBasis], axis: str, masses: dict):
     return req
 
 
-_SELECTED: dict = {}  # _select_for_once's memo: (ids of requirement, drives, constraints; options) -> (those, Selection)
+_SELECTED: dict = {}  # _select_for_once's memo: (ids of requirement, drives, constraints; options) -> (them, Selection)
 
 
 def _select_for_once(drives: DriveArrays, req, top, ambient_C, strict, constraints, count):
