@@ -154,6 +154,35 @@ def test_count_false_with_constraints_equals_the_full_ranking(max_ratio):
         sizing._BLOCK_KERNEL[:] = kernel
 
 
+def test_compiled_block_search_gives_the_numpy_blocks():
+    """exo_opt._rnea_numba.next_block (select_for's lightest-first blocks) gives the numpy search's blocks, bit for
+    bit, on random views: tied and unknown (inf) masses, NaN limits, empty views, thresholds above everything."""
+    from exo_opt.actuators import sizing
+    from exo_opt.actuators.sizing import _SortedView, _blocks
+
+    rng = np.random.default_rng(1)
+    kernel = list(sizing._BLOCK_KERNEL)
+    try:
+        for trial in range(200):
+            n = int(rng.integers(0, 4000))
+            mass = np.sort(np.round(rng.uniform(0.1, 2.0, n), int(rng.integers(1, 4))))
+            if n and trial % 5 == 0:
+                mass[n - int(rng.integers(0, n + 1)):] = np.inf
+            limits = [rng.uniform(0.0, 10.0, n) for _ in range(4)]
+            if n:
+                limits[0][rng.integers(0, n, 5)] = np.nan
+            view = _SortedView(None, None, rng.permutation(n), mass, *limits, {})
+            th = [float(x) for x in rng.uniform(0.0, 11.0 if trial % 7 == 0 else 9.0, 4)]
+            sizing._BLOCK_KERNEL[:] = []
+            compiled = [b.copy() for b in _blocks(view, *th)]
+            sizing._BLOCK_KERNEL[:] = [None]
+            plain = list(_blocks(view, *th))
+            assert len(compiled) == len(plain), trial
+            assert all(np.array_equal(a, b) for a, b in zip(compiled, plain)), trial
+    finally:
+        sizing._BLOCK_KERNEL[:] = kernel
+
+
 def refused(cli, *args):
     code, out, err = cli("size", "glowinski9", "--samples", 51, *args)
     assert code == 2, (args, out, err)

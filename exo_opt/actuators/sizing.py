@@ -358,7 +358,6 @@ class _SortedView:
     speed: np.ndarray
     continuous_speed: np.ndarray
     excluded: dict  # {**drives.excluded, **constraint exclusions}: a Selection's `excluded`
-    buffer: np.ndarray  # int64 scratch (len(index),) for the compiled block search
 
 
 _VIEWS: dict = {}  # (id(DriveArrays), id(constraints), strict) -> _SortedView
@@ -379,7 +378,7 @@ def _sorted_view(drives: DriveArrays, constraints, strict: bool) -> _SortedView:
     idx = order[inside]
     view = _SortedView(drives, constraints, idx, mass[inside], *(np.ascontiguousarray(x[idx], dtype=float) for x in (
         drives.peak_torque, drives.continuous_torque, drives.speed_limit, drives.continuous_speed_limit)),
-        {**drives.excluded, **excluded}, np.empty(len(idx), dtype=np.int64))
+        {**drives.excluded, **excluded})
     if len(_VIEWS) >= 64:
         _VIEWS.clear()
     _VIEWS[key] = view
@@ -395,12 +394,13 @@ def _blocks(view: _SortedView, p_min: float, c_min: float, s_min: float, cs_min:
     size = FIRST_BLOCK
     if kernel is not None:
         start, n_all = 0, len(view.index)
+        found = np.empty(n_all, dtype=np.int64)  # this call's own (a shared scratch would race between threads)
         while start < n_all:
             n, start = kernel(view.peak, view.continuous, view.speed, view.continuous_speed, view.mass, float(p_min),
-                              float(c_min), float(s_min), float(cs_min), start, size, view.buffer)
+                              float(c_min), float(s_min), float(cs_min), start, size, found)
             if n == 0:
                 return
-            yield view.index[view.buffer[:n]]
+            yield view.index[found[:n]]
             size *= 4
         return
     inside = ((view.peak >= p_min) & (view.continuous >= c_min) & (view.speed >= s_min)
