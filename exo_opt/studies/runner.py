@@ -32,11 +32,11 @@ from typing import Callable, Iterator
 from ..errors import ExoOptError
 
 # CPU seconds of each task's process on the shared 2-core development machine (benchmarks/bench_study_tasks.py,
-# one fresh process per task, load 6-13): only the order.
+# one fresh process per task, load 3-4): only the order.
 EXPECTED_SECONDS = {
-    "glowinski:sizing_global_part": 5.2, "glowinski:sizing_caps_part": 7.7, "glowinski:springs_part": 45.7,
-    "glowinski:write": 8.8, "lan:synthesis_part": 4.5, "lan:dynamics_part": 7.0, "lan:own_stroke_part": 1.5,
-    "lan:write": 12.7, "ntu": 5.6, "bones": 6.2, "cramer": 3.5, "sweeps": 10.2, "timing": 21.7,
+    "glowinski:sizing_global_part": 3.7, "glowinski:sizing_caps_part": 4.6, "glowinski:springs_part": 25.4,
+    "glowinski:write": 9.7, "lan:synthesis_part": 3.6, "lan:dynamics_part": 5.2, "lan:own_stroke_part": 1.1,
+    "lan:write": 8.3, "ntu": 4.3, "bones": 4.2, "cramer": 2.3, "sweeps": 7.8, "timing": 20.4,
 }
 UNKNOWN_SECONDS = 30.0
 # What the fork server imports before forking workers: nothing heavy. Heavy modules (numpy, Drake, scipy,
