@@ -197,6 +197,7 @@ def joint_requirement_for(bases: list[TorqueBasis], axis: str, masses: dict, nee
 
 # _joint_requirement's memo: (axis, joint, the motions' names and trajectories, torque bytes) -> requirement
 _BY_CONTENT: dict = {}
+_LOCAL_MEMO_MAX = 512  # its hits and _select_for_once's come within one co-selection step: a few hundred entries
 
 
 def _joint_requirement(bases: list[TorqueBasis], axis: str, masses: dict):
@@ -221,7 +222,7 @@ def _joint_requirement(bases: list[TorqueBasis], axis: str, masses: dict):
         return hit[1]
     req = joint_requirement(site.joint, [JointMotion(b.motion, b.traj.t, tau, b.traj.v[:, j], b.traj.a[:, j])
                                          for b, tau in zip(bases, taus)])
-    if len(_BY_CONTENT) >= _REQUIREMENTS_MAX:
+    if len(_BY_CONTENT) >= _LOCAL_MEMO_MAX:
         _BY_CONTENT.clear()
     _BY_CONTENT[key] = (tuple(b.traj for b in bases), req)  # the trajectories kept: their ids stay theirs
     return req
@@ -238,7 +239,7 @@ def _select_for_once(drives: DriveArrays, req, top, ambient_C, strict, constrain
     if hit is not None and hit[0] is req and hit[1] is drives and hit[2] is constraints:
         return hit[3]
     sel = select_for(drives, req, top, ambient_C, strict, constraints, count)
-    if len(_SELECTED) >= 4 * _REQUIREMENTS_MAX:
+    if len(_SELECTED) >= _LOCAL_MEMO_MAX:
         _SELECTED.clear()
     _SELECTED[key] = (req, drives, constraints, sel)
     return sel
