@@ -380,7 +380,7 @@ def _sorted_view(drives: DriveArrays, constraints, strict: bool) -> _SortedView:
     view = _SortedView(drives, constraints, idx, mass[inside], *(np.ascontiguousarray(x[idx], dtype=float) for x in (
         drives.peak_torque, drives.continuous_torque, drives.speed_limit, drives.continuous_speed_limit)),
         {**drives.excluded, **excluded})
-    if len(_VIEWS) >= 64:
+    if len(_VIEWS) >= 16:  # ~4 MB each on the packaged catalog
         _VIEWS.clear()
     _VIEWS[key] = view
     return view
