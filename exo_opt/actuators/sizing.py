@@ -195,19 +195,54 @@ def joint_requirement_for(bases: list[TorqueBasis], axis: str, masses: dict, nee
     return req
 
 
+# _joint_requirement's memo: (axis, joint, the motions' names and trajectories, torque bytes) -> requirement
+_BY_CONTENT: dict = {}
+_LOCAL_MEMO_MAX = 512  # its hits and _select_for_once's come within one co-selection step: a few hundred entries
+
+
 def _joint_requirement(bases: list[TorqueBasis], axis: str, masses: dict):
+    """The requirement from the joint's torques along the bases' trajectories; the same object for the same
+    torques (bit for bit) along the same trajectories (the same objects): bases that differ only at other joints
+    (co-selection's trials: a parallel spring changes its own joint's torque and, by its mass, the proximal ones')
+    give the distal joints the same requirement, whose selection size_sequential then reuses (issue 24)."""
     from .select import JointMotion, joint_requirement
 
     site = _site(bases, axis)
     j = site.joint_index
-    motions = []
+    taus = []
     for b in bases:
         tau = b.base[:, j].copy()
         for k, m in masses.items():
             if m:
                 tau += m * b.unit[k][:, j]
-        motions.append(JointMotion(b.motion, b.traj.t, tau, b.traj.v[:, j], b.traj.a[:, j]))
-    return joint_requirement(site.joint, motions)
+        taus.append(tau)
+    key = (axis, site.joint, tuple((b.motion, id(b.traj)) for b in bases), b"".join(t.tobytes() for t in taus))
+    hit = _BY_CONTENT.get(key)
+    if hit is not None and len(hit[0]) == len(bases) and all(x is b.traj for x, b in zip(hit[0], bases)):
+        return hit[1]
+    req = joint_requirement(site.joint, [JointMotion(b.motion, b.traj.t, tau, b.traj.v[:, j], b.traj.a[:, j])
+                                         for b, tau in zip(bases, taus)])
+    if len(_BY_CONTENT) >= _LOCAL_MEMO_MAX:
+        _BY_CONTENT.clear()
+    _BY_CONTENT[key] = (tuple(b.traj for b in bases), req)  # the trajectories kept: their ids stay theirs
+    return req
+
+
+_SELECTED: dict = {}  # _select_for_once's memo: (ids of requirement, drives, constraints; options) -> (them, Selection)
+
+
+def _select_for_once(drives: DriveArrays, req, top, ambient_C, strict, constraints, count):
+    """select_for, made once per (requirement object, drives, constraints, options): the same inputs give the same
+    Selection (a refusal is not kept: it raises again)."""
+    key = (id(req), id(drives), id(constraints), int(top), float(ambient_C), bool(strict), bool(count))
+    hit = _SELECTED.get(key)
+    if hit is not None and hit[0] is req and hit[1] is drives and hit[2] is constraints:
+        return hit[3]
+    sel = select_for(drives, req, top, ambient_C, strict, constraints, count)
+    if len(_SELECTED) >= _LOCAL_MEMO_MAX:
+        _SELECTED.clear()
+    _SELECTED[key] = (req, drives, constraints, sel)
+    return sel
 
 
 def loading_sites(bases: list[TorqueBasis]) -> dict[str, tuple[str, ...]]:
@@ -310,6 +345,93 @@ def mass_order(drives: DriveArrays) -> tuple[np.ndarray, np.ndarray]:
 FIRST_BLOCK = 512  # lightest-first search: drives in the first block; each next block is 4× larger
 
 
+@dataclass(frozen=True)
+class _SortedView:
+    """The drives a joint's constraints allow (and, strict, with every check verified), lightest first, with the
+    arrays select_for's necessary conditions read, in that order; and the whole set's exclusion counts."""
+
+    drives: DriveArrays
+    constraints: object
+    index: np.ndarray  # into drives, lightest first (stable: equal masses in index order)
+    mass: np.ndarray  # their masses (unknown: inf, last)
+    peak: np.ndarray
+    continuous: np.ndarray
+    speed: np.ndarray
+    continuous_speed: np.ndarray
+    excluded: dict  # {**drives.excluded, **constraint exclusions}: a Selection's `excluded`
+
+
+_VIEWS: dict = {}  # (id(DriveArrays), id(constraints), strict) -> _SortedView
+
+
+def _sorted_view(drives: DriveArrays, constraints, strict: bool) -> _SortedView:
+    """The _SortedView of (drives, resolved constraints, strict), built once (issue 24: select_for ran the
+    constraint mask and the necessary conditions over all 84,392 drives at each of ~19,000 selections)."""
+    key = (id(drives), id(constraints), bool(strict))
+    hit = _VIEWS.get(key)
+    if hit is not None and hit.drives is drives and hit.constraints is constraints:
+        return hit
+    allowed, excluded = constraint_mask(drives, constraints)
+    if strict:
+        allowed = allowed & (drives.n_unverified == 0)
+    order, mass = mass_order(drives)
+    inside = allowed[order]
+    idx = order[inside]
+    view = _SortedView(drives, constraints, idx, mass[inside], *(np.ascontiguousarray(x[idx], dtype=float) for x in (
+        drives.peak_torque, drives.continuous_torque, drives.speed_limit, drives.continuous_speed_limit)),
+        {**drives.excluded, **excluded})
+    if len(_VIEWS) >= 16:  # ~4 MB each on the packaged catalog
+        _VIEWS.clear()
+    _VIEWS[key] = view
+    return view
+
+
+def _blocks(view: _SortedView, p_min: float, c_min: float, s_min: float, cs_min: float):
+    """The drives of `view` with peak, continuous torque, speed and continuous speed at least these, lightest first,
+    in blocks (indices into the DriveArrays) of FIRST_BLOCK, then 4× larger each, never splitting a mass level.
+    Compiled where numba is installed (exo_opt._rnea_numba.next_block: it stops at the block, not after all
+    84,392 drives), else numpy; the same blocks."""
+    kernel = _block_kernel()
+    size = FIRST_BLOCK
+    if kernel is not None:
+        start, n_all = 0, len(view.index)
+        found = np.empty(n_all, dtype=np.int64)  # this call's own (a shared scratch would race between threads)
+        while start < n_all:
+            n, start = kernel(view.peak, view.continuous, view.speed, view.continuous_speed, view.mass, float(p_min),
+                              float(c_min), float(s_min), float(cs_min), start, size, found)
+            if n == 0:
+                return
+            yield view.index[found[:n]]
+            size *= 4
+        return
+    inside = ((view.peak >= p_min) & (view.continuous >= c_min) & (view.speed >= s_min)
+              & (view.continuous_speed >= cs_min))
+    idx, mass = view.index[inside], view.mass[inside]
+    start = 0
+    while start < len(idx):
+        stop = min(start + size, len(idx))
+        while stop < len(idx) and mass[stop] == mass[stop - 1]:
+            stop += 1
+        yield idx[start:stop]
+        start, size = stop, size * 4
+
+
+_BLOCK_KERNEL: list = []  # [exo_opt._rnea_numba.next_block or None] once looked up
+
+
+def _block_kernel():
+    if not _BLOCK_KERNEL:
+        from ..rnea import compiled_kernels_available
+
+        if compiled_kernels_available():
+            from .. import _rnea_numba
+
+            _BLOCK_KERNEL.append(_rnea_numba.next_block)
+        else:
+            _BLOCK_KERNEL.append(None)
+    return _BLOCK_KERNEL[0]
+
+
 def select_for(drives: DriveArrays, req, top: int = 1, ambient_C: float = 25.0, strict: bool = True,
                constraints: DriveConstraints | None = None, count: bool = True):
     """select.select_drive, exactly, on the drives that meet its necessary conditions only.
@@ -319,33 +441,27 @@ def select_for(drives: DriveArrays, req, top: int = 1, ambient_C: float = 25.0, 
     unverified check cannot be feasible, so the feasible set, the ranking and n_feasible are those of
     the whole set; n_candidates and the constraints' exclusion counts are the whole set's. With no
     feasible drive the whole set is evaluated, for select's message on the closest one.
-    count=False (top 1 only): the remaining drives are searched lightest first in blocks that never
-    split a mass level, stopping at the first block with a feasible drive: the same choice, without
-    counting the feasible drives (n_feasible None).
+    count=False (top 1 only): the remaining drives the joint's constraints allow are searched lightest first
+    in blocks that never split a mass level, stopping at the first block with a feasible drive: the same
+    choice (the ranking is lightest first, so the lightest feasible mass level lies whole in that block, and
+    a drive the constraints exclude is never feasible), without counting the feasible drives (n_feasible None).
     """
-    from .select import select_drive
+    from .select import _resolve, select_drive
 
     peak, rms = requirement_lower_bounds(req)
     slack = 1.0 - 2.0 * MARGIN_TOL
+    if not count and top == 1:
+        view = _sorted_view(drives, _resolve(constraints, req.joint), strict)
+        for block in _blocks(view, peak * slack, rms * slack, req.peak_speed * slack, req.rms_speed * slack):
+            sel = _select_subset(drives, block, req, top, ambient_C, strict, constraints, view.excluded)
+            if sel is not None:
+                return replace(sel, n_feasible=None)
+        return select_drive(drives, req, top, ambient_C, strict, constraints=constraints)
     keep = ((drives.peak_torque >= peak * slack) & (drives.continuous_torque >= rms * slack)
             & (drives.speed_limit >= req.peak_speed * slack)
             & (drives.continuous_speed_limit >= req.rms_speed * slack))
     if strict:
         keep &= drives.n_unverified == 0
-    if not count and top == 1:
-        order, mass = mass_order(drives)
-        inside = keep[order]
-        idx, mass = order[inside], mass[inside]
-        start, size = 0, FIRST_BLOCK
-        while start < len(idx):
-            stop = min(start + size, len(idx))
-            while stop < len(idx) and mass[stop] == mass[stop - 1]:
-                stop += 1
-            sel = _select_subset(drives, idx[start:stop], req, top, ambient_C, strict, constraints)
-            if sel is not None:
-                return replace(sel, n_feasible=None)
-            start, size = stop, size * 4
-        return select_drive(drives, req, top, ambient_C, strict, constraints=constraints)
     idx = np.flatnonzero(keep)
     if len(idx) > len(drives) // 2:  # copying most of the arrays costs more than it saves
         return select_drive(drives, req, top, ambient_C, strict, constraints=constraints)
@@ -353,8 +469,9 @@ def select_for(drives: DriveArrays, req, top: int = 1, ambient_C: float = 25.0, 
             or select_drive(drives, req, top, ambient_C, strict, constraints=constraints))
 
 
-def _select_subset(drives: DriveArrays, idx, req, top, ambient_C, strict, constraints):
-    """select_drive on drives.subset(idx) with indices, candidate count and exclusions of the whole set; None: none fits."""
+def _select_subset(drives: DriveArrays, idx, req, top, ambient_C, strict, constraints, excluded=None):
+    """select_drive on drives.subset(idx) with indices, candidate count and exclusions of the whole set; None: none
+    fits. excluded: the whole set's exclusions where the caller has them (`_SortedView.excluded`)."""
     from .select import select_drive
 
     if not len(idx):
@@ -363,10 +480,12 @@ def _select_subset(drives: DriveArrays, idx, req, top, ambient_C, strict, constr
         sel = select_drive(drives.subset(idx), req, top, ambient_C, strict, constraints=constraints)
     except ExoOptError:
         return None
-    _, excluded = constraint_mask(drives, sel.constraints)
+    if excluded is None:
+        _, by_constraints = constraint_mask(drives, sel.constraints)
+        excluded = {**drives.excluded, **by_constraints}
     return replace(sel, best=replace(sel.best, index=int(idx[sel.best.index])),
                    candidates=tuple(replace(c, index=int(idx[c.index])) for c in sel.candidates),
-                   n_candidates=len(drives), excluded={**drives.excluded, **excluded})
+                   n_candidates=len(drives), excluded=dict(excluded))
 
 
 class NoFeasibleDesign(ExoOptError):
@@ -407,12 +526,24 @@ def size_sequential(drives, bases, top: int = 1, ambient_C: float = 25.0, strict
     selections: dict = {}
     history = []
     infeasible: dict = {}
+    # a joint's requirement depends only on the masses whose unit torque at its joint is not exactly zero (a
+    # drive that does not load it adds exactly 0.0 at every sample): where those are the masses of the last
+    # iteration, its requirement is the same numbers and so is select_for's choice, which is kept instead of being
+    # made again (issue 24: the confirming last iteration re-made every selection)
+    loads = {a: tuple(k for k in order if any(np.any(b.unit[k][:, _site(bases, a).joint_index]) for b in bases))
+             for a in order}
+    last: dict = {}  # axis -> the loading masses its kept selection was made under
     for iteration in range(1, MAX_ITERATIONS + 1):
         changed = False
         for axis in order:
-            req = joint_requirement_for(bases, axis, masses, needs.get(axis))
+            need = needs.get(axis)
+            key = tuple(masses[k] for k in loads[axis])
+            if axis in selections and last.get(axis) == key and (need is None or need.requirements.is_empty()):
+                continue  # the same requirement numbers: the same selection, the same fed-back mass
+            last.pop(axis, None)
+            req = joint_requirement_for(bases, axis, masses, need)
             try:
-                sel = select_for(dsets[axis], req, top, ambient_C, strict, cons[axis], count)
+                sel = _select_for_once(dsets[axis], req, top, ambient_C, strict, cons[axis], count)
             except ExoOptError as exc:
                 if not partial:
                     raise _selection_error(exc, "sequential", axis, iteration, masses) from None
@@ -429,6 +560,7 @@ def size_sequential(drives, bases, top: int = 1, ambient_C: float = 25.0, strict
             infeasible.pop(axis, None)
             selections[axis] = sel
             masses[axis] = feedback_mass(_site(bases, axis), sel.best)
+            last[axis] = key
         history.append({a: selections[a].best.drive_id if a in selections else None for a in order})
         if not changed:
             break

@@ -31,11 +31,12 @@ from typing import Callable, Iterator
 
 from ..errors import ExoOptError
 
-# Seconds of each task on the 2-core development machine (benchmarks/bench_studies.py): only the order.
+# CPU seconds of each task's process on the shared 2-core development machine (benchmarks/bench_study_tasks.py,
+# one fresh process per task, load 3-4): only the order.
 EXPECTED_SECONDS = {
-    "glowinski9:sizing_global_part": 5.9, "glowinski9:sizing_caps_part": 3.4, "glowinski9:write": 4.3,
-    "lan:synthesis_part": 4.9, "lan:dynamics_part": 7.2, "lan:own_stroke_part": 0.9, "lan:write": 6.6,
-    "ntu4": 3.2, "bones": 3.0, "cramer": 1.9, "sweeps": 7.0, "timing": 10.5,
+    "glowinski9:sizing_global_part": 3.7, "glowinski9:sizing_caps_part": 4.6, "glowinski9:springs_part": 25.4,
+    "glowinski9:write": 9.7, "lan:synthesis_part": 3.6, "lan:dynamics_part": 5.2, "lan:own_stroke_part": 1.1,
+    "lan:write": 8.3, "ntu4": 4.3, "bones": 4.2, "cramer": 2.3, "sweeps": 7.8, "timing": 20.4,
 }
 UNKNOWN_SECONDS = 30.0
 # What the fork server imports before forking workers: nothing heavy. Heavy modules (numpy, Drake, scipy,
