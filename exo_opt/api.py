@@ -131,8 +131,8 @@ def time_motion(design, motion, timing=None, samples: int = 201, duration_s: flo
 
 def torques(design, motion=None, timing=None, samples: int = 201, duration_s: float | None = None, exo: bool = True, *,
             motion_file=None, trajectory=None, columns=None, filter_hz: float | None = None, session: str | None = None,
-            drives=None, parts_file=None, max_velocity=None, max_acceleration=None, max_jerk=None, torque_limits=None,
-            objective: str | None = None, corridor_deg: float | None = None):
+            drives=None, parts_file=None, max_vel_rad_s=None, max_acc_rad_s2=None, max_jerk_rad_s3=None,
+            torque_limits=None, objective: str | None = None, corridor_deg: float | None = None):
     """Joint torques by inverse dynamics along a timed motion (as ``exo-opt torques``, every option of it).
 
     Parameters
@@ -151,8 +151,9 @@ def torques(design, motion=None, timing=None, samples: int = 201, duration_s: fl
         A [[sessions]] entry: then the peak and RMS over one period (a dict, ``torques --session S --json``).
     drives, parts_file : str or pathlib.Path, optional
         A drives file (masses, rotor inertias and torque–speed envelopes as limits); part overrides (JSON).
-    max_velocity, max_acceleration, max_jerk : float, optional
-        Timing limits in rad/s, rad/s², rad/s³ (`--max-vel`, `--max-acc`, `--max-jerk`); a limit given keeps the
+    max_vel_rad_s, max_acc_rad_s2, max_jerk_rad_s3 : float, optional
+        Timing limits in rad/s, rad/s², rad/s³ (`--max-vel`, `--max-acc`, `--max-jerk`; the quantities of
+        exo_opt.motion.timing.OPTIONS, the same names `size` and the sweeps take); a limit given keeps the
         motion's own law and its other limits.
     torque_limits : str, mapping or sequence, optional
         N·m: ``'z4=23,z5=7.5'`` (labels or joints), {joint: N·m} or one value per joint (`--max-tau`).
@@ -182,8 +183,8 @@ def torques(design, motion=None, timing=None, samples: int = 201, duration_s: fl
 
     return torques_run(design, motion, timing, samples, duration_s, exo, motion_file=motion_file,
                        trajectory=trajectory, columns=columns, filter_hz=filter_hz, session=session, drives=drives,
-                       parts_file=parts_file, max_velocity=max_velocity, max_acceleration=max_acceleration,
-                       max_jerk=max_jerk, torque_limits=torque_limits, objective=objective, corridor_deg=corridor_deg)
+                       parts_file=parts_file, max_vel_rad_s=max_vel_rad_s, max_acc_rad_s2=max_acc_rad_s2,
+                       max_jerk_rad_s3=max_jerk_rad_s3, torque_limits=torque_limits, objective=objective, corridor_deg=corridor_deg)
 
 
 def size(design, **options):
@@ -540,7 +541,7 @@ def models(check: bool = False, write: bool = False):
 
 
 def animate(design, out, motion=None, motion_file=None, trajectory=None, columns=None, filter_hz=None,
-            exo: bool = True, duration_s=None, timing=None, max_velocity=None, max_acceleration=None, max_jerk=None,
+            exo: bool = True, duration_s=None, timing=None, max_vel_rad_s=None, max_acc_rad_s2=None, max_jerk_rad_s3=None,
             torque_limits=None, objective=None, corridor_deg=None, samples=None, weld=(), visuals: str = "auto",
             camera: str = "iso", colour: str = "none"):
     """Write a 3-D playback of a motion as one HTML file that plays offline (as ``exo-opt animate``).
@@ -554,7 +555,7 @@ def animate(design, out, motion=None, motion_file=None, trajectory=None, columns
     from .runs import animate_run
 
     return animate_run(design, out, motion, motion_file, trajectory, columns, filter_hz, exo, duration_s, timing,
-                       max_velocity, max_acceleration, max_jerk, torque_limits, objective, corridor_deg, samples, weld,
+                       max_vel_rad_s, max_acc_rad_s2, max_jerk_rad_s3, torque_limits, objective, corridor_deg, samples, weld,
                        visuals, camera, colour)
 
 

@@ -86,7 +86,7 @@ def joint_values(text: str, design, what: str, unit: str, hi: float = math.inf) 
     return out
 
 
-def timing_for(design, motion, timing=None, max_velocity=None, max_acceleration=None, max_jerk=None,
+def timing_for(design, motion, timing=None, max_vel_rad_s=None, max_acc_rad_s2=None, max_jerk_rad_s3=None,
                torque_limits=None, corridor_deg=None, objective=None):
     """The Timing the options ask for; None: the motion's own timing (else the cosine law).
 
@@ -96,7 +96,7 @@ def timing_for(design, motion, timing=None, max_velocity=None, max_acceleration=
     from .motion import timing as tm
     from .motion.timing import Timing
 
-    given = (max_velocity, max_acceleration, max_jerk, torque_limits, corridor_deg, objective)
+    given = (max_vel_rad_s, max_acc_rad_s2, max_jerk_rad_s3, torque_limits, corridor_deg, objective)
     if isinstance(timing, Timing):
         if any(x is not None for x in given):
             raise ExoOptError("give the timing limits either in the Timing or as keywords, not both")
@@ -120,8 +120,8 @@ def timing_for(design, motion, timing=None, max_velocity=None, max_acceleration=
         return arg if arg is not None else (own if keep else None)
 
     corridor = None if corridor_deg is None else math.radians(corridor_deg)
-    return Timing(kind, pick(max_velocity, base.max_velocity), pick(max_acceleration, base.max_acceleration),
-                  pick(max_jerk, base.max_jerk), torque, "cli", pick(corridor, base.corridor),
+    return Timing(kind, pick(max_vel_rad_s, base.max_velocity), pick(max_acc_rad_s2, base.max_acceleration),
+                  pick(max_jerk_rad_s3, base.max_jerk), torque, "cli", pick(corridor, base.corridor),
                   pick(objective, base.objective))
 
 
@@ -187,7 +187,7 @@ class TorquesResult:
 
 def torques_run(design, motion=None, timing=None, samples: int = 201, duration_s: float | None = None,
                 exo: bool = True, *, motion_file=None, trajectory=None, columns=None, filter_hz=None, session=None,
-                drives=None, parts_file=None, max_velocity=None, max_acceleration=None, max_jerk=None,
+                drives=None, parts_file=None, max_vel_rad_s=None, max_acc_rad_s2=None, max_jerk_rad_s3=None,
                 torque_limits=None, objective=None, corridor_deg=None):
     """`exo-opt torques`: a TorquesResult, or with `session` the session's peak / RMS object (a dict)."""
     from .actuators.drives_file import load_drives_file
@@ -195,7 +195,7 @@ def torques_run(design, motion=None, timing=None, samples: int = 201, duration_s
     from .pipeline import load_parts_file, timed_torques
 
     design = design_of(design)
-    limits = dict(max_velocity=max_velocity, max_acceleration=max_acceleration, max_jerk=max_jerk,
+    limits = dict(max_vel_rad_s=max_vel_rad_s, max_acc_rad_s2=max_acc_rad_s2, max_jerk_rad_s3=max_jerk_rad_s3,
                   torque_limits=torque_limits, corridor_deg=corridor_deg, objective=objective)
     if session is not None:
         for flag, value in (("--drives", drives), ("--parts-file", parts_file), ("--no-exo", not exo),
@@ -693,8 +693,8 @@ class AnimateRun:
 
 
 def animate_run(design, out, motion=None, motion_file=None, trajectory=None, columns=None, filter_hz=None,
-                exo: bool = True, duration_s=None, timing=None, max_velocity=None, max_acceleration=None,
-                max_jerk=None, torque_limits=None, objective=None, corridor_deg=None, samples=None, weld=(),
+                exo: bool = True, duration_s=None, timing=None, max_vel_rad_s=None, max_acc_rad_s2=None,
+                max_jerk_rad_s3=None, torque_limits=None, objective=None, corridor_deg=None, samples=None, weld=(),
                 visuals: str = "auto", camera: str = "iso", colour: str = "none") -> AnimateRun:
     """A 3-D playback of a design's motion (timed as `torques` times it) or of a model file's `trajectory`, written
     to `out` (.html, self-contained); colour="torque" colours each drive by its joint's |τ| along the motion."""
@@ -703,10 +703,10 @@ def animate_run(design, out, motion=None, motion_file=None, trajectory=None, col
 
     out = check_output_path(Path(out), "--out", HTML_SUFFIXES)  # the playback is a web page
     view = camera_direction(camera)
-    timing_options = dict(timing=timing, max_velocity=max_velocity, max_acceleration=max_acceleration,
-                          max_jerk=max_jerk, torque_limits=torque_limits, objective=objective, corridor_deg=corridor_deg)
-    flags = {"--timing": timing, "--duration": duration_s, "--max-vel": max_velocity, "--max-acc": max_acceleration,
-             "--max-jerk": max_jerk, "--max-tau": torque_limits, "--corridor-deg": corridor_deg, "--samples": samples}
+    timing_options = dict(timing=timing, max_vel_rad_s=max_vel_rad_s, max_acc_rad_s2=max_acc_rad_s2,
+                          max_jerk_rad_s3=max_jerk_rad_s3, torque_limits=torque_limits, objective=objective, corridor_deg=corridor_deg)
+    flags = {"--timing": timing, "--duration": duration_s, "--max-vel": max_vel_rad_s, "--max-acc": max_acc_rad_s2,
+             "--max-jerk": max_jerk_rad_s3, "--max-tau": torque_limits, "--corridor-deg": corridor_deg, "--samples": samples}
     given = [f for f, v in flags.items() if v is not None]
     recording = trajectory is not None and _recording(trajectory, columns, filter_hz)
     if trajectory is not None and given and not recording:

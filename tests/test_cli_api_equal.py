@@ -85,7 +85,7 @@ def _missing_keywords(parser, function, outputs) -> list[str]:
 def test_api_keywords_renames_and_drops_what_it_should():
     args = build_parser().parse_args(["torques", PLANAR, "--no-exo", "--duration", "2", "--max-vel", "1", "--json"])
     kw = api_keywords(args, args._outputs)
-    assert kw["design"] == PLANAR and kw["exo"] is False and kw["duration_s"] == 2.0 and kw["max_velocity"] == 1.0
+    assert kw["design"] == PLANAR and kw["exo"] is False and kw["duration_s"] == 2.0 and kw["max_vel_rad_s"] == 1.0
     assert "json" not in kw and "plot" not in kw and "command" not in kw and not any(k.startswith("_") for k in kw)
 
 
@@ -106,8 +106,8 @@ CASES = {
                 lambda: exo_opt.torques(PLANAR, "raise", samples=51)),
     "torques-limits": (["torques", PLANAR, "--timing", "toppra", "--max-vel", "2", "--max-acc", "8",
                         "--max-tau", "shoulder=30", "--samples", "41"],
-                       lambda: exo_opt.torques(exo_opt.load_design(PLANAR), timing="toppra", max_velocity=2.0,
-                                               max_acceleration=8.0, torque_limits={"shoulder": 30.0}, samples=41)),
+                       lambda: exo_opt.torques(exo_opt.load_design(PLANAR), timing="toppra", max_vel_rad_s=2.0,
+                                               max_acc_rad_s2=8.0, torque_limits={"shoulder": 30.0}, samples=41)),
     "torques-no-exo": (["torques", "glowinski9", "--no-exo", "--duration", "3", "--samples", "31"],
                        lambda: exo_opt.torques("glowinski9", exo=False, duration_s=3.0, samples=31)),
     "torques-session": (["torques", "glowinski9", "--session", "therapy", "--samples", "31"],
@@ -300,4 +300,4 @@ def test_torques_cli_equals_api_for_any_limits(cli, vel, duration, timing):
     acc = 20.0 if timing == "toppra" else None  # toppra needs an acceleration limit
     argv += [] if acc is None else ["--max-acc", "20"]
     _same_answer(cli, argv, lambda: exo_opt.torques(PLANAR, "raise", timing=timing, samples=21, duration_s=duration,
-                                                    max_velocity=vel, max_acceleration=acc))
+                                                    max_vel_rad_s=vel, max_acc_rad_s2=acc))

@@ -220,7 +220,7 @@ def test_sweeps_see_the_springs():
     """The sweeps' torques (batched by linearity and per point) and size bases carry the springs: the same
     torques as the design pipeline, and the plain arm's minus the springs' generalized forces."""
     from exo_opt.actuators.torque_basis import torque_basis
-    from exo_opt.commands.sweep import LOADER, sweep_tasks
+    from exo_opt.devices import LOADER, sweep_tasks
     from exo_opt.devices import builtin_designs
     from exo_opt.paths import REPO_ROOT
     from exo_opt.pipeline import torques

@@ -117,41 +117,19 @@ CSV_SUFFIXES = (".csv",)
 
 # ---------------------------------------------------------------- the timing options (torques, size, animate)
 
-def timing_types():
-    """The argparse types of --duration, --max-vel, --max-acc, --max-jerk (ranges of exo_opt.motion.timing)."""
-    from ..motion import timing as tm
-
-    return (Number(tm.MIN_DURATION_S, tm.MAX_DURATION_S, "s"), Number(0.0, tm.MAX_VELOCITY_RAD_S, "rad/s", lo_open=True),
-            Number(0.0, tm.MAX_ACCELERATION_RAD_S2, "rad/s^2", lo_open=True),
-            Number(0.0, tm.MAX_JERK_RAD_S3, "rad/s^3", lo_open=True))
-
-
 def add_timing_arguments(p) -> None:
-    """The timing options `torques`, `size` and `animate` share (--duration, --timing, --max-vel, --max-acc, --max-jerk,
-    --max-tau, --objective, --corridor-deg); `timing_from_args` reads them back, KEYWORDS names their API keywords."""
+    """The timing options `torques` and `animate` take, generated from their one declaration
+    (exo_opt.motion.timing.OPTIONS: --duration, --timing, --max-vel, --max-acc, --max-jerk, --objective,
+    --corridor-deg, dest = the quantity's name, as `size` and the sweeps name them) plus --max-tau (per joint:
+    KEYWORDS names its API keyword); `timing_from_args` reads them back."""
     from ..motion import timing as tm
-    from ..motion.timing import TIMINGS
+    from ..quantities import add_argument
 
-    DURATION, MAX_VEL, MAX_ACC, MAX_JERK = timing_types()
-    p.add_argument("--duration", type=DURATION, default=None,
-                   help=f"motion time in s for the {tm.laws.duration_text()} timings (default: the motion's)")
-    p.add_argument("--timing", choices=TIMINGS, default=None,
-                   help=f"default cosine, unless the motion names its own. {tm.laws.help_text()}")
-    p.add_argument("--max-vel", type=MAX_VEL, default=None,
-                   help="joint speed limit, rad/s (default: the design's [limits] max_velocity_rad_s)")
-    p.add_argument("--max-acc", type=MAX_ACC, default=None,
-                   help=f"joint acceleration limit, rad/s^2 ({_kept('acceleration')})")
-    p.add_argument("--max-jerk", type=MAX_JERK, default=None,
-                   help=f"joint jerk limit, rad/s^3 ({_kept('jerk')}; optimal's default: the minimum-jerk law's peak "
-                        "60·max|Δq|/T³)")
+    for q in tm.OPTIONS:
+        add_argument(p, q, f"; {q.describe()}" if q.kind not in ("str", "bool") else "")
     p.add_argument("--max-tau", default=None,
                    help="joint torque limits, N·m: 'z4=23,z5=7.5' (actuator labels or joint names; others free); "
                         f"{_kept('torque')}")
-    p.add_argument("--objective", choices=("effort", "jerk"), default=None,
-                   help="optimal only: minimise effort ∫Στ² dt (default) or jerk ∫Σq‴² dt (human-like, Flash & Hogan) "
-                        "under the same limits")
-    p.add_argument("--corridor-deg", type=Number(0.0, tm.MAX_CORRIDOR_DEG, "deg", lo_open=True), default=None,
-                   help="optimal only: half-width of the corridor around the straight joint path, deg (default 10)")
 
 
 def _kept(kind: str) -> str:
@@ -170,7 +148,8 @@ def timing_from_args(args, design, motion):
     """The Timing the timing options ask for (None: the motion's own timing, else the cosine law; exo_opt.runs)."""
     from ..runs import timing_for
 
-    return timing_for(design, motion, args.timing, args.max_vel, args.max_acc, args.max_jerk, args.max_tau,
+    return timing_for(design, motion, args.timing, args.max_vel_rad_s, args.max_acc_rad_s2, args.max_jerk_rad_s3,
+                      args.max_tau,
                       args.corridor_deg, getattr(args, "objective", None))
 
 
@@ -188,8 +167,7 @@ def recorded_argument(design, args):
 
 # option dest -> the API keyword where the two differ (every other dest is its API keyword); --no-exo is
 # dest="exo" (store_false) where the API takes exo. tests/test_cli_api_equal.py walks the parser against this.
-KEYWORDS = {"model": "design", "duration": "duration_s", "max_vel": "max_velocity", "max_acc": "max_acceleration",
-            "max_tau": "torque_limits"}
+KEYWORDS = {"model": "design", "max_tau": "torque_limits"}
 OUTPUT_FLAGS = ("json", "plot", "csv")  # what a command writes; the API returns the result object instead
 SELECTORS = ("command", "design_command", "catalog_command", "mechanism")  # which (sub)command: not an option
 
