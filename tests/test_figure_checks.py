@@ -85,7 +85,7 @@ def test_design_report_figures():
 
 
 def test_sweep_summary_plots_every_axis_with_quantity_labels(tmp_path):
-    from exo_opt.commands.sweep import plan_for
+    from exo_opt.devices import plan_for
     from exo_opt.sweeps import run_sweep
     from exo_opt.sweeps.summary import summary_figure
 

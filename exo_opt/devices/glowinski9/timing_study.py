@@ -115,6 +115,21 @@ def _point(variant, law, setting, fn) -> tuple[Point, object]:
                  peak_speed=float(np.max(np.abs(basis.traj.v)))), basis
 
 
+def _kinopt_points(design, v: str, m, sized) -> tuple[list, list]:
+    """Motion v's kinopt rows: the time-optimal rows (time_optimal_row) and their sized points, each reusing the
+    row's solve (same motion, timing and samples: not solved twice)."""
+    from ...motion.timing import Timing
+
+    tau = torque_limits(design, v)
+    rows, points = [], []
+    for a in KINOPT_ACCELERATIONS:
+        solved: dict = {}
+        rows.append(time_optimal_row(design, v, a, tau, solved))
+        points.append(_point(v, "kinopt", a, lambda: sized(m, Timing("kinopt", None, a, JERK_PER_ACC * a, tau),
+                                                           solved.get("kinopt")))[0])
+    return rows, points
+
+
 def compute() -> TimingStudy:
     from ...actuators.sizing import build_bases, prepare_drives, size_bases
     from ...actuators.sizing_loop import kinematic_timing, size_for_duration
@@ -148,12 +163,9 @@ def compute() -> TimingStudy:
         for a in ACCELERATIONS:
             points.append(_point(v, "toppra", a, lambda: sized(m, Timing("toppra", None, a)))[0])
             points.append(_point(v, "ruckig", a, lambda: sized(m, Timing("ruckig", None, a, JERK_PER_ACC * a)))[0])
-        tau = torque_limits(design, v)
-        for a in KINOPT_ACCELERATIONS:
-            solved: dict = {}
-            time_optimal.append(time_optimal_row(design, v, a, tau, solved))
-            points.append(_point(v, "kinopt", a, lambda: sized(m, Timing("kinopt", None, a, JERK_PER_ACC * a,
-                                                                            tau), solved.get("kinopt")))[0])
+        rows, kinopt = _kinopt_points(design, v, m, sized)
+        time_optimal += rows
+        points += kinopt
         for T in OPTIMAL_DURATIONS:
             p, b = _point(v, "optimal", T, lambda: sized(replace(m, duration_s=T), Timing("optimal")))
             points.append(p)
