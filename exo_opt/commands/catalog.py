@@ -18,18 +18,12 @@ from ..runs import MAX_FILTER_MASS_KG, MAX_FILTER_TORQUE_NM  # the list filters'
 
 
 def _common(p, assumptions: bool = False) -> None:
-    from .size import option_type
+    from ..sizing_quantities import ASSUMPTIONS  # the drive options, declared once (as `size` takes them)
 
     p.add_argument("--catalog", type=Path, default=None, help="a catalog file (default: the packaged one)")
     if assumptions:
-        p.add_argument("--max-winding-C", type=option_type("--max-winding-C"), default=None, dest="max_winding_C",
-                       help="max winding temperature, °C, for every motor (default: the catalog's, else BLDC 125, DC 100)")
-        p.add_argument("--peak-current-A", type=option_type("--peak-current-A"), default=None, dest="peak_current_A",
-                       help="drive electronics' peak current, A (default: 2 x the motor's continuous current)")
-        p.add_argument("--peak-current-multiple", type=option_type("--peak-current-multiple"), default=None,
-                       help="peak current as a multiple of the continuous current (default 2)")
-        p.add_argument("--supply-V", type=option_type("--supply-V"), default=None, dest="supply_V",
-                       help="supply voltage, V (default: each motor's nominal voltage)")
+        for q in ASSUMPTIONS:  # one value for every motor here
+            p.add_argument(q.cli, type=q, default=None, dest=q.name, help=f"{q.help}, every motor; {q.describe()}")
     p.add_argument("--json", action="store_true", help="one JSON object on stdout")
 
 

@@ -23,11 +23,6 @@ _ARGUMENT = {  # argparse details beyond a quantity's kind
 }
 
 
-def option_type(option: str):
-    """The argparse type of one drive option given as a single global value (e.g. in `exo-opt catalog`)."""
-    return next(q for q in engine.OPTIONS if q.cli == option)
-
-
 def add_arguments(p) -> None:
     p.add_argument("model", help="a design file (DESIGN.toml) or a built-in design (see `exo-opt models`)")
     group = p.add_mutually_exclusive_group()

@@ -5,7 +5,7 @@ Regenerates the thesis's stiffness ranges (44)-(46), Tables 4, 5-7 and 12 with a
 free-weight torques at every angle, compares with the Biodex data (Table A3, Tables 8-10,
 Fig. 12), and quantifies the thesis's inertia claim (dumbbell vs springs on fast lifts).
 `compute()` returns an `NtuStudy` (numbers, arrays, comparison rows); `readme` (words in
-templates/readme.md.j2), `results_json` and `figures` write it; `run` writes reports/ntu/.
+templates/readme.md.j2), `results_json` and `figures` write it; `run` writes reports/ntu4/.
 """
 
 from __future__ import annotations
@@ -407,7 +407,7 @@ def inertia_section(model, rates):
 
 @dataclass(frozen=True)
 class NtuStudy:
-    """Everything reports/ntu shows: springs, comparison rows per table, checks, Biodex and inertia results."""
+    """Everything reports/ntu4 shows: springs, comparison rows per table, checks, Biodex and inertia results."""
 
     rates: SpringRates  # catalog springs, g = 9.81 (Drake)
     ranges_thesis_g: dict  # admissible ranges (44)-(46) with the thesis's g
@@ -534,7 +534,7 @@ def _unreproduced(study: NtuStudy) -> dict:
 
 
 def readme(study: NtuStudy) -> str:
-    """README.md of reports/ntu: the computed study's numbers in templates/readme.md.j2 (no computation here)."""
+    """README.md of reports/ntu4: the computed study's numbers in templates/readme.md.j2 (no computation here)."""
     fast, stop = f"cosine {LIFT_TIMES_S[-1]:g} s", f"abrupt stop {STOP_TIME_S:g} s"
     c = study.comparisons
     return render_report(
