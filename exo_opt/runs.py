@@ -13,7 +13,7 @@ from pathlib import Path
 from typing import Any
 
 from .quantities import Quantity
-from .errors import ExoOptError
+from .errors import ExoOptError, InputError
 
 
 def design_of(design):
@@ -35,10 +35,10 @@ def motion_of(design, motion=None, motion_file=None, duration_s: float | None = 
     from .design import MotionSpec, motion_from_file, motion_from_recording
 
     if trajectory is None and (columns is not None or filter_hz is not None):
-        raise ExoOptError("--columns and --filter-hz apply to --trajectory FILE only")
+        raise InputError("columns and filter_hz apply to trajectory FILE only", 'columns', 'filter_hz', 'trajectory')
     if trajectory is not None:
         if not columns:
-            raise ExoOptError("--trajectory needs --columns joint=column,... (which file column is which joint)")
+            raise InputError("trajectory needs columns joint=column,... (which file column is which joint)", 'trajectory', 'columns')
         return motion_from_recording(Path(trajectory), design, _columns(columns), filter_hz)
     if isinstance(motion, MotionSpec):
         return motion
@@ -49,7 +49,7 @@ def motion_of(design, motion=None, motion_file=None, duration_s: float | None = 
     if motion_file is not None:
         return motion_from_file(Path(motion_file), design, duration_s)
     if not design.motions:
-        raise ExoOptError(f"design {design.name} has no [[motions]]; give --motion-file FILE")
+        raise InputError(f"design {design.name} has no [[motions]]; give motion_file FILE", 'motion_file')
     return design.motions[0]
 
 
@@ -60,7 +60,7 @@ def _columns(columns) -> dict[str, str]:
     for item in columns.split(","):
         key, sep, col = (x.strip() for x in item.partition("="))
         if not sep or not key or not col:
-            raise ExoOptError(f"--columns: {item!r} is not JOINT=COLUMN")
+            raise InputError(f"columns: {item!r} is not JOINT=COLUMN", 'columns')
         if key in out:
             raise ExoOptError(f"--columns: {key} is given twice")
         out[key] = col
@@ -346,12 +346,12 @@ def drive_assumptions(max_winding_C=None, peak_current_A=None, peak_current_mult
     from .actuators.drive import DEFAULT_PEAK_CURRENT_MULTIPLE, DriveAssumptions
 
     if peak_current_multiple is not None and peak_current_A is not None:
-        raise ExoOptError("give either --peak-current-A or --peak-current-multiple, not both")
+        raise InputError("give either peak_current_A or peak_current_multiple, not both", 'peak_current_A', 'peak_current_multiple')
     try:
         return DriveAssumptions(max_winding_C, peak_current_A, DEFAULT_PEAK_CURRENT_MULTIPLE
                                 if peak_current_multiple is None else peak_current_multiple, supply_V)
     except ExoOptError as exc:
-        raise ExoOptError(f"{exc} (--max-winding-C, --peak-current-A, --peak-current-multiple, --supply-V)") from None
+        raise InputError(f"{exc} (max_winding_C, peak_current_A, peak_current_multiple, supply_V)", 'max_winding_C', 'peak_current_A', 'peak_current_multiple', 'supply_V') from None
 
 
 def _part_id(option: str, text: str) -> str:
@@ -395,7 +395,7 @@ def catalog_list(kind: str = "motor", manufacturer=None, type=None, max_mass_kg=
     from .actuators.drive import motor_ratings
 
     if kind not in ("motor", "gearhead"):
-        raise ExoOptError(f"--kind {kind!r}: give motor or gearhead")
+        raise InputError(f"kind {kind!r}: give motor or gearhead", 'kind')
     for name, value, hi, unit in (("--max-mass-kg", max_mass_kg, MAX_FILTER_MASS_KG, "kg"),
                                   ("--min-cont-torque-Nm", min_cont_torque_Nm, MAX_FILTER_TORQUE_NM, "N·m")):
         if value is not None and not (isinstance(value, (int, float)) and 0.0 <= value <= hi):  # NaN fails too
@@ -413,10 +413,10 @@ def catalog_list(kind: str = "motor", manufacturer=None, type=None, max_mass_kg=
     if type is not None:
         types = sorted({r.type for r in rows if r.type})
         if _norm(type) not in {_norm(t) for t in types}:
-            raise ExoOptError(f"--type {type!r}: the catalog's {kind}s are of type {', '.join(types)}")
+            raise InputError(f"type {type!r}: the catalog's {kind}s are of the types {', '.join(types)}", 'type')
     mans = sorted({r.manufacturer for r in rows if r.manufacturer})
     if manufacturer is not None and _norm(manufacturer) not in {_norm(m) for m in mans}:
-        raise ExoOptError(f"--manufacturer {manufacturer!r}: the catalog's manufacturers are {', '.join(mans)}")
+        raise InputError(f"manufacturer {manufacturer!r}: the catalog's manufacturers are {', '.join(mans)}", 'manufacturer')
     mi, gi = cat.pairs()
     if kind == "motor":
         rat = motor_ratings(rows, assumptions)
@@ -503,11 +503,11 @@ def catalog_drives(motor: str, catalog=None, max_winding_C=None, peak_current_A=
     cat = load_catalog(None if catalog is None else Path(catalog))
     motors = [r for r in cat.find(motor) if isinstance(r, Motor)]
     if not motors:
-        raise ExoOptError(f"--motor {motor!r}: no motor with that id or part number in {cat.path}; "
-                          "see `exo-opt catalog list`")
+        raise InputError(f"motor {motor!r}: no motors have that id or part number in {cat.path}; "
+                          "see `exo-opt catalog list`", 'motor')
     if len(motors) > 1:
-        raise ExoOptError(f"--motor {motor!r} names {len(motors)} motors ({', '.join(m.id for m in motors)}); "
-                          "give one id")
+        raise InputError(f"motor {motor!r} names {len(motors)} motors ({', '.join(m.id for m in motors)}); "
+                          "give one id", 'motor')
     m = motors[0]
     mi, gi = cat.pairs()
     gears = [cat.gearheads[j] for j in gi[mi == cat._motor_index[m.id]]]
@@ -575,10 +575,10 @@ def sweep_run(target=None, workers=None, scheduler=None, out=None, resume: bool 
 
     if list_tasks:
         if target is not None and is_sweep_config(target):
-            raise ExoOptError(f"--list-tasks takes a design (built-in name or design file), not the sweep config {target}")
+            raise InputError(f"list_tasks takes a design (built-in name or design file), not the sweep config {target}", 'list_tasks')
         return SweepRun(sweep_task_list(target), "tasks")
     if not target:
-        raise ExoOptError("give a sweep config (CONFIG.toml with a [sweep] table), or --list-tasks")
+        raise InputError("give a sweep config (CONFIG.toml with a [sweep] table), or list_tasks", 'list_tasks')
     if Path(target).suffix.lower() == ".toml" and not Path(target).is_file():  # missing, a folder, a loop, a device
         check_input_file(Path(target), "sweep config or design file", "give a sweep config (CONFIG.toml with a "
                                                                       "[sweep] table) or a design file")
@@ -586,9 +586,9 @@ def sweep_run(target=None, workers=None, scheduler=None, out=None, resume: bool 
     if any(v is not None for v in population) or not is_sweep_config(target):
         if out is not None or resume:
             unused = [f for f, v in (("--out", out), ("--resume", resume)) if v]
-            raise ExoOptError(f"{' and '.join(unused)} {'apply' if len(unused) > 1 else 'applies'} to a sweep config "
-                              "(CONFIG.toml with a [sweep] table); the population form prints its table (use --json to "
-                              "keep it)")
+            raise InputError(f"{' and '.join(unused)} {'apply' if len(unused) > 1 else 'applies'} to a sweep config "
+                              "(CONFIG.toml with a [sweep] table); the population form prints its table (use json to "
+                              "keep it)", 'json')
         return population_run(target, workers, scheduler, progress, *population)
     return config_run(target, workers, scheduler, out, resume, progress)
 
@@ -624,13 +624,13 @@ def population_run(target, workers, scheduler, progress: bool, motion=None, moti
     design = design_of(target)
     backend = backend or "process"
     if scheduler and backend != "dask":
-        raise ExoOptError("--scheduler is a Dask address; add --backend dask")
+        raise InputError("scheduler is a Dask address; add backend dask", 'scheduler', 'backend')
     if workers is not None and backend != "process":
-        raise ExoOptError(f"--workers {workers} sizes a local process pool; --backend {backend} "
+        raise InputError(f"workers {workers} sizes a local process pool; backend {backend} "
                           f"{'runs in this process' if backend == 'serial' else 'uses the cluster workers'}: drop "
-                          "--workers or use --backend process")
+                          "workers or use backend process", 'workers', 'backend')
     if backend == "dask" and not scheduler:
-        raise ExoOptError("--backend dask runs on a Dask cluster: give its address, --scheduler tcp://HOST:PORT")
+        raise InputError("backend dask runs on a Dask cluster: give its address, scheduler tcp://HOST:PORT", 'backend', 'scheduler')
     spec = motion_of(design, None, motion_file) if motion_file else motion_of(design, motion)
     masses = parse_values("50:110:7" if body_mass_kg is None else body_mass_kg, "--body-mass-kg")
     heights = parse_values("1.55:1.95:5" if height_m is None else height_m, "--height-m")
@@ -660,15 +660,15 @@ def models_run(check: bool = False, write: bool = False) -> ModelsRun:
     from .paths import repo_relative
 
     if check and write:
-        raise ExoOptError("give either --check or --write, not both")
+        raise InputError("give either check or write, not both", 'check', 'write')
     if write:
         wrote = tuple(write_generated())
         return ModelsRun({"wrote": [repo_relative(p) for p in wrote]}, wrote)
     if check:
         stale = check_generated()
         if stale:
-            raise ExoOptError(f"generated files differ from their generators: {', '.join(stale)}; "
-                              "run `exo-opt models --write`")
+            raise InputError(f"generated files differ from their generators: {', '.join(stale)}; "
+                              "run `exo-opt models write`", 'write')
         return ModelsRun({"stale": []})
     return ModelsRun({"models": [{"name": d.name, "description": d.description, "seed": d.seed,
                                   "designs": {n: repo_relative(d.design_path(n)) for n in d.designs},
@@ -717,11 +717,11 @@ def animate_run(design, out, motion=None, motion_file=None, trajectory=None, col
 
         check_input_file(model_file, "model file", "give an SDF or URDF file, a design file or a built-in design")
         if trajectory is None:
-            raise ExoOptError(f"model file {model_file}: give its motion with --trajectory FILE.json, or write a design "
-                              "file with [[motions]] for it (see `exo-opt design`)")
+            raise InputError(f"model file {model_file}: give its motion with trajectory FILE.json, or write a design "
+                              "file with [[motions]] for it (see `exo-opt design`)", 'trajectory')
         if recording:
-            raise ExoOptError(f"--trajectory {Path(trajectory).name}: a recording maps its columns onto a design's "
-                              "joints; give a design file (or a built-in design) instead of the model file")
+            raise InputError(f"trajectory {Path(trajectory).name}: a recording maps its columns onto a design's "
+                              "joints; give a design file (or a built-in design) instead of the model file", 'trajectory')
         if not exo:
             raise ExoOptError("--no-exo applies to a design with [model] file_without_exo")
         files = (model_file, tuple(("world", frame) for frame in weld), (), ())
@@ -731,7 +731,7 @@ def animate_run(design, out, motion=None, motion_file=None, trajectory=None, col
         from .playback import design_markers
 
         if weld:
-            raise ExoOptError("--weld applies to an SDF / URDF file; a design welds its frames in [model] weld")
+            raise InputError("weld applies to an SDF / URDF file; a design welds its frames in its [model] table", 'weld')
         d = design_of(design)
         spec = d.spec(exo)
         files = (spec.file, tuple(("world", frame) for frame in spec.weld), spec.packages, design_markers(d, exo))
@@ -788,7 +788,7 @@ def _torque_loads(design, motion, motion_file, duration_s, samples, timing_optio
     ts = torques(design, spec, timing_for(design, spec, **timing_options), 201 if samples is None else samples,
                  duration_s, True)  # as the playback times it, so its samples are the played ones
     if ts.t.shape != np.shape(t) or not np.allclose(ts.t, t):
-        raise ExoOptError("--colour torque: the torques' samples differ from the played motion's")
+        raise InputError("colour torque: the torques' samples differ from the played motion's", 'colour')
     out = {}
     for act in design.actuators:
         k = list(ts.joints).index(act.joint)
@@ -801,7 +801,7 @@ def _recording(trajectory, columns, filter_hz) -> bool:
     """--trajectory names a recording (exo_opt.motion.recorded) rather than a timed JSON trajectory."""
     is_rec = Path(trajectory).suffix.lower() in RECORDING_SUFFIXES
     if not is_rec and (columns is not None or filter_hz is not None):
-        raise ExoOptError("--columns and --filter-hz apply to a recording (.mot, .sto or .csv), not a JSON trajectory")
+        raise InputError("columns and filter_hz apply to a recording (.mot, .sto or .csv), not a JSON trajectory", 'columns', 'filter_hz')
     return is_rec
 
 
@@ -814,8 +814,8 @@ def read_trajectory(path: Path):
 
     data = read_json(path, "trajectory file")
     if not isinstance(data, dict) or not all(k in data for k in ("joints", "t", "q")):
-        raise ExoOptError(f"trajectory file {path}: needs an object with 'joints', 't' (s) and 'q' (rad or m), "
-                          "as `exo-opt torques ... --json` writes")
+        raise InputError(f"trajectory file {path}: needs an object with 'joints', 't' (s) and 'q' (rad or m), "
+                          "as `exo-opt torques ... json` writes", 'json')
     joints = data["joints"]
     if not isinstance(joints, list) or not all(isinstance(j, str) for j in joints):
         raise ExoOptError(f"trajectory file {path}: 'joints' must be a list of joint names")

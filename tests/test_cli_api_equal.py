@@ -222,12 +222,28 @@ def test_study_refusals_are_the_apis(cli, tmp_path):
             call()
 
 
+def as_command_says(exc, argv) -> str:
+    """The API's refusal as the command words it: each keyword it names replaced by the command's flag
+    (errors.cli_flags with commands.common.option_flags, what the command's api_call does)."""
+    from exo_opt.commands.common import option_flags
+    from exo_opt.errors import cli_flags
+
+    path = next(p for p in sorted(LEAVES, key=len, reverse=True) if tuple(argv[:len(p)]) == p)
+    try:
+        with cli_flags(option_flags(LEAVES[path]), substitute=True):
+            raise exc
+    except exo_opt.ExoOptError as worded:
+        return str(worded)
+
+
 def test_a_failing_api_call_is_the_commands_refusal(cli):
-    """The same refusal, word for word, whichever surface is used (the API raises, the command prints it)."""
+    """The same refusal whichever surface is used: the API's names the keywords, the command's the flags."""
     code, _, err = cli("torques", PLANAR, "--columns", "x")
     with pytest.raises(exo_opt.ExoOptError) as exc:
         exo_opt.torques(PLANAR, columns="x")
-    assert code == 2 and str(exc.value) in err
+    assert str(exc.value) == "columns and filter_hz apply to trajectory FILE only"  # keywords, not flags
+    assert code == 2 and err.endswith(f"error: {as_command_says(exc.value, ['torques'])}\n")
+    assert as_command_says(exc.value, ["torques"]) == "--columns and --filter-hz apply to --trajectory FILE only"
 
 
 def _same_answer(cli, argv, call):
@@ -236,7 +252,7 @@ def _same_answer(cli, argv, call):
     try:
         result = call()
     except exo_opt.ExoOptError as exc:
-        assert code == 2 and str(exc) in err, (argv, str(exc), err)
+        assert code == 2 and as_command_says(exc, argv) in err, (argv, str(exc), err)
         return
     assert code == 0, (argv, err)
     assert json.loads(out) == _api_json(result)

@@ -175,14 +175,23 @@ SELECTORS = ("command", "design_command", "catalog_command", "mechanism")  # whi
 def declare_api(p, function: str, outputs: tuple[str, ...] = ()) -> None:
     """Name the API function ("module:function") a (sub)command's options are the keywords of (api_call calls it);
     `outputs`: its options that shape only the printed output, besides OUTPUT_FLAGS (no keyword of the function)."""
-    p.set_defaults(_api=function, _outputs=OUTPUT_FLAGS + tuple(outputs))
+    p.set_defaults(_api=function, _outputs=OUTPUT_FLAGS + tuple(outputs), _parser=p)
 
 
 def api_call(args):
     """The command's one call: its declared API function (declare_api) with the parsed options as keywords."""
     from ..device import resolve
+    from ..errors import cli_flags
 
-    return resolve(args._api)(**api_keywords(args, args._outputs))
+    with cli_flags(option_flags(args._parser), substitute=True):  # the engine names keywords, the CLI its flags
+        return resolve(args._api)(**api_keywords(args, args._outputs))
+
+
+def option_flags(parser) -> dict[str, str]:
+    """API keyword -> its long flag for a (sub)command's options (`torque_limits` -> `--max-tau`, `json` ->
+    `--json`): the one map from the names the engine's messages use to what the user typed (errors.cli_flags)."""
+    return {KEYWORDS.get(a.dest, a.dest): flag for a in parser._actions
+            for flag in [next((o for o in a.option_strings if o.startswith("--")), None)] if flag}
 
 
 def api_keywords(args, outputs=OUTPUT_FLAGS) -> dict:
