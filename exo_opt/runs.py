@@ -62,7 +62,7 @@ def _columns(columns) -> dict[str, str]:
         if not sep or not key or not col:
             raise InputError(f"columns: {item!r} is not JOINT=COLUMN", 'columns')
         if key in out:
-            raise ExoOptError(f"--columns: {key} is given twice")
+            raise InputError(f"columns: {key} is given twice", "columns")
         out[key] = col
     return out
 
@@ -198,11 +198,11 @@ def torques_run(design, motion=None, timing=None, samples: int = 201, duration_s
     limits = dict(max_vel_rad_s=max_vel_rad_s, max_acc_rad_s2=max_acc_rad_s2, max_jerk_rad_s3=max_jerk_rad_s3,
                   torque_limits=torque_limits, corridor_deg=corridor_deg, objective=objective)
     if session is not None:
-        for flag, value in (("--drives", drives), ("--parts-file", parts_file), ("--no-exo", not exo),
-                            ("--motion", motion), ("--motion-file", motion_file), ("--trajectory", trajectory)):
+        for name, value in (("drives", drives), ("parts_file", parts_file), ("exo", not exo),
+                            ("motion", motion), ("motion_file", motion_file), ("trajectory", trajectory)):
             if value:
-                raise ExoOptError(f"{flag} does not apply to --session (a session's torques are reported as peak "
-                                  "and RMS per joint); drop one")
+                raise InputError(f"{name} does not apply to session (its torques are reported as peak and RMS per "
+                                 "joint over one period); drop one", name, "session")  # exo: the command's --no-exo
         return session_torques_run(design, session, samples, duration_s, timing, limits)
     motion = motion_of(design, motion, motion_file, duration_s, trajectory, columns, filter_hz)
     overrides = load_parts_file(Path(parts_file)) if parts_file else None
@@ -705,12 +705,13 @@ def animate_run(design, out, motion=None, motion_file=None, trajectory=None, col
     view = camera_direction(camera)
     timing_options = dict(timing=timing, max_vel_rad_s=max_vel_rad_s, max_acc_rad_s2=max_acc_rad_s2,
                           max_jerk_rad_s3=max_jerk_rad_s3, torque_limits=torque_limits, objective=objective, corridor_deg=corridor_deg)
-    flags = {"--timing": timing, "--duration": duration_s, "--max-vel": max_vel_rad_s, "--max-acc": max_acc_rad_s2,
-             "--max-jerk": max_jerk_rad_s3, "--max-tau": torque_limits, "--corridor-deg": corridor_deg, "--samples": samples}
-    given = [f for f, v in flags.items() if v is not None]
+    timing_given = {"timing": timing, "duration_s": duration_s, "max_vel_rad_s": max_vel_rad_s,
+                    "max_acc_rad_s2": max_acc_rad_s2, "max_jerk_rad_s3": max_jerk_rad_s3, "torque_limits": torque_limits,
+                    "corridor_deg": corridor_deg, "samples": samples}
+    given = [k for k, v in timing_given.items() if v is not None]
     recording = trajectory is not None and _recording(trajectory, columns, filter_hz)
     if trajectory is not None and given and not recording:
-        raise ExoOptError(f"{', '.join(given)} time a motion; a --trajectory file is already timed")
+        raise InputError(f"{', '.join(given)} time a motion; a trajectory file is already timed", *given, "trajectory")
     model_file = _model_file(design)
     if model_file is not None:
         from .files import check_input_file
@@ -723,7 +724,7 @@ def animate_run(design, out, motion=None, motion_file=None, trajectory=None, col
             raise InputError(f"trajectory {Path(trajectory).name}: a recording maps its columns onto a design's "
                               "joints; give a design file (or a built-in design) instead of the model file", 'trajectory')
         if not exo:
-            raise ExoOptError("--no-exo applies to a design with [model] file_without_exo")
+            raise InputError("exo applies to a design with [model] file_without_exo", "exo")  # exo=False: --no-exo
         files = (model_file, tuple(("world", frame) for frame in weld), (), ())
         title, (joints, t, q) = f"{model_file.name}: {Path(trajectory).name}", read_trajectory(Path(trajectory))
         d = None
@@ -742,8 +743,8 @@ def animate_run(design, out, motion=None, motion_file=None, trajectory=None, col
     loads = None
     if colour == "torque":
         if d is None or trajectory is not None or not exo:
-            raise ExoOptError("--colour torque needs a design's motion (not a model file, a --trajectory or --no-exo): "
-                              "the torques come from the design's drives and payload")
+            raise InputError("colour torque needs a design's motion (not a model file, a trajectory or the arm alone (exo)): "
+                              "the torques come from the design's drives and payload", "colour", "trajectory", "exo")
         loads = _torque_loads(d, motion, motion_file, duration_s, samples, timing_options, t)
     model, welds, packages, markers = files
     written = write_playback_html(model, welds, joints, t, q, out, markers, title=title, visuals=visuals,
