@@ -102,8 +102,9 @@ def time_motion(design, motion, timing=None, samples: int = 201, duration_s: flo
     exo : bool, optional
         With the exoskeleton (default) or the human arm alone (the design's ``file_without_exo``).
     **timing_options
-        Limits of the timing law in SI: ``max_velocity`` (rad/s), ``max_acceleration`` (rad/s²),
-        ``max_jerk`` (rad/s³), ``torque_limits`` (N·m per joint, toppra).
+        Limits of the timing law, named as in every command (exo_opt.motion.timing.OPTIONS): ``max_vel_rad_s``
+        (rad/s), ``max_acc_rad_s2`` (rad/s²), ``max_jerk_rad_s3`` (rad/s³), ``corridor_deg``, ``objective``, and
+        ``torque_limits`` (N·m per joint, toppra).
 
     Returns
     -------
