@@ -267,6 +267,11 @@ def compiled_kernels_available() -> bool:
     return _COMPILED[0] is not None
 
 
+def compiled_kernel(name: str):
+    """The compiled kernel `name` of exo_opt._rnea_numba, or None without numba (the caller's numpy path then)."""
+    return getattr(_COMPILED[0], name) if compiled_kernels_available() else None
+
+
 def numba_installed() -> bool:
     """True if numba can be imported (without importing it: ~0.5 s)."""
     if _COMPILED:

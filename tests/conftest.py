@@ -90,3 +90,19 @@ def planar_with_motion(tmp_path, motion: str = ""):
     path = tmp_path / "planar_arm.toml"
     path.write_text(path.read_text() + "\n" + motion)
     return path
+
+
+def command_leaves(parser=None, path=()):
+    """(command words, parser) of every leaf command the CLI offers (`linkage lan`, `catalog show`, ...): the one
+    parser walk of the tests that check every command."""
+    import argparse
+
+    from exo_opt.cli import build_parser
+
+    parser = parser or build_parser()
+    subs = [a for a in parser._actions if isinstance(a, argparse._SubParsersAction)]
+    if not subs:
+        yield path, parser
+        return
+    for name, sub in subs[0].choices.items():
+        yield from command_leaves(sub, (*path, name))

@@ -16,6 +16,7 @@ import json
 from pathlib import Path
 
 import pytest
+from conftest import command_leaves as leaves
 
 import exo_opt
 from exo_opt.cli import build_parser
@@ -31,17 +32,6 @@ NO_API = {
     ("size",): "size parses its options into the quantity names of exo_opt.actuators.sizing_run.OPTIONS and calls "
                "sizing_run.size_design, which exo_opt.size is: checked below against exo_opt.size itself",
 }
-
-
-def leaves(parser=None, path=()):
-    """(path, parser) of every leaf (sub)command."""
-    parser = parser or build_parser()
-    subs = [a for a in parser._actions if isinstance(a, argparse._SubParsersAction)]
-    if not subs:
-        yield path, parser
-        return
-    for name, sub in subs[0].choices.items():
-        yield from leaves(sub, path + (name,))
 
 
 def option_dests(parser) -> list[str]:

@@ -8,25 +8,13 @@
 - `sweep --list-tasks` names a design's columns after its joints, and `--json` prints JSON.
 """
 
-import argparse
 import json
 
 import pytest
+from conftest import command_leaves as leaves
 
-from exo_opt.cli import build_parser
 
 EXAMPLE = "examples/planar_arm/planar_arm.toml"
-
-
-def leaves(parser=None, path=()):
-    """(words, parser) of every command that runs (subcommands of subcommands included)."""
-    parser = parser or build_parser()
-    subs = [a for a in parser._actions if isinstance(a, argparse._SubParsersAction)]
-    if not subs:
-        yield path, parser
-        return
-    for name, sub in subs[0].choices.items():
-        yield from leaves(sub, (*path, name))
 
 
 LEAVES = list(leaves())

@@ -24,6 +24,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import command_leaves as leaves
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -37,17 +38,6 @@ PLANAR_URDF = str(REPO / "examples" / "planar_arm" / "planar_arm.urdf")
 
 
 # ----------------------------------------------------------------------------- the registry
-
-
-def leaves(parser=None, path=()):
-    """(command path, parser) of every leaf command the parser offers (`linkage lan`, `catalog show`, ...)."""
-    parser = parser or build_parser()
-    subs = [a for a in parser._actions if isinstance(a, argparse._SubParsersAction)]
-    if not subs:
-        yield path, parser
-        return
-    for name, sub in subs[0].choices.items():
-        yield from leaves(sub, path + (name,))
 
 
 LEAVES = dict(leaves())

@@ -138,10 +138,10 @@ def test_count_false_with_constraints_equals_the_full_ranking(max_ratio):
     cons = None if max_ratio is None else DriveConstraints(max_ratio=max_ratio)
     bases = build_bases(DESIGN, list(DESIGN.motions), SAMPLES)
     full = size_sequential(drives, bases, constraints=cons)
-    kernel = list(sizing._BLOCK_KERNEL)
+    kernel = sizing._block_kernel
     try:
         for compiled in (True, False):
-            sizing._BLOCK_KERNEL[:] = [] if compiled else [None]
+            sizing._block_kernel = kernel if compiled else (lambda: None)  # None: the numpy search
             fast = size_sequential(drives, bases, constraints=cons, count=False)
             for a, sel in full.selections.items():
                 got = fast.selections[a]
@@ -151,7 +151,7 @@ def test_count_false_with_constraints_equals_the_full_ranking(max_ratio):
                 req = sizing.joint_requirement_for(bases, a, full.masses_kg)
                 assert select_drive(drives, req, constraints=cons).best == sel.best
     finally:
-        sizing._BLOCK_KERNEL[:] = kernel
+        sizing._block_kernel = kernel
 
 
 def test_compiled_block_search_gives_the_numpy_blocks():
@@ -161,7 +161,8 @@ def test_compiled_block_search_gives_the_numpy_blocks():
     from exo_opt.actuators.sizing import _SortedView, _blocks
 
     rng = np.random.default_rng(1)
-    kernel = list(sizing._BLOCK_KERNEL)
+    kernel = sizing._block_kernel
+    assert kernel() is not None  # numba is a core dependency: the compiled search is there to compare
     try:
         for trial in range(200):
             n = int(rng.integers(0, 4000))
@@ -173,14 +174,14 @@ def test_compiled_block_search_gives_the_numpy_blocks():
                 limits[0][rng.integers(0, n, 5)] = np.nan
             view = _SortedView(None, None, rng.permutation(n), mass, *limits, {})
             th = [float(x) for x in rng.uniform(0.0, 11.0 if trial % 7 == 0 else 9.0, 4)]
-            sizing._BLOCK_KERNEL[:] = []
+            sizing._block_kernel = kernel
             compiled = [b.copy() for b in _blocks(view, *th)]
-            sizing._BLOCK_KERNEL[:] = [None]
+            sizing._block_kernel = lambda: None
             plain = list(_blocks(view, *th))
             assert len(compiled) == len(plain), trial
             assert all(np.array_equal(a, b) for a, b in zip(compiled, plain)), trial
     finally:
-        sizing._BLOCK_KERNEL[:] = kernel
+        sizing._block_kernel = kernel
 
 
 def refused(cli, *args):

@@ -416,20 +416,11 @@ def _blocks(view: _SortedView, p_min: float, c_min: float, s_min: float, cs_min:
         start, size = stop, size * 4
 
 
-_BLOCK_KERNEL: list = []  # [exo_opt._rnea_numba.next_block or None] once looked up
-
-
 def _block_kernel():
-    if not _BLOCK_KERNEL:
-        from ..rnea import compiled_kernels_available
+    """exo_opt._rnea_numba.next_block where numba is installed, else None."""
+    from ..rnea import compiled_kernel
 
-        if compiled_kernels_available():
-            from .. import _rnea_numba
-
-            _BLOCK_KERNEL.append(_rnea_numba.next_block)
-        else:
-            _BLOCK_KERNEL.append(None)
-    return _BLOCK_KERNEL[0]
+    return compiled_kernel("next_block")
 
 
 def select_for(drives: DriveArrays, req, top: int = 1, ambient_C: float = 25.0, strict: bool = True,
@@ -857,21 +848,11 @@ class _MassBound:
         return out
 
 
-_EXCESS: list = []  # [kernel or None] once looked up
-
-
 def _excess_kernel():
     """exo_opt._rnea_numba.requirement_excess where numba is installed (a core dependency), else None."""
-    if not _EXCESS:
-        from ..rnea import compiled_kernels_available
+    from ..rnea import compiled_kernel
 
-        if compiled_kernels_available():
-            from .. import _rnea_numba
-
-            _EXCESS.append(_rnea_numba.requirement_excess)
-        else:
-            _EXCESS.append(None)
-    return _EXCESS[0]
+    return compiled_kernel("requirement_excess")
 
 
 class _Pool:
