@@ -39,8 +39,10 @@ def test_local_cluster_and_local_pool_give_identical_csvs(cluster, tmp_path, cli
 
 def test_sigint_on_a_dask_sweep_is_one_line_and_exit_130(cluster, tmp_path):
     cfg = tmp_path / "c.toml"
-    cfg.write_text('[sweep]\ntask = "springs"\n[sweep.grid]\npayload_kg = { start = 1, stop = 6, num = 40 }\n'
-                   'tbw_kg = { start = 50, stop = 110, num = 40 }\n')
+    # 3,600 points with the Drake torque check on each (a few ms a point): still running when the signal comes, on
+    # any machine (1,600 unchecked points could finish between the poll and the signal: exit 0, a flaky test)
+    cfg.write_text('[sweep]\ntask = "springs"\n[sweep.fixed]\ncheck_torques = true\n[sweep.grid]\n'
+                   'payload_kg = { start = 1, stop = 6, num = 60 }\ntbw_kg = { start = 50, stop = 110, num = 60 }\n')
     out = tmp_path / "out"
     proc = subprocess.Popen([sys.executable, "-m", "exo_opt", "sweep", str(cfg), "--out", str(out), "--no-progress",
                              "--scheduler", cluster.scheduler_address], stdout=subprocess.PIPE,
