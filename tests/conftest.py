@@ -106,3 +106,26 @@ def command_leaves(parser=None, path=()):
         return
     for name, sub in subs[0].choices.items():
         yield from command_leaves(sub, (*path, name))
+
+
+def exo(*args, stdout=None, timeout=300, cwd=None, **kw):
+    """Run `python -m exo_opt ARGS` in a fresh interpreter (this checkout first on the path, no progress bars);
+    the CompletedProcess (text). The one subprocess runner of the hostile-input tests."""
+    import subprocess
+    import sys
+
+    from exo_opt.paths import REPO_ROOT
+
+    env = {**os.environ, "PYTHONPATH": str(REPO_ROOT), "EXO_OPT_NO_PROGRESS": "1"}
+    return subprocess.run([sys.executable, "-m", "exo_opt", *map(str, args)],
+                          stdout=subprocess.PIPE if stdout is None else stdout, stderr=subprocess.PIPE, text=True,
+                          env=env, timeout=timeout, cwd=cwd, **kw)
+
+
+def one_line_refusal(p, *words):
+    """Exit 2, one line on stderr, no traceback, naming each of `words`."""
+    assert p.returncode == 2, (p.returncode, p.stderr[-2000:])
+    assert "Traceback" not in p.stderr, p.stderr[-2000:]
+    assert len(p.stderr.strip().splitlines()) == 1, p.stderr
+    for w in words:
+        assert w in p.stderr, (w, p.stderr)

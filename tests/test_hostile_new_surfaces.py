@@ -8,8 +8,6 @@ from __future__ import annotations
 
 import math
 import os
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -20,22 +18,10 @@ from exo_opt.errors import ExoOptError
 from exo_opt.paths import REPO_ROOT
 
 EXAMPLES = REPO_ROOT / "examples" / "planar_arm"
-ENV = {**os.environ, "PYTHONPATH": str(REPO_ROOT), "EXO_OPT_NO_PROGRESS": "1"}
 
 
-def exo(*args, timeout=300, cwd=None):
-    """Run `python -m exo_opt ARGS` in a fresh interpreter; the CompletedProcess (text)."""
-    return subprocess.run([sys.executable, "-m", "exo_opt", *map(str, args)], capture_output=True, text=True,
-                          env=ENV, timeout=timeout, cwd=cwd)
+from conftest import exo, one_line_refusal  # noqa: E402  (the one runner and refusal check)
 
-
-def one_line_refusal(p, *words):
-    """Exit 2, one line on stderr, no traceback, naming each of `words`."""
-    assert p.returncode == 2, (p.returncode, p.stderr[-2000:])
-    assert "Traceback" not in p.stderr, p.stderr[-2000:]
-    assert len(p.stderr.strip().splitlines()) == 1, p.stderr
-    for w in words:
-        assert w in p.stderr, (w, p.stderr)
 
 
 def planar_design(folder: Path, extra: str = "", base: str = "planar_arm.toml") -> Path:

@@ -20,19 +20,8 @@ PLANAR = str(REPO_ROOT / "examples" / "planar_arm" / "planar_arm.toml")
 ENV = {**os.environ, "PYTHONPATH": str(REPO_ROOT), "EXO_OPT_NO_PROGRESS": "1"}
 
 
-def exo(*args, stdout=subprocess.PIPE, timeout=300, cwd=None, **kw):
-    """Run `python -m exo_opt ARGS` in a fresh interpreter; the CompletedProcess (text)."""
-    return subprocess.run([sys.executable, "-m", "exo_opt", *map(str, args)], stdout=stdout, stderr=subprocess.PIPE,
-                          text=True, env=ENV, timeout=timeout, cwd=cwd, **kw)
+from conftest import exo, one_line_refusal  # noqa: E402  (the one runner and refusal check)
 
-
-def one_line_refusal(p, *words):
-    """Exit 2, one line on stderr, no traceback, naming each of `words`."""
-    assert p.returncode == 2, (p.returncode, p.stderr[-2000:])
-    assert "Traceback" not in p.stderr, p.stderr[-2000:]
-    assert len(p.stderr.strip().splitlines()) == 1, p.stderr
-    for w in words:
-        assert w in p.stderr, (w, p.stderr)
 
 
 # ---------------------------------------------------------------- item 2: stdout is an output like any other
