@@ -103,9 +103,6 @@ def timing_for(design, motion, timing=None, max_vel_rad_s=None, max_acc_rad_s2=N
         return timing
     if timing is None and not any(x is not None for x in given):
         return None
-    base = motion.timing or Timing()
-    kind = timing or base.kind
-    keep = kind == base.kind
     torque = None
     if torque_limits is not None:
         joints = design.plant().joint_names
@@ -113,16 +110,9 @@ def timing_for(design, motion, timing=None, max_vel_rad_s=None, max_acc_rad_s2=N
                   if isinstance(torque_limits, str) else
                   dict(torque_limits) if hasattr(torque_limits, "items") else dict(zip(joints, torque_limits)))
         torque = tuple(float(limits.get(j, math.inf)) for j in joints)
-    elif keep:
-        torque = base.torque_limits
-
-    def pick(arg, own):
-        return arg if arg is not None else (own if keep else None)
-
     corridor = None if corridor_deg is None else math.radians(corridor_deg)
-    return Timing(kind, pick(max_vel_rad_s, base.max_velocity), pick(max_acc_rad_s2, base.max_acceleration),
-                  pick(max_jerk_rad_s3, base.max_jerk), torque, "cli", pick(corridor, base.corridor),
-                  pick(objective, base.objective))
+    return tm.overlay(motion.timing, timing, max_vel_rad_s, max_acc_rad_s2, max_jerk_rad_s3, torque, corridor,
+                      objective)
 
 
 # ---------------------------------------------------------------- torques

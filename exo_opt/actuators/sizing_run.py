@@ -191,22 +191,14 @@ def joint_options(design, o: Mapping[str, Any]) -> dict:
 
 def _timing(o: Mapping[str, Any], motion):
     """The Timing the options ask for (None: the motion's own timing, else the cosine law)."""
-    from ..motion.timing import Timing
+    from ..motion.timing import overlay
 
     limits = (o["max_vel_rad_s"], o["max_acc_rad_s2"], o["max_jerk_rad_s3"], o["corridor_deg"], o["objective"])
     if o["timing"] is None and all(x is None for x in limits):
         return None
-    base = motion.timing or Timing()
-    keep = (o["timing"] or base.kind) == base.kind
-
-    def pick(arg, own):
-        return arg if arg is not None else (own if keep else None)
-
     corridor = None if o["corridor_deg"] is None else math.radians(o["corridor_deg"])
-    return Timing(o["timing"] or base.kind, pick(o["max_vel_rad_s"], base.max_velocity),
-                  pick(o["max_acc_rad_s2"], base.max_acceleration), pick(o["max_jerk_rad_s3"], base.max_jerk),
-                  base.torque_limits if keep else None, "cli", pick(corridor, base.corridor),
-                  pick(o["objective"], base.objective))
+    return overlay(motion.timing, o["timing"], o["max_vel_rad_s"], o["max_acc_rad_s2"], o["max_jerk_rad_s3"], None,
+                   corridor, o["objective"])
 
 
 def _motions(design, o):

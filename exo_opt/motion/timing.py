@@ -142,6 +142,23 @@ class Timing:
         return {}
 
 
+def overlay(base: "Timing | None", kind: str | None = None, max_velocity=None, max_acceleration=None, max_jerk=None,
+            torque_limits=None, corridor=None, objective=None) -> "Timing":
+    """The Timing a user's options ask for over a motion's own (`base`; None: the cosine law's): a limit given
+    replaces the motion's; the motion's other limits stay while the law stays the motion's and are dropped when
+    the options name another law. SI (corridor in rad); source "cli". `torques`, `animate` and `size` share it."""
+    base = base or Timing()
+    kind = kind or base.kind
+    keep = kind == base.kind
+
+    def pick(arg, own):
+        return arg if arg is not None else (own if keep else None)
+
+    return Timing(kind, pick(max_velocity, base.max_velocity), pick(max_acceleration, base.max_acceleration),
+                  pick(max_jerk, base.max_jerk), pick(torque_limits, base.torque_limits), "cli",
+                  pick(corridor, base.corridor), pick(objective, base.objective))
+
+
 @dataclass(frozen=True)
 class TimedMotion:
     """A verified timed motion: the exact law, its output samples, their torques and the checked peaks."""
