@@ -197,8 +197,8 @@ def size(design, **options):
 
     Parameters
     ----------
-    design : exo_opt.design.Design
-        From `load_design`.
+    design : exo_opt.design.Design, str or pathlib.Path
+        From `load_design`, or a built-in name / design file.
 {PARAMETERS}
 
     Returns
@@ -222,8 +222,9 @@ def size(design, **options):
     (['elbow', 'shoulder'], True)
     """
     from .actuators.sizing_run import size_design
+    from .runs import design_of
 
-    return size_design(design, **options)
+    return size_design(design_of(design), **options)
 
 
 def _declare_size():

@@ -96,6 +96,11 @@ def timing_for(design, motion, timing=None, max_vel_rad_s=None, max_acc_rad_s2=N
     from .motion import timing as tm
     from .motion.timing import Timing
 
+    declared = {q.name: q for q in tm.OPTIONS}  # the keywords' own ranges (the CLI's --max-vel ... too)
+    checked = {k: (v if v is None else declared[k].check(v)) for k, v in
+               dict(max_vel_rad_s=max_vel_rad_s, max_acc_rad_s2=max_acc_rad_s2, max_jerk_rad_s3=max_jerk_rad_s3,
+                    corridor_deg=corridor_deg).items()}
+    max_vel_rad_s, max_acc_rad_s2, max_jerk_rad_s3, corridor_deg = checked.values()
     given = (max_vel_rad_s, max_acc_rad_s2, max_jerk_rad_s3, torque_limits, corridor_deg, objective)
     if isinstance(timing, Timing):
         if any(x is not None for x in given):

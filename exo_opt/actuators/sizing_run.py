@@ -130,11 +130,11 @@ def _per_joint(design, name: str, value) -> dict[str, Any]:
             out["*"] = v
             continue
         if key not in keys:
-            raise InputError(f"{key!r} is not an actuated joint of {design.name}; give a label "
+            raise InputError(f"{name}: {key!r} is not an actuated joint of {design.name}; give a label "
                              f"({', '.join(a.label for a in design.actuators)}) or a joint name "
                              f"({', '.join(a.joint for a in design.actuators)})", name)
         if keys[key] in out:
-            raise InputError(f"joint {keys[key]} is given twice; give each joint once", name)
+            raise InputError(f"{name}: joint {keys[key]} is given twice; give each joint once", name)
         out[keys[key]] = v
     return out
 
@@ -153,8 +153,7 @@ def joint_options(design, o: Mapping[str, Any]) -> dict:
         who = "every joint" if both == ["*"] else ", ".join(k for k in both if k != "*")
         raise InputError(f"give either peak_current_A or peak_current_multiple for {who}, not both",
                          "peak_current_A", "peak_current_multiple")
-    for v in [*given.get("max_winding_C", {}).values(),
-              *(t.get("max_winding_C") for t in (getattr(design, "drive", {}) or {}).values())]:
+    for v in given.get("max_winding_C", {}).values():
         check_winding_above_ambient(v, o["ambient_C"])
     out = {}
     own = getattr(design, "drive", {}) or {}  # the design's [drive]: "*", then the joint's own; the options replace it
@@ -165,13 +164,21 @@ def joint_options(design, o: Mapping[str, Any]) -> dict:
             d = given.get(name, {})
             return d.get(a.label, d.get("*", mine.get(name, default)))
 
+        winding = mine.get("max_winding_C")
+        replaced = {a.label, "*"} & set(given.get("max_winding_C", {}))
+        if not replaced and winding is not None and winding <= o["ambient_C"]:  # the file's, kept
+            table = f"[drive.{a.label}]" if "max_winding_C" in own.get(a.label, {}) else "[drive]"
+            raise InputError(f"design {design.name}: {table} max_winding_C = {winding:g} °C (joint {a.label}) is not "
+                             f"above the ambient temperature (ambient_C = {o['ambient_C']:g} °C): no winding could "
+                             "be cooled; raise it in the design file or lower ambient_C", "ambient_C")
+
         if a.label in amps or (a.label not in mult and "*" in amps):
             peak_a, multiple = amps.get(a.label, amps.get("*")), DEFAULT_PEAK_CURRENT_MULTIPLE
         elif mult:
             peak_a, multiple = None, mult.get(a.label, mult.get("*", DEFAULT_PEAK_CURRENT_MULTIPLE))
         elif {"peak_current_A", "peak_current_multiple"} <= set(mine):
-            raise InputError(f"[drive] of {design.name}: give either peak_current_A or peak_current_multiple for "
-                             f"{a.label}, not both", "peak_current_A", "peak_current_multiple")
+            raise InputError(f"design {design.name}: its [drive] tables give both peak_current_A and "
+                             f"peak_current_multiple for joint {a.label}; keep one of them in the design file")
         else:
             peak_a, multiple = mine.get("peak_current_A"), mine.get("peak_current_multiple",
                                                                      DEFAULT_PEAK_CURRENT_MULTIPLE)
@@ -221,8 +228,16 @@ def _motions(design, o):
         names = dict.fromkeys(st.motion for ses in sessions for st in ses.steps if st.kind == "motion")
         return [design.motion(n) for n in names], sessions
     if o["motion_file"] is not None:
+        for f in o["motion_file"]:
+            if not isinstance(f, (str, Path)):
+                raise InputError(f"motion_file: {f!r} is not a file path", "motion_file")
         return [design.motion_file(Path(f), o["duration_s"]) for f in o["motion_file"]], None
     if o["motions"] is not None:
+        from ..design import MotionSpec
+
+        for n in o["motions"]:
+            if not isinstance(n, (str, MotionSpec)):
+                raise InputError(f"motions: {n!r} is not a motion name (nor a MotionSpec)", "motions")
         return [design.motion(n) if isinstance(n, str) else n for n in o["motions"]], None  # names or MotionSpecs
     return list(design.motions), None
 
