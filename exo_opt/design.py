@@ -507,6 +507,8 @@ def parse_requirements(r: "_Reader", data: Any, name: str = "requirements") -> d
                 got[k] = allowed[k].check(v, k)
             except InputError as exc:
                 r.fail(f"{where}.{k}", str(exc).removeprefix(f"{k}: "))
+        if name == "drive" and {"peak_current_A", "peak_current_multiple"} <= set(got):
+            r.fail(where, "gives both peak_current_A and peak_current_multiple; keep one of them")
         return got
 
     joint_keys = {q.name: q for q in joint_qs}

@@ -75,8 +75,15 @@ def test_drive_table_winding_replaced_by_the_option_is_not_checked(tmp_path, cli
 
 
 def test_drive_table_both_peak_currents_names_the_file(tmp_path, cli):
-    path = planar_with(tmp_path, "[drive]\npeak_current_A = 3\npeak_current_multiple = 2")
+    path = planar_with(tmp_path, "[drive]\npeak_current_multiple = 2\n[drive.elbow]\npeak_current_A = 3")
     code, out, err = cli("size", path)
     assert code == 2 and "Traceback" not in err
     assert "[drive] tables give both peak_current_A and peak_current_multiple" in err
     assert "--peak-current" not in err  # the user gave no such flag
+
+
+def test_design_check_refuses_both_peak_currents_in_one_drive_table(tmp_path, cli):
+    path = planar_with(tmp_path, "[drive.elbow]\npeak_current_A = 3\npeak_current_multiple = 2")
+    code, out, err = cli("design", "check", path)
+    assert code == 2 and "Traceback" not in err
+    assert "[drive.elbow]" in err and "both peak_current_A and peak_current_multiple" in err
