@@ -8,7 +8,7 @@ import pytest
 
 from exo_opt.devices.glowinski9 import model as g9
 from exo_opt.dynamics import inverse_dynamics
-from exo_opt.errors import ExoOptError
+from exo_opt.errors import ExoOptError, InputError
 from exo_opt.motion.limits import Limits, check_motion
 from exo_opt.motion.profiles import SHAPE_PEAKS, cosine_path, minimum_jerk_path
 from exo_opt.motion.timing import Timing, ruckig_profile, timed_motion, toppra_profile
@@ -175,8 +175,9 @@ def test_limits_accepted_only_where_kept():
     with pytest.raises(ExoOptError, match="no motion"):
         toppra_profile([0.1], [0.1], 1.0, 1.0)
     for samples in (0, 1, 2, 10**7, 2.5, True):
-        with pytest.raises(ExoOptError, match="--samples"):
+        with pytest.raises(InputError, match=r"^samples .*: give") as refused:  # the API names its keyword
             timed_motion([0.0], [1.0], Timing("cosine"), 2.0, samples)
+        assert refused.value.quantities == ("samples",)  # the CLI words it as --samples (commands.common.api_call)
 
 
 def test_cosine_and_minjerk_honour_acceleration_and_jerk_limits():

@@ -23,7 +23,7 @@ from typing import Callable
 
 import numpy as np
 
-from ..errors import ExoOptError
+from ..errors import ExoOptError, InputError
 from ..numerics import ceil_text, distinct_text
 
 MIN_SAMPLES = 3  # a rest-to-rest motion needs both ends and one interior sample
@@ -91,10 +91,10 @@ def check_samples(samples) -> int:
     """A sample count within [MIN_SAMPLES, MAX_SAMPLES] (booleans and non-integers refused)."""
     if isinstance(samples, bool) or not isinstance(samples, (int, float, np.integer, np.floating)) \
             or not np.isfinite(samples) or not float(samples).is_integer():
-        raise ExoOptError(f"--samples {samples!r}: give a whole number of samples")
+        raise InputError(f"samples {samples!r}: give a whole number of samples", "samples")
     n = int(samples)
     if not MIN_SAMPLES <= n <= MAX_SAMPLES:
-        raise ExoOptError(f"--samples {n}: give between {MIN_SAMPLES} and {MAX_SAMPLES:,} samples")
+        raise InputError(f"samples {n}: give between {MIN_SAMPLES} and {MAX_SAMPLES:,} samples", "samples")
     return n
 
 
