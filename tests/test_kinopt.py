@@ -82,3 +82,43 @@ def test_kinopt_under_drive_envelopes(tmp_path):
     assert np.all(kin.peaks.torque_margin[[3, 4]] >= -1e-6)  # z4, z5 within their envelopes at every checked state
     assert kin.path.duration >= top.path.duration * (1 - 1e-3)
     assert np.max(kin.peaks.jerk) <= 500.0 * (1 + 1e-6)
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_straight_path_torque_bounds_are_drakes_effort_bounds_on_the_line(seed):
+    # the straight path's torque bounds (kinopt._effort_constraint, in the progress σ along u) evaluate what Drake's
+    # AddEffortBoundsAtNormalizedTimes evaluates on n-dimensional control points q0 + u σ_i, and their gradient is
+    # Drake's chained through dP_i/dσ_i = u (to rounding: both are Drake's AutoDiffXd inverse dynamics)
+    from pydrake.autodiffutils import ExtractGradient, ExtractValue, InitializeAutoDiff
+    from pydrake.planning import KinematicTrajectoryOptimization
+
+    from exo_opt.motion import kinopt
+
+    design = g9.design()
+    plant = design.plant()
+    ctx = plant.new_context()
+    rng = np.random.default_rng(seed)
+    n, N = 7, kinopt.NUM_CONTROL_POINTS
+    q0 = rng.uniform(-0.5, 0.5, n)
+    dq = rng.uniform(-1.0, 1.0, n)
+    u = dq / np.linalg.norm(dq)
+    sigma = np.sort(rng.uniform(0.0, np.linalg.norm(dq), N))
+    T = rng.uniform(0.5, 2.0)
+    s_eff = np.linspace(0.0, 1.0, 9)
+    ref = KinematicTrajectoryOptimization(n, N, kinopt.ORDER)
+    bindings = ref.AddEffortBoundsAtNormalizedTimes(plant.plant, s_eff, -np.full(n, 1e3), np.full(n, 1e3), ctx)
+    f = kinopt._effort_constraint(plant.plant, ctx, q0, u, ref.basis(), s_eff, np.arange(n))
+    x = np.concatenate([sigma, [T]])
+    y = f(InitializeAutoDiff(x))
+    value, jac = ExtractValue(y).ravel(), ExtractGradient(y)
+    np.testing.assert_array_equal(f(x), value)
+    for k, b in enumerate(bindings):
+        names = [v.get_name() for v in b.variables()]
+        assert names[0] == "duration(0)" and len(names) == 1 + n * N  # [T, control points column by column]
+        xd = np.concatenate([[T], (q0[:, None] + np.outer(u, sigma)).T.ravel()])
+        yd = b.evaluator().Eval(InitializeAutoDiff(xd))
+        vd, gd = ExtractValue(yd).ravel(), ExtractGradient(yd)
+        scale = np.max(np.abs(vd))
+        np.testing.assert_allclose(value[k * n:(k + 1) * n], vd, rtol=0, atol=1e-13 * scale)
+        chained = np.column_stack([gd[:, 1 + i * n:1 + (i + 1) * n] @ u for i in range(N)] + [gd[:, 0]])
+        np.testing.assert_allclose(jac[k * n:(k + 1) * n], chained, rtol=0, atol=1e-11 * np.max(np.abs(chained)))

@@ -10,13 +10,21 @@ DEGREE + 1 = 4 (cubic: jerk piecewise constant) with NUM_CONTROL_POINTS control 
   control points of the derivative splines, so by the convex-hull property at every time), the joint range,
 - rest to rest: r(0) = q0, r(1) = q1, r'(0) = r'(1) = 0 and r''(0) = r''(1) = 0 (jerk bounded: it starts
   and stops with zero acceleration, as ruckig's profiles do),
-- torque: |τ_j| <= min(torque limit, drive peak torque) by AddEffortBoundsAtNormalizedTimes (the plant's
-  inverse dynamics, gravity and reflected rotor inertia included, in the caller's Context) at EFFORT_POINTS
-  normalised times,
-and, written here, the straight path: every control point on the segment q0 -> q1 (linear equalities), its
-progress non-decreasing, so the spline stays on the segment (convex hull). With via-points the path is free
+- torque: |τ_j| <= min(torque limit, drive peak torque) at EFFORT_POINTS normalised times (the plant's inverse
+  dynamics, gravity and reflected rotor inertia included, in the caller's Context: what Drake's
+  AddEffortBoundsAtNormalizedTimes states),
+and, written here, the straight path: the motion is q0 + u σ(s) with u the unit direction q0 -> q1 and σ a
+one-dimensional spline (its control points non-decreasing from 0 to |q1 - q0|: by the convex hull the motion stays
+on the segment). Each joint's bound on the line is a bound on σ's (derivative) control points, the tightest joint's;
+the torque bounds are evaluated on the line with three directional derivatives of Drake's AutoDiffXd inverse
+dynamics (`_effort_constraint`). That is the feasible set of n-dimensional control points held on the line by
+linear equalities, which this law solved before with Drake's own effort bounds (n × NUM_CONTROL_POINTS + 1 = 99
+variables on a 7-joint arm, each time's bound differentiated in all of them, against 15 here): the optimum is the
+same to the solver's tolerance (reports/timing: durations within 1e-9 relative, every printed digit the same), about
+3× faster. With via-points the path is free
 instead, through each via-point at a fixed fraction of the duration (AddPathPositionConstraint; the fractions of
-Flash & Hogan's minimum-jerk via times), so it is the fastest motion through them, not along toppra's spline.
+Flash & Hogan's minimum-jerk via times), so it is the fastest motion through them, not along toppra's spline; there
+the torque bounds are Drake's AddEffortBoundsAtNormalizedTimes.
 The solution is verified like every law's (exo_opt.motion.limits: output samples, dense grid, refined maxima);
 a torque or drive-envelope excess between the normalised times (or the envelope's speed–torque line, which the
 effort bounds do not state) tightens that joint's bound by the excess and re-solves (TIGHTEN_TRIES); what is
@@ -78,13 +86,12 @@ def kinopt_path(plant, context, q0, q1, limits, inverse_dynamics, control_points
     the fractions of Flash & Hogan's minimum-jerk via times (exo_opt.motion.via.minjerk_via_times); the path
     between them is free (joint range and every limit kept), so it is not toppra's spline path.
     """
-    from pydrake.planning import KinematicTrajectoryOptimization
     from pydrake.solvers import Solve
     from pydrake.trajectories import BsplineTrajectory
 
     from .limits import check_motion
     from .profiles import minimum_jerk_path
-    from .timing import DURATION_FLOORS, MAX_DURATION_S
+    from .timing import DURATION_FLOORS
 
     n = q0.size
     if plant is None:
@@ -122,37 +129,15 @@ def kinopt_path(plant, context, q0, q1, limits, inverse_dynamics, control_points
         info["via_fractions"] = fractions[1:-1].tolist()
     guess = None
     s_eff = np.linspace(0.0, 1.0, EFFORT_POINTS)
+    lower, upper = np.maximum(limits.lower, -1e3), np.minimum(limits.upper, 1e3)
     for attempt in range(TIGHTEN_TRIES + 1):
-        trajopt = KinematicTrajectoryOptimization(n, control_points, ORDER)
-        prog = trajopt.get_mutable_prog()
-        trajopt.AddDurationCost(1.0)
-        trajopt.AddPositionBounds(np.maximum(limits.lower, -1e3), np.minimum(limits.upper, 1e3))
-        big = 1e9
-        trajopt.AddVelocityBounds(-np.minimum(vmax, big), np.minimum(vmax, big))
-        trajopt.AddAccelerationBounds(-np.minimum(amax, big), np.minimum(amax, big))
-        trajopt.AddJerkBounds(-np.minimum(jmax, big), np.minimum(jmax, big))
-        trajopt.AddDurationConstraint(MIN_DURATION_S, MAX_DURATION_S)
-        zero = np.zeros(n)
-        for s, q in ((0.0, q0), (1.0, q1)):
-            trajopt.AddPathPositionConstraint(q, q, s)
-            trajopt.AddPathVelocityConstraint(zero, zero, s)
-            trajopt.AddPathAccelerationConstraint(zero, zero, s)
-        P = trajopt.control_points()  # (n, control_points) decision variables
-        perp = np.eye(n) - np.outer(u, u)
-        if via is not None:
-            for point, s in zip(via, fractions[1:-1]):
-                trajopt.AddPathPositionConstraint(point, point, float(s))
-        for i in range(control_points if via is None else 0):
-            prog.AddLinearEqualityConstraint(perp, perp @ q0, P[:, i])  # on the straight line through q0, q1
-            if i:
-                prog.AddLinearConstraint(np.concatenate([-u, u])[None, :], [0.0], [np.inf],
-                                         np.concatenate([P[:, i - 1], P[:, i]]))  # progress never decreases
         eff = _effort_limits(limits, scale)
-        if np.any(np.isfinite(eff)):
-            ub = np.full(plant.num_actuators(), np.inf)
-            for j in range(n):
-                ub[actuator_of_joint[j]] = eff[j] if np.isfinite(eff[j]) else 1e12
-            trajopt.AddEffortBoundsAtNormalizedTimes(plant, s_eff, -ub, ub, context)
+        if via is None:  # the straight path: one path coordinate (module docstring, "_straight_program")
+            trajopt, on_line = _straight_program(plant, context, q0, u, L, lower, upper, vmax, amax, jmax, eff,
+                                                 control_points, s_eff)
+        else:
+            trajopt = _free_program(plant, context, q0, q1, lower, upper, vmax, amax, jmax, eff, actuator_of_joint,
+                                    control_points, s_eff, via, fractions)
         if guess is None:
             mj = (minimum_jerk_path(q0, q1, T0) if via is None
                   else minjerk_via_path(points, fractions * T0))
@@ -165,17 +150,19 @@ def kinopt_path(plant, context, q0, q1, limits, inverse_dynamics, control_points
             A = np.array([[b.EvaluateBasisFunctionI(i, float(x)) for i in range(control_points)] for x in tt])
             C = np.linalg.lstsq(A, mj.state(tt)[0], rcond=None)[0]
             C[0], C[-1] = q0, q1
-            if via is None:
-                C = q0 + np.outer(np.clip((C - q0) @ u, 0.0, L), u)  # on the line, for the equalities
-            guess = BsplineTrajectory(b, [c.reshape(n, 1) for c in C])
+            if via is None:  # its progress along the line, clipped to the segment
+                guess = BsplineTrajectory(b, [np.array([[x]]) for x in np.clip((C - q0) @ u, 0.0, L)])
+            else:
+                guess = BsplineTrajectory(b, [c.reshape(n, 1) for c in C])
         trajopt.SetInitialGuess(guess)
-        result = Solve(prog)
+        result = Solve(trajopt.get_mutable_prog())
         info["solver"] = result.get_solver_id().name()
         if not result.is_success():
             raise ExoOptError(f"kinopt timing found no motion within the limits ({result.get_solution_result().name}); "
                               "relax the limits (velocity, acceleration, jerk, torque) or check that the drives can "
                               "hold the poses")
-        traj = trajopt.ReconstructTrajectory(result)
+        solved = trajopt.ReconstructTrajectory(result)
+        traj = solved if via is not None else on_line(solved)
         path = bspline_path(traj)
         if via is not None:
             path = replace(path, straight=False)
@@ -193,8 +180,151 @@ def kinopt_path(plant, context, q0, q1, limits, inverse_dynamics, control_points
             # by a margin that grows with each try (the solver's own feasibility tolerance is ~1e-6 relative)
             scale[v.joint] = min(scale[v.joint], scale[v.joint] / (v.ratio * (1 + 1e-4 * 4**attempt)))
             info["tightened"][limits.names[v.joint]] = float(scale[v.joint])
-        guess = traj
+        guess = solved
     raise AssertionError("unreachable")
+
+
+def _free_program(plant, context, q0, q1, lower, upper, vmax, amax, jmax, eff, actuator_of_joint, control_points,
+                  s_eff, via, fractions):
+    """The via-point problem: n-dimensional control points, through each via-point at its fraction of the duration,
+    Drake's own effort bounds (AddEffortBoundsAtNormalizedTimes) at s_eff."""
+    from pydrake.planning import KinematicTrajectoryOptimization
+
+    n = q0.size
+    trajopt = KinematicTrajectoryOptimization(n, control_points, ORDER)
+    _kinematic_bounds(trajopt, lower, upper, vmax, amax, jmax)
+    zero = np.zeros(n)
+    for s, q in ((0.0, q0), (1.0, q1)):
+        trajopt.AddPathPositionConstraint(q, q, s)
+        trajopt.AddPathVelocityConstraint(zero, zero, s)
+        trajopt.AddPathAccelerationConstraint(zero, zero, s)
+    for point, s in zip(via, fractions[1:-1]):
+        trajopt.AddPathPositionConstraint(point, point, float(s))
+    if np.any(np.isfinite(eff)):
+        ub = np.full(plant.num_actuators(), np.inf)
+        for j in range(n):
+            ub[actuator_of_joint[j]] = eff[j] if np.isfinite(eff[j]) else 1e12
+        trajopt.AddEffortBoundsAtNormalizedTimes(plant, s_eff, -ub, ub, context)
+    return trajopt
+
+
+def _kinematic_bounds(trajopt, lower, upper, vmax, amax, jmax) -> None:
+    """The duration cost and constraint, the position, velocity, acceleration and jerk bounds (on the control points
+    of the path and its derivatives: at every time, by the convex hull)."""
+    from .timing import MAX_DURATION_S
+
+    big = 1e9
+    trajopt.AddDurationCost(1.0)
+    trajopt.AddPositionBounds(lower, upper)
+    trajopt.AddVelocityBounds(-np.minimum(vmax, big), np.minimum(vmax, big))
+    trajopt.AddAccelerationBounds(-np.minimum(amax, big), np.minimum(amax, big))
+    trajopt.AddJerkBounds(-np.minimum(jmax, big), np.minimum(jmax, big))
+    trajopt.AddDurationConstraint(MIN_DURATION_S, MAX_DURATION_S)
+
+
+def _straight_program(plant, context, q0, u, L, lower, upper, vmax, amax, jmax, eff, control_points, s_eff):
+    """The straight-path problem in its one coordinate, the progress σ ∈ [0, L] along the unit direction u
+    (q = q0 + u σ): control points σ_i with σ(0) = 0, σ(1) = L, σ' = σ'' = 0 at both ends, σ_i non-decreasing.
+
+    The same feasible set as n-dimensional control points held on the line by linear equalities (what this law
+    solved before): on the line a joint's bound |u_j x| <= b_j on a (derivative) control point x is |x| <= b_j / |u_j|,
+    so each kind of bound is its tightest joint's, and the joint range is an interval of σ. The torque bounds at
+    s_eff are `_effort_constraint`'s (Drake's effort bounds evaluated on the line: 1 + control_points variables, not
+    n × control_points + 1). Returns (the program, σ trajectory -> the n-dimensional BsplineTrajectory)."""
+    from pydrake.planning import KinematicTrajectoryOptimization
+    from pydrake.trajectories import BsplineTrajectory
+
+    moving = u != 0
+    ends = np.sort(np.stack([(lower - q0)[moving] / u[moving], (upper - q0)[moving] / u[moving]]), axis=0)
+    lo, hi = (float(np.max(ends[0])), float(np.min(ends[1]))) if moving.any() else (0.0, 0.0)
+
+    def along(lim):  # the tightest joint's bound on the progress (Drake's 1e9 cap on each joint's first)
+        return np.array([np.min(np.minimum(lim, 1e9)[moving] / np.abs(u[moving])) if moving.any() else 1e9])
+
+    trajopt = KinematicTrajectoryOptimization(1, control_points, ORDER)
+    _kinematic_bounds(trajopt, [lo], [hi], along(vmax), along(amax), along(jmax))
+    for s, x in ((0.0, 0.0), (1.0, L)):
+        trajopt.AddPathPositionConstraint([x], [x], s)
+        trajopt.AddPathVelocityConstraint([0.0], [0.0], s)
+        trajopt.AddPathAccelerationConstraint([0.0], [0.0], s)
+    prog = trajopt.get_mutable_prog()
+    P = trajopt.control_points()[0]
+    for i in range(1, control_points):  # progress never decreases
+        prog.AddLinearConstraint(np.array([[-1.0, 1.0]]), [0.0], [np.inf], [P[i - 1], P[i]])
+    rows = np.flatnonzero(np.isfinite(eff))
+    if rows.size:
+        f = _effort_constraint(plant, context, q0, u, trajopt.basis(), s_eff, rows)
+        bound = np.tile(eff[rows], len(s_eff))
+        prog.AddConstraint(f, -bound, bound, np.concatenate([P, [trajopt.duration()]]),
+                           description="effort bounds on the straight path")
+
+    def on_line(traj):
+        return BsplineTrajectory(traj.basis(), [(q0 + u * float(c[0, 0])).reshape(-1, 1)
+                                                for c in traj.control_points()])
+
+    return trajopt, on_line
+
+
+_AUTODIFF_PLANTS: dict = {}  # id(plant) -> (plant, its AutoDiffXd copy): the scalar conversion once per plant
+
+
+def _autodiff_plant(plant):
+    """plant.ToAutoDiffXd(), kept for the last few plants (keyed on the plant object, which it holds)."""
+    hit = _AUTODIFF_PLANTS.get(id(plant))
+    if hit is None or hit[0] is not plant:
+        if len(_AUTODIFF_PLANTS) >= 4:
+            _AUTODIFF_PLANTS.pop(next(iter(_AUTODIFF_PLANTS)))
+        hit = _AUTODIFF_PLANTS[id(plant)] = (plant, plant.ToAutoDiffXd())
+    return hit[1]
+
+
+def _effort_constraint(plant, context, q0, u, basis, s_eff, rows):
+    """x = (σ_0 … σ_{N-1}, T) -> τ_rows at every s in s_eff (stacked), with its gradient.
+
+    What Drake's AddEffortBoundsAtNormalizedTimes evaluates (M(q)v̇ + C(q, v)v − τ_g(q) − τ_app: the plant's inverse
+    dynamics with its force elements, gravity included, in the caller's Context's parameters) at q = q0 + u σ(s),
+    v = u σ'(s)/T, v̇ = u σ''(s)/T². Its gradient by the chain rule from three directional derivatives of the inverse
+    dynamics (along u in q, in v and in v̇), each by Drake's AutoDiffXd plant: 3 derivatives per time instead of the
+    n × N + 1 of the n-dimensional problem."""
+    from pydrake.autodiffutils import AutoDiffXd, ExtractGradient, ExtractValue, InitializeAutoDiff
+    from pydrake.multibody.tree import MultibodyForces_
+    from pydrake.trajectories import BsplineTrajectory
+
+    ad = _autodiff_plant(plant)
+    ctx = ad.CreateDefaultContext()
+    ctx.SetTimeStateAndParametersFrom(context)
+    forces = MultibodyForces_[AutoDiffXd](ad)
+    N = basis.num_basis_functions()
+    unit = BsplineTrajectory(basis, [np.eye(N)[:, [i]] for i in range(N)])  # value(s): every basis function at s
+    B0, B1, B2 = (np.asarray(unit.MakeDerivative(k).vector_values(list(s_eff)) if k else unit.vector_values(list(s_eff))).T
+                  for k in range(3))  # (len(s_eff), N) each
+    n = u.size
+    Uq, Uv, Ua = (np.outer(u, np.eye(3)[k]) for k in range(3))  # d(q, v, v̇)/d(directions): (n, 3)
+
+    def values(x):
+        sig, T = x[:N], x[N]
+        s0, s1, s2 = B0 @ sig, B1 @ sig, B2 @ sig
+        tau = np.empty((len(s_eff), rows.size))
+        jac = np.zeros((len(s_eff), rows.size, N + 1))
+        for k in range(len(s_eff)):
+            ad.SetPositions(ctx, InitializeAutoDiff(q0 + u * s0[k], Uq))
+            ad.SetVelocities(ctx, InitializeAutoDiff(u * (s1[k] / T), Uv))
+            ad.CalcForceElementsContribution(ctx, forces)
+            t = ad.CalcInverseDynamics(ctx, InitializeAutoDiff(u * (s2[k] / T**2), Ua), forces)
+            tau[k] = ExtractValue(t).ravel()[rows]
+            g = ExtractGradient(t)[rows]  # (rows, 3): along u in q, v and v̇
+            jac[k, :, :N] = (np.outer(g[:, 0], B0[k]) + np.outer(g[:, 1], B1[k] / T)
+                             + np.outer(g[:, 2], B2[k] / T**2))
+            jac[k, :, N] = -g[:, 1] * s1[k] / T**2 - 2.0 * g[:, 2] * s2[k] / T**3
+        return tau.ravel(), jac.reshape(-1, N + 1)
+
+    def f(x):
+        if x.dtype != object:
+            return values(np.asarray(x, float))[0]
+        y, J = values(ExtractValue(x).ravel())
+        return InitializeAutoDiff(y, J @ ExtractGradient(x))
+
+    return f
 
 
 def _actuators(plant, n: int) -> list[int]:
