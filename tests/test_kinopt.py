@@ -87,8 +87,10 @@ def test_kinopt_under_drive_envelopes(tmp_path):
 @pytest.mark.parametrize("seed", [0, 1, 2])
 def test_straight_path_torque_bounds_are_drakes_effort_bounds_on_the_line(seed):
     # the straight path's torque bounds (kinopt._effort_constraint, in the progress σ along u) evaluate what Drake's
-    # AddEffortBoundsAtNormalizedTimes evaluates on n-dimensional control points q0 + u σ_i, and their gradient is
-    # Drake's chained through dP_i/dσ_i = u (to rounding: both are Drake's AutoDiffXd inverse dynamics)
+    # AddEffortBoundsAtNormalizedTimes evaluates on n-dimensional control points q0 + u σ_i (to 1e-13 of the largest
+    # torque: the reduced-tree inverse dynamics agrees with Drake's to ~1e-13 N·m), and their gradient is Drake's
+    # AutoDiffXd gradient chained through dP_i/dσ_i = u (to 1e-11 of the largest entry: the 4-point differences'
+    # O(h⁴) error and rounding / h at h = 1e-3)
     from pydrake.autodiffutils import ExtractGradient, ExtractValue, InitializeAutoDiff
     from pydrake.planning import KinematicTrajectoryOptimization
 

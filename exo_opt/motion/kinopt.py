@@ -16,12 +16,12 @@ DEGREE + 1 = 4 (cubic: jerk piecewise constant) with NUM_CONTROL_POINTS control 
 and, written here, the straight path: the motion is q0 + u σ(s) with u the unit direction q0 -> q1 and σ a
 one-dimensional spline (its control points non-decreasing from 0 to |q1 - q0|: by the convex hull the motion stays
 on the segment). Each joint's bound on the line is a bound on σ's (derivative) control points, the tightest joint's;
-the torque bounds are evaluated on the line with three directional derivatives of Drake's AutoDiffXd inverse
-dynamics (`_effort_constraint`). That is the feasible set of n-dimensional control points held on the line by
+the torque bounds are evaluated on the line by the toolkit's batched inverse dynamics, their gradient from three
+directional derivatives (`_effort_constraint`). That is the feasible set of n-dimensional control points held on the line by
 linear equalities, which this law solved before with Drake's own effort bounds (n × NUM_CONTROL_POINTS + 1 = 99
 variables on a 7-joint arm, each time's bound differentiated in all of them, against 15 here): the optimum is the
-same to the solver's tolerance (reports/timing: durations within 1e-9 relative, every printed digit the same), about
-3× faster. With via-points the path is free
+same to the solver's tolerance (reports/timing: durations within 1e-9 relative, every printed digit the same), and
+one solve takes ~10 ms instead of ~0.5 s. With via-points the path is free
 instead, through each via-point at a fixed fraction of the duration (AddPathPositionConstraint; the fractions of
 Flash & Hogan's minimum-jerk via times), so it is the fastest motion through them, not along toppra's spline; there
 the torque bounds are Drake's AddEffortBoundsAtNormalizedTimes.
@@ -265,67 +265,61 @@ def _straight_program(plant, context, q0, u, L, lower, upper, vmax, amax, jmax, 
     return trajopt, on_line
 
 
-_AUTODIFF_PLANTS: dict = {}  # id(plant) -> (plant, its AutoDiffXd copy): the scalar conversion once per plant
-
-
-def _autodiff_plant(plant):
-    """plant.ToAutoDiffXd(), kept for the last few plants (keyed on the plant object, which it holds)."""
-    hit = _AUTODIFF_PLANTS.get(id(plant))
-    if hit is None or hit[0] is not plant:
-        if len(_AUTODIFF_PLANTS) >= 4:
-            _AUTODIFF_PLANTS.pop(next(iter(_AUTODIFF_PLANTS)))
-        hit = _AUTODIFF_PLANTS[id(plant)] = (plant, plant.ToAutoDiffXd())
-    return hit[1]
+FD_STEP = 1e-3  # rad and rad/s: the step of the 4-point central differences of `_effort_constraint`
 
 
 def _effort_constraint(plant, context, q0, u, basis, s_eff, rows):
     """x = (σ_0 … σ_{N-1}, T) -> τ_rows at every s in s_eff (stacked), with its gradient.
 
     What Drake's AddEffortBoundsAtNormalizedTimes evaluates (M(q)v̇ + C(q, v)v − τ_g(q) − τ_app: the plant's inverse
-    dynamics with its force elements, gravity included, in the caller's Context's parameters) at q = q0 + u σ(s),
-    v = u σ'(s)/T, v̇ = u σ''(s)/T². Its gradient by the chain rule from three directional derivatives of the inverse
-    dynamics (along u in q, in v and in v̇), each by Drake's AutoDiffXd plant: 3 derivatives per time instead of the
-    n × N + 1 of the n-dimensional problem."""
-    from pydrake.autodiffutils import AutoDiffXd, ExtractGradient, ExtractValue, InitializeAutoDiff
-    from pydrake.multibody.tree import MultibodyForces_
+    dynamics with its force elements, gravity and rotor inertias included, in the caller's Context's parameters) at
+    q = q0 + u σ(s), v = u σ'(s)/T, v̇ = u σ''(s)/T², by the toolkit's batched inverse dynamics
+    (exo_opt.dynamics.inverse_dynamics_parameters_kept: Drake's torques to ~1e-13 N·m), all times and the
+    derivatives' states in one call. The gradient by the chain rule from three directional derivatives of τ along u:
+    in v̇ exact (τ is affine in v̇: τ(v̇ + u) − τ(v̇)), in q and in v by 4-point central differences of step FD_STEP
+    (error O(h⁴) + rounding/h: ~1e-11 relative; exact in v where τ is quadratic in v, as without velocity-dependent
+    force elements). Written here: Drake's AutoDiffXd inverse dynamics costs ~0.5 ms a time, 35× its double's."""
     from pydrake.trajectories import BsplineTrajectory
 
-    ad = _autodiff_plant(plant)
-    ctx = ad.CreateDefaultContext()
-    ctx.SetTimeStateAndParametersFrom(context)
-    forces = MultibodyForces_[AutoDiffXd](ad)
+    from ..dynamics import inverse_dynamics_parameters_kept
+
+    inv = inverse_dynamics_parameters_kept(plant, context)
     N = basis.num_basis_functions()
     unit = BsplineTrajectory(basis, [np.eye(N)[:, [i]] for i in range(N)])  # value(s): every basis function at s
     B0, B1, B2 = (np.asarray(unit.MakeDerivative(k).vector_values(list(s_eff)) if k else unit.vector_values(list(s_eff))).T
                   for k in range(3))  # (len(s_eff), N) each
-    n = u.size
-    Uq, Uv, Ua = (np.outer(u, np.eye(3)[k]) for k in range(3))  # d(q, v, v̇)/d(directions): (n, 3)
+    h = FD_STEP
+    # the states of one evaluation, per time: (offset in q, in v, in v̇) along u
+    offsets = np.array([[0, 0, 0], [0, 0, 1], [h, 0, 0], [-h, 0, 0], [2 * h, 0, 0], [-2 * h, 0, 0],
+                        [0, h, 0], [0, -h, 0], [0, 2 * h, 0], [0, -2 * h, 0]], float)
+    m = len(s_eff)
+
+    def central(t, i):  # the 4-point central difference from the states i .. i + 3 (+h, −h, +2h, −2h)
+        return (8.0 * (t[i] - t[i + 1]) - (t[i + 2] - t[i + 3])) / (12.0 * h)
 
     def values(x):
         sig, T = x[:N], x[N]
         s0, s1, s2 = B0 @ sig, B1 @ sig, B2 @ sig
-        tau = np.empty((len(s_eff), rows.size))
-        jac = np.zeros((len(s_eff), rows.size, N + 1))
-        for k in range(len(s_eff)):
-            ad.SetPositions(ctx, InitializeAutoDiff(q0 + u * s0[k], Uq))
-            ad.SetVelocities(ctx, InitializeAutoDiff(u * (s1[k] / T), Uv))
-            ad.CalcForceElementsContribution(ctx, forces)
-            t = ad.CalcInverseDynamics(ctx, InitializeAutoDiff(u * (s2[k] / T**2), Ua), forces)
-            tau[k] = ExtractValue(t).ravel()[rows]
-            g = ExtractGradient(t)[rows]  # (rows, 3): along u in q, v and v̇
-            jac[k, :, :N] = (np.outer(g[:, 0], B0[k]) + np.outer(g[:, 1], B1[k] / T)
-                             + np.outer(g[:, 2], B2[k] / T**2))
-            jac[k, :, N] = -g[:, 1] * s1[k] / T**2 - 2.0 * g[:, 2] * s2[k] / T**3
-        return tau.ravel(), jac.reshape(-1, N + 1)
+        base = np.stack([s0, s1 / T, s2 / T**2], axis=1)  # (m, 3): progress, its rate, its acceleration
+        st = (base[None, :, :] + offsets[:, None, :]).reshape(-1, 3)  # (10 m, 3)
+        q = q0 + np.outer(st[:, 0], u)
+        tau = inv(q, np.outer(st[:, 1], u), np.outer(st[:, 2], u)).reshape(len(offsets), m, -1)[:, :, rows]
+        ga, gq, gv = tau[1] - tau[0], central(tau, 2), central(tau, 6)  # (m, rows): along u in v̇, q and v
+        jac = np.empty((m, rows.size, N + 1))
+        jac[:, :, :N] = (gq[:, :, None] * B0[:, None, :] + gv[:, :, None] * (B1 / T)[:, None, :]
+                         + ga[:, :, None] * (B2 / T**2)[:, None, :])
+        jac[:, :, N] = -gv * (s1 / T**2)[:, None] - 2.0 * ga * (s2 / T**3)[:, None]
+        return tau[0].ravel(), jac.reshape(-1, N + 1)
 
     def f(x):
         if x.dtype != object:
             return values(np.asarray(x, float))[0]
+        from pydrake.autodiffutils import ExtractGradient, ExtractValue, InitializeAutoDiff
+
         y, J = values(ExtractValue(x).ravel())
         return InitializeAutoDiff(y, J @ ExtractGradient(x))
 
     return f
-
 
 def _actuators(plant, n: int) -> list[int]:
     """The actuator index (into the actuation vector) of every joint's velocity; refused if a joint has none."""
