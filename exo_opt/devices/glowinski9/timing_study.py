@@ -135,6 +135,7 @@ def compute() -> TimingStudy:
     from ...actuators.sizing_loop import kinematic_timing, size_for_duration
     from ...actuators.torque_basis import torque_basis
     from ...motion.timing import Timing
+    from ...pipeline import timed
 
     design = dev.design()
     drive_sets = prepare_drives(design)
@@ -147,12 +148,17 @@ def compute() -> TimingStudy:
             b = torque_basis(design, motion, SAMPLES, timing, timed_motion=timed_motion)
         return size_bases(drive_sets, [b], count=False), b
 
+    def optimal(v, motion):  # the optimal law's solve kept for _versus_minjerk (the same problem)
+        tm = optimal_solved[(v, motion.duration_s)] = timed(design, motion, Timing("optimal"), SAMPLES)
+        return sized(motion, Timing("optimal"), tm)
+
     def looped(v, T):
         lr = loops[(v, T)] = size_for_duration(design, [design.motion(v)], T, drive_sets, kinematic_timing(LOOP_ACC),
                                                samples=SAMPLES)
         return lr.result, lr.final_step.bases[0]
 
     time_optimal = []
+    optimal_solved: dict = {}  # (variant, T) -> TimedMotion of the optimal law (default objective): solved once
     for v in VARIANTS:
         m = design.motion(v)
         for law in ("cosine", "minjerk"):
@@ -167,7 +173,7 @@ def compute() -> TimingStudy:
         time_optimal += rows
         points += kinopt
         for T in OPTIMAL_DURATIONS:
-            p, b = _point(v, "optimal", T, lambda: sized(replace(m, duration_s=T), Timing("optimal")))
+            p, b = _point(v, "optimal", T, lambda: optimal(v, replace(m, duration_s=T)))
             points.append(p)
             bases_2s[(v, "optimal", T)] = b
         for T in LOOP_DURATIONS:
@@ -177,7 +183,7 @@ def compute() -> TimingStudy:
                                                        start_mass_kg=lr.start_mass_kg))
             bases_2s[(v, "loop", T)] = b
     recorded, recording = _recorded_point(design, sized)
-    human = {obj: _versus_minjerk(design, obj) for obj in ("effort", "jerk")}
+    human = {obj: _versus_minjerk(design, obj, optimal_solved) for obj in ("effort", "jerk")}
     T2 = dev.DURATION_S
     figure = {LAW_LABEL[law]: bases_2s.get((FIGURE_MOTION, law, T2)) for law in ("cosine", "minjerk", "optimal", "loop")}
     cosine_2s = {v: bases_2s.get((v, "cosine", T2)) for v in VARIANTS}
@@ -192,13 +198,19 @@ def compute() -> TimingStudy:
                        tuple(time_optimal), recorded, recording, human)
 
 
-def _versus_minjerk(design, objective: str) -> dict:
+def _versus_minjerk(design, objective: str, solved: dict | None = None) -> dict:
     """The optimal law on FIGURE_MOTION at the seed's duration, minimising `objective`, beside minimum jerk
-    (exo_opt.motion.compare.minjerk_comparison) with its effort and the share of time z4 rides the jerk bound."""
+    (exo_opt.motion.compare.minjerk_comparison) with its effort and the share of time z4 rides the jerk bound.
+    solved: (variant, T) -> the optimal law's TimedMotion under its default objective at SAMPLES (compute's
+    optimal points): the same problem, not solved again."""
+    from ...motion.laws import law
     from ...motion.timing import Timing
     from ...pipeline import timed
 
-    tm = timed(design, design.motion(FIGURE_MOTION), Timing("optimal", objective=objective), SAMPLES)
+    motion = design.motion(FIGURE_MOTION)
+    tm = (solved or {}).get((FIGURE_MOTION, motion.duration_s)) if objective == law("optimal").objectives[0] else None
+    if tm is None:
+        tm = timed(design, motion, Timing("optimal", objective=objective), SAMPLES)
     t = np.linspace(0.0, tm.path.duration, 20001)
     k4 = design.plant().joint_index(dev.JOINT_OF_AXIS["z4"])
     on_bound = float(np.mean(np.abs(tm.path.jerk(t)[:, k4]) >= (1 - 1e-3) * tm.info["jerk_limit_rad_s3"]))
