@@ -55,8 +55,8 @@ def bspline_path(traj, law: str = "kinopt") -> TimedPath:
     breaks = knots[(knots > 0) & (knots < T)]
     bounds = np.concatenate([[0.0], breaks, [T]])
 
-    def many(f, t):
-        return np.array([f.value(float(x)).ravel() for x in np.clip(t, 0.0, T)])
+    def many(f, t):  # (len(t), n): Drake's vector_values, the same numbers as value(t) one time at a time
+        return np.asarray(f.vector_values(np.clip(np.asarray(t, float).ravel(), 0.0, T))).T
 
     def evaluate(t, piece=None):
         return many(traj, t), many(d1, t), many(d2, t)

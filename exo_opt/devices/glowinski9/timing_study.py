@@ -130,12 +130,24 @@ def _kinopt_points(design, v: str, m, sized) -> tuple[list, list]:
     return rows, points
 
 
+def _optimal_points(design, v: str, m, sized, solved: dict) -> list[tuple]:
+    """(T, Point, TorqueBasis or None) of the optimal law on motion v at each of OPTIMAL_DURATIONS; each solve is
+    kept in solved[(v, T)] (for _versus_minjerk: the same problem, not solved again)."""
+    from ...motion.timing import Timing
+    from ...pipeline import timed
+
+    def run(motion, T):
+        tm = solved[(v, T)] = timed(design, motion, Timing("optimal"), SAMPLES)
+        return sized(motion, Timing("optimal"), tm)
+
+    return [(T, *_point(v, "optimal", T, lambda: run(replace(m, duration_s=T), T))) for T in OPTIMAL_DURATIONS]
+
+
 def compute() -> TimingStudy:
     from ...actuators.sizing import build_bases, prepare_drives, size_bases
     from ...actuators.sizing_loop import kinematic_timing, size_for_duration
     from ...actuators.torque_basis import torque_basis
     from ...motion.timing import Timing
-    from ...pipeline import timed
 
     design = dev.design()
     drive_sets = prepare_drives(design)
@@ -147,10 +159,6 @@ def compute() -> TimingStudy:
         else:  # the same law's solve on the same motion, done already (time_optimal_row): not solved again
             b = torque_basis(design, motion, SAMPLES, timing, timed_motion=timed_motion)
         return size_bases(drive_sets, [b], count=False), b
-
-    def optimal(v, motion):  # the optimal law's solve kept for _versus_minjerk (the same problem)
-        tm = optimal_solved[(v, motion.duration_s)] = timed(design, motion, Timing("optimal"), SAMPLES)
-        return sized(motion, Timing("optimal"), tm)
 
     def looped(v, T):
         lr = loops[(v, T)] = size_for_duration(design, [design.motion(v)], T, drive_sets, kinematic_timing(LOOP_ACC),
@@ -172,8 +180,7 @@ def compute() -> TimingStudy:
         rows, kinopt = _kinopt_points(design, v, m, sized)
         time_optimal += rows
         points += kinopt
-        for T in OPTIMAL_DURATIONS:
-            p, b = _point(v, "optimal", T, lambda: optimal(v, replace(m, duration_s=T)))
+        for T, p, b in _optimal_points(design, v, m, sized, optimal_solved):
             points.append(p)
             bases_2s[(v, "optimal", T)] = b
         for T in LOOP_DURATIONS:
