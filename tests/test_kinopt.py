@@ -124,3 +124,34 @@ def test_straight_path_torque_bounds_are_drakes_effort_bounds_on_the_line(seed):
         np.testing.assert_allclose(value[k * n:(k + 1) * n], vd, rtol=0, atol=1e-13 * scale)
         chained = np.column_stack([gd[:, 1 + i * n:1 + (i + 1) * n] @ u for i in range(N)] + [gd[:, 0]])
         np.testing.assert_allclose(jac[k * n:(k + 1) * n], chained, rtol=0, atol=1e-11 * np.max(np.abs(chained)))
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_free_path_torque_bounds_are_drakes_effort_bounds(seed):
+    # the via-point problem's torque bounds (kinopt._free_effort_constraint, n-dimensional control points) against
+    # Drake's AddEffortBoundsAtNormalizedTimes at random control points: values to 1e-13 of the largest torque,
+    # gradient to 1e-10 of its largest entry (4-point differences along each joint, h = 1e-3)
+    from pydrake.autodiffutils import ExtractGradient, ExtractValue, InitializeAutoDiff
+    from pydrake.planning import KinematicTrajectoryOptimization
+
+    from exo_opt.motion import kinopt
+
+    design = g9.design()
+    plant = design.plant()
+    ctx = plant.new_context()
+    rng = np.random.default_rng(seed)
+    n, N = 7, kinopt.NUM_CONTROL_POINTS + 4
+    P = rng.uniform(-0.8, 0.8, (n, N))
+    T = rng.uniform(0.5, 2.0)
+    s_eff = np.linspace(0.0, 1.0, 7)
+    ref = KinematicTrajectoryOptimization(n, N, kinopt.ORDER)
+    bindings = ref.AddEffortBoundsAtNormalizedTimes(plant.plant, s_eff, -np.full(n, 1e3), np.full(n, 1e3), ctx)
+    f = kinopt._free_effort_constraint(plant.plant, ctx, n, ref.basis(), s_eff, np.arange(n))
+    y = f(InitializeAutoDiff(np.concatenate([P.T.ravel(), [T]])))
+    value, jac = ExtractValue(y).ravel(), ExtractGradient(y)
+    for k, b in enumerate(bindings):
+        yd = b.evaluator().Eval(InitializeAutoDiff(np.concatenate([[T], P.T.ravel()])))
+        vd, gd = ExtractValue(yd).ravel(), ExtractGradient(yd)
+        np.testing.assert_allclose(value[k * n:(k + 1) * n], vd, rtol=0, atol=1e-13 * np.max(np.abs(vd)))
+        chained = np.column_stack([gd[:, 1:], gd[:, :1]])  # Drake's [T, P] as ours [P, T]
+        np.testing.assert_allclose(jac[k * n:(k + 1) * n], chained, rtol=0, atol=1e-10 * np.max(np.abs(chained)))

@@ -24,7 +24,9 @@ same to the solver's tolerance (reports/timing: durations within 1e-9 relative, 
 one solve takes ~10 ms instead of ~0.5 s. With via-points the path is free
 instead, through each via-point at a fixed fraction of the duration (AddPathPositionConstraint; the fractions of
 Flash & Hogan's minimum-jerk via times), so it is the fastest motion through them, not along toppra's spline; there
-the torque bounds are Drake's AddEffortBoundsAtNormalizedTimes.
+the torque bounds are evaluated the same way, with derivatives along each joint (`_free_effort_constraint`; Drake's
+AddEffortBoundsAtNormalizedTimes differentiated each time's bound in every variable: tests/test_via_points.py's
+kinopt case 11 s -> 1 s).
 The solution is verified like every law's (exo_opt.motion.limits: output samples, dense grid, refined maxima);
 a torque or drive-envelope excess between the normalised times (or the envelope's speed–torque line, which the
 effort bounds do not state) tightens that joint's bound by the excess and re-solves (TIGHTEN_TRIES); what is
@@ -136,8 +138,8 @@ def kinopt_path(plant, context, q0, q1, limits, inverse_dynamics, control_points
             trajopt, on_line = _straight_program(plant, context, q0, u, L, lower, upper, vmax, amax, jmax, eff,
                                                  control_points, s_eff)
         else:
-            trajopt = _free_program(plant, context, q0, q1, lower, upper, vmax, amax, jmax, eff, actuator_of_joint,
-                                    control_points, s_eff, via, fractions)
+            trajopt = _free_program(plant, context, q0, q1, lower, upper, vmax, amax, jmax, eff, control_points, s_eff,
+                                    via, fractions)
         if guess is None:
             mj = (minimum_jerk_path(q0, q1, T0) if via is None
                   else minjerk_via_path(points, fractions * T0))
@@ -184,10 +186,9 @@ def kinopt_path(plant, context, q0, q1, limits, inverse_dynamics, control_points
     raise AssertionError("unreachable")
 
 
-def _free_program(plant, context, q0, q1, lower, upper, vmax, amax, jmax, eff, actuator_of_joint, control_points,
-                  s_eff, via, fractions):
+def _free_program(plant, context, q0, q1, lower, upper, vmax, amax, jmax, eff, control_points, s_eff, via, fractions):
     """The via-point problem: n-dimensional control points, through each via-point at its fraction of the duration,
-    Drake's own effort bounds (AddEffortBoundsAtNormalizedTimes) at s_eff."""
+    the torque bounds at s_eff (_free_effort_constraint)."""
     from pydrake.planning import KinematicTrajectoryOptimization
 
     n = q0.size
@@ -200,11 +201,13 @@ def _free_program(plant, context, q0, q1, lower, upper, vmax, amax, jmax, eff, a
         trajopt.AddPathAccelerationConstraint(zero, zero, s)
     for point, s in zip(via, fractions[1:-1]):
         trajopt.AddPathPositionConstraint(point, point, float(s))
-    if np.any(np.isfinite(eff)):
-        ub = np.full(plant.num_actuators(), np.inf)
-        for j in range(n):
-            ub[actuator_of_joint[j]] = eff[j] if np.isfinite(eff[j]) else 1e12
-        trajopt.AddEffortBoundsAtNormalizedTimes(plant, s_eff, -ub, ub, context)
+    rows = np.flatnonzero(np.isfinite(eff))
+    if rows.size:  # what AddEffortBoundsAtNormalizedTimes states, evaluated in one batch (_free_effort_constraint)
+        P = trajopt.control_points()
+        f = _free_effort_constraint(plant, context, n, trajopt.basis(), s_eff, rows)
+        bound = np.tile(eff[rows], len(s_eff))
+        trajopt.get_mutable_prog().AddConstraint(f, -bound, bound, np.concatenate([P.T.ravel(), [trajopt.duration()]]),
+                                                 description="effort bounds")
     return trajopt
 
 
@@ -279,15 +282,11 @@ def _effort_constraint(plant, context, q0, u, basis, s_eff, rows):
     in v̇ exact (τ is affine in v̇: τ(v̇ + u) − τ(v̇)), in q and in v by 4-point central differences of step FD_STEP
     (error O(h⁴) + rounding/h: ~1e-11 relative; exact in v where τ is quadratic in v, as without velocity-dependent
     force elements). Written here: Drake's AutoDiffXd inverse dynamics costs ~0.5 ms a time, 35× its double's."""
-    from pydrake.trajectories import BsplineTrajectory
-
     from ..dynamics import inverse_dynamics_parameters_kept
 
     inv = inverse_dynamics_parameters_kept(plant, context)
     N = basis.num_basis_functions()
-    unit = BsplineTrajectory(basis, [np.eye(N)[:, [i]] for i in range(N)])  # value(s): every basis function at s
-    B0, B1, B2 = (np.asarray(unit.MakeDerivative(k).vector_values(list(s_eff)) if k else unit.vector_values(list(s_eff))).T
-                  for k in range(3))  # (len(s_eff), N) each
+    B0, B1, B2 = _basis_rows(basis, s_eff)
     h = FD_STEP
     # the states of one evaluation, per time: (offset in q, in v, in v̇) along u
     offsets = np.array([[0, 0, 0], [0, 0, 1], [h, 0, 0], [-h, 0, 0], [2 * h, 0, 0], [-2 * h, 0, 0],
@@ -311,6 +310,52 @@ def _effort_constraint(plant, context, q0, u, basis, s_eff, rows):
         jac[:, :, N] = -gv * (s1 / T**2)[:, None] - 2.0 * ga * (s2 / T**3)[:, None]
         return tau[0].ravel(), jac.reshape(-1, N + 1)
 
+    return _with_gradient(values)
+
+def _free_effort_constraint(plant, context, n, basis, s_eff, rows):
+    """x = (control points P[:, 0], …, P[:, N-1], T) -> τ_rows at every s in s_eff (stacked), with its gradient: the
+    free path's `_effort_constraint` (q = r(s), v = r'(s)/T, v̇ = r''(s)/T²), the directional derivatives along each
+    joint (n of each kind per time; the same differences), all states in one batched inverse-dynamics call."""
+    from ..dynamics import inverse_dynamics_parameters_kept
+
+    inv = inverse_dynamics_parameters_kept(plant, context)
+    N = basis.num_basis_functions()
+    B0, B1, B2 = _basis_rows(basis, s_eff)
+    h, m, eye = FD_STEP, len(s_eff), np.eye(n)
+    steps = (h, -h, 2 * h, -2 * h)
+
+    def values(x):
+        P, T = x[:N * n].reshape(N, n), x[N * n]  # P[i] = control point i
+        q, v, a = B0 @ P, (B1 @ P) / T, (B2 @ P) / T**2  # (m, n)
+        qq, vv, aa = (np.repeat(z[:, None, :], n, axis=1) for z in (q, v, a))  # (m, n, n): [time, joint moved]
+        E = eye[None, :, :]
+        blocks = ([(qq, vv, aa + E)] + [(qq + c * E, vv, aa) for c in steps] + [(qq, vv + c * E, aa) for c in steps])
+        Q, V, A = (np.concatenate([base] + [b[k].reshape(-1, n) for b in blocks]) for k, base in enumerate((q, v, a)))
+        tau = inv(Q, V, A)[:, rows]
+        t0, rest = tau[:m], tau[m:].reshape(9, m, n, rows.size)  # rest[k, time, joint moved, row]
+        ga = rest[0] - t0[:, None, :]
+        gq = (8.0 * (rest[1] - rest[2]) - (rest[3] - rest[4])) / (12.0 * h)
+        gv = (8.0 * (rest[5] - rest[6]) - (rest[7] - rest[8])) / (12.0 * h)
+        jac = np.empty((m, rows.size, N * n + 1))
+        jac[:, :, :N * n] = (np.einsum("tjr,ti->trij", gq, B0) + np.einsum("tjr,ti->trij", gv, B1 / T)
+                             + np.einsum("tjr,ti->trij", ga, B2 / T**2)).reshape(m, rows.size, N * n)
+        jac[:, :, N * n] = -np.einsum("tjr,tj->tr", gv, v) / T - 2.0 * np.einsum("tjr,tj->tr", ga, a) / T
+        return t0.ravel(), jac.reshape(-1, N * n + 1)
+
+    return _with_gradient(values)
+
+
+def _basis_rows(basis, s_eff):
+    """Every basis function of `basis` and its first two derivatives at each s: three (len(s_eff), N) arrays."""
+    from pydrake.trajectories import BsplineTrajectory
+
+    N = basis.num_basis_functions()
+    unit = BsplineTrajectory(basis, [np.eye(N)[:, [i]] for i in range(N)])  # value(s): every basis function at s
+    return tuple(np.asarray((unit.MakeDerivative(k) if k else unit).vector_values(list(s_eff))).T for k in range(3))
+
+
+def _with_gradient(values):
+    """f(x) for Drake: float x -> values(x)[0]; AutoDiffXd x -> the values with gradient values(x)[1] · dx."""
     def f(x):
         if x.dtype != object:
             return values(np.asarray(x, float))[0]
@@ -320,6 +365,7 @@ def _effort_constraint(plant, context, q0, u, basis, s_eff, rows):
         return InitializeAutoDiff(y, J @ ExtractGradient(x))
 
     return f
+
 
 def _actuators(plant, n: int) -> list[int]:
     """The actuator index (into the actuation vector) of every joint's velocity; refused if a joint has none."""
