@@ -3,6 +3,8 @@
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from exo_opt.devices.glowinski9 import model as g9
 from exo_opt.dynamics import inverse_dynamics
@@ -155,3 +157,81 @@ def test_free_path_torque_bounds_are_drakes_effort_bounds(seed):
         np.testing.assert_allclose(value[k * n:(k + 1) * n], vd, rtol=0, atol=1e-13 * np.max(np.abs(vd)))
         chained = np.column_stack([gd[:, 1:], gd[:, :1]])  # Drake's [T, P] as ours [P, T]
         np.testing.assert_allclose(jac[k * n:(k + 1) * n], chained, rtol=0, atol=1e-10 * np.max(np.abs(chained)))
+
+
+def _n_dimensional_optimum(plant, ctx, q0, q1, lower, upper, vmax, amax, jmax, eff, N, s_eff, guess_sigma, T0):
+    """The straight-path problem as this law posed it before (reference): n-dimensional control points held on the
+    line by linear equalities, progress non-decreasing, Drake's AddEffortBoundsAtNormalizedTimes."""
+    from pydrake.math import BsplineBasis
+    from pydrake.planning import KinematicTrajectoryOptimization
+    from pydrake.solvers import Solve
+    from pydrake.trajectories import BsplineTrajectory
+
+    from exo_opt.motion import kinopt
+
+    n = q0.size
+    u = (q1 - q0) / np.linalg.norm(q1 - q0)
+    trajopt = KinematicTrajectoryOptimization(n, N, kinopt.ORDER)
+    prog = trajopt.get_mutable_prog()
+    kinopt._kinematic_bounds(trajopt, lower, upper, vmax, amax, jmax)
+    for s, q in ((0.0, q0), (1.0, q1)):
+        trajopt.AddPathPositionConstraint(q, q, s)
+        trajopt.AddPathVelocityConstraint(np.zeros(n), np.zeros(n), s)
+        trajopt.AddPathAccelerationConstraint(np.zeros(n), np.zeros(n), s)
+    P = trajopt.control_points()
+    perp = np.eye(n) - np.outer(u, u)
+    for i in range(N):
+        prog.AddLinearEqualityConstraint(perp, perp @ q0, P[:, i])
+        if i:
+            prog.AddLinearConstraint(np.concatenate([-u, u])[None, :], [0.0], [np.inf],
+                                     np.concatenate([P[:, i - 1], P[:, i]]))
+    ub = np.where(np.isfinite(eff), eff, 1e12)
+    trajopt.AddEffortBoundsAtNormalizedTimes(plant, s_eff, -ub, ub, ctx)
+    b = BsplineBasis(kinopt.ORDER, np.asarray(trajopt.basis().knots(), float) * T0)
+    trajopt.SetInitialGuess(BsplineTrajectory(b, [(q0 + u * x).reshape(n, 1) for x in guess_sigma]))
+    result = Solve(prog)
+    assert result.is_success()
+    return trajopt.ReconstructTrajectory(result)
+
+
+@settings(max_examples=3, deadline=None)
+@given(acc=st.floats(4.0, 30.0), jerk_per_acc=st.floats(5.0, 20.0), reserve=st.floats(1.02, 1.6))
+def test_straight_path_optimum_is_the_n_dimensional_problems(acc, jerk_per_acc, reserve):
+    # the one-coordinate problem (kinopt._straight_program) and the n-dimensional one it replaced, from the same
+    # start, under user-style limits (--max-acc, --max-jerk, --max-tau as a reserve over the 2 s cosine motion's
+    # peaks): the same optimal duration and motion, to 1e-6 (SNOPT's default optimality and feasibility tolerance;
+    # the timing study's nine rows agree to 1.3e-9)
+    from pydrake.math import BsplineBasis
+    from pydrake.solvers import Solve
+    from pydrake.trajectories import BsplineTrajectory
+
+    from exo_opt.devices.glowinski9.model import torques_for_motion
+    from exo_opt.motion import kinopt
+    from exo_opt.pipeline import endpoints
+
+    design = g9.design()
+    plant = design.plant()
+    ctx = plant.new_context()
+    q0, q1 = endpoints(plant, design.motion("variant1"))
+    peaks = torques_for_motion("variant1").peak_abs_tau
+    eff = np.where(peaks > 0.5, reserve * peaks, np.inf)
+    vmax, amax, jmax = np.full(7, 3.0), np.full(7, acc), np.full(7, jerk_per_acc * acc)
+    lower, upper = np.maximum(plant.lower, -1e3), np.minimum(plant.upper, 1e3)
+    N, s_eff, T0 = kinopt.NUM_CONTROL_POINTS, np.linspace(0.0, 1.0, kinopt.EFFORT_POINTS), 2.0
+    L = float(np.linalg.norm(q1 - q0))
+    guess_sigma = L * (1 - np.cos(np.linspace(0.0, np.pi, N))) / 2  # non-decreasing, 0 to L
+    guess_sigma[0], guess_sigma[-1] = 0.0, L
+    ref = _n_dimensional_optimum(plant.plant, ctx, q0, q1, lower, upper, vmax, amax, jmax, eff, N, s_eff,
+                                 guess_sigma, T0)
+    trajopt, on_line = kinopt._straight_program(plant.plant, ctx, q0, (q1 - q0) / L, L, lower, upper, vmax, amax,
+                                                jmax, eff, N, s_eff)
+    b = BsplineBasis(kinopt.ORDER, np.asarray(trajopt.basis().knots(), float) * T0)
+    trajopt.SetInitialGuess(BsplineTrajectory(b, [np.array([[x]]) for x in guess_sigma]))
+    result = Solve(trajopt.get_mutable_prog())
+    assert result.is_success()
+    ours = on_line(trajopt.ReconstructTrajectory(result))
+    T = ref.end_time()
+    assert ours.end_time() == pytest.approx(T, rel=1e-6)
+    t = np.linspace(0.0, 1.0, 101)
+    np.testing.assert_allclose(np.asarray(ours.vector_values(t * ours.end_time())),
+                               np.asarray(ref.vector_values(t * T)), rtol=0, atol=1e-6 * L)
