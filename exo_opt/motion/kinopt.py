@@ -121,7 +121,7 @@ def kinopt_path(plant, context, q0, q1, limits, inverse_dynamics, control_points
 
         fractions = minjerk_via_times(points, 1.0)
         control_points += 4 * len(via)
-    actuator_of_joint = _actuators(plant, n)
+    _actuators(plant, n)  # refused: a joint without an actuator
     scale = np.ones(n)
     info = {"solver": None, "tightened": {}, "durations_s": [], "control_points": control_points,
             "effort_points": EFFORT_POINTS,
@@ -375,7 +375,7 @@ def _actuators(plant, n: int) -> list[int]:
         out[joint.velocity_start()] = k
     if any(x is None for x in out):
         j = out.index(None)
-        raise ExoOptError(f"timing kinopt: joint {j} has no actuator (Drake's effort bounds need one on every joint)")
+        raise ExoOptError(f"timing kinopt: joint {j} has no actuator (the torque bounds are the drives': every joint needs one)")
     return out
 
 
