@@ -17,8 +17,8 @@ and, written here, the straight path: the motion is q0 + u σ(s) with u the unit
 one-dimensional spline (its control points non-decreasing from 0 to |q1 - q0|: by the convex hull the motion stays
 on the segment). Each joint's bound on the line is a bound on σ's (derivative) control points, the tightest joint's;
 the torque bounds are evaluated on the line by the toolkit's batched inverse dynamics, their gradient from three
-directional derivatives (`_effort_constraint`). That is the feasible set of n-dimensional control points held on the line by
-linear equalities, which this law solved before with Drake's own effort bounds (n × NUM_CONTROL_POINTS + 1 = 99
+directional derivatives (`_effort_constraint`). That is the feasible set of n-dimensional control points held on the
+line by linear equalities, which this law solved before with Drake's own effort bounds (n × NUM_CONTROL_POINTS + 1 = 99
 variables on a 7-joint arm, each time's bound differentiated in all of them, against 15 here): the optimum is the
 same to the solver's tolerance (reports/timing: durations within 1e-9 relative, every printed digit the same), and
 one solve takes ~10 ms instead of ~0.5 s. With via-points the path is free
@@ -375,7 +375,8 @@ def _actuators(plant, n: int) -> list[int]:
         out[joint.velocity_start()] = k
     if any(x is None for x in out):
         j = out.index(None)
-        raise ExoOptError(f"timing kinopt: joint {j} has no actuator (the torque bounds are the drives': every joint needs one)")
+        raise ExoOptError(f"timing kinopt: joint {j} has no actuator (the torque bounds are the drives': every joint "
+                          "needs one)")
     return out
 
 

@@ -20,9 +20,9 @@ sequential, the packaged catalog, every check made) for the motion as timed by e
 The Pareto front of a variant: at each duration the lightest drives of any point no longer than it.
 `compute()` returns a `TimingStudy`; `readme` (words in templates/timing_*.md.j2), `results_json` and `figures` write it; `run` writes
 reports/timing. Run time: about 80 sizings of 84,392 drives (lightest-first search) at SAMPLES samples,
-9 loops (toppra under the drives' envelopes: most of the time), 4 minimum-effort trajectory optimisations (FIGURE_MOTION's
-at the seed's duration also serves the comparison with minimum jerk) and 9 kinopt rows (about 20 solves of ~10 ms with
-the re-solves after a torque excess; each sized kinopt point reuses its row's solve); `exo-opt study timing` prints
+9 loops (toppra under the drives' envelopes: most of the time), 4 minimum-effort trajectory optimisations
+(FIGURE_MOTION's at the seed's duration also serves the comparison with minimum jerk) and 9 kinopt rows (about 20
+solves of ~10 ms with the re-solves after a torque excess; each sized kinopt point reuses its row's solve); `exo-opt study timing` prints
 the wall time.
 """
 
