@@ -20,8 +20,10 @@ sequential, the packaged catalog, every check made) for the motion as timed by e
 The Pareto front of a variant: at each duration the lightest drives of any point no longer than it.
 `compute()` returns a `TimingStudy`; `readme` (words in templates/timing_*.md.j2), `results_json` and `figures` write it; `run` writes
 reports/timing. Run time: about 80 sizings of 84,392 drives (lightest-first search) at SAMPLES samples,
-9 loops, 3 trajectory optimisations and 18 kinopt solves (9 sized, 9 in the law table); before kinopt ~20 s on
-2 cores, with it 106 s wall measured on a shared, loaded 2-core machine (`exo-opt study timing` prints it).
+9 loops (toppra under the drives' envelopes: most of the time), 4 minimum-effort trajectory optimisations
+(FIGURE_MOTION's at the seed's duration also serves the comparison with minimum jerk) and 9 kinopt rows (about 20
+solves of ~10 ms with the re-solves after a torque excess; each sized kinopt point reuses its row's solve); `exo-opt study timing` prints
+the wall time.
 """
 
 from __future__ import annotations
@@ -130,6 +132,19 @@ def _kinopt_points(design, v: str, m, sized) -> tuple[list, list]:
     return rows, points
 
 
+def _optimal_points(design, v: str, m, sized, solved: dict) -> list[tuple]:
+    """(T, Point, TorqueBasis or None) of the optimal law on motion v at each of OPTIMAL_DURATIONS; each solve is
+    kept in solved[(v, T)] (for _versus_minjerk: the same problem, not solved again)."""
+    from ...motion.timing import Timing
+    from ...pipeline import timed
+
+    def run(motion, T):
+        tm = solved[(v, T)] = timed(design, motion, Timing("optimal"), SAMPLES)
+        return sized(motion, Timing("optimal"), tm)
+
+    return [(T, *_point(v, "optimal", T, lambda: run(replace(m, duration_s=T), T))) for T in OPTIMAL_DURATIONS]
+
+
 def compute() -> TimingStudy:
     from ...actuators.sizing import build_bases, prepare_drives, size_bases
     from ...actuators.sizing_loop import kinematic_timing, size_for_duration
@@ -153,6 +168,7 @@ def compute() -> TimingStudy:
         return lr.result, lr.final_step.bases[0]
 
     time_optimal = []
+    optimal_solved: dict = {}  # (variant, T) -> TimedMotion of the optimal law (default objective): solved once
     for v in VARIANTS:
         m = design.motion(v)
         for law in ("cosine", "minjerk"):
@@ -166,8 +182,7 @@ def compute() -> TimingStudy:
         rows, kinopt = _kinopt_points(design, v, m, sized)
         time_optimal += rows
         points += kinopt
-        for T in OPTIMAL_DURATIONS:
-            p, b = _point(v, "optimal", T, lambda: sized(replace(m, duration_s=T), Timing("optimal")))
+        for T, p, b in _optimal_points(design, v, m, sized, optimal_solved):
             points.append(p)
             bases_2s[(v, "optimal", T)] = b
         for T in LOOP_DURATIONS:
@@ -177,7 +192,7 @@ def compute() -> TimingStudy:
                                                        start_mass_kg=lr.start_mass_kg))
             bases_2s[(v, "loop", T)] = b
     recorded, recording = _recorded_point(design, sized)
-    human = {obj: _versus_minjerk(design, obj) for obj in ("effort", "jerk")}
+    human = {obj: _versus_minjerk(design, obj, optimal_solved) for obj in ("effort", "jerk")}
     T2 = dev.DURATION_S
     figure = {LAW_LABEL[law]: bases_2s.get((FIGURE_MOTION, law, T2)) for law in ("cosine", "minjerk", "optimal", "loop")}
     cosine_2s = {v: bases_2s.get((v, "cosine", T2)) for v in VARIANTS}
@@ -192,13 +207,19 @@ def compute() -> TimingStudy:
                        tuple(time_optimal), recorded, recording, human)
 
 
-def _versus_minjerk(design, objective: str) -> dict:
+def _versus_minjerk(design, objective: str, solved: dict | None = None) -> dict:
     """The optimal law on FIGURE_MOTION at the seed's duration, minimising `objective`, beside minimum jerk
-    (exo_opt.motion.compare.minjerk_comparison) with its effort and the share of time z4 rides the jerk bound."""
+    (exo_opt.motion.compare.minjerk_comparison) with its effort and the share of time z4 rides the jerk bound.
+    solved: (variant, T) -> the optimal law's TimedMotion under its default objective at SAMPLES (compute's
+    optimal points): the same problem, not solved again."""
+    from ...motion.laws import law
     from ...motion.timing import Timing
     from ...pipeline import timed
 
-    tm = timed(design, design.motion(FIGURE_MOTION), Timing("optimal", objective=objective), SAMPLES)
+    motion = design.motion(FIGURE_MOTION)
+    tm = (solved or {}).get((FIGURE_MOTION, motion.duration_s)) if objective == law("optimal").objectives[0] else None
+    if tm is None:
+        tm = timed(design, motion, Timing("optimal", objective=objective), SAMPLES)
     t = np.linspace(0.0, tm.path.duration, 20001)
     k4 = design.plant().joint_index(dev.JOINT_OF_AXIS["z4"])
     on_bound = float(np.mean(np.abs(tm.path.jerk(t)[:, k4]) >= (1 - 1e-3) * tm.info["jerk_limit_rad_s3"]))
