@@ -59,3 +59,36 @@ def test_optimum_is_force_invariant():
                    for (_, r), (_, q) in zip(res.runs, ref.runs) if np.isfinite(q.objective_nm))
         s = syn.summary(res.design, syn.SynthSettings(starts=0, force_n=force))  # the design's own torques
         assert abs(s["objective_Nm"] - res.pitch.objective_nm - res.yaw.objective_nm) <= 1e-12 * s["objective_Nm"]
+
+
+def test_latin_hypercube_is_scipys_bit_for_bit():
+    """synthesis.latin_hypercube is written out only to spare the scipy.stats import: the same points as
+    scipy.stats.qmc.LatinHypercube(d, seed=seed).random(n), bit for bit, for the sizes the synthesis draws."""
+    from scipy.stats import qmc
+
+    for d, n, seed in ((6, 32, 0), (8, 32, 0), (8, 96, 7), (6, 4000, 2**32 - 1), (1, 1, 3)):
+        ours = syn.latin_hypercube(d, n, seed)
+        ref = qmc.LatinHypercube(d=d, seed=seed).random(n)
+        assert ours.shape == ref.shape and ours.tobytes() == ref.tobytes(), (d, n, seed)
+
+
+def test_local_run_ends_where_a_restart_no_longer_moves():
+    """_local restarts SLSQP from its own end point until it stops moving: its result is a fixed point of
+    one more polish (no improvement beyond SLSQP's ftol, 1e-8 on t/10 -> 1e-7 N·m) and satisfies every grid
+    constraint; from Table 2 the restart improves on a single SLSQP run (yaw: the first run stops early)."""
+    base = lan.table2_design()
+    settings = syn._posed(syn.SynthSettings(starts=0))
+    for chain, names in (("pitch", syn.PITCH_VARS), ("yaw", syn.YAW_VARS)):
+        lo = np.array([syn.BOUNDS[k][0] for k in names], float)
+        hi = np.array([syn.BOUNDS[k][1] for k in names], float)
+        r = syn._local(base, chain, syn.vector_of(base, names), settings, "table2")
+        assert r.feasible, chain
+        with np.errstate(all="ignore"):
+            again = syn._polish(base, chain, names, np.array(r.x), settings, lo, hi)
+            obj, ok, info = syn.chain_objective(syn.with_vector(base, names, again), chain, settings)
+            once = syn._polish(base, chain, names, syn.vector_of(base, names), settings, lo, hi)
+            obj_once, _, _ = syn.chain_objective(syn.with_vector(base, names, once), chain, settings)
+        assert obj <= r.objective_nm + 1e-7, chain
+        assert r.objective_nm >= obj_once - 1e-9, chain
+        _, _, info = syn.chain_objective(syn.with_vector(base, names, r.x), chain, settings)
+        assert info["worst_constraint"] >= -1e-6, chain

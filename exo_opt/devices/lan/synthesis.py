@@ -12,10 +12,9 @@ cannot rank designs. We maximise the torque the device can guarantee everywhere 
 with Q_p = tau_p cos(theta_y) the pitch torque at theta_y = 0 (tau_p itself only adds the common
 1/cos(theta_y) factor) and tau_y the yaw torque with F_y = F. The pitch chain (r1p, r2p, r3p,
 alpha, alpha78, alpha89) and the yaw chain (r1y, r2y, r3y, beta, alpha24, alpha35, alpha45, psi)
-separate, so each is optimised on its own. Each start (Table 2 plus Latin-hypercube points,
-scipy.stats.qmc, pre-screened for assembly) runs scipy COBYLA on the ROM-min torque with one
-constraint per family (derivative-free, copes with the non-smooth min and with trial designs that
-do not assemble), then an SLSQP polish in epigraph form (max t s.t. torque_i >= t on the grid).
+separate, so each is optimised on its own. Each start (Table 2 plus Latin-hypercube points, scipy.stats.qmc's
+algorithm, pre-screened for assembly) runs SLSQP in epigraph form (max t s.t. torque_i >= t and every
+constraint >= 0 on the grid), restarted from its own end point until it stops moving (`_local`).
 
 Constraints (all >= 0 in `_constraints`):
 - stroke: D_p(75) - D_p(-20) <= S and max - min of D_y over the ROM box <= S (D = 0 at neutral);
@@ -55,8 +54,6 @@ R4_MAX_M = 0.150
 MAX_STARTS = 500  # per chain: each start is a local SLSQP run (~0.1 s); more is a typo, not a study
 MAX_SEED = 2**32 - 1  # numpy's seed range
 STROKE_RANGE_M = (0.005, 0.5)  # a motor stroke (m) the synthesis takes (validation, hostile branch)
-METHOD = "COBYLA"
-OPTIONS = {"COBYLA": {"rhobeg": 3.0, "maxiter": 800, "tol": 1e-3}, "COBYQA": {"initial_tr_radius": 3.0, "maxfev": 800}}
 _FIELD = {"r1p_mm": "r1p", "r2p_mm": "r2p", "r3p_mm": "r3p", "alpha_deg": "alpha", "alpha78_deg": "alpha78",
           "alpha89_deg": "alpha89", "r1y_mm": "r1y", "r2y_mm": "r2y", "r3y_mm": "r3y", "beta_deg": "beta",
           "alpha24_deg": "alpha24", "alpha35_deg": "alpha35", "alpha45_deg": "alpha45", "psi_deg": "psi"}  # fmt: skip
@@ -222,45 +219,38 @@ def _posed(settings: SynthSettings) -> SynthSettings:
 
 
 def _local(base: lan.LanDesign, chain: str, x0: np.ndarray, settings: SynthSettings, start: str) -> ChainResult:
-    """One local run: maximise the ROM-min torque s.t. the constraint families' minima >= 0 (COBYLA).
+    """One local run: maximise the ROM-min torque s.t. every grid constraint >= 0, SLSQP in epigraph form
+    (`_polish`) from x0, restarted from its own end point until it stops moving (at most LOCAL_ROUNDS runs).
+
+    A restart resets SLSQP's quasi-Newton Hessian, which a run started far from the optimum ends with badly
+    scaled: from Table 2 the first yaw run stops at 15.16 N·m, the second reaches the local optimum 15.23 N·m
+    that the third no longer moves. (This replaced a derivative-free COBYLA phase before the polish: scipy's
+    COBYLA is pure Python since scipy 1.16 and was 3/4 of the study's synthesis time; the study's optimum and
+    its Table 2 local runs are the same points, tests/test_lan_synthesis.py.)
 
     Solved at the reference force (`_posed`), so the dimensions found do not depend on settings.force_n;
     the objective is reported at settings.force_n.
     """
-    from scipy.optimize import minimize
-
     user, settings = settings, _posed(settings)
 
     names = PITCH_VARS if chain == "pitch" else YAW_VARS
     lo = np.array([BOUNDS[k][0] for k in names], float)
     hi = np.array([BOUNDS[k][1] for k in names], float)
-    cache: dict[bytes, tuple[float, np.ndarray]] = {}
-
-    def evaluate(x):
-        key = np.asarray(x, float).tobytes()
-        if key not in cache:
-            d = with_vector(base, names, np.clip(x, lo, hi))
-            with np.errstate(all="ignore"):
-                if chain == "pitch":
-                    tq, fams = _pitch_families(d, settings)
-                else:
-                    tq, fams = _yaw_families(d, settings)
-            obj = float(np.min(tq)) if np.all(np.isfinite(tq)) else -100.0
-            cache[key] = (obj, _clean(fams))
-        return cache[key]
-
-    res = minimize(lambda x: -evaluate(x)[0] / 10.0, np.asarray(x0, float), method=METHOD,
-                   bounds=list(zip(lo, hi)), constraints=[{"type": "ineq", "fun": lambda x: evaluate(x)[1]}],
-                   options=OPTIONS[METHOD])  # fmt: skip
-    x = np.clip(res.x, lo, hi)
-    obj, ok, _ = chain_objective(with_vector(base, names, x), chain, settings)
-    if ok:  # polish the max-min in epigraph form with SLSQP from the feasible COBYLA point
-        xp = _polish(base, chain, names, x, settings, lo, hi)
-        obj_p, ok_p, _ = chain_objective(with_vector(base, names, xp), chain, settings)
-        if ok_p and obj_p > obj:
-            x, obj = xp, obj_p
+    x = np.clip(np.asarray(x0, float), lo, hi)
+    for _ in range(LOCAL_ROUNDS):
+        with np.errstate(all="ignore"):
+            xn = _polish(base, chain, names, x, settings, lo, hi)
+        moved = not np.array_equal(xn, x)
+        x = xn
+        if not moved:
+            break
+    with np.errstate(all="ignore"):
+        obj, ok, _ = chain_objective(with_vector(base, names, x), chain, settings)
     result = ChainResult(tuple(names), tuple(float(v) for v in x), obj, ok, start)
     return result if user.force_n == settings.force_n else _at_force(base, chain, result, user)
+
+
+LOCAL_ROUNDS = 8  # SLSQP runs per start at most (each of at most 100 iterations); the study's runs need 2-3
 
 
 def _polish(base, chain, names, x0, settings, lo, hi) -> np.ndarray:
@@ -321,26 +311,22 @@ def _polish(base, chain, names, x0, settings, lo, hi) -> np.ndarray:
     return np.clip(res.x[:n], lo, hi)
 
 
-def _pitch_families(design, settings):
-    tq, cons = pitch_terms(design, settings)
-    n = settings.n_p
-    fams = [cons[0] * 100, cons[1], cons[2], np.min(cons[3 : 3 + n]), np.min(cons[3 + n : 3 + 2 * n]), cons[-1] * 10]
-    fams.append(np.min(tq) / 10)  # torque sign (monotone D)
-    return tq, np.array(fams)
+def latin_hypercube(d: int, n: int, seed: int) -> np.ndarray:
+    """n points (n x d) of a scrambled Latin hypercube in [0, 1)^d: scipy.stats.qmc.LatinHypercube(d, seed=seed)
+    .random(n) bit for bit (its algorithm and random stream, tests/test_lan_synthesis.py checks it).
 
-
-def _yaw_families(design, settings):
-    tq, cons, D = yaw_terms(design, settings)
-    k = settings.n_p * settings.n_y
-    fams = [np.min(cons[i * k : (i + 1) * k]) for i in range(5)] + [cons[-1] * 10]
-    span = np.max(D) - np.min(D) if np.all(np.isfinite(D)) else np.inf
-    fams += [(settings.stroke_m - span) * 100, np.min(tq) / 10]
-    return tq, np.array(fams)
+    Written out because importing scipy.stats costs about 0.6 s CPU per process, as much as the study's
+    whole pitch synthesis; scipy stays the reference in the test.
+    """
+    rng = np.random.default_rng(seed)
+    samples = rng.uniform(size=(n, d))
+    perms = np.tile(np.arange(1, n + 1), (d, 1))
+    for i in range(d):
+        rng.shuffle(perms[i, :])
+    return (perms.T - samples) / n
 
 
 def _starts(chain: str, settings: SynthSettings, base: lan.LanDesign) -> list[tuple[str, np.ndarray]]:
-    from scipy.stats import qmc
-
     names = PITCH_VARS if chain == "pitch" else YAW_VARS
     lo = np.array([BOUNDS[k][0] for k in names], float)
     hi = np.array([BOUNDS[k][1] for k in names], float)
@@ -348,7 +334,7 @@ def _starts(chain: str, settings: SynthSettings, base: lan.LanDesign) -> list[tu
     if settings.starts <= 0:
         return out
     # oversample, keep the candidates that assemble over the ROM (others start SLSQP blind)
-    pool = qmc.scale(qmc.LatinHypercube(d=len(names), seed=settings.seed).random(max(8 * settings.starts, 32)), lo, hi)
+    pool = latin_hypercube(len(names), max(8 * settings.starts, 32), settings.seed) * (hi - lo) + lo
     scored = []
     for x in pool:
         with np.errstate(all="ignore"):
