@@ -152,18 +152,24 @@ def arm_plant(arm: ArmParams, gravity: bool = True, forearm: Forearm | None = No
 
 
 def mass_matrix(ap: ArmPlant, theta_p, theta_y) -> np.ndarray:
-    """Drake mass matrix M(q) over (theta_p, theta_y) at every pose (..., 2, 2), kg m^2."""
+    """Drake mass matrix M(q) over (theta_p, theta_y) at every pose (..., 2, 2), kg m^2.
+
+    M does not depend on theta_p: the pitch joint is the first of the chain, about a fixed axis, so turning
+    it turns the whole arm rigidly and leaves its kinetic energy unchanged. Drake's M is therefore evaluated
+    once per distinct theta_y, at theta_p = 0 (a ROM grid of n_p x n_y poses needs n_y calls, not n_p n_y;
+    Drake at the pose itself differs by round-off, 9e-16 of the largest entry at worst, tests/test_lan_dynamics.py).
+    """
     tp, ty = np.broadcast_arrays(np.asarray(theta_p, float), np.asarray(theta_y, float))
-    out = np.empty(tp.shape + (2, 2))
-    flat = out.reshape(-1, 2, 2)
+    values, inverse = np.unique(ty.ravel(), return_inverse=True)
     plant, context = ap.plant, ap.context
     set_positions, calc = plant.SetPositions, plant.CalcMassMatrix
-    q = np.zeros(plant.num_positions())  # other joints (the elbow) at 0; SetPositions copies q
-    for i, (p, y) in enumerate(zip(tp.ravel().tolist(), ty.ravel().tolist())):
-        q[0], q[1] = p, y
+    per_y = np.empty((len(values), 2, 2))
+    q = np.zeros(plant.num_positions())  # theta_p and the other joints (the elbow) at 0; SetPositions copies q
+    for i, y in enumerate(values.tolist()):
+        q[1] = y
         set_positions(context, q)
-        flat[i] = calc(context)[:2, :2]
-    return out
+        per_y[i] = calc(context)[:2, :2]
+    return per_y[inverse.ravel()].reshape(tp.shape + (2, 2))
 
 
 # ------------------------------------------------------------------------------ motions

@@ -434,13 +434,13 @@ def simulate(axis: SeaAxis, gains: ImpedanceGains, reference: Sinusoid | None, d
     b.Connect(ldemux.get_output_port(1), umux.get_input_port(0))
     b.Connect(src.get_output_port(), umux.get_input_port(1))
     b.Connect(umux.get_output_port(), plant.get_input_port())
-    logs = {
-        "y": LogVectorOutput(plant.get_output_port(), b, period_s),
-        "cmd": LogVectorOutput(hold.get_output_port(), b, period_s),
-        "lim": LogVectorOutput(limit_out, b, period_s),
-        "ref": LogVectorOutput(mux.get_output_port(), b, period_s),
-        "arm": LogVectorOutput(src.get_output_port(), b, period_s),
-    }
+    # one logger of every logged signal side by side (a Multiplexer copies the values): one publish event per
+    # tick instead of five, the same samples; rows 0-4 plant output, 5 command, 6-7 limit, 8-11 ref mux, 12 F_a
+    logged = [plant.get_output_port(), hold.get_output_port(), limit_out, mux.get_output_port(), src.get_output_port()]
+    everything = b.AddSystem(Multiplexer([port.size() for port in logged]))
+    for i, port in enumerate(logged):
+        b.Connect(port, everything.get_input_port(i))
+    logger = LogVectorOutput(everything.get_output_port(), b, period_s)
     diagram = b.Build()
     sim = Simulator(diagram)
     ctx = sim.get_mutable_context()
@@ -456,12 +456,10 @@ def simulate(axis: SeaAxis, gains: ImpedanceGains, reference: Sinusoid | None, d
     integ.set_target_accuracy(accuracy)
     integ.set_maximum_step_size(period_s)
     sim.AdvanceTo(dur)
-    y = logs["y"].FindLog(ctx)
-    n = min(log.FindLog(ctx).data().shape[1] for log in logs.values())
-    Y = y.data()[:, :n]
-    lim = logs["lim"].FindLog(ctx).data()[:, :n]
-    return SeaRun(axis, gains, y.sample_times()[:n], logs["ref"].FindLog(ctx).data()[2, :n], Y[2], Y[0], Y[1], Y[3], Y[4],
-                  logs["cmd"].FindLog(ctx).data()[0, :n], lim[0], logs["arm"].FindLog(ctx).data()[0, :n])
+    log = logger.FindLog(ctx)
+    data = log.data()
+    Y = data[:5]
+    return SeaRun(axis, gains, log.sample_times(), data[10], Y[2], Y[0], Y[1], Y[3], Y[4], data[5], data[6], data[12])
 
 
 # ------------------------------------------------------------------------------ linear analysis
