@@ -139,3 +139,57 @@ def test_force_speed_line_is_kept_at_every_sample():
 def test_bad_inputs(call, msg):
     with pytest.raises(ExoOptError, match=msg):
         call()
+
+
+def _loop_by_blocks(axis, gains):
+    """closed_loop's matrices as np.block writes them (the reference for its in-place assembly)."""
+    from pydrake.systems.analysis import DiscreteTimeApproximation
+
+    plant = DiscreteTimeApproximation(sea.two_inertia_system(axis), sea.PERIOD_S)
+    Ad, Bd, Cd = plant.A(), plant.B(), plant.C()
+    Ac, Bc, Cc, Dc = sea.controller_matrices(gains)
+    Sy, Sr = np.zeros((4, 5)), np.zeros((4, 2))
+    Sy[0, 4] = Sy[1, 2] = Sr[2, 0] = Sr[3, 1] = 1.0
+    nz = Ac.shape[0]
+    F_x, F_z, F_r = Dc @ Sy @ Cd, Cc, Dc @ Sr
+    A = np.block([[Ad + Bd[:, :1] @ F_x, Bd[:, :1] @ F_z], [Bc @ Sy @ Cd, Ac]])
+    B = np.block([[Bd[:, :1] @ F_r, Bd[:, 1:]], [Bc @ Sr, np.zeros((nz, 1))]])
+    C = np.block([[Cd, np.zeros((Cd.shape[0], nz))], [F_x, F_z]])
+    D = np.vstack([np.zeros((Cd.shape[0], 3)), np.hstack([F_r, np.zeros((1, 1))])])
+    return A, B, C, D
+
+
+@pytest.mark.parametrize("axis_name", ["pitch", "yaw"])
+def test_closed_loop_assembly_and_stacked_poles_are_bit_for_bit(axis_name):
+    """closed_loop writes its blocks in place with the mass-independent products kept per controller; the
+    ROM poles take one stacked eigvals over many masses (sea.loop_poles): both give exactly the numbers of
+    np.block and of each loop's own z_poles, with and without the force feedforward."""
+    masses = [0.5, 13.07, 37.5, 95.5, 474.6, 3872.2]
+    for ff in (True, False):
+        g = replace(sea.TABLE4[axis_name], force_feedforward=ff)
+        for m in masses:
+            axis = sea.SeaAxis(axis_name, m)
+            cl = sea.closed_loop(axis, g)
+            for got, ref in zip((cl.A, cl.B, cl.C, cl.D), _loop_by_blocks(axis, g)):
+                assert got.shape == ref.shape and got.tobytes() == ref.tobytes()
+        z = sea.loop_poles(sea.SeaAxis(axis_name, 1.0), g, masses)
+        for row, m in zip(z, masses):
+            own = sea.closed_loop(sea.SeaAxis(axis_name, m), g).z_poles.astype(complex)
+            assert row.astype(complex).tobytes() == own.tobytes(), m
+
+
+def test_periodic_response_stacked_solve_equals_one_solve_per_harmonic():
+    """periodic_response solves every kept harmonic in one stacked call: the same numbers, bit for bit, as
+    one np.linalg.solve per harmonic (the loop it replaced), with and without max_harmonic."""
+    cl = sea.closed_loop(sea.SeaAxis("yaw", 80.0, no_load_speed_m_s=0.05), sea.TABLE4["yaw"])
+    rng = np.random.default_rng(3)
+    for N, kmax in ((400, None), (5000, 64), (64, 3)):
+        u = rng.normal(size=(N, 3))
+        U = np.fft.rfft(u, axis=0)
+        Y = np.zeros((U.shape[0], cl.C.shape[0]), complex)
+        n = cl.A.shape[0]
+        for m in range(U.shape[0] if kmax is None else min(U.shape[0], kmax + 1)):
+            z = np.exp(2j * math.pi * m / N)
+            Y[m] = cl.C @ np.linalg.solve(z * np.eye(n) - cl.A, cl.B @ U[m]) + cl.D @ U[m]
+        ref = np.fft.irfft(Y, n=N, axis=0)
+        assert sea.periodic_response(cl, u, max_harmonic=kmax).tobytes() == ref.tobytes(), (N, kmax)

@@ -228,14 +228,16 @@ def rom_poles(n: int = 16) -> dict:
         for j, axis in enumerate(("pitch", "yaw")):
             for ff in (True, False):
                 g = replace(sea.TABLE4[axis], force_feedforward=ff)
-                rad, zeta, real = np.empty(TP.shape), np.empty(TP.shape), np.empty(TP.shape)
-                for idx in np.ndindex(TP.shape):
-                    cl = sea.closed_loop(_axis(axis, M[idx][j, j]), g)
-                    rad[idx] = cl.spectral_radius
-                    sp = cl.s_poles
-                    sp = sp[np.isfinite(sp) & (np.abs(sp) > 1e-9)]
-                    zeta[idx] = float(np.min(-sp.real / np.abs(sp)))
-                    real[idx] = float(np.max(sp.real))
+                # every pose's loop at once: ClosedLoop.spectral_radius and .s_poles per row (the same
+                # elementwise operations; the minimum and maximum over the kept poles are exact in any order)
+                z = sea.loop_poles(_axis(axis, 1.0), g, M[..., j, j]).astype(complex)
+                rad = np.max(np.abs(z), axis=1).reshape(TP.shape)
+                s = np.full(z.shape, -np.inf + 0j)
+                nz = np.abs(z) > 0
+                s[nz] = np.log(z[nz]) / sea.PERIOD_S
+                keep = np.isfinite(s) & (np.abs(s) > 1e-9)
+                zeta = np.min(np.where(keep, -s.real / np.where(keep, np.abs(s), 1.0), np.inf), axis=1).reshape(TP.shape)
+                real = np.max(np.where(keep, s.real, -np.inf), axis=1).reshape(TP.shape)
                 unstable = rad >= 1.0
                 out["cases"][f"{arm_name}, {axis}, {'with' if ff else 'without'} feedforward"] = {
                     "spectral_radius": rad, "min_damping": zeta, "max_real_per_s": real, "unstable_fraction": float(unstable.mean()),

@@ -519,19 +519,49 @@ def closed_loop(axis: SeaAxis, gains: ImpedanceGains, period_s: float = PERIOD_S
     check_axis(axis), check_gains(gains)
     plant = DiscreteTimeApproximation(two_inertia_system(axis), period_s)
     Ad, Bd, Cd = plant.A(), plant.B(), plant.C()
+    F_x, F_z, F_r, BcSyCd, BcSr, Ac = _controller_feedback(gains, float(period_s), Cd.tobytes())
+    nx, nz = Ad.shape[0], Ac.shape[0]
+    # the blocks of [[Ad + Bd_F F_x, Bd_F F_z], [Bc Sy Cd, Ac]] etc. (F = F_x x + F_z z + F_r r), written in place
+    A = np.empty((nx + nz, nx + nz))
+    A[:nx, :nx] = Ad + Bd[:, :1] @ F_x
+    A[:nx, nx:] = Bd[:, :1] @ F_z
+    A[nx:, :nx] = BcSyCd
+    A[nx:, nx:] = Ac
+    B = np.zeros((nx + nz, 3))
+    B[:nx, :2] = Bd[:, :1] @ F_r
+    B[:nx, 2:] = Bd[:, 1:]
+    B[nx:, :2] = BcSr
+    C = np.zeros((Cd.shape[0] + 1, nx + nz))
+    C[:-1, :nx] = Cd
+    C[-1:, :nx] = F_x
+    C[-1:, nx:] = F_z
+    D = np.zeros((Cd.shape[0] + 1, 3))
+    D[-1:, :2] = F_r
+    return ClosedLoop(A, B, C, D, period_s)
+
+
+@functools.lru_cache(maxsize=64)
+def _controller_feedback(gains: ImpedanceGains, period_s: float, plant_C: bytes) -> tuple:
+    """The mass-independent products of `closed_loop` for a controller and the plant's output matrix (its bytes,
+    5 x 4): F_x, F_z, F_r, Bc Sy Cd, Bc Sr, Ac (read-only; the poles over the ROM build thousands of loops
+    that differ only in the arm mass)."""
+    Cd = np.frombuffer(plant_C, float).reshape(5, 4)
     Ac, Bc, Cc, Dc = controller_matrices(gains, period_s)
     Sy = np.zeros((4, 5))  # controller input w = [f, D_a, D_ref, D_ref'] = Sy y + Sr r
     Sy[0, 4] = Sy[1, 2] = 1.0
     Sr = np.zeros((4, 2))
     Sr[2, 0] = Sr[3, 1] = 1.0
-    nx, nz = Ad.shape[0], Ac.shape[0]
-    F_x, F_z, F_r = Dc @ Sy @ Cd, Cc, Dc @ Sr  # F = F_x x + F_z z + F_r r
-    A = np.block([[Ad + Bd[:, :1] @ F_x, Bd[:, :1] @ F_z], [Bc @ Sy @ Cd, Ac]])
-    B = np.block([[Bd[:, :1] @ F_r, Bd[:, 1:]], [Bc @ Sr, np.zeros((nz, 1))]])
-    C = np.block([[Cd, np.zeros((Cd.shape[0], nz))], [F_x, F_z]])
-    D = np.vstack([np.zeros((Cd.shape[0], 3)), np.hstack([F_r, np.zeros((1, 1))])])
-    assert A.shape == (nx + nz, nx + nz)
-    return ClosedLoop(A, B, C, D, period_s)
+    out = (Dc @ Sy @ Cd, Cc, Dc @ Sr, Bc @ Sy @ Cd, Bc @ Sr, Ac)
+    for m in out:
+        m.setflags(write=False)
+    return out
+
+
+def loop_poles(axis: SeaAxis, gains: ImpedanceGains, arm_masses_kg, period_s: float = PERIOD_S) -> np.ndarray:
+    """z-plane poles (len(masses), n) of `closed_loop` for each reflected arm mass (kg): one stacked eigvals
+    (LAPACK's geev per matrix, as ClosedLoop.z_poles calls it) over the loops of the masses."""
+    A = np.stack([closed_loop(replace(axis, arm_mass_kg=float(m)), gains, period_s).A for m in np.ravel(arm_masses_kg)])
+    return np.linalg.eigvals(A)
 
 
 def periodic_response(cl: ClosedLoop, u: np.ndarray, max_harmonic: int | None = None) -> np.ndarray:
@@ -544,9 +574,13 @@ def periodic_response(cl: ClosedLoop, u: np.ndarray, max_harmonic: int | None = 
     N, n = len(u), cl.A.shape[0]
     U = np.fft.rfft(u, axis=0)
     Y = np.zeros((U.shape[0], cl.C.shape[0]), complex)
-    for m in range(U.shape[0] if max_harmonic is None else min(U.shape[0], max_harmonic + 1)):
-        z = np.exp(2j * math.pi * m / N)
-        Y[m] = cl.C @ np.linalg.solve(z * np.eye(n) - cl.A, cl.B @ U[m]) + cl.D @ U[m]
+    k = U.shape[0] if max_harmonic is None else min(U.shape[0], max_harmonic + 1)
+    # one stacked solve (LAPACK's gesv per harmonic, as a loop of solves calls it: the same numbers); z and the
+    # right-hand sides computed per harmonic exactly as before
+    z = np.array([np.exp(2j * math.pi * m / N) for m in range(k)])
+    X = np.linalg.solve(z[:, None, None] * np.eye(n) - cl.A, np.stack([cl.B @ U[m] for m in range(k)])[..., None])
+    for m in range(k):
+        Y[m] = cl.C @ X[m, :, 0] + cl.D @ U[m]
     return np.fft.irfft(Y, n=N, axis=0)
 
 
@@ -564,10 +598,18 @@ def within_limits(axis: SeaAxis, cl: ClosedLoop, amplitude_m: float, frequency_h
 
 def _within_limits(axis: SeaAxis, R: np.ndarray, phases: int = 720) -> np.ndarray:
     """Per row of phasors R (n, 6): the steady state stays inside the limits at every phase."""
-    ph = np.exp(1j * np.linspace(0, 2 * math.pi, phases, endpoint=False))
+    ph = _phases(phases)
     F = np.abs((R[:, 5, None] * ph).real)
     v = np.abs((R[:, 1, None] * ph).real)
     return np.all(F <= available_force(axis, v), axis=1)
+
+
+@functools.lru_cache(maxsize=8)
+def _phases(phases: int) -> np.ndarray:
+    """exp(j phi) at `phases` phases over one period (read-only; the saturation scans ask thousands of times)."""
+    ph = np.exp(1j * np.linspace(0, 2 * math.pi, phases, endpoint=False))
+    ph.setflags(write=False)
+    return ph
 
 
 def tracked(axis: SeaAxis, cl: ClosedLoop, amplitude_m: float, frequency_hz: float,
