@@ -194,6 +194,7 @@ def v0_consistency(masses: dict, p: dict) -> dict:
     dist = {name: (np.zeros(N) if st is None else
                    np.interp(t, yaw_path.t, _gravity_disturbance(yaw_path, ad.DUMMY_ARM, None if st == "none" else st),
                              period=yaw_path.period_s)) for name, st in states.items()}
+    inputs = {name: np.stack([ref.value(t), ref.rate(t), Fa], 1) for name, Fa in dist.items()}  # the same for every v0
     fine = np.arange(10.0, 150.01, 2.5) * 1e-3
     rows, verdicts = [], {name: [] for name in states}
     for v0 in (None,) + tuple(fine):
@@ -201,8 +202,8 @@ def v0_consistency(masses: dict, p: dict) -> dict:
         pitch_ok = sea.within_limits(pax, sea.closed_loop(pax, sea.TABLE4["pitch"]), AMPLITUDE_M, PITCH_MAX_HZ)
         yax = _axis("yaw", masses["yaw 0.2 Hz"][1], 220.0, v0)
         ycl = sea.closed_loop(yax, sea.TABLE4["yaw"])
-        for name, Fa in dist.items():
-            y = sea.periodic_response(ycl, np.stack([ref.value(t), ref.rate(t), Fa], 1), max_harmonic=64)
+        for name, u in inputs.items():
+            y = sea.periodic_response(ycl, u, max_harmonic=64)
             sat = bool(np.any(np.abs(y[:, 5]) > sea.available_force(yax, y[:, 1])))
             if v0 is not None:
                 verdicts[name].append((v0, pitch_ok and sat))

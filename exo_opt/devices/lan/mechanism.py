@@ -693,9 +693,11 @@ class SingularityStatements:
     type5_theta_p_deg: float
 
 
-def singularity_statements(design: LanDesign, n: int = 241) -> SingularityStatements:
-    """The paper's Sect. 3.3 statements measured on our curves (deg), contoured on an n x n grid."""
-    curves = singularity_curves(design, n=n)
+def singularity_statements(design: LanDesign, n: int = 241, curves: dict | None = None) -> SingularityStatements:
+    """The paper's Sect. 3.3 statements measured on our curves (deg), contoured on an n x n grid.
+
+    curves: `singularity_curves(design, n=n)` when the caller has them already (the study draws them too)."""
+    curves = singularity_curves(design, n=n) if curves is None else curves
     pts = {k: np.vstack(v) if v else np.zeros((0, 2)) for k, v in curves.items()}
     in_p = lambda a: a[(a[:, 0] >= ROM_THETA_P_DEG[0]) & (a[:, 0] <= ROM_THETA_P_DEG[1])]  # noqa: E731
     in_y = lambda a: a[(a[:, 1] >= ROM_THETA_Y_DEG[0]) & (a[:, 1] <= ROM_THETA_Y_DEG[1])]  # noqa: E731

@@ -229,14 +229,15 @@ def _table2_rows(c: dict) -> tuple[Comparison, ...]:
     )
 
 
-def singularity_precision(design, fine_n: int = 481) -> dict:
+def singularity_precision(design, fine_n: int = 481, base=None) -> dict:
     """How much our Sect. 3.3 figures move (deg): with a fine_n^2 contour grid instead of 241^2, and
     with each 5R angle of Table 2 moved by its printing (+-0.005 deg); and theta_p (deg) where the
-    Type 1 curve has the seed's theta_y (root finding, for the reason of that row)."""
+    Type 1 curve has the seed's theta_y (root finding, for the reason of that row). base: the design's own
+    statements on the 241^2 grid when the caller has them (lan.singularity_statements(design))."""
     from scipy.optimize import brentq
 
     keys = list(PAPER_SINGULAR)
-    base = lan.singularity_statements(design)
+    base = lan.singularity_statements(design) if base is None else base
     fine = lan.singularity_statements(design, n=fine_n)
     grid = {k: abs(getattr(fine, k) - getattr(base, k)) for k in keys}
     printing = dict.fromkeys(keys, 0.0)
@@ -396,8 +397,8 @@ def compute(parts: dict | None = None) -> LanStudy:
     design = lan.table2_design()
     chains = chain_checks(design)
     jac = jacobian_checks(design)
-    sing = lan.singularity_statements(design)
     curves = lan.singularity_curves(design)
+    sing = lan.singularity_statements(design, curves=curves)  # the same curves, contoured once
     cap = capability(design)
     settings = _synthesis_settings()
     syn_res = part(parts, synthesis_part)
@@ -412,7 +413,7 @@ def compute(parts: dict | None = None) -> LanStudy:
     s1 = lan.statics(design, st, 1.0, 0.0)
     ratio17 = s1.tau1 / s1.tau7
     rom_distance = _rom_distances(curves)
-    sing_precision = singularity_precision(design)
+    sing_precision = singularity_precision(design, base=sing)
 
     results = {
         "seed": lan.SEED,
