@@ -92,3 +92,22 @@ def test_local_run_ends_where_a_restart_no_longer_moves():
         assert r.objective_nm >= obj_once - 1e-9, chain
         _, _, info = syn.chain_objective(syn.with_vector(base, names, r.x), chain, settings)
         assert info["worst_constraint"] >= -1e-6, chain
+
+
+def test_study_optimum_keeps_every_constraint_at_every_sample():
+    """The study's synthesis (Table 2 + STUDY_STARTS Latin-hypercube starts per chain): the chosen runs are
+    feasible, their ROM-min torque is the minimum of positive torques over the grid, every grid constraint
+    holds (chain_objective's feasibility: >= -1e-6, SLSQP's constraint tolerance at the ends included), and
+    no feasible run of a chain beats the chosen one."""
+    from exo_opt.devices.lan import study
+
+    settings = study._synthesis_settings()
+    res = syn.synthesize(settings)
+    for chain, best in (("pitch", res.pitch), ("yaw", res.yaw)):
+        obj, ok, info = syn.chain_objective(res.design, chain, settings)
+        assert ok and best.feasible and obj == best.objective_nm, chain
+        assert info["worst_constraint"] >= -1e-6, chain
+        terms = syn.pitch_terms(res.design, settings) if chain == "pitch" else syn.yaw_terms(res.design, settings)
+        assert np.all(np.isfinite(terms[0])) and np.all(terms[0] > 0), chain
+        assert np.min(terms[0]) == obj, chain
+        assert all(r.objective_nm <= best.objective_nm for c, r in res.runs if c == chain and r.feasible), chain
