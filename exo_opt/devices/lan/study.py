@@ -325,11 +325,19 @@ def synthesis_part():
     return syn.synthesize(_synthesis_settings())
 
 
-def own_stroke_part():
-    """The local runs from Table 2 with the stroke Table 2 needs."""
+def own_stroke_part() -> dict:
+    """The local runs from Table 2 with the stroke Table 2 needs, and Table 2's checks that use scipy.optimize's
+    root finders (Table 5's numeric inverse, `singularity_precision`'s brentq) with the singularity curves they
+    start from: this part's process imports scipy.optimize for SLSQP anyway, so the write's process need not
+    (about 0.4 s CPU). Keys: table2_local, curves, singularities, singularity_precision, table5."""
     from . import synthesis as syn
 
-    return syn.table2_local(_own_stroke_settings(chain_checks(lan.table2_design())))
+    design = lan.table2_design()
+    curves = lan.singularity_curves(design)
+    sing = lan.singularity_statements(design, curves=curves)  # the same curves, contoured once
+    return {"table2_local": syn.table2_local(_own_stroke_settings(chain_checks(design))), "curves": curves,
+            "singularities": sing, "singularity_precision": singularity_precision(design, base=sing),
+            "table5": table5_reproduction()}
 
 
 def dynamics_part():
@@ -397,23 +405,23 @@ def compute(parts: dict | None = None) -> LanStudy:
     design = lan.table2_design()
     chains = chain_checks(design)
     jac = jacobian_checks(design)
-    curves = lan.singularity_curves(design)
-    sing = lan.singularity_statements(design, curves=curves)  # the same curves, contoured once
+    own = part(parts, own_stroke_part)
+    curves, sing = own["curves"], own["singularities"]
     cap = capability(design)
     settings = _synthesis_settings()
     syn_res = part(parts, synthesis_part)
     syn_out = result_dict(syn_res, settings)
     local63 = syn.table2_local(settings, syn_res)  # the synthesis ran these starts already
     settings_own = _own_stroke_settings(chains)
-    local_own = part(parts, own_stroke_part)
-    table5 = table5_reproduction()
+    local_own = own["table2_local"]
+    table5 = own["table5"]
     avg = capability_averages(cap)
     st = cap.pop("st")
     rp, ry = lan.torque_ratios(design, st)
     s1 = lan.statics(design, st, 1.0, 0.0)
     ratio17 = s1.tau1 / s1.tau7
     rom_distance = _rom_distances(curves)
-    sing_precision = singularity_precision(design, base=sing)
+    sing_precision = own["singularity_precision"]
 
     results = {
         "seed": lan.SEED,
