@@ -197,3 +197,22 @@ def test_mass_matrix_per_distinct_theta_y_is_drakes_at_every_pose(poses, which):
         ap.plant.SetPositions(ap.context, q)
         ref = ap.plant.CalcMassMatrix(ap.context)[:2, :2]
         assert np.max(np.abs(M[i] - ref)) <= 4e-15 * np.max(np.abs(ref)), (tp[i], ty[i])
+
+
+def test_axis_loads_kernel_agrees_with_the_compiled_kernel_and_drake():
+    """axis_loads runs the reduced tree with the numpy kernel (ID_KERNEL: numba's first call would cost 30x the
+    study's work): on the study's three paths, with and without gravity, its torques equal the compiled kernel's
+    to 1e-14 and Drake's CalcInverseDynamics per sample to 1e-12 relative to the largest torque."""
+    from exo_opt.devices.lan import dynamics_study as ds
+    from exo_opt.dynamics import inverse_dynamics
+
+    assert ad.ID_KERNEL == "numpy"
+    for path in ds.paths().values():
+        for gravity in (False, True):
+            ap = ad.arm_plant(ad.DUMMY_ARM, gravity)
+            Q = ad.axis_loads(ad.DUMMY_ARM, path, gravity=gravity).Q
+            scale = np.max(np.abs(Q))
+            compiled = inverse_dynamics(ap.plant, ap.context, path.theta, path.theta_dot, path.theta_ddot, kernel="numba")
+            drake = inverse_dynamics(ap.plant, ap.context, path.theta, path.theta_dot, path.theta_ddot, method="drake")
+            assert np.max(np.abs(Q - compiled)) <= 1e-14 * scale
+            assert np.max(np.abs(Q - drake)) <= 1e-12 * scale

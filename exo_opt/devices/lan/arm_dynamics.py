@@ -285,6 +285,12 @@ class AxisLoads:
         return np.max(np.abs(self.motor_force), axis=0)
 
 
+# The reduced-tree kernel of `axis_loads`: numpy. A path is a 2-joint arm over ~256 samples, 13 ms for numpy in a
+# fresh process against 0.40 s for the compiled kernel's first call (numba's import and cached code; 0.6 ms after),
+# and the lan study makes 6 such calls; the two kernels agree to 1.7e-16 relative on the study's paths.
+ID_KERNEL = "numpy"
+
+
 def axis_loads(arm: ArmParams, path: ArmPath, gravity: bool = True, stiffness_N_per_m: float = SEA_STIFFNESS_N_PER_M,
                motor_mass_kg: float = MOTOR_MASS_KG) -> AxisLoads:
     """Drake inverse dynamics along `path`, mapped through the linkage Jacobian to spring and motor forces."""
@@ -297,7 +303,7 @@ def axis_loads(arm: ArmParams, path: ArmPath, gravity: bool = True, stiffness_N_
     if not mm >= 0:
         raise ExoOptError(f"motor mass {mm:g} kg: give a mass >= 0 (Sect. 5.1: M_m = 18.19 kg)")
     ap = arm_plant(arm, gravity)
-    Q = inverse_dynamics(ap.plant, ap.context, path.theta, path.theta_dot, path.theta_ddot)
+    Q = inverse_dynamics(ap.plant, ap.context, path.theta, path.theta_dot, path.theta_ddot, kernel=ID_KERNEL)
     JT = np.swapaxes(path.J, -1, -2)
     f = np.einsum("nij,nj->ni", JT, Q)  # virtual work: f . dD_a = Q . dtheta
     x = f / k
