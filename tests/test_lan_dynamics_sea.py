@@ -193,3 +193,24 @@ def test_periodic_response_stacked_solve_equals_one_solve_per_harmonic():
             Y[m] = cl.C @ np.linalg.solve(z * np.eye(n) - cl.A, cl.B @ U[m]) + cl.D @ U[m]
         ref = np.fft.irfft(Y, n=N, axis=0)
         assert sea.periodic_response(cl, u, max_harmonic=kmax).tobytes() == ref.tobytes(), (N, kmax)
+
+
+def test_saturation_frequencies_side_by_side_equal_one_bisection_each():
+    """sea.saturation_frequencies runs the amplitudes' bisections side by side: each result equals
+    saturation_frequency's for that amplitude exactly, with and without the error criterion, with a
+    force-speed line, and at both ends (0.0: not even at f_lo; f_hi: tracked throughout)."""
+    amps = [0.5e-3, 2e-3, 6e-3, 15e-3, 25e-3, 0.2]
+    seen = set()
+    for axis_name in ("pitch", "yaw"):
+        g = sea.TABLE4[axis_name]
+        for force, v0 in ((220.0, None), (890.0, None), (220.0, 0.05), (220.0, 0.005), (1e9, None)):
+            axis = sea.SeaAxis(axis_name, 40.0, force_max_N=force, no_load_speed_m_s=v0)
+            cl = sea.closed_loop(axis, g)
+            for mef in (0.1, None):
+                got = sea.saturation_frequencies(axis, g, amps, cl=cl, max_error_fraction=mef)
+                ref = [sea.saturation_frequency(axis, g, a, cl=cl, max_error_fraction=mef) for a in amps]
+                assert got == ref, (axis_name, force, v0, mef)
+                seen.update("zero" if f == 0.0 else "top" if f == 20.0 else "bisected" for f in got)
+    assert seen == {"zero", "top", "bisected"}
+    with pytest.raises(ExoOptError, match="amplitude"):
+        sea.saturation_frequencies(sea.SeaAxis("pitch", 40.0), sea.TABLE4["pitch"], [1e-3, -1e-3])

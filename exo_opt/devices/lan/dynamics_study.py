@@ -168,9 +168,9 @@ def saturation_map(masses: dict) -> dict:
             ax = _axis(axis, masses[key][j], F)
             cl = sea.closed_loop(ax, sea.TABLE4[axis])
             name = f"{axis} {label}"
-            out["tracked"][name] = [sea.saturation_frequency(ax, sea.TABLE4[axis], a, cl=cl) for a in amps]
-            out["first_saturation"][name] = [sea.saturation_frequency(ax, sea.TABLE4[axis], a, cl=cl, max_error_fraction=None)
-                                             for a in amps]
+            out["tracked"][name] = sea.saturation_frequencies(ax, sea.TABLE4[axis], amps, cl=cl)
+            out["first_saturation"][name] = sea.saturation_frequencies(ax, sea.TABLE4[axis], amps, cl=cl,
+                                                                       max_error_fraction=None)
         out["tracking_limit_hz"][axis] = sea.saturation_frequency(_axis(axis, masses[key][j], 1e9), sea.TABLE4[axis], amps[0], cl=cl)
     return out
 

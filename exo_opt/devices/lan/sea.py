@@ -654,5 +654,46 @@ def saturation_frequency(axis: SeaAxis, gains: ImpedanceGains, amplitude_m: floa
     return float(lo)
 
 
+def saturation_frequencies(axis: SeaAxis, gains: ImpedanceGains, amplitudes_m, f_lo: float = 0.01, f_hi: float = 20.0,
+                           cl: ClosedLoop | None = None, max_error_fraction: float | None = 0.1) -> list[float]:
+    """`saturation_frequency` at each amplitude (m), the bisections run side by side: one frequency response of
+    the grid for all amplitudes and one per bisection step for every amplitude still bisecting (a stacked
+    response computes each frequency as a response of that frequency alone: the same numbers, tested)."""
+    amps = [_check("amplitude (m)", a) for a in amplitudes_m]
+    cl = cl or closed_loop(axis, gains)
+    if not cl.stable:
+        raise ExoOptError(f"{axis.name}: the closed loop with gains {gains.as_table4()} is unstable "
+                          f"(spectral radius {cl.spectral_radius:.4f}); no saturation frequency exists")
+
+    def ok_rows(R, a):  # tracked_many's test on phasors R (per unit amplitude) at amplitudes a (a number or per row)
+        ok = _within_limits(axis, R * a)
+        if max_error_fraction is not None:
+            ok &= ~(np.abs(1.0 - R[:, 2]) > max_error_fraction)
+        return ok
+
+    grid = np.geomspace(f_lo, f_hi, 160)
+    R = cl.response(grid)
+    out, bracket = [0.0] * len(amps), {}
+    for k, a in enumerate(amps):
+        ok = ok_rows(R, a)
+        if not ok[0]:
+            out[k] = 0.0
+        elif ok.all():
+            out[k] = float(f_hi)
+        else:
+            i = int(np.argmin(ok))  # first failing grid point
+            bracket[k] = [grid[i - 1], grid[i]]
+    if bracket:
+        active = np.array([amps[k] for k in bracket])[:, None]
+        for _ in range(40):
+            mids = [math.sqrt(lo * hi) for lo, hi in bracket.values()]
+            ok = ok_rows(cl.response(mids), active)
+            for j, b in enumerate(bracket.values()):
+                b[:] = (mids[j], b[1]) if ok[j] else (b[0], mids[j])
+        for k, (lo, _) in bracket.items():
+            out[k] = float(lo)
+    return out
+
+
 def with_arm_mass(axis: SeaAxis, mass_kg: float) -> SeaAxis:
     return replace(axis, arm_mass_kg=float(mass_kg))
