@@ -176,3 +176,43 @@ def test_cli_pose_and_text(cli):
 def test_cli_bad_inputs(cli, args, msg):
     code, out, err = cli("lan-dynamics", *args)
     assert code == 2 and msg in err and "Traceback" not in err and out == ""
+
+
+@settings(max_examples=25, deadline=None)
+@given(st.lists(st.tuples(st.floats(-3.2, 3.2), st.floats(-1.55, 1.55)), min_size=1, max_size=12),
+       st.sampled_from(["human", "dummy", "forearm"]))
+def test_mass_matrix_per_distinct_theta_y_is_drakes_at_every_pose(poses, which):
+    """ad.mass_matrix evaluates Drake once per distinct theta_y at theta_p = 0 (the pitch joint turns the arm
+    rigidly about a fixed axis): it must equal Drake's CalcMassMatrix at each pose itself to round-off
+    (4e-15 relative to the largest entry, ~18 ulps; 9e-16 is the worst of 9,000 random poses), repeated theta_y included."""
+    arm = ad.HUMAN_ARM if which != "dummy" else ad.DUMMY_ARM
+    ap = ad.arm_plant(arm, False, ad.Forearm(1.5, 0.12, 0.3, "vertical") if which == "forearm" else None)
+    tp = np.array([p for p, _ in poses] * 2)
+    ty = np.array([y for _, y in poses] * 2)
+    tp[len(poses):] = -tp[len(poses):] + 0.1  # the same theta_y at another theta_p
+    M = ad.mass_matrix(ap, tp, ty)
+    for i in range(len(tp)):
+        q = np.zeros(ap.plant.num_positions())
+        q[0], q[1] = tp[i], ty[i]
+        ap.plant.SetPositions(ap.context, q)
+        ref = ap.plant.CalcMassMatrix(ap.context)[:2, :2]
+        assert np.max(np.abs(M[i] - ref)) <= 4e-15 * np.max(np.abs(ref)), (tp[i], ty[i])
+
+
+def test_axis_loads_kernel_agrees_with_the_compiled_kernel_and_drake():
+    """axis_loads runs the reduced tree with the numpy kernel (ID_KERNEL: numba's first call would cost 30x the
+    study's work): on the study's three paths, with and without gravity, its torques equal the compiled kernel's
+    to 1e-14 and Drake's CalcInverseDynamics per sample to 1e-12 relative to the largest torque."""
+    from exo_opt.devices.lan import dynamics_study as ds
+    from exo_opt.dynamics import inverse_dynamics
+
+    assert ad.ID_KERNEL == "numpy"
+    for path in ds.paths().values():
+        for gravity in (False, True):
+            ap = ad.arm_plant(ad.DUMMY_ARM, gravity)
+            Q = ad.axis_loads(ad.DUMMY_ARM, path, gravity=gravity).Q
+            scale = np.max(np.abs(Q))
+            compiled = inverse_dynamics(ap.plant, ap.context, path.theta, path.theta_dot, path.theta_ddot, kernel="numba")
+            drake = inverse_dynamics(ap.plant, ap.context, path.theta, path.theta_dot, path.theta_ddot, method="drake")
+            assert np.max(np.abs(Q - compiled)) <= 1e-14 * scale
+            assert np.max(np.abs(Q - drake)) <= 1e-12 * scale

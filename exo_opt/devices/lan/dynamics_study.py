@@ -168,9 +168,9 @@ def saturation_map(masses: dict) -> dict:
             ax = _axis(axis, masses[key][j], F)
             cl = sea.closed_loop(ax, sea.TABLE4[axis])
             name = f"{axis} {label}"
-            out["tracked"][name] = [sea.saturation_frequency(ax, sea.TABLE4[axis], a, cl=cl) for a in amps]
-            out["first_saturation"][name] = [sea.saturation_frequency(ax, sea.TABLE4[axis], a, cl=cl, max_error_fraction=None)
-                                             for a in amps]
+            out["tracked"][name] = sea.saturation_frequencies(ax, sea.TABLE4[axis], amps, cl=cl)
+            out["first_saturation"][name] = sea.saturation_frequencies(ax, sea.TABLE4[axis], amps, cl=cl,
+                                                                       max_error_fraction=None)
         out["tracking_limit_hz"][axis] = sea.saturation_frequency(_axis(axis, masses[key][j], 1e9), sea.TABLE4[axis], amps[0], cl=cl)
     return out
 
@@ -194,6 +194,7 @@ def v0_consistency(masses: dict, p: dict) -> dict:
     dist = {name: (np.zeros(N) if st is None else
                    np.interp(t, yaw_path.t, _gravity_disturbance(yaw_path, ad.DUMMY_ARM, None if st == "none" else st),
                              period=yaw_path.period_s)) for name, st in states.items()}
+    inputs = {name: np.stack([ref.value(t), ref.rate(t), Fa], 1) for name, Fa in dist.items()}  # the same for every v0
     fine = np.arange(10.0, 150.01, 2.5) * 1e-3
     rows, verdicts = [], {name: [] for name in states}
     for v0 in (None,) + tuple(fine):
@@ -201,8 +202,8 @@ def v0_consistency(masses: dict, p: dict) -> dict:
         pitch_ok = sea.within_limits(pax, sea.closed_loop(pax, sea.TABLE4["pitch"]), AMPLITUDE_M, PITCH_MAX_HZ)
         yax = _axis("yaw", masses["yaw 0.2 Hz"][1], 220.0, v0)
         ycl = sea.closed_loop(yax, sea.TABLE4["yaw"])
-        for name, Fa in dist.items():
-            y = sea.periodic_response(ycl, np.stack([ref.value(t), ref.rate(t), Fa], 1), max_harmonic=64)
+        for name, u in inputs.items():
+            y = sea.periodic_response(ycl, u, max_harmonic=64)
             sat = bool(np.any(np.abs(y[:, 5]) > sea.available_force(yax, y[:, 1])))
             if v0 is not None:
                 verdicts[name].append((v0, pitch_ok and sat))
@@ -228,14 +229,16 @@ def rom_poles(n: int = 16) -> dict:
         for j, axis in enumerate(("pitch", "yaw")):
             for ff in (True, False):
                 g = replace(sea.TABLE4[axis], force_feedforward=ff)
-                rad, zeta, real = np.empty(TP.shape), np.empty(TP.shape), np.empty(TP.shape)
-                for idx in np.ndindex(TP.shape):
-                    cl = sea.closed_loop(_axis(axis, M[idx][j, j]), g)
-                    rad[idx] = cl.spectral_radius
-                    sp = cl.s_poles
-                    sp = sp[np.isfinite(sp) & (np.abs(sp) > 1e-9)]
-                    zeta[idx] = float(np.min(-sp.real / np.abs(sp)))
-                    real[idx] = float(np.max(sp.real))
+                # every pose's loop at once: ClosedLoop.spectral_radius and .s_poles per row (the same
+                # elementwise operations; the minimum and maximum over the kept poles are exact in any order)
+                z = sea.loop_poles(_axis(axis, 1.0), g, M[..., j, j]).astype(complex)
+                rad = np.max(np.abs(z), axis=1).reshape(TP.shape)
+                s = np.full(z.shape, -np.inf + 0j)
+                nz = np.abs(z) > 0
+                s[nz] = np.log(z[nz]) / sea.PERIOD_S
+                keep = np.isfinite(s) & (np.abs(s) > 1e-9)
+                zeta = np.min(np.where(keep, -s.real / np.where(keep, np.abs(s), 1.0), np.inf), axis=1).reshape(TP.shape)
+                real = np.max(np.where(keep, s.real, -np.inf), axis=1).reshape(TP.shape)
                 unstable = rad >= 1.0
                 out["cases"][f"{arm_name}, {axis}, {'with' if ff else 'without'} feedforward"] = {
                     "spectral_radius": rad, "min_damping": zeta, "max_real_per_s": real, "unstable_fraction": float(unstable.mean()),

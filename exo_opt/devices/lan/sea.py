@@ -434,13 +434,13 @@ def simulate(axis: SeaAxis, gains: ImpedanceGains, reference: Sinusoid | None, d
     b.Connect(ldemux.get_output_port(1), umux.get_input_port(0))
     b.Connect(src.get_output_port(), umux.get_input_port(1))
     b.Connect(umux.get_output_port(), plant.get_input_port())
-    logs = {
-        "y": LogVectorOutput(plant.get_output_port(), b, period_s),
-        "cmd": LogVectorOutput(hold.get_output_port(), b, period_s),
-        "lim": LogVectorOutput(limit_out, b, period_s),
-        "ref": LogVectorOutput(mux.get_output_port(), b, period_s),
-        "arm": LogVectorOutput(src.get_output_port(), b, period_s),
-    }
+    # one logger of every logged signal side by side (a Multiplexer copies the values): one publish event per
+    # tick instead of five, the same samples; rows 0-4 plant output, 5 command, 6-7 limit, 8-11 ref mux, 12 F_a
+    logged = [plant.get_output_port(), hold.get_output_port(), limit_out, mux.get_output_port(), src.get_output_port()]
+    everything = b.AddSystem(Multiplexer([port.size() for port in logged]))
+    for i, port in enumerate(logged):
+        b.Connect(port, everything.get_input_port(i))
+    logger = LogVectorOutput(everything.get_output_port(), b, period_s)
     diagram = b.Build()
     sim = Simulator(diagram)
     ctx = sim.get_mutable_context()
@@ -456,12 +456,10 @@ def simulate(axis: SeaAxis, gains: ImpedanceGains, reference: Sinusoid | None, d
     integ.set_target_accuracy(accuracy)
     integ.set_maximum_step_size(period_s)
     sim.AdvanceTo(dur)
-    y = logs["y"].FindLog(ctx)
-    n = min(log.FindLog(ctx).data().shape[1] for log in logs.values())
-    Y = y.data()[:, :n]
-    lim = logs["lim"].FindLog(ctx).data()[:, :n]
-    return SeaRun(axis, gains, y.sample_times()[:n], logs["ref"].FindLog(ctx).data()[2, :n], Y[2], Y[0], Y[1], Y[3], Y[4],
-                  logs["cmd"].FindLog(ctx).data()[0, :n], lim[0], logs["arm"].FindLog(ctx).data()[0, :n])
+    log = logger.FindLog(ctx)
+    data = log.data()
+    Y = data[:5]
+    return SeaRun(axis, gains, log.sample_times(), data[10], Y[2], Y[0], Y[1], Y[3], Y[4], data[5], data[6], data[12])
 
 
 # ------------------------------------------------------------------------------ linear analysis
@@ -521,19 +519,49 @@ def closed_loop(axis: SeaAxis, gains: ImpedanceGains, period_s: float = PERIOD_S
     check_axis(axis), check_gains(gains)
     plant = DiscreteTimeApproximation(two_inertia_system(axis), period_s)
     Ad, Bd, Cd = plant.A(), plant.B(), plant.C()
+    F_x, F_z, F_r, BcSyCd, BcSr, Ac = _controller_feedback(gains, float(period_s), Cd.tobytes())
+    nx, nz = Ad.shape[0], Ac.shape[0]
+    # the blocks of [[Ad + Bd_F F_x, Bd_F F_z], [Bc Sy Cd, Ac]] etc. (F = F_x x + F_z z + F_r r), written in place
+    A = np.empty((nx + nz, nx + nz))
+    A[:nx, :nx] = Ad + Bd[:, :1] @ F_x
+    A[:nx, nx:] = Bd[:, :1] @ F_z
+    A[nx:, :nx] = BcSyCd
+    A[nx:, nx:] = Ac
+    B = np.zeros((nx + nz, 3))
+    B[:nx, :2] = Bd[:, :1] @ F_r
+    B[:nx, 2:] = Bd[:, 1:]
+    B[nx:, :2] = BcSr
+    C = np.zeros((Cd.shape[0] + 1, nx + nz))
+    C[:-1, :nx] = Cd
+    C[-1:, :nx] = F_x
+    C[-1:, nx:] = F_z
+    D = np.zeros((Cd.shape[0] + 1, 3))
+    D[-1:, :2] = F_r
+    return ClosedLoop(A, B, C, D, period_s)
+
+
+@functools.lru_cache(maxsize=64)
+def _controller_feedback(gains: ImpedanceGains, period_s: float, plant_C: bytes) -> tuple:
+    """The mass-independent products of `closed_loop` for a controller and the plant's output matrix (its bytes,
+    5 x 4): F_x, F_z, F_r, Bc Sy Cd, Bc Sr, Ac (read-only; the poles over the ROM build thousands of loops
+    that differ only in the arm mass)."""
+    Cd = np.frombuffer(plant_C, float).reshape(5, 4)
     Ac, Bc, Cc, Dc = controller_matrices(gains, period_s)
     Sy = np.zeros((4, 5))  # controller input w = [f, D_a, D_ref, D_ref'] = Sy y + Sr r
     Sy[0, 4] = Sy[1, 2] = 1.0
     Sr = np.zeros((4, 2))
     Sr[2, 0] = Sr[3, 1] = 1.0
-    nx, nz = Ad.shape[0], Ac.shape[0]
-    F_x, F_z, F_r = Dc @ Sy @ Cd, Cc, Dc @ Sr  # F = F_x x + F_z z + F_r r
-    A = np.block([[Ad + Bd[:, :1] @ F_x, Bd[:, :1] @ F_z], [Bc @ Sy @ Cd, Ac]])
-    B = np.block([[Bd[:, :1] @ F_r, Bd[:, 1:]], [Bc @ Sr, np.zeros((nz, 1))]])
-    C = np.block([[Cd, np.zeros((Cd.shape[0], nz))], [F_x, F_z]])
-    D = np.vstack([np.zeros((Cd.shape[0], 3)), np.hstack([F_r, np.zeros((1, 1))])])
-    assert A.shape == (nx + nz, nx + nz)
-    return ClosedLoop(A, B, C, D, period_s)
+    out = (Dc @ Sy @ Cd, Cc, Dc @ Sr, Bc @ Sy @ Cd, Bc @ Sr, Ac)
+    for m in out:
+        m.setflags(write=False)
+    return out
+
+
+def loop_poles(axis: SeaAxis, gains: ImpedanceGains, arm_masses_kg, period_s: float = PERIOD_S) -> np.ndarray:
+    """z-plane poles (len(masses), n) of `closed_loop` for each reflected arm mass (kg): one stacked eigvals
+    (LAPACK's geev per matrix, as ClosedLoop.z_poles calls it) over the loops of the masses."""
+    A = np.stack([closed_loop(replace(axis, arm_mass_kg=float(m)), gains, period_s).A for m in np.ravel(arm_masses_kg)])
+    return np.linalg.eigvals(A)
 
 
 def periodic_response(cl: ClosedLoop, u: np.ndarray, max_harmonic: int | None = None) -> np.ndarray:
@@ -546,9 +574,13 @@ def periodic_response(cl: ClosedLoop, u: np.ndarray, max_harmonic: int | None = 
     N, n = len(u), cl.A.shape[0]
     U = np.fft.rfft(u, axis=0)
     Y = np.zeros((U.shape[0], cl.C.shape[0]), complex)
-    for m in range(U.shape[0] if max_harmonic is None else min(U.shape[0], max_harmonic + 1)):
-        z = np.exp(2j * math.pi * m / N)
-        Y[m] = cl.C @ np.linalg.solve(z * np.eye(n) - cl.A, cl.B @ U[m]) + cl.D @ U[m]
+    k = U.shape[0] if max_harmonic is None else min(U.shape[0], max_harmonic + 1)
+    # one stacked solve (LAPACK's gesv per harmonic, as a loop of solves calls it: the same numbers); z and the
+    # right-hand sides computed per harmonic exactly as before
+    z = np.array([np.exp(2j * math.pi * m / N) for m in range(k)])
+    X = np.linalg.solve(z[:, None, None] * np.eye(n) - cl.A, np.stack([cl.B @ U[m] for m in range(k)])[..., None])
+    for m in range(k):
+        Y[m] = cl.C @ X[m, :, 0] + cl.D @ U[m]
     return np.fft.irfft(Y, n=N, axis=0)
 
 
@@ -566,10 +598,18 @@ def within_limits(axis: SeaAxis, cl: ClosedLoop, amplitude_m: float, frequency_h
 
 def _within_limits(axis: SeaAxis, R: np.ndarray, phases: int = 720) -> np.ndarray:
     """Per row of phasors R (n, 6): the steady state stays inside the limits at every phase."""
-    ph = np.exp(1j * np.linspace(0, 2 * math.pi, phases, endpoint=False))
+    ph = _phases(phases)
     F = np.abs((R[:, 5, None] * ph).real)
     v = np.abs((R[:, 1, None] * ph).real)
     return np.all(F <= available_force(axis, v), axis=1)
+
+
+@functools.lru_cache(maxsize=8)
+def _phases(phases: int) -> np.ndarray:
+    """exp(j phi) at `phases` phases over one period (read-only; the saturation scans ask thousands of times)."""
+    ph = np.exp(1j * np.linspace(0, 2 * math.pi, phases, endpoint=False))
+    ph.setflags(write=False)
+    return ph
 
 
 def tracked(axis: SeaAxis, cl: ClosedLoop, amplitude_m: float, frequency_hz: float,
@@ -612,6 +652,47 @@ def saturation_frequency(axis: SeaAxis, gains: ImpedanceGains, amplitude_m: floa
         mid = math.sqrt(lo * hi)
         lo, hi = (mid, hi) if tracked(axis, cl, a, mid, max_error_fraction) else (lo, mid)
     return float(lo)
+
+
+def saturation_frequencies(axis: SeaAxis, gains: ImpedanceGains, amplitudes_m, f_lo: float = 0.01, f_hi: float = 20.0,
+                           cl: ClosedLoop | None = None, max_error_fraction: float | None = 0.1) -> list[float]:
+    """`saturation_frequency` at each amplitude (m), the bisections run side by side: one frequency response of
+    the grid for all amplitudes and one per bisection step for every amplitude still bisecting (a stacked
+    response computes each frequency as a response of that frequency alone: the same numbers, tested)."""
+    amps = [_check("amplitude (m)", a) for a in amplitudes_m]
+    cl = cl or closed_loop(axis, gains)
+    if not cl.stable:
+        raise ExoOptError(f"{axis.name}: the closed loop with gains {gains.as_table4()} is unstable "
+                          f"(spectral radius {cl.spectral_radius:.4f}); no saturation frequency exists")
+
+    def ok_rows(R, a):  # tracked_many's test on phasors R (per unit amplitude) at amplitudes a (a number or per row)
+        ok = _within_limits(axis, R * a)
+        if max_error_fraction is not None:
+            ok &= ~(np.abs(1.0 - R[:, 2]) > max_error_fraction)
+        return ok
+
+    grid = np.geomspace(f_lo, f_hi, 160)
+    R = cl.response(grid)
+    out, bracket = [0.0] * len(amps), {}
+    for k, a in enumerate(amps):
+        ok = ok_rows(R, a)
+        if not ok[0]:
+            out[k] = 0.0
+        elif ok.all():
+            out[k] = float(f_hi)
+        else:
+            i = int(np.argmin(ok))  # first failing grid point
+            bracket[k] = [grid[i - 1], grid[i]]
+    if bracket:
+        active = np.array([amps[k] for k in bracket])[:, None]
+        for _ in range(40):
+            mids = [math.sqrt(lo * hi) for lo, hi in bracket.values()]
+            ok = ok_rows(cl.response(mids), active)
+            for j, b in enumerate(bracket.values()):
+                b[:] = (mids[j], b[1]) if ok[j] else (b[0], mids[j])
+        for k, (lo, _) in bracket.items():
+            out[k] = float(lo)
+    return out
 
 
 def with_arm_mass(axis: SeaAxis, mass_kg: float) -> SeaAxis:
