@@ -157,15 +157,16 @@ def deflection_and_load(spring: ParallelSpring, model, context, q: np.ndarray) -
 
         kin = chain_kinematics(model.plant, context, q)
         if kin is not None:
-            pa, _ = kin.point(spring.parent_body, spring.parent_point_m)
-            pb, _ = kin.point(spring.child_body, spring.child_point_m)
+            span = kin.spring_ends(spring.parent_body, spring.parent_point_m, spring.child_body, spring.child_point_m,
+                                   per_sample=False)[0]
         else:
             pa, pb = np.empty((len(q), 3)), np.empty((len(q), 3))
             for k in range(len(q)):
                 model.plant.SetPositions(context, q[k])
                 pa[k] = _drake_point(model.plant, context, spring.parent_body, np.asarray(spring.parent_point_m))[0]
                 pb[k] = _drake_point(model.plant, context, spring.child_body, np.asarray(spring.child_point_m))[0]
-        d = np.linalg.norm(pa - pb, axis=1)
+            span = pa - pb
+        d = np.linalg.norm(span, axis=1)
     return d, spring.stiffness * d
 
 
@@ -453,17 +454,22 @@ def power_off_equilibrium(springs: Sequence[ParallelSpring], model, context, q0:
 
     def energy(x):
         q = full(x)
+        q_ = q[None]  # one array for both: one spring kinematics
         plant.SetPositions(context, q)
-        e = plant.CalcPotentialEnergy(context) + float(spring_potential(springs, model, context, q[None])[0])
+        e = plant.CalcPotentialEnergy(context) + float(spring_potential(springs, model, context, q_)[0])
         plant.SetPositions(context, q)
-        grad = -plant.CalcGravityGeneralizedForces(context) - spring_torques(springs, model, context, q[None])[0]
+        grad = -plant.CalcGravityGeneralizedForces(context) - spring_torques(springs, model, context, q_)[0]
         return e, grad[idx]
 
     lo, hi = model.lower[idx], model.upper[idx]
     bounds = [(None if not np.isfinite(a) else a, None if not np.isfinite(b) else b) for a, b in zip(lo, hi)]
-    res = minimize(energy, q0[idx], jac=True, method="L-BFGS-B", bounds=bounds)
-    q = full(res.x)
-    return {"q": q, "moved_rad": np.abs(q - q0), "potential_drop_J": float(energy(q0[idx])[0] - res.fun)}
+    from .zfl import reuse_kinematics
+
+    with reuse_kinematics(context):  # the parameters are only read (the positions set): read them once
+        res = minimize(energy, q0[idx], jac=True, method="L-BFGS-B", bounds=bounds)
+        q = full(res.x)
+        drop = float(energy(q0[idx])[0] - res.fun)
+    return {"q": q, "moved_rad": np.abs(q - q0), "potential_drop_J": drop}
 
 
 def spring_facts(s: "ParallelSpring", **extra) -> dict:

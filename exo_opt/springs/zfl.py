@@ -19,6 +19,7 @@ Two ways to the kinematics, the same numbers (tests/test_ntu_model.py compares t
 from __future__ import annotations
 
 import weakref
+from collections import OrderedDict
 from contextlib import contextmanager
 
 import numpy as np
@@ -26,6 +27,9 @@ import numpy as np
 from ..errors import ExoOptError
 
 METHODS = ("auto", "tree", "drake")
+# spring span pairs a ChainKinematics keeps (ChainKinematics.spring_ends): a co-selection step holds a chain's
+# springs (one per joint) and tries a few at one joint; 64 pairs of 201 samples x 9 joints are about 3 MB
+ENDS_KEPT = 64
 
 
 class ChainKinematics:
@@ -62,6 +66,8 @@ class ChainKinematics:
                 self.rotation[i] = R_WF
                 self.origin[i] += R_WF[:, :, 2] * qi[:, None]
         self._poses = body_poses  # body name -> (node or -1, R, p): the body frame on its node (or the world)
+        self._ends = OrderedDict()  # spring_ends: (bodies, points' bytes) -> (d, J_d), the last ENDS_KEPT
+        self.kept = False  # True: kept by an open reuse_kinematics block (its spring spans are worth keeping)
 
     def take(self, rows: slice) -> "ChainKinematics":
         """The same kinematics at the samples `rows` only (a slice: views, no copies)."""
@@ -70,6 +76,48 @@ class ChainKinematics:
         out = copy.copy(self)
         out.rotation, out.origin = self.rotation[:, rows], self.origin[:, rows]
         out.samples = out.origin.shape[1]
+        out._ends = OrderedDict()
+        return out
+
+    def spring_ends(self, body_a: str, p_a, body_b: str, p_b, per_sample: bool = True) -> tuple[np.ndarray, np.ndarray]:
+        """(p_a - p_b (N, 3), J_a - J_b (N, 3, nq)) of two fixed points (3,) of two bodies (m): a spring's span and
+        its Jacobian (`spans` of one spring)."""
+        return self.spans([(body_a, p_a, body_b, p_b)], per_sample)[0]
+
+    def spans(self, springs, per_sample: bool = True) -> list:
+        """[(p_a - p_b (N, 3), J_a - J_b (N, 3, nq))] of springs (body_a, p_a, body_b, p_b), fixed points (3,) (m),
+        as `points` gives them for the points passed per sample ((N, P, 3), as a batch of springs passes them)
+        or, per_sample False, once ((P, 3), as `point` passes them): the two forms can differ in the last bit,
+        and each caller keeps the form it had. The last ENDS_KEPT pairs asked for are kept (read-only arrays):
+        co-selection asks for the same springs along the same motions again and again (issue 24); the missing
+        ones are computed in one batch. Each point's numbers are computed on their own, so these are the bits
+        of any batch holding the points (tests/test_parallel_springs.py)."""
+        keys, out, missing = [], [], []
+        for body_a, p_a, body_b, p_b in springs:
+            p_a, p_b = np.asarray(p_a, dtype=float), np.asarray(p_b, dtype=float)
+            key = (body_a, p_a.tobytes(), body_b, p_b.tobytes(), per_sample)  # the bytes: -0.0 and 0.0 stay apart
+            hit = self._ends.get(key)
+            if hit is not None:
+                self._ends.move_to_end(key)
+            elif key not in {k for k, _, _ in missing}:
+                missing.append((key, p_a, p_b))
+            keys.append(key)
+            out.append(hit)
+        if missing:
+            P = len(missing)
+            p = np.empty((self.samples, 2 * P, 3) if per_sample else (2 * P, 3))
+            for m, (_, p_a, p_b) in enumerate(missing):
+                p[..., m, :], p[..., P + m, :] = p_a, p_b
+            pos, J = self.points([k[0] for k, _, _ in missing] + [k[2] for k, _, _ in missing], p)
+            d, J_d = pos[:, :P] - pos[:, P:], J[:, :P] - J[:, P:]
+            new = {}
+            for m, (key, _, _) in enumerate(missing):
+                pair = new[key] = (np.ascontiguousarray(d[:, m]), np.ascontiguousarray(J_d[:, m]))
+                pair[0].flags.writeable = pair[1].flags.writeable = False
+                self._ends[key] = pair
+            while len(self._ends) > ENDS_KEPT:
+                self._ends.popitem(last=False)
+            out = [new[k] if o is None else o for k, o in zip(keys, out)]
         return out
 
     def point(self, body_name: str, p_B) -> tuple[np.ndarray, np.ndarray]:
@@ -206,13 +254,32 @@ def chain_kinematics(plant, context, q: np.ndarray, bodies=None) -> ChainKinemat
         hit = memo.get(key)
         if hit is not None and hit[0] is q:
             return hit[1]
-        kin = _chain_kinematics(plant, context, q, bodies)
+        kin = _chain_kinematics(plant, context, q, bodies, memo)
+        if kin is not None:
+            kin.kept = True
         memo[key] = (q, kin)
         return kin
     return _chain_kinematics(plant, context, q, bodies)
 
 
-def _chain_kinematics(plant, context, q: np.ndarray, bodies=None) -> ChainKinematics | None:
+def _chain_kinematics(plant, context, q: np.ndarray, bodies=None, memo=None) -> ChainKinematics | None:
+    """memo: an open reuse_kinematics block's, where the Context's parameter reads are kept too (its parameters
+    are only read meanwhile), for callers that ask along many q (exo_opt.springs.parallel.power_off_equilibrium)."""
+    key = ("parameters", None if bodies is None else tuple(sorted(set(bodies))))
+    hit = None if memo is None else memo.get(key)
+    if hit is None:
+        hit = (None, _parameters(plant, context, bodies))
+        if memo is not None:
+            memo[key] = hit
+    if hit[1] is None:
+        return None
+    structure, params, poses = hit[1]
+    return ChainKinematics(plant, np.atleast_2d(np.asarray(q, dtype=float)), structure, params, poses)
+
+
+def _parameters(plant, context, bodies=None):
+    """(structure, tree parameters, body poses on their nodes) of the plant as its Context sets them, or None
+    where the reduced tree does not cover them."""
     from ..rnea import read_parameters, reduced_tree, tree_parameters
 
     structure = _STRUCTURES.get(plant, False)
@@ -237,7 +304,7 @@ def _chain_kinematics(plant, context, q: np.ndarray, bodies=None) -> ChainKinema
         return poses
 
     poses = read_parameters(plant, context, read) if wanted is None or wanted else {}
-    return ChainKinematics(plant, np.atleast_2d(np.asarray(q, dtype=float)), structure, params, poses)
+    return structure, params, poses
 
 
 def _cross(a, b):
@@ -284,16 +351,27 @@ def _kinematics(plant, context, q, method):
     return kin
 
 
-def _spring_points(kin: ChainKinematics, springs):
-    """(K (N, S), positions (N, 2, S, 3), Jacobians (N, 2, S, 3, nq)) of both ends of every spring."""
+def _spring_spans(kin: ChainKinematics, springs):
+    """(K (N, S), spans p_a - p_b (N, S, 3), their Jacobians J_a - J_b (N, S, 3, nq)) of every spring: on a
+    kinematics a reuse_kinematics block keeps, springs with fixed points through `kin.spring_ends` (kept), else in
+    one `points` batch (the same bits: each point is computed on its own)."""
     springs = list(springs)
     N, S = kin.samples, len(springs)
     K = np.empty((N, S))
+    for s, sp in enumerate(springs):
+        K[:, s] = sp[0]
+    if kin.kept and all(sp[2].ndim == 1 and sp[4].ndim == 1 for sp in springs):
+        d = np.empty((N, S, 3))
+        J_d = np.empty((N, S, 3, kin.plant.num_velocities()))
+        for s, (d_s, J_s) in enumerate(kin.spans([sp[1:] for sp in springs])):
+            d[:, s], J_d[:, s] = d_s, J_s
+        return K, d, J_d
     p = np.empty((N, 2 * S, 3))
-    for s, (k, _, p_a, _, p_b) in enumerate(springs):
-        K[:, s], p[:, s], p[:, S + s] = k, p_a, p_b
+    for s, (_, _, p_a, _, p_b) in enumerate(springs):
+        p[:, s], p[:, S + s] = p_a, p_b
     pos, J = kin.points([sp[1] for sp in springs] + [sp[3] for sp in springs], p)
-    return K, pos.reshape(N, 2, S, 3), J.reshape(N, 2, S, 3, J.shape[-1])
+    pos, J = pos.reshape(N, 2, S, 3), J.reshape(N, 2, S, 3, J.shape[-1])
+    return K, pos[:, 0] - pos[:, 1], J[:, 0] - J[:, 1]
 
 
 def _check_springs(springs, N: int) -> list:
@@ -328,8 +406,7 @@ def spring_potential(plant, context, q: np.ndarray, springs, method: str = "auto
     springs = _check_springs(springs, q.shape[0])
     kin = _kinematics(plant, context, q, method)
     if kin is not None:
-        K, pos, _ = _spring_points(kin, springs)
-        d = pos[:, 0] - pos[:, 1]
+        K, d, _ = _spring_spans(kin, springs)
         return 0.5 * np.einsum("ns,nsi,nsi->n", K, d, d)
     out = np.zeros(q.shape[0])
     for k in range(q.shape[0]):
@@ -353,8 +430,8 @@ def spring_generalized_gradient(plant, context, q: np.ndarray, springs, method: 
     if kin is not None:
         if kin.samples != q.shape[0]:
             raise ExoOptError(f"the kinematics given has {kin.samples} samples, q has {q.shape[0]}")
-        K, pos, J = _spring_points(kin, springs)
-        return np.einsum("ns,nsi,nsij->nj", K, pos[:, 0] - pos[:, 1], J[:, 0] - J[:, 1])
+        K, d, J_d = _spring_spans(kin, springs)
+        return np.einsum("ns,nsi,nsij->nj", K, d, J_d)
     out = np.zeros((q.shape[0], plant.num_positions()))
     for k in range(q.shape[0]):
         plant.SetPositions(context, q[k])

@@ -1,0 +1,103 @@
+"""Spring kinematics kept within reuse_kinematics (issue 24): the same bits as computing them afresh.
+
+Co-selection (exo_opt.actuators.cosize) asks for the torques of ~1,000 spring sets along the same three
+motions; ChainKinematics.spans keeps each spring's span and Jacobian and computes only the missing ones, in
+one batch. These tests hold that to the bit against the batched computation it replaces, on the glowinski9
+chain (seven moving joints), with random points on random bodies, cache hits and evictions included.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from exo_opt.springs import zfl
+from exo_opt.springs.parallel import ParallelSpring, power_off_equilibrium, spring_potential, spring_torques
+
+
+@pytest.fixture(scope="module")
+def chain():
+    from pydrake.multibody.tree import BodyIndex
+
+    from exo_opt.devices.glowinski9 import model as dev
+
+    model = dev.design().plant()
+    bodies = [model.plant.get_body(BodyIndex(k)).name() for k in range(1, model.plant.num_bodies())]
+    return model, bodies
+
+
+def _springs(rng, bodies, n):
+    return [ParallelSpring(f"s{k}", "zfl", "unused", "unused", float(rng.uniform(10, 5000)),
+                           parent_body=str(rng.choice(bodies)), parent_point_m=tuple(rng.normal(size=3) * 0.1),
+                           child_body=str(rng.choice(bodies)), child_point_m=tuple(rng.normal(size=3) * 0.2))
+            for k in range(n)]
+
+
+@pytest.mark.parametrize("samples", [1, 7, 201])
+def test_kept_spans_have_the_bits_of_one_batch(chain, samples):
+    model, bodies = chain
+    rng = np.random.default_rng(samples)
+    q = rng.uniform(-2, 2, size=(samples, model.plant.num_positions()))
+    context = model.new_context()
+    springs = _springs(rng, bodies, 9)
+    ends = [(s.parent_body, s.parent_point_m, s.child_body, s.child_point_m) for s in springs]
+    kin = zfl.chain_kinematics(model.plant, context, q)
+    P = len(ends)
+    per_sample = np.empty((samples, 2 * P, 3))
+    for m, (_, a, _, b) in enumerate(ends):
+        per_sample[:, m], per_sample[:, P + m] = a, b
+    pos, J = kin.points([e[0] for e in ends] + [e[2] for e in ends], per_sample)
+    for order in (range(P), reversed(range(P)), [0, 3, 0, 8, 3]):  # misses, hits, repeats within one call
+        got = kin.spans([ends[m] for m in order])
+        for (d, J_d), m in zip(got, order):
+            assert np.array_equal(d, pos[:, m] - pos[:, P + m])
+            assert np.array_equal(J_d, J[:, m] - J[:, P + m])
+            assert not d.flags.writeable and not J_d.flags.writeable
+    for body_a, a, body_b, b in ends:  # the once-passed form: `point`'s bits
+        d, _ = kin.spring_ends(body_a, a, body_b, b, per_sample=False)
+        assert np.array_equal(d, kin.point(body_a, a)[0] - kin.point(body_b, b)[0])
+
+
+def test_torques_and_energy_in_a_reuse_block_equal_fresh_ones_bit_for_bit(chain, monkeypatch):
+    model, bodies = chain
+    monkeypatch.setattr(zfl, "ENDS_KEPT", 5)  # evictions within the test
+    rng = np.random.default_rng(7)
+    q = rng.uniform(-2, 2, size=(201, model.plant.num_positions()))
+    pool = _springs(rng, bodies, 12)
+    context = model.new_context()
+    expected = []
+    sets = [list(rng.choice(len(pool), size=rng.integers(1, 8), replace=False)) for _ in range(40)]
+    for chosen in sets:
+        springs = [pool[k] for k in chosen]
+        expected.append((spring_torques(springs, model, model.new_context(), q),
+                         spring_potential(springs, model, model.new_context(), q)))
+    with zfl.reuse_kinematics(context):
+        for chosen, (tau, energy) in zip(sets, expected):
+            springs = [pool[k] for k in chosen]
+            assert np.array_equal(spring_torques(springs, model, context, q), tau)
+            assert np.array_equal(spring_potential(springs, model, context, q), energy)
+        kin = zfl.chain_kinematics(model.plant, context, q)
+        assert kin.kept and len(kin._ends) <= 5
+
+
+def test_power_off_reads_the_parameters_once_and_keeps_its_answer(chain, monkeypatch):
+    """The L-BFGS-B run reads the Context's parameters once (one kinematics per pose, no parameter read per pose)
+    and settles where the energy's gradient (the static torque) vanishes or a joint limit holds it."""
+    model, bodies = chain
+    rng = np.random.default_rng(3)
+    springs = _springs(rng, bodies, 4)
+    q0 = 0.5 * (model.lower + model.upper)
+    q0 = np.where(np.isfinite(q0), q0, 0.0)
+    reads = []
+    real = zfl._parameters
+    monkeypatch.setattr(zfl, "_parameters", lambda *a, **k: reads.append(1) or real(*a, **k))
+    eq = power_off_equilibrium(springs, model, model.new_context(), q0)
+    assert len(reads) == 1
+    context = model.new_context()
+    model.plant.SetPositions(context, eq["q"])
+    grad = -model.plant.CalcGravityGeneralizedForces(context) - spring_torques(springs, model, context, eq["q"][None])[0]
+    at_limit = (np.isclose(eq["q"], model.lower, atol=1e-6) & (grad > 0)) | \
+               (np.isclose(eq["q"], model.upper, atol=1e-6) & (grad < 0))
+    scale = max(1.0, float(np.max(np.abs(grad))))
+    assert np.all(at_limit | (np.abs(grad) < 1e-3 * scale)), grad
+    assert eq["potential_drop_J"] >= 0
