@@ -219,14 +219,18 @@ def timed(design: Design, motion: MotionSpec, timing: Timing | None = None, samp
     return tm
 
 
-def design_inverse_dynamics(design: Design, plant: Plant, context, q, v, a, inverse=None) -> np.ndarray:
+def design_inverse_dynamics(design: Design, plant: Plant, context, q, v, a, inverse=None,
+                            spring_term=None) -> np.ndarray:
     """The joint torques the drives supply (N, nv): inverse dynamics minus the design's parallel springs' torques.
 
     The one place spring torques enter the torque path (timing limits, `torques`, the sizing bases, sweeps,
     the sizing loop's verification): tau_drive = tau_ID(q, v, a) + dV_s/dq (exo_opt.springs.parallel).
+    spring_term: `spring_torque_term` at these q on a Context of the same geometry, where the caller has it (a
+    spring's torque depends on the poses and the frames only, not on masses or rotor inertias: the torque
+    basis's passes and the verification's rotor Context differ in those only).
     """
     tau = inverse_dynamics(plant.plant, context, q, v, a) if inverse is None else inverse(q, v, a)
-    return tau - spring_torque_term(design, plant, context, q)
+    return tau - (spring_torque_term(design, plant, context, q) if spring_term is None else spring_term)
 
 
 def spring_torque_term(design: Design, plant: Plant, context, q) -> np.ndarray | float:

@@ -101,3 +101,24 @@ def test_power_off_reads_the_parameters_once_and_keeps_its_answer(chain, monkeyp
     scale = max(1.0, float(np.max(np.abs(grad))))
     assert np.all(at_limit | (np.abs(grad) < 1e-3 * scale)), grad
     assert eq["potential_drop_J"] >= 0
+
+
+def test_spring_torques_do_not_depend_on_drive_masses_or_rotors(chain):
+    """torque_basis and verify_drives compute the spring term once for passes that differ in drive masses and
+    rotor inertias only: the term is the same bits whatever those are."""
+    from exo_opt.devices.glowinski9 import model as dev
+    from exo_opt.pipeline import set_drive_masses
+
+    model, bodies = chain
+    design = dev.design()
+    rng = np.random.default_rng(11)
+    springs = _springs(rng, bodies, 5)
+    q = rng.uniform(-2, 2, size=(50, model.plant.num_positions()))
+    reference = spring_torques(springs, model, model.new_context(), q)
+    labels = [a.label for a in design.actuators]
+    for trial in range(3):
+        context = model.new_context()
+        set_drive_masses(design, model.plant, context, {a: float(rng.uniform(0, 2)) for a in labels})
+        a = design.actuators[trial]
+        model.set_rotor_inertia(context, a.joint, float(rng.uniform(1e-6, 1e-4)), float(rng.uniform(10, 100)))
+        assert np.array_equal(spring_torques(springs, model, context, q), reference)

@@ -154,16 +154,26 @@ AMPLITUDE_SCALES = ()  # tried (0.8, 0.6) on glowinski9 at ratio <= 50: 3 g ligh
 
 
 def _fit(spring: ParallelSpring, samples, model, context, stiffness: float | None = None,
-         w_peak: float = 0.0, scale: float = 1.0) -> ParallelSpring:
+         w_peak: float = 0.0, scale: float = 1.0, fits: dict | None = None) -> ParallelSpring:
     """The spring's parameters within its bounds that minimise its joint's drive torque: the mean square over the
     motions (w_peak = 0: RMS and thermal), the peak (w_peak = 1: a linear program) or a blend of the two
-    coefficient vectors; with `stiffness` given, only the remaining ones (neutral angle; zfl amplitude and phase)."""
+    coefficient vectors; with `stiffness` given, only the remaining ones (neutral angle; zfl amplitude and phase).
+    fits: a dict kept by a caller fitting the same `samples` several times (the blend needs both fits, which the
+    pure objectives have made): each fit is made once per kind and bounds."""
     b = spring.bounds
 
+    def once(fit, lower, upper):
+        if fits is None:
+            return fit(spring.kind, samples, lower, upper)
+        key = (fit.__name__, spring.kind, tuple(map(float, lower)), tuple(map(float, upper)))
+        if key not in fits:
+            fits[key] = fit(spring.kind, samples, lower, upper)
+        return fits[key]
+
     def coefficients(lower, upper):
-        c = fit_coefficients(spring.kind, samples, lower, upper) if w_peak < 1 else 0.0
+        c = once(fit_coefficients, lower, upper) if w_peak < 1 else 0.0
         if w_peak > 0:
-            c = (1 - w_peak) * c + w_peak * fit_peak_coefficients(spring.kind, samples, lower, upper)
+            c = (1 - w_peak) * c + w_peak * once(fit_peak_coefficients, lower, upper)
         return np.asarray(c, dtype=float)
 
     if spring.kind == "torsion":
@@ -403,11 +413,12 @@ def _catalog_stage(drive_sets, bases, springs, rows, model, context, mode, ambie
             options = [(replace(s, stiffness=0.0, mass_kg=0.0, part="none"), ())]
             if targets[s.name] > 0:
                 samples = _joint_samples(bases, others, model, context, model.joint_index(s.joint), masses)
+                fits: dict = {}  # these samples' fits by kind and bounds: each objective's made once
                 for row in nearest_rows(rows, s.kind, targets[s.name], NEAREST):
                     for w, scale in [(w, 1.0) for w in OBJECTIVES] + [(0.0, x) for x in AMPLITUDE_SCALES]:
                         try:
                             fitted = _fit(replace(s, stiffness=targets[s.name]), samples, model, context,
-                                          stiffness=row.stiffness, w_peak=w, scale=scale)
+                                          stiffness=row.stiffness, w_peak=w, scale=scale, fits=fits)
                         except ExoOptError:
                             continue  # the row's rate cannot be mounted within the bounds
                         if fitted.stiffness > 0:

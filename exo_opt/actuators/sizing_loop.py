@@ -194,7 +194,7 @@ def verify_drives(design, result: SizingResult, series: Sequence[tuple[str, obje
     torques + J·N²·q̈ that sizing uses. require: the checks that must pass (default: all, with the
     designer's constraints); a failure raises ExoOptError naming the joint, check and margin.
     """
-    from ..pipeline import design_inverse_dynamics, set_drive_masses
+    from ..pipeline import design_inverse_dynamics, set_drive_masses, spring_torque_term
     from .drive import constraint_mask, drive_arrays
     from .select import JointMotion, candidate, evaluate, joint_requirement
 
@@ -210,8 +210,9 @@ def verify_drives(design, result: SizingResult, series: Sequence[tuple[str, obje
         model.set_rotor_inertia(rotors, sites[a].joint, jn2 / result.drives[a].ratio ** 2, result.drives[a].ratio)
     per_axis: dict[str, list] = {a: [] for a in result.drives}
     for name, s in series:
-        tau = design_inverse_dynamics(design, model, ctx, s.q, s.v, s.a)  # parallel springs' torques out
-        tau_rotor = design_inverse_dynamics(design, model, rotors, s.q, s.v, s.a)
+        springs = spring_torque_term(design, model, ctx, s.q)  # rotor inertias move no frame: one for both
+        tau = design_inverse_dynamics(design, model, ctx, s.q, s.v, s.a, spring_term=springs)  # springs' torques out
+        tau_rotor = design_inverse_dynamics(design, model, rotors, s.q, s.v, s.a, spring_term=springs)
         for a in result.drives:
             j = sites[a].joint_index
             model_tau = tau[:, j] + float(arrays[a].reflected_inertia[0]) * s.a[:, j]

@@ -178,7 +178,7 @@ def torque_basis(design, motion, samples: int = 401, timing=None, traj: Trajecto
     has it already (a time-optimal law's solve is seconds), else timed here.
     """
     from ..motion.timing import Timing
-    from ..pipeline import design_inverse_dynamics, set_drive_masses, timed
+    from ..pipeline import design_inverse_dynamics, set_drive_masses, spring_torque_term, timed
 
     sites = sites_of(design)
     model = design.plant()
@@ -193,11 +193,14 @@ def torque_basis(design, motion, samples: int = 401, timing=None, traj: Trajecto
     elif path is not None:
         traj = sizing_trajectory(path, traj)
     set_drive_masses(design, plant, context, {s.label: 0.0 for s in sites})
-    base = design_inverse_dynamics(design, model, context, traj.q, traj.v, traj.a)  # parallel springs' torques out
+    springs = spring_torque_term(design, model, context, traj.q)  # the same in every pass: masses move no frame
+    base = design_inverse_dynamics(design, model, context, traj.q, traj.v, traj.a,
+                                   spring_term=springs)  # parallel springs' torques out
     unit = {}
     for s in sites:
         set_drive_masses(design, plant, context, {s.label: 1.0})
-        unit[s.label] = design_inverse_dynamics(design, model, context, traj.q, traj.v, traj.a) - base
+        unit[s.label] = design_inverse_dynamics(design, model, context, traj.q, traj.v, traj.a,
+                                                spring_term=springs) - base
         set_drive_masses(design, plant, context, {s.label: 0.0})
     actuated = {a.joint for a in design.actuators}
     passive = tuple((j, model.joint_index(j)) for j in model.joint_names if j not in actuated)
