@@ -165,7 +165,7 @@ def _fit(spring: ParallelSpring, samples, model, context, stiffness: float | Non
     def once(fit, lower, upper):
         if fits is None:
             return fit(spring.kind, samples, lower, upper)
-        key = (fit.__name__, spring.kind, tuple(map(float, lower)), tuple(map(float, upper)))
+        key = (fit, spring.kind, tuple(map(float, lower)), tuple(map(float, upper)))
         if key not in fits:
             fits[key] = fit(spring.kind, samples, lower, upper)
         return fits[key]
