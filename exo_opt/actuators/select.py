@@ -625,7 +625,9 @@ def lightest_first(mass, n_unverified, margin) -> np.ndarray:
     """The selection rule of every sizing in the toolkit (rotary drives here, the lan device's linear
     actuators): candidates ordered lightest first (unknown mass, NaN or None, last), then fewest
     unverified checks (an optimistic bound must not beat a checked value), then highest margin."""
-    mass = np.array([np.nan if m is None else m for m in np.atleast_1d(mass)], dtype=float)
+    mass = np.atleast_1d(mass)
+    if mass.dtype != np.float64:  # e.g. None among them (an object array): None -> NaN, element by element
+        mass = np.array([np.nan if m is None else m for m in mass], dtype=float)
     mass = np.where(np.isnan(mass), np.inf, mass)
     return np.lexsort((-np.asarray(margin, dtype=float), np.asarray(n_unverified), mass))
 

@@ -496,6 +496,25 @@ def _selection_error(exc: ExoOptError, mode: str, axis: str, iteration: int, mas
     return NoFeasibleDesign(f"{exc} [{where}]")
 
 
+_LOADS: dict = {}  # _loads' memo: ids of the unit torque arrays -> (those arrays, loads)
+
+
+def _loads(bases: list[TorqueBasis], order) -> dict:
+    """axis -> the masses (in `order`) whose unit torque at its joint is not exactly zero in some basis; the same
+    for bases sharing their unit torques (the same arrays: co-selection's adjusted bases, ~1,000 sizings)."""
+    units = tuple(b.unit[k] for b in bases for k in order)
+    key = (tuple(order), tuple(map(id, units)))
+    hit = _LOADS.get(key)
+    if hit is not None and all(x is y for x, y in zip(hit[0], units)):
+        return hit[1]
+    loads = {a: tuple(k for k in order if any(np.any(b.unit[k][:, _site(bases, a).joint_index]) for b in bases))
+             for a in order}
+    if len(_LOADS) >= 64:
+        _LOADS.clear()
+    _LOADS[key] = (units, loads)  # the arrays kept: their ids stay theirs
+    return loads
+
+
 def size_sequential(drives, bases, top: int = 1, ambient_C: float = 25.0, strict: bool = True,
                     catalog: str = "", constraints=None, count: bool = True, needs=None,
                     partial: bool = False) -> SizingResult:
@@ -521,8 +540,7 @@ def size_sequential(drives, bases, top: int = 1, ambient_C: float = 25.0, strict
     # drive that does not load it adds exactly 0.0 at every sample): where those are the masses of the last
     # iteration, its requirement is the same numbers and so is select_for's choice, which is kept instead of being
     # made again (issue 24: the confirming last iteration re-made every selection)
-    loads = {a: tuple(k for k in order if any(np.any(b.unit[k][:, _site(bases, a).joint_index]) for b in bases))
-             for a in order}
+    loads = _loads(bases, order)
     last: dict = {}  # axis -> the loading masses its kept selection was made under
     for iteration in range(1, MAX_ITERATIONS + 1):
         changed = False
