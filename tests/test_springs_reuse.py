@@ -74,8 +74,9 @@ def test_torques_and_energy_in_a_reuse_block_equal_fresh_ones_bit_for_bit(chain,
     with zfl.reuse_kinematics(context):
         for chosen, (tau, energy) in zip(sets, expected):
             springs = [pool[k] for k in chosen]
-            assert np.array_equal(spring_torques(springs, model, context, q), tau)
-            assert np.array_equal(spring_potential(springs, model, context, q), energy)
+            got = spring_torques(springs, model, context, q)
+            assert got.tobytes() == tau.tobytes()  # the bits, signs of zeros included
+            assert spring_potential(springs, model, context, q).tobytes() == energy.tobytes()
         kin = zfl.chain_kinematics(model.plant, context, q)
         assert kin.kept and len(kin._ends) <= 5
 
@@ -122,3 +123,31 @@ def test_spring_torques_do_not_depend_on_drive_masses_or_rotors(chain):
         a = design.actuators[trial]
         model.set_rotor_inertia(context, a.joint, float(rng.uniform(1e-6, 1e-4)), float(rng.uniform(10, 100)))
         assert np.array_equal(spring_torques(springs, model, context, q), reference)
+
+
+@pytest.mark.parametrize("samples", [1, 201, 4000])
+def test_kept_gradient_terms_sum_to_the_einsum_bits(chain, samples):
+    """gradient_terms summed spring by spring, term by term, are np.einsum's result to the bit (signs of zeros
+    included: the Jacobians' columns of joints that move neither end are exact zeros)."""
+    model, bodies = chain
+    rng = np.random.default_rng(samples + 1)
+    q = rng.uniform(-2, 2, size=(samples, model.plant.num_positions()))
+    context = model.new_context()
+    with zfl.reuse_kinematics(context):
+        kin = zfl.chain_kinematics(model.plant, context, q)
+        for n in (1, 3, 7):
+            springs = [(np.asarray(s.stiffness), s.parent_body, np.asarray(s.parent_point_m), s.child_body,
+                        np.asarray(s.child_point_m)) for s in _springs(rng, bodies, n)]
+            K = np.empty((samples, n))
+            d = np.empty((samples, n, 3))
+            J_d = np.empty((samples, n, 3, model.plant.num_velocities()))
+            for s, (sp, (d_s, J_s)) in enumerate(zip(springs, kin.spans([sp[1:] for sp in springs]))):
+                K[:, s], d[:, s], J_d[:, s] = sp[0], d_s, J_s
+            expected = np.einsum("ns,nsi,nsij->nj", K, d, J_d)
+            summed = np.zeros_like(expected)
+            for terms in kin.gradient_terms(springs):
+                for t in terms:
+                    summed += t
+            assert summed.tobytes() == expected.tobytes()
+            via = zfl.spring_generalized_gradient(model.plant, context, q, springs)
+            assert via.tobytes() == expected.tobytes()

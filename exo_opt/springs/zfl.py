@@ -68,6 +68,7 @@ class ChainKinematics:
         self._poses = body_poses  # body name -> (node or -1, R, p): the body frame on its node (or the world)
         self._ends = OrderedDict()  # spring_ends: (bodies, points' bytes) -> (d, J_d), the last ENDS_KEPT
         self.kept = False  # True: kept by an open reuse_kinematics block (its spring spans are worth keeping)
+        self._terms = OrderedDict()  # gradient_terms: (span id, K bytes) -> (span, terms), the last ENDS_KEPT
 
     def take(self, rows: slice) -> "ChainKinematics":
         """The same kinematics at the samples `rows` only (a slice: views, no copies)."""
@@ -76,13 +77,35 @@ class ChainKinematics:
         out = copy.copy(self)
         out.rotation, out.origin = self.rotation[:, rows], self.origin[:, rows]
         out.samples = out.origin.shape[1]
-        out._ends = OrderedDict()
+        out._ends, out._terms = OrderedDict(), OrderedDict()
         return out
 
     def spring_ends(self, body_a: str, p_a, body_b: str, p_b, per_sample: bool = True) -> tuple[np.ndarray, np.ndarray]:
         """(p_a - p_b (N, 3), J_a - J_b (N, 3, nq)) of two fixed points (3,) of two bodies (m): a spring's span and
         its Jacobian (`spans` of one spring)."""
         return self.spans([(body_a, p_a, body_b, p_b)], per_sample)[0]
+
+    def gradient_terms(self, springs) -> list:
+        """Per spring (K, body_a, p_a, body_b, p_b), K a number and the points fixed (3,): its three terms
+        (K d_i) J_d,i (N, nv) of dV/dq, d = p_a - p_b and J_d = J_a - J_b (`spans`). Summed spring by spring and
+        term by term onto zeros they are np.einsum("ns,nsi,nsij->nj", K, d, J_d) bit for bit: the products and the
+        order of the sum einsum takes (tests/test_springs_reuse.py). Kept with the spans (issue 24)."""
+        out = []
+        for sp, (d, J_d) in zip(springs, self.spans([sp[1:] for sp in springs])):
+            k = np.asarray(sp[0], dtype=float)
+            key = ("terms", id(d), k.tobytes())
+            hit = self._terms.get(key)
+            if hit is None or hit[0] is not d:
+                hit = (d, tuple((k * d[:, i])[:, None] * J_d[:, i, :] for i in range(3)))
+                for t in hit[1]:
+                    t.flags.writeable = False
+                self._terms[key] = hit
+                while len(self._terms) > ENDS_KEPT:
+                    self._terms.popitem(last=False)
+            else:
+                self._terms.move_to_end(key)
+            out.append(hit[1])
+        return out
 
     def spans(self, springs, per_sample: bool = True) -> list:
         """[(p_a - p_b (N, 3), J_a - J_b (N, 3, nq))] of springs (body_a, p_a, body_b, p_b), fixed points (3,) (m),
@@ -430,6 +453,12 @@ def spring_generalized_gradient(plant, context, q: np.ndarray, springs, method: 
     if kin is not None:
         if kin.samples != q.shape[0]:
             raise ExoOptError(f"the kinematics given has {kin.samples} samples, q has {q.shape[0]}")
+        if kin.kept and all(sp[0].ndim == 0 and sp[2].ndim == 1 and sp[4].ndim == 1 for sp in springs):
+            out = np.zeros((q.shape[0], plant.num_velocities()))  # the einsum below, from the kept terms
+            for terms in kin.gradient_terms(springs):
+                for t in terms:
+                    out += t
+            return out
         K, d, J_d = _spring_spans(kin, springs)
         return np.einsum("ns,nsi,nsij->nj", K, d, J_d)
     out = np.zeros((q.shape[0], plant.num_positions()))

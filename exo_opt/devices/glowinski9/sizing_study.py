@@ -140,13 +140,13 @@ def compute_caps(samples: int = 401) -> dict:
     icaps = tuple((f, *capped({a: DriveConstraints(max_reflected_inertia_kg_m2=f * limb[a][0]) for a in limb}))
                   for f in INERTIA_FACTORS)
     return {"alone": alone, "ratio_caps": caps, "limb": limb, "inertia_caps": icaps,
-            "issue20": compute_requirements(samples)}
+            "issue20": compute_requirements(samples, bases)}
 
 
 from ...actuators.requirements import pareto_front, transparency_grid, transparency_of  # noqa: E402
 
 
-def compute_requirements(samples: int = 401) -> dict:
+def compute_requirements(samples: int = 401, bases=None) -> dict:
     """Issue 20: the design's default requirements (3 rad/s at every joint) against none; the lightest set for each
     pair of bounds on the worst back-drive torque and the worst reflected-inertia ratio (every joint, with the
     default requirements), and its Pareto front; the default session sized beside the single motions."""
@@ -158,7 +158,8 @@ def compute_requirements(samples: int = 401) -> dict:
 
     design = dev.design()
     names = tuple(m.name for m in design.motions)
-    bases = build_bases(design, names, samples)
+    if bases is None:  # else the design's motions' bases at these samples, built by the caller (compute_caps)
+        bases = build_bases(design, names, samples)
     reqs = {a.label: Requirements(**design_requirements(design, a.label)) for a in design.actuators}
     sets = prepare_drives(design, options={a: JointOptions(requirements=r) for a, r in reqs.items()})
     default = size_bases(sets, bases)
