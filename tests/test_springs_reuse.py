@@ -151,3 +151,49 @@ def test_kept_gradient_terms_sum_to_the_einsum_bits(chain, samples):
             assert summed.tobytes() == expected.tobytes()
             via = zfl.spring_generalized_gradient(model.plant, context, q, springs)
             assert via.tobytes() == expected.tobytes()
+
+
+def _points_joint_by_joint(kin, bodies, p_B):
+    """ChainKinematics.points with the Jacobian made one joint at a time (its form before issue 24): the oracle."""
+    P, N = len(bodies), kin.samples
+    p_B = np.asarray(p_B, dtype=float)
+    nodes = np.empty(P, dtype=np.int64)
+    R, o = np.empty((P, 3, 3)), np.empty((P, 3))
+    for k, name in enumerate(bodies):
+        nodes[k], R[k], o[k] = kin._poses[name]
+    local = np.broadcast_to(o + np.einsum("pij,...pj->...pi", R, p_B), (N, P, 3))
+    pos = np.empty((N, P, 3))
+    J = np.zeros((N, P, 3, kin.plant.num_velocities()))
+    fixed = nodes < 0
+    pos[:, fixed] = local[:, fixed]
+    for i in np.unique(nodes[~fixed]):
+        on = nodes == i
+        pos[:, on] = kin.origin[i][:, None, :] + np.einsum("nij,npj->npi", kin.rotation[i], local[:, on])
+    moved = np.zeros((len(kin.revolute), P), dtype=bool)
+    moved[:, ~fixed] = kin.descendants[:, nodes[~fixed]]
+    for k in range(len(kin.revolute)):
+        on = moved[k]
+        if on.any():
+            z = kin.rotation[k, :, None, :, 2]
+            column = J[:, :, :, kin.tree.velocity_index[k]]
+            column[:, on] = zfl._cross(z, pos[:, on] - kin.origin[k][:, None, :]) if kin.revolute[k] else z
+    return pos, J
+
+
+def test_points_jacobian_of_all_joints_at_once_has_the_bits_of_one_joint_at_a_time(chain):
+    """On glowinski9 (revolute joints) and on a chain with a prismatic joint (tests/test_sweep_springs.py)."""
+    from test_sweep_springs import _chain_with_prismatic
+
+    model, bodies = chain
+    prismatic = _chain_with_prismatic()
+    rng = np.random.default_rng(21)
+    for plant, names in ((model.plant, bodies), (prismatic, ["a", "b", "c", "d"])):
+        context = plant.CreateDefaultContext()
+        for samples in (1, 25):
+            q = rng.uniform(-1.5, 1.5, (samples, plant.num_positions()))
+            kin = zfl.chain_kinematics(plant, context, q)
+            for P in (1, 2, 6):
+                chosen = list(rng.choice(names, P))
+                for p in (rng.normal(size=(P, 3)) * 0.2, rng.normal(size=(samples, P, 3)) * 0.2):
+                    got, expected = kin.points(chosen, p), _points_joint_by_joint(kin, chosen, p)
+                    assert got[0].tobytes() == expected[0].tobytes() and got[1].tobytes() == expected[1].tobytes()

@@ -175,13 +175,13 @@ class ChainKinematics:
             pos[:, on] = self.origin[i][:, None, :] + np.einsum("nij,npj->npi", self.rotation[i], local[:, on])
         moved = np.zeros((len(self.revolute), P), dtype=bool)  # node k moves point p (k is p's node or above)
         moved[:, ~fixed] = self.descendants[:, nodes[~fixed]]
-        for k in range(len(self.revolute)):
-            on = moved[k]
-            if not on.any():
-                continue
-            z = self.rotation[k, :, None, :, 2]  # (N, 1, 3) the joint axis in the world
-            column = J[:, :, :, self.tree.velocity_index[k]]  # a view
-            column[:, on] = _cross(z, pos[:, on] - self.origin[k][:, None, :]) if self.revolute[k] else z
+        ks = np.flatnonzero(moved.any(axis=1))
+        if len(ks):  # every joint's column at once: the same elementwise products as one joint at a time
+            z = self.rotation[ks, :, None, :, 2]  # (K, N, 1, 3) the joint axes in the world
+            value = np.where(self.revolute[ks][:, None, None, None],
+                             _cross(z, pos[None] - self.origin[ks][:, :, None, :]), z)  # (K, N, P, 3)
+            J[..., np.asarray(self.tree.velocity_index)[ks]] = np.where(moved[ks].T[None, :, None, :],
+                                                                         value.transpose(1, 2, 3, 0), 0.0)
         return pos, J
 
     def holding_torques(self) -> np.ndarray:
