@@ -27,8 +27,8 @@ import numpy as np
 from ..errors import ExoOptError
 
 METHODS = ("auto", "tree", "drake")
-# spring span pairs a ChainKinematics keeps (ChainKinematics.spring_ends): a co-selection step holds a chain's
-# springs (one per joint) and tries a few at one joint; 64 pairs of 201 samples x 9 joints are about 3 MB
+# spring spans a ChainKinematics keeps (ChainKinematics.spans; as many gradient_terms): a co-selection step holds
+# a chain's springs (one per joint) and tries a few at one joint; 64 pairs of 201 samples x 9 joints are ~3 MB
 ENDS_KEPT = 64
 
 
@@ -114,7 +114,7 @@ class ChainKinematics:
         and each caller keeps the form it had. The last ENDS_KEPT pairs asked for are kept (read-only arrays):
         co-selection asks for the same springs along the same motions again and again (issue 24); the missing
         ones are computed in one batch. Each point's numbers are computed on their own, so these are the bits
-        of any batch holding the points (tests/test_parallel_springs.py)."""
+        of any batch holding the points (tests/test_springs_reuse.py)."""
         keys, out, missing = [], [], []
         for body_a, p_a, body_b, p_b in springs:
             p_a, p_b = np.asarray(p_a, dtype=float), np.asarray(p_b, dtype=float)
