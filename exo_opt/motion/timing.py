@@ -471,6 +471,53 @@ def _lean_kinematic_classes() -> tuple:
     return JointVelocity, JointAcceleration
 
 
+@functools.lru_cache(maxsize=None)
+def _lean_toppra_class():
+    """toppra's TOPPRA (its controllable-set and forward passes, its seidel LP solver) with lean per-stage steps.
+
+    - The solver is the one toppra's own constructor picks for linear constraints: seidel, which it always lists
+      first as available. Made directly, it skips toppra's availability probe (two importlib find_spec calls per
+      solve, ~0.25 ms) that only matters for conic constraints or another solver.
+    - `_one_step` / `_forward_step` (the hooks of toppra's template, reachability_algorithm.py and
+      time_optimal_algorithm.py) make the very same solve_stagewise_optim calls with the same arguments, in the
+      same order (the solver warm-starts from its previous call), without building the objective vectors, NaN
+      tests and array copies anew at every stage (~0.9 ms of a 100-gridpoint solve). So the results are toppra's
+      bit for bit (tests/test_timing.py compares both on torque-limited, drive and via-point paths).
+    """
+    import math
+
+    import toppra.algorithm as algo
+    from toppra.algorithm.algorithm import ParameterizationAlgorithm
+    from toppra.solverwrapper.cy_seidel_solverwrapper import seidelWrapper
+
+    up = np.array([1e-9, -1.0])  # toppra's g_upper of _one_step, and its negation
+    down = -up
+
+    class LeanTOPPRA(algo.TOPPRA):
+        def __init__(self, constraint_list, path, gridpoints):
+            ParameterizationAlgorithm.__init__(self, constraint_list, path, gridpoints=gridpoints,
+                                               parametrizer="ParametrizeConstAccel")
+            self.solver_wrapper = seidelWrapper(self.constraints, self.path, self.gridpoints, solve_lp1d=True)
+            self._solve = self.solver_wrapper.solve_stagewise_optim
+            deltas = self.solver_wrapper.get_deltas()
+            self._forward_g = [np.array([-2 * deltas[i], -1.0]) for i in range(len(deltas))]
+
+        def _one_step(self, i, K_next):
+            lo, hi = K_next[0], K_next[1]
+            if lo != lo or hi != hi or i < 0 or i > self._N:  # NaN: toppra's np.isnan(K_next).any()
+                return np.array([np.nan, np.nan])
+            solve = self._solve
+            return np.array([solve(i, None, down, math.nan, math.nan, lo, hi)[1],
+                             solve(i, None, up, math.nan, math.nan, lo, hi)[1]])
+
+        def _forward_step(self, i, x, K_next):
+            if i < 0 or i > self._N or x != x:
+                return np.array([np.nan, np.nan])
+            return self._solve(i, None, self._forward_g[i], x, x, K_next[0], K_next[1])
+
+    return LeanTOPPRA
+
+
 def toppra_path(q0, q1, limits: Limits, inverse_dynamics: Callable | None = None,
                 gridpoints: int = GRIDPOINTS, via=None, rest_tau=None) -> tuple[TimedPath, Peaks | None, dict]:
     """Fastest motion along the straight path under `limits` (toppra); verified on its own grid.
@@ -484,7 +531,6 @@ def toppra_path(q0, q1, limits: Limits, inverse_dynamics: Callable | None = None
     rest_tau (2, n): the static torques at q0 and q1 if the caller computed them (check_static), for the checks.
     """
     import toppra as ta
-    import toppra.algorithm as algo
 
     from .toppra_constraints import TorqueEnvelopeConstraint
 
@@ -514,10 +560,11 @@ def toppra_path(q0, q1, limits: Limits, inverse_dynamics: Callable | None = None
                                       np.full(len(grid), x_cap) if limits.envelope is not None else None,
                                       np.full(n, 1.0 - TOPPRA_MARGIN))
         cons.append(tc)
+    lean_toppra = _lean_toppra_class()
     best, tries = None, 0
     kin_tries, kin_scale = 0, {"velocity": np.ones(n), "acceleration": np.ones(n)}
     while True:
-        instance = algo.TOPPRA(cons, path, gridpoints=grid, parametrizer="ParametrizeConstAccel")
+        instance = lean_toppra(cons, path, grid)  # toppra's TOPPRA, its results bit for bit
         sdd, sd, _, K = instance.compute_parameterization(0.0, 0.0, return_data=True)
         code = instance.problem_data.return_code
         if code.name != "Ok" or sd is None or np.any(~np.isfinite(sd)):
