@@ -448,7 +448,27 @@ def _lean_kinematic_classes() -> tuple:
     from toppra.constraint import DiscretizationType
     from toppra.constraint.linear_constraint import LinearConstraint
 
-    class JointVelocity(constraint.JointVelocityConstraint):
+    class ParamsKept:
+        """compute_constraint_params kept for the last path and gridpoints: these constraints' parameters depend only
+        on their limits (fixed at construction), the path (held, compared by identity: toppra only evaluates it) and
+        the gridpoints, and the straight path's spline and these constraints are both kept per poses / limits, so a
+        re-timed motion reuses them (~0.2 ms per solve). The arrays are made read-only: nothing may change them."""
+
+        def compute_constraint_params(self, path, gridpoints, *args, **kwargs):
+            if kwargs or not all(isinstance(x, (int, float)) for x in args):
+                return super().compute_constraint_params(path, gridpoints, *args, **kwargs)
+            key = (np.asarray(gridpoints, dtype=float).tobytes(), args)
+            kept = self.__dict__.get("_params_kept")
+            if kept is not None and kept[0] is path and kept[1] == key:
+                return kept[2]
+            out = super().compute_constraint_params(path, gridpoints, *args)
+            for x in out:
+                if isinstance(x, np.ndarray):
+                    x.flags.writeable = False
+            self._params_kept = (path, key, out)
+            return out
+
+    class JointVelocity(ParamsKept, constraint.JointVelocityConstraint):
         def _assert_valid_limits(self):  # toppra's checks, the description string left out
             assert self.vlim.shape[1] == 2, "Wrong input shape."
             for i in np.flatnonzero(self.vlim[:, 0] >= self.vlim[:, 1])[:1]:
@@ -456,7 +476,7 @@ def _lean_kinematic_classes() -> tuple:
                     self.vlim[i, 0], self.vlim[i, 1]))
             self._format_string = f"    Velocity limit: {self.dof} joints\n"
 
-    class JointAcceleration(constraint.JointAccelerationConstraint):
+    class JointAcceleration(ParamsKept, constraint.JointAccelerationConstraint):
         def __init__(self, alim):  # toppra's constructor (Interpolation), the description string left out
             LinearConstraint.__init__(self)
             self.alim = np.array(alim, dtype=float)
@@ -478,18 +498,23 @@ def _lean_toppra_class():
     - The solver is the one toppra's own constructor picks for linear constraints: seidel, which it always lists
       first as available. Made directly, it skips toppra's availability probe (two importlib find_spec calls per
       solve, ~0.25 ms) that only matters for conic constraints or another solver.
-    - `_one_step` / `_forward_step` (the hooks of toppra's template, reachability_algorithm.py and
-      time_optimal_algorithm.py) make the very same solve_stagewise_optim calls with the same arguments, in the
-      same order (the solver warm-starts from its previous call), without building the objective vectors, NaN
-      tests and array copies anew at every stage (~0.9 ms of a 100-gridpoint solve). So the results are toppra's
-      bit for bit (tests/test_timing.py compares both on torque-limited, drive and via-point paths).
+    - `compute_controllable_sets`, `_one_step` and `_forward_step` (toppra's backward pass and the hooks of its
+      template, reachability_algorithm.py and time_optimal_algorithm.py) make the very same
+      solve_stagewise_optim calls with the same arguments, in the same order (the solver warm-starts from its
+      previous call), without building the objective vectors, NaN tests on arrays and array views anew at every
+      stage (~1 ms of a 100-gridpoint solve). The forward pass (compute_parameterization) is toppra's own. So the
+      results are toppra's bit for bit (tests/test_timing.py compares both on torque-limited, drive and
+      via-point paths, failures included).
     """
+    import logging
     import math
 
     import toppra.algorithm as algo
     from toppra.algorithm.algorithm import ParameterizationAlgorithm
+    from toppra.algorithm.reachabilitybased import reachability_algorithm
     from toppra.solverwrapper.cy_seidel_solverwrapper import seidelWrapper
 
+    toppra_log = logging.getLogger(reachability_algorithm.__name__)  # toppra's own logger of that pass
     up = np.array([1e-9, -1.0])  # toppra's g_upper of _one_step, and its negation
     down = -up
 
@@ -502,13 +527,36 @@ def _lean_toppra_class():
             deltas = self.solver_wrapper.get_deltas()
             self._forward_g = [np.array([-2 * deltas[i], -1.0]) for i in range(len(deltas))]
 
+        def compute_controllable_sets(self, sdmin, sdmax):
+            """toppra's backward pass (ReachabilityAlgorithm.compute_controllable_sets): the same solves in the same
+            order, the same clamp of a negative lower end to 0 and the same early return at the first NaN stage,
+            with the stage's ends kept as floats (no per-stage array views, NaN tests on arrays or debug logging)."""
+            assert sdmin <= sdmax and 0 <= sdmin
+            N = self._N
+            K = np.zeros((N + 1, 2))
+            K[N] = [sdmin ** 2, sdmax ** 2]
+            lo, hi = float(K[N, 0]), float(K[N, 1])
+            solve, nan = self._solve, math.nan
+            self.solver_wrapper.setup_solver()
+            for i in range(N - 1, -1, -1):
+                x_upper = solve(i, None, up, nan, nan, lo, hi)[1]  # toppra's _one_step: the upper end first
+                lo, hi = solve(i, None, down, nan, nan, lo, hi)[1], x_upper
+                if lo < 0:
+                    lo = 0.0
+                K[i, 0], K[i, 1] = lo, hi
+                if lo != lo or hi != hi:
+                    toppra_log.warning("A numerical error occurs: The controllable set at step "
+                                        "[{:d} / {:d}] can't be computed.".format(i, N + 1))
+                    return K
+            self.solver_wrapper.close_solver()
+            return K
+
         def _one_step(self, i, K_next):
             lo, hi = K_next[0], K_next[1]
             if lo != lo or hi != hi or i < 0 or i > self._N:  # NaN: toppra's np.isnan(K_next).any()
                 return np.array([np.nan, np.nan])
-            solve = self._solve
-            return np.array([solve(i, None, down, math.nan, math.nan, lo, hi)[1],
-                             solve(i, None, up, math.nan, math.nan, lo, hi)[1]])
+            x_upper = self._solve(i, None, up, math.nan, math.nan, lo, hi)[1]
+            return np.array([self._solve(i, None, down, math.nan, math.nan, lo, hi)[1], x_upper])
 
         def _forward_step(self, i, x, K_next):
             if i < 0 or i > self._N or x != x:
