@@ -493,25 +493,28 @@ def _lean_kinematic_classes() -> tuple:
 
 @functools.lru_cache(maxsize=None)
 def _lean_toppra_class():
-    """toppra's TOPPRA (its controllable-set and forward passes, its seidel LP solver) with lean per-stage steps.
+    """toppra's TOPPRA with its seidel LP solver made directly and its two passes written out on floats.
 
+    Written by hand, for speed (issue 24: toppra's Python per stage, not the LPs, was most of a solve):
     - The solver is the one toppra's own constructor picks for linear constraints: seidel, which it always lists
       first as available. Made directly, it skips toppra's availability probe (two importlib find_spec calls per
-      solve, ~0.25 ms) that only matters for conic constraints or another solver.
-    - `compute_controllable_sets`, `_one_step` and `_forward_step` (toppra's backward pass and the hooks of its
-      template, reachability_algorithm.py and time_optimal_algorithm.py) make the very same
-      solve_stagewise_optim calls with the same arguments, in the same order (the solver warm-starts from its
-      previous call), without building the objective vectors, NaN tests on arrays and array views anew at every
-      stage (~1 ms of a 100-gridpoint solve). The forward pass (compute_parameterization) is toppra's own. So the
-      results are toppra's bit for bit (tests/test_timing.py compares both on torque-limited, drive and
-      via-point paths, failures included).
+      solve, ~0.25 ms), which only matters for conic constraints or other solvers.
+    - `compute_controllable_sets` and `compute_parameterization` are toppra's backward and forward passes
+      (reachability_algorithm.py, with time_optimal_algorithm.py's _one_step / _forward_step inlined): the very
+      same solve_stagewise_optim calls with the same arguments in the same order (the solver warm-starts from
+      its previous call), the same arithmetic, clamps, retries and warnings, on Python floats instead of numpy
+      scalars and per-stage arrays (~1.3 ms of a 100-gridpoint solve). So the results are toppra's bit for bit:
+      tests/test_timing.py compares this class with toppra's TOPPRA on torque-limited, drive-envelope and
+      via-point problems and on infeasible ones.
     """
     import logging
     import math
 
     import toppra.algorithm as algo
-    from toppra.algorithm.algorithm import ParameterizationAlgorithm
+    import toppra.exceptions as exceptions
+    from toppra.algorithm.algorithm import ParameterizationAlgorithm, ParameterizationReturnCode
     from toppra.algorithm.reachabilitybased import reachability_algorithm
+    from toppra.constants import MAX_TRIES, SMALL, TINY
     from toppra.solverwrapper.cy_seidel_solverwrapper import seidelWrapper
 
     toppra_log = logging.getLogger(reachability_algorithm.__name__)  # toppra's own logger of that pass
@@ -551,17 +554,67 @@ def _lean_toppra_class():
             self.solver_wrapper.close_solver()
             return K
 
-        def _one_step(self, i, K_next):
-            lo, hi = K_next[0], K_next[1]
-            if lo != lo or hi != hi or i < 0 or i > self._N:  # NaN: toppra's np.isnan(K_next).any()
-                return np.array([np.nan, np.nan])
-            x_upper = self._solve(i, None, up, math.nan, math.nan, lo, hi)[1]
-            return np.array([self._solve(i, None, down, math.nan, math.nan, lo, hi)[1], x_upper])
-
-        def _forward_step(self, i, x, K_next):
-            if i < 0 or i > self._N or x != x:
-                return np.array([np.nan, np.nan])
-            return self._solve(i, None, self._forward_g[i], x, x, K_next[0], K_next[1])
+        def compute_parameterization(self, sd_start, sd_end, return_data=False):
+            """toppra's ReachabilityAlgorithm.compute_parameterization: the backward pass, then the greedy forward
+            pass (the largest controllable x at every stage, toppra's retries with x reduced on a numerically
+            infeasible stage, its margins TINY and 0.9999, its clamp into K), the same arithmetic in the same order
+            on floats instead of numpy scalars; the same return values, problem data and warnings."""
+            if sd_end < 0 or sd_start < 0:
+                raise exceptions.BadInputVelocities(
+                    "Negative path velocities: path velocities must be positive: (%s, %s)" % (sd_start, sd_end))
+            K = self.compute_controllable_sets(sd_end, sd_end)
+            data = self._problem_data
+            if np.isnan(K).any():
+                toppra_log.warning("An error occurred when computing controllable velocities. "
+                                   "The path is not controllable, or is badly conditioned.")
+                data.return_code = ParameterizationReturnCode.FailUncontrollable
+                return (None, None, None, K) if return_data else (None, None, None)
+            data.K = K
+            x_start = sd_start ** 2
+            if x_start + SMALL < K[0, 0] or K[0, 1] + SMALL < x_start:
+                toppra_log.warning("The initial velocity is not controllable. {:f} not in ({:f}, {:f})".format(
+                    x_start, K[0, 0], K[0, 1]))
+                data.return_code = ParameterizationReturnCode.FailUncontrollable
+                return (None, None, None, K) if return_data else (None, None, None)
+            N = self.solver_wrapper.get_no_stages()
+            deltas = self.solver_wrapper.get_deltas().tolist()
+            xs, us = np.zeros(N + 1), np.zeros(N)
+            v_vec = np.zeros((N, self.solver_wrapper.get_no_vars() - 2))  # no auxiliary variables (seidel)
+            k_lo, k_hi = K[:, 0].tolist(), K[:, 1].tolist()
+            solve, g = self._solve, self._forward_g
+            xs[0] = x_start
+            x = float(xs[0])
+            tries, i = 0, 0
+            self.solver_wrapper.setup_solver()
+            while i < self._N:
+                u = solve(i, None, g[i], x, x, k_lo[i + 1], k_hi[i + 1])[0]  # toppra's _forward_step
+                if u != u:  # NaN: numerically infeasible
+                    if tries < MAX_TRIES:
+                        x = max(x - TINY, 0.999 * x)
+                        xs[i] = x
+                        tries += 1
+                        toppra_log.warning("A numerical error occurs: the instance is controllable but forward pass "
+                                           "fails. Attempt to try again with x[i] slightly reduced.\n"
+                                           "x[{:d}] reduced from {:.6f} to {:.6f}".format(i, x + SMALL, x))
+                    else:
+                        toppra_log.warning("Number of trials (to reduce xs[i]) reaches limits. "
+                                           "Compute parametrization fails!")
+                        xs[i + 1:] = np.nan
+                        break
+                else:
+                    tries = 0
+                    us[i] = u
+                    x_next = x + 2 * deltas[i] * u
+                    x_next = max(x_next - TINY, 0.9999 * x_next)
+                    x = min(k_hi[i + 1], max(k_lo[i + 1], x_next))
+                    xs[i + 1] = x
+                    i += 1
+            self.solver_wrapper.close_solver()
+            sd_vec, sdd_vec = np.sqrt(xs), np.copy(us)
+            data.sd_vec, data.sdd_vec = sd_vec, sdd_vec
+            data.return_code = (ParameterizationReturnCode.ErrUnknown if np.isnan(sd_vec).any()
+                                else ParameterizationReturnCode.Ok)
+            return (sdd_vec, sd_vec, v_vec, K) if return_data else (sdd_vec, sd_vec, v_vec)
 
     return LeanTOPPRA
 
