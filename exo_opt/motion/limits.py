@@ -201,18 +201,18 @@ class _Checker:
             tau = np.asarray(self.inverse_dynamics(q, v, a), dtype=float)
         return q, v, a, jerk, tau
 
-    def record(self, t, q, v, a, jerk, tau, where=None):
+    def record(self, t, q, v, a, jerk, tau, where=None, ratios: bool = True):
+        """Check the states, update the peaks; returns {kind: value / limit (m, n)} (ratios=False: {}, for states
+        whose ratios nobody refines)."""
         self.points += len(t)
-        self.peak["velocity"] = np.maximum(self.peak["velocity"], np.max(np.abs(v), axis=0))
-        self.peak["acceleration"] = np.maximum(self.peak["acceleration"], np.max(np.abs(a), axis=0))
-        if jerk is not None:
-            self.peak["jerk"] = np.maximum(self.peak["jerk"], np.max(np.abs(jerk), axis=0))
-        if tau is not None:
-            self.peak["torque"] = np.maximum(self.peak["torque"], np.max(np.abs(tau), axis=0))
+        quantities = self.quantities(t, q, v, a, jerk, tau)  # |v|, |a|, |jerk|, |τ| once, for peaks and checks
+        for kind in ("velocity", "acceleration", "jerk", "torque"):
+            if kind in quantities:
+                self.peak[kind] = np.maximum(self.peak[kind], np.max(quantities[kind][0], axis=0))
         worst = {}
         # (a tiny limit: ratio inf; inf - inf: NaN, never "bad")
         with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
-            for kind, (value, limit) in self.quantities(t, q, v, a, jerk, tau).items():
+            for kind, (value, limit) in quantities.items():
                 abs_limit = np.abs(limit)
                 excess = value - limit - REL_TOL * abs_limit - ABS_TOL
                 bad = excess > 0
@@ -226,7 +226,7 @@ class _Checker:
                 if kind in ("torque", "envelope"):
                     rel = np.where(finite, (limit - value) / abs_limit, np.inf)
                     self.margin = np.minimum(self.margin, rel.min(axis=0))
-                if not kind.startswith("position"):  # the straight laws stay between their (checked) ends
+                if ratios and not kind.startswith("position"):  # the straight laws stay between their (checked) ends
                     worst[kind] = np.where(finite & (abs_limit > 0), value / abs_limit, -np.inf)
         return worst
 
@@ -338,13 +338,13 @@ def check_motion(path: TimedPath, limits: Limits, inverse_dynamics: Callable | N
             rest_tau = np.asarray(inverse_dynamics(rest_q, zero, zero), float)
         if rest_tau is not None and limits.needs_dynamics:
             chk.violations += static_violations(limits, rest_tau, hint)
-        chk.record(np.array([0.0, path.duration]), rest_q, zero, zero, None, rest_tau, where="at rest")
+        chk.record(np.array([0.0, path.duration]), rest_q, zero, zero, None, rest_tau, where="at rest", ratios=False)
     if samples is not None:
         traj, tau = samples if isinstance(samples, tuple) else (samples, None)
         if tau is None and inverse_dynamics is not None:
             tau = np.asarray(inverse_dynamics(traj.q, traj.v, traj.a), float)
         jerk = path.jerk(traj.t) if chk.has_jerk else None
-        chk.record(traj.t, traj.q, traj.v, traj.a, jerk, tau)
+        chk.record(traj.t, traj.q, traj.v, traj.a, jerk, tau, ratios=False)
     ts, pieces, ratios = [], [], []
     for t, piece, q, v, a, tau in extra:
         ratios.append(chk.record(t, q, v, a, path.jerk(t, piece) if chk.has_jerk else None, tau))
@@ -447,4 +447,4 @@ def _refine(chk: _Checker, t, piece, ratios) -> None:
     if x.size == 0:
         return
     pcs = np.concatenate(found_p)
-    chk.record(x, *chk.evaluate(x, pcs))
+    chk.record(x, *chk.evaluate(x, pcs), ratios=False)

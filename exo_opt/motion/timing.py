@@ -528,7 +528,9 @@ def _lean_toppra_class():
             self.solver_wrapper = seidelWrapper(self.constraints, self.path, self.gridpoints, solve_lp1d=True)
             self._solve = self.solver_wrapper.solve_stagewise_optim
             deltas = self.solver_wrapper.get_deltas()
-            self._forward_g = [np.array([-2 * deltas[i], -1.0]) for i in range(len(deltas))]
+            g = np.empty((len(deltas), 2))  # toppra's _forward_step objective per stage: [-2 Δ_i, -1]
+            g[:, 0], g[:, 1] = -2 * deltas, -1.0
+            self._forward_g = list(g)
 
         def compute_controllable_sets(self, sdmin, sdmax):
             """toppra's backward pass (ReachabilityAlgorithm.compute_controllable_sets): the same solves in the same

@@ -67,8 +67,13 @@ class TorqueEnvelopeConstraint(LinearConstraint):
             for sgn in (1.0, -1.0):
                 rows_a.append(sgn * a[:, j]), rows_b.append(sgn * b[:, j] + slope), rows_c.append(sgn * c[:, j] - value)
 
-        for j in np.flatnonzero(np.isfinite(self.torque_limits)):
-            pair(j, 0.0, self.torque_limits[j] * self.scale[j])
+        limited = np.flatnonzero(np.isfinite(self.torque_limits))
+        if limited.size:  # every torque-limited joint's pair of rows (+τ_j, -τ_j) at once: pair's arithmetic
+            sgn = np.array([1.0, -1.0])
+            value = (self.torque_limits[limited] * self.scale[limited])[:, None]
+            rows_a.append((a[:, limited, None] * sgn).reshape(m, -1))
+            rows_b.append((b[:, limited, None] * sgn + 0.0).reshape(m, -1))
+            rows_c.append((c[:, limited, None] * sgn - value).reshape(m, -1))
         env = self.envelope
         if env is not None:
             xh = np.maximum(np.asarray(self.tangent_x, dtype=float), 1e-12)
@@ -79,7 +84,7 @@ class TorqueEnvelopeConstraint(LinearConstraint):
                 pair(j, T_st * k / (2.0 * np.sqrt(xh)), T_st * (1.0 - 0.5 * k * np.sqrt(xh)))
         if not rows_a:  # nothing to limit: one always-true row keeps toppra's shapes valid
             rows_a, rows_b, rows_c = [np.zeros(m)], [np.zeros(m)], [-np.ones(m)]
-        A, B, C = (np.column_stack(r) for r in (rows_a, rows_b, rows_c))
+        A, B, C = (np.column_stack(r) for r in (rows_a, rows_b, rows_c))  # (m, rows): 1-d columns and 2-d blocks
         n_rows = A.shape[1]
         return canlinear_colloc_to_interpolate(A, B, C, np.eye(n_rows), np.zeros(n_rows), None, None, gridpoints,
                                                identical=True)
