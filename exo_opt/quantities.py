@@ -80,19 +80,21 @@ class Quantity:
 
     def fault(self, value: Any) -> str | None:
         """What is wrong with a Python value ('is out of range: give ...'), or None if it is valid."""
-        give = f": give {self.describe()}"
+        def give():  # formatted only for a value that is wrong
+            return f": give {self.describe()}"
+
         if self.kind in ("float", "int"):
             if isinstance(value, (bool, np_bool)) or not isinstance(value, numbers.Real):  # numpy scalars too
                 return ("is not a whole number" if self.kind == "int" and isinstance(value, str) else
-                        "is not a number") + give
+                        "is not a number") + give()
             x = float(value)
             if not math.isfinite(x):
-                return "is not finite" + give
+                return "is not finite" + give()
             if self.kind == "int" and not x.is_integer():
-                return "is not a whole number" + give
+                return "is not a whole number" + give()
             if (self.lo is not None and (x <= self.lo if self.lo_open else x < self.lo)) \
                     or (self.hi is not None and (x >= self.hi if self.hi_open else x > self.hi)):
-                return "is out of range" + give
+                return "is out of range" + give()
             return None
         if self.kind == "bool":
             return None if isinstance(value, bool) else f"is not {self.describe()}"

@@ -16,6 +16,7 @@ This module imports nothing heavy (design.py reads it); each law's function is i
 
 from __future__ import annotations
 
+import functools
 import importlib
 from dataclasses import dataclass, field
 from typing import Any, Callable, Mapping
@@ -59,6 +60,7 @@ class Law:
         return None if self.default_jerk is None else _resolve(self.default_jerk)(q0, q1, duration, via, via_times)
 
 
+@functools.lru_cache(maxsize=None)  # the registry's few "module:function" names: looked up once
 def _resolve(ref: str) -> Callable:
     module, name = ref.split(":")
     return getattr(importlib.import_module(f"exo_opt.motion.{module}"), name)

@@ -74,8 +74,11 @@ class Limits:
         def arr(x, what, lo_ok=False, default=np.inf):
             if x is None:
                 return np.full(n, default)
-            a = np.asarray(x, dtype=float)
-            a = a.copy() if a.shape == (n,) else np.broadcast_to(a, (n,)).copy()
+            if type(x) is float:  # one number for every joint (the common case): np.full is the broadcast copy
+                a = np.full(n, x)
+            else:
+                a = np.asarray(x, dtype=float)
+                a = a.copy() if a.shape == (n,) else np.broadcast_to(a, (n,)).copy()
             # (a > 0).all() is False for NaN too: one pass where a limit must be positive
             if not ((a > 0).all() if not lo_ok else not np.isnan(a).any()):
                 raise ExoOptError(f"{what} limits must be positive numbers (inf: none), got {a.tolist()}")
@@ -377,13 +380,24 @@ def accept_states(limits: Limits, q, v, a, jerk=None, tau=None, points: int | No
     check are all known up front (ruckig's kinematic extrema, exo_opt.motion.timing._ruckig_extrema).
 
     q (m, n); v, a (k, n) (states at rest may be left out of v and a: they add zeros); jerk (j, n) or
-    None; tau (l, n) or None. Drive envelopes are not handled here (None: use check_motion). points: the count of
-    states checked, for Peaks.points (default len(q)).
+    None; tau (l, n) or None. q, v and a may each be a tuple of such blocks (the rows of all of them: no stacked
+    copy; a maximum over blocks is the maximum over their rows, exactly). Drive envelopes are not handled here
+    (None: use check_motion). points: the count of states checked, for Peaks.points (default len(q)).
     """
     dynamics = limits.needs_dynamics
     if limits.envelope is not None or (tau is None and dynamics):
         return None
-    peak = [np.abs(v).max(axis=0), np.abs(a).max(axis=0), q.max(axis=0), -q.min(axis=0)]
+
+    def over(blocks, f):  # f's per-joint maximum over every row of the blocks
+        if not isinstance(blocks, tuple):
+            return f(blocks)
+        out = f(blocks[0])
+        for b in blocks[1:]:
+            out = np.maximum(out, f(b))
+        return out
+
+    peak = [over(v, lambda x: np.abs(x).max(axis=0)), over(a, lambda x: np.abs(x).max(axis=0)),
+            over(q, lambda x: x.max(axis=0)), over(q, lambda x: -x.min(axis=0))]
     bound = [limits.velocity, limits.acceleration, limits.upper, -limits.lower]
     jk = tq = None
     if jerk is not None:
@@ -400,7 +414,7 @@ def accept_states(limits: Limits, q, v, a, jerk=None, tau=None, points: int | No
         with np.errstate(invalid="ignore", divide="ignore"):
             margin = np.where(np.isfinite(limits.torque), (limits.torque - tq) / limits.torque, np.inf)
     return Peaks(peak[:len(limits.names)], peak[len(limits.names):2 * len(limits.names)], jk, tq, margin,
-                 len(q) if points is None else points)
+                 (sum(map(len, q)) if isinstance(q, tuple) else len(q)) if points is None else points)
 
 
 def midpoint_times(path: TimedPath) -> tuple[np.ndarray, np.ndarray]:

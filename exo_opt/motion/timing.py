@@ -86,6 +86,11 @@ OPTIONS = (
 )
 
 
+# Timing's limits, each a positive number in SI units (declared once: Timing checks them per instance)
+_POSITIVE = {name: Quantity(name, lo=0.0, lo_open=True)
+             for name in ("max_velocity", "max_acceleration", "max_jerk", "corridor")}
+
+
 @dataclass(frozen=True)
 class Timing:
     """How to time a motion, and its limits (SI; None: none given). See the module's table.
@@ -106,9 +111,9 @@ class Timing:
 
     def __post_init__(self):
         law = _laws.law(self.kind)
-        for name in ("max_velocity", "max_acceleration", "max_jerk", "corridor"):  # SI, > 0 (the one checker)
+        for name, quantity in _POSITIVE.items():  # SI, > 0 (the one checker)
             if getattr(self, name) is not None:
-                Quantity(name, lo=0.0, lo_open=True).check(getattr(self, name))
+                quantity.check(getattr(self, name))
         if self.torque_limits is not None:
             tl = np.asarray(self.torque_limits, dtype=float)
             if tl.ndim != 1 or np.any(np.isnan(tl)) or np.any(tl <= 0):
@@ -274,8 +279,8 @@ def timed_motion(q_start, q_end, timing: Timing, duration: float | None, samples
         t_k, piece_k, q_k, v_k, a_k, _ = kinematic
         # the output samples hold both end poses exactly (TimedPath.sample), so q0 and q1 need no rows of their own;
         # `both` holds the torques at the samples and at both rest poses
-        peaks = accept_states(limits, np.vstack([traj.q, q_k]), np.vstack([traj.v, v_k]),
-                              np.vstack([traj.a, a_k]), path.jerk(t_k, piece_k), None if tau is None else both,
+        peaks = accept_states(limits, (traj.q, q_k), (traj.v, v_k), (traj.a, a_k), path.jerk(t_k, piece_k),
+                              None if tau is None else both,
                               points=2 + len(traj.t) + len(t_k))
         if peaks is None:  # a limit is broken: the full check names it (joint, limit, value, where)
             peaks = check_motion(path, limits, inverse_dynamics, samples=(traj, tau), hint=hint, grid="none",
@@ -821,11 +826,8 @@ def _ruckig_path(q0, q1, limits: Limits) -> tuple[TimedPath, dict, tuple | None]
 
     def phase(t):
         """(m, n) index of the phase of every joint at times t (m,): the last that starts at or before t (each
-        row of cum is sorted: the count of its entries <= t, minus one)."""
-        k = np.empty((n, len(t)), dtype=np.intp)
-        for j, row in enumerate(cum):
-            k[j] = row.searchsorted(t, side="right")
-        return k.T - 1
+        row of cum is sorted: the count of its entries <= t, minus one; searchsorted(side="right") per row)."""
+        return np.count_nonzero(cum[None, :, :] <= np.asarray(t, dtype=float)[:, None, None], axis=2) - 1
 
     # rest to rest, one section: no brake or pre-acceleration phase (ruckig adds those only for a start state
     # beyond the limits); then the state at any time is ruckig's own integration of its phase-start state
