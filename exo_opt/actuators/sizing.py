@@ -707,6 +707,7 @@ class _MassBound:
         self.usable, self.fed = {}, {}
         self.m_lo, self.m_hi, self.bins = {}, {}, {}
         self.base, self.unit, self.acc, self.weights = {}, {}, {}, {}
+        self.segments = {}  # axis -> [(weights, start, stop)]: each motion's rows of the stacked samples
         slack = 1.0 - 2.0 * MARGIN_TOL
 
         def usable(axis, d):
@@ -768,6 +769,9 @@ class _MassBound:
             self.unit[axis] = {k: np.concatenate([b.unit[k][:, j] for b in bases]) for k in loads[axis]}
             self.acc[axis] = np.concatenate([b.traj.a[:, j] for b in bases])
             self.weights[axis] = [trapezoid_weights(b.traj.t) for b in bases]
+            stops = np.cumsum([w.shape[0] for w in self.weights[axis]]).tolist()
+            self.segments[axis] = [(w, start, stop) for w, start, stop in zip(self.weights[axis], [0] + stops, stops)]
+        self.kernel = _excess_kernel()  # looked up once (33,000 _bounds calls in a global sizing)
 
     def _mass_interval(self, axis: str, masses: dict, open_axes, cap: float, lower: Mapping[str, float]):
         """(c, lo, hi) per sample: the torque with the chosen masses, and the range the open ones add."""
@@ -787,7 +791,7 @@ class _MassBound:
 
     def _bounds(self, axis: str, lo: np.ndarray, hi: np.ndarray, r_lo: float, r_hi: float) -> tuple[float, float]:
         a = self.acc[axis]
-        kernel = _excess_kernel()
+        kernel = self.kernel
         if kernel is not None and lo.dtype == hi.dtype == a.dtype == np.float64:
             # compiled (issue 24: ~33,000 calls in a global sizing): the same elementwise IEEE operations as
             # below, then the same dot products on the same d² values, so the same bits
@@ -800,11 +804,9 @@ class _MassBound:
             d = np.where(lo > 0, lo, np.where(hi < 0, -hi, 0.0))
             peak = float(np.max(d))
             sq = d * d
-        rms, start = 0.0, 0
-        for w in self.weights[axis]:
-            stop = start + w.shape[0]
+        rms = 0.0
+        for w, start, stop in self.segments[axis]:
             rms = max(rms, math.sqrt(max(float(w @ sq[start:stop]), 0.0)))  # correctly rounded, as np.sqrt
-            start = stop
         return float(peak), rms
 
     def requirement_bounds(self, axis: str, masses: dict, open_axes, cap: float,
