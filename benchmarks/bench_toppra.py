@@ -14,7 +14,7 @@ The same straight joint path (variant 1), the same limits (|v| <= 3 rad/s, |a| <
   the s(t) it returns composed with the path, then the same output samples and their torques.
 
 "project, cold caches" is project with the toppra objects kept per poses and limits made afresh. Prints the
-median wall time per solve of each over --repeats runs, the ratios project / bare and
+median wall time per solve of each over --repeats runs (range, CPU median), the ratios project / bare and
 project / Drake, and the durations (they must agree within DURATION_RTOL: the project asks toppra
 for 1e-4 below every torque limit, and Drake's discretisation differs in detail).
 
@@ -283,6 +283,13 @@ def main(argv=None) -> int:
         print(f"{k:24s} {1e3 * med[k]:10.2f} {1e3 * min(times[k]):7.2f}-{1e3 * max(times[k]):<7.2f} "
               f"{1e3 * statistics.median(cpu[k]):8.2f} {durations[k]:11.5f} {peak}")
     mc = {k: statistics.median(v) for k, v in cpu.items()}
+
+    def spread(a, b) -> str:
+        """The per-repeat CPU ratios a_i / b_i (each pair run back to back in one interleaved round): median and
+        range, beside the ratio of the medians."""
+        r = [x / y for x, y in zip(cpu[a], cpu[b])]
+        return f"per-repeat CPU ratio median {statistics.median(r):.2f}, range {min(r):.2f}-{max(r):.2f}"
+
     agree = True
     if runs:
         print(f"ratio project / bare toppra  = {med['project'] / med['bare toppra']:.2f}")
@@ -290,12 +297,13 @@ def main(argv=None) -> int:
         if "bare toppra, Pinocchio" in med:
             for k in ("project", "project, cold caches"):
                 print(f"ratio {k} / bare toppra with a Pinocchio callable = "
-                      f"{med[k] / med['bare toppra, Pinocchio']:.2f} (CPU {mc[k] / mc['bare toppra, Pinocchio']:.2f})")
+                      f"{med[k] / med['bare toppra, Pinocchio']:.2f} (CPU {mc[k] / mc['bare toppra, Pinocchio']:.2f}; "
+                      f"{spread(k, 'bare toppra, Pinocchio')})")
         ref = durations["project"]
         agree = all(abs(durations[k] - ref) <= DURATION_RTOL * ref for k in runs)
     if timing_runs:
         def ratio(a, b, what):
-            print(f"ratio {a} / {b} = {med[a] / med[b]:.2f} (CPU {mc[a] / mc[b]:.2f}){what}")
+            print(f"ratio {a} / {b} = {med[a] / med[b]:.2f} (CPU {mc[a] / mc[b]:.2f}; {spread(a, b)}){what}")
 
         print(f"ruckig, jerk limit {JMAX:g} rad/s³. 'ruckig project' is the command's path: the timing, the torques at "
               f"the {args.samples} output samples and both rest poses, and the verification (every limit at the output "

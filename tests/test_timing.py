@@ -468,3 +468,100 @@ def test_lean_toppra_kinematic_constraints_are_toppras_but_for_the_description()
                 assert np.array_equal(ours[key], ref[key]) if isinstance(ref[key], np.ndarray) else ours[key] == ref[key]
     with pytest.raises(ValueError, match="Bad velocity limits"):
         _lean_kinematic_classes()[0](np.array([[1.0, 0.5]]))
+
+
+def _toppra_problems():
+    """(constraints, path, gridpoints) of toppra problems the toppra law meets: kinematic limits only, a torque
+    constraint (a nonlinear stand-in for inverse dynamics), a drive-like tight torque limit, a curved spline through
+    via-points, and infeasible ones (a torque limit below the static need: no controllable set)."""
+    import toppra as ta
+
+    from exo_opt.motion.timing import _kinematic_constraints
+    from exo_opt.motion.toppra_constraints import TorqueEnvelopeConstraint
+
+    rng = np.random.default_rng(7)
+    out = []
+    for trial in range(12):
+        n = int(rng.integers(1, 6))
+        q0, q1 = rng.uniform(-1, 1, n), rng.uniform(-1, 1, n)
+        vmax, amax = rng.uniform(0.5, 4.0, n), rng.uniform(2.0, 60.0, n)
+        grid = np.linspace(0.0, 1.0, int(rng.integers(3, 160)))
+        if trial % 3 == 2:
+            points = np.vstack([q0, rng.uniform(-1, 1, (2, n)), q1])
+            path = ta.SplineInterpolator(np.linspace(0, 1, 4), points, bc_type="natural")
+        else:
+            path = ta.SplineInterpolator([0.0, 1.0], np.vstack([q0, q1]), bc_type="natural")
+        cons = list(_kinematic_constraints(vmax.tobytes(), amax.tobytes()))
+        W = rng.normal(size=(n, n))
+
+        def inv_dyn(q, v, a, W=W, n=n):
+            return a @ (W @ W.T + n * np.eye(n)) + 0.4 * v * np.abs(v) + 2.0 * np.sin(q)
+
+        if trial % 4:
+            limit = rng.uniform(2.5, 8.0, n) if trial % 4 != 3 else np.full(n, 0.5)  # 0.5 < the static 2 sin(q)
+            cons.append(TorqueEnvelopeConstraint(inv_dyn, limit, None, None, np.full(n, 1 - 1e-4)))
+        out.append((cons, path, grid))
+    return out
+
+
+def test_lean_toppra_is_toppras_solver_bit_for_bit():
+    """The toppra law's TOPPRA (the seidel solver made directly, toppra's two passes written out on floats) returns
+    toppra's own TOPPRA's path speeds, accelerations, controllable sets and return code exactly, feasible or not."""
+    import toppra.algorithm as algo
+
+    from exo_opt.motion.timing import _lean_toppra_class
+
+    lean = _lean_toppra_class()
+    codes = set()
+    for cons, path, grid in _toppra_problems():
+        for sd_start in (0.0, 0.05):
+            ours = lean(cons, path, grid)
+            theirs = algo.TOPPRA(cons, path, gridpoints=grid, parametrizer="ParametrizeConstAccel")
+            assert type(ours.solver_wrapper) is type(theirs.solver_wrapper)  # toppra's own choice: seidel
+            a = ours.compute_parameterization(sd_start, 0.0, return_data=True)
+            b = theirs.compute_parameterization(sd_start, 0.0, return_data=True)
+            assert ours.problem_data.return_code == theirs.problem_data.return_code
+            codes.add(theirs.problem_data.return_code.name)
+            for x, y in zip(a, b):
+                assert (x is None and y is None) or (x.shape == y.shape and x.tobytes() == y.tobytes())
+    assert {"Ok", "FailUncontrollable"} <= codes  # both outcomes were compared
+
+
+def test_toppra_kinematic_constraints_keep_their_parameters_per_path_and_gridpoints():
+    """The kept parameters are toppra's own for that path and those gridpoints, recomputed for another path or other
+    gridpoints, and read-only (nothing may change what the next solve reuses)."""
+    import toppra as ta
+    import toppra.constraint as constraint
+
+    from exo_opt.motion.timing import _lean_kinematic_classes
+
+    lim = np.column_stack([-np.array([1.0, 2.5]), np.array([1.0, 2.5])])
+    p1 = ta.SplineInterpolator([0.0, 1.0], np.array([[0.0, 0.1], [1.0, -0.5]]), bc_type="natural")
+    p2 = ta.SplineInterpolator([0.0, 0.5, 1.0], np.array([[0.0, 0.1], [0.7, 0.4], [1.0, -0.5]]), bc_type="natural")
+    g1, g2 = np.linspace(0, 1, 11), np.linspace(0, 1, 17)
+    for lean, theirs in zip(_lean_kinematic_classes(), (constraint.JointVelocityConstraint,
+                                                         constraint.JointAccelerationConstraint)):
+        ours, ref = lean(lim), theirs(lim)
+        first = ours.compute_constraint_params(p1, g1)
+        assert ours.compute_constraint_params(p1, g1) is first  # kept
+        for path, grid in ((p1, g1), (p2, g1), (p1, g2), (p2, g2)):
+            got, want = ours.compute_constraint_params(path, grid), ref.compute_constraint_params(path, grid)
+            for x, y in zip(got, want):
+                assert (x is None and y is None) or (x.tobytes() == y.tobytes() and not x.flags.writeable)
+
+
+def test_accept_states_over_blocks_is_over_their_rows():
+    """accept_states on tuples of blocks gives the peaks and verdicts of the stacked rows."""
+    from exo_opt.motion.limits import accept_states
+
+    rng = np.random.default_rng(3)
+    q, v, a = (rng.normal(size=(2, 30, 3)) for _ in range(3))
+    jerk = rng.normal(size=(12, 3))
+    for scale in (10.0, 1.5, 1.0):  # loose, near and tight: accepted or not alike
+        limits = Limits.make(3, lower=-scale, upper=scale, velocity=scale, acceleration=scale, jerk=scale)
+        stacked = accept_states(limits, np.vstack(q), np.vstack(v), np.vstack(a), jerk)
+        blocks = accept_states(limits, tuple(q), tuple(v), tuple(a), jerk)
+        assert (stacked is None) == (blocks is None)
+        if stacked is not None:
+            for f in ("velocity", "acceleration", "jerk", "points"):
+                assert np.array_equal(getattr(stacked, f), getattr(blocks, f))
