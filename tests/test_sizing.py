@@ -296,7 +296,7 @@ def test_packaged_catalog_has_no_placeholders(cli):
     assert code == 0 and "placeholders" not in out and "unverified at" not in out
 
 
-def test_mass_bound_compiled_bounds_have_the_numpy_bits(monkeypatch):
+def test_mass_bound_compiled_bounds_have_the_numpy_bits():
     """_MassBound._bounds's compiled elementwise part gives the numpy expressions' (peak, RMS) bit for bit, on
     random torque intervals, accelerations and reflected-inertia bins (signs, zeros, ties, several motions)."""
     from exo_opt.actuators import sizing
@@ -314,14 +314,15 @@ def test_mass_bound_compiled_bounds_have_the_numpy_bits(monkeypatch):
         a[rng.random(m) < 0.1] = 0.0
         mb.acc = {"x": a}
         mb.weights = {"x": [trapezoid_weights(np.sort(rng.random(k)) * 2.0) for k in lengths]}
+        mb.segments = {"x": sizing._segments(mb.weights["x"])}
+        mb.kernel = sizing._excess_kernel()
         lo = rng.normal(0.0, 3.0, m)
         hi = lo + np.abs(rng.normal(0.0, 2.0, m)) * (rng.random(m) < 0.8)
         r_lo = float(rng.choice([0.0, rng.random()]))
         r_hi = r_lo + float(rng.random())
         got = mb._bounds("x", lo, hi, r_lo, r_hi)
-        with monkeypatch.context() as mp:
-            mp.setattr(sizing, "_excess_kernel", lambda: None)
-            fallback = mb._bounds("x", lo, hi, r_lo, r_hi)
+        mb.kernel = None  # the numpy form
+        fallback = mb._bounds("x", lo, hi, r_lo, r_hi)
         # the expressions _bounds had before it was compiled (issue 24), as the oracle
         lo2, hi2 = lo + np.minimum(r_lo * a, r_hi * a), hi + np.maximum(r_lo * a, r_hi * a)
         d = np.where(lo2 > 0, lo2, np.where(hi2 < 0, -hi2, 0.0))

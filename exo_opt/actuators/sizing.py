@@ -769,8 +769,7 @@ class _MassBound:
             self.unit[axis] = {k: np.concatenate([b.unit[k][:, j] for b in bases]) for k in loads[axis]}
             self.acc[axis] = np.concatenate([b.traj.a[:, j] for b in bases])
             self.weights[axis] = [trapezoid_weights(b.traj.t) for b in bases]
-            stops = np.cumsum([w.shape[0] for w in self.weights[axis]]).tolist()
-            self.segments[axis] = [(w, start, stop) for w, start, stop in zip(self.weights[axis], [0] + stops, stops)]
+            self.segments[axis] = _segments(self.weights[axis])
         self.kernel = _excess_kernel()  # looked up once (33,000 _bounds calls in a global sizing)
 
     def _mass_interval(self, axis: str, masses: dict, open_axes, cap: float, lower: Mapping[str, float]):
@@ -848,6 +847,12 @@ class _MassBound:
                 break
             lower[p] = m
         return out
+
+
+def _segments(weights) -> list:
+    """[(w, start, stop)]: each motion's trapezoid weights and its rows of the motions' samples stacked in turn."""
+    stops = np.cumsum([w.shape[0] for w in weights]).tolist()
+    return [(w, start, stop) for w, start, stop in zip(weights, [0] + stops[:-1], stops)]
 
 
 def _excess_kernel():
