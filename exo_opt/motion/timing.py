@@ -228,8 +228,9 @@ def timed_motion(q_start, q_end, timing: Timing, duration: float | None, samples
             raise ExoOptError(f"timing {timing.kind}: torque limits and drives need the plant's inverse dynamics")
         if not law.recorded:  # refuse early: no rest-to-rest law can hold an end pose it cannot hold
             rest_tau = check_static(q0, q1, limits, inverse_dynamics)
-    ends = np.vstack([q0, q1])
-    for j in np.flatnonzero(~np.all((ends >= limits.lower - 1e-12) & (ends <= limits.upper + 1e-12), axis=0)):
+    lo, hi = limits.lower - 1e-12, limits.upper + 1e-12
+    inside = (q0 >= lo) & (q0 <= hi) & (q1 >= lo) & (q1 <= hi)  # both poses within the range, per joint
+    for j in (() if inside.all() else np.flatnonzero(~inside)):
         for pose, q in (("start", q0), ("end", q1)):
             if not limits.lower[j] - 1e-12 <= q[j] <= limits.upper[j] + 1e-12:
                 raise ExoOptError(f"the {pose} pose puts {limits.names[j]} at {q[j]:.4g}, outside its range "
