@@ -71,8 +71,8 @@ def project(plant, q0, q1, samples):
 
 def project_cold(plant, q0, q1, samples):
     """project, with the toppra objects the project keeps per poses and limits (the straight path's spline, the
-    joint velocity / acceleration constraints: exo_opt.motion.timing.clear_caches) made afresh, as in a process's
-    first solve of a motion."""
+    joint velocity / acceleration constraints with the parameters they keep per path and gridpoints:
+    exo_opt.motion.timing.clear_caches) made afresh, as in a process's first solve of a motion."""
     from exo_opt.motion.timing import clear_caches
 
     clear_caches()
