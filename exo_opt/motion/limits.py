@@ -87,14 +87,14 @@ class Limits:
         names = tuple(names) if names is not None else tuple(f"joint {j}" for j in range(n))
         lo = arr(lower, "lower position", True, -np.inf)
         hi = arr(upper, "upper position", True, np.inf)
-        if np.any(lo > hi):
+        if (lo > hi).any():
             raise ExoOptError(f"lower position limits {lo.tolist()} exceed the upper ones {hi.tolist()}")
         return Limits(names, lo, hi, arr(velocity, "velocity"), arr(acceleration, "acceleration"), arr(jerk, "jerk"),
                       arr(torque, "torque"), envelope, dict(labels or {}), tuple(bool(x) for x in (linear or ())))
 
     @property
     def needs_dynamics(self) -> bool:
-        return bool(np.any(np.isfinite(self.torque))) or self.envelope is not None
+        return bool(np.isfinite(self.torque).any()) or self.envelope is not None
 
     def speed_limit(self) -> np.ndarray:
         """min(velocity limit, drive speed limit) per joint."""
@@ -431,7 +431,7 @@ def _refine(chk: _Checker, t, piece, ratios) -> None:
     all such vertices are evaluated exactly (one batched call) and checked. The parabola locates a
     smooth interior maximum to O(h³), so the value found there is the maximum up to O(h⁴).
     """
-    keys = [k for k in ratios if np.any(ratios[k] >= 1 - REFINE_WITHIN)]
+    keys = [k for k in ratios if (ratios[k] >= 1 - REFINE_WITHIN).any()]
     if not keys or len(t) < 3:
         return
     t0, t1, t2 = t[:-2], t[1:-1], t[2:]

@@ -343,9 +343,10 @@ def _limits(value, n: int, name: str, allow_inf: bool = False) -> np.ndarray:
     """Positive per-joint limits; with allow_inf, inf (no limit) becomes the non-binding UNLIMITED."""
     arr = np.asarray(value, dtype=float)
     arr = arr.copy() if arr.shape == (n,) else np.broadcast_to(arr, (n,)).copy()
-    if not (arr > 0).all() or (not allow_inf and not np.isfinite(arr).all()):  # (NaN > 0) is False
+    finite = np.isfinite(arr)
+    if not (arr > 0).all() or (not allow_inf and not finite.all()):  # (NaN > 0) is False
         raise ExoOptError(f"{name} must be positive and finite for every joint, got {arr.tolist()}")
-    return np.where(np.isfinite(arr), arr, UNLIMITED)
+    return np.where(finite, arr, UNLIMITED)
 
 
 # ---------------------------------------------------------------- the registry's functions (exo_opt.motion.laws)
@@ -676,7 +677,7 @@ def toppra_path(q0, q1, limits: Limits, inverse_dynamics: Callable | None = None
         instance = lean_toppra(cons, path, grid)  # toppra's TOPPRA, its results bit for bit
         sdd, sd, _, K = instance.compute_parameterization(0.0, 0.0, return_data=True)
         code = instance.problem_data.return_code
-        if code.name != "Ok" or sd is None or np.any(~np.isfinite(sd)):
+        if code.name != "Ok" or sd is None or not np.isfinite(sd).all():
             if best is not None:  # a refinement pass failed numerically: keep the verified best
                 break
             if tc is not None and tc.envelope is not None and np.max(tc.tangent_x) > 1e-6 * x_cap:
@@ -685,7 +686,7 @@ def toppra_path(q0, q1, limits: Limits, inverse_dynamics: Callable | None = None
                 continue
             raise ExoOptError(_toppra_failure(code, K, grid, tc, limits))
         x = np.asarray(sd, float) ** 2
-        if np.any((x[:-1] <= 0) & (x[1:] <= 0)):
+        if ((x[:-1] <= 0) & (x[1:] <= 0)).any():
             i = int(np.flatnonzero((x[:-1] <= 0) & (x[1:] <= 0))[0])
             raise ExoOptError(f"toppra: the limits stop the motion at s = {grid[i]:.3f} (path speed 0 on an interval); "
                               "raise the torque limits or choose other drives")
@@ -864,7 +865,7 @@ def _ruckig_path(q0, q1, limits: Limits) -> tuple[TimedPath, dict, tuple | None]
     # ruckig's exact position extrema: the synchronised profiles may overshoot the end poses
     extrema = traj.position_extrema
     ext = np.array([(e.min, e.max, e.t_min, e.t_max) for e in extrema], dtype=float)  # (n, 4)
-    if np.any(ext[:, 0] < limits.lower - 1e-9) or np.any(ext[:, 1] > limits.upper + 1e-9):
+    if (ext[:, 0] < limits.lower - 1e-9).any() or (ext[:, 1] > limits.upper + 1e-9).any():
         for j in range(n):
             for value, t_at, bound, side in ((ext[j, 0], ext[j, 2], limits.lower[j], "lower"),
                                              (ext[j, 1], ext[j, 3], limits.upper[j], "upper")):
