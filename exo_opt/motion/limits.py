@@ -165,6 +165,13 @@ def internal_times(path: TimedPath, points: int = DENSE_POINTS) -> tuple[np.ndar
     return t, piece
 
 
+def column_max(x: np.ndarray) -> np.ndarray:
+    """x.max(axis=0) of an (m, n) array, taken along the contiguous rows of its transpose: numpy's axis-0 reduction
+    of a tall, narrow array (201 × 7) costs several times the copy plus row reductions. A maximum is exact and NaN
+    propagates either way, so the values are the same; for arrays of |values| (no -0.0) the bits too."""
+    return np.ascontiguousarray(x.T).max(axis=1)
+
+
 class _Checker:
     """Evaluate the margins of every limit at given states; remember the worst per (kind, joint)."""
 
@@ -209,9 +216,9 @@ class _Checker:
         whose ratios nobody refines)."""
         self.points += len(t)
         quantities = self.quantities(t, q, v, a, jerk, tau)  # |v|, |a|, |jerk|, |τ| once, for peaks and checks
-        for kind in ("velocity", "acceleration", "jerk", "torque"):
+        for kind in ("velocity", "acceleration", "jerk", "torque"):  # |values|: column_max gives np.max's bits
             if kind in quantities:
-                self.peak[kind] = np.maximum(self.peak[kind], np.max(quantities[kind][0], axis=0))
+                self.peak[kind] = np.maximum(self.peak[kind], column_max(quantities[kind][0]))
         worst = {}
         # (a tiny limit: ratio inf; inf - inf: NaN, never "bad")
         with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
@@ -396,15 +403,23 @@ def accept_states(limits: Limits, q, v, a, jerk=None, tau=None, points: int | No
             out = np.maximum(out, f(b))
         return out
 
-    peak = [over(v, lambda x: np.abs(x).max(axis=0)), over(a, lambda x: np.abs(x).max(axis=0)),
-            over(q, lambda x: x.max(axis=0)), over(q, lambda x: -x.min(axis=0))]
+    def abs_max(x):
+        return column_max(np.abs(x))
+
+    def q_range(x):  # (max q, -min q) per joint, from one transposed copy
+        xt = np.ascontiguousarray(x.T)
+        return np.concatenate([xt.max(axis=1), -xt.min(axis=1)])
+
+    n = len(limits.names)
+    hi_lo = over(q, q_range)
+    peak = [over(v, abs_max), over(a, abs_max), hi_lo[:n], hi_lo[n:]]
     bound = [limits.velocity, limits.acceleration, limits.upper, -limits.lower]
     jk = tq = None
     if jerk is not None:
-        jk = np.abs(jerk).max(axis=0)
+        jk = abs_max(jerk)
         peak.append(jk), bound.append(limits.jerk)
     if tau is not None:
-        tq = np.abs(tau).max(axis=0)
+        tq = abs_max(tau)
         peak.append(tq), bound.append(limits.torque)
     peak, bound = np.concatenate(peak), np.concatenate(bound)
     if not (peak <= bound + REL_TOL * np.abs(bound) + ABS_TOL).all():
