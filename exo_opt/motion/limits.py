@@ -235,7 +235,9 @@ class _Checker:
                 finite = np.isfinite(limit)
                 if kind in ("torque", "envelope"):
                     rel = np.where(finite, (limit - value) / abs_limit, np.inf)
-                    self.margin = np.minimum(self.margin, rel.min(axis=0))
+                    # (limit - |τ|) / limit is never -0.0 (limits are positive): the transposed rows give min's bits
+                    self.margin = np.minimum(self.margin, rel.min(axis=0) if rel.ndim < 2
+                                             else np.ascontiguousarray(rel.T).min(axis=1))
                 if ratios and not kind.startswith("position"):  # the straight laws stay between their (checked) ends
                     worst[kind] = np.where(finite & (abs_limit > 0), value / abs_limit, -np.inf)
         return worst
