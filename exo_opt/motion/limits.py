@@ -74,8 +74,11 @@ class Limits:
         def arr(x, what, lo_ok=False, default=np.inf):
             if x is None:
                 return np.full(n, default)
-            a = np.asarray(x, dtype=float)
-            a = a.copy() if a.shape == (n,) else np.broadcast_to(a, (n,)).copy()
+            if type(x) is float:  # one number for every joint (the common case): np.full is the broadcast copy
+                a = np.full(n, x)
+            else:
+                a = np.asarray(x, dtype=float)
+                a = a.copy() if a.shape == (n,) else np.broadcast_to(a, (n,)).copy()
             # (a > 0).all() is False for NaN too: one pass where a limit must be positive
             if not ((a > 0).all() if not lo_ok else not np.isnan(a).any()):
                 raise ExoOptError(f"{what} limits must be positive numbers (inf: none), got {a.tolist()}")
@@ -84,14 +87,14 @@ class Limits:
         names = tuple(names) if names is not None else tuple(f"joint {j}" for j in range(n))
         lo = arr(lower, "lower position", True, -np.inf)
         hi = arr(upper, "upper position", True, np.inf)
-        if np.any(lo > hi):
+        if (lo > hi).any():
             raise ExoOptError(f"lower position limits {lo.tolist()} exceed the upper ones {hi.tolist()}")
         return Limits(names, lo, hi, arr(velocity, "velocity"), arr(acceleration, "acceleration"), arr(jerk, "jerk"),
                       arr(torque, "torque"), envelope, dict(labels or {}), tuple(bool(x) for x in (linear or ())))
 
     @property
     def needs_dynamics(self) -> bool:
-        return bool(np.any(np.isfinite(self.torque))) or self.envelope is not None
+        return bool(np.isfinite(self.torque).any()) or self.envelope is not None
 
     def speed_limit(self) -> np.ndarray:
         """min(velocity limit, drive speed limit) per joint."""
@@ -162,6 +165,13 @@ def internal_times(path: TimedPath, points: int = DENSE_POINTS) -> tuple[np.ndar
     return t, piece
 
 
+def column_max(x: np.ndarray) -> np.ndarray:
+    """x.max(axis=0) of an (m, n) array, taken along the contiguous rows of its transpose: numpy's axis-0 reduction
+    of a tall, narrow array (201 × 7) costs several times the copy plus row reductions. A maximum is exact and NaN
+    propagates either way, so the values are the same; for arrays of |values| (no -0.0) the bits too."""
+    return np.ascontiguousarray(x.T).max(axis=1)
+
+
 class _Checker:
     """Evaluate the margins of every limit at given states; remember the worst per (kind, joint)."""
 
@@ -201,18 +211,18 @@ class _Checker:
             tau = np.asarray(self.inverse_dynamics(q, v, a), dtype=float)
         return q, v, a, jerk, tau
 
-    def record(self, t, q, v, a, jerk, tau, where=None):
+    def record(self, t, q, v, a, jerk, tau, where=None, ratios: bool = True):
+        """Check the states, update the peaks; returns {kind: value / limit (m, n)} (ratios=False: {}, for states
+        whose ratios nobody refines)."""
         self.points += len(t)
-        self.peak["velocity"] = np.maximum(self.peak["velocity"], np.max(np.abs(v), axis=0))
-        self.peak["acceleration"] = np.maximum(self.peak["acceleration"], np.max(np.abs(a), axis=0))
-        if jerk is not None:
-            self.peak["jerk"] = np.maximum(self.peak["jerk"], np.max(np.abs(jerk), axis=0))
-        if tau is not None:
-            self.peak["torque"] = np.maximum(self.peak["torque"], np.max(np.abs(tau), axis=0))
+        quantities = self.quantities(t, q, v, a, jerk, tau)  # |v|, |a|, |jerk|, |τ| once, for peaks and checks
+        for kind in ("velocity", "acceleration", "jerk", "torque"):  # |values|: column_max gives np.max's bits
+            if kind in quantities:
+                self.peak[kind] = np.maximum(self.peak[kind], column_max(quantities[kind][0]))
         worst = {}
         # (a tiny limit: ratio inf; inf - inf: NaN, never "bad")
         with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
-            for kind, (value, limit) in self.quantities(t, q, v, a, jerk, tau).items():
+            for kind, (value, limit) in quantities.items():
                 abs_limit = np.abs(limit)
                 excess = value - limit - REL_TOL * abs_limit - ABS_TOL
                 bad = excess > 0
@@ -225,8 +235,10 @@ class _Checker:
                 finite = np.isfinite(limit)
                 if kind in ("torque", "envelope"):
                     rel = np.where(finite, (limit - value) / abs_limit, np.inf)
-                    self.margin = np.minimum(self.margin, rel.min(axis=0))
-                if not kind.startswith("position"):  # the straight laws stay between their (checked) ends
+                    # (limit - |τ|) / limit is never -0.0 (limits are positive): the transposed rows give min's bits
+                    self.margin = np.minimum(self.margin, rel.min(axis=0) if rel.ndim < 2
+                                             else np.ascontiguousarray(rel.T).min(axis=1))
+                if ratios and not kind.startswith("position"):  # the straight laws stay between their (checked) ends
                     worst[kind] = np.where(finite & (abs_limit > 0), value / abs_limit, -np.inf)
         return worst
 
@@ -338,13 +350,13 @@ def check_motion(path: TimedPath, limits: Limits, inverse_dynamics: Callable | N
             rest_tau = np.asarray(inverse_dynamics(rest_q, zero, zero), float)
         if rest_tau is not None and limits.needs_dynamics:
             chk.violations += static_violations(limits, rest_tau, hint)
-        chk.record(np.array([0.0, path.duration]), rest_q, zero, zero, None, rest_tau, where="at rest")
+        chk.record(np.array([0.0, path.duration]), rest_q, zero, zero, None, rest_tau, where="at rest", ratios=False)
     if samples is not None:
         traj, tau = samples if isinstance(samples, tuple) else (samples, None)
         if tau is None and inverse_dynamics is not None:
             tau = np.asarray(inverse_dynamics(traj.q, traj.v, traj.a), float)
         jerk = path.jerk(traj.t) if chk.has_jerk else None
-        chk.record(traj.t, traj.q, traj.v, traj.a, jerk, tau)
+        chk.record(traj.t, traj.q, traj.v, traj.a, jerk, tau, ratios=False)
     ts, pieces, ratios = [], [], []
     for t, piece, q, v, a, tau in extra:
         ratios.append(chk.record(t, q, v, a, path.jerk(t, piece) if chk.has_jerk else None, tau))
@@ -377,20 +389,39 @@ def accept_states(limits: Limits, q, v, a, jerk=None, tau=None, points: int | No
     check are all known up front (ruckig's kinematic extrema, exo_opt.motion.timing._ruckig_extrema).
 
     q (m, n); v, a (k, n) (states at rest may be left out of v and a: they add zeros); jerk (j, n) or
-    None; tau (l, n) or None. Drive envelopes are not handled here (None: use check_motion). points: the count of
-    states checked, for Peaks.points (default len(q)).
+    None; tau (l, n) or None. q, v and a may each be a tuple of such blocks (the rows of all of them: no stacked
+    copy; a maximum over blocks is the maximum over their rows, exactly). Drive envelopes are not handled here
+    (None: use check_motion). points: the count of states checked, for Peaks.points (default len(q)).
     """
     dynamics = limits.needs_dynamics
     if limits.envelope is not None or (tau is None and dynamics):
         return None
-    peak = [np.abs(v).max(axis=0), np.abs(a).max(axis=0), q.max(axis=0), -q.min(axis=0)]
+
+    def over(blocks, f):  # f's per-joint maximum over every row of the blocks
+        if not isinstance(blocks, tuple):
+            return f(blocks)
+        out = f(blocks[0])
+        for b in blocks[1:]:
+            out = np.maximum(out, f(b))
+        return out
+
+    def abs_max(x):
+        return column_max(np.abs(x))
+
+    def q_range(x):  # (max q, -min q) per joint, from one transposed copy
+        xt = np.ascontiguousarray(x.T)
+        return np.concatenate([xt.max(axis=1), -xt.min(axis=1)])
+
+    n = len(limits.names)
+    hi_lo = over(q, q_range)
+    peak = [over(v, abs_max), over(a, abs_max), hi_lo[:n], hi_lo[n:]]
     bound = [limits.velocity, limits.acceleration, limits.upper, -limits.lower]
     jk = tq = None
     if jerk is not None:
-        jk = np.abs(jerk).max(axis=0)
+        jk = abs_max(jerk)
         peak.append(jk), bound.append(limits.jerk)
     if tau is not None:
-        tq = np.abs(tau).max(axis=0)
+        tq = abs_max(tau)
         peak.append(tq), bound.append(limits.torque)
     peak, bound = np.concatenate(peak), np.concatenate(bound)
     if not (peak <= bound + REL_TOL * np.abs(bound) + ABS_TOL).all():
@@ -400,7 +431,7 @@ def accept_states(limits: Limits, q, v, a, jerk=None, tau=None, points: int | No
         with np.errstate(invalid="ignore", divide="ignore"):
             margin = np.where(np.isfinite(limits.torque), (limits.torque - tq) / limits.torque, np.inf)
     return Peaks(peak[:len(limits.names)], peak[len(limits.names):2 * len(limits.names)], jk, tq, margin,
-                 len(q) if points is None else points)
+                 (sum(map(len, q)) if isinstance(q, tuple) else len(q)) if points is None else points)
 
 
 def midpoint_times(path: TimedPath) -> tuple[np.ndarray, np.ndarray]:
@@ -417,7 +448,7 @@ def _refine(chk: _Checker, t, piece, ratios) -> None:
     all such vertices are evaluated exactly (one batched call) and checked. The parabola locates a
     smooth interior maximum to O(h³), so the value found there is the maximum up to O(h⁴).
     """
-    keys = [k for k in ratios if np.any(ratios[k] >= 1 - REFINE_WITHIN)]
+    keys = [k for k in ratios if (ratios[k] >= 1 - REFINE_WITHIN).any()]
     if not keys or len(t) < 3:
         return
     t0, t1, t2 = t[:-2], t[1:-1], t[2:]
@@ -447,4 +478,4 @@ def _refine(chk: _Checker, t, piece, ratios) -> None:
     if x.size == 0:
         return
     pcs = np.concatenate(found_p)
-    chk.record(x, *chk.evaluate(x, pcs))
+    chk.record(x, *chk.evaluate(x, pcs), ratios=False)

@@ -86,6 +86,11 @@ OPTIONS = (
 )
 
 
+# Timing's limits, each a positive number in SI units (declared once: Timing checks them per instance)
+_POSITIVE = {name: Quantity(name, lo=0.0, lo_open=True)
+             for name in ("max_velocity", "max_acceleration", "max_jerk", "corridor")}
+
+
 @dataclass(frozen=True)
 class Timing:
     """How to time a motion, and its limits (SI; None: none given). See the module's table.
@@ -106,9 +111,9 @@ class Timing:
 
     def __post_init__(self):
         law = _laws.law(self.kind)
-        for name in ("max_velocity", "max_acceleration", "max_jerk", "corridor"):  # SI, > 0 (the one checker)
+        for name, quantity in _POSITIVE.items():  # SI, > 0 (the one checker)
             if getattr(self, name) is not None:
-                Quantity(name, lo=0.0, lo_open=True).check(getattr(self, name))
+                quantity.check(getattr(self, name))
         if self.torque_limits is not None:
             tl = np.asarray(self.torque_limits, dtype=float)
             if tl.ndim != 1 or np.any(np.isnan(tl)) or np.any(tl <= 0):
@@ -223,8 +228,9 @@ def timed_motion(q_start, q_end, timing: Timing, duration: float | None, samples
             raise ExoOptError(f"timing {timing.kind}: torque limits and drives need the plant's inverse dynamics")
         if not law.recorded:  # refuse early: no rest-to-rest law can hold an end pose it cannot hold
             rest_tau = check_static(q0, q1, limits, inverse_dynamics)
-    ends = np.vstack([q0, q1])
-    for j in np.flatnonzero(~np.all((ends >= limits.lower - 1e-12) & (ends <= limits.upper + 1e-12), axis=0)):
+    lo, hi = limits.lower - 1e-12, limits.upper + 1e-12
+    inside = (q0 >= lo) & (q0 <= hi) & (q1 >= lo) & (q1 <= hi)  # both poses within the range, per joint
+    for j in (() if inside.all() else np.flatnonzero(~inside)):
         for pose, q in (("start", q0), ("end", q1)):
             if not limits.lower[j] - 1e-12 <= q[j] <= limits.upper[j] + 1e-12:
                 raise ExoOptError(f"the {pose} pose puts {limits.names[j]} at {q[j]:.4g}, outside its range "
@@ -274,8 +280,8 @@ def timed_motion(q_start, q_end, timing: Timing, duration: float | None, samples
         t_k, piece_k, q_k, v_k, a_k, _ = kinematic
         # the output samples hold both end poses exactly (TimedPath.sample), so q0 and q1 need no rows of their own;
         # `both` holds the torques at the samples and at both rest poses
-        peaks = accept_states(limits, np.vstack([traj.q, q_k]), np.vstack([traj.v, v_k]),
-                              np.vstack([traj.a, a_k]), path.jerk(t_k, piece_k), None if tau is None else both,
+        peaks = accept_states(limits, (traj.q, q_k), (traj.v, v_k), (traj.a, a_k), path.jerk(t_k, piece_k),
+                              None if tau is None else both,
                               points=2 + len(traj.t) + len(t_k))
         if peaks is None:  # a limit is broken: the full check names it (joint, limit, value, where)
             peaks = check_motion(path, limits, inverse_dynamics, samples=(traj, tau), hint=hint, grid="none",
@@ -337,9 +343,10 @@ def _limits(value, n: int, name: str, allow_inf: bool = False) -> np.ndarray:
     """Positive per-joint limits; with allow_inf, inf (no limit) becomes the non-binding UNLIMITED."""
     arr = np.asarray(value, dtype=float)
     arr = arr.copy() if arr.shape == (n,) else np.broadcast_to(arr, (n,)).copy()
-    if not (arr > 0).all() or (not allow_inf and not np.isfinite(arr).all()):  # (NaN > 0) is False
+    finite = np.isfinite(arr)
+    if not (arr > 0).all() or (not allow_inf and not finite.all()):  # (NaN > 0) is False
         raise ExoOptError(f"{name} must be positive and finite for every joint, got {arr.tolist()}")
-    return np.where(np.isfinite(arr), arr, UNLIMITED)
+    return np.where(finite, arr, UNLIMITED)
 
 
 # ---------------------------------------------------------------- the registry's functions (exo_opt.motion.laws)
@@ -448,7 +455,27 @@ def _lean_kinematic_classes() -> tuple:
     from toppra.constraint import DiscretizationType
     from toppra.constraint.linear_constraint import LinearConstraint
 
-    class JointVelocity(constraint.JointVelocityConstraint):
+    class ParamsKept:
+        """compute_constraint_params kept for the last path and gridpoints: these constraints' parameters depend only
+        on their limits (fixed at construction), the path (held, compared by identity: toppra only evaluates it) and
+        the gridpoints, and the straight path's spline and these constraints are both kept per poses / limits, so a
+        re-timed motion reuses them (~0.2 ms per solve). The arrays are made read-only: nothing may change them."""
+
+        def compute_constraint_params(self, path, gridpoints, *args, **kwargs):
+            if kwargs or not all(isinstance(x, (int, float)) for x in args):
+                return super().compute_constraint_params(path, gridpoints, *args, **kwargs)
+            key = (np.asarray(gridpoints, dtype=float).tobytes(), args)
+            kept = self.__dict__.get("_params_kept")
+            if kept is not None and kept[0] is path and kept[1] == key:
+                return kept[2]
+            out = super().compute_constraint_params(path, gridpoints, *args)
+            for x in out:
+                if isinstance(x, np.ndarray):
+                    x.flags.writeable = False
+            self._params_kept = (path, key, out)
+            return out
+
+    class JointVelocity(ParamsKept, constraint.JointVelocityConstraint):
         def _assert_valid_limits(self):  # toppra's checks, the description string left out
             assert self.vlim.shape[1] == 2, "Wrong input shape."
             for i in np.flatnonzero(self.vlim[:, 0] >= self.vlim[:, 1])[:1]:
@@ -456,7 +483,7 @@ def _lean_kinematic_classes() -> tuple:
                     self.vlim[i, 0], self.vlim[i, 1]))
             self._format_string = f"    Velocity limit: {self.dof} joints\n"
 
-    class JointAcceleration(constraint.JointAccelerationConstraint):
+    class JointAcceleration(ParamsKept, constraint.JointAccelerationConstraint):
         def __init__(self, alim):  # toppra's constructor (Interpolation), the description string left out
             LinearConstraint.__init__(self)
             self.alim = np.array(alim, dtype=float)
@@ -469,6 +496,136 @@ def _lean_kinematic_classes() -> tuple:
             self.identical = True
 
     return JointVelocity, JointAcceleration
+
+
+@functools.lru_cache(maxsize=None)
+def _lean_toppra_class():
+    """toppra's TOPPRA with its seidel LP solver made directly and its two passes written out on floats.
+
+    Written by hand, for speed (issue 24: toppra's Python per stage, not the LPs, was most of a solve):
+    - The solver is the one toppra's own constructor picks for linear constraints: seidel, which it always lists
+      first as available. Made directly, it skips toppra's availability probe (two importlib find_spec calls per
+      solve, ~0.25 ms), which only matters for conic constraints or other solvers.
+    - `compute_controllable_sets` and `compute_parameterization` are toppra's backward and forward passes
+      (reachability_algorithm.py, with time_optimal_algorithm.py's _one_step / _forward_step inlined): the very
+      same solve_stagewise_optim calls with the same arguments in the same order (the solver warm-starts from
+      its previous call), the same arithmetic, clamps, retries and warnings, on Python floats instead of numpy
+      scalars and per-stage arrays (~1.3 ms of a 100-gridpoint solve). So the results are toppra's bit for bit:
+      tests/test_timing.py compares this class with toppra's TOPPRA on torque-limited, drive-envelope and
+      via-point problems and on infeasible ones.
+    """
+    import logging
+    import math
+
+    import toppra.algorithm as algo
+    import toppra.exceptions as exceptions
+    from toppra.algorithm.algorithm import ParameterizationAlgorithm, ParameterizationReturnCode
+    from toppra.algorithm.reachabilitybased import reachability_algorithm
+    from toppra.constants import MAX_TRIES, SMALL, TINY
+    from toppra.solverwrapper.cy_seidel_solverwrapper import seidelWrapper
+
+    toppra_log = logging.getLogger(reachability_algorithm.__name__)  # toppra's own logger of that pass
+    up = np.array([1e-9, -1.0])  # toppra's g_upper of _one_step, and its negation
+    down = -up
+
+    class LeanTOPPRA(algo.TOPPRA):
+        def __init__(self, constraint_list, path, gridpoints):
+            ParameterizationAlgorithm.__init__(self, constraint_list, path, gridpoints=gridpoints,
+                                               parametrizer="ParametrizeConstAccel")
+            self.solver_wrapper = seidelWrapper(self.constraints, self.path, self.gridpoints, solve_lp1d=True)
+            self._solve = self.solver_wrapper.solve_stagewise_optim
+            deltas = self.solver_wrapper.get_deltas()
+            g = np.empty((len(deltas), 2))  # toppra's _forward_step objective per stage: [-2 Δ_i, -1]
+            g[:, 0], g[:, 1] = -2 * deltas, -1.0
+            self._forward_g = list(g)
+
+        def compute_controllable_sets(self, sdmin, sdmax):
+            """toppra's backward pass (ReachabilityAlgorithm.compute_controllable_sets): the same solves in the same
+            order, the same clamp of a negative lower end to 0 and the same early return at the first NaN stage,
+            with the stage's ends kept as floats (no per-stage array views, NaN tests on arrays or debug logging)."""
+            assert sdmin <= sdmax and 0 <= sdmin
+            N = self._N
+            K = np.zeros((N + 1, 2))
+            K[N] = [sdmin ** 2, sdmax ** 2]
+            lo, hi = float(K[N, 0]), float(K[N, 1])
+            solve, nan = self._solve, math.nan
+            self.solver_wrapper.setup_solver()
+            for i in range(N - 1, -1, -1):
+                x_upper = solve(i, None, up, nan, nan, lo, hi)[1]  # toppra's _one_step: the upper end first
+                lo, hi = solve(i, None, down, nan, nan, lo, hi)[1], x_upper
+                if lo < 0:
+                    lo = 0.0
+                K[i, 0], K[i, 1] = lo, hi
+                if lo != lo or hi != hi:
+                    toppra_log.warning("A numerical error occurs: The controllable set at step "
+                                        "[{:d} / {:d}] can't be computed.".format(i, N + 1))
+                    return K
+            self.solver_wrapper.close_solver()
+            return K
+
+        def compute_parameterization(self, sd_start, sd_end, return_data=False):
+            """toppra's ReachabilityAlgorithm.compute_parameterization: the backward pass, then the greedy forward
+            pass (the largest controllable x at every stage, toppra's retries with x reduced on a numerically
+            infeasible stage, its margins TINY and 0.9999, its clamp into K), the same arithmetic in the same order
+            on floats instead of numpy scalars; the same return values, problem data and warnings."""
+            if sd_end < 0 or sd_start < 0:
+                raise exceptions.BadInputVelocities(
+                    "Negative path velocities: path velocities must be positive: (%s, %s)" % (sd_start, sd_end))
+            K = self.compute_controllable_sets(sd_end, sd_end)
+            data = self._problem_data
+            if np.isnan(K).any():
+                toppra_log.warning("An error occurred when computing controllable velocities. "
+                                   "The path is not controllable, or is badly conditioned.")
+                data.return_code = ParameterizationReturnCode.FailUncontrollable
+                return (None, None, None, K) if return_data else (None, None, None)
+            data.K = K
+            x_start = sd_start ** 2
+            if x_start + SMALL < K[0, 0] or K[0, 1] + SMALL < x_start:
+                toppra_log.warning("The initial velocity is not controllable. {:f} not in ({:f}, {:f})".format(
+                    x_start, K[0, 0], K[0, 1]))
+                data.return_code = ParameterizationReturnCode.FailUncontrollable
+                return (None, None, None, K) if return_data else (None, None, None)
+            N = self.solver_wrapper.get_no_stages()
+            deltas = self.solver_wrapper.get_deltas().tolist()
+            xs, us = np.zeros(N + 1), np.zeros(N)
+            v_vec = np.zeros((N, self.solver_wrapper.get_no_vars() - 2))  # no auxiliary variables (seidel)
+            k_lo, k_hi = K[:, 0].tolist(), K[:, 1].tolist()
+            solve, g = self._solve, self._forward_g
+            xs[0] = x_start
+            x = float(xs[0])
+            tries, i = 0, 0
+            self.solver_wrapper.setup_solver()
+            while i < self._N:
+                u = solve(i, None, g[i], x, x, k_lo[i + 1], k_hi[i + 1])[0]  # toppra's _forward_step
+                if u != u:  # NaN: numerically infeasible
+                    if tries < MAX_TRIES:
+                        x = max(x - TINY, 0.999 * x)
+                        xs[i] = x
+                        tries += 1
+                        toppra_log.warning("A numerical error occurs: the instance is controllable but forward pass "
+                                           "fails. Attempt to try again with x[i] slightly reduced.\n"
+                                           "x[{:d}] reduced from {:.6f} to {:.6f}".format(i, x + SMALL, x))
+                    else:
+                        toppra_log.warning("Number of trials (to reduce xs[i]) reaches limits. "
+                                           "Compute parametrization fails!")
+                        xs[i + 1:] = np.nan
+                        break
+                else:
+                    tries = 0
+                    us[i] = u
+                    x_next = x + 2 * deltas[i] * u
+                    x_next = max(x_next - TINY, 0.9999 * x_next)
+                    x = min(k_hi[i + 1], max(k_lo[i + 1], x_next))
+                    xs[i + 1] = x
+                    i += 1
+            self.solver_wrapper.close_solver()
+            sd_vec, sdd_vec = np.sqrt(xs), np.copy(us)
+            data.sd_vec, data.sdd_vec = sd_vec, sdd_vec
+            data.return_code = (ParameterizationReturnCode.ErrUnknown if np.isnan(sd_vec).any()
+                                else ParameterizationReturnCode.Ok)
+            return (sdd_vec, sd_vec, v_vec, K) if return_data else (sdd_vec, sd_vec, v_vec)
+
+    return LeanTOPPRA
 
 
 def toppra_path(q0, q1, limits: Limits, inverse_dynamics: Callable | None = None,
@@ -484,7 +641,6 @@ def toppra_path(q0, q1, limits: Limits, inverse_dynamics: Callable | None = None
     rest_tau (2, n): the static torques at q0 and q1 if the caller computed them (check_static), for the checks.
     """
     import toppra as ta
-    import toppra.algorithm as algo
 
     from .toppra_constraints import TorqueEnvelopeConstraint
 
@@ -514,13 +670,14 @@ def toppra_path(q0, q1, limits: Limits, inverse_dynamics: Callable | None = None
                                       np.full(len(grid), x_cap) if limits.envelope is not None else None,
                                       np.full(n, 1.0 - TOPPRA_MARGIN))
         cons.append(tc)
+    lean_toppra = _lean_toppra_class()
     best, tries = None, 0
     kin_tries, kin_scale = 0, {"velocity": np.ones(n), "acceleration": np.ones(n)}
     while True:
-        instance = algo.TOPPRA(cons, path, gridpoints=grid, parametrizer="ParametrizeConstAccel")
+        instance = lean_toppra(cons, path, grid)  # toppra's TOPPRA, its results bit for bit
         sdd, sd, _, K = instance.compute_parameterization(0.0, 0.0, return_data=True)
         code = instance.problem_data.return_code
-        if code.name != "Ok" or sd is None or np.any(~np.isfinite(sd)):
+        if code.name != "Ok" or sd is None or not np.isfinite(sd).all():
             if best is not None:  # a refinement pass failed numerically: keep the verified best
                 break
             if tc is not None and tc.envelope is not None and np.max(tc.tangent_x) > 1e-6 * x_cap:
@@ -529,7 +686,7 @@ def toppra_path(q0, q1, limits: Limits, inverse_dynamics: Callable | None = None
                 continue
             raise ExoOptError(_toppra_failure(code, K, grid, tc, limits))
         x = np.asarray(sd, float) ** 2
-        if np.any((x[:-1] <= 0) & (x[1:] <= 0)):
+        if ((x[:-1] <= 0) & (x[1:] <= 0)).any():
             i = int(np.flatnonzero((x[:-1] <= 0) & (x[1:] <= 0))[0])
             raise ExoOptError(f"toppra: the limits stop the motion at s = {grid[i]:.3f} (path speed 0 on an interval); "
                               "raise the torque limits or choose other drives")
@@ -671,11 +828,8 @@ def _ruckig_path(q0, q1, limits: Limits) -> tuple[TimedPath, dict, tuple | None]
 
     def phase(t):
         """(m, n) index of the phase of every joint at times t (m,): the last that starts at or before t (each
-        row of cum is sorted: the count of its entries <= t, minus one)."""
-        k = np.empty((n, len(t)), dtype=np.intp)
-        for j, row in enumerate(cum):
-            k[j] = row.searchsorted(t, side="right")
-        return k.T - 1
+        row of cum is sorted: the count of its entries <= t, minus one; searchsorted(side="right") per row)."""
+        return np.count_nonzero(cum[None, :, :] <= np.asarray(t, dtype=float)[:, None, None], axis=2) - 1
 
     # rest to rest, one section: no brake or pre-acceleration phase (ruckig adds those only for a start state
     # beyond the limits); then the state at any time is ruckig's own integration of its phase-start state
@@ -711,7 +865,7 @@ def _ruckig_path(q0, q1, limits: Limits) -> tuple[TimedPath, dict, tuple | None]
     # ruckig's exact position extrema: the synchronised profiles may overshoot the end poses
     extrema = traj.position_extrema
     ext = np.array([(e.min, e.max, e.t_min, e.t_max) for e in extrema], dtype=float)  # (n, 4)
-    if np.any(ext[:, 0] < limits.lower - 1e-9) or np.any(ext[:, 1] > limits.upper + 1e-9):
+    if (ext[:, 0] < limits.lower - 1e-9).any() or (ext[:, 1] > limits.upper + 1e-9).any():
         for j in range(n):
             for value, t_at, bound, side in ((ext[j, 0], ext[j, 2], limits.lower[j], "lower"),
                                              (ext[j, 1], ext[j, 3], limits.upper[j], "upper")):
