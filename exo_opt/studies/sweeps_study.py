@@ -30,11 +30,16 @@ ADJUST = ("lateral_raise_l_A1C_mm", "frontal_raise_l_SA2_mm", "curl_l_SA3_mm")
 
 
 def _run(name: str) -> tuple:
+    """The config's plan and rows, every point evaluated in this process (workers=1). A sweep's rows do not depend
+    on where its points run (exo_opt.sweeps: chunk independence), and the study already runs beside the others in
+    `exo-opt study all`'s worker processes (and its parts beside each other): a pool of its own there would
+    oversubscribe the cores and start more interpreters, each importing Drake and building the task's state again.
+    The automatic mode decided by wall-time estimates, so under load it did start one."""
     from ..devices import plan_for
     from ..sweeps import run_sweep
 
     plan = plan_for(CONFIGS / f"{name}.toml")
-    out = run_sweep(plan, None, progress=False)
+    out = run_sweep(plan, None, workers=1, progress=False)
     return plan, out.rows
 
 
@@ -67,10 +72,30 @@ class SweepsStudy:
     ntu_people: list  # ntu4_people: springs for the percentile people's arms
 
 
-def compute() -> SweepsStudy:
-    """Run the four sweep configs in memory."""
-    return SweepsStudy(_run("glowinski9_people")[1], _run("glowinski9_mass_height")[1], catalog_facts(),
-                       _run("ntu4_payload_tbw")[1], _run("ntu4_people")[1])
+# The runner's independent parts (exo_opt/studies/runner.py): the two glowinski9 sizing sweeps share one process's
+# task state (the design, the catalog's drive sets, the reference torque bases: exo_opt.sweeps.task.state_for), so
+# they stay one part; the two ntu4 spring sweeps are the other.
+PARTS = ("sizing_part", "springs_part")
+
+
+def sizing_part() -> tuple:
+    """The glowinski9 sizing sweeps' rows (people, body mass x height) and the catalog they select from."""
+    return _run("glowinski9_people")[1], _run("glowinski9_mass_height")[1], catalog_facts()
+
+
+def springs_part() -> tuple:
+    """The ntu4 spring sweeps' rows (payload x body weight, the percentile people)."""
+    return _run("ntu4_payload_tbw")[1], _run("ntu4_people")[1]
+
+
+def compute(parts: dict | None = None) -> SweepsStudy:
+    """Run the four sweep configs in memory. parts: results of PARTS computed elsewhere (by name; the missing ones
+    are computed here)."""
+    from .runner import part
+
+    people, mass_height, catalog = part(parts, sizing_part)
+    payload_tbw, ntu_people = part(parts, springs_part)
+    return SweepsStudy(people, mass_height, catalog, payload_tbw, ntu_people)
 
 
 def population_numbers(study: SweepsStudy) -> dict:
