@@ -101,10 +101,14 @@ def diamond_jacobian(theta_rad, geom: kin.BonesGeometry, check: bool = True) -> 
 
 def torque_polytope(theta_rad, geom: kin.BonesGeometry, check: bool = True) -> TorquePolytope:
     """The 16-vertex torque polytope at a pose (scipy ConvexHull for the facets)."""
+    th = np.asarray(theta_rad, dtype=float)
+    return _polytope(th, diamond_jacobian(th, geom, check), geom)
+
+
+def _polytope(th: np.ndarray, Jd: np.ndarray, geom: kin.BonesGeometry) -> TorquePolytope:
+    """torque_polytope from the pose's Diamond Jacobian J_d (4x3), already computed."""
     from scipy.spatial import ConvexHull, QhullError
 
-    th = np.asarray(theta_rad, dtype=float)
-    Jd = diamond_jacobian(th, geom, check)
     lo, hi = kin.cylinder_forces_limits(geom)
     F = np.array(list(itertools.product(*zip(lo[:4], hi[:4]))))  # 16 x 4
     V = F @ Jd  # tau^T = F^T J_d
@@ -143,13 +147,14 @@ def torque_capability(theta_rad, geom: kin.BonesGeometry) -> dict[str, dict[str,
     Shoulder joints: the polytope ray along +/- each axis (the other two shoulder torques zero).
     Elbow: push/pull force of the elbow cylinder times |dq5/dtheta4| (decoupled).
     """
-    poly = torque_polytope(theta_rad, geom)
+    th = np.asarray(theta_rad, dtype=float)
+    J = kin.cylinder_jacobian(th, geom)  # checked pose; one Jacobian for the polytope (J_d) and the elbow
+    poly = _polytope(th, J[:4, :3], geom)
     out = {}
     for i, name in enumerate(JOINTS):
         e = np.zeros(3)
         e[i] = 1.0
         out[name] = {"positive": poly.ray_length(e), "negative": poly.ray_length(-e)}
-    J = kin.cylinder_jacobian(theta_rad, geom)
     arm = abs(J[4, 3])
     cyl = geom.elbow_cylinder
     sgn = np.sign(J[4, 3])

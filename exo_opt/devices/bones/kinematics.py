@@ -229,6 +229,12 @@ def _unit_jac(d, ls):
     return -ls * (np.eye(3) / n - np.outer(d, d) / n**3)
 
 
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """a x b of two float 3-vectors: np.cross's products and differences, in its order (the same bits), without
+    its axis handling (a third of this module's Jacobian time)."""
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
+
+
 def vertex_jacobians(theta, geom: BonesGeometry) -> tuple[dict[str, np.ndarray], np.ndarray, np.ndarray]:
     """(points, dTTV/dtheta, dBTV/dtheta) with the 3x3 Jacobians over the shoulder angles.
 
@@ -240,8 +246,8 @@ def vertex_jacobians(theta, geom: BonesGeometry) -> tuple[dict[str, np.ndarray],
     R1 = rot_z(th[0])
     R2 = R1 @ rot_y(-th[1])
     axes = [np.array([0.0, 0.0, 1.0]), -R1[:, 1], R2[:, 0]]
-    d_tec = np.column_stack([np.cross(a, p["TEC"]) for a in axes])  # (A.10)
-    d_bec = np.column_stack([np.cross(a, p["BEC"]) for a in axes])
+    d_tec = np.column_stack([_cross(a, p["TEC"]) for a in axes])  # (A.10)
+    d_bec = np.column_stack([_cross(a, p["BEC"]) for a in axes])
     d_ttv = _unit_jac(p["TEC"] - p["YT"], geom.ls_top_m) @ d_tec  # (A.11)
     d_btv = _unit_jac(p["BEC"] - p["YB"], geom.ls_bottom_m) @ d_bec  # (A.12)
     return p, d_ttv, d_btv

@@ -192,7 +192,7 @@ def _reach_results(geom) -> tuple[dict, list, tuple]:
     from . import model as dev
     from . import kinematics as kin
 
-    qmin, qmax, npose, _ = _joint_box_reach(geom)
+    qmin, qmax, npose, fraction = _joint_box_reach(geom)
     strokes = [(c.retracted_m, c.extended_m) for c in geom.cylinders]
     reach_ok = bool(all(lo - 1e-9 <= a and b <= hi + 1e-9 for a, b, (lo, hi) in zip(qmin, qmax, strokes)))
     geometry = {
@@ -211,8 +211,9 @@ def _reach_results(geom) -> tuple[dict, list, tuple]:
         "joint_box_length_range_mm": [[1e3 * a, 1e3 * b] for a, b in zip(qmin, qmax)],
         "joint_box_poses": npose, "joint_box_reachable": reach_ok,
     }
+    by_arm = {lh: dev.make_geometry(lh) for lh in (0.279, 0.288, 0.444)}  # the default geometry's is scanned above
     cylinders["reachable_fraction_by_upper_arm_mm"] = {
-        f"{1e3 * lh:.0f}": _joint_box_reach(dev.make_geometry(lh))[3] for lh in (0.279, 0.288, 0.444)
+        f"{1e3 * lh:.0f}": fraction if g == geom else _joint_box_reach(g)[3] for lh, g in by_arm.items()
     }
     home = np.zeros(4)
     return ({"geometry_mm": geometry, "cylinders": cylinders,

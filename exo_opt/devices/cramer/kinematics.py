@@ -59,6 +59,12 @@ def _rod_angles(d: np.ndarray) -> tuple[float, float]:
     return -np.arctan2(d[2], d[0]), np.arcsin(d[1] / np.linalg.norm(d))
 
 
+def rod_vectors(theta, geom: CramerGeometry = DEFAULT_GEOMETRY) -> tuple[np.ndarray, np.ndarray]:
+    """B - A and D - C (m) at theta, checked as `servo_angles` checks them: to reuse for the servo angles
+    (`servo_angles_of`), the Jacobian (`jacobian(..., rods=)`) and the grip points of one pose."""
+    return _rod_vectors(theta, geom)
+
+
 def _rod_vectors(theta, geom: CramerGeometry) -> tuple[np.ndarray, np.ndarray]:
     """B - A and D - C, after checking both rods point distally (B_x > A_x, D_x > C_x)."""
     B, D = grip_points(theta, geom)
@@ -76,7 +82,11 @@ def _rod_vectors(theta, geom: CramerGeometry) -> tuple[np.ndarray, np.ndarray]:
 
 def servo_angles(theta, geom: CramerGeometry = DEFAULT_GEOMETRY) -> np.ndarray:
     """q = (q11, q12, q21, q22) rad from theta rad, eqs. (3.4)-(3.7)."""
-    dB, dD = _rod_vectors(theta, geom)
+    return servo_angles_of(*_rod_vectors(theta, geom))
+
+
+def servo_angles_of(dB: np.ndarray, dD: np.ndarray) -> np.ndarray:
+    """servo_angles from the pose's rod vectors (`rod_vectors`)."""
     return np.array([*_rod_angles(dB), *_rod_angles(dD)])
 
 
@@ -92,9 +102,10 @@ def _dg_dpoint(d: np.ndarray) -> np.ndarray:
     ])
 
 
-def jacobian(theta, geom: CramerGeometry = DEFAULT_GEOMETRY) -> np.ndarray:
-    """J = dq/dtheta (4x3, rad/rad), eq. (A.2): dg/dB dB/dtheta + dg/dD dD/dtheta."""
-    dB, dD = _rod_vectors(theta, geom)
+def jacobian(theta, geom: CramerGeometry = DEFAULT_GEOMETRY, rods=None) -> np.ndarray:
+    """J = dq/dtheta (4x3, rad/rad), eq. (A.2): dg/dB dB/dtheta + dg/dD dD/dtheta. rods: `rod_vectors(theta, geom)`
+    where the caller has them (the same numbers)."""
+    dB, dD = _rod_vectors(theta, geom) if rods is None else rods
     _, _, B0, D0 = geom.points()
     dM = rotation_partials(theta)
     dB_dtheta = np.stack([dM[k] @ B0 for k in range(3)], axis=1)  # 3x3, columns = theta_k

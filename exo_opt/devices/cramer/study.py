@@ -65,14 +65,14 @@ def _box_scan() -> dict:
         if v:
             bad.append((p.tolist(), v))
             continue
-        q.append(k.servo_angles(th))
-        J = k.jacobian(th)
+        rods = k.rod_vectors(th, G)  # B - A, D - C: the servo angles, the Jacobian and the B_x > A_x margin
+        q.append(k.servo_angles_of(*rods))
+        J = k.jacobian(th, G, rods=rods)
         sig.append(np.linalg.svd(J, compute_uv=False))
         axis_limits, isotropic = st.torque_limits(J, G.servo_torque)  # one hull for both
         lim.append(axis_limits)
         iso.append(isotropic)
-        B, D = k.grip_points(th)
-        dx.append(min(B[0] - G.A[0], D[0] - G.C[0]))
+        dx.append(min(rods[0][0], rods[1][0]))  # B_x - A_x, D_x - C_x
     keys = list(k.MARGIN_KEYS)
     margins = np.stack([all_margins[key] for key in keys], 1)[np.array(ok)]
     lim = np.array(lim)

@@ -366,12 +366,18 @@ def static_torques(model, context, q: np.ndarray, setup: SpringSetup | None, kin
 def dynamic_torques(model, context, q, v, a, setup: SpringSetup | None) -> np.ndarray:
     """Inverse-dynamics joint torques (N, 4) along (q, v, a): inertia + gravity + springs."""
     from ...dynamics import inverse_dynamics
-    from ...springs.zfl import spring_generalized_gradient
 
     tau = inverse_dynamics(model.plant, context, q, v, a)
     if setup is not None:
-        tau = tau + spring_generalized_gradient(model.plant, context, q, spring_points(setup))
+        tau = tau + spring_torques(model, context, q, setup)
     return tau
+
+
+def spring_torques(model, context, q, setup: SpringSetup) -> np.ndarray:
+    """The springs' part of dynamic_torques (N, 4): dV/dq of springs K1-K3 at each row of q (N m)."""
+    from ...springs.zfl import spring_generalized_gradient
+
+    return spring_generalized_gradient(model.plant, context, q, spring_points(setup))
 
 
 def exercise_angles_deg(exercise: Exercise, step_deg: float = 10.0) -> np.ndarray:

@@ -375,31 +375,45 @@ def _motions(ex):
 
 def inertia_section(model, rates):
     """Peak joint torque with a real dumbbell vs the spring exoskeleton along the same fast lifts."""
+    from ...springs.zfl import reuse_kinematics
+
     s = SUBJECTS[INERTIA_SUBJECT]
     res, examples = {}, {}
     ctx_exo = ntu4.new_context(model, s, 0.0, exo=True)
-    for ex_name, ex in ntu4.EXERCISES.items():
-        motions = _motions(ex)
-        for p in PAYLOADS_KG:
-            setup = design(s, p, rates).setup_for(ex_name)
-            ctx_fw = ntu4.new_context(model, s, p, exo=False)
-            for mname, tr in motions.items():
-                j = ex.joint
-                fw = ntu4.dynamic_torques(model, ctx_fw, tr.q, tr.v, tr.a, None)
-                exo = ntu4.dynamic_torques(model, ctx_exo, tr.q, tr.v, tr.a, setup)
-                static = ntu4.static_torques(model, ctx_fw, tr.q, None)
-                pk_fw, pk_exo = np.max(np.abs(fw[:, j])), np.max(np.abs(exo[:, j]))
-                in_fw, in_exo = np.max(np.abs(fw[:, j] - static[:, j])), np.max(np.abs(exo[:, j] - static[:, j]))
-                res[(ex_name, p, mname)] = {
-                    "peak_static_Nm": float(np.max(np.abs(static[:, j]))),
-                    "peak_free_weight_Nm": pk_fw, "peak_exo_Nm": pk_exo, "peak_ratio_exo_over_fw": pk_exo / pk_fw,
-                    "peak_inertial_free_weight_Nm": in_fw, "peak_inertial_exo_Nm": in_exo,
-                    "inertial_ratio_exo_over_fw": in_exo / in_fw,
-                    "peak_speed_rad_s": float(np.max(np.abs(tr.v[:, j]))), "peak_accel_rad_s2": float(np.max(np.abs(tr.a[:, j]))),
-                }
-                if p == PAYLOADS_KG[-1] and ex_name == "lateral_raise":
-                    examples[mname] = (tr.t, fw[:, j], exo[:, j], static[:, j])
+    # The exoskeleton's Context carries no payload: its inverse dynamics along a motion, and the chain kinematics
+    # its springs are evaluated on (reuse_kinematics), are the same for every payload; only the springs' setting
+    # changes. Computed once per motion (the sum below is dynamic_torques', term for term).
+    rigid_exo = {}
+    with reuse_kinematics(ctx_exo):
+        for ex_name, ex in ntu4.EXERCISES.items():
+            motions = _motions(ex)
+            for p in PAYLOADS_KG:
+                _inertia_rows(model, rates, s, p, ex_name, ex, motions, ctx_exo, rigid_exo, res, examples)
     return res, examples
+
+
+def _inertia_rows(model, rates, s, p, ex_name, ex, motions, ctx_exo, rigid_exo, res, examples):
+    """inertia_section's rows of one exercise and payload (res, examples: filled)."""
+    setup = design(s, p, rates).setup_for(ex_name)
+    ctx_fw = ntu4.new_context(model, s, p, exo=False)
+    for mname, tr in motions.items():
+        j = ex.joint
+        fw = ntu4.dynamic_torques(model, ctx_fw, tr.q, tr.v, tr.a, None)
+        if (ex_name, mname) not in rigid_exo:
+            rigid_exo[ex_name, mname] = ntu4.dynamic_torques(model, ctx_exo, tr.q, tr.v, tr.a, None)
+        exo = rigid_exo[ex_name, mname] + ntu4.spring_torques(model, ctx_exo, tr.q, setup)
+        static = ntu4.static_torques(model, ctx_fw, tr.q, None)
+        pk_fw, pk_exo = np.max(np.abs(fw[:, j])), np.max(np.abs(exo[:, j]))
+        in_fw, in_exo = np.max(np.abs(fw[:, j] - static[:, j])), np.max(np.abs(exo[:, j] - static[:, j]))
+        res[(ex_name, p, mname)] = {
+            "peak_static_Nm": float(np.max(np.abs(static[:, j]))),
+            "peak_free_weight_Nm": pk_fw, "peak_exo_Nm": pk_exo, "peak_ratio_exo_over_fw": pk_exo / pk_fw,
+            "peak_inertial_free_weight_Nm": in_fw, "peak_inertial_exo_Nm": in_exo,
+            "inertial_ratio_exo_over_fw": in_exo / in_fw,
+            "peak_speed_rad_s": float(np.max(np.abs(tr.v[:, j]))), "peak_accel_rad_s2": float(np.max(np.abs(tr.a[:, j]))),
+        }
+        if p == PAYLOADS_KG[-1] and ex_name == "lateral_raise":
+            examples[mname] = (tr.t, fw[:, j], exo[:, j], static[:, j])
 
 
 # --------------------------------------------------------------------------- the study
