@@ -625,8 +625,10 @@ def lightest_first(mass, n_unverified, margin) -> np.ndarray:
     """The selection rule of every sizing in the toolkit (rotary drives here, the lan device's linear
     actuators): candidates ordered lightest first (unknown mass, NaN or None, last), then fewest
     unverified checks (an optimistic bound must not beat a checked value), then highest margin."""
-    mass = np.array([np.nan if m is None else m for m in np.atleast_1d(mass)], dtype=float)
-    mass = np.where(np.isnan(mass), np.inf, mass)
+    mass = np.atleast_1d(mass)
+    if mass.dtype.kind != "f":  # a list or object array, with None where the mass is unknown
+        mass = np.array([np.nan if m is None else m for m in mass], dtype=float)
+    mass = np.where(np.isnan(mass), np.inf, mass)  # a float array (DriveArrays.mass) as it is: no per-item loop
     return np.lexsort((-np.asarray(margin, dtype=float), np.asarray(n_unverified), mass))
 
 

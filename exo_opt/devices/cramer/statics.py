@@ -12,7 +12,6 @@ from __future__ import annotations
 import itertools
 
 import numpy as np
-from scipy.spatial import ConvexHull
 
 from ...errors import ExoOptError
 from ...numerics import ray_exit_distance
@@ -25,8 +24,10 @@ def polytope_vertices(J: np.ndarray, tau_max: float) -> np.ndarray:
     return tau_max * CORNERS @ np.asarray(J, dtype=float)
 
 
-def torque_hull(J: np.ndarray, tau_max: float) -> ConvexHull:
+def torque_hull(J: np.ndarray, tau_max: float) -> "scipy.spatial.ConvexHull":  # noqa: F821
     """Convex hull of the wrist-torque polytope; a rank-deficient J (singular pose) is an error."""
+    from scipy.spatial import ConvexHull  # here, not at import: importing the study needs numpy only
+
     J = np.asarray(J, dtype=float)
     if np.linalg.matrix_rank(J, tol=1e-9 * max(1.0, np.abs(J).max())) < 3:
         raise ExoOptError("CRAMER: the Jacobian is singular at this pose, the torque polytope is flat; "
