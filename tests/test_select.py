@@ -445,3 +445,27 @@ def test_compiled_envelope_hull_keeps_the_lines_the_python_pass_keeps():
         k = np.searchsorted(breaks, a, side="right")
         direct = np.max(np.abs(tau[None, :] + a[:, None] * qdd[None, :]), axis=1)
         assert np.allclose(hc[k] + hm[k] * a, direct, rtol=1e-12, atol=1e-12 * np.max(np.abs(c))), trial
+
+
+def test_ranked_top_is_the_full_rankings_head():
+    """select_drive's linear-time top-1 (select.ranked_top) picks what the full lightest_first sort puts first, with
+    ties in mass, unverified count and margin, NaN/inf masses and margins and signed zeros (issue 24: the sort of
+    ~20,000 feasible drives per joint was a seventh of a population sweep's time)."""
+    from exo_opt.actuators.select import rank, ranked_top
+
+    class Ev:
+        def __init__(self, mass, nu, margin, ok):
+            self.mass, self.n_unverified, self.margin, self._ok = mass, nu, margin, ok
+
+        def feasible(self, strict=True):
+            return self._ok
+
+    rng = np.random.default_rng(24)
+    for _ in range(3000):
+        n = int(rng.integers(0, 30))
+        ev = Ev(rng.choice([0.1, 0.2, np.nan, np.inf, -0.0, 0.0], n), rng.integers(0, 3, n),
+                rng.choice([0.5, 0.1, np.nan, -0.0, 0.0, np.inf, -np.inf], n), rng.random(n) < 0.7)
+        full = rank(ev)
+        for top in (1, 3):
+            order, n_feasible = ranked_top(ev, True, top)
+            assert np.array_equal(order, full[:top]) and n_feasible == len(full)

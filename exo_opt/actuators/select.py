@@ -638,6 +638,26 @@ def rank(ev: Evaluation, strict: bool = True) -> np.ndarray:
     return idx[lightest_first(ev.mass[idx], ev.n_unverified[idx], ev.margin[idx])]
 
 
+def ranked_top(ev: Evaluation, strict: bool = True, top: int = 1) -> tuple[np.ndarray, int]:
+    """(rank(ev, strict)[:top], number of feasible candidates): for top 1 the lexicographic minimum found in linear
+    time (lightest, then fewest unverified, then highest margin, then first index: lexsort's stable order; NaN
+    margins last as np.sort puts them), instead of sorting every feasible drive (~20,000 of a catalog) per joint."""
+    idx = np.flatnonzero(ev.feasible(strict))
+    if top != 1 or len(idx) < 2:
+        return idx[lightest_first(ev.mass[idx], ev.n_unverified[idx], ev.margin[idx])][:top], len(idx)
+    mass = ev.mass[idx]
+    if mass.dtype.kind != "f":
+        return idx[lightest_first(mass, ev.n_unverified[idx], ev.margin[idx])][:1], len(idx)
+    mass = np.where(np.isnan(mass), np.inf, mass)
+    sel = idx[mass == mass.min()]
+    nu = np.asarray(ev.n_unverified)[sel]
+    sel = sel[nu == nu.min()]
+    neg = -np.asarray(ev.margin, dtype=float)[sel]
+    if not np.all(np.isnan(neg)):
+        sel = sel[neg == np.nanmin(neg)]
+    return sel[:1], len(idx)
+
+
 def _closest(drives: DriveArrays, ev: Evaluation) -> int:
     """The allowed drive of highest margin among the best-documented ones, exact (best-first on bounds).
 
@@ -763,9 +783,9 @@ def select_drive(
     if isinstance(top, bool) or not isinstance(top, (int, np.integer)) or top < 1:
         raise ExoOptError(f"top must be a whole number >= 1, got {top!r}")
     ev = evaluate(drives, requirement, ambient_C, prune=True, constraints=constraints)
-    order = rank(ev, strict)
-    if not len(order):
+    order, n_feasible = ranked_top(ev, strict, top)
+    if not n_feasible:
         raise ExoOptError(shortfall_message(drives, ev, strict))
-    cands = tuple(candidate(drives, ev, int(i), strict) for i in order[:top])
-    return Selection(requirement.joint, cands[0], cands, int(len(order)), len(drives), strict, float(ambient_C),
+    cands = tuple(candidate(drives, ev, int(i), strict) for i in order)
+    return Selection(requirement.joint, cands[0], cands, int(n_feasible), len(drives), strict, float(ambient_C),
                      drives.assumptions, ev.constraints, {**drives.excluded, **ev.excluded_by_constraints})
