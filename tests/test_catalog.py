@@ -353,3 +353,23 @@ def test_manifest_merges_and_refuses_duplicates_and_cycles(tmp_path):
     write(tmp_path, 'include = ["loop.toml"]\n', "loop.toml")
     with pytest.raises(ExoOptError, match="circular"):
         load_catalog(tmp_path / "loop.toml")
+
+
+def test_loading_an_unchanged_catalog_again_shares_the_parsed_one(tmp_path, monkeypatch):
+    """load_catalog's memo (issue 24): the same file, unchanged, gives the same (immutable) Catalog; an edit of the
+    file or of a file it includes is parsed again, and a path given another way keeps its own spelling."""
+    part = write(tmp_path, MINIMAL, "part.toml")
+    manifest = write(tmp_path, 'include = ["part.toml"]\n', "manifest.toml")
+    first = load_catalog(manifest)
+    assert load_catalog(manifest) is first and load_catalog(str(manifest)) is first
+    part.write_text(MINIMAL.replace("value = 100, unit = \"g\"", "value = 120, unit = \"g\"", 1))  # the include
+    second = load_catalog(manifest)
+    assert second is not first and second.motor("M1").mass == pytest.approx(0.12)
+    assert first.motor("M1").mass == pytest.approx(0.1)  # the first object is left as it was
+    part.write_text(MINIMAL.replace("id = \"M1\"", "id = \"M2\"", 1))
+    assert [m.id for m in load_catalog(manifest).motors] == ["M2"]
+    monkeypatch.chdir(tmp_path)
+    assert str(load_catalog("manifest.toml").path) == "manifest.toml"  # as given, not the memo's absolute path
+    part.unlink()
+    with pytest.raises(ExoOptError):
+        load_catalog(manifest)  # a missing include is refused as before, never served from the memo

@@ -356,8 +356,40 @@ def load_catalog(path: str | Path | None = None) -> Catalog:
                               for x, p in zip(names, parts)))
         return _merge(label, parts, {})
     path = Path(path) if path is not None else DEFAULT_CATALOG
+    key = (str(path), str(Path.cwd()))  # as given: the Catalog keeps the path as given (messages name it so)
+    hit = _LOADED.get(key)
+    if hit is not None and hit[0] == _digests(hit[1].files, path):
+        return hit[1]
     data = _read_toml(path)
-    return parse_catalog(data, path)
+    cat = parse_catalog(data, path)
+    digests = _digests(cat.files, path)
+    if digests is not None:
+        _LOADED.pop(key, None)
+        _LOADED[key] = (digests, cat)
+        while len(_LOADED) > _LOADED_MAX:
+            _LOADED.pop(next(iter(_LOADED)))
+    return cat
+
+
+# load_catalog's memo: (path as given, working folder) -> (content digests of the file and every file it included, Catalog). A Catalog
+# is immutable (frozen, tuples), so one process's loads of an unchanged catalog share one object instead of parsing
+# ~3,600 rows again (~0.3 s; a study loads the packaged catalog several times). Keyed on the bytes of every file
+# read, so an edited file (or include) is parsed again; a few entries at most.
+_LOADED: dict[tuple, tuple] = {}
+_LOADED_MAX = 4
+
+
+def _digests(files, path: Path) -> tuple | None:
+    """blake2b of the catalog file and of each file it read (None if one cannot be read: not memoised)."""
+    import hashlib
+
+    out = []
+    for f in dict.fromkeys((str(path), *files)):
+        try:
+            out.append((f, hashlib.blake2b(Path(f).read_bytes(), digest_size=16).digest()))
+        except OSError:
+            return None
+    return tuple(out)
 
 
 def _read_toml(path: Path) -> dict:

@@ -37,8 +37,9 @@ EXPECTED_SECONDS = {
     "glowinski9:sizing_global_part": 3.7, "glowinski9:sizing_caps_part": 4.6, "glowinski9:springs_part": 25.4,
     "glowinski9:write": 9.7, "lan:synthesis_part": 3.6, "lan:dynamics_part": 5.2, "lan:own_stroke_part": 1.1,
     "lan:write": 8.3, "ntu4": 4.3, "bones": 4.2, "cramer": 2.3, "timing": 20.4,
-    # sweeps' parts (branch imp, the same benchmark at load 5-7: scale 0.8 to the rest): sizing 8.6, springs 1.6, write 2.3
-    "sweeps:sizing_part": 6.9, "sweeps:springs_part": 1.3, "sweeps:write": 1.9,
+    # sweeps' parts: measured at load 10 beside ntu4, bones and cramer (sizing 8.8, springs 1.6, write 2.1 against
+    # 8.2, 7.7, 3.9), scaled by those three's ratio to their entries above (0.55)
+    "sweeps:sizing_part": 4.8, "sweeps:springs_part": 0.9, "sweeps:write": 1.2,
 }
 UNKNOWN_SECONDS = 30.0
 # What the fork server imports before forking workers: nothing heavy. Heavy modules (numpy, Drake, scipy,
