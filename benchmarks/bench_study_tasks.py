@@ -2,6 +2,7 @@
 whole study), each task in a fresh interpreter as the runner's workers run it.
 
     python benchmarks/bench_study_tasks.py [--studies glowinski,lan] [--repeats 1] [--jobs 2]
+    python benchmarks/bench_study_tasks.py --runner [--studies ...] [--jobs 2]
 
 Per task: the wall and CPU seconds of the task itself (exo_opt.studies.runner._task, after the imports its
 process needs before it: `import exo_opt.studies.runner`), and the process's whole CPU time (imports of Drake,
@@ -9,6 +10,10 @@ numba, matplotlib included); medians over the repeats. A study's write task gets
 part tasks of the same repeat (pickled, as the runner passes them). Then per study the sums, and the wall time
 the runner's schedule would take on `--jobs` idle cores with every task at its measured process CPU time
 (bench_studies.idle_makespan: a model; on a shared machine the measured wall mostly tells the load).
+
+--runner: the same tasks run once through exo_opt.studies.runner.run_studies in one fresh process, as `exo-opt
+study` runs them: `--jobs` forkserver workers, each reused for several tasks, so a worker imports Drake, numba,
+matplotlib once for all its tasks (and ends without interpreter teardown); per task its wall and CPU in its worker.
 
 Writes nothing under reports/ (a temporary folder; --out DIR keeps the first repeat's reports there, to compare
 with reports/: benchmarks/compare_results.py). No test guards these times.
@@ -73,16 +78,55 @@ def run_task(kind: str, name: str, out_dir: Path, arg: str, parts_file: Path, re
     return out
 
 
+def _runner_child(argv: list[str]) -> int:
+    """In a fresh process: the studies through exo_opt.studies.runner.run_studies, as `exo-opt study A,B` runs
+    them (`jobs` forkserver workers, each reused for several tasks); prints every task's wall and CPU seconds in
+    its worker (StudyRun.tasks)."""
+    names, out_dir, jobs = argv[0].split(","), Path(argv[1]), int(argv[2])
+    from exo_opt.threads import BLAS_THREAD_ENV
+
+    for var in BLAS_THREAD_ENV:
+        os.environ.setdefault(var, "1")
+    from exo_opt.studies.runner import run_studies
+
+    w0, total = time.perf_counter(), 0.0
+    for run in run_studies(names, out_dir, jobs):
+        for task, wall, cpu in run.tasks:
+            print(f"  {task:34s} {wall:10.2f} {cpu:9.2f}", flush=True)
+            total += cpu
+    print(f"  {'all (sum of task CPU)':34s} {'':10s} {total:9.2f}   run wall {time.perf_counter() - w0:.1f} s")
+    return 0
+
+
+def runner_mode(names: list[str], jobs: int, out: Path | None) -> int:
+    """--runner: the tasks in the runner's reused workers, beside the fresh-process figures of the default mode
+    (whose process CPU includes each task's interpreter start, imports and teardown)."""
+    env = dict(os.environ, MPLBACKEND="Agg", EXO_OPT_NO_PROGRESS="1",
+               PYTHONPATH=os.pathsep.join([str(ROOT)] + [p for p in [os.environ.get("PYTHONPATH")] if p]))
+    print(f"bench_study_tasks --runner: {os.cpu_count()} CPUs, --jobs {jobs}, load average "
+          f"{', '.join(f'{x:.1f}' for x in os.getloadavg())}")
+    print(f"  {'task (in a reused worker)':34s} {'task wall':>10s} {'task CPU':>9s}   (s)")
+    with tempfile.TemporaryDirectory(prefix="bench-study-runner-") as tmp:
+        done = subprocess.run([sys.executable, __file__, "--runner-child", ",".join(names), str(out or tmp), str(jobs)],
+                              env=env, text=True)
+    return done.returncode
+
+
 def main(argv=None) -> int:
     argv = sys.argv[1:] if argv is None else argv
     if argv and argv[0] == "--child":
         return _child(argv[1:])
+    if argv and argv[0] == "--runner-child":
+        return _runner_child(argv[1:])
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--studies", default=None, help="comma-separated study names (default: all)")
     ap.add_argument("--repeats", type=int, default=1)
     ap.add_argument("--jobs", type=int, default=2, help="cores of the idle-schedule model (default 2)")
     ap.add_argument("--out", type=Path, default=None,
                     help="keep the reports of the first repeat in OUT/<study> (to compare with reports/; default: none)")
+    ap.add_argument("--runner", action="store_true",
+                    help="instead: run the studies once through the runner (--jobs workers, reused) and print each "
+                         "task's CPU in its worker")
     args = ap.parse_args(argv)
     sys.path.insert(0, str(ROOT))
     sys.path.insert(0, str(ROOT / "benchmarks"))
@@ -91,6 +135,8 @@ def main(argv=None) -> int:
     from exo_opt.studies.runner import study_parts
 
     names = args.studies.split(",") if args.studies else list(studies())
+    if args.runner:
+        return runner_mode(names, args.jobs, args.out)
     print(f"bench_study_tasks: {os.cpu_count()} CPUs, {args.repeats} repeat(s), load average "
           f"{', '.join(f'{x:.1f}' for x in os.getloadavg())}")
     print(f"  {'task':34s} {'task wall':>10s} {'task CPU':>9s} {'process CPU':>12s}   (s; medians)")
