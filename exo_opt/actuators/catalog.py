@@ -371,10 +371,10 @@ def load_catalog(path: str | Path | None = None) -> Catalog:
     return cat
 
 
-# load_catalog's memo: (path as given, working folder) -> (content digests of the file and every file it included, Catalog). A Catalog
-# is immutable (frozen, tuples), so one process's loads of an unchanged catalog share one object instead of parsing
-# ~3,600 rows again (~0.3 s; a study loads the packaged catalog several times). Keyed on the bytes of every file
-# read, so an edited file (or include) is parsed again; a few entries at most.
+# load_catalog's memo: (path as given, working folder) -> (content digests of the file and of every file it
+# included, Catalog). A Catalog is immutable (frozen, tuples), so one process's loads of an unchanged catalog share
+# one object instead of parsing ~3,600 rows again (~0.3 s; a study loads the packaged catalog several times).
+# Keyed on the bytes of every file read, so an edited file (or include) is parsed again; a few entries at most.
 _LOADED: dict[tuple, tuple] = {}
 _LOADED_MAX = 4
 

@@ -410,7 +410,8 @@ def _inertia_rows(model, rates, s, p, ex_name, ex, motions, ctx_exo, rigid_exo, 
             "peak_free_weight_Nm": pk_fw, "peak_exo_Nm": pk_exo, "peak_ratio_exo_over_fw": pk_exo / pk_fw,
             "peak_inertial_free_weight_Nm": in_fw, "peak_inertial_exo_Nm": in_exo,
             "inertial_ratio_exo_over_fw": in_exo / in_fw,
-            "peak_speed_rad_s": float(np.max(np.abs(tr.v[:, j]))), "peak_accel_rad_s2": float(np.max(np.abs(tr.a[:, j]))),
+            "peak_speed_rad_s": float(np.max(np.abs(tr.v[:, j]))),
+            "peak_accel_rad_s2": float(np.max(np.abs(tr.a[:, j]))),
         }
         if p == PAYLOADS_KG[-1] and ex_name == "lateral_raise":
             examples[mname] = (tr.t, fw[:, j], exo[:, j], static[:, j])
