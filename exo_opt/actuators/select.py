@@ -626,9 +626,9 @@ def lightest_first(mass, n_unverified, margin) -> np.ndarray:
     actuators): candidates ordered lightest first (unknown mass, NaN or None, last), then fewest
     unverified checks (an optimistic bound must not beat a checked value), then highest margin."""
     mass = np.atleast_1d(mass)
-    if mass.dtype != np.float64:  # e.g. None among them (an object array): None -> NaN, element by element
+    if mass.dtype.kind != "f":  # a list or object array, with None where the mass is unknown
         mass = np.array([np.nan if m is None else m for m in mass], dtype=float)
-    mass = np.where(np.isnan(mass), np.inf, mass)
+    mass = np.where(np.isnan(mass), np.inf, mass)  # a float array (DriveArrays.mass) as it is: no per-item loop
     return np.lexsort((-np.asarray(margin, dtype=float), np.asarray(n_unverified), mass))
 
 
@@ -636,6 +636,26 @@ def rank(ev: Evaluation, strict: bool = True) -> np.ndarray:
     """Indices of feasible candidates in the order of `lightest_first`."""
     idx = np.flatnonzero(ev.feasible(strict))
     return idx[lightest_first(ev.mass[idx], ev.n_unverified[idx], ev.margin[idx])]
+
+
+def ranked_top(ev: Evaluation, strict: bool = True, top: int = 1) -> tuple[np.ndarray, int]:
+    """(rank(ev, strict)[:top], number of feasible candidates): for top 1 the lexicographic minimum found in linear
+    time (lightest, then fewest unverified, then highest margin, then first index: lexsort's stable order; NaN
+    margins last as np.sort puts them), instead of sorting every feasible drive (~20,000 of a catalog) per joint."""
+    idx = np.flatnonzero(ev.feasible(strict))
+    if top != 1 or len(idx) < 2:
+        return idx[lightest_first(ev.mass[idx], ev.n_unverified[idx], ev.margin[idx])][:top], len(idx)
+    mass = ev.mass[idx]
+    if mass.dtype.kind != "f":
+        return idx[lightest_first(mass, ev.n_unverified[idx], ev.margin[idx])][:1], len(idx)
+    mass = np.where(np.isnan(mass), np.inf, mass)
+    sel = idx[mass == mass.min()]
+    nu = np.asarray(ev.n_unverified)[sel]
+    sel = sel[nu == nu.min()]
+    neg = -np.asarray(ev.margin, dtype=float)[sel]
+    if not np.all(np.isnan(neg)):
+        sel = sel[neg == np.nanmin(neg)]
+    return sel[:1], len(idx)
 
 
 def _closest(drives: DriveArrays, ev: Evaluation) -> int:
@@ -763,9 +783,9 @@ def select_drive(
     if isinstance(top, bool) or not isinstance(top, (int, np.integer)) or top < 1:
         raise ExoOptError(f"top must be a whole number >= 1, got {top!r}")
     ev = evaluate(drives, requirement, ambient_C, prune=True, constraints=constraints)
-    order = rank(ev, strict)
-    if not len(order):
+    order, n_feasible = ranked_top(ev, strict, top)
+    if not n_feasible:
         raise ExoOptError(shortfall_message(drives, ev, strict))
-    cands = tuple(candidate(drives, ev, int(i), strict) for i in order[:top])
-    return Selection(requirement.joint, cands[0], cands, int(len(order)), len(drives), strict, float(ambient_C),
+    cands = tuple(candidate(drives, ev, int(i), strict) for i in order)
+    return Selection(requirement.joint, cands[0], cands, int(n_feasible), len(drives), strict, float(ambient_C),
                      drives.assumptions, ev.constraints, {**drives.excluded, **ev.excluded_by_constraints})
