@@ -1,100 +1,201 @@
-"""Sweep throughput: this process vs the local pool vs a Dask LocalCluster, and batched vs per-point, in one run.
+"""Parallel sweeps as `exo-opt sweep CONFIG.toml` runs them: serial vs the local pool of 2 vs a Dask LocalCluster of 2.
 
-    python benchmarks/bench_sweeps.py            # rates, ratios and break-even point counts (a few minutes)
-    python benchmarks/bench_sweeps.py --full     # + the 10,000-point spring sweep (Drake check on every point)
-                                                 #   and the 1,000-point 9-DOF sizing sweep (packaged catalog)
+    python benchmarks/bench_sweeps.py                     # issue 24's two sweeps, 3 repeats of each mode
+    python benchmarks/bench_sweeps.py --repeats 5 --only springs|size
+    python benchmarks/bench_sweeps.py --batching          # also: batching by linearity vs per point, in this process
 
-1. Batching by linearity (exo_opt.sweeps.linear) against the per-point path, in this process: the
-   torques of a glowinski9 population and the size task's torque bases (the peer: Task.run per point).
-2. Modes: the same sweep run in this process (`--workers 1`, the serial peer), on the local pool
-   (2 workers) and on a Dask LocalCluster of 2 single-threaded worker processes (warm: started and
-   used once before the timing), at two sizes; points/s, the ratio to serial, and each parallel
-   mode's break-even point count (where its measured time line a + b n crosses serial's). The
-   pool's rate after its start-up (its workers import Drake and build the plant) is printed too.
-Machines are shared and noisy: medians of repeats, and the load average (other processes) is
-printed with the figures, with each mode's CPU time per point (load-independent). BLAS runs single-
-threaded in this process, as in the pool's and Dask's workers (one CPU-bound process per core).
-No test guards these times.
+The two sweeps of issue 24 item 3 (written as config files, run through the command's code path:
+`exo_opt.devices.plan_for` then `exo_opt.sweeps.run_sweep` with an output folder, so results.csv,
+summary.md and summary.png are written as the command writes them):
+
+- springs: the 10,000-point ntu4 spring sweep with the Drake torque check on every point
+  (payload 1-7 kg x 25, total body weight 45-120 kg x 20, upper arm 250-340 mm x 20);
+- size: the 100-point glowinski9 drive sizing sweep (body mass 50.7-131.8 kg x 10, height
+  1.496-1.872 m x 10: the 5th-percentile woman to the 95th-percentile man of the study config
+  glowinski9_mass_height.toml, on a 10 x 10 grid), every drive checked on the design's three motions at
+  the task's default 401 samples, packaged catalog.
+
+Modes: serial (`--workers 1`), the local pool (`--workers 2`: fresh worker processes every run, as
+the command starts them) and a Dask LocalCluster of 2 single-threaded worker processes (started and
+warmed once before the timing, as a cluster is used: `--scheduler ADDRESS`). Every run is a fresh
+process (`--child`), as the command is: the serial run builds its state and fills its caches as a
+user's does. The modes are interleaved within each repeat; medians (and ranges) of:
+
+- wall: the sweep's run (`run_sweep`: points, CSV, summary) and the whole process (interpreter,
+  imports, plan included);
+- CPU: the evaluating processes' CPU (this run's process for serial; the pool's workers from
+  their interpreter's start; the Dask workers over the run) plus the parent's, against serial's CPU.
+  A pool whose total CPU is close to serial's and whose workers are busy from t~0 to the end is a 2x
+  pool on a quiet machine, whatever else runs: the load average is printed;
+- the median run's timeline: per evaluating process, when it was ready, its first chunk's start,
+  its busy time, the gaps between its chunks and its idle time at the end.
+
+Every run's results.csv is compared with serial's (identical bytes required). BLAS runs single-
+threaded, as the command sets it. No test guards these times.
 """
 
 from __future__ import annotations
 
 import os
 
-for _name in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):  # before numpy: as in the workers
+for _name in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):  # before numpy: as the command does
     os.environ.setdefault(_name, "1")
+import argparse
+import json
+import resource
 import statistics
+import subprocess
 import sys
 import tempfile
 import time
 from pathlib import Path
 
-from exo_opt.devices import LOADER, sweep_tasks
-from exo_opt.devices import builtin_designs
-from exo_opt.sweeps import make_plan, parse_config, run_sweep
-
-
-def plan(text: str):
-    return make_plan(parse_config(text, Path.cwd() / "bench.toml"), sweep_tasks(), LOADER, tuple(builtin_designs()))
-
-
-def population(n_mass: int, n_height: int, samples: int = 201, task: str = "torques") -> str:
-    fixed = f'motion = "variant1"\nsamples = {samples}\n' if task == "torques" else f"samples = {samples}\n"
-    return (f'[sweep]\ntask = "{task}"\nmodel = "glowinski9"\n[sweep.fixed]\n{fixed}'
-            f'[sweep.grid]\nheight_m = {{ start = 1.496, stop = 1.872, num = {n_height} }}\n'
-            f'body_mass_kg = {{ start = 50.7, stop = 131.8, num = {n_mass} }}\n')
-
-
-def springs(n_payload: int, n_tbw: int, n_arm: int, check: bool = True) -> str:
-    return ('[sweep]\ntask = "springs"\nmodel = "ntu4"\n'
-            f'[sweep.fixed]\ncheck_torques = {"true" if check else "false"}\n'
-            f'[sweep.grid]\npayload_kg = {{ start = 1, stop = 7, num = {n_payload} }}\n'
-            f'tbw_kg = {{ start = 45, stop = 120, num = {n_tbw} }}\n'
-            f'upper_arm_mm = {{ start = 250, stop = 340, num = {n_arm} }}\n')
-
-
-def run(p, **kw):
-    with tempfile.TemporaryDirectory() as d:
-        t0 = time.perf_counter()
-        o = run_sweep(p, Path(d) / "out", progress=False, figures=False, **kw)
-        dt = time.perf_counter() - t0
-        bad = [r["error"] for r in o.rows if r["status"] != "ok"]
-    assert not bad, bad[:1]
-    return dt, o.stats
-
-
-def timed(p, repeats: int = 1, **kw) -> tuple[float, object]:
-    runs = [run(p, **kw) for _ in range(repeats)]
-    runs.sort(key=lambda r: r[0])
-    return runs[len(runs) // 2]
-
-
-def crossover(n, t_serial, t_par) -> float:
-    """Point count where the parallel mode's line a + b n meets serial's c n (from two measured sizes)."""
-    (n1, n2), (s1, s2), (p1, p2) = n, t_serial, t_par
-    c = (s2 - s1) / (n2 - n1)
-    b = (p2 - p1) / (n2 - n1)
-    a = p1 - b * n1
-    return max(a, 0.0) / (c - b) if c > b else float("inf")
+SPRINGS = ('[sweep]\ntask = "springs"\nmodel = "ntu4"\n[sweep.fixed]\ncheck_torques = true\n[sweep.grid]\n'
+           'payload_kg = { start = 1, stop = 7, num = 25 }\ntbw_kg = { start = 45, stop = 120, num = 20 }\n'
+           'upper_arm_mm = { start = 250, stop = 340, num = 20 }\n')
+SIZE = ('[sweep]\ntask = "size"\nmodel = "glowinski9"\n[sweep.grid]\n'
+        'height_m = { start = 1.496, stop = 1.872, num = 10 }\nbody_mass_kg = { start = 50.7, stop = 131.8, num = 10 }\n')
+SWEEPS = {"springs": ("ntu4 springs, Drake torque check on every point", SPRINGS, 10_000),
+          "size": ("glowinski9 drive sizing, 3 motions x 401 samples, packaged catalog", SIZE, 100)}
+# small versions, to warm the Dask workers (each builds the task's state and fills its caches once)
+WARM = {"springs": SPRINGS.replace("num = 25", "num = 2").replace("num = 20", "num = 2"),
+        "size": SIZE.replace("num = 10", "num = 2")}
 
 
 def load() -> str:
     return "load average " + " ".join(f"{x:.1f}" for x in os.getloadavg()) + f" on {os.cpu_count()} cores"
 
 
+# ---------------------------------------------------------------- one run, in a fresh process (as the command)
+
+def child(config: str, out: str, workers: str, scheduler: str) -> None:
+    """Run one sweep as `exo-opt sweep CONFIG --out OUT [--workers N | --scheduler A]` does; print its statistics."""
+    t0, c0 = time.perf_counter(), time.process_time()
+    from exo_opt.devices import plan_for
+    from exo_opt.sweeps import run_sweep
+
+    plan = plan_for(config)
+    t1, c1 = time.perf_counter(), time.process_time()
+    outcome = run_sweep(plan, out, int(workers) if workers != "-" else None, scheduler if scheduler != "-" else None,
+                        progress=False)
+    t2, c2 = time.perf_counter(), time.process_time()
+    st = outcome.stats
+    assert outcome.ok == len(plan.points), f"{len(plan.points) - outcome.ok} points failed"
+    print(json.dumps({"plan_s": t1 - t0, "run_s": t2 - t1, "points_s": st.seconds, "run_cpu_s": c2 - c1,
+                      "points_cpu_s": st.parent_cpu_s, "mode": st.mode, "workers": st.workers, "reason": st.reason,
+                      "spans": st.spans, "worker_cpu_s": st.worker_cpu_s, "ready_s": st.ready_s, "pid": os.getpid(),
+                      "startup_s": st.startup_s, "points": len(plan.points)}))
+
+
+def one_run(config: Path, out: Path, mode: str, addr: str) -> dict:
+    """One fresh process running the sweep in `mode`: its statistics, whole-process wall and CPU (its children's
+    included: the pool's workers are reaped by it), and this process's CPU meanwhile (a LocalCluster's scheduler)."""
+    workers, sched = {"serial": ("1", "-"), "pool x2": ("2", "-"), "dask x2": ("-", addr)}[mode]
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    t0, c0 = time.perf_counter(), time.process_time()
+    p = subprocess.run([sys.executable, __file__, "--child", str(config), str(out), workers, sched],
+                       capture_output=True, text=True, env={**os.environ, "EXO_OPT_NO_PROGRESS": "1"})
+    wall, here = time.perf_counter() - t0, time.process_time() - c0
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    if p.returncode:
+        raise SystemExit(f"{mode} run failed:\n{p.stderr[-3000:]}")
+    r = json.loads(p.stdout.strip().splitlines()[-1])
+    r["process_s"] = wall
+    r["process_cpu_s"] = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    r["scheduler_cpu_s"] = here if mode == "dask x2" else 0.0
+    # the evaluating processes' CPU plus this run's process (the parent of a pool; Dask: plus the scheduler)
+    r["cpu_s"] = (r["points_cpu_s"] + sum(r["worker_cpu_s"].values()) + r["scheduler_cpu_s"]
+                  if mode != "serial" else r["points_cpu_s"])
+    r["csv"] = (out / "results.csv").read_bytes()
+    return r
+
+
+# ---------------------------------------------------------------- reporting
+
+def med(xs) -> str:
+    return f"{statistics.median(xs):.2f} ({min(xs):.2f}-{max(xs):.2f})"
+
+
+def timeline(r: dict) -> list[str]:
+    """Per evaluating process of one run: ready, first chunk, busy, gaps between chunks, idle at the end."""
+    end = r["points_s"]
+    by: dict = {}
+    for pid, a, b, n in r["spans"]:
+        by.setdefault(pid, []).append((a, b, n))
+    lines = []
+    for pid, spans in sorted(by.items(), key=lambda kv: kv[1][0][0]):
+        spans.sort()
+        busy = sum(b - a for a, b, _ in spans)
+        gaps = sum(max(0.0, spans[i + 1][0] - spans[i][1]) for i in range(len(spans) - 1))
+        who = "parent" if pid == r["pid"] else "worker"
+        ready = r["ready_s"].get(str(pid))
+        ready_txt = f"ready {ready[0]:5.2f} s (CPU {ready[1]:.2f} s), " if ready else ""
+        lines.append(f"    {who} {pid}: {ready_txt}first chunk {spans[0][0]:5.2f} s, {len(spans)} chunks "
+                     f"({sum(n for *_, n in spans):,} points, {min(n for *_, n in spans)}-{max(n for *_, n in spans)} "
+                     f"each), busy {busy:6.2f} s = {100 * busy / end:5.1f} % of the run, gaps between chunks "
+                     f"{gaps:.3f} s, last end {spans[-1][1]:6.2f} s (idle at the end {end - spans[-1][1]:.2f} s)")
+    return lines
+
+
+def bench(name: str, repeats: int, addr: str, tmp: Path) -> None:
+    title, text, n = SWEEPS[name]
+    config = tmp / f"{name}.toml"
+    config.write_text(text)
+    print(f"\n## {title}: {n:,} points ({load()})")
+    runs: dict = {"serial": [], "pool x2": [], "dask x2": []}
+    for k in range(repeats):
+        for mode in runs:
+            r = one_run(config, tmp / f"{name}-{mode.replace(' ', '')}-{k}", mode, addr)
+            assert r["points"] == n, r["points"]
+            runs[mode].append(r)
+            print(f"  repeat {k + 1} {mode:<8}: run {r['run_s']:7.2f} s wall, CPU {r['cpu_s']:7.2f} s "
+                  f"({r['mode']} x{r['workers']}; {load()})", flush=True)
+    reference = runs["serial"][0]["csv"]
+    same = all(r["csv"] == reference for rs in runs.values() for r in rs)
+    s_run = statistics.median(r["run_s"] for r in runs["serial"])
+    s_proc = statistics.median(r["process_s"] for r in runs["serial"])
+    s_cpu = statistics.median(r["cpu_s"] for r in runs["serial"])
+    print(f"\n  {'mode':<9}{'run s (range)':>22}{'x serial':>9}{'process s (range)':>22}{'x serial':>9}"
+          f"{'CPU s (range)':>22}{'/ serial':>9}{'workers CPU s':>14}{'parent CPU s':>13}{'start-up s':>11}")
+    for mode, rs in runs.items():
+        run_s, proc_s, cpu = (statistics.median(r[k] for r in rs) for k in ("run_s", "process_s", "cpu_s"))
+        wcpu = statistics.median(sum(r["worker_cpu_s"].values()) for r in rs)
+        pcpu = statistics.median(r["points_cpu_s"] + r["scheduler_cpu_s"] for r in rs)
+        start = [r["startup_s"] for r in rs if r["startup_s"] is not None]
+        print(f"  {mode:<9}{med([r['run_s'] for r in rs]):>22}{s_run / run_s:>9.2f}"
+              f"{med([r['process_s'] for r in rs]):>22}{s_proc / proc_s:>9.2f}{med([r['cpu_s'] for r in rs]):>22}"
+              f"{cpu / s_cpu:>9.2f}{wcpu:>14.2f}{pcpu:>13.2f}{(statistics.median(start) if start else 0):>11.2f}")
+    print(f"  results.csv of every run identical to serial's: {'yes' if same else 'NO'}")
+    for mode, rs in runs.items():
+        r = sorted(rs, key=lambda r: r["run_s"])[len(rs) // 2]
+        print(f"  {mode}, the median run ({r['points_s']:.2f} s of points, {r['run_s'] - r['points_s']:.2f} s CSV "
+              f"open and summary; plan {r['plan_s']:.2f} s): {r['reason'] or r['mode']}")
+        print("\n".join(timeline(r)))
+    if not same:
+        raise SystemExit("results differ from serial's")
+
+
 def batching() -> None:
     """Batched by linearity vs per point, in this process (CPU time, medians of 3)."""
+    from exo_opt.devices import LOADER, builtin_designs, sweep_tasks
+    from exo_opt.sweeps import make_plan, parse_config
     from exo_opt.sweeps import tasks as T
     from exo_opt.sweeps.task import point_values, state_for
 
-    print("\n## 1. batching by linearity vs per point (this process, CPU time per point, median of 3)")
+    def population(n_mass: int, n_height: int, samples: int, task: str) -> str:
+        fixed = f'motion = "variant1"\nsamples = {samples}\n' if task == "torques" else f"samples = {samples}\n"
+        return (f'[sweep]\ntask = "{task}"\nmodel = "glowinski9"\n[sweep.fixed]\n{fixed}'
+                f'[sweep.grid]\nheight_m = {{ start = 1.496, stop = 1.872, num = {n_height} }}\n'
+                f'body_mass_kg = {{ start = 50.7, stop = 131.8, num = {n_mass} }}\n')
+
+    print(f"\n## batching by linearity vs per point (this process, CPU time per point, median of 3; {load()})")
     print(f"{'sweep':<58}{'per point ms':>14}{'batched ms':>12}{'x faster':>10}")
     for title, text, run_one, run_batch, n in (
-            ("glowinski9 torques, 300 subjects (10 heights x 30 masses)", population(30, 10),
+            ("glowinski9 torques, 300 subjects (10 heights x 30 masses)", population(30, 10, 201, "torques"),
              T.torques_run, T.torques_batch, 300),
             ("glowinski9 torque bases of size, 30 subjects x 3 motions", population(10, 3, 401, "size"),
              None, None, 30)):
-        p = plan(text)
+        p = make_plan(parse_config(text, Path.cwd() / "bench.toml"), sweep_tasks(), LOADER, tuple(builtin_designs()))
         state = state_for(p.task, p.model, p.loader)
         pts = [point_values(state, x) for x in p.points][:n]
         if run_one is None:  # the size task: its bases (the selection after them is the same either way)
@@ -121,74 +222,39 @@ def batching() -> None:
         print(f"{title:<58}{1e3 * a:>14.2f}{1e3 * b:>12.2f}{a / b:>10.2f}")
 
 
-def modes(addr: str) -> None:
-    print(f"\n## 2. serial (this process) vs local pool (2 workers) vs Dask LocalCluster (2 workers); {load()}")
-    for title, small, big, reps in (
-            ("glowinski9 population torques (variant1, 201 samples)", population(10, 30), population(100, 30), 3),
-            ("ntu4 spring design with the Drake torque check", springs(5, 6, 10), springs(25, 10, 12), 3)):
-        ps, pb = plan(small), plan(big)
-        sizes = (len(ps.points), len(pb.points))
-        print(f"\n### {title}: {sizes[0]:,} and {sizes[1]:,} points")
-        print(f"{'mode':<10}{'s @' + str(sizes[0]):>10}{'s @' + str(sizes[1]):>10}{'points/s':>10}{'x serial':>10}"
-              f"{'CPU ms/pt':>11}{'parent':>9}{'2 free cores':>14}{'start-up s':>12}{'break-even':>13}")
-        rows = {}
-        for name, kw in (("serial", {"workers": 1}), ("pool x2", {"workers": 2}), ("dask x2", {"scheduler": addr})):
-            rows[name] = (timed(ps, reps, **kw), timed(pb, 1 if name == "serial" else reps, **kw))
-        base = sizes[1] / rows["serial"][1][0]
-        serial_cpu = rows["serial"][1][1].parent_cpu_s / sizes[1]  # evaluation and writing, one process
-        serial_line = (rows["serial"][0][0], rows["serial"][1][0])
-        for name, ((t1, _), (t2, st)) in rows.items():
-            rate = sizes[1] / t2
-            cpu = st.cpu_per_point_s
-            free = "" if name == "serial" else f"x{2 * serial_cpu / (cpu + st.parent_cpu_s / sizes[1]):.2f}"
-            start = "" if st.startup_s is None else f"{st.startup_s:.2f}"
-            be = "" if name == "serial" else f"{crossover(sizes, serial_line, (t1, t2)):,.0f} pts"
-            print(f"{name:<10}{t1:>10.2f}{t2:>10.2f}{rate:>10.0f}{rate / base:>10.2f}{1e3 * cpu:>11.3f}"
-                  f"{1e3 * st.parent_cpu_s / sizes[1]:>9.3f}{free:>14}{start:>12}{be:>13}")
-    print("\nCPU ms/pt: CPU time per point in the processes that evaluate the points (this one for serial, the "
-          "workers otherwise); parent: this process's CPU per point (rows, CSV, traffic). 2 free cores: the ratio to "
-          "serial that 2 workers reach after start-up when no other process takes CPU: 2 x serial's CPU per point "
-          "(evaluation and CSV) over the workers' plus this process's. "
-          "break-even: points above which the mode beats serial, from the two sizes' time lines (wall time, "
-          "as measured under the load printed).")
-
-
-def full() -> None:
-    print(f"\n## 3. the issue's sweeps (default --workers: automatic); {load()}")
-    for title, p, goal, serial_part in (
-            ("ntu4 spring design, Drake torque check on every point", plan(springs(25, 20, 20, check=True)), 60.0,
-             plan(springs(5, 10, 10, check=True))),
-            ("glowinski9 sizing, 3 motions x 401 samples, packaged catalog", plan(population(40, 25, 401, "size")),
-             300.0, plan(population(10, 6, 401, "size")))):
-        t1, st1 = run(serial_part, workers=1)
-        t, st = run(p)
-        n, n1 = len(p.points), len(serial_part.points)
-        cpu = st.cpu_per_point_s + st.parent_cpu_s / n
-        print(f"{title}, {n:,} points: {t:.1f} s ({n / t:.2f} points/s, {st.mode} x{st.workers}, start-up "
-              f"{st.startup_s or 0:.1f} s); goal < {goal:g} s")
-        print(f"  serial rate on {n1:,} of them: {n1 / t1:.2f} points/s, so the {n:,}-point run is x{(n / t) / (n1 / t1):.2f} "
-              f"serial; CPU per point {1e3 * st.cpu_per_point_s:.2f} ms in the workers + {1e3 * st.parent_cpu_s / n:.3f} "
-              f"ms here: on 2 free cores about {n * cpu / 2 + (st.startup_s or 0):.0f} s")
-
-
-def main(full_run: bool) -> None:
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--only", choices=tuple(SWEEPS), action="append")
+    ap.add_argument("--batching", action="store_true")
+    ap.add_argument("--quick", action="store_true", help="smaller grids (2,000 and 20 points), for a trial run only")
+    args = ap.parse_args()
+    if args.quick:
+        SWEEPS["springs"] = (*SWEEPS["springs"][:1], SPRINGS.replace("num = 25", "num = 5"), 2_000)
+        SWEEPS["size"] = (*SWEEPS["size"][:1], SIZE.replace("num = 10", "num = 2", 1).replace("num = 10", "num = 10"), 20)
     from dask.distributed import LocalCluster
 
-    print(f"# sweep throughput ({load()})")
-    batching()
-    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+    print(f"# parallel sweeps as `exo-opt sweep CONFIG.toml` runs them ({load()})")
+    names = args.only or list(SWEEPS)
+    with tempfile.TemporaryDirectory() as d, \
+            LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+        tmp = Path(d)
         addr = cluster.scheduler_address
-        warm = plan(population(5, 2))
         t0 = time.perf_counter()
-        run(warm, scheduler=addr)
-        run(plan(springs(2, 2, 2)), scheduler=addr)
-        print(f"\nDask cold start: {time.perf_counter() - t0:.2f} s for its first two small sweeps (each worker "
-              "imports Drake and builds the plants)")
-        modes(addr)
-    if full_run:
-        full()
+        for name in names:  # warm the cluster: every Dask worker builds the tasks' states and fills their caches
+            (tmp / f"warm-{name}.toml").write_text(WARM[name])
+            for k in range(2):
+                one_run(tmp / f"warm-{name}.toml", tmp / f"warm-{name}-{k}", "dask x2", addr)
+        print(f"Dask LocalCluster of 2 warmed in {time.perf_counter() - t0:.1f} s (two small sweeps of each task)")
+        for name in names:
+            bench(name, args.repeats, addr, tmp)
+    if args.batching:
+        batching()
     print(f"\n(end: {load()})")
 
 
 if __name__ == "__main__":
-    main("--full" in sys.argv[1:])
+    if sys.argv[1:2] == ["--child"]:
+        child(*sys.argv[2:6])
+    else:
+        main()

@@ -603,7 +603,7 @@ def config_run(target, workers, scheduler, out, resume: bool, progress: bool) ->
     summary = {"task": plan.task.name, "model": plan.model, "points": len(plan.points), "ok": ok,
                "errors": outcome.finished - ok, "ran": st.done, "kept_from_earlier_run": outcome.skipped,
                "seconds": st.seconds, "points_per_s": st.done / st.seconds if st.seconds > 0 else None, "mode": st.mode,
-               "workers": st.workers, "results": str(out / "results.csv")}
+               "workers": st.workers, "reason": st.reason, "results": str(out / "results.csv")}
     # every point failed: no result at all, so not a success (exit 1, README "Sweeps"); some failed: exit 0, counted
     all_failed = outcome.complete and len(plan.points) > 0 and ok == 0
     if all_failed:

@@ -54,7 +54,8 @@ def test_kill_9_then_resume_gives_every_point_once_equal_to_an_uninterrupted_run
     proc = start(cfg, out, "--workers", 2)
     wait_for_rows(out, 40, proc)
     kids = workers_of(proc)
-    assert len([k for k in kids if "exo_opt.sweeps.worker" in " ".join(k.cmdline())]) == 2
+    # the pool's two workers: the sweep's own child processes (forks of it, or `python -m exo_opt.sweeps.worker`)
+    assert len([k for k in kids if k.ppid() == proc.pid]) == 2
     proc.kill()  # kill -9, possibly mid-row
     proc.wait()
     assert gone(kids, 3.0), "workers outlived a kill -9 of the sweep"

@@ -167,7 +167,11 @@ SPRING_GRID = ('[sweep]\ntask = "springs"\nmodel = "ntu4"\n[sweep.fixed]\ncheck_
                'upper_arm_mm = [260, 300, 340]\n')
 
 
-def test_local_pool_gives_the_same_csv_as_this_process(tmp_path):
+@pytest.mark.parametrize("start", ["fork", "spawn"])
+def test_local_pool_gives_the_same_csv_as_this_process(tmp_path, monkeypatch, start):
+    from exo_opt.sweeps import runner
+
+    monkeypatch.setattr(runner, "START_METHOD", start)
     cfg = tmp_path / "c.toml"
     cfg.write_text(SPRING_GRID)
     from exo_opt.devices import plan_for
@@ -175,9 +179,35 @@ def test_local_pool_gives_the_same_csv_as_this_process(tmp_path):
     p = plan_for(cfg)
     one = run_sweep(p, tmp_path / "one", workers=1, progress=False)
     two = run_sweep(p, tmp_path / "two", workers=2, progress=False)
-    assert two.stats.mode == "pool" and two.stats.workers == 2
+    st = two.stats
+    assert st.mode == "pool" and st.workers == 2 and st.start == start
     assert (tmp_path / "one" / "results.csv").read_bytes() == (tmp_path / "two" / "results.csv").read_bytes()
     assert len(one.rows) == 600 and [r["point"] for r in one.rows] == list(range(600))
+    # the accounting bench_sweeps.py prints: every point in exactly one chunk's span, inside the run; each worker's
+    # CPU (a fork's from its fork, a fresh interpreter's with its imports and state)
+    assert sum(n for *_, n in st.spans) == 600 and all(0 <= a <= b <= st.seconds + 0.05 for _, a, b, _ in st.spans)
+    import os
+
+    workers = {pid for pid, *_ in st.spans} - {os.getpid()}
+    assert len(workers) == 2 and set(st.worker_cpu_s) == workers and set(st.ready_s) == workers
+    assert all(st.worker_cpu_s[w] >= st.ready_s[w][1] for w in workers)  # the total includes the start-up
+    assert sum(st.worker_cpu_s.values()) >= 0.5 * st.cpu_per_point_s * (600 - 1)  # the points' CPU is in it
+    if start == "spawn":  # a fresh interpreter's start-up (Drake's import, the plant) costs CPU before it is ready
+        assert all(cpu > 0.05 for _, cpu in st.ready_s.values())
+    else:  # a fork is ready at once: its state was built here
+        assert all(cpu < 0.05 for _, cpu in st.ready_s.values())
+
+
+def test_automatic_mode_runs_a_short_sweep_here_and_says_why(cli, tmp_path):
+    cfg = tmp_path / "c.toml"
+    cfg.write_text('[sweep]\ntask = "springs"\nmodel = "ntu4"\n[sweep.grid]\npayload_kg = [1, 2, 3, 4]\n')
+    code, out, err = cli("sweep", cfg, "--out", tmp_path / "o", "--no-progress")
+    assert code == 0, err
+    assert "in this process; no pool, too short to repay one" in out
+    from exo_opt.devices import plan_for
+
+    o = run_sweep(plan_for(cfg), None, progress=False)
+    assert o.stats.mode == "inline" and o.stats.reason.startswith("automatic: no pool")
 
 
 def test_existing_results_need_resume_and_a_different_config_is_refused(cli, tmp_path):
@@ -221,8 +251,13 @@ def _crash_run(state, p):
 
 
 
-def test_a_point_that_kills_its_worker_gets_an_error_row_and_the_rest_finish(tmp_path, monkeypatch):
+@pytest.mark.parametrize("start", ["fork", "spawn"])
+def test_a_point_that_kills_its_worker_gets_an_error_row_and_the_rest_finish(tmp_path, monkeypatch, start):
     import os
+
+    from exo_opt.sweeps import runner
+
+    monkeypatch.setattr(runner, "START_METHOD", start)
 
     monkeypatch.setenv("PYTHONPATH", os.pathsep.join([str(REPO_ROOT / "tests"), os.environ.get("PYTHONPATH", "")]))
     import test_sweep_run  # noqa: F401 - the workers import this module by name
@@ -235,6 +270,7 @@ def test_a_point_that_kills_its_worker_gets_an_error_row_and_the_rest_finish(tmp
     assert got.pop(2.0) == ("error", None)
     assert got == {x: ("ok", x * x) for x in (1.0, 3.0, 4.0, 5.0, 6.0)}
     assert "died (exit code 3)" in next(r["error"] for r in out.rows if r["x"] == 2.0)
+    assert out.stats.start == start
 
 
 def test_size_task_drive_options_are_exo_opt_size_options(cli):

@@ -101,6 +101,8 @@ def _run(args) -> int:
     else:
         where = {"inline": "in this process", "pool": f"{s['workers']} local workers",
                  "dask": f"{s['workers']} Dask workers"}[s["mode"]]
+        if s["mode"] == "inline" and s["reason"].startswith("automatic"):  # why no pool (issue 24: it says so)
+            where += f"; {s['reason'].removeprefix('automatic: ')}"
         failed = f"{s['errors']} failed: see the error column of results.csv" if s["errors"] else "0 failed"
         rate = s["points_per_s"]
         print(f"sweep {s['task']} on {Path(s['model']).name}: {s['points']} points ({s['ok']} ok, {failed}); ran "

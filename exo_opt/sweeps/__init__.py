@@ -161,7 +161,7 @@ def run_sweep(plan: SweepPlan, out_dir: str | Path | None = None, workers: int |
 
 def _run_sink(plan: SweepPlan, sink, out_dir, workers, client, progress: bool, figures: bool) -> Outcome:
     already = set(sink.done)
-    job = Job(plan.task, plan.model, plan.loader)
+    job = Job(plan.task, plan.model, plan.loader, private_fds=sink.private_fds())
     job.todo.extend((pid, p) for pid, p in enumerate(plan.points) if pid not in already)
     bar = Progress(len(plan.points), len(already), f"sweep {plan.task.name}", enabled=progress)
     complete = False

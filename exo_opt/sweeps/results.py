@@ -69,6 +69,9 @@ class MemorySink:
     def release(self) -> None:
         pass
 
+    def private_fds(self) -> tuple:
+        return ()
+
 
 class CsvSink:
     """DIR/results.csv and DIR/config.toml for one sweep plan (see the module docstring)."""
@@ -121,6 +124,11 @@ class CsvSink:
     def release(self) -> None:
         """Let another run write the folder (after close() and the summary)."""
         self.lock.release()
+
+    def private_fds(self) -> tuple:
+        """This writer's descriptors (the lock, results.csv): a forked pool worker closes its copies."""
+        f = getattr(self, "file", None)
+        return tuple(fd for fd in (self.lock.fd, None if f is None or f.closed else f.fileno()) if fd is not None)
 
     # ------------------------------------------------------------ resume
     def _read_existing(self) -> dict[int, list[str]]:

@@ -1,15 +1,23 @@
 """Running a sweep's points: in this process, on a local pool of worker processes, or on Dask.
 
-Local pool (default). Worker processes are fresh interpreters (no fork of a process holding
-Drake, nothing of the caller's __main__ re-imported), build the task's state once (plant, Context, catalog) and then evaluate chunks of points sent
-over a pipe. Chunks are sized from the measured time per point (about `CHUNK_S` of work each,
-smaller towards the end so the workers finish together), so inter-process traffic is a few
-messages per second whatever the point cost; two chunks are queued per worker so that none
-waits for the next. This process never evaluates points while it has a pool (a point that
-crashes its interpreter takes down a worker, not the sweep). A sweep too short to repay starting a pool
-(under `POOL_BREAK_EVEN_S` of work plus twice the task's warm-up, by the measured cost of its first two
-points) runs here alone. A worker that dies (e.g. a Drake abort)
-has its chunk split and re-run point by point on a fresh worker; a point that kills a worker on
+Local pool (default). Worker processes are forks of this process where that is safe (Linux, and a
+single thread runs here: no other thread's lock can be caught mid-way). A fork starts in milliseconds
+with the task's state (plant, Context, catalog) and the caches its first point filled, copy-on-write,
+where a fresh interpreter spends 0.5-2.5 s of CPU importing Drake, building the state and warming it
+(benchmarks/bench_sweeps.py prints both). Otherwise (another thread runs here, another system,
+`START_METHOD = "spawn"`) the workers are fresh interpreters that build the state once. Either way
+nothing of the caller's __main__ is re-imported, and the workers evaluate chunks of points sent over a
+socket. Chunks are sized from the measured time per point (about `CHUNK_S` of work each, smaller towards
+the end so the workers finish together), so inter-process traffic is a few messages per second whatever
+the point cost; two chunks are queued per worker so that none waits for the next.
+
+This process evaluates no points while it has a pool (a point that crashes its interpreter takes down a
+worker, not the sweep), except the first point before it forks the workers (so that they inherit the
+caches it fills instead of filling them once each) and, in automatic mode, the first two points that
+measure the cost. A sweep too short to repay a pool by that measure (under `FORK_BREAK_EVEN_S` of work
+for forked workers; under `POOL_BREAK_EVEN_S` plus twice the task's warm-up for fresh interpreters) runs
+here alone, and says so (`Stats.reason`, printed by `exo-opt sweep`). A worker that dies (e.g. a Drake
+abort) has its chunk split and re-run point by point on a fresh worker; a point that kills a worker on
 its own gets an error row.
 
 Faults. Workers ignore SIGINT (a terminal's Ctrl-C reaches the whole process group; this
@@ -44,6 +52,9 @@ CHUNK_S = 1.0  # target work per chunk on a local pool, s: the traffic (~1 ms a 
 TAIL_CHUNK_S = 0.1  # the smallest chunk towards the end of a sweep, s of work
 INLINE_CHUNK_S = 0.5  # in this process: rows reach the CSV (and the progress line) at least this often
 DASK_CHUNK_S = 1.0  # per Dask task: amortises its scheduling overhead (ms) many times over
+START_METHOD = "auto"  # "auto": fork where safe (see the module docstring), else "spawn"; "fork" / "spawn" force one
+FORK_BREAK_EVEN_S = 1.0  # forked workers: below this much estimated work the pool's traffic and tail cost more than
+# the second core gives (a fork is ~10-50 ms and its state is warm: benchmarks/bench_sweeps.py)
 POOL_BREAK_EVEN_S = 8.0  # below this much estimated work (plus twice the task's own warm-up: its state and the
 # caches its first point fills, e.g. a catalog's drives) a pool does not pay: its workers take ~1-2.5 s to start
 # (a fresh interpreter importing Drake; measured 0.5-2.5 s for two on the loaded 2-core machine) plus that
@@ -73,6 +84,14 @@ class Stats:
     parent_cpu_s: float = 0.0  # CPU time of this process during the run (rows, CSV, pool or Dask traffic)
     startup_s: float | None = None  # pool: from starting the workers until all of them are ready
     done_before_ready: int = 0  # pool: points finished before every worker was ready
+    start: str = ""  # pool: how its workers started, "fork" or "spawn" (fresh interpreters)
+    reason: str = ""  # why this mode (automatic mode: why no pool, or the estimate that started one)
+    # where the time went (benchmarks/bench_sweeps.py prints it): every chunk as (process id, start s, end s, points),
+    # times from the start of the run; the evaluating processes' CPU over the run (s): a pool worker's from its
+    # interpreter's start (imports and state included), a Dask worker's from its first chunk's start to its last's end
+    spans: list = field(default_factory=list)
+    worker_cpu_s: dict = field(default_factory=dict)  # process id -> CPU s
+    ready_s: dict = field(default_factory=dict)  # pool: process id -> (s from the start of the run, its CPU s) when ready
 
 
 def max_workers() -> tuple[int, str]:
@@ -123,7 +142,10 @@ class Progress:
             try:
                 from tqdm import tqdm
 
-                self.bar = tqdm(total=total, initial=already, desc=label, unit="pt", file=self.stream,
+                class _Bar(tqdm):
+                    monitor_interval = 0  # no monitor thread: this process stays single-threaded (can_fork)
+
+                self.bar = _Bar(total=total, initial=already, desc=label, unit="pt", file=self.stream,
                                 dynamic_ncols=True, leave=False)
             except ImportError:  # no tqdm: lines
                 self.bar = None
@@ -177,19 +199,33 @@ class _Estimate:
     seconds: float = 0.0
     points: int = 0
     cpu: float = 0.0
+    t0: float = field(default_factory=time.time)  # the run's start (time.time(), as the chunks' spans)
+    spans: list = field(default_factory=list)
+    first_cpu: dict = field(default_factory=dict)  # process id -> its CPU s when its first chunk started
+    last_cpu: dict = field(default_factory=dict)  # process id -> its CPU s when its last chunk ended
 
-    def add(self, n: int, dt: float, cpu: float = 0.0) -> None:
+    def add(self, n: int, dt: float, cpu: float = 0.0, where: tuple | None = None) -> None:
         self.seconds += dt
         self.points += n
         self.cpu += cpu
+        if where is not None:  # (process id, start, end, its CPU so far) from timed_chunk
+            pid, w0, w1, cum = where
+            self.spans.append((pid, w0 - self.t0, w1 - self.t0, n))
+            self.first_cpu.setdefault(pid, cum - cpu)
+            self.last_cpu[pid] = cum
 
     @property
     def per_point(self) -> float | None:
         return self.seconds / self.points if self.points else None
 
-    def record(self, stats: "Stats") -> None:
+    def record(self, stats: "Stats", since_start: bool = False) -> None:
+        """Into stats; since_start: the workers' CPU counted from their start (pool), else from their first chunk."""
         stats.per_point_s = self.per_point
         stats.cpu_per_point_s = self.cpu / self.points if self.points else None
+        stats.spans = sorted(self.spans, key=lambda s: (s[0], s[1]))
+        own = os.getpid()
+        stats.worker_cpu_s = {pid: c - (0.0 if since_start else self.first_cpu[pid])
+                              for pid, c in self.last_cpu.items() if pid != own}
 
     def chunk(self, remaining: int, workers: int, target: float) -> int:
         """Points for the next chunk: about `target` s of work, smaller towards the end so the workers finish
@@ -213,6 +249,7 @@ class Job:
     loader: str | None
     todo: deque = field(default_factory=deque)  # (point id, given parameters)
     solo: deque = field(default_factory=deque)  # points of a chunk whose worker died: re-run one at a time
+    private_fds: tuple = ()  # descriptors a forked worker closes: the output's file and lock stay this process's
 
     @property
     def remaining(self) -> int:
@@ -260,14 +297,15 @@ def _run_inline(job: Job, emit, est: _Estimate):
     """Evaluate every remaining point here, chunk by chunk (a chunk's rows are written as it finishes)."""
     while job.remaining:
         chunk = job.take(est.chunk(job.remaining, 1, INLINE_CHUNK_S))
-        rows, dt, cpu = timed_chunk(job.task, job.model, job.loader, chunk)
-        est.add(len(chunk), dt, cpu)
+        rows, dt, cpu, where = timed_chunk(job.task, job.model, job.loader, chunk)
+        est.add(len(chunk), dt, cpu, where)
         emit(rows)
 
 
 def _run_local(job: Job, emit, workers: int | None, stats: Stats) -> None:
     est = _Estimate()
     if workers == 1 or job.remaining <= 1:
+        stats.reason = "--workers 1" if workers == 1 else "a single point"
         _run_inline(job, emit, est)
         est.record(stats)
         return
@@ -275,29 +313,45 @@ def _run_local(job: Job, emit, workers: int | None, stats: Stats) -> None:
         first = []
         for _ in range(min(2, job.remaining)):  # measure two points here: the first also fills lazy caches
             chunk = job.take(1)
-            rows, dt, cpu = timed_chunk(job.task, job.model, job.loader, chunk)
-            est.add(1, dt, cpu)
+            rows, dt, cpu, where = timed_chunk(job.task, job.model, job.loader, chunk)
+            est.add(1, dt, cpu, where)
             first.append(dt)
             emit(rows)
         per_point = first[-1] if first else 0.0
-        # each worker builds the state and fills the same caches before its first result
-        warm_up = setup_seconds(job.task, job.model, job.loader) + (max(first[0] - first[-1], 0.0) if first else 0.0)
-        if not job.remaining or job.remaining * per_point < POOL_BREAK_EVEN_S + 2 * warm_up:
+        if can_fork():  # a forked worker starts with this process's state and the caches its first points filled
+            needed = FORK_BREAK_EVEN_S
+        else:  # each fresh worker builds the state and fills the same caches before its first result
+            warm_up = setup_seconds(job.task, job.model, job.loader) + (max(first[0] - first[-1], 0.0) if first else 0.0)
+            needed = POOL_BREAK_EVEN_S + 2 * warm_up
+        work = job.remaining * per_point
+        if not job.remaining or work < needed:
+            stats.reason = (f"automatic: no pool, too short to repay one (about {work:.2g} s of work left by its first "
+                            f"points' cost; a pool pays above {needed:.2g} s)")
             _run_inline(job, emit, est)
             est.record(stats)
             return
-        workers = min(max_workers()[0], job.remaining)
+        workers, why = max_workers()
+        workers = min(workers, job.remaining)
         if workers < 2:
+            stats.reason = f"automatic: no pool, one worker at most ({why})"
             _run_inline(job, emit, est)
             est.record(stats)
             return
+        stats.reason = f"automatic: a pool of {workers} (about {work:.2g} s of work left; a pool pays above {needed:.2g} s)"
+    elif can_fork() and job.remaining > workers:
+        # forked workers inherit this process's state and caches: its first point evaluated here fills the lazy
+        # caches (a catalog's drive sets, the compiled kernels, a motion's timing) once, not once per worker
+        # (the automatic mode's first points do the same)
+        rows, dt, cpu, where = timed_chunk(job.task, job.model, job.loader, job.take(1))
+        est.add(1, dt, cpu, where)
+        emit(rows)
     pool = _Pool(job, workers)
-    stats.mode, stats.workers = "pool", workers
+    stats.mode, stats.workers, stats.start = "pool", workers, ("fork" if pool.fork else "spawn")
     try:
         pool.run(emit, est, stats)
     finally:
         pool.stop()
-    est.record(stats)
+    est.record(stats, since_start=True)
 
 
 def worker_main(fd: int, parent_pid: int) -> None:
@@ -308,12 +362,13 @@ def worker_main(fd: int, parent_pid: int) -> None:
     from .task import error_message, state_for
 
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)  # a forked worker: not this process's SweepInterrupted handler
     _die_with_parent(parent_pid)
     conn = Connection(fd)
     try:
         task, model, loader = conn.recv()
         state_for(task, model, loader)
-        conn.send(("ready", None))
+        conn.send(("ready", (time.time(), time.process_time())))
     except (EOFError, OSError):
         return
     except BaseException as exc:  # noqa: BLE001 - reported to the parent as the reason
@@ -327,8 +382,7 @@ def worker_main(fd: int, parent_pid: int) -> None:
         if msg is None:
             return
         cid, chunk = msg
-        rows, dt, cpu = timed_chunk(task, model, loader, chunk)
-        conn.send(("rows", (cid, rows, dt, cpu)))
+        conn.send(("rows", (cid, *timed_chunk(task, model, loader, chunk))))
 
 
 def _die_with_parent(parent_pid: int) -> None:
@@ -366,6 +420,63 @@ def worker_environment() -> dict:
     return env
 
 
+def can_fork() -> bool:
+    """Whether pool workers may be forks of this process: START_METHOD allows it, Linux, and a single thread runs
+    here (Python's and native ones, e.g. a BLAS pool: a fork copies only the calling thread, so a lock another
+    thread holds would stay held in the child)."""
+    if START_METHOD == "spawn" or not sys.platform.startswith("linux") or not hasattr(os, "fork"):
+        return False
+    if START_METHOD == "fork":
+        return True
+    try:
+        return threading.active_count() == 1 and len(os.listdir("/proc/self/task")) == 1
+    except OSError:
+        return False
+
+
+class _Forked:
+    """A forked worker, with the part of subprocess.Popen's interface the pool uses (pid, wait, terminate, kill)."""
+
+    def __init__(self, pid: int):
+        self.pid, self.returncode = pid, None
+
+    def poll(self) -> int | None:
+        if self.returncode is None:
+            try:
+                pid, status = os.waitpid(self.pid, os.WNOHANG)
+            except ChildProcessError:  # reaped elsewhere
+                self.returncode = -1
+                return self.returncode
+            if pid:
+                self.returncode = os.waitstatus_to_exitcode(status)  # as Popen: the exit code, or -signal
+        return self.returncode
+
+    def wait(self, timeout: float | None = None) -> int:
+        import subprocess
+
+        deadline = None if timeout is None else time.monotonic() + timeout
+        delay = 0.0005
+        while self.poll() is None:
+            if deadline is not None and time.monotonic() >= deadline:
+                raise subprocess.TimeoutExpired(f"sweep worker {self.pid}", timeout)
+            time.sleep(delay)
+            delay = min(2 * delay, 0.02)
+        return self.returncode
+
+    def _signal(self, sig) -> None:
+        if self.poll() is None:
+            try:
+                os.kill(self.pid, sig)
+            except ProcessLookupError:
+                pass
+
+    def terminate(self) -> None:
+        self._signal(signal.SIGTERM)
+
+    def kill(self) -> None:
+        self._signal(signal.SIGKILL)
+
+
 @dataclass
 class _Worker:
     proc: object  # subprocess.Popen
@@ -375,10 +486,12 @@ class _Worker:
 
 
 class _Pool:
-    """N worker processes (fresh interpreters: `python -m exo_opt.sweeps.worker`) fed chunks over sockets.
+    """N worker processes fed chunks over sockets: forks of this process where can_fork(), else fresh interpreters
+    (`python -m exo_opt.sweeps.worker`).
 
-    Fresh interpreters rather than multiprocessing's spawn: nothing of the caller's __main__ is
-    re-imported (a script without a __main__ guard, or code piped to python, works the same).
+    Not multiprocessing's start methods: its spawn and forkserver re-import the caller's __main__ in every
+    worker (a script without a __main__ guard, or code piped to python, would not work), and its fork gives no
+    control over what the child keeps.
     """
 
     MAX_RESTARTS = 8
@@ -389,6 +502,7 @@ class _Pool:
         self.workers: list[_Worker] = []
         self.restarts = 0
         self.started = time.perf_counter()
+        self.fork = can_fork()
         for _ in range(n):
             self.workers.append(self._spawn())
 
@@ -398,6 +512,11 @@ class _Pool:
         from multiprocessing.connection import Connection
 
         mine, theirs = socket.socketpair()
+        if self.fork:
+            proc = self._fork(mine, theirs)
+            conn = Connection(mine.detach())
+            conn.send((self.job.task, self.job.model, self.job.loader))  # its state is built already: a cache hit
+            return _Worker(proc, conn)
         try:
             proc = subprocess.Popen([sys.executable, "-m", "exo_opt.sweeps.worker", str(theirs.fileno()),
                                      str(os.getpid())], pass_fds=(theirs.fileno(),), stdin=subprocess.DEVNULL,
@@ -407,6 +526,36 @@ class _Pool:
         conn = Connection(mine.detach())
         conn.send((self.job.task, self.job.model, self.job.loader))
         return _Worker(proc, conn)
+
+    def _fork(self, mine, theirs) -> _Forked:
+        """Fork a worker: the child keeps its end of the socket, drops this process's (the other workers' sockets,
+        the output's file and lock), reads nothing from stdin, runs worker_main and exits without cleaning up
+        what is this process's (os._exit: no atexit, no buffers flushed twice)."""
+        parent = os.getpid()
+        sys.stdout.flush()
+        sys.stderr.flush()
+        pid = os.fork()
+        if pid == 0:  # the worker
+            code = 0
+            try:
+                mine.close()
+                for w in self.workers:
+                    w.conn.close()
+                for fd in self.job.private_fds:
+                    try:
+                        os.close(fd)
+                    except OSError:
+                        pass
+                null = os.open(os.devnull, os.O_RDONLY)
+                os.dup2(null, 0)
+                os.close(null)
+                worker_main(theirs.detach(), parent)
+            except BaseException:  # noqa: BLE001 - the parent sees the exit code
+                code = 1
+            finally:
+                os._exit(code)
+        theirs.close()
+        return _Forked(pid)
 
     def run(self, emit, est: _Estimate, stats: Stats | None = None) -> None:
         from multiprocessing.connection import wait
@@ -434,13 +583,15 @@ class _Pool:
                     continue
                 if kind == "ready":
                     w.ready = True
+                    if stats is not None:
+                        stats.ready_s[w.proc.pid] = (payload[0] - est.t0, payload[1])
                     if stats is not None and stats.startup_s is None and all(x.ready for x in self.workers):
                         stats.startup_s, stats.done_before_ready = time.perf_counter() - self.started, done
                 elif kind == "setup-error":
                     raise ExoOptError(f"a sweep worker could not set up task {job.task.name}: {payload}")
                 else:
-                    _, rows, dt, cpu = payload
-                    est.add(len(w.chunks.popleft()), dt, cpu)
+                    _, rows, dt, cpu, where = payload
+                    est.add(len(w.chunks.popleft()), dt, cpu, where)
                     done += len(rows)
                     emit(rows)
 
@@ -580,8 +731,8 @@ def _run_dask(job: Job, emit, client, stats: Stats) -> None:
         for fut in ac:
             chunk = chunks.pop(fut.key)
             try:
-                rows, dt, cpu = fut.result()
-                est.add(len(chunk), dt, cpu)
+                rows, dt, cpu, where = fut.result()
+                est.add(len(chunk), dt, cpu, where)
             except Exception as exc:  # noqa: BLE001 - the cluster lost the task (e.g. a killed worker)
                 rows = [(pid, "error", f"the Dask task failed: {type(exc).__name__}: {exc}") for pid, _ in chunk]
             emit(rows)

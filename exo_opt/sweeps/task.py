@@ -24,6 +24,7 @@ copy of the state's Context), so any chunking, any worker and any order give the
 from __future__ import annotations
 
 import math
+import os
 import time
 from dataclasses import dataclass
 from typing import Any
@@ -136,8 +137,11 @@ def run_chunk(task: Task, model: str, loader: str | None, chunk: list[tuple[int,
     return out
 
 
-def timed_chunk(task: Task, model: str, loader: str | None, chunk: list[tuple[int, dict]]) -> tuple[list, float, float]:
-    """run_chunk, its wall time (s, for chunk sizing) and its process CPU time (s, for the statistics)."""
-    t0, c0 = time.perf_counter(), time.process_time()
+def timed_chunk(task: Task, model: str, loader: str | None, chunk: list[tuple[int, dict]]) -> tuple[list, float, float,
+                                                                                              tuple]:
+    """run_chunk, its wall time (s, for chunk sizing), its CPU time (s) and where it ran for the statistics:
+    (process id, start and end as time.time() s, the process's CPU time so far s)."""
+    w0, t0, c0 = time.time(), time.perf_counter(), time.process_time()
     rows = run_chunk(task, model, loader, chunk)
-    return rows, time.perf_counter() - t0, time.process_time() - c0
+    dt, c1 = time.perf_counter() - t0, time.process_time()
+    return rows, dt, c1 - c0, (os.getpid(), w0, w0 + dt, c1)
