@@ -89,6 +89,24 @@ def test_sigterm_and_sigint_end_the_workers_within_a_second_with_one_line(cfg, t
     assert (out / "results.csv").read_text().count("\n") > 20  # what was done is kept
 
 
+@pytest.mark.parametrize("sig,code", [(signal.SIGTERM, 143), (signal.SIGINT, 130)])
+def test_a_signal_while_this_process_evaluates_a_point_stops_the_sweep_and_is_no_error_row(cfg, tmp_path, sig, code):
+    """--workers 1: the signal lands inside a point's evaluation; it ends the sweep, it is not that point's error."""
+    out = tmp_path / "out"
+    proc = start(cfg, out, "--workers", 1)
+    wait_for_rows(out, 20, proc)
+    t0 = time.monotonic()
+    proc.send_signal(sig)
+    stdout, stderr = proc.communicate(timeout=10)
+    assert time.monotonic() - t0 < 2.0
+    assert proc.returncode == code, (stdout, stderr)
+    lines = [ln for ln in stderr.splitlines() if ln.strip()]
+    assert len(lines) == 1 and "interrupted by" in lines[0], stderr
+    text = (out / "results.csv").read_text()
+    assert "Interrupted" not in text and ",error," not in text  # no point was marked failed by the signal
+    assert 20 < text.count("\n") - 1 < 300
+
+
 def test_unreachable_and_malformed_schedulers_fail_within_seconds(cli, cfg, tmp_path):
     import socket
 

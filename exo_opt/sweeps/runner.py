@@ -64,8 +64,11 @@ CONNECT_TIMEOUT_S = 3.0
 MEMORY_PER_WORKER_B = 400 * 2**20  # a worker with Drake and a plant: ~250-400 MB resident
 
 
-class SweepInterrupted(Exception):
-    """SIGINT or SIGTERM arrived while points were running (the rows written so far are kept)."""
+class SweepInterrupted(BaseException):
+    """SIGINT or SIGTERM arrived while points were running (the rows written so far are kept).
+
+    A BaseException, as KeyboardInterrupt: raised inside a point's evaluation in this process, it must end the
+    sweep, not become that point's error row (the tasks turn every Exception of a point into its row)."""
 
     def __init__(self, signum: int):
         super().__init__(signal.Signals(signum).name)
