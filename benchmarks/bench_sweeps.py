@@ -55,11 +55,17 @@ SPRINGS = ('[sweep]\ntask = "springs"\nmodel = "ntu4"\n[sweep.fixed]\ncheck_torq
            'upper_arm_mm = { start = 250, stop = 340, num = 20 }\n')
 SIZE = ('[sweep]\ntask = "size"\nmodel = "glowinski9"\n[sweep.grid]\n'
         'height_m = { start = 1.496, stop = 1.872, num = 10 }\nbody_mass_kg = { start = 50.7, stop = 131.8, num = 10 }\n')
+POPULATION = ('[sweep]\ntask = "torques"\nmodel = "glowinski9"\n[sweep.fixed]\nmotion = "variant1"\nsamples = 201\n'
+              '[sweep.grid]\nheight_m = { start = 1.496, stop = 1.872, num = 30 }\n'
+              'body_mass_kg = { start = 50.7, stop = 131.8, num = 100 }\n')
 SWEEPS = {"springs": ("ntu4 springs, Drake torque check on every point", SPRINGS, 10_000),
-          "size": ("glowinski9 drive sizing, 3 motions x 401 samples, packaged catalog", SIZE, 100)}
+          "size": ("glowinski9 drive sizing, 3 motions x 401 samples, packaged catalog", SIZE, 100),
+          # not one of the issue's two: a sweep whose points cost ~0.06 ms (torques by linearity), --only population
+          "population": ("glowinski9 population torques (variant1, 201 samples)", POPULATION, 3_000)}
+DEFAULT = ("springs", "size")
 # small versions, to warm the Dask workers (each builds the task's state and fills its caches once)
 WARM = {"springs": SPRINGS.replace("num = 25", "num = 2").replace("num = 20", "num = 2"),
-        "size": SIZE.replace("num = 10", "num = 2")}
+        "size": SIZE.replace("num = 10", "num = 2"), "population": POPULATION.replace("num = 100", "num = 2")}
 
 
 def load() -> str:
@@ -82,7 +88,7 @@ def child(config: str, out: str, workers: str, scheduler: str) -> None:
     st = outcome.stats
     assert outcome.ok == len(plan.points), f"{len(plan.points) - outcome.ok} points failed"
     print(json.dumps({"plan_s": t1 - t0, "run_s": t2 - t1, "points_s": st.seconds, "run_cpu_s": c2 - c1,
-                      "points_cpu_s": st.parent_cpu_s, "mode": st.mode, "workers": st.workers, "reason": st.reason,
+                      "points_cpu_s": st.parent_cpu_s, "mode": st.mode, "workers": st.workers, "reason": st.reason, "start": st.start,
                       "spans": st.spans, "worker_cpu_s": st.worker_cpu_s, "ready_s": st.ready_s, "pid": os.getpid(),
                       "startup_s": st.startup_s, "points": len(plan.points)}))
 
@@ -169,7 +175,8 @@ def bench(name: str, repeats: int, addr: str, tmp: Path) -> None:
     for mode, rs in runs.items():
         r = sorted(rs, key=lambda r: r["run_s"])[len(rs) // 2]
         print(f"  {mode}, the median run ({r['points_s']:.2f} s of points, {r['run_s'] - r['points_s']:.2f} s CSV "
-              f"open and summary; plan {r['plan_s']:.2f} s): {r['reason'] or r['mode']}")
+              f"open and summary; plan {r['plan_s']:.2f} s): {r['reason'] or r['mode']}"
+              + (f", workers started by {r['start']}" if r.get("start") else ""))
         print("\n".join(timeline(r)))
     if not same:
         raise SystemExit("results differ from serial's")
@@ -222,20 +229,44 @@ def batching() -> None:
         print(f"{title:<58}{1e3 * a:>14.2f}{1e3 * b:>12.2f}{a / b:>10.2f}")
 
 
+def break_even(repeats: int) -> None:
+    """Serial vs a pool of 2 (forked workers) on springs sweeps of about 0.1-4 s of work, run wall and CPU."""
+    print(f"# break-even of the local pool: serial vs pool x2 on short ntu4 springs sweeps (Drake check; {load()})")
+    print(f"{'points':>8}{'serial s':>10}{'pool s':>10}{'x serial':>10}{'serial CPU':>12}{'pool CPU':>10}")
+    with tempfile.TemporaryDirectory() as d:
+        tmp = Path(d)
+        for n_pay, n_tbw in ((5, 10), (10, 15), (20, 25), (25, 40), (25, 80)):
+            config = tmp / f"be-{n_pay}-{n_tbw}.toml"
+            config.write_text(SPRINGS.replace("num = 25", f"num = {n_pay}").replace(
+                "tbw_kg = { start = 45, stop = 120, num = 20 }", f"tbw_kg = {{ start = 45, stop = 120, num = {n_tbw} }}")
+                .replace("upper_arm_mm = { start = 250, stop = 340, num = 20 }\n", ""))
+            got: dict = {"serial": [], "pool x2": []}
+            for k in range(repeats):
+                for mode in got:
+                    got[mode].append(one_run(config, tmp / f"be-{n_pay}-{n_tbw}-{mode[:4]}-{k}", mode, ""))
+            s, p = ([statistics.median(r[x] for r in got[m]) for x in ("points_s", "cpu_s")] for m in got)
+            print(f"{n_pay * n_tbw:>8,}{s[0]:>10.3f}{p[0]:>10.3f}{s[0] / p[0]:>10.2f}{s[1]:>12.3f}{p[1]:>10.3f}")
+    print("(s: the points' wall time, the run's CSV and summary aside; medians)")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--only", choices=tuple(SWEEPS), action="append")
     ap.add_argument("--batching", action="store_true")
+    ap.add_argument("--break-even", action="store_true",
+                    help="only: serial vs pool x2 on short springs sweeps (the automatic mode's FORK_BREAK_EVEN_S)")
     ap.add_argument("--quick", action="store_true", help="smaller grids (2,000 and 20 points), for a trial run only")
     args = ap.parse_args()
     if args.quick:
         SWEEPS["springs"] = (*SWEEPS["springs"][:1], SPRINGS.replace("num = 25", "num = 5"), 2_000)
         SWEEPS["size"] = (*SWEEPS["size"][:1], SIZE.replace("num = 10", "num = 2", 1).replace("num = 10", "num = 10"), 20)
+    if args.break_even:
+        return break_even(args.repeats)
     from dask.distributed import LocalCluster
 
     print(f"# parallel sweeps as `exo-opt sweep CONFIG.toml` runs them ({load()})")
-    names = args.only or list(SWEEPS)
+    names = args.only or list(DEFAULT)
     with tempfile.TemporaryDirectory() as d, \
             LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
         tmp = Path(d)
