@@ -189,7 +189,8 @@ def test_local_pool_gives_the_same_csv_as_this_process(tmp_path, monkeypatch, st
     import os
 
     workers = {pid for pid, *_ in st.spans} - {os.getpid()}
-    assert len(workers) == 2 and set(st.worker_cpu_s) == workers and set(st.ready_s) == workers
+    # usually both share the points; on a loaded machine one may finish these ~0.3 s of work before the other is ready
+    assert 1 <= len(workers) <= 2 and set(st.worker_cpu_s) == workers and workers <= set(st.ready_s)
     assert all(st.worker_cpu_s[w] >= st.ready_s[w][1] for w in workers)  # the total includes the start-up
     assert sum(st.worker_cpu_s.values()) >= 0.5 * st.cpu_per_point_s * (600 - 1)  # the points' CPU is in it
     if start == "spawn":  # a fresh interpreter's start-up (Drake's import, the plant) costs CPU before it is ready

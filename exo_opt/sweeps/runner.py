@@ -515,6 +515,8 @@ class _Pool:
         from multiprocessing.connection import Connection
 
         mine, theirs = socket.socketpair()
+        if self.fork and not can_fork():  # a restart after a thread started here: fresh interpreters from now on
+            self.fork = False
         if self.fork:
             proc = self._fork(mine, theirs)
             conn = Connection(mine.detach())
