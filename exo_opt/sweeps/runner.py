@@ -53,8 +53,9 @@ TAIL_CHUNK_S = 0.1  # the smallest chunk towards the end of a sweep, s of work
 INLINE_CHUNK_S = 0.5  # in this process: rows reach the CSV (and the progress line) at least this often
 DASK_CHUNK_S = 1.0  # per Dask task: amortises its scheduling overhead (ms) many times over
 START_METHOD = "auto"  # "auto": fork where safe (see the module docstring), else "spawn"; "fork" / "spawn" force one
-FORK_BREAK_EVEN_S = 1.0  # forked workers: below this much estimated work the pool's traffic and tail cost more than
-# the second core gives (a fork is ~10-50 ms and its state is warm: benchmarks/bench_sweeps.py)
+FORK_BREAK_EVEN_S = 1.0  # forked workers: below this much estimated work a pool is not worth its traffic and its
+# tail (about TAIL_CHUNK_S); a fork has no start-up to repay (measured: ready 0.05-0.26 s into the run at load 7-12,
+# with no CPU of its own; benchmarks/bench_sweeps.py)
 POOL_BREAK_EVEN_S = 8.0  # below this much estimated work (plus twice the task's own warm-up: its state and the
 # caches its first point fills, e.g. a catalog's drives) a pool does not pay: its workers take ~1-2.5 s to start
 # (a fresh interpreter importing Drake; measured 0.5-2.5 s for two on the loaded 2-core machine) plus that
