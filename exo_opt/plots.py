@@ -13,6 +13,7 @@ from __future__ import annotations
 import math
 import os
 import re
+import weakref
 from contextlib import contextmanager
 from dataclasses import dataclass
 from io import BytesIO
@@ -26,6 +27,9 @@ os.environ.setdefault("MPLBACKEND", "Agg")
 FIGURE_SUFFIXES = (".png", ".svg", ".pdf")
 LIMIT_STYLE = {"color": "tab:red", "linestyle": "--", "linewidth": 1.0}
 OFF_SCALE_FACTOR = 1.5  # a limit beyond the data by more than this x the data's span is named, not drawn
+REPORT_DPI = 110  # dots per inch of the report figures (report_writer.save_png) and of the drawing their checks measure
+# Measured (lan's 12 figures, one process): a draw at 80 dpi costs 0.94x one at 110 and the PNG encoding is 3 % of
+# a draw - the cost is laying out text and ticks, not pixels - so the reports keep 110 dpi.
 
 
 def check_figure_path(path, option: str = "--plot") -> Path:
@@ -319,15 +323,18 @@ def unlabelled_panels(fig) -> list[str]:
     return out
 
 
-def check_figures(figures: dict) -> dict:
+def check_figures(figures: dict, dpi: float = REPORT_DPI) -> dict:
     """The figures laid out by `tidy_figure` (legends off data, hidden curves dashed, fewer ticks where they
     overlap), or ValueError naming each figure's panels without a y label (studies call it before saving).
 
+    Each figure is set to `dpi` (the reports' PNGs: report_writer.save_png) and drawn once there; the layout step,
+    the checks and the PNG use that drawing while the figure stays as drawn (current_drawing).
     With the environment variable EXO_OPT_CHECK_FIGURES=1 every check of `figure_problems` is made too (legends
     over data, overlapping tick labels, raw column names, hidden curves): `EXO_OPT_CHECK_FIGURES=1 exo-opt study
     NAME` checks a whole study's figures.
     """
     for fig in figures.values():
+        fig.dpi = dpi
         tidy_figure(fig)
     if os.environ.get("EXO_OPT_CHECK_FIGURES") == "1":
         problems = {stem: figure_problems(fig) for stem, fig in figures.items()}
@@ -461,10 +468,11 @@ def legend_overlaps(fig, drawn: bool = False) -> list[str]:
 
     Data: the points of the lines (not horizontal / vertical reference lines), scatter points and bars, each
     a 3-pixel box; a legend of an axes is tested against its own axes' data, a figure legend against all.
-    drawn: the figure was just drawn (saved) as it is now, so it is not drawn again.
+    drawn: the figure was just drawn (saved) as it is now, so it is not drawn again; else its current drawing is
+    used, or it is drawn once here.
     """
     if not drawn:
-        fig.canvas.draw()
+        figure_drawing(fig)
     renderer = fig.canvas.get_renderer()
     out = []
     axes = [ax for ax in fig.axes if ax.get_visible() and ax.name != "3d"]
@@ -505,24 +513,99 @@ def recording_text_boxes():
         Text.draw = original
 
 
-def drawn_text_boxes(fig) -> dict:
-    """id(Text) -> its display box as drawn: one draw inside recording_text_boxes."""
+# ------------------------------------------------------------------------------ one drawing per figure
+# Issue 24: a report figure used to be drawn three times or more (the layout step, the check, the save; each draw
+# runs the layout engine and lays out every tick label again). A figure is now drawn once at the report's dpi by
+# draw_figure; the layout step (tidy_figure), the checks (figure_problems) and the PNG (report_writer.save_png)
+# all use that drawing while matplotlib's own change flags (Artist.stale) say the figure is as it was drawn and
+# nothing else drew on its canvas since. Anything that changes the figure (a locator, a legend moved) marks it
+# stale, and the next user draws it again.
+
+_DRAWINGS = weakref.WeakKeyDictionary()  # Figure -> _Drawing: its last drawing by draw_figure, until the next draw
+_LISTENING = weakref.WeakSet()  # canvases whose draw_event forgets their figure's drawing
+
+
+@dataclass(frozen=True)
+class _Drawing:
+    canvas: "weakref.ref"  # the canvas drawn on (not the canvas itself: the figure must stay collectable)
+    dpi: float
+    boxes: dict  # id(Text) -> display Bbox of every visible text drawn
+
+
+def _forget_drawing(event) -> None:
+    """draw_event: the canvas was drawn again (by anyone): its figure's recorded drawing is no longer on it."""
+    _DRAWINGS.pop(event.canvas.figure, None)
+
+
+def draw_figure(fig) -> dict:
+    """Draw fig once on its canvas at its dpi, recording every visible text's display box (recording_text_boxes);
+    the drawing stays the figure's last one (last_drawing, current_drawing) until the canvas is drawn again.
+    Returns the boxes: id(Text) -> Bbox."""
+    canvas = fig.canvas
+    if canvas not in _LISTENING:
+        canvas.mpl_connect("draw_event", _forget_drawing)
+        _LISTENING.add(canvas)
     with recording_text_boxes() as boxes:
-        fig.canvas.draw()
+        canvas.draw()  # its draw_event forgets the previous drawing
+    _DRAWINGS[fig] = _Drawing(weakref.ref(canvas), fig.dpi, boxes)
     return boxes
+
+
+def last_drawing(fig) -> dict | None:
+    """The text boxes of fig's last drawing by draw_figure while it is still what the canvas holds (nothing drew
+    on the canvas since, same canvas and dpi), else None; the figure may have changed since (see current_drawing)."""
+    drawing = _DRAWINGS.get(fig) if hasattr(fig, "canvas") else None
+    if drawing is None or drawing.canvas() is not fig.canvas or drawing.dpi != fig.dpi:
+        return None
+    return drawing.boxes
+
+
+def current_drawing(fig) -> dict | None:
+    """last_drawing(fig) when the figure is unchanged since that drawing, else None.
+
+    Unchanged: matplotlib's change flag (Figure.stale, which every artist of the figure raises when it changes)
+    is down, and so are the legends' (a figure legend does not raise the figure's flag, nor does any artist of an
+    unpickled figure: matplotlib does not restore the links; tidy_figure raises the figure's flag itself when it
+    changes anything). Reading a figure's
+    tick labels (Axis.get_ticklabels, Figure.get_tightbbox) recomputes its ticks and raises the flag: the
+    checks here read the tick labels off the drawing instead (_drawn_tick_labels)."""
+    boxes = last_drawing(fig)
+    legends = fig.legends + [ax.get_legend() for ax in fig.axes if ax.get_legend() is not None]
+    if boxes is None or fig.stale or any(leg.stale for leg in legends):
+        return None
+    return boxes
+
+
+def figure_drawing(fig) -> dict:
+    """The text boxes of a drawing of fig as it is now: its current drawing, else one draw (draw_figure)."""
+    boxes = current_drawing(fig)
+    return draw_figure(fig) if boxes is None else boxes
+
+
+def drawn_text_boxes(fig) -> dict:
+    """id(Text) -> its display box as drawn: one draw inside recording_text_boxes (draw_figure)."""
+    return draw_figure(fig)
+
+
+def _drawn_tick_labels(axis, drawn: dict) -> list:
+    """The display boxes of an axis's major tick labels (both sides) in the drawing `drawn` (id(Text) -> box):
+    the labels Axis.get_ticklabels() returns that were drawn, found among the axis's major ticks without asking it
+    to recompute them (that would mark the figure changed and cost the drawing)."""
+    ticks = axis.__dict__.get("majorTicks", ())  # a class attribute until first used: no tick ever drawn
+    return [drawn[id(t)] for tick in ticks for t in (tick.label1, tick.label2) if id(t) in drawn]
 
 
 def tick_overlaps(fig, drawn: dict | None = None) -> list[str]:
     """Panels whose drawn tick labels on one axis overlap one another (2-D and 3-D axes); drawn: the text boxes
-    of a drawing just made (recording_text_boxes), else the figure is drawn once here."""
-    drawn = drawn_text_boxes(fig) if drawn is None else drawn
+    of a drawing just made (recording_text_boxes), else the figure's current drawing or one draw here."""
+    drawn = figure_drawing(fig) if drawn is None else drawn
     out = []
     for i, ax in enumerate(fig.axes):
         if not ax.get_visible() or (not ax.axison and ax.name != "3d"):
             continue
         axes = [ax.xaxis, ax.yaxis] + ([ax.zaxis] if ax.name == "3d" else [])
         for axis in axes:
-            boxes = [drawn[id(t)].shrunk(0.9, 0.9) for t in axis.get_ticklabels() if id(t) in drawn]
+            boxes = [box.shrunk(0.9, 0.9) for box in _drawn_tick_labels(axis, drawn)]
             # shrunk: a touch of anti-aliasing is not an overlap
             if any(a.overlaps(b) for k, a in enumerate(boxes) for b in boxes[k + 1:]):
                 out.append(f"{ax.get_title() or f'panel {i + 1}'}: {axis.axis_name} tick labels overlap")
@@ -546,9 +629,10 @@ def figure_problems(fig, drawn: dict | None = None) -> list[str]:
 
     drawn: the text boxes recorded (recording_text_boxes) while the figure was just drawn or saved at its
     current dpi; the check then measures that drawing and draws nothing (tests/conftest.py checks every saved
-    figure so). Without it the figure is drawn twice here."""
+    figure so). Without it the figure's current drawing (current_drawing) is measured, or it is drawn once here."""
+    drawn = figure_drawing(fig) if drawn is None else drawn
     return ([f"no y label: {p}" for p in unlabelled_panels(fig)] + [f"raw column label {x!r}" for x in raw_column_labels(fig)]
-            + legend_overlaps(fig, drawn is not None) + tick_overlaps(fig, drawn) + hidden_curves(fig))
+            + legend_overlaps(fig, True) + tick_overlaps(fig, drawn) + hidden_curves(fig))
 
 
 def _hidden_pairs(fig):
@@ -598,44 +682,42 @@ def tidy_figure(fig):
       show;
     - an axis whose tick labels overlap gets fewer ticks (matplotlib's MaxNLocator, 5 down to 2 bins).
     Returns fig."""
-    from matplotlib.ticker import MaxNLocator
+    from matplotlib.ticker import FixedLocator, MaxNLocator
 
-    drawn = drawn_text_boxes(fig)  # the first draw (dashing a curve below changes no text box)
-    renderer = fig.canvas.get_renderer()
-    moved_out = False
-    for _, ax, la, lb in _hidden_pairs(fig):  # hidden identical curves: the upper one dashed
-        lb.set_linestyle((0, (4, 3)) if la.get_linestyle() != "--" else ":")
+    for _, ax, la, lb in _hidden_pairs(fig):  # hidden identical curves: the upper one dashed (before the drawing:
+        lb.set_linestyle((0, (4, 3)) if la.get_linestyle() != "--" else ":")  # a dash moves no text nor data)
         leg = ax.get_legend()
         for h, t in zip(getattr(leg, "legend_handles", []) if leg else [], leg.get_texts() if leg else []):
             if t.get_text() == lb.get_label() and hasattr(h, "set_linestyle"):
                 h.set_linestyle(lb.get_linestyle())
+    drawn = figure_drawing(fig)  # the one drawing, at the figure's dpi (check_figures: the report's)
+    renderer = fig.canvas.get_renderer()
+    moved_out = False
     for i, ax in enumerate(fig.axes):  # overlapping tick labels: fewer ticks
         if not ax.get_visible() or (not ax.axison and ax.name != "3d"):
             continue
         for axis in [ax.xaxis, ax.yaxis] + ([ax.zaxis] if ax.name == "3d" else []):
             if axis.get_scale() != "linear" or not hasattr(axis.get_major_locator(), "tick_values"):
                 continue
-            from matplotlib.ticker import FixedLocator
-
             if isinstance(axis.get_major_locator(), FixedLocator):  # categories: their ticks are the data
                 continue
             for nbins in (5, 4, 3, 2):
                 if drawn is None:  # drawn again only after a change (issue 24: one draw per axis before)
-                    drawn = drawn_text_boxes(fig)
-                boxes = [drawn[id(t)].shrunk(0.9, 0.9) for t in axis.get_ticklabels() if id(t) in drawn]
+                    drawn = draw_figure(fig)
+                boxes = [box.shrunk(0.9, 0.9) for box in _drawn_tick_labels(axis, drawn)]
                 if not any(p.overlaps(q) for k, p in enumerate(boxes) for q in boxes[k + 1:]):
                     break
                 axis.set_major_locator(MaxNLocator(nbins))
                 drawn = None
     if drawn is None:
-        fig.canvas.draw()  # the ticks as changed above
+        draw_figure(fig)  # the ticks as changed above
     for _pass in range(3):  # a legend moved out re-lays the panels, which can put another legend over data
         moved = False
         for ax in fig.axes:
             leg = ax.get_legend() if ax.get_visible() and ax.name != "3d" else None
             if leg is None or not leg.get_visible() or not _legend_hits(ax, leg, renderer):
                 continue
-            moved = True
+            moved = fig.stale = True  # stale: said here too (a legend of an unpickled figure does not tell it)
             for place in LEGEND_PLACES:
                 leg.set_loc(place)
                 leg.set_bbox_to_anchor(None)
@@ -644,20 +726,20 @@ def tidy_figure(fig):
             else:  # below the panel, under its x label (the layout then makes room; panels keep their width)
                 leg.set_loc("upper center")
                 leg.set_bbox_to_anchor((0.5, -0.2), transform=ax.transAxes)
-                leg.set_ncols(max(leg._ncols, 2))
+                leg.set_ncols(max(leg._ncols, 2))  # (set_ncols does not mark the legend changed: fig.stale above)
                 moved_out = True
         if not moved:
             break
         if moved_out and fig.get_layout_engine() is None:
             fig.tight_layout()
-            fig.canvas.draw()
+            draw_figure(fig)
     axes2d = [ax for ax in fig.axes if ax.get_visible() and ax.name != "3d"]
     for leg in fig.legends:
         box = leg.get_window_extent(renderer)
         if any(_overlapping(_data_extents(ax, renderer), box).any() for ax in axes2d):
             leg.set_loc("upper center")
             leg.set_bbox_to_anchor((0.5, 0.0), transform=fig.transFigure)
-            moved_out = True
+            moved_out = fig.stale = True
     if moved_out and fig.get_layout_engine() is None:
         fig.tight_layout()
     return fig

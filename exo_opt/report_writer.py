@@ -23,6 +23,7 @@ from .serialize import dumps as dumps_json  # noqa: E402
 from .serialize import to_json as to_jsonable  # noqa: E402,F401
 
 
+from .plots import REPORT_DPI  # noqa: E402  (the dpi of report figures: their drawing and their PNG)
 from .report_blocks import fmt  # noqa: E402  (a table cell: the one cell format of every report, in report_blocks)
 
 
@@ -163,8 +164,10 @@ def write_report(
     return out_dir
 
 
-def save_png(fig, path: Path, dpi: float = 110) -> None:
-    """fig as a PNG cropped to its tight bounding box (savefig's bbox_inches="tight"), drawn once.
+def save_png(fig, path: Path, dpi: float = REPORT_DPI) -> None:
+    """fig as a PNG cropped to its tight bounding box (savefig's bbox_inches="tight"), drawn once - or not at all
+    when the figure is unchanged since its last drawing at `dpi` (exo_opt.plots.current_drawing: check_figures
+    draws the study figures at the report's dpi, REPORT_DPI).
 
     savefig with bbox_inches="tight" draws the figure twice (once to measure, once to save): about half of
     a report's writing time. Here the figure is drawn once at `dpi`, the pixels inside its tight bounding box
@@ -185,10 +188,13 @@ def save_png(fig, path: Path, dpi: float = 110) -> None:
     if not agg or face[3] != 1.0:
         fig.savefig(path, dpi=dpi, bbox_inches="tight")
         return
+    from .plots import current_drawing, draw_figure
+
     original_dpi = fig.dpi
     fig.dpi = dpi
     try:
-        fig.canvas.draw()
+        if current_drawing(fig) is None:  # else the canvas holds the figure as it is, at dpi (check_figures drew it)
+            draw_figure(fig)
         tight = fig.get_tightbbox(fig.canvas.get_renderer())
         pixels = np.asarray(fig.canvas.buffer_rgba())
         height, width = pixels.shape[:2]
@@ -209,8 +215,13 @@ def save_png(fig, path: Path, dpi: float = 110) -> None:
             Image.fromarray(out).save(path, format="png", dpi=(dpi, dpi), pnginfo=info)
     finally:
         fig.dpi = original_dpi
-    if not inside:  # savefig draws it again (the layout is done: no measuring pass, the box is known)
-        fig.set_layout_engine("none")
+    if not inside:  # savefig draws it again, once: the layout is done and the box is known
+        if os.environ.get("EXO_OPT_OLD_SAVEFIG"):  # TEMP A/B
+            fig.set_layout_engine("none")
+        else:
+            with mpl.rc_context({"figure.autolayout": False, "figure.constrained_layout.use": False}):
+                fig.set_layout_engine(None)  # no engine at all: "none" leaves a placeholder, and savefig then runs
+                # a measuring draw of its own before the drawing it saves (layout_engine is not None)
         fig.savefig(path, dpi=dpi, bbox_inches=tight.padded(mpl.rcParams["savefig.pad_inches"]))
 
 

@@ -22,8 +22,8 @@ def pytest_configure(config):
 def figure_check_on_save(request, monkeypatch):
     """Issue 25: every figure a test saves through the project's savers (exo_opt.report_writer.save_png: the
     reports; exo_opt.plots.rendered_figure: --plot files, sweep summaries) passes the project's figure check
-    (exo_opt.plots.figure_problems), measured on the drawing the save made, so a check costs no drawing of its
-    own. The figure's dpi is the save's while it is saved and checked (the save sets it anyway: same bytes).
+    (exo_opt.plots.figure_problems), measured on the drawing the save made or used, so a check costs no drawing of
+    its own. The figure's dpi is the save's while it is saved and checked (the save sets it anyway: same bytes).
     Figures saved in other processes (sweep or study workers, subprocess runs) are not seen here."""
     if request.node.get_closest_marker("own_figures"):
         yield
@@ -51,7 +51,8 @@ def checked_saver(save, problems: list):
         try:
             with plots.recording_text_boxes() as boxes:
                 out = save(fig, path, dpi, **kwargs)
-            found = plots.figure_problems(fig, boxes) if original is not None else []
+            # a save that drew nothing used the figure's last drawing (check_figures drew it at the save's dpi)
+            found = plots.figure_problems(fig, boxes or plots.last_drawing(fig)) if original is not None else []
         finally:
             if original is not None:
                 fig.dpi = original
