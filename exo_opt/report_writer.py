@@ -216,12 +216,9 @@ def save_png(fig, path: Path, dpi: float = REPORT_DPI) -> None:
     finally:
         fig.dpi = original_dpi
     if not inside:  # savefig draws it again, once: the layout is done and the box is known
-        if os.environ.get("EXO_OPT_OLD_SAVEFIG"):  # TEMP A/B
-            fig.set_layout_engine("none")
-        else:
-            with mpl.rc_context({"figure.autolayout": False, "figure.constrained_layout.use": False}):
-                fig.set_layout_engine(None)  # no engine at all: "none" leaves a placeholder, and savefig then runs
-                # a measuring draw of its own before the drawing it saves (layout_engine is not None)
+        with mpl.rc_context({"figure.autolayout": False, "figure.constrained_layout.use": False}):
+            fig.set_layout_engine(None)  # no engine at all: "none" leaves a placeholder, and savefig then runs a
+            # measuring draw of its own before the drawing it saves (its layout_engine is not None); same bytes
         fig.savefig(path, dpi=dpi, bbox_inches=tight.padded(mpl.rcParams["savefig.pad_inches"]))
 
 

@@ -217,3 +217,114 @@ def test_the_check_on_save_finds_what_the_full_check_finds_and_keeps_the_bytes(t
         write(save, figure(), plain)
         assert problems == [f"{target.name}: {'; '.join(expected)}"]
         assert target.read_bytes() == plain.read_bytes()
+
+
+# ------------------------------------------------------------------------------ one drawing per figure (issue 24)
+
+
+def _counting(fig) -> list:
+    """A list that grows by one at every drawing of fig's canvas (matplotlib's draw_event)."""
+    draws = []
+    fig.canvas.mpl_connect("draw_event", lambda event: draws.append(1))
+    return draws
+
+
+def _two_panels(legend_loc="upper right", layout=None):
+    fig, (a, b) = plt.subplots(1, 2, figsize=(6, 3), layout=layout)
+    x = np.linspace(0, 1, 100)
+    a.plot(x, x ** 0.1, label="rises")  # the upper left: the lower right is free
+    a.legend(loc=legend_loc)
+    a.set_ylabel("y (m)"), b.set_ylabel("z (m)")
+    b.plot(x, np.sin(6 * x))
+    return fig
+
+
+@pytest.mark.parametrize("layout", [None, "constrained"])
+def test_a_report_figure_is_drawn_once_and_saved_from_that_drawing(tmp_path, layout):
+    # check_figures draws the figure at the report's dpi; the PNG comes from that drawing (no second draw), and it
+    # is byte for byte the PNG of the same figure drawn afresh by the save
+    from exo_opt import report_writer
+
+    fig = _two_panels("lower right", layout)  # the legend is off the data: tidy_figure changes nothing
+    draws = _counting(fig)
+    plots.check_figures({"f": fig})
+    assert fig.dpi == plots.REPORT_DPI and len(draws) == 1
+    report_writer.save_png(fig, tmp_path / "once.png")
+    assert len(draws) == 1
+    fresh = _two_panels("lower right", layout)
+    fresh.dpi = plots.REPORT_DPI
+    fresh.canvas.draw()  # as tidy_figure's drawing: at the report's dpi
+    fresh.stale = True  # drawn again by the save
+    fresh_draws = _counting(fresh)
+    report_writer.save_png(fresh, tmp_path / "fresh.png")
+    assert len(fresh_draws) == 1
+    if layout is None:  # constrained layout moves a panel by a pixel from one drawing to the next: not compared
+        assert (tmp_path / "once.png").read_bytes() == (tmp_path / "fresh.png").read_bytes()
+    plt.close(fig), plt.close(fresh)
+
+
+def test_a_figure_changed_after_its_drawing_is_drawn_again(tmp_path):
+    # the drawing is reused only while the figure is as drawn: a legend moved by tidy_figure, a legend or line added
+    # afterwards, a figure legend moved, another dpi - each is seen by the checks and drawn again by the save
+    from exo_opt import report_writer
+
+    fig = _two_panels("upper left")  # over the data: tidy_figure moves it after its drawing
+    draws = _counting(fig)
+    plots.tidy_figure(fig)
+    assert len(draws) == 1 and plots.current_drawing(fig) is None
+    assert plots.figure_problems(fig) == [] and len(draws) == 2  # drawn again, as it is now
+    assert plots.current_drawing(fig) is not None and plots.figure_problems(fig) == [] and len(draws) == 2
+    ax = fig.axes[1]
+    ax.legend(["a legend over the sine"], loc="center")
+    assert any("covers" in p for p in plots.figure_problems(fig)) and len(draws) == 3
+    fig.axes[1].get_legend().remove()
+    x = np.linspace(0, 1, 100)
+    fig.legend([fig.axes[0].lines[0]], ["figure legend"], loc="lower right")
+    assert plots.figure_problems(fig) == [] and len(draws) == 4
+    fig.legends[0].set_loc("upper left")  # a figure legend does not mark the figure changed: its own flag is seen
+    assert plots.current_drawing(fig) is None
+    plots.figure_problems(fig)
+    assert len(draws) == 5
+    fig.axes[0].plot(x, x ** 0.1, label="the same curve again")  # a hidden curve, no text moved
+    assert any("hides" in p for p in plots.figure_problems(fig)) and len(draws) == 6
+    fig.axes[0].lines[-1].remove()
+    plots.figure_problems(fig)
+    report_writer.save_png(fig, tmp_path / "a.png", dpi=90)  # another dpi: drawn at it
+    assert len(draws) == 8 and plots.last_drawing(fig) is None  # (the dpi is put back)
+    plt.close(fig)
+
+
+def test_tick_labels_read_off_the_drawing_are_the_ones_the_axis_names():
+    # tick_overlaps and tidy_figure read an axis's drawn tick labels from its major ticks, not from
+    # Axis.get_ticklabels() (which recomputes the ticks and marks the figure changed): the same boxes, 2-D and 3-D
+    figs = [_two_panels(), plt.figure(figsize=(4, 3))]
+    ax3 = figs[1].add_subplot(projection="3d")
+    ax3.plot([0, 1], [0, 2], [0, 3])
+    ax3.set_xticks(np.linspace(0, 1, 11))
+    for fig in figs:
+        drawn = plots.draw_figure(fig)
+        for ax in fig.axes:
+            for axis in [ax.xaxis, ax.yaxis] + ([ax.zaxis] if ax.name == "3d" else []):
+                read = plots._drawn_tick_labels(axis, drawn)
+                named = [drawn[id(t)] for t in axis.get_ticklabels() if id(t) in drawn]
+                assert read and sorted(map(tuple, (b.extents for b in read))) == \
+                    sorted(map(tuple, (b.extents for b in named)))
+        plt.close(fig)
+
+
+def test_the_check_mode_refuses_the_same_bad_figures_on_the_reused_drawing(monkeypatch):
+    # EXO_OPT_CHECK_FIGURES=1: check_figures measures tidy_figure's drawing (no drawing of its own) and still
+    # refuses what layout cannot fix: category tick labels that overlap, a raw column name as a label
+    monkeypatch.setenv("EXO_OPT_CHECK_FIGURES", "1")
+    fig, ax = plt.subplots(figsize=(2, 2))
+    ax.set_xticks(np.arange(30), [f"label {i}" for i in range(30)])  # categories: tidy_figure leaves them
+    ax.set_ylabel("peak_tau_joint2_Nm")
+    draws = _counting(fig)
+    with pytest.raises(ValueError, match=r"tick labels overlap.*|raw column label"):
+        plots.check_figures({"f": fig})
+    assert len(draws) == 1
+    problems = plots.figure_problems(fig)  # the same problems as a fresh drawing's
+    fig.stale = True
+    assert plots.figure_problems(fig) == problems and len(draws) == 2
+    assert any("tick labels overlap" in p for p in problems) and any("raw column label" in p for p in problems)
+    plt.close(fig)
