@@ -693,7 +693,8 @@ def tidy_figure(fig):
     drawn = figure_drawing(fig)  # the one drawing, at the figure's dpi (check_figures: the report's)
     renderer = fig.canvas.get_renderer()
     moved_out = False
-    for i, ax in enumerate(fig.axes):  # overlapping tick labels: fewer ticks
+    pending = {}  # overlapping tick labels: fewer ticks. axis -> the bin counts left to try
+    for ax in fig.axes:
         if not ax.get_visible() or (not ax.axison and ax.name != "3d"):
             continue
         for axis in [ax.xaxis, ax.yaxis] + ([ax.zaxis] if ax.name == "3d" else []):
@@ -701,16 +702,16 @@ def tidy_figure(fig):
                 continue
             if isinstance(axis.get_major_locator(), FixedLocator):  # categories: their ticks are the data
                 continue
-            for nbins in (5, 4, 3, 2):
-                if drawn is None:  # drawn again only after a change (issue 24: one draw per axis before)
-                    drawn = draw_figure(fig)
-                boxes = [box.shrunk(0.9, 0.9) for box in _drawn_tick_labels(axis, drawn)]
-                if not any(p.overlaps(q) for k, p in enumerate(boxes) for q in boxes[k + 1:]):
-                    break
-                axis.set_major_locator(MaxNLocator(nbins))
-                drawn = None
-    if drawn is None:
-        draw_figure(fig)  # the ticks as changed above
+            pending[axis] = [5, 4, 3, 2]
+    while pending:  # every axis checked on one drawing, the crowded ones thinned together, drawn again, checked
+        for axis, left in list(pending.items()):  # (issue 24: one drawing per axis and step before)
+            boxes = [box.shrunk(0.9, 0.9) for box in _drawn_tick_labels(axis, drawn)]
+            if not left or not any(p.overlaps(q) for k, p in enumerate(boxes) for q in boxes[k + 1:]):
+                del pending[axis]
+            else:
+                axis.set_major_locator(MaxNLocator(left.pop(0)))
+        if pending:  # the axes just thinned: drawn again, then checked again (the last drawing is the current one)
+            drawn = draw_figure(fig)
     for _pass in range(3):  # a legend moved out re-lays the panels, which can put another legend over data
         moved = False
         for ax in fig.axes:

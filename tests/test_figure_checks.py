@@ -328,3 +328,22 @@ def test_the_check_mode_refuses_the_same_bad_figures_on_the_reused_drawing(monke
     assert plots.figure_problems(fig) == problems and len(draws) == 2
     assert any("tick labels overlap" in p for p in problems) and any("raw column label" in p for p in problems)
     plt.close(fig)
+
+
+def test_crowded_axes_are_thinned_together_on_one_drawing():
+    # tidy_figure checks every axis on one drawing and thins the crowded ones together: one drawing more per step
+    # of MaxNLocator's bins (5, 4, 3, 2) however many axes are crowded, and none is left overlapping
+    fig, axes = plt.subplots(1, 3, figsize=(7, 2.5))
+    x = np.linspace(0, 1, 50)
+    for ax in axes:
+        ax.plot(x * 1e6, x)
+        ax.xaxis.set_major_locator(plt.MaxNLocator(40))
+        ax.set_ylabel("y (m)")
+    fig.dpi = plots.REPORT_DPI
+    assert sum("x tick labels overlap" in p for p in plots.figure_problems(fig)) == 3
+    draws = _counting(fig)
+    plots.tidy_figure(fig)  # figure_problems' drawing is the first; one more per step (three axes one at a time: 3x)
+    steps = len(draws)
+    assert 1 <= steps <= 4
+    assert plots.tick_overlaps(fig) == [] and len(draws) == steps  # measured on tidy_figure's last drawing
+    plt.close(fig)
