@@ -1,6 +1,7 @@
 """Benchmark: what the study figures cost to render (issue 24), this checkout against another one, interleaved.
 
     python benchmarks/bench_figures.py [--base /path/to/other/checkout] [--studies lan,bones] [--repeats 3]
+    python benchmarks/bench_figures.py --dpi 80 --studies lan   # this checkout at another dpi (is a lower one cheaper?)
 
 Step 1, once (kept in --figures DIR, default /tmp/exo-opt-bench-figures): every study is run once here (a study
 with PARTS: its parts, then its write; the others: the whole study) and each figure it hands to
@@ -70,7 +71,7 @@ def _capture(name: str, target: Path) -> None:
     target.write_bytes(pickle.dumps(figures))
 
 
-def _render(pickled: Path, out: str) -> None:
+def _render(pickled: Path, out: str, dpi: str = "-") -> None:
     """In a fresh process of the checkout on PYTHONPATH: render the pickled figures as write_report does; print
     {"cpu", "wall", "draws", "figures"} as JSON."""
     import matplotlib.pyplot as plt
@@ -90,17 +91,18 @@ def _render(pickled: Path, out: str) -> None:
     if out != "-":
         Path(out).mkdir(parents=True, exist_ok=True)
     c, w = time.process_time(), time.perf_counter()
-    plots.check_figures(figures)
+    at = {} if dpi == "-" else {"dpi": float(dpi)}  # --dpi: this checkout only (check_figures takes it)
+    plots.check_figures(figures, **at)
     for stem, fig in figures.items():
-        report_writer.save_png(fig, Path(out) / f"{stem}.png" if out != "-" else __import__("io").BytesIO())
+        report_writer.save_png(fig, Path(out) / f"{stem}.png" if out != "-" else __import__("io").BytesIO(), **at)
         plt.close(fig)
     print(json.dumps({"cpu": time.process_time() - c, "wall": time.perf_counter() - w, "draws": draws[0],
                       "figures": len(figures)}))
 
 
-def render(root: Path, pickled: Path, out: str) -> dict:
+def render(root: Path, pickled: Path, out: str, dpi: str = "-") -> dict:
     here = Path(__file__).resolve()
-    done = subprocess.run([sys.executable, str(here), "--render", str(pickled), out], env=_env(root),
+    done = subprocess.run([sys.executable, str(here), "--render", str(pickled), out, dpi], env=_env(root),
                           capture_output=True, text=True, cwd=str(root))
     if done.returncode != 0:
         raise SystemExit(f"rendering {pickled.name} with {root} failed:\n{done.stderr[-3000:]}")
@@ -113,12 +115,14 @@ def main(argv=None) -> int:
         _capture(argv[1], Path(argv[2]))
         return 0
     if argv and argv[0] == "--render":
-        _render(Path(argv[1]), argv[2])
+        _render(Path(argv[1]), argv[2], argv[3] if len(argv) > 3 else "-")
         return 0
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--base", type=Path, default=None, help="another checkout to compare with (e.g. the main branch)")
     ap.add_argument("--studies", default=None, help="comma-separated study names (default: all)")
     ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--dpi", type=float, default=None,
+                    help="render this checkout's figures at this dpi (default: the reports' REPORT_DPI); not with --base")
     ap.add_argument("--figures", type=Path, default=Path("/tmp/exo-opt-bench-figures"),
                     help="where the pickled figures are kept (made on first use)")
     args = ap.parse_args(argv)
@@ -136,10 +140,13 @@ def main(argv=None) -> int:
                                   capture_output=True, text=True, cwd=str(ROOT))
             if done.returncode != 0:
                 raise SystemExit(f"capturing {name} failed:\n{done.stderr[-3000:]}")
+    if args.dpi is not None and args.base:
+        raise SystemExit("--dpi: without --base (the other checkout's check_figures may not take a dpi)")
+    dpi = "-" if args.dpi is None else str(args.dpi)
     trees = {"this": ROOT} | ({"base": args.base.resolve()} if args.base else {})
     print(f"bench_figures: {os.cpu_count()} CPUs, {args.repeats} repeat(s), load average "
           f"{', '.join(f'{x:.1f}' for x in os.getloadavg())}; this = {ROOT}"
-          + (f", base = {trees['base']}" if args.base else ""))
+          + (f", base = {trees['base']}" if args.base else "") + (f", at {args.dpi:g} dpi" if args.dpi else ""))
     head = f"  {'study':12s} {'figs':>4s}" + "".join(f" {t + ' CPU s (range)':>24s} {t + ' draws':>11s}" for t in trees)
     print(head + ("   this/base" if args.base else ""))
     totals = {t: 0.0 for t in trees}
@@ -149,7 +156,7 @@ def main(argv=None) -> int:
             order = list(trees) if r % 2 == 0 else list(reversed(trees))
             for t in order:
                 out = str(args.figures / f"png-{t}" / name) if r == 0 else "-"
-                runs[t].append(render(trees[t], args.figures / f"{name}.pkl", out))
+                runs[t].append(render(trees[t], args.figures / f"{name}.pkl", out, dpi))
         line = f"  {name:12s} {runs['this'][0]['figures']:4d}"
         med = {}
         for t in trees:

@@ -28,8 +28,8 @@ FIGURE_SUFFIXES = (".png", ".svg", ".pdf")
 LIMIT_STYLE = {"color": "tab:red", "linestyle": "--", "linewidth": 1.0}
 OFF_SCALE_FACTOR = 1.5  # a limit beyond the data by more than this x the data's span is named, not drawn
 REPORT_DPI = 110  # dots per inch of the report figures (report_writer.save_png) and of the drawing their checks measure
-# Measured (lan's 12 figures, one process): a draw at 80 dpi costs 0.94x one at 110 and the PNG encoding is 3 % of
-# a draw - the cost is laying out text and ticks, not pixels - so the reports keep 110 dpi.
+# Measured (`python benchmarks/bench_figures.py --dpi 80 --studies lan,glowinski9`): lan's 12 figures 5.49 s CPU at
+# 80 dpi, 5.58 s at 110 - the cost is laying out text and ticks, not pixels - so the reports keep 110 dpi.
 
 
 def check_figure_path(path, option: str = "--plot") -> Path:
