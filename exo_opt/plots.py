@@ -566,9 +566,8 @@ def current_drawing(fig) -> dict | None:
     Unchanged: matplotlib's change flag (Figure.stale, which every artist of the figure raises when it changes)
     is down, and so are the legends' (a figure legend does not raise the figure's flag, nor does any artist of an
     unpickled figure: matplotlib does not restore the links; tidy_figure raises the figure's flag itself when it
-    changes anything). Reading a figure's
-    tick labels (Axis.get_ticklabels, Figure.get_tightbbox) recomputes its ticks and raises the flag: the
-    checks here read the tick labels off the drawing instead (_drawn_tick_labels)."""
+    changes anything). Reading a figure's tick labels (Axis.get_ticklabels, Figure.get_tightbbox) recomputes its
+    ticks and raises the flag: the checks here read the tick labels off the drawing instead (_drawn_tick_labels)."""
     boxes = last_drawing(fig)
     legends = fig.legends + [ax.get_legend() for ax in fig.axes if ax.get_legend() is not None]
     if boxes is None or fig.stale or any(leg.stale for leg in legends):
