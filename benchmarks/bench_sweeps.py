@@ -3,6 +3,7 @@
     python benchmarks/bench_sweeps.py                     # issue 24's two sweeps, 3 repeats of each mode
     python benchmarks/bench_sweeps.py --repeats 5 --only springs|size
     python benchmarks/bench_sweeps.py --batching          # also: batching by linearity vs per point, in this process
+    python benchmarks/bench_sweeps.py --ceiling           # also: two serial runs at once (the machine's 2-process ceiling)
 
 The two sweeps of issue 24 item 3 (written as config files, run through the command's code path:
 `exo_opt.devices.plan_for` then `exo_opt.sweeps.run_sweep` with an output folder, so results.csv,
@@ -76,7 +77,7 @@ def load() -> str:
 
 def child(config: str, out: str, workers: str, scheduler: str) -> None:
     """Run one sweep as `exo-opt sweep CONFIG --out OUT [--workers N | --scheduler A]` does; print its statistics."""
-    t0, c0 = time.perf_counter(), time.process_time()
+    t0 = time.perf_counter()
     from exo_opt.devices import plan_for
     from exo_opt.sweeps import run_sweep
 
@@ -116,6 +117,22 @@ def one_run(config: Path, out: Path, mode: str, addr: str) -> dict:
     return r
 
 
+def side_by_side(config: Path, out: Path) -> dict:
+    """The machine's own ceiling for any 2-process sweep: two independent serial runs (`--workers 1`) of the same
+    sweep started together. Returns the pair's wall (start of both to end of the later) and each run's points
+    CPU; with one run's work costing c alone, a pool of 2 cannot beat 2 c / pair wall on this machine."""
+    env = {**os.environ, "EXO_OPT_NO_PROGRESS": "1"}
+    t0 = time.perf_counter()
+    procs = [subprocess.Popen([sys.executable, __file__, "--child", str(config), str(out) + f"-{i}", "1", "-"],
+                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env) for i in (0, 1)]
+    outs = [p.communicate() for p in procs]
+    wall = time.perf_counter() - t0
+    if any(p.returncode for p in procs):
+        raise SystemExit(f"side-by-side run failed:\n{[e[-2000:] for _, e in outs]}")
+    rs = [json.loads(o.strip().splitlines()[-1]) for o, _ in outs]
+    return {"wall_s": wall, "run_s": [r["run_s"] for r in rs], "points_cpu_s": [r["points_cpu_s"] for r in rs]}
+
+
 # ---------------------------------------------------------------- reporting
 
 def med(xs) -> str:
@@ -143,12 +160,13 @@ def timeline(r: dict) -> list[str]:
     return lines
 
 
-def bench(name: str, repeats: int, addr: str, tmp: Path) -> None:
+def bench(name: str, repeats: int, addr: str, tmp: Path, ceiling: bool = False) -> None:
     title, text, n = SWEEPS[name]
     config = tmp / f"{name}.toml"
     config.write_text(text)
     print(f"\n## {title}: {n:,} points ({load()})")
     runs: dict = {"serial": [], "pool x2": [], "dask x2": []}
+    pairs: list = []
     for k in range(repeats):
         for mode in runs:
             r = one_run(config, tmp / f"{name}-{mode.replace(' ', '')}-{k}", mode, addr)
@@ -156,6 +174,11 @@ def bench(name: str, repeats: int, addr: str, tmp: Path) -> None:
             runs[mode].append(r)
             print(f"  repeat {k + 1} {mode:<8}: run {r['run_s']:7.2f} s wall, CPU {r['cpu_s']:7.2f} s "
                   f"({r['mode']} x{r['workers']}; {load()})", flush=True)
+        if ceiling:
+            pair = side_by_side(config, tmp / f"{name}-pair-{k}")
+            pairs.append(pair)
+            print(f"  repeat {k + 1} 2 serial runs at once: {pair['wall_s']:.2f} s wall for both, points CPU "
+                  f"{pair['points_cpu_s'][0]:.2f} s and {pair['points_cpu_s'][1]:.2f} s ({load()})", flush=True)
     reference = runs["serial"][0]["csv"]
     same = all(r["csv"] == reference for rs in runs.values() for r in rs)
     s_run = statistics.median(r["run_s"] for r in runs["serial"])
@@ -178,6 +201,13 @@ def bench(name: str, repeats: int, addr: str, tmp: Path) -> None:
               f"open and summary; plan {r['plan_s']:.2f} s): {r['reason'] or r['mode']}"
               + (f", workers started by {r['start']}" if r.get("start") else ""))
         print("\n".join(timeline(r)))
+    if pairs:
+        alone = statistics.median(r["points_cpu_s"] for r in runs["serial"])
+        both = statistics.median(c for p in pairs for c in p["points_cpu_s"])
+        ceiling = statistics.median(2 * s_run / p["wall_s"] for p in pairs)
+        print(f"  the machine's ceiling (two independent serial runs at once, `--ceiling`): a point's CPU "
+              f"{both / alone:.2f}x its cost alone; two runs' work in {statistics.median(p['wall_s'] for p in pairs):.2f} s "
+              f"= {ceiling:.2f}x one run's wall: no 2-process mode can beat ~{ceiling:.2f}x serial here")
     if not same:
         raise SystemExit("results differ from serial's")
 
@@ -256,6 +286,8 @@ def main() -> None:
     ap.add_argument("--batching", action="store_true")
     ap.add_argument("--break-even", action="store_true",
                     help="only: serial vs pool x2 on short springs sweeps (the automatic mode's FORK_BREAK_EVEN_S)")
+    ap.add_argument("--ceiling", action="store_true",
+                    help="also run two independent serial runs at once per repeat: the machine's ceiling for 2 processes")
     ap.add_argument("--quick", action="store_true", help="smaller grids (2,000 and 20 points), for a trial run only")
     args = ap.parse_args()
     if args.quick:
@@ -278,7 +310,7 @@ def main() -> None:
                 one_run(tmp / f"warm-{name}.toml", tmp / f"warm-{name}-{k}", "dask x2", addr)
         print(f"Dask LocalCluster of 2 warmed in {time.perf_counter() - t0:.1f} s (two small sweeps of each task)")
         for name in names:
-            bench(name, args.repeats, addr, tmp)
+            bench(name, args.repeats, addr, tmp, args.ceiling)
     if args.batching:
         batching()
     print(f"\n(end: {load()})")
