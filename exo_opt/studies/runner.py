@@ -31,15 +31,13 @@ from typing import Callable, Iterator
 
 from ..errors import ExoOptError
 
-# CPU seconds of each task's process on the shared 2-core development machine (benchmarks/bench_study_tasks.py,
-# one fresh process per task, load 3-4): only the order.
+# CPU seconds of each task in the runner's reused workers on the 2-core development machine
+# (`python benchmarks/bench_study_tasks.py --runner`, load 1.1): only the order.
 EXPECTED_SECONDS = {
-    "glowinski9:sizing_global_part": 3.7, "glowinski9:sizing_caps_part": 4.6, "glowinski9:springs_part": 25.4,
-    "glowinski9:write": 9.7, "lan:synthesis_part": 3.6, "lan:dynamics_part": 5.2, "lan:own_stroke_part": 1.1,
-    "lan:write": 8.3, "ntu4": 4.3, "bones": 4.2, "cramer": 2.3, "timing": 20.4,
-    # sweeps' parts: measured at load 10 beside ntu4, bones and cramer (sizing 8.8, springs 1.6, write 2.1 against
-    # 8.2, 7.7, 3.9), scaled by those three's ratio to their entries above (0.55)
-    "sweeps:sizing_part": 4.8, "sweeps:springs_part": 0.9, "sweeps:write": 1.2,
+    "glowinski9:sizing_global_part": 2.1, "glowinski9:sizing_caps_part": 3.0, "glowinski9:springs_part": 17.8,
+    "glowinski9:write": 4.9, "lan:synthesis_part": 1.3, "lan:dynamics_part": 3.3, "lan:own_stroke_part": 0.8,
+    "lan:write": 5.7, "ntu4": 3.0, "bones": 2.2, "cramer": 1.4, "timing": 9.2,
+    "sweeps:sizing_part": 2.4, "sweeps:springs_part": 0.5, "sweeps:write": 0.6,
 }
 UNKNOWN_SECONDS = 30.0
 # What the fork server imports before forking workers: nothing heavy. Heavy modules (numpy, Drake, scipy,
