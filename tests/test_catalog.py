@@ -373,3 +373,22 @@ def test_loading_an_unchanged_catalog_again_shares_the_parsed_one(tmp_path, monk
     part.unlink()
     with pytest.raises(ExoOptError):
         load_catalog(manifest)  # a missing include is refused as before, never served from the memo
+
+
+def test_a_memoised_catalog_cannot_be_changed_under_the_next_caller(tmp_path):
+    """hos review: load_catalog shares one Catalog per unchanged file, so its mappings (the catalog's and each row's
+    sources / value_notes) are read-only: a caller writing into them used to change what every later load returned."""
+    import pickle
+
+    path = write(tmp_path, MINIMAL, "one.toml")
+    first = load_catalog(path)
+    row = first.motor("M1")
+    for mapping in (first.sources, row.sources, row.value_notes):
+        with pytest.raises(TypeError, match="read-only"):
+            mapping["hacked"] = "x"
+        with pytest.raises(TypeError, match="read-only"):
+            mapping.update(hacked="x")
+    again = load_catalog(path)
+    assert again is first and "hacked" not in again.sources and "hacked" not in again.motor("M1").sources
+    copy = pickle.loads(pickle.dumps(first))  # a sweep worker's copy
+    assert copy.sources == first.sources and copy.motor("M1").sources == row.sources

@@ -47,6 +47,33 @@ from typing import Any, Mapping
 import numpy as np
 
 from ..errors import ExoOptError
+
+
+class FrozenMap(dict):
+    """A read-only dict: a Catalog's (and its rows') mappings, so a memoised Catalog (load_catalog) cannot be
+    changed by one caller under the next one. Still a dict (json, ==, .get); pickles as itself."""
+
+    def _ro(self, *a, **k):
+        raise TypeError("a catalog is read-only: copy it (dict(...), dataclasses.replace) to change it")
+
+    __setitem__ = __delitem__ = clear = pop = popitem = setdefault = update = __ior__ = _ro
+
+    def __reduce__(self):
+        return (FrozenMap, (dict(self),))
+
+
+def _freeze_maps(obj) -> None:
+    """__post_init__ of the frozen catalog dataclasses: every dict field becomes a FrozenMap."""
+    names = _MAP_FIELDS.get(type(obj))
+    if names is None:
+        names = _MAP_FIELDS[type(obj)] = tuple(f.name for f in fields(obj) if "Mapping" in str(f.type))
+    for name in names:
+        v = getattr(obj, name)
+        if type(v) is not FrozenMap:
+            object.__setattr__(obj, name, FrozenMap(v))
+
+
+_MAP_FIELDS: dict[type, tuple[str, ...]] = {}
 from ..files import read_toml
 from .rows import (ABSOLUTE_ZERO_C, PLAUSIBLE_MAX, PLAUSIBLE_MIN, POSITIVE_DIMS, SI_UNIT, UNITS, check_si,
                    parse_fraction, parse_sources, parse_sourced_row)
@@ -182,6 +209,8 @@ class Motor:
     origin: str = ""  # the file the row comes from (pairing stays within a file)
     compatible: tuple[str, ...] | None = None  # table motors: the gearhead ids they mount on
 
+    __post_init__ = _freeze_maps
+
 
 @dataclass(frozen=True)
 class Gearhead:
@@ -214,6 +243,8 @@ class Gearhead:
     row: str = ""
     origin: str = ""
 
+    __post_init__ = _freeze_maps
+
 
 @dataclass(frozen=True)
 class PaperDrive:
@@ -239,6 +270,8 @@ class PaperDrive:
     row: str = ""
     origin: str = ""
 
+    __post_init__ = _freeze_maps
+
 
 @dataclass(frozen=True)
 class Catalog:
@@ -251,6 +284,8 @@ class Catalog:
     sources: Mapping[str, str] = field(default_factory=dict)
     synthetic: bool = False
     files: tuple[str, ...] = ()  # every file read (a manifest's includes)
+
+    __post_init__ = _freeze_maps
 
     def motor(self, id: str) -> Motor:
         return _by_id(self.motors, self._motor_index, id, "motor", self.path)
