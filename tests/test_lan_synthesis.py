@@ -111,3 +111,17 @@ def test_study_optimum_keeps_every_constraint_at_every_sample():
         assert np.all(np.isfinite(terms[0])) and np.all(terms[0] > 0), chain
         assert np.min(terms[0]) == obj, chain
         assert all(r.objective_nm <= best.objective_nm for c, r in res.runs if c == chain and r.feasible), chain
+
+
+def test_synth_api_refuses_a_force_or_stroke_that_is_not_a_number():
+    """hos review: exo_opt.synthesize("lan", motor_force_N=True) ran at 1 N (settings said `true`) and a string
+    stroke ended in a TypeError; both are one ExoOptError naming the flag, before any solve."""
+    import pytest
+
+    from exo_opt.devices.lan.cmd_synth import synth
+    from exo_opt.errors import ExoOptError
+
+    for kw, flag in ((dict(motor_force_N=True), "--motor-force"), (dict(stroke_mm="63"), "--stroke"),
+                     (dict(motor_force_N=None), "--motor-force")):
+        with pytest.raises(ExoOptError, match=f"^{flag} .*: give a number of"):
+            synth(starts=0, **kw)

@@ -43,13 +43,19 @@ def result_dict(res, settings) -> dict:
 def synth(motor_force_N: float = 890.0, stroke_mm: float = 63.0, starts: int = 12, seed: int = 0) -> dict:
     """The optimum beside Table 2 (result_dict) for a motor force limit (N), stroke (mm), Latin-hypercube starts per
     chain and seed: the engine entry of `exo-opt synth lan` and exo_opt.synthesize("lan", ...) (Device.api)."""
+    import numpy as np
+
     from ...errors import ExoOptError, cli_flags
     from . import synthesis as syn
 
     for flag, value, hi in (("--starts", starts, syn.MAX_STARTS), ("--seed", seed, syn.MAX_SEED)):
         if isinstance(value, bool) or not isinstance(value, int) or not 0 <= value <= hi:
             raise ExoOptError(f"{flag} {value!r}: give a whole number in [0, {hi:,}]")
-    settings = syn.SynthSettings(force_n=motor_force_N, stroke_m=stroke_mm * 1e-3, starts=starts, seed=seed)
+    for flag, value, unit in (("--motor-force", motor_force_N, "N"), ("--stroke", stroke_mm, "mm")):
+        if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+            raise ExoOptError(f"{flag} {value!r}: give a number of {unit}")  # True was taken as 1 N, "63" a TypeError
+    settings = syn.SynthSettings(force_n=float(motor_force_N), stroke_m=float(stroke_mm) * 1e-3, starts=starts,
+                                 seed=seed)
     with cli_flags({"force_n": "--motor-force", "stroke_m": "--stroke"}):
         return result_dict(syn.synthesize(settings), settings)
 
