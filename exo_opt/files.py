@@ -3,12 +3,16 @@ writing outputs: paths really tried before computing, every file written atomica
 
 from __future__ import annotations
 
+import contextvars
 import errno
 import json
 from pathlib import Path
 from typing import Any
 
 from .errors import ExoOptError
+
+# read_toml records here (str(path) -> blake2b of the bytes it parsed) while a caller has set a dict
+READ_DIGESTS: contextvars.ContextVar[dict | None] = contextvars.ContextVar("READ_DIGESTS", default=None)
 
 
 class _JsonRefusal(ValueError):
@@ -121,6 +125,11 @@ def read_toml(path: Path, what: str, hint: str = "give the path of a TOML file")
 
     path = Path(path)
     data = read_bytes(path, what, hint)
+    read = READ_DIGESTS.get()
+    if read is not None:  # a caller memoising what it parses (load_catalog): the digest of the bytes parsed
+        import hashlib
+
+        read[str(path)] = hashlib.blake2b(data, digest_size=16).digest()
     try:
         doc = tomllib.loads(data.decode("utf-8-sig"))  # -sig: a byte-order mark (Windows editors) is not syntax
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:

@@ -392,3 +392,22 @@ def test_a_memoised_catalog_cannot_be_changed_under_the_next_caller(tmp_path):
     assert again is first and "hacked" not in again.sources and "hacked" not in again.motor("M1").sources
     copy = pickle.loads(pickle.dumps(first))  # a sweep worker's copy
     assert copy.sources == first.sources and copy.motor("M1").sources == row.sources
+
+
+def test_an_edit_while_the_catalog_is_parsed_is_not_memoised_with_the_old_contents(tmp_path, monkeypatch):
+    """hos review: the memo took the digests by reading the files again after parsing; a file edited in between
+    (another process saving it) was memoised as the new bytes with the old rows, served stale from then on."""
+    from exo_opt.actuators import catalog as cat_mod
+
+    path = write(tmp_path, MINIMAL, "race.toml")
+    real = cat_mod.parse_catalog
+
+    def parse_then_someone_saves(data, p, *a):
+        out = real(data, p, *a)
+        path.write_text(MINIMAL.replace("id = \"M1\"", "id = \"M2\"", 1))  # saved after our read, before the memo
+        return out
+
+    monkeypatch.setattr(cat_mod, "parse_catalog", parse_then_someone_saves)
+    assert [m.id for m in load_catalog(path).motors] == ["M1"]  # what was on disk when it was read
+    monkeypatch.setattr(cat_mod, "parse_catalog", real)
+    assert [m.id for m in load_catalog(path).motors] == ["M2"]  # the file as it is now, not the memo

@@ -395,9 +395,18 @@ def load_catalog(path: str | Path | None = None) -> Catalog:
     hit = _LOADED.get(key)
     if hit is not None and hit[0] == _digests(hit[1].files, path):
         return hit[1]
-    data = _read_toml(path)
-    cat = parse_catalog(data, path)
-    digests = _digests(cat.files, path)
+    from ..files import READ_DIGESTS
+
+    read: dict = {}
+    token = READ_DIGESTS.set(read)
+    try:
+        cat = parse_catalog(_read_toml(path), path)
+    finally:
+        READ_DIGESTS.reset(token)
+    # the digests of the bytes parsed, not of the files read again now (an edit in between would be memoised
+    # with the old contents); None (not memoised) if a file was not read by read_toml
+    names = tuple(dict.fromkeys((str(path), *cat.files)))
+    digests = tuple((f, read[f]) for f in names) if all(f in read for f in names) else None
     if digests is not None:
         _LOADED.pop(key, None)
         _LOADED[key] = (digests, cat)
