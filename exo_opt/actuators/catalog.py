@@ -47,6 +47,9 @@ from typing import Any, Mapping
 import numpy as np
 
 from ..errors import ExoOptError
+from ..files import read_toml
+from .rows import (ABSOLUTE_ZERO_C, PLAUSIBLE_MAX, PLAUSIBLE_MIN, POSITIVE_DIMS, SI_UNIT, UNITS, check_si,
+                   parse_fraction, parse_sources, parse_sourced_row)
 
 
 class FrozenMap(dict):
@@ -74,9 +77,6 @@ def _freeze_maps(obj) -> None:
 
 
 _MAP_FIELDS: dict[type, tuple[str, ...]] = {}
-from ..files import read_toml
-from .rows import (ABSOLUTE_ZERO_C, PLAUSIBLE_MAX, PLAUSIBLE_MIN, POSITIVE_DIMS, SI_UNIT, UNITS, check_si,
-                   parse_fraction, parse_sources, parse_sourced_row)
 
 DATA_DIR = Path(__file__).resolve().parent / "data"
 PACKAGED_CATALOG = DATA_DIR / "catalog.toml"  # MGDB import + the seed's maxon entries and kits
