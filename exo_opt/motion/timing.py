@@ -230,9 +230,9 @@ def timed_motion(q_start, q_end, timing: Timing, duration: float | None, samples
             rest_tau = check_static(q0, q1, limits, inverse_dynamics)
     lo, hi = limits.lower - 1e-12, limits.upper + 1e-12
     inside = (q0 >= lo) & (q0 <= hi) & (q1 >= lo) & (q1 <= hi)  # both poses within the range, per joint
-    for j in (() if inside.all() else np.flatnonzero(~inside)):
+    for j in np.flatnonzero(~inside) if not inside.all() else ():
         for pose, q in (("start", q0), ("end", q1)):
-            if not limits.lower[j] - 1e-12 <= q[j] <= limits.upper[j] + 1e-12:
+            if not lo[j] <= q[j] <= hi[j]:  # the same tolerance as `inside`
                 raise ExoOptError(f"the {pose} pose puts {limits.names[j]} at {q[j]:.4g}, outside its range "
                                   f"[{limits.lower[j]:.4g}, {limits.upper[j]:.4g}]")
     if not law.takes_duration:  # a limit so small that no motion ends within MAX_DURATION_S: refused before solving
