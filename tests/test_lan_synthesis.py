@@ -113,15 +113,28 @@ def test_study_optimum_keeps_every_constraint_at_every_sample():
         assert all(r.objective_nm <= best.objective_nm for c, r in res.runs if c == chain and r.feasible), chain
 
 
-def test_synth_api_refuses_a_force_or_stroke_that_is_not_a_number():
+def test_synth_api_refuses_a_force_or_stroke_that_is_not_a_number(cli):
     """hos review: exo_opt.synthesize("lan", motor_force_N=True) ran at 1 N (settings said `true`) and a string
-    stroke ended in a TypeError; both are one ExoOptError naming the flag, before any solve."""
+    stroke ended in a TypeError; both are one ExoOptError naming the keyword (the declared quantity), before any
+    solve, and the command names its flag for the same value."""
     import pytest
 
     from exo_opt.devices.lan.cmd_synth import synth
     from exo_opt.errors import ExoOptError
 
-    for kw, flag in ((dict(motor_force_N=True), "--motor-force"), (dict(stroke_mm="63"), "--stroke"),
-                     (dict(motor_force_N=None), "--motor-force")):
-        with pytest.raises(ExoOptError, match=f"^{flag} .*: give a number of"):
-            synth(starts=0, **kw)
+    for kw, name in ((dict(motor_force_N=True), "motor_force_N"), (dict(stroke_mm="63"), "stroke_mm"),
+                     (dict(starts=2.5), "starts"), (dict(motor_force_N=float("nan")), "motor_force_N")):
+        with pytest.raises(ExoOptError, match=f"^{name}: .* is not (a number|finite|a whole number): give a "):
+            synth(starts=0, **kw) if "starts" not in kw else synth(**kw)
+    code, out, err = cli("synth", "lan", "--stroke", "abc")
+    assert code == 2 and out == "" and "--stroke" in err and "give a finite number of mm in [5, 500]" in err
+
+
+def test_synth_options_left_out_or_none_take_the_declared_defaults():
+    """None is "not set" for every declared quantity (exo_opt.quantities): the defaults of synthesis.QUANTITIES,
+    which are the seed's motor (Haydon size 23, 890 N, 63 mm stroke) and SynthSettings' own defaults."""
+    from exo_opt.devices.lan import synthesis as syn
+
+    by_name = {q.name: q.default for q in syn.QUANTITIES}
+    d = syn.SynthSettings()
+    assert by_name == {"motor_force_N": d.force_n, "stroke_mm": d.stroke_m * 1e3, "starts": d.starts, "seed": d.seed}

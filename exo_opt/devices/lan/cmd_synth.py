@@ -4,17 +4,11 @@ from __future__ import annotations
 
 
 def add_arguments(p) -> None:
-    from ...commands.common import Number
-    from . import mechanism as lan
-    from .synthesis import MAX_SEED, MAX_STARTS, STROKE_RANGE_M
+    from ...quantities import add_argument
+    from .synthesis import QUANTITIES
 
-    p.add_argument("--motor-force", type=Number(0.0, lan.MAX_MOTOR_FORCE_N, "N", lo_open=True), default=890.0, dest="motor_force_N",
-                   help=f"motor force limit (N, up to {lan.MAX_MOTOR_FORCE_N:g}; default 890 = Haydon size 23)")
-    lo, hi = (v / lan.MM for v in STROKE_RANGE_M)
-    p.add_argument("--stroke", type=Number(lo, hi, "mm"), default=63.0, dest="stroke_mm", help=f"motor stroke (mm, {lo:g}..{hi:g}; default 63)")
-    p.add_argument("--starts", type=Number(0, MAX_STARTS, "starts", whole=True), default=12,
-                   help=f"Latin-hypercube starts per chain besides Table 2 (0..{MAX_STARTS}; default 12)")
-    p.add_argument("--seed", type=Number(0, MAX_SEED, whole=True), default=0, help="random seed of the starts (0..2^32-1)")
+    for q in QUANTITIES:  # declared once (synthesis.QUANTITIES): type, range, unit and help
+        add_argument(p, q, f"; {q.describe()}")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     from ...commands.common import declare_api
 
@@ -40,24 +34,22 @@ def result_dict(res, settings) -> dict:
     }  # fmt: skip
 
 
-def synth(motor_force_N: float = 890.0, stroke_mm: float = 63.0, starts: int = 12, seed: int = 0) -> dict:
+def synth(**options) -> dict:
     """The optimum beside Table 2 (result_dict) for a motor force limit (N), stroke (mm), Latin-hypercube starts per
-    chain and seed: the engine entry of `exo-opt synth lan` and exo_opt.synthesize("lan", ...) (Device.api)."""
-    import numpy as np
-
-    from ...errors import ExoOptError, cli_flags
+    chain and seed (synthesis.QUANTITIES; an option left out or None takes its default): the engine entry of
+    `exo-opt synth lan` and exo_opt.synthesize("lan", ...) (Device.api). Refusals name the keyword; the command
+    puts its flag in their place."""
+    from ...errors import InputError
     from . import synthesis as syn
 
-    for flag, value, hi in (("--starts", starts, syn.MAX_STARTS), ("--seed", seed, syn.MAX_SEED)):
-        if isinstance(value, bool) or not isinstance(value, int) or not 0 <= value <= hi:
-            raise ExoOptError(f"{flag} {value!r}: give a whole number in [0, {hi:,}]")
-    for flag, value, unit in (("--motor-force", motor_force_N, "N"), ("--stroke", stroke_mm, "mm")):
-        if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-            raise ExoOptError(f"{flag} {value!r}: give a number of {unit}")  # True was taken as 1 N, "63" a TypeError
-    settings = syn.SynthSettings(force_n=float(motor_force_N), stroke_m=float(stroke_mm) * 1e-3, starts=starts,
-                                 seed=seed)
-    with cli_flags({"force_n": "--motor-force", "stroke_m": "--stroke"}):
-        return result_dict(syn.synthesize(settings), settings)
+    unknown = sorted(set(options) - {q.name for q in syn.QUANTITIES})
+    if unknown:
+        raise InputError(f"{unknown[0]}: not an option of the lan synthesis; options: "
+                         + ", ".join(q.name for q in syn.QUANTITIES))
+    v = {q.name: q.default if options.get(q.name) is None else q.check(options[q.name]) for q in syn.QUANTITIES}
+    settings = syn.SynthSettings(force_n=v["motor_force_N"], stroke_m=v["stroke_mm"] * 1e-3, starts=v["starts"],
+                                 seed=v["seed"])
+    return result_dict(syn.synthesize(settings), settings)  # the same ranges: synthesize's own checks pass
 
 
 def run(args) -> int:
@@ -76,7 +68,18 @@ def run(args) -> int:
         rows.append((f"{chain} stroke used (mm)", t[chain]["D_range_mm"], o[chain]["D_range_mm"]))
         rows.append((f"{chain} feasible", t[chain]["feasible"], o[chain]["feasible"]))
     rows.append(("objective J (N·m)", t["objective_Nm"], o["objective_Nm"]))
-    print(f"lan synthesis: F = {args.motor_force_N:g} N, stroke = {args.stroke_mm:g} mm "
+    print(f"lan synthesis: F = {out['settings']['motor_force_N']:g} N, stroke = {out['settings']['stroke_mm']:g} mm "
           f"({out['settings']['starts_per_chain']} starts per chain)")
     print(text_table(["parameter", "Table 2", "optimum"], rows))
     return 0
+
+
+def _declare() -> None:
+    """synth's keyword-only signature (help, inspect, the CLI-equals-API tests) from synthesis.QUANTITIES."""
+    from ...quantities import signature
+    from .synthesis import QUANTITIES
+
+    synth.__signature__ = signature(QUANTITIES)
+
+
+_declare()

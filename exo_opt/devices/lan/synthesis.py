@@ -39,6 +39,7 @@ import numpy as np
 
 from . import mechanism as lan
 from ...errors import ExoOptError, InputError
+from ...quantities import Quantity
 from ...linkages import slider_crank as sc
 from ...linkages import spherical as sp
 
@@ -54,6 +55,18 @@ R4_MAX_M = 0.150
 MAX_STARTS = 500  # per chain: each start is a local SLSQP run (~0.1 s); more is a typo, not a study
 MAX_SEED = 2**32 - 1  # numpy's seed range
 STROKE_RANGE_M = (0.005, 0.5)  # a motor stroke (m) the synthesis takes (validation, hostile branch)
+# The inputs of `exo-opt synth lan`, declared once: its options, the API keywords of exo_opt.synthesize("lan", ...)
+# and the parameters of the sweep task `synth` (devices/lan/tasks.py) come from these.
+QUANTITIES = (
+    Quantity("motor_force_N", "float", "motor force limit (N; default 890 = Haydon size 23, Sect. 2.2)",
+             default=lan.HAYDON_23.force_n, lo=0.0, hi=lan.MAX_MOTOR_FORCE_N, lo_open=True, unit="N",
+             flag="--motor-force"),
+    Quantity("stroke_mm", "float", "motor stroke (mm; default 63, assumption 6)", default=lan.HAYDON_23.stroke_m / lan.MM,
+             lo=STROKE_RANGE_M[0] / lan.MM, hi=STROKE_RANGE_M[1] / lan.MM, unit="mm", flag="--stroke"),
+    Quantity("starts", "int", "Latin-hypercube starts per chain besides Table 2 (default 12)", default=12, lo=0,
+             hi=MAX_STARTS),
+    Quantity("seed", "int", "random seed of the starts (default 0)", default=0, lo=0, hi=MAX_SEED),
+)
 _FIELD = {"r1p_mm": "r1p", "r2p_mm": "r2p", "r3p_mm": "r3p", "alpha_deg": "alpha", "alpha78_deg": "alpha78",
           "alpha89_deg": "alpha89", "r1y_mm": "r1y", "r2y_mm": "r2y", "r3y_mm": "r3y", "beta_deg": "beta",
           "alpha24_deg": "alpha24", "alpha35_deg": "alpha35", "alpha45_deg": "alpha45", "psi_deg": "psi"}  # fmt: skip

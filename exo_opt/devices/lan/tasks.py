@@ -141,17 +141,9 @@ class SynthState:
     headline = ("objective_Nm",)
 
     def __init__(self):
-        from .mechanism import MAX_MOTOR_FORCE_N, MM
-        from .synthesis import MAX_SEED, MAX_STARTS, PITCH_VARS, STROKE_RANGE_M, YAW_VARS
+        from .synthesis import PITCH_VARS, QUANTITIES, YAW_VARS
 
-        self.parameters = (  # the ranges of exo-opt synth lan
-            Param("motor_force_N", "float", "motor force limit, N", default=890.0, lo=0.0, hi=MAX_MOTOR_FORCE_N,
-                  lo_open=True),
-            Param("stroke_mm", "float", "motor stroke, mm", default=63.0, lo=STROKE_RANGE_M[0] / MM,
-                  hi=STROKE_RANGE_M[1] / MM),
-            Param("starts", "int", "Latin-hypercube starts per chain besides Table 2", default=12, lo=0, hi=MAX_STARTS),
-            Param("seed", "int", "random seed of the starts", default=0, lo=0, hi=MAX_SEED),
-        )
+        self.parameters = QUANTITIES  # exo-opt synth lan's options (Param is Quantity), declared once
         self.columns = ("objective_Nm", "pitch_min_torque_Nm", "yaw_min_torque_Nm", "pitch_feasible",
                         "yaw_feasible", *PITCH_VARS, *YAW_VARS, "r4p_mm", "r4y_mm")
 
