@@ -352,3 +352,102 @@ def ruckig_states(cum, table, t, q, v, a):
             q[i, j] = table[1, j, k] + dt * (vv + dt * (aa / 2 + dt * jj / 6))
             v[i, j] = vv + dt * (aa + dt * jj / 2)
             a[i, j] = aa + dt * jj
+
+
+@njit(cache=True)
+def _verdict(m, lo, hi):
+    """-1: the margin m fails beyond doubt (m < lo), 1: it passes beyond doubt (m >= hi), 0: too close to tell
+    (NaN counts as 1, as select.evaluate's nan_to_num(nan=1.0))."""
+    if m != m:
+        return 1
+    if m < lo:
+        return -1
+    if m >= hi:
+        return 1
+    return 0
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _drive_verdict(i, peak, cont, speed, cspeed, a, u, v, cpt, i0, res, rth, tmax, env_c, env_m, moments,
+                   peak_speed, rms_speed, tau, qdd, spd, ambient, alpha, head0, lo_m, hi_m):
+    """first_feasible's verdict on drive i: -1 fails a check beyond doubt, 1 passes every one, 0 too close."""
+    inf = np.inf
+    ai = a[i]
+    pk = -inf  # max_t |τ_t + a q̈_t|: the upper envelope's value, the largest of its lines at a
+    for k in range(env_c.shape[0]):
+        x = env_c[k] + env_m[k] * ai
+        if x > pk:
+            pk = x
+    worst = -inf
+    for k in range(moments.shape[0]):
+        x = moments[k, 0] + ai * (2.0 * moments[k, 1] + ai * moments[k, 2])
+        if x > worst:
+            worst = x
+    rms = np.sqrt(max(worst, 0.0))
+    verdict = 1
+    for m in (1.0 - pk / peak[i], 1.0 - rms / cont[i], 1.0 - peak_speed / speed[i], 1.0 - rms_speed / cspeed[i]):
+        verdict = min(verdict, _verdict(m, lo_m, hi_m))
+    if verdict >= 0:  # thermal (select._thermal, drive.thermal_current)
+        c = cpt[i]
+        rr = res[i] * rth[i]
+        if rr > 0:
+            head = max(tmax[i] - ambient, 0.0)
+            i_max = np.sqrt(head / ((head0 + alpha * head) * rr))
+        else:
+            i_max = inf
+        limit = max(i_max - i0[i], 0.0) / c if c > 0 else inf
+        verdict = min(verdict, _verdict(1.0 - rms / limit, lo_m, hi_m))
+    if verdict >= 0:  # speed–torque line: its free bounds, else the maximum over every sample
+        lower = max(v[i] * pk, u[i] * peak_speed)
+        upper = u[i] * peak_speed + v[i] * pk
+        if 1.0 - upper < hi_m:
+            if 1.0 - lower < lo_m:
+                verdict = -1
+            else:
+                use = 0.0
+                for k in range(tau.shape[0]):
+                    x = u[i] * spd[k] + v[i] * abs(tau[k] + ai * qdd[k])
+                    if x > use:
+                        use = x
+                verdict = min(verdict, _verdict(1.0 - use, lo_m, hi_m))
+    return verdict
+
+
+@njit(cache=True, error_model="numpy")  # IEEE division (x/0 = ±inf, 0/0 = NaN, as numpy's); margins judged with a slack
+def first_feasible(peak, cont, speed, cspeed, mass, a, u, v, cpt, i0, res, rth, tmax,
+                   env_c, env_m, moments, peak_speed, rms_speed, tau, qdd, spd,
+                   p_min, c_min, s_min, cs_min, ambient, alpha, t_ref, tol, slack, keep):
+    """exo_opt.actuators.sizing.select_for's lightest-first search without its per-block numpy evaluation: over
+    drives sorted by mass (the _SortedView arrays), the position range [lo, hi) of the lightest mass level that
+    holds a drive passing every check of select.evaluate beyond doubt (peak, RMS, speed, continuous speed,
+    thermal, speed–torque line; each margin >= -tol + slack), when every lighter drive that meets the necessary
+    conditions (p_min, c_min, s_min, cs_min: next_block's) fails some check beyond doubt (margin < -tol - slack).
+    keep[j] (j in [lo, hi)): drive j meets the necessary conditions and fails no check beyond doubt.
+    Returns (1, lo, hi), or (0, i, i) at the first drive too close to call (the caller then evaluates in numpy),
+    or (0, N, N) when no drive passes. The margins are the module docstring's of select.py, computed here once
+    per drive in plain float64; numpy's vectorised forms differ from them by a few ulps, far inside `slack`."""
+    N = mass.shape[0]
+    lo_m, hi_m = -tol - slack, -tol + slack
+    head0 = 1.0 + alpha * (ambient - t_ref)
+    for i in range(N):
+        if not (peak[i] >= p_min and cont[i] >= c_min and speed[i] >= s_min and cspeed[i] >= cs_min):
+            continue
+        verdict = _drive_verdict(i, peak, cont, speed, cspeed, a, u, v, cpt, i0, res, rth, tmax, env_c, env_m,
+                                 moments, peak_speed, rms_speed, tau, qdd, spd, ambient, alpha, head0, lo_m, hi_m)
+        if verdict < 0:
+            continue
+        if verdict == 0 or not mass[i] < np.inf:
+            return 0, i, i
+        lo = i
+        while lo > 0 and mass[lo - 1] == mass[i]:
+            lo -= 1
+        hi = i + 1
+        while hi < N and mass[hi] == mass[i]:
+            hi += 1
+        for j in range(lo, hi):
+            keep[j] = j == i or (j > i and peak[j] >= p_min and cont[j] >= c_min and speed[j] >= s_min
+                                 and cspeed[j] >= cs_min and _drive_verdict(
+                j, peak, cont, speed, cspeed, a, u, v, cpt, i0, res, rth, tmax, env_c, env_m, moments, peak_speed,
+                rms_speed, tau, qdd, spd, ambient, alpha, head0, lo_m, hi_m) >= 0)
+        return 1, lo, hi
+    return 0, N, N

@@ -384,6 +384,9 @@ def compile_kernels() -> dict:
     x = np.zeros(3)
     mod.next_block(x, x, x, x, x, 0.0, 0.0, 0.0, 0.0, 0, 2, np.empty(3, dtype=np.int64))
     out["next_block"] = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    mod.first_feasible(*[x] * 13, x, x, np.zeros((1, 3)), 0.0, 0.0, x, x, x, *[0.0] * 9, np.empty(3, dtype=np.bool_))
+    out["first_feasible"] = time.perf_counter() - t0
     return out
 
 

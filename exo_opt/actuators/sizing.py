@@ -359,6 +359,9 @@ class _SortedView:
     speed: np.ndarray
     continuous_speed: np.ndarray
     excluded: dict  # {**drives.excluded, **constraint exclusions}: a Selection's `excluded`
+    # the arrays select.evaluate's margins read, in the same order (`_first_feasible`): reflected inertia, the line's
+    # (u, v), current per torque, no-load current, resistance, thermal resistance, max winding temperature
+    checks: tuple | None = None
 
 
 _VIEWS: dict = {}  # (id(DriveArrays), id(constraints), strict) -> _SortedView
@@ -377,9 +380,14 @@ def _sorted_view(drives: DriveArrays, constraints, strict: bool) -> _SortedView:
     order, mass = mass_order(drives)
     inside = allowed[order]
     idx = order[inside]
+    from .select import _line_coefficients
+
+    u, v = _line_coefficients(drives)
     view = _SortedView(drives, constraints, idx, mass[inside], *(np.ascontiguousarray(x[idx], dtype=float) for x in (
         drives.peak_torque, drives.continuous_torque, drives.speed_limit, drives.continuous_speed_limit)),
-        {**drives.excluded, **excluded})
+        {**drives.excluded, **excluded}, tuple(np.ascontiguousarray(x[idx], dtype=float) for x in (
+            drives.reflected_inertia, u, v, drives.current_per_torque, drives.no_load_current, drives.resistance,
+            drives.thermal_resistance, drives.max_winding_temperature)))
     if len(_VIEWS) >= 16:  # ~4 MB each on the packaged catalog
         _VIEWS.clear()
     _VIEWS[key] = view
@@ -423,6 +431,200 @@ def _block_kernel():
     return compiled_kernel("next_block")
 
 
+# a margin select.evaluate computes within this of the feasibility threshold -MARGIN_TOL is judged by numpy itself:
+# the compiled margins are the same formulas in scalar float64, a few ulps (~1e-15 of margins near 0) from numpy's
+_FIRST_SLACK = 1e-9
+
+
+def _first_feasible(view: _SortedView, req, p_min: float, c_min: float, s_min: float, cs_min: float,
+                    ambient_C: float, strict: bool):
+    """The drives (indices into the DriveArrays) of the lightest mass level of `view` that holds a feasible drive,
+    found by exo_opt._rnea_numba.first_feasible (every check of select.evaluate, drive by drive, lightest first);
+    the level's drives the kernel finds failing a check by more than _FIRST_SLACK are left out. None where that
+    kernel cannot decide (numba missing, not strict, capability requirements, a margin within _FIRST_SLACK of the
+    threshold before a feasible drive, no feasible drive): select_for's blocks then. select_drive on these drives
+    makes the blocks' choice: the blocks never split a mass level, every lighter drive and every drive left out
+    fails a check by more than the slack (so is infeasible), and the ranking is lightest first (ties: margin, then
+    index). Only the line check's exact pass (a BLAS product over the rows passed together) can differ from the
+    blocks' in its last bits (tests/test_select_first_feasible.py)."""
+    from ..rnea import compiled_kernel
+
+    kernel = compiled_kernel("first_feasible")
+    if (kernel is None or not strict or view.checks is None or req.min_speed > 0 or req.hold_continuous
+            or req.min_peak_torque > 0 or req.envelope is None or isinstance(ambient_C, bool)
+            or not isinstance(ambient_C, (int, float)) or not math.isfinite(ambient_C)):
+        return None
+    from .select import COPPER_ALPHA, REFERENCE_TEMPERATURE_C
+
+    c, m, _ = req.envelope
+    keep = np.empty(len(view.mass), dtype=np.bool_)  # this call's own (a shared scratch would race between threads)
+    ok, lo, hi = kernel(view.peak, view.continuous, view.speed, view.continuous_speed, view.mass, *view.checks,
+                        np.ascontiguousarray(c, dtype=float), np.ascontiguousarray(m, dtype=float),
+                        np.ascontiguousarray(req.rms_moments, dtype=float), float(req.peak_speed), float(req.rms_speed),
+                        *(np.ascontiguousarray(x, dtype=float) for x in (req.tau, req.qdd, req.speed)),
+                        float(p_min), float(c_min), float(s_min), float(cs_min), float(ambient_C), COPPER_ALPHA,
+                        REFERENCE_TEMPERATURE_C, MARGIN_TOL, _FIRST_SLACK, keep)
+    if not ok:
+        return None
+    return view.index[lo:hi][keep[lo:hi]]
+
+
+_GROUP_MAX = 16  # _select_group's scalar pass: a mass level of at most this many drives (else numpy's evaluate)
+
+
+def _div(a: float, b: float) -> float:
+    """a / b with IEEE's results where b is 0 (±inf, NaN for 0/0), as numpy divides."""
+    if b != 0.0 or a != a or b != b:
+        return a / b
+    return math.nan if a == 0.0 else math.copysign(math.inf, a) * math.copysign(1.0, b)
+
+
+def _max(a: float, b: float) -> float:
+    """np.maximum of two floats (a NaN wins)."""
+    return a if (a >= b or a != a) else b
+
+
+def _select_group(drives: DriveArrays, group: np.ndarray, req, ambient_C: float, strict: bool, constraints, excluded):
+    """`_select_subset(drives, group, req, 1, ambient_C, strict, constraints, excluded)` for a small group (one mass
+    level of `_first_feasible`), the same Selection bit for bit, without numpy's per-call cost on a handful of
+    drives (issue 24: ~4,300 selections of a glowinski9 spring co-design, ~0.5 ms each in select.evaluate and
+    select.candidate): each drive's margins in Python floats with select.evaluate's operations in its order (IEEE
+    arithmetic is the same bits in a scalar as in numpy's elementwise loops), the line check's probe and exact
+    pass by the requirement's own numpy methods on the rows evaluate would pass them (the same matrix, so the same
+    BLAS bits), ranked and recorded as select.ranked_top and select.candidate do. None: none of them is feasible
+    (the caller then searches as before)."""
+    from .drive import AMBIENT
+    from .select import (MARGIN_CHECKS, Candidate, Selection, _line_coefficients, _nan_to_one, _resolve)
+    from .drive import COPPER_ALPHA, REFERENCE_TEMPERATURE_C
+
+    if req.min_speed > 0 or req.hold_continuous or req.min_peak_torque > 0 or req.envelope is None:
+        return None  # capability requirements: evaluate's own margins
+    ambient_C = AMBIENT.check(ambient_C)
+    con = _resolve(constraints, req.joint)
+    alpha = COPPER_ALPHA
+    k0 = 1.0 + alpha * (ambient_C - REFERENCE_TEMPERATURE_C)
+    gi = [int(x) for x in group]
+    col = {f: getattr(drives, f)[group].tolist() for f in (
+        "reflected_inertia", "peak_torque", "continuous_torque", "speed_limit", "continuous_speed_limit",
+        "current_per_torque", "no_load_current", "resistance", "thermal_resistance", "max_winding_temperature",
+        "mass", "diameter", "friction_torque", "backdrive_torque", "efficiency")}
+    u_all, v_all = _line_coefficients(drives, group)
+    u_l, v_l = u_all.tolist(), v_all.tolist()
+    nu = drives.n_unverified[group].tolist()
+    c_env, m_env, breaks = req.envelope
+    moments = req.rms_moments.tolist()
+    tol = MARGIN_TOL
+    rows = []
+    for r in range(len(gi)):
+        a = col["reflected_inertia"][r]
+        worst = None
+        for m0, m1, m2 in moments:
+            x = m0 + a * (2.0 * m1 + a * m2)
+            worst = x if worst is None else _max(worst, x)
+        rms = math.sqrt(_max(worst, 0.0))
+        k = int(np.searchsorted(breaks, a, side="right"))
+        last = len(c_env) - 1
+        peak = float(c_env[k]) + float(m_env[k]) * a
+        for j in (min(max(k - 1, 0), last), min(max(k + 1, 0), last)):
+            peak = _max(peak, float(c_env[j]) + float(m_env[j]) * a)
+        cpt, i0 = col["current_per_torque"][r], col["no_load_current"][r]
+        res, rth, tmax = col["resistance"][r], col["thermal_resistance"][r], col["max_winding_temperature"][r]
+        current = rms * cpt + (i0 if cpt > 0 else 0.0)
+        rr = res * rth
+        p0 = current * current * rr
+        dT = _div(p0 * k0, 1.0 - alpha * p0) if alpha * p0 < 1.0 else math.inf
+        if rr > 0:
+            head = _max(tmax - ambient_C, 0.0)
+            q = _div(head, (k0 + alpha * head) * res * rth)
+            i_max = math.sqrt(q) if q >= 0 else math.nan
+        else:
+            i_max = math.inf
+        limit = _div(_max(i_max - i0, 0.0), cpt) if cpt > 0 else math.inf
+        thermal = 1.0 - _div(rms, limit)
+        margins = {
+            "peak_torque": 1.0 - _div(peak, col["peak_torque"][r]),
+            "rms_torque": 1.0 - _div(rms, col["continuous_torque"][r]),
+            "peak_speed": 1.0 - _div(req.peak_speed, col["speed_limit"][r]),
+            "continuous_speed": 1.0 - _div(req.rms_speed, col["continuous_speed_limit"][r]),
+            "thermal": 1.0 if thermal != thermal else thermal,
+            "min_speed": 1.0, "hold": 1.0, "min_peak_torque": 1.0,
+        }
+        margins = {c: _nan_to_one(x) for c, x in margins.items()}
+        other = min(margins.values())
+        u, v = u_l[r], v_l[r]
+        lower = _max(v * peak, u * req.peak_speed)
+        upper = u * req.peak_speed + v * peak
+        rows.append([margins, other, lower, upper, lower, upper <= lower, rms, peak, dT, limit])
+    # the line check's probe and exact pass: evaluate's numpy expressions, on the rows it would pass them
+    need = [r for r, x in enumerate(rows) if x[1] >= -tol and 1.0 - x[2] >= -tol and x[1] > 1.0 - x[3]]
+    if need:
+        ia = np.array(need)
+        a_n = drives.reflected_inertia[group][ia]
+        p = req.probe
+        x = np.abs(req.tau[p][None, :] + a_n[:, None] * req.qdd[p][None, :])
+        probe = (u_all[ia, None] * req.speed[p][None, :] + v_all[ia, None] * x).max(axis=1)
+        use = np.maximum(np.array([rows[r][4] for r in need]), probe)
+        for r, val in zip(need, use.tolist()):
+            rows[r][4] = val
+        still = [k for k, r in enumerate(need) if 1.0 - rows[r][4] >= -tol]
+        if still:
+            ib = ia[still]
+            exact = req.line_usage(a_n[still], u_all[ib], v_all[ib])
+            for k, val in zip(still, exact.tolist()):
+                rows[need[k]][4] = val
+                rows[need[k]][5] = True
+    best, best_key = None, None
+    for r, row in enumerate(rows):
+        margins = row[0]
+        margins["speed_torque_line"] = 1.0 - row[4]
+        margin, binding = margins[MARGIN_CHECKS[0]], 0
+        for k, c in enumerate(MARGIN_CHECKS[1:], 1):
+            if margins[c] < margin:
+                margin, binding = margins[c], k
+        row.append(margin)
+        feasible = not (margin < -tol) and (nu[r] == 0 or not strict)
+        row.append(feasible)
+        if feasible:
+            mass = col["mass"][r]
+            key = (math.inf if mass != mass else mass, nu[r], -margin)
+            if best is None or key < best_key:
+                best, best_key = r, key
+    if best is None or any(x != x for row in rows for x in row[0].values()):
+        return None  # none feasible, or a NaN margin (numpy's minimum and nanmin rules then decide: never met)
+    r = best
+    margins, usage = {c: _nan_to_one(rows[r][0][c]) for c in MARGIN_CHECKS}, rows[r][4]
+    i = gi[r]
+    if not rows[r][5]:
+        usage = float(req.line_usage(drives.reflected_inertia[i:i + 1], u_all[r:r + 1], v_all[r:r + 1])[0])
+        margins["speed_torque_line"] = 1.0 - usage
+    binding = min(MARGIN_CHECKS, key=lambda c: margins[c])
+    d = drives.drives[i]
+    mass, dia = col["mass"][r], col["diameter"][r]
+    _, _, _, _, _, _, rms, peak, dT, limit = rows[r][:10]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        rev = float(2.0 - 1.0 / np.float64(col["efficiency"][r]))
+    cand = Candidate(
+        index=i, drive_id=d.id, motor=d.motor.id, gearhead=d.gearhead.id, ratio=d.ratio,
+        mass_kg=None if mass != mass else mass, margin=margins[binding], binding=binding,
+        margins=margins, unverified=d.missing(), feasible=True,
+        peak_required_Nm=peak, rms_required_Nm=rms,
+        peak_available_Nm=col["peak_torque"][r], continuous_available_Nm=col["continuous_torque"][r],
+        speed_required_rad_s=float(req.peak_speed), speed_available_rad_s=col["speed_limit"][r],
+        line_usage=usage, winding_temperature_C=ambient_C + dT,
+        reflected_inertia_kg_m2=col["reflected_inertia"][r],
+        thermal_available_Nm=limit, max_winding_temperature_C=col["max_winding_temperature"][r],
+        diameter_mm=None if dia != dia else dia * 1e3, notes=d.notes(),
+        rms_speed_required_rad_s=float(req.rms_speed),
+        continuous_speed_available_rad_s=col["continuous_speed_limit"][r],
+        unchecked=d.unchecked(), hold_torque_Nm=req.hold_torque, min_speed_rad_s=req.min_speed,
+        min_speed_usage=0.0, min_peak_torque_Nm=req.min_peak_torque,
+        friction_torque_Nm=col["friction_torque"][r], backdrive_torque_Nm=col["backdrive_torque"][r],
+        reverse_efficiency=rev,
+    )
+    return Selection(req.joint, cand, (cand,), None, len(drives), strict, float(ambient_C), drives.assumptions,
+                     con, dict(excluded))
+
+
 def select_for(drives: DriveArrays, req, top: int = 1, ambient_C: float = 25.0, strict: bool = True,
                constraints: DriveConstraints | None = None, count: bool = True):
     """select.select_drive, exactly, on the drives that meet its necessary conditions only.
@@ -443,6 +645,15 @@ def select_for(drives: DriveArrays, req, top: int = 1, ambient_C: float = 25.0, 
     slack = 1.0 - 2.0 * MARGIN_TOL
     if not count and top == 1:
         view = _sorted_view(drives, _resolve(constraints, req.joint), strict)
+        group = _first_feasible(view, req, peak * slack, rms * slack, req.peak_speed * slack, req.rms_speed * slack,
+                                ambient_C, strict)
+        if group is not None:
+            sel = (_select_group(drives, group, req, ambient_C, strict, constraints, view.excluded)
+                   if len(group) <= _GROUP_MAX else None)
+            if sel is None:
+                sel = _select_subset(drives, group, req, top, ambient_C, strict, constraints, view.excluded)
+            if sel is not None:
+                return replace(sel, n_feasible=None)
         for block in _blocks(view, peak * slack, rms * slack, req.peak_speed * slack, req.rms_speed * slack):
             sel = _select_subset(drives, block, req, top, ambient_C, strict, constraints, view.excluded)
             if sel is not None:
