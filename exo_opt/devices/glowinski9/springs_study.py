@@ -36,21 +36,28 @@ def _torsion_candidates(design):
                                 bounds=SpringBounds(**TORSION_BOUNDS)) for a in design.actuators)
 
 
-def compute(samples: int = SAMPLES) -> dict:
-    """Every case of the section: {(motion set, cap): {"alone", "springs", "cords"} or refusal messages}."""
+_SETUP: dict = {}  # samples -> (design, motion names, torque bases, spring catalog rows): the last one made
+
+
+def compute(samples: int = SAMPLES, caps=CAPS) -> dict:
+    """Every case of the section: {(motion set, cap): {"alone", "springs", "cords"} or refusal messages}; caps: the
+    gear-ratio caps to compute (a subset of CAPS: each cap's cases are independent of the others', so the study
+    runner computes them in separate parts and `merge` joins them)."""
     from ...actuators.drive import DriveConstraints
     from ...actuators.sizing import JointOptions, build_bases, prepare_drives, size_bases
     from ...springs.catalog import load_spring_catalog
     from ...actuators.cosize import co_size
 
-    design = dev.design()
-    names = tuple(m.name for m in design.motions)
+    if samples not in _SETUP:  # one process computing several caps' parts builds these once (the same objects,
+        design = dev.design()  # so the sizing memos, keyed on them, serve every cap)
+        names = tuple(m.name for m in design.motions)
+        _SETUP.clear()
+        _SETUP[samples] = (design, names, build_bases(design, names, samples), load_spring_catalog())
+    design, names, all_bases, rows = _SETUP[samples]
     sets = {ALL: names, **{n: (n,) for n in names}}
-    all_bases = build_bases(design, names, samples)
     by_name = dict(zip(names, all_bases))
-    rows = load_spring_catalog()
     out = {}
-    for cap in CAPS:
+    for cap in caps:
         opts = None if cap is None else JointOptions(constraints=DriveConstraints(max_ratio=float(cap)))
         drive_sets = prepare_drives(design, options=opts)
         for label, motion_names in sets.items():
@@ -72,6 +79,17 @@ def compute(samples: int = SAMPLES) -> dict:
                     case[key] = str(exc)
             out[(label, cap)] = case
     return {"cases": out, "samples": samples, "sets": list(sets)}
+
+
+def merge(pieces) -> dict:
+    """compute()'s result from the results of compute(caps=...) over disjoint caps, in CAPS order (the cases'
+    order, which the tables and results.json follow)."""
+    pieces = list(pieces)
+    cases = {}
+    for cap in CAPS:
+        for p in pieces:
+            cases.update({k: v for k, v in p["cases"].items() if k[1] == cap})
+    return {"cases": cases, "samples": pieces[0]["samples"], "sets": pieces[0]["sets"]}
 
 
 def _mass(x) -> float | None:

@@ -283,7 +283,7 @@ def _paths(q: np.ndarray) -> dict:
 
 # exo_opt.studies.runner runs these zero-argument functions in parallel processes and passes their results
 # to compute(parts); `compute()` alone computes them in turn.
-PARTS = ("sizing_global_part", "sizing_caps_part", "springs_part")
+PARTS = ("sizing_global_part", "sizing_caps_part", "springs_part", "springs_cap100_part", "springs_cap50_part")
 
 
 def sizing_global_part() -> dict:
@@ -294,10 +294,30 @@ def sizing_caps_part() -> dict:
     return compute_caps()
 
 
+# the spring co-design's gear-ratio caps are independent cases: one part each, so two workers share them
 def springs_part() -> dict:
     from . import springs_study
 
-    return springs_study.compute()
+    return springs_study.compute(caps=(None,))
+
+
+def springs_cap100_part() -> dict:
+    from . import springs_study
+
+    return springs_study.compute(caps=(100,))
+
+
+def springs_cap50_part() -> dict:
+    from . import springs_study
+
+    return springs_study.compute(caps=(50,))
+
+
+def _springs(parts: dict | None) -> dict:
+    """The "Parallel springs" section's computation (springs_study.compute) from its three parts."""
+    from . import springs_study
+
+    return springs_study.merge(part(parts, f) for f in (springs_part, springs_cap100_part, springs_cap50_part))
 
 
 def compute(parts: dict | None = None) -> GlowinskiStudy:
@@ -310,7 +330,7 @@ def compute(parts: dict | None = None) -> GlowinskiStudy:
                           summaries(rows, facts), timing_cases(), population(),
                           sizing_study.compute(global_part=part(parts, sizing_global_part),
                                                caps_part=part(parts, sizing_caps_part)),
-                          springs=part(parts, springs_part))
+                          springs=_springs(parts))
 
 
 def results_json(study: GlowinskiStudy, sizing_results: dict) -> dict:
