@@ -108,8 +108,8 @@ def test_acceleration_and_torque_limits_are_kept():
 
 
 def test_autodiff_gradient_matches_finite_differences(setup):
-    # the cost gradient SNOPT uses (Drake AutoDiffXd inverse dynamics) against central differences;
-    # h = 1e-6 on a cost of ~400: truncation ~1e-10, round-off ~1e-7 relative
+    # the cost gradient SNOPT uses (the chain rule through the batched inverse dynamics' joint derivatives) against
+    # central differences of the float cost; h = 1e-6 on a cost of ~400: truncation ~1e-10, round-off ~1e-7 relative
     from pydrake.autodiffutils import InitializeAutoDiff
 
     model, ctx, q0, q1, *_ = setup

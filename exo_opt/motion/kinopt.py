@@ -315,27 +315,20 @@ def _effort_constraint(plant, context, q0, u, basis, s_eff, rows):
 def _free_effort_constraint(plant, context, n, basis, s_eff, rows):
     """x = (control points P[:, 0], …, P[:, N-1], T) -> τ_rows at every s in s_eff (stacked), with its gradient: the
     free path's `_effort_constraint` (q = r(s), v = r'(s)/T, v̇ = r''(s)/T²), the directional derivatives along each
-    joint (n of each kind per time; the same differences), all states in one batched inverse-dynamics call."""
+    joint (n of each kind per time; the same differences, `joint_torque_derivatives`), all states in one batched
+    inverse-dynamics call."""
     from ..dynamics import inverse_dynamics_parameters_kept
 
     inv = inverse_dynamics_parameters_kept(plant, context)
     N = basis.num_basis_functions()
     B0, B1, B2 = _basis_rows(basis, s_eff)
-    h, m, eye = FD_STEP, len(s_eff), np.eye(n)
-    steps = (h, -h, 2 * h, -2 * h)
+    m = len(s_eff)
+    joints = np.arange(n)
 
     def values(x):
         P, T = x[:N * n].reshape(N, n), x[N * n]  # P[i] = control point i
         q, v, a = B0 @ P, (B1 @ P) / T, (B2 @ P) / T**2  # (m, n)
-        qq, vv, aa = (np.repeat(z[:, None, :], n, axis=1) for z in (q, v, a))  # (m, n, n): [time, joint moved]
-        E = eye[None, :, :]
-        blocks = ([(qq, vv, aa + E)] + [(qq + c * E, vv, aa) for c in steps] + [(qq, vv + c * E, aa) for c in steps])
-        Q, V, A = (np.concatenate([base] + [b[k].reshape(-1, n) for b in blocks]) for k, base in enumerate((q, v, a)))
-        tau = inv(Q, V, A)[:, rows]
-        t0, rest = tau[:m], tau[m:].reshape(9, m, n, rows.size)  # rest[k, time, joint moved, row]
-        ga = rest[0] - t0[:, None, :]
-        gq = (8.0 * (rest[1] - rest[2]) - (rest[3] - rest[4])) / (12.0 * h)
-        gv = (8.0 * (rest[5] - rest[6]) - (rest[7] - rest[8])) / (12.0 * h)
+        t0, ga, gq, gv = joint_torque_derivatives(inv, q, v, a, joints, rows)
         jac = np.empty((m, rows.size, N * n + 1))
         jac[:, :, :N * n] = (np.einsum("tjr,ti->trij", gq, B0) + np.einsum("tjr,ti->trij", gv, B1 / T)
                              + np.einsum("tjr,ti->trij", ga, B2 / T**2)).reshape(m, rows.size, N * n)
@@ -343,6 +336,28 @@ def _free_effort_constraint(plant, context, n, basis, s_eff, rows):
         return t0.ravel(), jac.reshape(-1, N * n + 1)
 
     return _with_gradient(values)
+
+
+def joint_torque_derivatives(inv, q, v, a, joints, rows):
+    """τ_rows at the states (q, v, a) (m, n) and its derivatives along each joint in `joints` (k indices): (τ (m, rows),
+    ∂τ/∂v̇_j, ∂τ/∂q_j, ∂τ/∂v_j (m, k, rows)), all 1 + 9k states per time in one call of inv (batched inverse
+    dynamics, exo_opt.dynamics.inverse_dynamics_parameters_kept). In v̇ exact (τ is affine in v̇: τ(v̇ + e_j) − τ(v̇)),
+    in q and v by 4-point central differences of step FD_STEP (error O(h⁴) + rounding/h; exact in v where τ is
+    quadratic in v). Shared by the free-path kinopt bounds and the minimum-effort law's gradient
+    (exo_opt.motion.optimize)."""
+    h, m, n = FD_STEP, q.shape[0], q.shape[1]
+    k = len(joints)
+    steps = (h, -h, 2 * h, -2 * h)
+    qq, vv, aa = (np.repeat(z[:, None, :], k, axis=1) for z in (q, v, a))  # (m, k, n): [time, joint moved]
+    E = np.eye(n)[np.asarray(joints)][None, :, :]
+    blocks = ([(qq, vv, aa + E)] + [(qq + c * E, vv, aa) for c in steps] + [(qq, vv + c * E, aa) for c in steps])
+    Q, V, A = (np.concatenate([base] + [b[i].reshape(-1, n) for b in blocks]) for i, base in enumerate((q, v, a)))
+    tau = inv(Q, V, A)[:, rows]
+    t0, rest = tau[:m], tau[m:].reshape(9, m, k, tau.shape[1])  # rest[kind, time, joint moved, row]
+    ga = rest[0] - t0[:, None, :]
+    gq = (8.0 * (rest[1] - rest[2]) - (rest[3] - rest[4])) / (12.0 * h)
+    gv = (8.0 * (rest[5] - rest[6]) - (rest[7] - rest[8])) / (12.0 * h)
+    return t0, ga, gq, gv
 
 
 def _basis_rows(basis, s_eff):

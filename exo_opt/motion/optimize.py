@@ -21,8 +21,9 @@ derivatives (a B-spline lies in the convex hull of its control points, so they h
 time: exactly for acceleration (piecewise linear) and jerk (piecewise constant), conservatively
 for position and velocity). Torques are verified afterwards on a dense grid (exo_opt.motion.limits);
 an excess between collocation times tightens that joint's torque rows and re-solves.
-The cost and constraint gradients come from Drake's AutoDiffXd inverse dynamics; the solver is
-the one Drake picks (SNOPT in the pip wheels).
+The cost and constraint gradients come by the chain rule from the torques' derivatives along each free joint in
+the toolkit's batched inverse dynamics (exo_opt.motion.kinopt.joint_torque_derivatives: v̇ exact, q and v by
+4-point central differences); the solver is the one Drake picks (SNOPT in the pip wheels).
 """
 
 from __future__ import annotations
@@ -135,16 +136,14 @@ def effort_problem(plant, context, q_start, q_end, duration: float, free, sample
     Returns (effort, control_matrix, x_cosine): the cost, the map x -> all control points, and the
     least-squares B-spline fit of the cosine profile (the initial guess).
     """
-    effort, control_matrix, x0, _ = _problem(plant, context, q_start, q_end, duration, free, samples,
+    effort, control_matrix, x0, *_ = _problem(plant, context, q_start, q_end, duration, free, samples,
                                              control_points, weights)
     return effort, control_matrix, x0
 
 
 def _problem(plant, context, q_start, q_end, duration, free, samples, control_points, weights):
-    from pydrake.autodiffutils import AutoDiffXd
-    from pydrake.multibody.tree import MultibodyForces_
-
-    from ..dynamics import inverse_dynamics
+    from ..dynamics import inverse_dynamics, inverse_dynamics_parameters_kept
+    from .kinopt import joint_torque_derivatives
 
     q0, q1 = (np.asarray(x, dtype=float) for x in (q_start, q_end))
     n = q0.size
@@ -158,11 +157,14 @@ def _problem(plant, context, q_start, q_end, duration, free, samples, control_po
     W = np.ones(n) if weights is None else np.asarray(weights, dtype=float)
     t = np.linspace(0.0, duration, samples)
     B0, B1, B2 = _basis(duration, control_points, t)
+    Bi = [B[:, 3:-3] for B in (B0, B1, B2)]  # the interior control points' columns: ∂(q, v, a)/∂x per free joint
     quad = np.full(samples, duration / (samples - 1))
     quad[[0, -1]] /= 2  # trapezoid weights
     interior = control_points - 6
     idx = np.flatnonzero(free)
     straight = q0 + np.outer(np.linspace(0, 1, interior + 2)[1:-1], q1 - q0)
+    kept = inverse_dynamics_parameters_kept(plant, context)  # the Context's parameters stay as they are
+    all_rows = np.arange(n)
 
     def control_matrix(x):
         x = np.asarray(x)
@@ -172,38 +174,49 @@ def _problem(plant, context, q_start, q_end, duration, free, samples, control_po
         P[3:-3, idx] = x.reshape(interior, idx.size)
         return P
 
-    plant_ad = plant.ToAutoDiffXd()
-    context_ad = plant_ad.CreateDefaultContext()
-    context_ad.SetTimeStateAndParametersFrom(context)
-    forces_ad = MultibodyForces_[AutoDiffXd](plant_ad)
-
     def torques(x):
-        """τ at the collocation times (samples, n), float or AutoDiffXd."""
-        P = control_matrix(x)
+        """τ at the collocation times (samples, n) and the joint speeds there, for float x."""
+        P = control_matrix(np.asarray(x, float))
         q, v, a = B0 @ P, B1 @ P, B2 @ P
-        if P.dtype != object:
-            return inverse_dynamics(plant, context, q, v, a), v
-        out = np.empty((samples, n), dtype=object)
-        for k in range(samples):
-            plant_ad.SetPositions(context_ad, q[k])
-            plant_ad.SetVelocities(context_ad, v[k])
-            plant_ad.CalcForceElementsContribution(context_ad, forces_ad)
-            out[k] = plant_ad.CalcInverseDynamics(context_ad, a[k], forces_ad)
-        return out, v
+        return inverse_dynamics(plant, context, q, v, a), v
+
+    def derivatives(x):
+        """(τ, ∂τ/∂q_j, ∂τ/∂v_j, ∂τ/∂v̇_j) at the collocation times for the free joints j (kinopt's
+        joint_torque_derivatives: one batched inverse-dynamics call)."""
+        P = control_matrix(np.asarray(x, float))
+        tau, ga, gq, gv = joint_torque_derivatives(kept, B0 @ P, B1 @ P, B2 @ P, idx, all_rows)
+        return tau, gq, gv, ga
+
+    def jacobians(x):
+        """τ (samples, n), v (samples, n) and their Jacobians in x (samples, n, nx), x[r·m + c] = P[3 + r, idx[c]]."""
+        tau, gq, gv, ga = derivatives(x)
+        P = control_matrix(np.asarray(x, float))
+        dtau = sum(np.einsum("kcj,kr->kjrc", g, B) for g, B in zip((gq, gv, ga), Bi)).reshape(samples, n, -1)
+        dv = np.zeros((samples, n, interior, idx.size))
+        dv[:, idx, :, np.arange(idx.size)] = Bi[1][None, :, :]  # v = B1 P: joint idx[c] moves with its own column
+        return tau, B1 @ P, dtau, dv.reshape(samples, n, -1)
+
+    def effort_value(tau):
+        return float(quad @ np.sum(W * tau**2, axis=1))
 
     def effort(x):
-        tau, _ = torques(x)
-        if tau.dtype != object:
-            return float(quad @ np.sum(W * tau**2, axis=1))
-        total = AutoDiffXd(0.0)
-        for k in range(samples):
-            total += quad[k] * np.dot(W * tau[k], tau[k])
-        return total
+        """E(x) (float x), or E with its gradient (AutoDiffXd x): ∂E/∂x = Σ_k 2 quad_k (W τ_k)ᵀ ∂τ_k/∂x by the chain
+        rule through q = B0 P, v = B1 P, v̇ = B2 P (written here: Drake's AutoDiffXd inverse dynamics costs ~0.5 ms
+        a sample, the batched derivatives ~1 µs)."""
+        if np.asarray(x).dtype != object:
+            return effort_value(torques(x)[0])
+        from pydrake.autodiffutils import AutoDiffXd, ExtractGradient, ExtractValue
+
+        xv = ExtractValue(x).ravel()
+        tau, gq, gv, ga = derivatives(xv)
+        w = 2.0 * quad[:, None] * W * tau
+        grad = sum(B.T @ np.einsum("kcj,kj->kc", g, w) for g, B in zip((gq, gv, ga), Bi)).ravel()
+        return AutoDiffXd(effort_value(tau), grad @ ExtractGradient(x))
 
     cos = cosine_path(q0, q1, duration).state(t)[0]
     ends = B0[:, :3] @ np.tile(q0, (3, 1)) + B0[:, -3:] @ np.tile(q1, (3, 1))
     fit = np.linalg.lstsq(B0[:, 3:-3], cos - ends, rcond=None)[0]
-    return effort, control_matrix, fit[:, idx].ravel(), torques
+    return effort, control_matrix, fit[:, idx].ravel(), torques, jacobians
 
 
 def min_effort_trajectory(plant, context, q_start, q_end, duration: float, free, lower, upper,
@@ -240,7 +253,7 @@ def min_effort_trajectory(plant, context, q_start, q_end, duration: float, free,
     if objective not in OBJECTIVES:
         raise ExoOptError(f"objective {objective!r}: give one of {', '.join(OBJECTIVES)}")
     via = None if via is None or len(via) == 0 else np.atleast_2d(np.asarray(via, float))
-    effort, control_matrix, x0, torques = _problem(plant, context, q0, q1, duration, free, samples,
+    effort, control_matrix, x0, torques, jacobians = _problem(plant, context, q0, q1, duration, free, samples,
                                                    control_points, weights)
     idx = np.flatnonzero(np.asarray(free, dtype=bool))
     interior = control_points - 6
@@ -306,7 +319,7 @@ def min_effort_trajectory(plant, context, q_start, q_end, duration: float, free,
             for j in idx:  # through every via-point at its time
                 A, fixed = linear_rows(Bv, j)
                 prog.AddLinearEqualityConstraint(A, via[:, j] - fixed, x)
-        _add_torque_rows(prog, x, torques, limits, scale)
+        _add_torque_rows(prog, x, torques, jacobians, limits, scale)
         prog.SetInitialGuess(x, xs)  # the previous program's solution as values (its variables are not this one's)
         result = Solve(prog)
         if not result.is_success():
@@ -364,7 +377,7 @@ def _add_monotone_progress(prog, x, q0, q1, idx, linear_rows, D1) -> None:
     prog.AddLinearConstraint(A, -fixed, np.full(len(A), np.inf), x)
 
 
-def _add_torque_rows(prog, x, torques, limits, scale) -> None:
+def _add_torque_rows(prog, x, torques, jacobians, limits, scale) -> None:
     """|τ_j| <= T_j and |τ_j| <= E_j(|v_j|) at the collocation times (nonlinear constraints)."""
     env = limits.envelope
     limited = np.isfinite(limits.torque) | (env.driven if env is not None else False)
@@ -372,20 +385,31 @@ def _add_torque_rows(prog, x, torques, limits, scale) -> None:
         return
     cols = np.flatnonzero(limited)
 
-    def rows(xv):
-        tau, v = torques(xv)
+    def rows_of(tau, v, const=True):
+        """The rows' values (const) or, given the Jacobians of τ and v, the rows' Jacobian (not const)."""
         out = []
         for j in cols:
             if np.isfinite(limits.torque[j]):
-                T = limits.torque[j] * scale[j]
+                T = limits.torque[j] * scale[j] if const else 0.0
                 out += [tau[:, j] - T, -tau[:, j] - T]
             if env is not None and env.driven[j]:
                 T_pk, T_st, w0 = env.peak_torque[j] * scale[j], env.stall_torque[j] * scale[j], env.no_load_speed[j]
-                out += [tau[:, j] - T_pk, -tau[:, j] - T_pk]
+                out += [tau[:, j] - (T_pk if const else 0.0), -tau[:, j] - (T_pk if const else 0.0)]
                 for s1 in (1.0, -1.0):
                     for s2 in (1.0, -1.0):
-                        out.append(s1 * tau[:, j] + s2 * (T_st / w0) * v[:, j] - T_st)
+                        out.append(s1 * tau[:, j] + s2 * (T_st / w0) * v[:, j] - (T_st if const else 0.0))
         return np.concatenate(out)
+
+    def values(xv):  # the rows and their Jacobian in x (the same linear combinations of τ's and v's Jacobians)
+        tau, v, dtau, dv = jacobians(xv)
+        return rows_of(tau, v), rows_of(dtau, dv, const=False)
+
+    from .kinopt import _with_gradient
+
+    with_gradient = _with_gradient(values)
+
+    def rows(xv):
+        return rows_of(*torques(xv)) if np.asarray(xv).dtype != object else with_gradient(xv).ravel()
 
     m = len(rows(np.zeros(x.size)))
     prog.AddConstraint(rows, np.full(m, -np.inf), np.zeros(m), x)
