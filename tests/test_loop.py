@@ -192,3 +192,34 @@ def test_least_scale_motion_keeps_its_region_and_is_the_least(cosine_drives, T):
     if s.t[-1] < T * (1 - 2 * loop.DURATION_RTOL):
         smaller = loop.fastest(DESIGN, motion, cosine_drives, KIN, SAMPLES, lam * (1 - 2 * loop.SCALE_RTOL))
         assert smaller is None or smaller.series.t[-1] > target
+
+
+def test_a_memo_across_loops_answers_only_questions_asked_before(drive_sets, monkeypatch):
+    # size_for_duration(memo=...): the fastest motion of drives met before (same design, motion, drives, timing,
+    # samples) is taken from the memo, everything else is timed; the loops' results are the same bits as without it
+    calls = []
+    real = loop.fastest
+
+    def counted(design, motion, drives, timing, samples, scale=1.0):
+        calls.append((motion.name, tuple(sorted((a, d.id) for a, d in drives.items())), scale))
+        return real(design, motion, drives, timing, samples, scale)
+
+    monkeypatch.setattr(loop, "fastest", counted)
+
+    def summary(lr):
+        return (lr.result.total_mass_kg, lr.reason, [(s.step, s.action, dict(s.scale), dict(s.fastest_s), s.note)
+                                                      for s in lr.steps],
+                [(f.duration_s, f.series.tau.tobytes()) for f in lr.fastest],
+                [b.base.tobytes() for b in lr.final_step.bases])
+
+    runs = {}
+    for memo in (None, {}):
+        calls.clear()
+        runs[memo is None] = [summary(loop.size_for_duration(DESIGN, [DESIGN.motion("variant1")], T, drive_sets, KIN,
+                                                             samples=SAMPLES, memo=memo)) for T in (1.1, 1.5)]
+        runs[(memo is None, "calls")] = list(calls)
+    assert runs[True] == runs[False]
+    fresh, kept = runs[(True, "calls")], runs[(False, "calls")]
+    assert set(kept) == set(fresh)  # the same questions
+    # the 1.5 s loop starts from drives the 1.1 s loop timed already: asked once with the memo, twice without
+    assert len(kept) < len(fresh), (len(kept), len(fresh))

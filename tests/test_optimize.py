@@ -215,3 +215,109 @@ def test_design_motion_may_ask_the_jerk_objective(cli, tmp_path):
     design.write_text(base + motion.format("comfort"))
     code, out, err = cli("torques", design, "--motion", "smooth")
     assert code == 2 and "objective 'comfort': --timing optimal minimises effort or jerk" in err
+
+
+def _drake_autodiff_torques(plant, ctx, q, v, a):
+    """τ at each state by Drake's AutoDiffXd inverse dynamics (force elements included): the gradient oracle the
+    optimal law used before its batched derivatives."""
+    from pydrake.autodiffutils import AutoDiffXd
+    from pydrake.multibody.tree import MultibodyForces_
+
+    plant_ad = plant.ToAutoDiffXd()
+    ctx_ad = plant_ad.CreateDefaultContext()
+    ctx_ad.SetTimeStateAndParametersFrom(ctx)
+    forces = MultibodyForces_[AutoDiffXd](plant_ad)
+    out = np.empty(q.shape, dtype=object)
+    for k in range(q.shape[0]):
+        plant_ad.SetPositions(ctx_ad, q[k])
+        plant_ad.SetVelocities(ctx_ad, v[k])
+        plant_ad.CalcForceElementsContribution(ctx_ad, forces)
+        out[k] = plant_ad.CalcInverseDynamics(ctx_ad, a[k], forces)
+    return out
+
+
+@pytest.mark.parametrize("variant", ["variant1", "variant3"])
+def test_effort_gradient_is_drakes_autodiff_gradient(variant):
+    # the cost's gradient (chain rule through kinopt.joint_torque_derivatives: v̇ exact, q and v by 4-point central
+    # differences) against Drake's AutoDiffXd through the same control matrix, at random control points off the
+    # fit: to 1e-9 of the largest entry (measured 2e-13..7e-13; the differences' error is ~1e-11 relative)
+    from pydrake.autodiffutils import InitializeAutoDiff
+
+    from exo_opt.motion.optimize import _basis
+
+    design = g9.design()
+    model = design.plant()
+    ctx = model.new_context()
+    q0, q1 = endpoints(model, design.motion(variant))
+    free = np.abs(q1 - q0) > 0
+    samples, ncp, T = 21, 10, 2.0
+    f, control_matrix, x0 = effort_problem(model.plant, ctx, q0, q1, T, free, samples=samples, control_points=ncp)
+    B0, B1, B2 = _basis(T, ncp, np.linspace(0, T, samples))
+    quad = np.full(samples, T / (samples - 1))
+    quad[[0, -1]] /= 2
+    for seed in range(2):
+        x = x0 + np.random.default_rng(seed).uniform(-0.15, 0.15, x0.size)
+        xa = InitializeAutoDiff(x).ravel()
+        P = control_matrix(xa)
+        tau = _drake_autodiff_torques(model.plant, ctx, B0 @ P, B1 @ P, B2 @ P)
+        oracle = quad @ np.sum(tau * tau, axis=1)
+        ours = f(xa)
+        assert ours.value() == pytest.approx(oracle.value(), rel=1e-12)
+        g_oracle = np.asarray(oracle.derivatives())
+        np.testing.assert_allclose(ours.derivatives(), g_oracle, rtol=0, atol=1e-9 * np.max(np.abs(g_oracle)))
+
+
+def test_torque_rows_gradient_is_drakes_autodiff_gradient():
+    # the torque-limit and envelope rows (|τ_j| <= T_j, |τ_j| <= T_pk, the speed–torque line's four rows) with their
+    # Jacobian in the control points, against the same rows built from Drake's AutoDiffXd torques; values to 1e-9
+    # N·m, the Jacobian to 1e-9 of its largest entry
+    from pydrake.autodiffutils import ExtractGradient, ExtractValue, InitializeAutoDiff
+    from pydrake.solvers import MathematicalProgram
+
+    from exo_opt.actuators.catalog import load_catalog
+    from exo_opt.actuators.drive import drives_from_catalog
+    from exo_opt.motion.envelope import drive_envelope, joint_drive
+    from exo_opt.motion.optimize import _add_torque_rows, _basis, _problem
+
+    design = g9.design()
+    model = design.plant()
+    ctx = model.new_context()
+    q0, q1 = endpoints(model, design.motion("variant1"))
+    free = np.abs(q1 - q0) > 0
+    samples, ncp, T = 15, 9, 2.0
+    _, control_matrix, x0, torques, jacobians = _problem(model.plant, ctx, q0, q1, T, free, samples, ncp, None)
+    d = next(x for x in drives_from_catalog(load_catalog()) if not x.missing().keys() & {
+        "peak_torque", "speed_torque_line", "peak_speed", "reflected_inertia"})
+    names = model.joint_names
+    k4 = model.joint_index("z4_shoulder_flexion")
+    env = drive_envelope(names, {names[k4]: joint_drive(d)})
+    torque = np.full(7, np.inf)
+    torque[k4 - 1] = 5.0
+    limits = Limits.make(7, lower=model.lower, upper=model.upper, torque=torque, envelope=env)
+    prog = MathematicalProgram()
+    x = prog.NewContinuousVariables(x0.size, "ctrl")
+    scale = np.full(7, 0.9)
+    _add_torque_rows(prog, x, torques, jacobians, limits, scale)
+    (binding,) = prog.generic_constraints()
+    xs = x0 + np.random.default_rng(3).uniform(-0.1, 0.1, x0.size)
+    ours = binding.evaluator().Eval(InitializeAutoDiff(xs))
+    # the oracle: the same rows from AutoDiffXd torques and speeds
+    xa = InitializeAutoDiff(xs).ravel()
+    P = control_matrix(xa)
+    B0, B1, B2 = _basis(T, ncp, np.linspace(0, T, samples))
+    q, v, a = B0 @ P, B1 @ P, B2 @ P
+    tau = _drake_autodiff_torques(model.plant, ctx, q, v, a)
+    rows = []
+    for j in sorted({k4 - 1, k4}):
+        if np.isfinite(torque[j]):
+            rows += [tau[:, j] - torque[j] * scale[j], -tau[:, j] - torque[j] * scale[j]]
+        if env.driven[j]:
+            T_pk, T_st, w0 = env.peak_torque[j] * scale[j], env.stall_torque[j] * scale[j], env.no_load_speed[j]
+            rows += [tau[:, j] - T_pk, -tau[:, j] - T_pk]
+            rows += [s1 * tau[:, j] + s2 * (T_st / w0) * v[:, j] - T_st for s1 in (1.0, -1.0) for s2 in (1.0, -1.0)]
+    oracle = np.concatenate(rows)
+    np.testing.assert_allclose(ExtractValue(ours).ravel(), ExtractValue(oracle).ravel(), rtol=0, atol=1e-9)
+    G = ExtractGradient(oracle)
+    np.testing.assert_allclose(ExtractGradient(ours), G, rtol=0, atol=1e-9 * np.max(np.abs(G)))
+    # the float rows (Drake's per-sample inverse dynamics below 16 samples) are the AD rows' values
+    np.testing.assert_allclose(binding.evaluator().Eval(xs), ExtractValue(ours).ravel(), rtol=0, atol=1e-9)

@@ -341,11 +341,25 @@ def least_scale_motion(design, motion, drives: Mapping, duration_max_s: float, t
     return hi, at(hi)
 
 
-def _fastest_durations(design, motions, drives, timing, samples) -> dict:
-    """motion name -> (duration under the drives' envelopes or inf, TimedTorques or None)."""
+def _fastest_durations(design, motions, drives, timing, samples, memo: dict | None = None) -> dict:
+    """motion name -> (duration under the drives' envelopes or inf, TimedTorques or None).
+
+    memo: {(motion name, drive ids): [(design, motion, drives, timing, samples, result), ...]} of earlier answers
+    (`size_for_duration`'s `memo`): fastest() is a function of exactly these (a new Context each time), so the same
+    question, e.g. a lightening step that sizes the current drives again or another loop's start drives, is answered
+    once; an entry is used only when every one of them is equal (the design the very same object)."""
     out = {}
     for m in motions:
-        r = fastest(design, m, drives, timing, samples)
+        ids = ((a, getattr(d, "id", None) or getattr(d, "drive_id", None)) for a, d in drives.items())  # Drive, JointDrive
+        key = (m.name, tuple(sorted(ids)))
+        same = [e[5] for e in (memo or {}).get(key, ()) if e[0] is design and e[1] == m and e[2] == dict(drives)
+                and e[3] == timing and e[4] == samples]
+        if same:
+            r = same[0]
+        else:
+            r = fastest(design, m, drives, timing, samples)
+            if memo is not None:
+                memo.setdefault(key, []).append((design, m, dict(drives), timing, samples, r))
         out[m.name] = (math.inf if r is None else float(r.series.t[-1]), r)
     return out
 
@@ -391,12 +405,15 @@ def shortest_start_duration(design, motions, drive_sets: DriveSets, start: Mappi
 def size_for_duration(design, motions: Sequence, duration_max_s: float, drive_sets: DriveSets, timing,
                       start: Mapping | None = None, samples: int = 401, mode: str = "sequential",
                       ambient_C: float = 25.0, levels: int = 6,
-                      progress: Callable[[str], None] | None = None) -> LoopResult:
+                      progress: Callable[[str], None] | None = None, memo: dict | None = None) -> LoopResult:
     """(b): the lightest drives found whose envelopes admit every motion in <= duration_max_s (module docstring).
 
     timing: the kinematic limits of the loop's toppra motions (kinematic_timing: --max-acc, --max-vel);
     start: motion name -> Timing of the start law (cosine, minjerk or optimal; default cosine under the
-    same limits). The final drives are verified on a new Context (verify_drives).
+    same limits). The final drives are verified on a new Context (verify_drives), and their fastest motions re-timed
+    on a new Context (fastest_motions: never taken from `memo`). memo: a dict the caller keeps across loops on the
+    same design (the fastest motion of drives met before is not timed again; `_fastest_durations`), default one per
+    call.
     """
     from ..motion.timing import Timing
     from ..pipeline import timed
@@ -454,7 +471,8 @@ def size_for_duration(design, motions: Sequence, duration_max_s: float, drive_se
         raise err from None
     current = replace(current, timings=tuple(sized_for))
     start_mass = current.total_mass_kg
-    fast = _fastest_durations(design, motions, current.drives, timing, samples)
+    memo = {} if memo is None else memo
+    fast = _fastest_durations(design, motions, current.drives, timing, samples, memo)
     steps = [LoopStep(0, "start", current.timings, {}, current, {k: v[0] for k, v in fast.items()}, True,
                       f"the motions timed by the start law at {T:g} s", tuple(bases))]
     tightened, converged, reason = 0, True, ""
@@ -495,7 +513,7 @@ def size_for_duration(design, motions: Sequence, duration_max_s: float, drive_se
             reason = (f"fixed point after step {last.step}: no drive fits the least-scale motions of its drives "
                       "(their RMS or thermal demand), so they are final")
             break
-        cand_fast = _fastest_durations(design, motions, cand.drives, timing, samples)
+        cand_fast = _fastest_durations(design, motions, cand.drives, timing, samples, memo)
         admits = all(v[0] <= T for v in cand_fast.values())
         lighter = cand.total_mass_kg < current.total_mass_kg * (1 - 1e-9)
         keep = bool(slow) or (admits and lighter)

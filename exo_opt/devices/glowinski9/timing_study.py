@@ -162,9 +162,11 @@ def compute() -> TimingStudy:
             b = torque_basis(design, motion, SAMPLES, timing, timed_motion=timed_motion)
         return size_bases(drive_sets, [b], count=False), b
 
+    loop_memo: dict = {}  # the loops' fastest motions of drives met before (sizing_loop._fastest_durations)
+
     def looped(v, T):
         lr = loops[(v, T)] = size_for_duration(design, [design.motion(v)], T, drive_sets, kinematic_timing(LOOP_ACC),
-                                               samples=SAMPLES)
+                                               samples=SAMPLES, memo=loop_memo)
         return lr.result, lr.final_step.bases[0]
 
     time_optimal = []
