@@ -256,3 +256,58 @@ def test_size_json_is_a_drives_file(cli, tmp_path):
     bad.write_text('{"joints": {"z4_shoulder_flexion": {"motor": "MM_397172"}}}')
     code, out, err = cli("torques", "glowinski9", "--motion", "variant1", "--drives", bad)
     assert code == 2 and "joints.z4_shoulder_flexion has no motor and gearhead" in err and out == ""
+
+
+def test_envelope_rows_are_the_row_by_row_tangents_bit_for_bit():
+    # TorqueEnvelopeConstraint builds every torque-limited joint's and every driven joint's rows in array blocks; they
+    # must be the module docstring's rows joint by joint (+τ_j, -τ_j per limit; peak +, peak -, tangent +, tangent -
+    # per drive), the same floats in the same order (toppra's LP solves depend on the order), on random
+    # coefficients, limits, scales, tangent points and drive sets
+    from exo_opt.motion.envelope import DriveEnvelope
+    from exo_opt.motion.toppra_constraints import TorqueEnvelopeConstraint
+
+    rng = np.random.default_rng(7)
+    for trial in range(30):
+        n, m = int(rng.integers(1, 8)), int(rng.integers(3, 40))
+        a, b, c, ps = (rng.normal(size=(m, n)) * 10 for _ in range(4))
+        torque = np.where(rng.random(n) < 0.5, rng.uniform(1, 50, n), np.inf)
+        drives = [None if rng.random() < 0.3 else JointDrive(f"d{j}", *rng.uniform(1, 60, 2), *rng.uniform(2, 30, 2),
+                                                                1e-6, 100.0, 0.3) for j in range(n)]
+        col = lambda attr: np.array([np.inf if d is None else getattr(d, attr) for d in drives])  # noqa: E731
+        env = None if trial % 5 == 0 else DriveEnvelope(tuple(f"j{j}" for j in range(n)), tuple(drives),
+                                                        col("peak_torque"), col("stall_torque"), col("no_load_speed"),
+                                                        col("speed_limit"))
+        scale = rng.uniform(0.8, 1.0, n)
+        tangent = rng.uniform(0.0, 3.0, m)
+        tc = TorqueEnvelopeConstraint(None, torque, env, tangent, scale)
+        tc.path_coefficients = lambda path, grid: (a, b, c, ps)
+        grid = np.linspace(0.0, 1.0, m)
+        got = tc.compute_constraint_params(object(), grid)
+        ra, rb, rc = [], [], []
+
+        def pair(j, slope, value):
+            for sgn in (1.0, -1.0):
+                ra.append(sgn * a[:, j]), rb.append(sgn * b[:, j] + slope), rc.append(sgn * c[:, j] - value)
+
+        for j in np.flatnonzero(np.isfinite(torque)):
+            pair(j, 0.0, torque[j] * scale[j])
+        if env is not None:
+            xh = np.maximum(tangent, 1e-12)
+            for j in np.flatnonzero(env.driven):
+                T_pk, T_st = env.peak_torque[j] * scale[j], env.stall_torque[j] * scale[j]
+                k = np.abs(ps[:, j]) / env.no_load_speed[j]
+                pair(j, 0.0, T_pk)
+                pair(j, T_st * k / (2.0 * np.sqrt(xh)), T_st * (1.0 - 0.5 * k * np.sqrt(xh)))
+        if not ra:
+            ra, rb, rc = [np.zeros(m)], [np.zeros(m)], [-np.ones(m)]
+        from toppra.constraint.linear_constraint import canlinear_colloc_to_interpolate
+
+        A, B, C = (np.column_stack(r) for r in (ra, rb, rc))
+        want = canlinear_colloc_to_interpolate(A, B, C, np.eye(A.shape[1]), np.zeros(A.shape[1]), None, None, grid,
+                                               identical=True)
+        assert len(got) == len(want)
+        for x, y in zip(got, want):
+            if y is None:
+                assert x is None
+            else:
+                assert np.asarray(x).tobytes() == np.asarray(y).tobytes() and np.shape(x) == np.shape(y)

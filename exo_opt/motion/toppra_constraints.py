@@ -63,25 +63,28 @@ class TorqueEnvelopeConstraint(LinearConstraint):
         rows_a, rows_b, rows_c = [], [], []
         m = len(gridpoints)
 
-        def pair(j, slope, value):
-            for sgn in (1.0, -1.0):
-                rows_a.append(sgn * a[:, j]), rows_b.append(sgn * b[:, j] + slope), rows_c.append(sgn * c[:, j] - value)
-
         limited = np.flatnonzero(np.isfinite(self.torque_limits))
-        if limited.size:  # every torque-limited joint's pair of rows (+τ_j, -τ_j) at once: pair's arithmetic
+        if limited.size:  # every torque-limited joint's pair of rows (+τ_j, -τ_j) at once
             sgn = np.array([1.0, -1.0])
             value = (self.torque_limits[limited] * self.scale[limited])[:, None]
             rows_a.append((a[:, limited, None] * sgn).reshape(m, -1))
             rows_b.append((b[:, limited, None] * sgn + 0.0).reshape(m, -1))
             rows_c.append((c[:, limited, None] * sgn - value).reshape(m, -1))
         env = self.envelope
-        if env is not None:
+        driven = np.flatnonzero(env.driven) if env is not None else ()
+        if len(driven):  # every driven joint's four rows (peak +, peak -, tangent +, tangent -) at once
             xh = np.maximum(np.asarray(self.tangent_x, dtype=float), 1e-12)
-            for j in np.flatnonzero(env.driven):
-                T_pk, T_st = env.peak_torque[j] * self.scale[j], env.stall_torque[j] * self.scale[j]
-                k = np.abs(self._ps[:, j]) / env.no_load_speed[j]
-                pair(j, 0.0, T_pk)
-                pair(j, T_st * k / (2.0 * np.sqrt(xh)), T_st * (1.0 - 0.5 * k * np.sqrt(xh)))
+            T_pk, T_st = env.peak_torque[driven] * self.scale[driven], env.stall_torque[driven] * self.scale[driven]
+            k = np.abs(self._ps[:, driven]) / env.no_load_speed[driven]
+            root = np.sqrt(xh)[:, None]
+            slope = T_st * k / (2.0 * root)
+            value = T_st * (1.0 - 0.5 * k * root)
+            sgn = np.array([1.0, -1.0, 1.0, -1.0])
+            zero = np.zeros_like(slope)
+            rows_a.append((a[:, driven, None] * sgn).reshape(m, -1))
+            rows_b.append((b[:, driven, None] * sgn + np.stack([zero, zero, slope, slope], axis=2)).reshape(m, -1))
+            rows_c.append((c[:, driven, None] * sgn - np.stack([np.broadcast_to(T_pk, slope.shape)] * 2 + [value] * 2,
+                                                               axis=2)).reshape(m, -1))
         if not rows_a:  # nothing to limit: one always-true row keeps toppra's shapes valid
             rows_a, rows_b, rows_c = [np.zeros(m)], [np.zeros(m)], [-np.ones(m)]
         A, B, C = (np.column_stack(r) for r in (rows_a, rows_b, rows_c))  # (m, rows): 1-d columns and 2-d blocks
