@@ -223,3 +223,22 @@ def test_a_memo_across_loops_answers_only_questions_asked_before(drive_sets, mon
     assert set(kept) == set(fresh)  # the same questions
     # the 1.5 s loop starts from drives the 1.1 s loop timed already: asked once with the memo, twice without
     assert len(kept) < len(fresh), (len(kept), len(fresh))
+
+
+def test_count_false_is_the_same_loop_without_the_catalog_counts(drive_sets, variant2_loop):
+    # size_for_duration(count=False) (the timing study's loops): the same steps, drives, masses, bindings, fastest
+    # motions and verification; only the final selections' feasible-drive counts are not made
+    lr = loop.size_for_duration(DESIGN, [DESIGN.motion("variant2")], 1.3, drive_sets, KIN, samples=SAMPLES, count=False)
+    ref = variant2_loop
+    assert lr.result.total_mass_kg == ref.result.total_mass_kg
+    for a, sel in ref.result.selections.items():
+        got = lr.result.selections[a]
+        assert (got.best.drive_id, got.best.binding, got.best.margins) == (sel.best.drive_id, sel.best.binding,
+                                                                           sel.best.margins)
+        assert sel.n_feasible is not None and sel.n_feasible >= 1 and got.n_feasible is None
+    assert [(s.step, s.action, s.accepted, s.note, dict(s.fastest_s)) for s in lr.steps] == \
+        [(s.step, s.action, s.accepted, s.note, dict(s.fastest_s)) for s in ref.steps]
+    assert [(f.duration_s, f.binding, f.series.tau.tobytes()) for f in lr.fastest] == \
+        [(f.duration_s, f.binding, f.series.tau.tobytes()) for f in ref.fastest]
+    assert {a: c.margins for a, c in lr.checks.items()} == {a: c.margins for a, c in ref.checks.items()}
+    assert lr.result.timings == ref.result.timings and lr.reason == ref.reason

@@ -405,7 +405,8 @@ def shortest_start_duration(design, motions, drive_sets: DriveSets, start: Mappi
 def size_for_duration(design, motions: Sequence, duration_max_s: float, drive_sets: DriveSets, timing,
                       start: Mapping | None = None, samples: int = 401, mode: str = "sequential",
                       ambient_C: float = 25.0, levels: int = 6,
-                      progress: Callable[[str], None] | None = None, memo: dict | None = None) -> LoopResult:
+                      progress: Callable[[str], None] | None = None, memo: dict | None = None,
+                      count: bool = True) -> LoopResult:
     """(b): the lightest drives found whose envelopes admit every motion in <= duration_max_s (module docstring).
 
     timing: the kinematic limits of the loop's toppra motions (kinematic_timing: --max-acc, --max-vel);
@@ -413,7 +414,9 @@ def size_for_duration(design, motions: Sequence, duration_max_s: float, drive_se
     same limits). The final drives are verified on a new Context (verify_drives), and their fastest motions re-timed
     on a new Context (fastest_motions: never taken from `memo`). memo: a dict the caller keeps across loops on the
     same design (the fastest motion of drives met before is not timed again; `_fastest_durations`), default one per
-    call.
+    call. count=False: the result's selections do not count the catalog's feasible drives (n_feasible None, as
+    sizing's count=False; the same drives, masses and checks): for a caller that reports none of the counts (a full
+    count of every drive per joint is about a quarter of a loop).
     """
     from ..motion.timing import Timing
     from ..pipeline import timed
@@ -531,11 +534,11 @@ def size_for_duration(design, motions: Sequence, duration_max_s: float, drive_se
         converged = False
         reason = f"stopped after {MAX_STEPS} lightening steps with the mass still falling; the last drives are verified"
     final = next(s for s in reversed(steps) if s.accepted)
-    # the reported result: the same sizing with the feasible drives counted (the same drives, by select_for)
-    counted = size_bases(drive_sets, list(final.bases), mode, 1, ambient_C, levels, count=True)
-    if any(counted.selections[a].best.drive_id != sel.best.drive_id for a, sel in current.selections.items()):
-        raise ExoOptError("internal: the counted sizing of the final motions chose other drives")
-    current = replace(counted, timings=current.timings)
+    if count:  # the reported result: the same sizing with the feasible drives counted (the same drives, by select_for)
+        counted = size_bases(drive_sets, list(final.bases), mode, 1, ambient_C, levels, count=True)
+        if any(counted.selections[a].best.drive_id != sel.best.drive_id for a, sel in current.selections.items()):
+            raise ExoOptError("internal: the counted sizing of the final motions chose other drives")
+        current = replace(counted, timings=current.timings)
     checks = verify_drives(design, current, [(b.motion, b.traj) for b in final.bases], ambient_C)
     fastest_final = fastest_motions(design, current, motions, timing, samples, ambient_C)
     for f in fastest_final:

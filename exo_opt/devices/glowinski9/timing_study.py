@@ -162,11 +162,9 @@ def compute() -> TimingStudy:
             b = torque_basis(design, motion, SAMPLES, timing, timed_motion=timed_motion)
         return size_bases(drive_sets, [b], count=False), b
 
-    loop_memo: dict = {}  # the loops' fastest motions of drives met before (sizing_loop._fastest_durations)
-
-    def looped(v, T):
+    def looped(v, T, memo={}):  # memo: the loops' fastest motions of drives met before (one compute(), one dict)
         lr = loops[(v, T)] = size_for_duration(design, [design.motion(v)], T, drive_sets, kinematic_timing(LOOP_ACC),
-                                               samples=SAMPLES, memo=loop_memo)
+                                               samples=SAMPLES, memo=memo, count=False)  # counts: unreported
         return lr.result, lr.final_step.bases[0]
 
     time_optimal = []
