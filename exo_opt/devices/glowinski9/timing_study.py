@@ -198,7 +198,7 @@ def compute() -> TimingStudy:
     cosine_2s = {v: bases_2s.get((v, "cosine", T2)) for v in VARIANTS}
     return TimingStudy(tuple(points), _figure_series(design, {k: b for k, b in figure.items() if b is not None}),
                        size_bases(drive_sets, [cosine_2s[v] for v in VARIANTS] if all(cosine_2s.values())  # timed above
-                                  else build_bases(design, list(VARIANTS), SAMPLES)),
+                                  else build_bases(design, list(VARIANTS), SAMPLES), count=False),  # its mass only
                        float(np.degrees(np.max(np.abs(cosine_2s[FIGURE_MOTION].traj.v)))),
                        {v: _gravity_share(design, b) for v, b in cosine_2s.items() if b is not None},
                        len(next(iter(drive_sets.sets.values()))),
