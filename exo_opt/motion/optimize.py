@@ -137,7 +137,7 @@ def effort_problem(plant, context, q_start, q_end, duration: float, free, sample
     least-squares B-spline fit of the cosine profile (the initial guess).
     """
     effort, control_matrix, x0, *_ = _problem(plant, context, q_start, q_end, duration, free, samples,
-                                             control_points, weights)
+                                              control_points, weights)
     return effort, control_matrix, x0
 
 
@@ -254,7 +254,7 @@ def min_effort_trajectory(plant, context, q_start, q_end, duration: float, free,
         raise ExoOptError(f"objective {objective!r}: give one of {', '.join(OBJECTIVES)}")
     via = None if via is None or len(via) == 0 else np.atleast_2d(np.asarray(via, float))
     effort, control_matrix, x0, torques, jacobians = _problem(plant, context, q0, q1, duration, free, samples,
-                                                   control_points, weights)
+                                                              control_points, weights)
     idx = np.flatnonzero(np.asarray(free, dtype=bool))
     interior = control_points - 6
     nx = interior * idx.size
