@@ -230,6 +230,41 @@ def _line_points(tau: np.ndarray, qdd: np.ndarray, speed: np.ndarray) -> np.ndar
     return _pareto(np.vstack([np.c_[speed, tau, qdd], np.c_[speed, -tau, -qdd]]).astype(float))
 
 
+def _sweep_order(pts: np.ndarray) -> np.ndarray:
+    """np.lexsort((-z, -y, -x)): x descending, then y, then z, then index. The z key matters only within runs of
+    points that tie in x and y (few: e.g. the motions' rest samples), so the rows are sorted by (x, y) and those
+    runs alone by z: the same order, about a third of lexsort's time (issue 24: its third key cost 0.7 ms of a
+    1.9 ms `_pareto` call)."""
+    x, y = pts[:, 0], pts[:, 1]
+    if np.isnan(x).any() or np.isnan(y).any():  # NaN never ties with itself: lexsort itself
+        return np.lexsort((-pts[:, 2], -y, -x))
+    order = np.lexsort((-y, -x))
+    xs, ys = x[order], y[order]
+    tie = np.flatnonzero((xs[1:] == xs[:-1]) & (ys[1:] == ys[:-1]))
+    if len(tie):
+        z = pts[:, 2]
+        starts = tie[np.r_[True, tie[1:] != tie[:-1] + 1]]  # each run of ties: rows start .. stop-1 tie pairwise
+        stops = tie[np.r_[tie[1:] != tie[:-1] + 1, True]] + 2
+        for a, b in zip(starts.tolist(), stops.tolist()):
+            run = order[a:b]  # index order (lexsort is stable); stable by -z keeps it within equal z
+            order[a:b] = run[np.argsort(-z[run], kind="stable")]
+    return order
+
+
+def _pareto_index(pts: np.ndarray) -> np.ndarray:
+    """The sorted row indices of `_pareto`'s points."""
+    from ..rnea import compiled_kernels_available
+
+    order = _sweep_order(pts)
+    if not compiled_kernels_available():
+        return _pareto_python(order, pts)
+    from .. import _rnea_numba
+
+    keep = np.empty(len(order), dtype=np.bool_)
+    _rnea_numba.skyline(np.ascontiguousarray(pts[order, 1]), np.ascontiguousarray(pts[order, 2]), keep)
+    return np.sort(order[keep])
+
+
 def _pareto(pts: np.ndarray) -> np.ndarray:
     """The points no other (distinct) point dominates in all three coordinates (3-D skyline sweep).
 
@@ -238,16 +273,7 @@ def _pareto(pts: np.ndarray) -> np.ndarray:
     The sweep runs compiled (exo_opt._rnea_numba.skyline, ~50x the Python loop: issue 24, 2.5 ms a
     call x ~630 calls in a global sizing) where numba is installed, else as `_pareto_python`.
     """
-    from ..rnea import compiled_kernels_available
-
-    order = np.lexsort((-pts[:, 2], -pts[:, 1], -pts[:, 0]))
-    if not compiled_kernels_available():
-        return pts[_pareto_python(order, pts)]
-    from .. import _rnea_numba
-
-    keep = np.empty(len(order), dtype=np.bool_)
-    _rnea_numba.skyline(np.ascontiguousarray(pts[order, 1]), np.ascontiguousarray(pts[order, 2]), keep)
-    return pts[np.sort(order[keep])]
+    return pts[_pareto_index(pts)]
 
 
 def _pareto_python(order: np.ndarray, pts: np.ndarray) -> np.ndarray:
