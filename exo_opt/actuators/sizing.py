@@ -899,6 +899,7 @@ class _Pool:
         idx = np.flatnonzero(keep)
         idx = idx[np.argsort(fed[idx], kind="stable")]
         self.index, self.mass, self._fed = idx, fed[idx], fed
+        self.peak, self.continuous = drives.peak_torque[idx], drives.continuous_torque[idx]  # levels' pre-filter
         self.blocks = []
         start, size = 0, self.FIRST_BLOCK
         while start < len(idx):
@@ -915,28 +916,41 @@ class _Pool:
         """Up to n_levels (drive index, fed mass): per distinct mass the feasible drive of highest margin.
 
         budget(): the heaviest mass still worth a branch (re-read per block, as the incumbent improves).
+        Evaluated per block are only the drives lighter than the budget (the caller stops at the first mass at or
+        above it, and the budget only falls; 1e-9 kg above it keeps any drive round-off could let through) that
+        meet the node's own necessary conditions (`requirement_lower_bounds`, as select_for): the same feasible
+        drives, margins and order (issue 24: most drives of the larger blocks were evaluated for nothing).
         """
         from .select import evaluate
 
-        found, last = 0, None
+        found, last, lower = 0, None, None
+        slack = 1.0 - 2.0 * MARGIN_TOL
         for start, stop, arr in self.blocks:
-            if self.mass[start] >= budget():
+            cap = budget()
+            if self.mass[start] >= cap:
                 return
-            ev = evaluate(arr, req, ambient_C, prune=True)
-            ok = np.flatnonzero(ev.feasible(strict))
-            if not len(ok):
-                continue
-            m = self.mass[start + ok]
-            ranked = ok[np.lexsort((-ev.margin[ok], ev.n_unverified[ok], m))]
-            for k in ranked:
-                mk = float(self.mass[start + k])
-                if last is not None and mk == last:
-                    continue
-                last = mk
-                yield int(self.index[start + k]), mk
-                found += 1
-                if found >= n_levels:
-                    return
+            n_under = int(np.searchsorted(self.mass[start:stop], cap + 1e-9, side="left"))
+            if lower is None:
+                lower = requirement_lower_bounds(req)
+            rows = np.flatnonzero((self.peak[start:start + n_under] >= lower[0] * slack)
+                                  & (self.continuous[start:start + n_under] >= lower[1] * slack))
+            if len(rows):
+                ev = evaluate(arr if len(rows) == stop - start else arr.subset(rows), req, ambient_C, prune=True)
+                feasible = np.flatnonzero(ev.feasible(strict))
+                ok = rows[feasible]  # positions in the block
+                m = self.mass[start + ok]
+                ranked = ok[np.lexsort((-ev.margin[feasible], ev.n_unverified[feasible], m))]
+                for k in ranked:
+                    mk = float(self.mass[start + k])
+                    if last is not None and mk == last:
+                        continue
+                    last = mk
+                    yield int(self.index[start + k]), mk
+                    found += 1
+                    if found >= n_levels:
+                        return
+            if n_under < stop - start:  # the rest of the pool is at least as heavy as the budget
+                return
 
 
 def joint_drive_sets(catalog, labels, options: Mapping[str, JointOptions], exclude_unknown: bool,
