@@ -837,8 +837,50 @@ class _MassBound:
         return self._bounds(axis, lo, hi, r_lo, r_hi)
 
     def lightest(self, axis: str, masses: dict, open_axes, cap: float, lower: Mapping[str, float]) -> float:
-        """The lightest usable drive of `axis` whose peak and continuous torque can cover its bounds; inf if none."""
+        """The lightest usable drive of `axis` whose peak and continuous torque can cover its bounds; inf if none.
+
+        Compiled: `_bounds`'s kernel per bin with one scratch array, the RMS only where some drive of the bin's
+        skyline covers the peak bound (else no drive of it can), the skyline's columns kept apart (`_columns`):
+        the same numbers, operation for operation, as `lightest_reference` (issue 24: ~33,000 bins a sizing)."""
         lo, hi = self._mass_interval(axis, masses, open_axes, cap, lower)
+        a = self.acc[axis]
+        kernel = self.kernel
+        if kernel is None or not (lo.dtype == hi.dtype == a.dtype == np.float64):
+            return self._lightest(axis, lo, hi)
+        lo, hi = np.ascontiguousarray(lo), np.ascontiguousarray(hi)
+        sq = np.empty(a.shape[0])
+        slack = 1.0 - 2.0 * MARGIN_TOL
+        segments = self.segments[axis]
+        best = np.inf
+        for (r_lo, r_hi, least, _), (peaks, conts, neg_mass, top_peak) in zip(self.bins[axis], self._columns(axis)):
+            if least >= best:  # lightest bins first
+                break
+            need = float(kernel(lo, hi, a, r_lo, r_hi, sq)) * slack
+            if not top_peak >= need:  # no drive of the bin reaches the peak bound (or it is NaN): none is ok
+                continue
+            rms = 0.0
+            for w, start, stop in segments:
+                rms = max(rms, math.sqrt(max(float(w @ sq[start:stop]), 0.0)))  # _bounds's, step for step
+            ok = (peaks >= need) & (conts >= rms * slack)
+            if ok.any():
+                best = min(best, float(-np.max(neg_mass[ok])))
+        return best
+
+    def _columns(self, axis: str) -> list:
+        """Per bin of `axis`: its skyline's peak, continuous and -mass columns (contiguous) and the largest peak."""
+        cols = self.__dict__.setdefault("_sky_columns", {})
+        if axis not in cols:
+            cols[axis] = [(np.ascontiguousarray(sky[:, 0]), np.ascontiguousarray(sky[:, 1]),
+                           np.ascontiguousarray(sky[:, 2]),
+                           -np.inf if not len(sky) else np.inf if np.isnan(sky[:, 0]).any() else float(np.max(sky[:, 0])))
+                          for *_, sky in self.bins[axis]]  # a NaN peak: never skipped
+        return cols[axis]
+
+    def lightest_reference(self, axis: str, masses: dict, open_axes, cap: float, lower: Mapping[str, float]) -> float:
+        """`lightest` as first written: `_bounds` per bin, then the skyline query (the numpy path; tests' oracle)."""
+        return self._lightest(axis, *self._mass_interval(axis, masses, open_axes, cap, lower))
+
+    def _lightest(self, axis: str, lo: np.ndarray, hi: np.ndarray) -> float:
         slack = 1.0 - 2.0 * MARGIN_TOL
         best = np.inf
         for r_lo, r_hi, least, sky in self.bins[axis]:  # lightest bins first
