@@ -469,3 +469,24 @@ def test_ranked_top_is_the_full_rankings_head():
         for top in (1, 3):
             order, n_feasible = ranked_top(ev, True, top)
             assert np.array_equal(order, full[:top]) and n_feasible == len(full)
+
+
+def test_sweep_order_is_lexsorts_order():
+    """_pareto's sweep order (sorted by x and y, the runs that tie in both by z; issue 24) is np.lexsort's
+    (-z, -y, -x) order exactly: ties, repeated points, signed zeros and NaN."""
+    import numpy as np
+
+    from exo_opt.actuators.select import _sweep_order
+
+    rng = np.random.default_rng(11)
+    for trial in range(2000):
+        n = int(rng.integers(1, 300))
+        pts = rng.integers(-2, 3, (n, 3)).astype(float) if trial % 2 else rng.normal(size=(n, 3))
+        if trial % 3 == 0:
+            pts[pts == 0] = -0.0
+        if trial % 4 == 0:
+            pts[rng.integers(0, n, 3)] = pts[0]  # repeated points
+        if trial % 7 == 0:
+            pts[rng.integers(0, n), rng.integers(0, 3)] = np.nan
+        expected = np.lexsort((-pts[:, 2], -pts[:, 1], -pts[:, 0]))
+        assert np.array_equal(_sweep_order(pts), expected), trial

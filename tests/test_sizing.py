@@ -332,3 +332,64 @@ def test_mass_bound_compiled_bounds_have_the_numpy_bits():
             rms = max(rms, float(np.sqrt(max(w @ (seg * seg), 0.0))))
             start += len(w)
         assert got == fallback == (float(np.max(d)), rms), (trial, got, fallback)
+
+
+def test_global_sizings_pruned_levels_and_lean_bound_are_the_plain_ones(synthetic, bases):
+    """issue 24: `_Pool.levels` evaluates only the drives under the budget that meet the node's necessary
+    conditions, and `_MassBound.lightest` skips a bin's RMS where no drive reaches its peak bound. Both must give
+    what the plain forms give: the same lightest masses as `lightest_reference`, and the same (drive, mass) levels,
+    in order, as evaluating whole blocks, up to the first level at or above the budget (where the search stops)."""
+    from exo_opt.actuators.sizing import _MassBound, _Pool, loading_sites
+
+    order = sizing_order(bases)
+    dsets = {a: synthetic for a in order}
+    bound = _MassBound(dsets, {a: None for a in order}, bases, True, loading_sites(bases))
+
+    def plain_levels(pool, req, n_levels, budget):
+        found, last = 0, None
+        for start, stop, arr in pool.blocks:
+            if pool.mass[start] >= budget:
+                return
+            ev = evaluate(arr, req, 25.0, prune=True)
+            ok = np.flatnonzero(ev.feasible(True))
+            for k in ok[np.lexsort((-ev.margin[ok], ev.n_unverified[ok], pool.mass[start + ok]))]:
+                mk = float(pool.mass[start + k])
+                if last is not None and mk == last:
+                    continue
+                last = mk
+                yield int(pool.index[start + k]), mk
+                found += 1
+                if found >= n_levels:
+                    return
+
+    def until(levels, budget):
+        out = []
+        for i, m in levels:
+            if m >= budget:
+                break
+            out.append((i, m))
+        return out
+
+    rng = np.random.default_rng(3)
+    checked = 0
+    for trial in range(60):
+        depth = int(rng.integers(0, len(order)))
+        masses = {a: float(rng.choice(synthetic.mass)) for a in order[:depth]}
+        open_axes = order[depth:]
+        cap = float(rng.uniform(0.05, 3.0))
+        lower: dict = {}
+        for p in open_axes:
+            m = bound.lightest(p, masses, open_axes, cap, lower)
+            assert m == bound.lightest_reference(p, masses, open_axes, cap, lower), (trial, p)
+            lower[p] = m if np.isfinite(m) else 0.0
+        axis = open_axes[0]
+        pool = _Pool(synthetic, bound, axis, float(rng.uniform(0.5, 6.0)))
+        req = joint_requirement_for(bases, axis, masses)
+        for budget in (float(rng.uniform(0.0, 2.0)), np.inf):
+            n_levels = int(rng.integers(1, 8))
+            got = list(pool.levels(req, 25.0, True, n_levels, lambda: budget))
+            want = list(plain_levels(pool, req, n_levels, budget))
+            assert until(got, budget) == until(want, budget), (trial, budget)
+            assert got == until(got, budget) or budget == np.inf  # nothing at or above the budget evaluated
+            checked += len(want)
+    assert checked > 50  # the cases reach feasible levels
