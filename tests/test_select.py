@@ -476,7 +476,7 @@ def test_sweep_order_is_lexsorts_order():
     (-z, -y, -x) order exactly: ties, repeated points, signed zeros and NaN."""
     import numpy as np
 
-    from exo_opt.actuators.select import _sweep_order
+    from exo_opt.actuators.select import _pareto, _sweep_order
 
     rng = np.random.default_rng(11)
     for trial in range(2000):
@@ -490,3 +490,4 @@ def test_sweep_order_is_lexsorts_order():
             pts[rng.integers(0, n), rng.integers(0, 3)] = np.nan
         expected = np.lexsort((-pts[:, 2], -pts[:, 1], -pts[:, 0]))
         assert np.array_equal(_sweep_order(pts), expected), trial
+        assert _pareto(pts, few_ties=True).tobytes() == _pareto(pts).tobytes(), trial

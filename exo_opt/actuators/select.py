@@ -226,36 +226,36 @@ def _line_points(tau: np.ndarray, qdd: np.ndarray, speed: np.ndarray) -> np.ndar
     vertex (605 of 672 on three 401-sample motions) and Qhull cost more than the product it saved
     (issue 24: 3.7 ms of 8.2 ms a call, ~480 calls in a global sizing).
     """
-    # _pareto also drops repeated points (a copy is dominated by its first occurrence)
-    return _pareto(np.vstack([np.c_[speed, tau, qdd], np.c_[speed, -tau, -qdd]]).astype(float))
+    # _pareto also drops repeated points (a copy is dominated by its first occurrence); a motion's samples tie in
+    # speed and torque only at rest (_sweep_order)
+    return _pareto(np.vstack([np.c_[speed, tau, qdd], np.c_[speed, -tau, -qdd]]).astype(float), few_ties=True)
 
 
 def _sweep_order(pts: np.ndarray) -> np.ndarray:
     """np.lexsort((-z, -y, -x)): x descending, then y, then z, then index. The z key matters only within runs of
-    points that tie in x and y (few: e.g. the motions' rest samples), so the rows are sorted by (x, y) and those
-    runs alone by z: the same order, about a third of lexsort's time (issue 24: its third key cost 0.7 ms of a
-    1.9 ms `_pareto` call)."""
+    points that tie in x and y, so the rows are sorted by (x, y) and those runs alone by z: the same order. Where
+    such ties are few (a motion's samples: at rest only) that is about a third of lexsort's time (issue 24: its
+    third key cost 0.7 ms of a 1.9 ms `_pareto` call); on rows with many ties (a catalog's drives) it is not."""
     x, y = pts[:, 0], pts[:, 1]
     if np.isnan(x).any() or np.isnan(y).any():  # NaN never ties with itself: lexsort itself
         return np.lexsort((-pts[:, 2], -y, -x))
     order = np.lexsort((-y, -x))
     xs, ys = x[order], y[order]
-    tie = np.flatnonzero((xs[1:] == xs[:-1]) & (ys[1:] == ys[:-1]))
-    if len(tie):
-        z = pts[:, 2]
-        starts = tie[np.r_[True, tie[1:] != tie[:-1] + 1]]  # each run of ties: rows start .. stop-1 tie pairwise
-        stops = tie[np.r_[tie[1:] != tie[:-1] + 1, True]] + 2
-        for a, b in zip(starts.tolist(), stops.tolist()):
-            run = order[a:b]  # index order (lexsort is stable); stable by -z keeps it within equal z
-            order[a:b] = run[np.argsort(-z[run], kind="stable")]
+    same = (xs[1:] == xs[:-1]) & (ys[1:] == ys[:-1])  # sorted row i+1 ties with row i
+    if same.any():
+        in_run = np.r_[same, False] | np.r_[False, same]
+        pos = np.flatnonzero(in_run)  # the sorted rows of the runs, in index order within each run (stable)
+        run = np.cumsum(~np.r_[False, same])[pos]  # which run each belongs to
+        rows = order[pos]
+        order[pos] = rows[np.lexsort((-pts[rows, 2], run))]  # each run by z descending, still stable
     return order
 
 
-def _pareto_index(pts: np.ndarray) -> np.ndarray:
-    """The sorted row indices of `_pareto`'s points."""
+def _pareto_index(pts: np.ndarray, few_ties: bool = False) -> np.ndarray:
+    """The sorted row indices of `_pareto`'s points (few_ties: sorted by `_sweep_order`, the same order)."""
     from ..rnea import compiled_kernels_available
 
-    order = _sweep_order(pts)
+    order = _sweep_order(pts) if few_ties else np.lexsort((-pts[:, 2], -pts[:, 1], -pts[:, 0]))
     if not compiled_kernels_available():
         return _pareto_python(order, pts)
     from .. import _rnea_numba
@@ -265,15 +265,16 @@ def _pareto_index(pts: np.ndarray) -> np.ndarray:
     return np.sort(order[keep])
 
 
-def _pareto(pts: np.ndarray) -> np.ndarray:
+def _pareto(pts: np.ndarray, few_ties: bool = False) -> np.ndarray:
     """The points no other (distinct) point dominates in all three coordinates (3-D skyline sweep).
 
     Sorted by x descending, a point is dominated iff an earlier one has y' ≥ y and z' ≥ z; the
     earlier non-dominated (y, z) form a staircase (y ascending, z descending) searched by bisection.
     The sweep runs compiled (exo_opt._rnea_numba.skyline, ~50x the Python loop: issue 24, 2.5 ms a
-    call x ~630 calls in a global sizing) where numba is installed, else as `_pareto_python`.
+    call x ~630 calls in a global sizing) where numba is installed, else as `_pareto_python`. few_ties: the
+    points seldom tie in x and y (`_sweep_order`; the same points either way).
     """
-    return pts[_pareto_index(pts)]
+    return pts[_pareto_index(pts, few_ties)]
 
 
 def _pareto_python(order: np.ndarray, pts: np.ndarray) -> np.ndarray:
