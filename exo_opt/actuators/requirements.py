@@ -153,13 +153,13 @@ def mass_without_requirements(drive_sets, bases, mode: str = "sequential", ambie
     """The total drive mass of the same sizing without the capability and transparency requirements (kg), a
     sentence when that sizing fails, or None when no joint has a requirement (`size --json`'s
     `mass_without_requirements_kg`)."""
-    from .sizing import size_bases, with_requirements
+    from .sizing import least_total_mass, with_requirements
 
     if not any(not o.requirements.is_empty() for o in drive_sets.options.values()):
         return None
     plain = with_requirements(drive_sets, {a: NONE for a in drive_sets.options})
-    try:
-        return size_bases(plain, bases, mode, 1, ambient_C, count=False).total_mass_kg
+    try:  # size_bases(plain, ...).total_mass_kg without its report's rankings
+        return least_total_mass(plain, bases, mode, ambient_C)
     except ExoOptError as exc:
         return f"no feasible set ({str(exc).split(';')[0]})"
 

@@ -584,7 +584,7 @@ def size_sequential(drives, bases, top: int = 1, ambient_C: float = 25.0, strict
 
 def size_global(drives, bases, ambient_C: float = 25.0, strict: bool = True, catalog: str = "",
                 incumbent: SizingResult | None = None, levels: int = 6, top: int = 1,
-                constraints=None, needs=None) -> SizingResult:
+                constraints=None, needs=None, rank: bool = True) -> SizingResult:
     """Minimum total drive mass over all joints together (branch and bound, distal to proximal).
 
     At each joint the branches are its feasible drives grouped by distinct (fed-back) mass,
@@ -602,8 +602,10 @@ def size_global(drives, bases, ambient_C: float = 25.0, strict: bool = True, cat
     first are all the drives that load the joint. Where a drive chosen later also loads a joint
     (`loading_sites`), each leaf is re-checked under its final masses; the search then covers the
     assignments whose partial loads admit each choice (still never heavier than sequential).
+    rank=False: the chosen drives only (each checked under the final loads), without each joint's ranking and
+    feasible count (`least_total_mass`: a total mass is all it reports).
     """
-    from .select import evaluate
+    from .select import Selection, evaluate
 
     if isinstance(levels, bool) or not isinstance(levels, (int, np.integer)) or levels < 1:
         raise ExoOptError(f"levels must be a whole number >= 1, got {levels!r}")
@@ -666,8 +668,12 @@ def size_global(drives, bases, ambient_C: float = 25.0, strict: bool = True, cat
     selections = {}
     for axis in order:
         req = joint_requirement_for(bases, axis, masses, needs.get(axis))
-        sel = select_for(dsets[axis], req, top, ambient_C, strict, cons[axis])
         chosen = _candidate_at(dsets[axis], req, best["choice"][axis], ambient_C, strict, cons[axis])
+        if not rank:
+            selections[axis] = Selection(req.joint, chosen, (chosen,), None, len(dsets[axis]), strict,
+                                         float(ambient_C), dsets[axis].assumptions, cons[axis])
+            continue
+        sel = select_for(dsets[axis], req, top, ambient_C, strict, cons[axis])
         others = tuple(c for c in sel.candidates if c.drive_id != chosen.drive_id)
         selections[axis] = replace(sel, best=chosen, candidates=((chosen,) + others)[:top])
     return SizingResult("global", selections, masses, 1, ({a: selections[a].best.drive_id for a in order},),
@@ -863,7 +869,7 @@ class _MassBound:
                 rms = max(rms, math.sqrt(max(float(w @ sq[start:stop]), 0.0)))  # _bounds's, step for step
             ok = (peaks >= need) & (conts >= rms * slack)
             if ok.any():
-                best = min(best, float(-np.max(neg_mass[ok])))
+                best = min(best, float(-neg_mass[ok].max()))  # np.max's reduction, without its wrapper
         return best
 
     def _columns(self, axis: str) -> list:
@@ -1198,6 +1204,27 @@ def size_bases(drive_sets: DriveSets, bases: list[TorqueBasis], mode: str = "seq
     for b in bases:  # and with the chosen drives' masses in place (design check / torques refuse the same)
         b.check_passive(res.masses_kg)
     return replace(res, notes=d.notes, options=dict(d.options), limb_inertia=dict(d.limb_inertia))
+
+
+def least_total_mass(drive_sets: DriveSets, bases: list[TorqueBasis], mode: str = "sequential",
+                     ambient_C: float = 25.0, levels: int = 6) -> float:
+    """size_bases(...).total_mass_kg (top 1), without what only a report needs: the sequential pass without
+    counting the feasible drives (`select_for` count=False: the same choices, so the same incumbent) and the global
+    result without each joint's ranking (rank=False). The same searches, so the same total (issue 24:
+    `mass_without_requirements` re-ran the whole reported sizing for one number)."""
+    if mode not in ("sequential", "global"):
+        raise ExoOptError(f"unknown sizing mode {mode!r}; use sequential or global")
+    d = drive_sets
+    for b in bases:
+        b.check_passive({})
+    cons = d.constraints
+    res = size_sequential(d.sets, bases, 1, ambient_C, d.strict, d.catalog, cons, False, needs=d.needs)
+    if mode == "global":
+        res = size_global(d.sets, bases, ambient_C, d.strict, d.catalog, incumbent=res, top=1, constraints=cons,
+                          levels=levels, needs=d.needs, rank=False)
+    for b in bases:
+        b.check_passive(res.masses_kg)
+    return res.total_mass_kg
 
 
 def run_sizing(design, motions, catalog_path: Path | None = None, mode: str = "sequential", top: int = 1,
