@@ -170,7 +170,8 @@ def main(argv=None) -> int:
           f"catalog load + drive arrays {t_catalog:.2f} s (not in the times below)")
     print(f"  exo_opt sequential (median of {args.repeats}, incl. the torque basis): {t_fast:.2f} s, "
           f"{result.iterations} iterations, total drive mass {result.total_mass_kg:.3f} kg")
-    print(f"  exo_opt global (median of {args.global_repeats}): {t_global:.2f} s, {glob.nodes} nodes, "
+    print(f"  exo_opt global (median of {args.global_repeats}): {t_global:.2f} s "
+          f"({min(glob_times):.2f}-{max(glob_times):.2f}), {glob.nodes} nodes, "
           f"total {glob.total_mass_kg:.3f} kg; without the basis each node adds {t_node_id * 1e3:.1f} ms of inverse "
           f"dynamics -> +{glob.nodes * t_node_id:.1f} s ({(t_global + glob.nodes * t_node_id) / t_global:.1f}x)")
     print(f"  naive re-run-inverse-dynamics per candidate: {t_naive_subset:.2f} s for {len(subset)} candidates "

@@ -347,10 +347,10 @@ def test_global_sizings_pruned_levels_and_lean_bound_are_the_plain_ones(syntheti
 
     def plain_levels(pool, req, n_levels, budget):
         found, last = 0, None
-        for start, stop, arr in pool.blocks:
+        for start, stop in pool.blocks:
             if pool.mass[start] >= budget:
                 return
-            ev = evaluate(arr, req, 25.0, prune=True)
+            ev = evaluate(pool.block(start, stop), req, 25.0, prune=True)
             ok = np.flatnonzero(ev.feasible(True))
             for k in ok[np.lexsort((-ev.margin[ok], ev.n_unverified[ok], pool.mass[start + ok]))]:
                 mk = float(pool.mass[start + k])

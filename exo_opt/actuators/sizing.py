@@ -954,8 +954,16 @@ class _Pool:
             stop = min(start + size, len(idx))
             while stop < len(idx) and self.mass[stop] == self.mass[stop - 1]:
                 stop += 1
-            self.blocks.append((start, stop, drives.subset(idx[start:stop])))
+            self.blocks.append((start, stop))
             start, size = stop, size * 4
+        self._drives, self._arrays = drives, {}
+
+    def block(self, start: int, stop: int) -> DriveArrays:
+        """The drives of the block starting at `start`, made on first use (most nodes reach only the first)."""
+        arr = self._arrays.get(start)
+        if arr is None:
+            arr = self._arrays[start] = self._drives.subset(self.index[start:stop])
+        return arr
 
     def fed_mass(self, i: int) -> float:
         return float(self._fed[i])
@@ -973,7 +981,7 @@ class _Pool:
 
         found, last, lower = 0, None, None
         slack = 1.0 - 2.0 * MARGIN_TOL
-        for start, stop, arr in self.blocks:
+        for start, stop in self.blocks:
             cap = budget()
             if self.mass[start] >= cap:
                 return
@@ -983,6 +991,7 @@ class _Pool:
             rows = np.flatnonzero((self.peak[start:start + n_under] >= lower[0] * slack)
                                   & (self.continuous[start:start + n_under] >= lower[1] * slack))
             if len(rows):
+                arr = self.block(start, stop)
                 ev = evaluate(arr if len(rows) == stop - start else arr.subset(rows), req, ambient_C, prune=True)
                 feasible = np.flatnonzero(ev.feasible(strict))
                 ok = rows[feasible]  # positions in the block
