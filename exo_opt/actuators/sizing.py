@@ -877,9 +877,7 @@ class _MassBound:
         cols = self.__dict__.setdefault("_sky_columns", {})
         if axis not in cols:
             cols[axis] = [(np.ascontiguousarray(sky[:, 0]), np.ascontiguousarray(sky[:, 1]),
-                           np.ascontiguousarray(sky[:, 2]),
-                           -np.inf if not len(sky) else np.inf if np.isnan(sky[:, 0]).any() else float(np.max(sky[:, 0])))
-                          for *_, sky in self.bins[axis]]  # a NaN peak: never skipped
+                           np.ascontiguousarray(sky[:, 2]), _top_peak(sky[:, 0])) for *_, sky in self.bins[axis]]
         return cols[axis]
 
     def lightest_reference(self, axis: str, masses: dict, open_axes, cap: float, lower: Mapping[str, float]) -> float:
@@ -913,6 +911,13 @@ class _MassBound:
                 break
             lower[p] = m
         return out
+
+
+def _top_peak(peaks: np.ndarray) -> float:
+    """The largest peak torque of a skyline (-inf if empty; inf if one is NaN, so its bin is never skipped)."""
+    if not len(peaks):
+        return -np.inf
+    return np.inf if np.isnan(peaks).any() else float(np.max(peaks))
 
 
 def _segments(weights) -> list:
