@@ -1211,8 +1211,15 @@ def size_bases(drive_sets: DriveSets, bases: list[TorqueBasis], mode: str = "seq
     for b in bases:  # a passive joint that needs torque without drives is refused before any selection
         b.check_passive({})
     cons = d.constraints
+    # global, top 1: the sequential pass is only the incumbent (its choices, not its counts), so it need not count
+    # the feasible drives (select_for count=False: the same choices); where it is the answer (no feasible design)
+    # it is made again with the counts the report shows (issue 24)
+    lean = mode == "global" and top == 1
     seq = size_sequential(d.sets, bases, top, ambient_C, d.strict, d.catalog, cons,
-                          count or mode == "global", needs=d.needs, partial=partial)
+                          (count or mode == "global") and not lean, needs=d.needs, partial=partial)
+    if lean and seq.infeasible:
+        seq = size_sequential(d.sets, bases, top, ambient_C, d.strict, d.catalog, cons, True, needs=d.needs,
+                              partial=partial)
     res = seq if mode == "sequential" or seq.infeasible else size_global(d.sets, bases, ambient_C, d.strict, d.catalog, incumbent=seq,
                                                         top=top, constraints=cons, levels=levels, needs=d.needs)
     for b in bases:  # and with the chosen drives' masses in place (design check / torques refuse the same)
