@@ -393,3 +393,22 @@ def test_global_sizings_pruned_levels_and_lean_bound_are_the_plain_ones(syntheti
             assert got == until(got, budget) or budget == np.inf  # nothing at or above the budget evaluated
             checked += len(want)
     assert checked > 50  # the cases reach feasible levels
+
+
+def test_lean_global_paths_give_the_counted_ones(synthetic, bases):
+    """issue 24: size_bases (global, top 1) makes its sequential incumbent without counting feasible drives, and
+    least_total_mass (mass_without_requirements) skips the rankings; both must give what the counted sizing gives:
+    the same selections, nodes and total."""
+    from exo_opt.actuators.sizing import DriveSets, JointOptions, least_total_mass, size_bases
+
+    order = sizing_order(bases)
+    ds = DriveSets(DESIGN.name, {a: synthetic for a in order}, {a: JointOptions() for a in order}, "synthetic", True)
+    seq = size_sequential(ds.sets, bases, 1, 25.0, True, "synthetic", ds.constraints, True)
+    want = size_global(ds.sets, bases, 25.0, True, "synthetic", incumbent=seq, constraints=ds.constraints)
+    got = size_bases(ds, bases, "global")
+    assert got.nodes == want.nodes and got.masses_kg == want.masses_kg
+    # repr: a candidate's unknown friction is NaN, which == never matches
+    assert repr({a: s.best for a, s in got.selections.items()}) == repr({a: s.best for a, s in want.selections.items()})
+    assert {a: s.n_feasible for a, s in got.selections.items()} == {a: s.n_feasible for a, s in want.selections.items()}
+    assert least_total_mass(ds, bases, "global") == want.total_mass_kg
+    assert least_total_mass(ds, bases, "sequential") == seq.total_mass_kg
