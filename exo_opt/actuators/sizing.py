@@ -795,7 +795,7 @@ def size_sequential(drives, bases, top: int = 1, ambient_C: float = 25.0, strict
 
 def size_global(drives, bases, ambient_C: float = 25.0, strict: bool = True, catalog: str = "",
                 incumbent: SizingResult | None = None, levels: int = 6, top: int = 1,
-                constraints=None, needs=None) -> SizingResult:
+                constraints=None, needs=None, rank: bool = True) -> SizingResult:
     """Minimum total drive mass over all joints together (branch and bound, distal to proximal).
 
     At each joint the branches are its feasible drives grouped by distinct (fed-back) mass,
@@ -813,8 +813,10 @@ def size_global(drives, bases, ambient_C: float = 25.0, strict: bool = True, cat
     first are all the drives that load the joint. Where a drive chosen later also loads a joint
     (`loading_sites`), each leaf is re-checked under its final masses; the search then covers the
     assignments whose partial loads admit each choice (still never heavier than sequential).
+    rank=False: the chosen drives only (each checked under the final loads), without each joint's ranking and
+    feasible count (`least_total_mass`: a total mass is all it reports).
     """
-    from .select import evaluate
+    from .select import Selection, evaluate
 
     if isinstance(levels, bool) or not isinstance(levels, (int, np.integer)) or levels < 1:
         raise ExoOptError(f"levels must be a whole number >= 1, got {levels!r}")
@@ -877,8 +879,12 @@ def size_global(drives, bases, ambient_C: float = 25.0, strict: bool = True, cat
     selections = {}
     for axis in order:
         req = joint_requirement_for(bases, axis, masses, needs.get(axis))
-        sel = select_for(dsets[axis], req, top, ambient_C, strict, cons[axis])
         chosen = _candidate_at(dsets[axis], req, best["choice"][axis], ambient_C, strict, cons[axis])
+        if not rank:
+            selections[axis] = Selection(req.joint, chosen, (chosen,), None, len(dsets[axis]), strict,
+                                         float(ambient_C), dsets[axis].assumptions, cons[axis])
+            continue
+        sel = select_for(dsets[axis], req, top, ambient_C, strict, cons[axis])
         others = tuple(c for c in sel.candidates if c.drive_id != chosen.drive_id)
         selections[axis] = replace(sel, best=chosen, candidates=((chosen,) + others)[:top])
     return SizingResult("global", selections, masses, 1, ({a: selections[a].best.drive_id for a in order},),
@@ -1048,8 +1054,48 @@ class _MassBound:
         return self._bounds(axis, lo, hi, r_lo, r_hi)
 
     def lightest(self, axis: str, masses: dict, open_axes, cap: float, lower: Mapping[str, float]) -> float:
-        """The lightest usable drive of `axis` whose peak and continuous torque can cover its bounds; inf if none."""
+        """The lightest usable drive of `axis` whose peak and continuous torque can cover its bounds; inf if none.
+
+        Compiled: `_bounds`'s kernel per bin with one scratch array, the RMS only where some drive of the bin's
+        skyline covers the peak bound (else no drive of it can), the skyline's columns kept apart (`_columns`):
+        the same numbers, operation for operation, as `lightest_reference` (issue 24: ~33,000 bins a sizing)."""
         lo, hi = self._mass_interval(axis, masses, open_axes, cap, lower)
+        a = self.acc[axis]
+        kernel = self.kernel
+        if kernel is None or not (lo.dtype == hi.dtype == a.dtype == np.float64):
+            return self._lightest(axis, lo, hi)
+        lo, hi = np.ascontiguousarray(lo), np.ascontiguousarray(hi)
+        sq = np.empty(a.shape[0])
+        slack = 1.0 - 2.0 * MARGIN_TOL
+        segments = self.segments[axis]
+        best = np.inf
+        for (r_lo, r_hi, least, _), (peaks, conts, neg_mass, top_peak) in zip(self.bins[axis], self._columns(axis)):
+            if least >= best:  # lightest bins first
+                break
+            need = float(kernel(lo, hi, a, r_lo, r_hi, sq)) * slack
+            if not top_peak >= need:  # no drive of the bin reaches the peak bound (or it is NaN): none is ok
+                continue
+            rms = 0.0
+            for w, start, stop in segments:
+                rms = max(rms, math.sqrt(max(float(w @ sq[start:stop]), 0.0)))  # _bounds's, step for step
+            ok = (peaks >= need) & (conts >= rms * slack)
+            if ok.any():
+                best = min(best, float(-neg_mass[ok].max()))  # np.max's reduction, without its wrapper
+        return best
+
+    def _columns(self, axis: str) -> list:
+        """Per bin of `axis`: its skyline's peak, continuous and -mass columns (contiguous) and the largest peak."""
+        cols = self.__dict__.setdefault("_sky_columns", {})
+        if axis not in cols:
+            cols[axis] = [(np.ascontiguousarray(sky[:, 0]), np.ascontiguousarray(sky[:, 1]),
+                           np.ascontiguousarray(sky[:, 2]), _top_peak(sky[:, 0])) for *_, sky in self.bins[axis]]
+        return cols[axis]
+
+    def lightest_reference(self, axis: str, masses: dict, open_axes, cap: float, lower: Mapping[str, float]) -> float:
+        """`lightest` as first written: `_bounds` per bin, then the skyline query (the numpy path; tests' oracle)."""
+        return self._lightest(axis, *self._mass_interval(axis, masses, open_axes, cap, lower))
+
+    def _lightest(self, axis: str, lo: np.ndarray, hi: np.ndarray) -> float:
         slack = 1.0 - 2.0 * MARGIN_TOL
         best = np.inf
         for r_lo, r_hi, least, sky in self.bins[axis]:  # lightest bins first
@@ -1076,6 +1122,13 @@ class _MassBound:
                 break
             lower[p] = m
         return out
+
+
+def _top_peak(peaks: np.ndarray) -> float:
+    """The largest peak torque of a skyline (-inf if empty; inf if one is NaN, so its bin is never skipped)."""
+    if not len(peaks):
+        return -np.inf
+    return np.inf if np.isnan(peaks).any() else float(np.max(peaks))
 
 
 def _segments(weights) -> list:
@@ -1110,14 +1163,23 @@ class _Pool:
         idx = np.flatnonzero(keep)
         idx = idx[np.argsort(fed[idx], kind="stable")]
         self.index, self.mass, self._fed = idx, fed[idx], fed
+        self.peak, self.continuous = drives.peak_torque[idx], drives.continuous_torque[idx]  # levels' pre-filter
         self.blocks = []
         start, size = 0, self.FIRST_BLOCK
         while start < len(idx):
             stop = min(start + size, len(idx))
             while stop < len(idx) and self.mass[stop] == self.mass[stop - 1]:
                 stop += 1
-            self.blocks.append((start, stop, drives.subset(idx[start:stop])))
+            self.blocks.append((start, stop))
             start, size = stop, size * 4
+        self._drives, self._arrays = drives, {}
+
+    def block(self, start: int, stop: int) -> DriveArrays:
+        """The drives of the block starting at `start`, made on first use (most nodes reach only the first)."""
+        arr = self._arrays.get(start)
+        if arr is None:
+            arr = self._arrays[start] = self._drives.subset(self.index[start:stop])
+        return arr
 
     def fed_mass(self, i: int) -> float:
         return float(self._fed[i])
@@ -1126,28 +1188,42 @@ class _Pool:
         """Up to n_levels (drive index, fed mass): per distinct mass the feasible drive of highest margin.
 
         budget(): the heaviest mass still worth a branch (re-read per block, as the incumbent improves).
+        Evaluated per block are only the drives lighter than the budget (the caller stops at the first mass at or
+        above it, and the budget only falls; 1e-9 kg above it keeps any drive round-off could let through) that
+        meet the node's own necessary conditions (`requirement_lower_bounds`, as select_for): the same feasible
+        drives, margins and order (issue 24: most drives of the larger blocks were evaluated for nothing).
         """
         from .select import evaluate
 
-        found, last = 0, None
-        for start, stop, arr in self.blocks:
-            if self.mass[start] >= budget():
+        found, last, lower = 0, None, None
+        slack = 1.0 - 2.0 * MARGIN_TOL
+        for start, stop in self.blocks:
+            cap = budget()
+            if self.mass[start] >= cap:
                 return
-            ev = evaluate(arr, req, ambient_C, prune=True)
-            ok = np.flatnonzero(ev.feasible(strict))
-            if not len(ok):
-                continue
-            m = self.mass[start + ok]
-            ranked = ok[np.lexsort((-ev.margin[ok], ev.n_unverified[ok], m))]
-            for k in ranked:
-                mk = float(self.mass[start + k])
-                if last is not None and mk == last:
-                    continue
-                last = mk
-                yield int(self.index[start + k]), mk
-                found += 1
-                if found >= n_levels:
-                    return
+            n_under = int(np.searchsorted(self.mass[start:stop], cap + 1e-9, side="left"))
+            if lower is None:
+                lower = requirement_lower_bounds(req)
+            rows = np.flatnonzero((self.peak[start:start + n_under] >= lower[0] * slack)
+                                  & (self.continuous[start:start + n_under] >= lower[1] * slack))
+            if len(rows):
+                arr = self.block(start, stop)
+                ev = evaluate(arr if len(rows) == stop - start else arr.subset(rows), req, ambient_C, prune=True)
+                feasible = np.flatnonzero(ev.feasible(strict))
+                ok = rows[feasible]  # positions in the block
+                m = self.mass[start + ok]
+                ranked = ok[np.lexsort((-ev.margin[feasible], ev.n_unverified[feasible], m))]
+                for k in ranked:
+                    mk = float(self.mass[start + k])
+                    if last is not None and mk == last:
+                        continue
+                    last = mk
+                    yield int(self.index[start + k]), mk
+                    found += 1
+                    if found >= n_levels:
+                        return
+            if n_under < stop - start:  # the rest of the pool is at least as heavy as the budget
+                return
 
 
 def joint_drive_sets(catalog, labels, options: Mapping[str, JointOptions], exclude_unknown: bool,
@@ -1346,13 +1422,41 @@ def size_bases(drive_sets: DriveSets, bases: list[TorqueBasis], mode: str = "seq
     for b in bases:  # a passive joint that needs torque without drives is refused before any selection
         b.check_passive({})
     cons = d.constraints
+    # global, top 1: the sequential pass is only the incumbent (its choices, not its counts), so it need not count
+    # the feasible drives (select_for count=False: the same choices); where it is the answer (no feasible design)
+    # it is made again with the counts the report shows (issue 24)
+    lean = mode == "global" and top == 1
     seq = size_sequential(d.sets, bases, top, ambient_C, d.strict, d.catalog, cons,
-                          count or mode == "global", needs=d.needs, partial=partial)
+                          (count or mode == "global") and not lean, needs=d.needs, partial=partial)
+    if lean and seq.infeasible:
+        seq = size_sequential(d.sets, bases, top, ambient_C, d.strict, d.catalog, cons, True, needs=d.needs,
+                              partial=partial)
     res = seq if mode == "sequential" or seq.infeasible else size_global(d.sets, bases, ambient_C, d.strict, d.catalog, incumbent=seq,
                                                         top=top, constraints=cons, levels=levels, needs=d.needs)
     for b in bases:  # and with the chosen drives' masses in place (design check / torques refuse the same)
         b.check_passive(res.masses_kg)
     return replace(res, notes=d.notes, options=dict(d.options), limb_inertia=dict(d.limb_inertia))
+
+
+def least_total_mass(drive_sets: DriveSets, bases: list[TorqueBasis], mode: str = "sequential",
+                     ambient_C: float = 25.0, levels: int = 6) -> float:
+    """size_bases(...).total_mass_kg (top 1), without what only a report needs: the sequential pass without
+    counting the feasible drives (`select_for` count=False: the same choices, so the same incumbent) and the global
+    result without each joint's ranking (rank=False). The same searches, so the same total (issue 24:
+    `mass_without_requirements` re-ran the whole reported sizing for one number)."""
+    if mode not in ("sequential", "global"):
+        raise ExoOptError(f"unknown sizing mode {mode!r}; use sequential or global")
+    d = drive_sets
+    for b in bases:
+        b.check_passive({})
+    cons = d.constraints
+    res = size_sequential(d.sets, bases, 1, ambient_C, d.strict, d.catalog, cons, False, needs=d.needs)
+    if mode == "global":
+        res = size_global(d.sets, bases, ambient_C, d.strict, d.catalog, incumbent=res, top=1, constraints=cons,
+                          levels=levels, needs=d.needs, rank=False)
+    for b in bases:
+        b.check_passive(res.masses_kg)
+    return res.total_mass_kg
 
 
 def run_sizing(design, motions, catalog_path: Path | None = None, mode: str = "sequential", top: int = 1,
