@@ -214,3 +214,45 @@ def test_saturation_frequencies_side_by_side_equal_one_bisection_each():
     assert seen == {"zero", "top", "bisected"}
     with pytest.raises(ExoOptError, match="amplitude"):
         sea.saturation_frequencies(sea.SeaAxis("pitch", 40.0), sea.TABLE4["pitch"], [1e-3, -1e-3])
+
+
+_RUN_FIELDS = ("t", "D_ref", "D_a", "D_m", "v_m", "v_a", "spring_force", "F_cmd", "F_motor", "F_arm")
+
+
+@pytest.mark.parametrize("friction,offset,gains", [
+    (0.0, 0.0, "zero impedance"), (5.0, 0.0, "zero impedance"), (10.0, 0.004, "table 4"), (0.0, -0.003, "motor free"),
+])
+def test_cxx_hand_and_friction_simulate_like_the_python_systems(monkeypatch, friction, offset, gains):
+    """Fig. 19-style runs: the hand impedance built of Drake's C++ blocks (sea._add_hand) and the friction as a
+    SymbolicVectorSystem give the trajectories of the Python Hand and MotorLimit bit for bit (the same IEEE
+    operations in the same order, libm's sin, cos and tanh): the integrator takes the same steps. With an offset
+    the hand adds a constant, a reference runs beside the hand in the Table 4 case."""
+    g = sea.TABLE4["yaw"]
+    gains = {"zero impedance": sea.ImpedanceGains(0.0, 0.0, g.K_p, g.K_i, g.K_d), "table 4": g,
+             "motor free": sea.ImpedanceGains(0, 0, 0, 0, 0)}[gains]
+    axis = replace(YAW, motor_friction_N=friction)
+    hand = sea.HandMotion(sea.Sinusoid(0.015, 0.6, offset), stiffness_N_per_m=4e3, damping_Ns_per_m=80.0)
+    ref = sea.Sinusoid(0.01, 0.4) if gains is g else None
+    fast = sea.simulate(axis, gains, ref, 0.9, arm_force=hand)
+    monkeypatch.setattr(sea, "_cxx_hand", lambda: False)
+    monkeypatch.setattr(sea, "_cxx_motor_limit", lambda axis: False)
+    slow = sea.simulate(axis, gains, ref, 0.9, arm_force=hand)
+    assert np.ptp(fast.F_arm) > 1.0  # the hand really pushes
+    for name in _RUN_FIELDS:
+        a, b = getattr(fast, name), getattr(slow, name)
+        assert a.shape == b.shape and a.tobytes() == b.tobytes(), name
+
+
+def test_friction_system_is_motor_limits_second_output():
+    """sea._friction_system at random forces and speeds (around the 1 mm/s smoothing and far from it) equals the
+    Python MotorLimit's F - friction tanh(v / 1 mm/s) bit for bit, and its state stays 0 (derivative 0)."""
+    rng = np.random.default_rng(7)
+    for friction in (0.5, 5.0, 10.0):
+        fric = sea._friction_system(friction)
+        py = sea.motor_limit_system(replace(PITCH, motor_friction_N=friction, force_max_N=1e9))
+        cf, cp = fric.CreateDefaultContext(), py.CreateDefaultContext()
+        assert fric.EvalTimeDerivatives(cf).CopyToVector().tolist() == [0.0]
+        for F, v in zip(rng.uniform(-300, 300, 300), np.concatenate([rng.normal(0, 2e-3, 200), rng.normal(0, 0.2, 100)])):
+            fric.get_input_port().FixValue(cf, [F, v])
+            py.get_input_port().FixValue(cp, [F, v])
+            assert fric.get_output_port().Eval(cf)[0] == py.get_output_port().Eval(cp)[1]

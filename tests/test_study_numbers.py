@@ -271,7 +271,7 @@ def test_cxx_clamp_simulates_like_the_python_motor_limit(monkeypatch):
     run = lambda: sea.simulate(ax, sea.TABLE4["pitch"], sea.Sinusoid(0.03, 1.5), 0.8)  # noqa: E731
     fast = run()
     assert fast.saturated.any() and not fast.saturated.all()
-    monkeypatch.setattr(sea, "_is_plain_clamp", lambda axis: False)
+    monkeypatch.setattr(sea, "_cxx_motor_limit", lambda axis: False)
     slow = run()
     for name in ("t", "D_ref", "D_a", "D_m", "spring_force", "F_cmd", "F_motor", "F_arm"):
         assert _same(getattr(fast, name), getattr(slow, name)), name

@@ -11,11 +11,12 @@ The controller (Fig. 15) runs at 1 kHz (Sect. 5.4): an outer virtual spring-damp
 f_ref = K_v (D_ref - D_a) + B_v (D_ref' - D_a'), an inner PID on the spring-force error e = f_ref - f,
 F = K_p e + K_i sum(e T) + K_d (e - e_prev)/T, with D_a' the backward difference of D_a (the paper derives
 D_a from the encoder and the potentiometer). It is a discrete `SymbolicVectorSystem` whose output feeds
-through; a `ZeroOrderHold` holds each tick's command. Between the hold and the motor a
-`SymbolicVectorSystem` applies the force limit |F| <= F_max and, when a no-load speed v0 is given, the
-force-speed line |F| <= F_max (1 - |D_m'|/v0) (symmetric in the braking quadrant: conservative), and an
-optional smoothed Coulomb friction on the motor. The arm force F_a comes from a source (zero, a constant
-push, or a hand impedance that imposes a manual motion, Fig. 19).
+through; a `ZeroOrderHold` holds each tick's command. Between the hold and the motor Drake's `Saturation`
+applies the force limit |F| <= F_max and a `SymbolicVectorSystem` an optional smoothed Coulomb friction on
+the motor; when a no-load speed v0 is given, a Python system applies the force-speed line
+|F| <= F_max (1 - |D_m'|/v0) (symmetric in the braking quadrant: conservative) instead. The arm force F_a
+comes from a source (zero, a constant push, or a hand impedance of Drake blocks that imposes a manual
+motion, Fig. 19).
 
 For poles and frequency responses the same controller drives the plant's exact zero-order-hold
 discretization (Drake `DiscreteTimeApproximation`) and Drake `Linearize` gives the closed loop; that is the
@@ -208,33 +209,60 @@ def motor_limit_system(axis: SeaAxis):
     return MotorLimit()
 
 
-def _is_plain_clamp(axis: SeaAxis) -> bool:
-    """The motor limit is |F| <= F_max alone (no force-speed line, no friction)."""
-    return axis.no_load_speed_m_s is None and axis.motor_friction_N == 0.0
+def _cxx_motor_limit(axis: SeaAxis) -> bool:
+    """The motor limit is built of Drake's C++ blocks (no force-speed line: a clamp to +-F_max, and friction)."""
+    return axis.no_load_speed_m_s is None
 
 
-def _add_motor_limit(b, axis: SeaAxis, command_port, speed_port):
-    """Add the motor limit to builder b; returns its output port [F applied, F - friction].
+def _cxx_hand() -> bool:
+    """The hand impedance is built of Drake's C++ blocks (`_add_hand`; the tests compare it with the Python `Hand`)."""
+    return True
 
-    Without a force-speed line and without friction it is a plain clamp to +-F_max: Drake's C++
-    Saturation (min(max(F, -F_max), F_max), the same numbers as `motor_limit_system`) fed twice into a
-    Multiplexer, with no Python call per integrator stage.
+
+def _add_motor_limit(b, axis: SeaAxis, command_port, speed_port) -> tuple:
+    """Add the motor limit to builder b; returns its output ports (F applied, F - friction).
+
+    Without a force-speed line it is Drake's C++ Saturation (min(max(F, -F_max), F_max), the same numbers as
+    `motor_limit_system`), and with friction `_friction_system` after it: no Python call per integrator stage.
+    With a force-speed line: the Python `motor_limit_system`.
     """
-    from pydrake.systems.primitives import Multiplexer, Saturation
+    from pydrake.systems.primitives import Demultiplexer, Multiplexer, Saturation
 
-    if _is_plain_clamp(check_axis(axis)):
+    if _cxx_motor_limit(check_axis(axis)):
         sat = b.AddSystem(Saturation([-float(axis.force_max_N)], [float(axis.force_max_N)]))
         b.Connect(command_port, sat.get_input_port())
-        both = b.AddSystem(Multiplexer([1, 1]))
-        b.Connect(sat.get_output_port(), both.get_input_port(0))
-        b.Connect(sat.get_output_port(), both.get_input_port(1))
-        return both.get_output_port()
+        if axis.motor_friction_N == 0.0:
+            return sat.get_output_port(), sat.get_output_port()
+        fmux = b.AddSystem(Multiplexer([1, 1]))
+        b.Connect(sat.get_output_port(), fmux.get_input_port(0))
+        b.Connect(speed_port, fmux.get_input_port(1))
+        fric = b.AddSystem(_friction_system(float(axis.motor_friction_N)))
+        b.Connect(fmux.get_output_port(), fric.get_input_port())
+        return sat.get_output_port(), fric.get_output_port()
     limit = b.AddSystem(motor_limit_system(axis))
     lmux = b.AddSystem(Multiplexer([1, 1]))
     b.Connect(command_port, lmux.get_input_port(0))
     b.Connect(speed_port, lmux.get_input_port(1))
     b.Connect(lmux.get_output_port(), limit.get_input_port())
-    return limit.get_output_port()
+    ldemux = b.AddSystem(Demultiplexer(2, 1))
+    b.Connect(limit.get_output_port(), ldemux.get_input_port())
+    return ldemux.get_output_port(0), ldemux.get_output_port(1)
+
+
+def _friction_system(friction_N: float):
+    """Inputs [F, D_m'] -> F - friction tanh(D_m' / FRICTION_SMOOTHING_M_S): `motor_limit_system`'s second output,
+    as a C++ SymbolicVectorSystem (Drake evaluates the same division, libm tanh, product and difference).
+
+    A SymbolicVectorSystem needs continuous state to sit in a hybrid diagram (it refuses CalcTimeDerivatives
+    without): it carries one state that stays 0 (derivative 0; its error estimate is 0, so the integrator's
+    error norm, a maximum over the states, and with it every step are those of the diagram without it)."""
+    from pydrake.symbolic import Expression, MakeVectorVariable, tanh
+    from pydrake.systems.primitives import SymbolicVectorSystem
+
+    F, v = MakeVectorVariable(2, "u")
+    (z,) = MakeVectorVariable(1, "z")
+    return SymbolicVectorSystem(state=[z], input=[F, v], dynamics=[Expression(0.0)],
+                                output=[F - friction_N * tanh(v / FRICTION_SMOOTHING_M_S)])
 
 
 def available_force(axis: SeaAxis, speed_m_s) -> np.ndarray:
@@ -342,6 +370,43 @@ def _arm_force_system(axis: SeaAxis, arm_force):
     return Hand(), True
 
 
+def _add_hand(b, axis: SeaAxis, hand: HandMotion, plant_output_port):
+    """Add `_arm_force_system`'s hand impedance to builder b from Drake's C++ blocks; returns its output port F_a.
+
+    F_a = M_a D_h'' + K_h (D_h - D_a) + B_h (D_h' - D_a') with the Python `Hand`'s operations, in its order, on
+    the three entries of one vector: Sine systems give ((A w) w) sin(w t), A sin(w t) and (A w) cos(w t) (libm's
+    sin and cos, as numpy's and math's), an Adder adds the offset and -D_a,
+    -D_a' (a selection MatrixGain of the plant output: one coefficient -1 per row), a Gain multiplies by -M_a
+    (M_a ((-A w) w) sin = -M_a (((A w) w) sin)), K_h, B_h, and an Adder sums the three terms left to right from 0.
+    The same numbers as the Python `Hand` without a Python call per integrator stage, in few systems (each
+    system costs the simulator about 0.5 us per step; tests/test_lan_dynamics_sea.py compares the runs)."""
+    from pydrake.systems.primitives import Adder, ConstantVectorSource, Demultiplexer, Gain, MatrixGain, Multiplexer, Sine
+
+    m = hand.motion
+    _check("hand stiffness (N/m)", hand.stiffness_N_per_m, strict=False), _check("hand damping (N s/m)", hand.damping_Ns_per_m, strict=False)
+    w, A, off = m.omega, m.amplitude_m, m.offset_m
+    # one-entry Sines: a Sine of several entries computes them with Eigen's vectorised sin, not libm's
+    accel = b.AddSystem(Sine((A * w) * w, w, 0.0, 1, True))
+    wave = b.AddSystem(Sine(A, w, 0.0, 1, True))
+    hand_mux = b.AddSystem(Multiplexer([1, 1, 1]))  # [((A w) w) sin, A sin, (A w) cos]
+    for i, port in enumerate((accel.get_output_port(0), wave.get_output_port(0), wave.get_output_port(1))):
+        b.Connect(port, hand_mux.get_input_port(i))
+    select = np.zeros((3, 5))
+    select[1, 2] = select[2, 3] = -1.0  # -D_a, -D_a' of [D_m, D_m', D_a, D_a', f]
+    minus_arm = b.AddSystem(MatrixGain(select))
+    b.Connect(plant_output_port, minus_arm.get_input_port())
+    terms = [hand_mux.get_output_port()]
+    if off != 0.0:  # off + A sin(w t): the sum is the same in either order
+        terms.append(b.AddSystem(ConstantVectorSource([0.0, off, 0.0])).get_output_port())
+    terms.append(minus_arm.get_output_port())
+    inner = b.AddSystem(Adder(len(terms), 3))
+    for i, port in enumerate(terms):
+        b.Connect(port, inner.get_input_port(i))
+    total = b.AddSystem(MatrixGain(np.array([[-axis.arm_mass_kg, hand.stiffness_N_per_m, hand.damping_Ns_per_m]], float)))
+    b.Connect(inner.get_output_port(), total.get_input_port())
+    return total.get_output_port()
+
+
 # ------------------------------------------------------------------------------ simulation
 
 
@@ -393,50 +458,55 @@ def simulate(axis: SeaAxis, gains: ImpedanceGains, reference: Sinusoid | None, d
     dur = _check("duration (s)", duration_s)
     if dur / period_s > 2e6:
         raise ExoOptError(f"duration {dur:g} s is {dur / period_s:.3g} controller ticks; give at most 2e6 ticks (2000 s)")
+    # few systems: each costs the simulator about 0.5 us per step (context time and state propagation, events)
     b = DiagramBuilder()
     plant = b.AddSystem(two_inertia_system(axis))
     demux = b.AddSystem(Demultiplexer(5, 1))
     b.Connect(plant.get_output_port(), demux.get_input_port())
     ctrl = b.AddSystem(controller_system(gains, period_s))
-    mux = b.AddSystem(Multiplexer([1, 1, 1, 1]))
     if reference is not None:
+        mux = b.AddSystem(Multiplexer([1, 1, 1, 1]))
         ref = b.AddSystem(Sine(reference.amplitude_m, reference.omega, 0.0, 1, True))
-        off = b.AddSystem(ConstantVectorSource([reference.offset_m]))
-        from pydrake.systems.primitives import Adder
+        ref_pos = ref.get_output_port(0)
+        if reference.offset_m != 0.0:
+            from pydrake.systems.primitives import Adder
 
-        add = b.AddSystem(Adder(2, 1))
-        b.Connect(ref.get_output_port(0), add.get_input_port(0))
-        b.Connect(off.get_output_port(), add.get_input_port(1))
-        ref_pos, ref_vel = add.get_output_port(), ref.get_output_port(1)
+            off = b.AddSystem(ConstantVectorSource([reference.offset_m]))
+            add = b.AddSystem(Adder(2, 1))
+            b.Connect(ref.get_output_port(0), add.get_input_port(0))
+            b.Connect(off.get_output_port(), add.get_input_port(1))
+            ref_pos = add.get_output_port()
+        b.Connect(ref_pos, mux.get_input_port(2))
+        b.Connect(ref.get_output_port(1), mux.get_input_port(3))
     else:
+        mux = b.AddSystem(Multiplexer([1, 1, 2]))
         zero = b.AddSystem(ConstantVectorSource([0.0, 0.0]))
-        zdemux = b.AddSystem(Demultiplexer(2, 1))
-        b.Connect(zero.get_output_port(), zdemux.get_input_port())
-        ref_pos, ref_vel = zdemux.get_output_port(0), zdemux.get_output_port(1)
+        b.Connect(zero.get_output_port(), mux.get_input_port(2))
     b.Connect(demux.get_output_port(4), mux.get_input_port(0))  # f
     b.Connect(demux.get_output_port(2), mux.get_input_port(1))  # D_a
-    b.Connect(ref_pos, mux.get_input_port(2))
-    b.Connect(ref_vel, mux.get_input_port(3))
     b.Connect(mux.get_output_port(), ctrl.get_input_port())
     hold = b.AddSystem(ZeroOrderHold(period_s, 1))
     b.Connect(ctrl.get_output_port(), hold.get_input_port())
-    limit_out = _add_motor_limit(b, axis, hold.get_output_port(), demux.get_output_port(1))  # D_m'
-    ldemux = b.AddSystem(Demultiplexer(2, 1))
-    b.Connect(limit_out, ldemux.get_input_port())
-    src, needs_state = _arm_force_system(axis, arm_force)
-    src = b.AddSystem(src)
-    if needs_state:
-        amux = b.AddSystem(Multiplexer([1, 1]))
-        b.Connect(demux.get_output_port(2), amux.get_input_port(0))
-        b.Connect(demux.get_output_port(3), amux.get_input_port(1))
-        b.Connect(amux.get_output_port(), src.get_input_port())
+    applied, to_plant = _add_motor_limit(b, axis, hold.get_output_port(), demux.get_output_port(1))  # D_m'
+    if isinstance(arm_force, HandMotion) and _cxx_hand():
+        arm_out = _add_hand(b, axis, arm_force, plant.get_output_port())
+    else:
+        src, needs_state = _arm_force_system(axis, arm_force)
+        src = b.AddSystem(src)
+        if needs_state:
+            amux = b.AddSystem(Multiplexer([1, 1]))
+            b.Connect(demux.get_output_port(2), amux.get_input_port(0))
+            b.Connect(demux.get_output_port(3), amux.get_input_port(1))
+            b.Connect(amux.get_output_port(), src.get_input_port())
+        arm_out = src.get_output_port()
     umux = b.AddSystem(Multiplexer([1, 1]))
-    b.Connect(ldemux.get_output_port(1), umux.get_input_port(0))
-    b.Connect(src.get_output_port(), umux.get_input_port(1))
+    b.Connect(to_plant, umux.get_input_port(0))
+    b.Connect(arm_out, umux.get_input_port(1))
     b.Connect(umux.get_output_port(), plant.get_input_port())
     # one logger of every logged signal side by side (a Multiplexer copies the values): one publish event per
-    # tick instead of five, the same samples; rows 0-4 plant output, 5 command, 6-7 limit, 8-11 ref mux, 12 F_a
-    logged = [plant.get_output_port(), hold.get_output_port(), limit_out, mux.get_output_port(), src.get_output_port()]
+    # tick instead of five, the same samples; rows 0-4 plant output, 5 command, 6 applied, 7 F - friction,
+    # 8-11 controller input [f, D_a, D_ref, D_ref'], 12 F_a
+    logged = [plant.get_output_port(), hold.get_output_port(), applied, to_plant, mux.get_output_port(), arm_out]
     everything = b.AddSystem(Multiplexer([port.size() for port in logged]))
     for i, port in enumerate(logged):
         b.Connect(port, everything.get_input_port(i))
