@@ -125,3 +125,41 @@ def test_synth_api_refuses_a_force_or_stroke_that_is_not_a_number():
                      (dict(motor_force_N=None), "--motor-force")):
         with pytest.raises(ExoOptError, match=f"^{flag} .*: give a number of"):
             synth(starts=0, **kw)
+
+
+def test_yaw_terms_shared_axes_are_the_separate_functions_bit_for_bit():
+    """yaw_terms computes axis 5 once and f2, theta5 and the u2-u5 arc together (spherical.yaw_rate_theta5_arc):
+    the same numbers, NaNs included, as f12, joint_angles and arc_u2_u5 called separately (as yaw_terms did), for
+    random designs inside the bounds (most do not assemble everywhere), one by one and as a batch."""
+    from exo_opt.linkages import spherical as sp
+    from exo_opt.linkages import slider_crank as sc
+
+    def separate(design, settings):  # yaw_terms before the sharing
+        TP, TY = syn._grid(settings)
+        yc = design.yaw_slider_crank()
+        ch = lan.yaw_chain(design, TP, TY, yc)
+        batch = np.shape(ch.s_y)[:-2]
+        m5 = design.five_r
+        _, f2 = sp.f12(m5, TP, TY, ch.theta2)
+        torque = settings.force_n / (f2 * sc.crank_rate(yc, ch.theta2y, ch.theta3y))
+        _, th5 = sp.joint_angles(m5, TP, TY, ch.theta2)
+        th5n = np.degrees(th5) * lan.FORWARD_MODE
+        reach = np.degrees(design.alpha24 + design.alpha45 - sp.arc_u2_u5(m5, TP, TY))
+        dead, perp = sc.margins_deg(ch.theta2y, ch.theta3y)
+        m = settings.joint_margin_deg
+        cons = syn._rows(batch, (th5n - m) / 10, (180 - m - th5n) / 10, (reach - m) / 10, (dead - m) / 10,
+                         (perp - m) / 10, syn.R4_MAX_M - abs(yc.r4))
+        return np.reshape(torque, batch + (-1,)), cons, np.reshape(ch.s_y, batch + (-1,))
+
+    rng = np.random.default_rng(11)
+    base, settings = lan.table2_design(), syn.SynthSettings(n_p=7, n_y=5)
+    lo = np.array([syn.BOUNDS[k][0] for k in syn.YAW_VARS], float)
+    hi = np.array([syn.BOUNDS[k][1] for k in syn.YAW_VARS], float)
+    X = rng.uniform(lo, hi, (30, len(lo)))
+    X[0] = syn.vector_of(base, syn.YAW_VARS)
+    with np.errstate(all="ignore"):
+        designs = [syn.with_vector(base, syn.YAW_VARS, x) for x in X[:6]] + [syn.with_vectors(base, syn.YAW_VARS, X, 2)]
+        for d in designs:
+            for got, ref in zip(syn.yaw_terms(d, settings), separate(d, settings)):
+                assert got.shape == ref.shape and got.tobytes() == ref.tobytes()
+    assert np.isfinite(designs[-1].alpha24).all() and np.isnan(separate(designs[-1], settings)[0]).any()

@@ -243,10 +243,11 @@ def theta_y_of_inputs(m: Spherical5R, theta_p, theta2, mode: int):
     return np.asarray(out)
 
 
-def theta2_of_outputs(m: Spherical5R, theta_p, theta_y, branch: int):
-    """Inverse 5R: theta2 for (theta_p, theta_y) on working mode `branch` = sign of theta4 (NaN: Type 2 region)."""
+def theta2_of_outputs(m: Spherical5R, theta_p, theta_y, branch: int, u5=None):
+    """Inverse 5R: theta2 for (theta_p, theta_y) on working mode `branch` = sign of theta4 (NaN: Type 2 region).
+    u5: axis 5 at (theta_p, theta_y) if the caller has it (`_u5`'s tuple: the same numbers)."""
     theta_p, theta_y = _floats(theta_p, theta_y)
-    u5 = _u5(m, theta_p, theta_y)
+    u5 = _u5(m, theta_p, theta_y) if u5 is None else u5
     a = -np.sin(m.alpha24) * u5[1]
     b = np.sin(m.alpha24) * u5[2]
     k = np.cos(m.alpha45) + np.cos(m.alpha24) * u5[0]
@@ -283,6 +284,25 @@ def f12(m: Spherical5R, theta_p, theta_y, theta2):
     """(f1, f2) of eq. (14): theta_y_dot = f1 theta1_dot + f2 theta2_dot, by implicit differentiation."""
     d_p, d_y, d_2 = closure_gradient(m, theta_p, theta_y, theta2)
     return -d_p / d_y, -d_2 / d_y
+
+
+def yaw_rate_theta5_arc(m: Spherical5R, theta_p, theta_y, theta2, u5=None):
+    """(f2 of eq. (14), theta5 (rad), arc u2-u5 (rad)) at (theta_p, theta_y, theta2): `f12`'s second value,
+    `joint_angles`' second value and `arc_u2_u5`, with axis 5 and axis 4 computed once for the three (the
+    synthesis asks for them at every grid point of every step). The very operations of those functions, so
+    the results are bit-identical (tests/test_lan_synthesis.py checks it). u5: as in theta2_of_outputs."""
+    theta_p, theta_y, theta2 = _floats(theta_p, theta_y, theta2)
+    u5 = _u5(m, theta_p, theta_y) if u5 is None else u5
+    u4 = _u4(m, theta2)
+    phi = theta_y - m.psi
+    c, s = np.cos(theta_p), np.sin(theta_p)
+    lx = -np.sin(m.alpha35) * np.sin(phi)
+    lz = -np.sin(m.alpha35) * np.cos(phi)
+    d_y = _dot(u4, (c * lx, s * lx, lz))
+    d_2 = _dot(u5, (np.zeros_like(theta2), np.sin(m.alpha24) * np.sin(theta2), np.sin(m.alpha24) * np.cos(theta2)))
+    theta5 = _signed(u5, u4, _u3(theta_p))
+    arc = np.arccos(np.clip(_dot(u5, _U2), -1.0, 1.0))
+    return -d_2 / d_y, theta5, arc
 
 
 def arc_u2_u5(m: Spherical5R, theta_p, theta_y):

@@ -291,10 +291,11 @@ def pitch_chain(design: LanDesign, theta_p, pc: sc.SliderCrank | None = None) ->
     return PitchChain(theta1, theta7, theta2p, theta3p, s_p)
 
 
-def yaw_chain(design: LanDesign, theta_p, theta_y, yc: sc.SliderCrank | None = None) -> YawChain:
-    """Yaw chain for (theta_p, theta_y) (rad): theta2, theta2y, theta3y, D_y - x_y (m)."""
+def yaw_chain(design: LanDesign, theta_p, theta_y, yc: sc.SliderCrank | None = None, u5=None) -> YawChain:
+    """Yaw chain for (theta_p, theta_y) (rad): theta2, theta2y, theta3y, D_y - x_y (m).
+    u5: axis 5 at (theta_p, theta_y) if the caller has it (spherical.theta2_of_outputs)."""
     yc = yc or design.yaw_slider_crank()
-    theta2 = wrap_angle(sp.theta2_of_outputs(design.five_r, theta_p, theta_y, INVERSE_BRANCH))
+    theta2 = wrap_angle(sp.theta2_of_outputs(design.five_r, theta_p, theta_y, INVERSE_BRANCH, u5=u5))
     theta2y = wrap_angle(theta2 - design.beta + 0.5 * np.pi)  # eq. (5)
     s_y, theta3y = sc.slider_of_crank(yc, theta2y)
     return YawChain(theta2, theta2y, theta3y, s_y)

@@ -146,15 +146,15 @@ def yaw_terms(design: lan.LanDesign, settings: SynthSettings):
     """
     TP, TY = _grid(settings)
     yc = design.yaw_slider_crank()
-    ch = lan.yaw_chain(design, TP, TY, yc)
-    batch = np.shape(ch.s_y)[:-2]
     m5 = design.five_r
-    _, f2 = sp.f12(m5, TP, TY, ch.theta2)
+    u5 = sp._u5(m5, *sp._floats(TP, TY))  # axis 5 over the grid, once for the chain, the rate, theta5 and the arc
+    ch = lan.yaw_chain(design, TP, TY, yc, u5=u5)
+    batch = np.shape(ch.s_y)[:-2]
+    f2, th5, arc = sp.yaw_rate_theta5_arc(m5, TP, TY, ch.theta2, u5=u5)  # f12's f2, joint_angles' theta5, arc_u2_u5
     rate = f2 * sc.crank_rate(yc, ch.theta2y, ch.theta3y)
     torque = settings.force_n / rate  # tau_y = F dD_y/dtheta_y
-    _, th5 = sp.joint_angles(m5, TP, TY, ch.theta2)
     th5n = np.degrees(th5) * lan.FORWARD_MODE
-    reach = np.degrees(design.alpha24 + design.alpha45 - sp.arc_u2_u5(m5, TP, TY))
+    reach = np.degrees(design.alpha24 + design.alpha45 - arc)
     dead, perp = sc.margins_deg(ch.theta2y, ch.theta3y)
     m = settings.joint_margin_deg
     cons = _rows(batch,
