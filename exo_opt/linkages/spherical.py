@@ -305,7 +305,15 @@ def yaw_rate_theta5_arc(m: Spherical5R, theta_p, theta_y, theta2, u5=None):
     return -d_2 / d_y, theta5, arc
 
 
-def arc_u2_u5(m: Spherical5R, theta_p, theta_y):
-    """Arc (rad) between axes 2 and 5; Link 2 + Link 4 reach it only up to alpha24 + alpha45 (Type 2)."""
-    u5 = _u5(m, *_floats(theta_p, theta_y))
+def theta5_of(m: Spherical5R, theta_p, theta_y, theta2, u5=None):
+    """`joint_angles`' second value theta5 (rad) alone, the same numbers; u5: as in theta2_of_outputs."""
+    theta_p, theta_y, theta2 = _floats(theta_p, theta_y, theta2)
+    u5 = _u5(m, theta_p, theta_y) if u5 is None else u5
+    return _signed(u5, _u4(m, theta2), _u3(theta_p))
+
+
+def arc_u2_u5(m: Spherical5R, theta_p, theta_y, u5=None):
+    """Arc (rad) between axes 2 and 5; Link 2 + Link 4 reach it only up to alpha24 + alpha45 (Type 2).
+    u5: as in theta2_of_outputs."""
+    u5 = _u5(m, *_floats(theta_p, theta_y)) if u5 is None else u5
     return np.arccos(np.clip(_dot(u5, _U2), -1.0, 1.0))

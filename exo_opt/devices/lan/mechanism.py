@@ -642,9 +642,10 @@ def singularity_curves(design: LanDesign, tp_deg=(-60.0, 100.0), ty_deg=(-100.0,
     ty = np.radians(np.linspace(*ty_deg, n))
     TP, TY = np.meshgrid(tp, ty, indexing="xy")
     m5 = design.five_r
-    th2 = sp.theta2_of_outputs(m5, TP, TY, INVERSE_BRANCH)
-    _, th5 = sp.joint_angles(m5, TP, TY, th2)
-    reach = design.alpha24 + design.alpha45 - sp.arc_u2_u5(m5, TP, TY)
+    u5 = sp._u5(m5, *sp._floats(TP, TY))  # axis 5 once for theta2, theta5 and the arc (the same numbers)
+    th2 = sp.theta2_of_outputs(m5, TP, TY, INVERSE_BRANCH, u5=u5)
+    th5 = sp.theta5_of(m5, TP, TY, th2, u5=u5)
+    reach = design.alpha24 + design.alpha45 - sp.arc_u2_u5(m5, TP, TY, u5=u5)
     out: dict[int, list[np.ndarray]] = {1: [], 2: [], 3: [], 4: [], 5: []}
     gen = contourpy.contour_generator(np.degrees(tp), np.degrees(ty), np.ma.masked_invalid(np.sin(th5)))
     for line in gen.lines(0.0):
