@@ -192,6 +192,41 @@ def test_spring_rate_trade_off_and_choice():
     assert sel.select_spring_rate(opts, 1e3, 1.0) is None
 
 
+def test_tracking_bandwidth_scan_in_one_response_equals_one_response_per_frequency():
+    """tracking_bandwidth scans its 200 frequencies with one batched response: the bandwidth is exactly the one
+    found with one response per frequency (the loop it replaced), over stiff, soft and unstable-gain loops."""
+    from dataclasses import replace
+
+    from exo_opt.devices.lan import sea
+
+    def by_loop(cl, f_lo=0.01, f_hi=200.0):
+        gain = lambda f: abs(cl.response(f)[0, 2])  # noqa: E731
+        grid = np.geomspace(f_lo, f_hi, 200)
+        g = np.array([gain(f) for f in grid])
+        below = np.flatnonzero(g < 1 / math.sqrt(2))
+        if not len(below):
+            return float(f_hi)
+        i = int(below[0])
+        if i == 0:
+            return float(f_lo)
+        lo, hi = grid[i - 1], grid[i]
+        for _ in range(40):
+            mid = math.sqrt(lo * hi)
+            lo, hi = (mid, hi) if gain(mid) >= 1 / math.sqrt(2) else (lo, mid)
+        return float(lo)
+
+    seen = set()
+    for axis in ("pitch", "yaw"):
+        for k in (5e3, 33e3, 200e3):
+            for mass in (3.0, 40.0, 400.0):
+                for g in (sea.TABLE4[axis], replace(sea.TABLE4[axis], K_v=0.0, B_v=0.0)):
+                    cl = sea.closed_loop(sea.SeaAxis(axis, mass, stiffness_N_per_m=k), g)
+                    got = sel.tracking_bandwidth(cl)
+                    assert got == by_loop(cl), (axis, k, mass)
+                    seen.add("bisected" if 0.01 < got < 200.0 else "end")
+    assert "bisected" in seen
+
+
 def test_balancer_spring_choice():
     opts = sel.balancer_spring_options(ad.HUMAN_ARM.gravity_moment, [500.0, 1880.0, 5000.0], 0.06, TY)
     assert [o.fits for o in opts] == [False, True, True]

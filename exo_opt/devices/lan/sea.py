@@ -584,11 +584,9 @@ def closed_loop(axis: SeaAxis, gains: ImpedanceGains, period_s: float = PERIOD_S
     """The sampled closed loop: Drake's ZOH discretization of the plant (DiscreteTimeApproximation) and
     Drake's Linearize of the controller, joined in feedback here (Drake's Linearize of a Diagram needs a
     single discrete state group, and the loop has two)."""
-    from pydrake.systems.analysis import DiscreteTimeApproximation
-
     check_axis(axis), check_gains(gains)
-    plant = DiscreteTimeApproximation(two_inertia_system(axis), period_s)
-    Ad, Bd, Cd = plant.A(), plant.B(), plant.C()
+    Ad, Bd, Cd = _discrete_plant(float(axis.motor_mass_kg), float(axis.arm_mass_kg), float(axis.stiffness_N_per_m),
+                                 float(period_s))
     F_x, F_z, F_r, BcSyCd, BcSr, Ac = _controller_feedback(gains, float(period_s), Cd.tobytes())
     nx, nz = Ad.shape[0], Ac.shape[0]
     # the blocks of [[Ad + Bd_F F_x, Bd_F F_z], [Bc Sy Cd, Ac]] etc. (F = F_x x + F_z z + F_r r), written in place
@@ -608,6 +606,22 @@ def closed_loop(axis: SeaAxis, gains: ImpedanceGains, period_s: float = PERIOD_S
     D = np.zeros((Cd.shape[0] + 1, 3))
     D[-1:, :2] = F_r
     return ClosedLoop(A, B, C, D, period_s)
+
+
+@functools.lru_cache(maxsize=4096)
+def _discrete_plant(motor_mass_kg: float, arm_mass_kg: float, stiffness_N_per_m: float, period_s: float) -> tuple:
+    """(Ad, Bd, Cd) of Drake's DiscreteTimeApproximation of `two_inertia_system` (read-only), kept per masses,
+    stiffness and period: the only inputs of the plant (the force limits and friction act in the loop, not in
+    it). The ROM poles build each pose's plant for both readings of Fig. 15, the K_d bisection the same two
+    plants 30 times; 4096 entries (about 2 MB) hold the study's ~1,000 poses."""
+    from pydrake.systems.analysis import DiscreteTimeApproximation
+
+    plant = DiscreteTimeApproximation(two_inertia_system(SeaAxis("plant", arm_mass_kg, motor_mass_kg, stiffness_N_per_m)),
+                                      period_s)
+    out = (plant.A(), plant.B(), plant.C())
+    for m in out:
+        m.setflags(write=False)
+    return out
 
 
 @functools.lru_cache(maxsize=64)

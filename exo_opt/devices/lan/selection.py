@@ -295,12 +295,15 @@ def spring_rate_options(rates_N_per_m, arm_mass_kg: float, motor_mass_kg: float,
 
 
 def tracking_bandwidth(cl, f_lo: float = 0.01, f_hi: float = 200.0) -> float:
-    """Lowest frequency (Hz) where |D_a / D_ref| drops below 1/sqrt(2) (log scan + bisection); f_hi if never."""
+    """Lowest frequency (Hz) where |D_a / D_ref| drops below 1/sqrt(2) (log scan + bisection); f_hi if never.
+
+    The scan is one batched frequency response (each frequency's numbers those of its own response, as
+    ClosedLoop.response says; tests/test_lan_dynamics_selection.py compares with one call per frequency)."""
     def gain(f):
         return abs(cl.response(f)[0, 2])
 
     grid = np.geomspace(f_lo, f_hi, 200)
-    g = np.array([gain(f) for f in grid])
+    g = np.abs(cl.response(grid)[:, 2])
     below = np.flatnonzero(g < 1 / math.sqrt(2))
     if not len(below):
         return float(f_hi)
