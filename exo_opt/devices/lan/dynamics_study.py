@@ -197,13 +197,16 @@ def v0_consistency(masses: dict, p: dict) -> dict:
     inputs = {name: np.stack([ref.value(t), ref.rate(t), Fa], 1) for name, Fa in dist.items()}  # the same for every v0
     fine = np.arange(10.0, 150.01, 2.5) * 1e-3
     rows, verdicts = [], {name: [] for name in states}
+    # the loops, the pitch phasors and the yaw responses do not depend on v0 (the force-speed line acts only in
+    # the limit checks below): computed once, not once per v0 (the same numbers)
+    pitch_R = sea.closed_loop(_axis("pitch", masses["pitch 0.4 Hz"][0], 220.0), sea.TABLE4["pitch"]).response(PITCH_MAX_HZ) * AMPLITUDE_M
+    ycl = sea.closed_loop(_axis("yaw", masses["yaw 0.2 Hz"][1], 220.0), sea.TABLE4["yaw"])
+    responses = {name: sea.periodic_response(ycl, u, max_harmonic=64) for name, u in inputs.items()}
     for v0 in (None,) + tuple(fine):
         pax = _axis("pitch", masses["pitch 0.4 Hz"][0], 220.0, v0)
-        pitch_ok = sea.within_limits(pax, sea.closed_loop(pax, sea.TABLE4["pitch"]), AMPLITUDE_M, PITCH_MAX_HZ)
+        pitch_ok = bool(sea._within_limits(pax, pitch_R)[0])  # sea.within_limits on the kept phasors
         yax = _axis("yaw", masses["yaw 0.2 Hz"][1], 220.0, v0)
-        ycl = sea.closed_loop(yax, sea.TABLE4["yaw"])
-        for name, u in inputs.items():
-            y = sea.periodic_response(ycl, u, max_harmonic=64)
+        for name, y in responses.items():
             sat = bool(np.any(np.abs(y[:, 5]) > sea.available_force(yax, y[:, 1])))
             if v0 is not None:
                 verdicts[name].append((v0, pitch_ok and sat))
