@@ -613,7 +613,7 @@ def _discrete_plant(motor_mass_kg: float, arm_mass_kg: float, stiffness_N_per_m:
     """(Ad, Bd, Cd) of Drake's DiscreteTimeApproximation of `two_inertia_system` (read-only), kept per masses,
     stiffness and period: the only inputs of the plant (the force limits and friction act in the loop, not in
     it). The ROM poles build each pose's plant for both readings of Fig. 15, the K_d bisection the same two
-    plants 30 times; 4096 entries (about 2 MB) hold the study's ~1,000 poses."""
+    plants 30 times; 4096 entries (under 4 MB) hold the study's ~1,000 poses."""
     from pydrake.systems.analysis import DiscreteTimeApproximation
 
     plant = DiscreteTimeApproximation(two_inertia_system(SeaAxis("plant", arm_mass_kg, motor_mass_kg, stiffness_N_per_m)),
