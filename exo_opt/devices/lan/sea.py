@@ -684,6 +684,8 @@ def _within_limits(axis: SeaAxis, R: np.ndarray, phases: int = 720) -> np.ndarra
     """Per row of phasors R (n, 6): the steady state stays inside the limits at every phase."""
     ph = _phases(phases)
     F = np.abs((R[:, 5, None] * ph).real)
+    if axis.no_load_speed_m_s is None:  # available_force is F_max at every speed: the speeds are not needed
+        return np.all(F <= axis.force_max_N, axis=1)
     v = np.abs((R[:, 1, None] * ph).real)
     return np.all(F <= available_force(axis, v), axis=1)
 
