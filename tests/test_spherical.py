@@ -106,3 +106,22 @@ def test_5r_axes_from_rotation_matrices():
         u4 = R.from_rotvec(-t2 * np.array([1.0, 0, 0])).apply([-np.cos(m.alpha24), -np.sin(m.alpha24), 0.0])
         u5 = R.from_euler("ZY", [tp, ty - m.psi]).apply([np.sin(m.alpha35), np.cos(m.alpha35), 0.0])
         assert np.allclose(sp.u4_axis(m, t2), u4, atol=1e-14) and np.allclose(sp.u5_axis(m, tp, ty), u5, atol=1e-14)
+
+
+def test_shared_axis5_helpers_equal_the_separate_functions_bit_for_bit():
+    """theta5_of, yaw_rate_theta5_arc and the u5= arguments of theta2_of_outputs and arc_u2_u5 (axis 5 computed
+    once by the caller) give the numbers of joint_angles, f12 and arc_u2_u5 exactly, NaNs included, on a grid
+    wider than the ROM (the Type 2 region does not assemble) for Table 2 and a perturbed 5R."""
+    tp, ty = np.meshgrid(np.radians(np.linspace(-60, 100, 23)), np.radians(np.linspace(-100, 120, 19)), indexing="ij")
+    for m in (D.five_r, sp.Spherical5R(D.alpha24 + 0.1, D.alpha35 - 0.2, D.alpha45, D.psi + 0.15)):
+        u5 = sp._u5(m, *sp._floats(tp, ty))
+        with np.errstate(invalid="ignore"):
+            t2 = sp.theta2_of_outputs(m, tp, ty, lan.INVERSE_BRANCH)
+            same = [(sp.theta2_of_outputs(m, tp, ty, lan.INVERSE_BRANCH, u5=u5), t2),
+                    (sp.theta5_of(m, tp, ty, t2, u5=u5), sp.joint_angles(m, tp, ty, t2)[1]),
+                    (sp.arc_u2_u5(m, tp, ty, u5=u5), sp.arc_u2_u5(m, tp, ty))]
+            f2, th5, arc = sp.yaw_rate_theta5_arc(m, tp, ty, t2, u5=u5)
+            same += [(f2, sp.f12(m, tp, ty, t2)[1]), (th5, same[1][1]), (arc, same[2][1])]
+        for got, ref in same:
+            assert got.shape == ref.shape and got.tobytes() == ref.tobytes()
+        assert np.isnan(t2).any() and np.isfinite(t2).any()
