@@ -185,8 +185,8 @@ def controller_law(gains: ImpedanceGains, period_s: float = PERIOD_S):
 def motor_limit_system(axis: SeaAxis):
     """Inputs [F_cmd, D_m'] -> [F applied, F - friction]: force limit, force-speed line, Coulomb friction.
 
-    A small Python VectorSystem: Drake's SymbolicVectorSystem refuses CalcTimeDerivatives when it has
-    no continuous state, so it cannot sit in this hybrid diagram. The arithmetic is `available_force`'s
+    A small Python VectorSystem, used by `simulate` only with a force-speed line (without one, `_add_motor_limit`
+    builds the same numbers from C++ blocks; the tests compare the two). The arithmetic is `available_force`'s
     on Python floats (the same IEEE operations, without numpy's per-call overhead: the integrator calls
     it several times per controller tick).
     """
