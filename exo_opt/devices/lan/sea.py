@@ -375,12 +375,14 @@ def _add_hand(b, axis: SeaAxis, hand: HandMotion, plant_output_port):
 
     F_a = M_a D_h'' + K_h (D_h - D_a) + B_h (D_h' - D_a') with the Python `Hand`'s operations, in its order, on
     the three entries of one vector: Sine systems give ((A w) w) sin(w t), A sin(w t) and (A w) cos(w t) (libm's
-    sin and cos, as numpy's and math's), an Adder adds the offset and -D_a,
-    -D_a' (a selection MatrixGain of the plant output: one coefficient -1 per row), a Gain multiplies by -M_a
-    (M_a ((-A w) w) sin = -M_a (((A w) w) sin)), K_h, B_h, and an Adder sums the three terms left to right from 0.
-    The same numbers as the Python `Hand` without a Python call per integrator stage, in few systems (each
-    system costs the simulator about 0.5 us per step; tests/test_lan_dynamics_sea.py compares the runs)."""
-    from pydrake.systems.primitives import Adder, ConstantVectorSource, Demultiplexer, Gain, MatrixGain, Multiplexer, Sine
+    sin and cos, as numpy's and math's); an Adder adds the offset and -D_a, -D_a' (a selection MatrixGain of the
+    plant output: one coefficient -1 per row); a 1 x 3 MatrixGain [-M_a, K_h, B_h] gives
+    M_a ((-A w) w) sin + K_h (D_h - D_a) + B_h (D_h' - D_a') (-M_a (((A w) w) sin) is M_a ((-A w) w) sin
+    exactly; Eigen's 1 x 3 product multiplies and sums left to right, as Python does: the runs are
+    byte-identical, which the tests check). The same numbers as the Python `Hand` without a Python call per
+    integrator stage, in few systems (each system costs the simulator about 0.5 us per step;
+    tests/test_lan_dynamics_sea.py compares the runs)."""
+    from pydrake.systems.primitives import Adder, ConstantVectorSource, MatrixGain, Multiplexer, Sine
 
     m = hand.motion
     _check("hand stiffness (N/m)", hand.stiffness_N_per_m, strict=False), _check("hand damping (N s/m)", hand.damping_Ns_per_m, strict=False)
