@@ -291,10 +291,11 @@ def pitch_chain(design: LanDesign, theta_p, pc: sc.SliderCrank | None = None) ->
     return PitchChain(theta1, theta7, theta2p, theta3p, s_p)
 
 
-def yaw_chain(design: LanDesign, theta_p, theta_y, yc: sc.SliderCrank | None = None) -> YawChain:
-    """Yaw chain for (theta_p, theta_y) (rad): theta2, theta2y, theta3y, D_y - x_y (m)."""
+def yaw_chain(design: LanDesign, theta_p, theta_y, yc: sc.SliderCrank | None = None, u5=None) -> YawChain:
+    """Yaw chain for (theta_p, theta_y) (rad): theta2, theta2y, theta3y, D_y - x_y (m).
+    u5: axis 5 at (theta_p, theta_y) if the caller has it (spherical.theta2_of_outputs)."""
     yc = yc or design.yaw_slider_crank()
-    theta2 = wrap_angle(sp.theta2_of_outputs(design.five_r, theta_p, theta_y, INVERSE_BRANCH))
+    theta2 = wrap_angle(sp.theta2_of_outputs(design.five_r, theta_p, theta_y, INVERSE_BRANCH, u5=u5))
     theta2y = wrap_angle(theta2 - design.beta + 0.5 * np.pi)  # eq. (5)
     s_y, theta3y = sc.slider_of_crank(yc, theta2y)
     return YawChain(theta2, theta2y, theta3y, s_y)
@@ -641,9 +642,10 @@ def singularity_curves(design: LanDesign, tp_deg=(-60.0, 100.0), ty_deg=(-100.0,
     ty = np.radians(np.linspace(*ty_deg, n))
     TP, TY = np.meshgrid(tp, ty, indexing="xy")
     m5 = design.five_r
-    th2 = sp.theta2_of_outputs(m5, TP, TY, INVERSE_BRANCH)
-    _, th5 = sp.joint_angles(m5, TP, TY, th2)
-    reach = design.alpha24 + design.alpha45 - sp.arc_u2_u5(m5, TP, TY)
+    u5 = sp._u5(m5, *sp._floats(TP, TY))  # axis 5 once for theta2, theta5 and the arc (the same numbers)
+    th2 = sp.theta2_of_outputs(m5, TP, TY, INVERSE_BRANCH, u5=u5)
+    th5 = sp.theta5_of(m5, TP, TY, th2, u5=u5)
+    reach = design.alpha24 + design.alpha45 - sp.arc_u2_u5(m5, TP, TY, u5=u5)
     out: dict[int, list[np.ndarray]] = {1: [], 2: [], 3: [], 4: [], 5: []}
     gen = contourpy.contour_generator(np.degrees(tp), np.degrees(ty), np.ma.masked_invalid(np.sin(th5)))
     for line in gen.lines(0.0):
