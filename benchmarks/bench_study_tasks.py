@@ -15,6 +15,13 @@ the runner's schedule would take on `--jobs` idle cores with every task at its m
 study` runs them: `--jobs` forkserver workers, each reused for several tasks, so a worker imports Drake, numba,
 matplotlib once for all its tasks (and ends without interpreter teardown); per task its wall and CPU in its worker.
 
+--runner --timeline: the same run through the command itself (exo_opt.cli.main: `exo-opt study NAMES --jobs N`, its
+parser, registry and folder locks included), every task timed in its worker by wall clock; prints each task's
+worker, start and end (s after the command's process was launched) and CPU, then the phases the tasks' CPU does not
+show: the command's own start (launch -> first task starts), each worker's idle time before its first task and
+between tasks, the tail (the last task alone: one core idle), and the end (last task done -> the command exits:
+the summary, the pool's shutdown, the interpreter's teardown).
+
 Writes nothing under reports/ (a temporary folder; --out DIR keeps the first repeat's reports there, to compare
 with reports/: benchmarks/compare_results.py). No test guards these times.
 """
@@ -98,6 +105,105 @@ def _runner_child(argv: list[str]) -> int:
     return 0
 
 
+TIMELINE_ENV = "EXO_OPT_BENCH_TIMELINE"  # the file timed_task appends its JSON lines to
+
+
+def timed_task(kind: str, name: str, out_dir: str, arg=None) -> tuple:
+    """In a worker: exo_opt.studies.runner._task, with its wall-clock start and end and the worker's pid appended to
+    the file TIMELINE_ENV names (one JSON line per task; O_APPEND writes of one short line do not interleave)."""
+    start, cpu_before = time.time(), time.process_time()
+    from exo_opt.studies import runner
+
+    out = runner._task(kind, name, out_dir, arg)
+    label = f"{name}:{arg}" if kind == "part" else (f"{name}:write" if kind == "write" else name)
+    line = json.dumps({"pid": os.getpid(), "task": label, "start": start, "end": time.time(), "wall": out[1],
+                       "cpu": out[2], "worker_cpu_before": cpu_before}) + "\n"
+    fd = os.open(os.environ[TIMELINE_ENV], os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o644)
+    try:
+        os.write(fd, line.encode())
+    finally:
+        os.close(fd)
+    return out
+
+
+def _timeline_child(argv: list[str]) -> int:
+    """In a fresh process: `exo-opt study NAMES --out OUT --jobs N` through exo_opt.cli.main with every task timed
+    (timed_task); prints the timeline and its phases (times in s after `launched`, the bench's wall clock at launch)."""
+    names, out_dir, jobs, launched, log = argv[0], argv[1], argv[2], float(argv[3]), argv[4]
+    t_main = time.time()
+    os.environ[TIMELINE_ENV] = log
+    from exo_opt.studies import runner
+
+    runner._task = timed_task  # what _parallel hands the workers (picklable: this module is on the workers' path)
+    from exo_opt.cli import main as cli_main
+
+    import contextlib
+    import io
+
+    with contextlib.redirect_stdout(io.StringIO()):
+        code = cli_main(["study", names, "--out", out_dir, "--jobs", jobs])
+    t_done = time.time()
+    own = resource.getrusage(resource.RUSAGE_SELF)
+    server = _forkserver_cpu()
+    rows = sorted((json.loads(x) for x in Path(log).read_text().splitlines()), key=lambda r: r["start"])
+    workers = {pid: f"w{i + 1}" for i, pid in enumerate(dict.fromkeys(r["pid"] for r in rows))}
+    print(f"  {'task':34s} {'worker':>6s} {'start':>7s} {'end':>7s} {'CPU':>7s}   (s after launch; CPU in its worker)")
+    for r in rows:
+        print(f"  {r['task']:34s} {workers[r['pid']]:>6s} {r['start'] - launched:7.2f} {r['end'] - launched:7.2f} "
+              f"{r['cpu']:7.2f}")
+    first, last = min(r["start"] for r in rows), max(r["end"] for r in rows)
+    idle = {}
+    for pid, w in workers.items():
+        mine = [r for r in rows if r["pid"] == pid]
+        gaps = sum(b["start"] - a["end"] for a, b in zip(mine, mine[1:]))
+        idle[w] = (mine[0]["start"] - launched, gaps, last - mine[-1]["end"], mine[0]["worker_cpu_before"])
+    ends = sorted(max(r["end"] for r in rows if r["pid"] == pid) for pid in workers)
+    print(f"  command start: process launched -> its first line {t_main - launched:.2f} s, -> first task starts "
+          f"{first - launched:.2f} s")
+    for w, (before, gaps, after, cpu0) in idle.items():
+        print(f"  worker {w}: first task at {before:.2f} s (worker CPU before it {cpu0:.2f} s), idle between tasks "
+              f"{gaps:.2f} s, idle at the end {after:.2f} s")
+    print(f"  tail: the last task alone {ends[-1] - ends[0]:.2f} s (one core idle)")
+    print(f"  end: last task done -> command returns {t_done - last:.2f} s")
+    print(f"  sum of task CPU {sum(r['cpu'] for r in rows):.2f} s; the command's own process {own.ru_utime + own.ru_stime:.2f} s "
+          f"CPU; tasks' span {last - first:.2f} s; command returns at {t_done - launched:.2f} s (exit status {code})",
+          flush=True)
+    if server is not None:
+        print(f"  fork server: {server[0]:.2f} s CPU of its own (its preload), its ended workers {server[1]:.2f} s CPU; "
+              f"the whole run {own.ru_utime + own.ru_stime + server[0] + server[1]:.2f} s CPU")
+    return int(code)
+
+
+def _forkserver_cpu() -> tuple[float, float] | None:
+    """(own CPU s, CPU s of its waited-for children: the ended workers) of multiprocessing's fork server, from /proc
+    (Linux); None elsewhere or when no server ran."""
+    try:
+        from multiprocessing import forkserver
+
+        pid = forkserver._forkserver._forkserver_pid  # no public accessor
+        fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+    except (AttributeError, OSError, TypeError):
+        return None
+    tick = os.sysconf("SC_CLK_TCK")
+    utime, stime, cutime, cstime = (int(x) / tick for x in fields[11:15])
+    return utime + stime, cutime + cstime
+
+
+def timeline_mode(names: list[str], jobs: int, out: Path | None) -> int:
+    """--runner --timeline: the command through exo_opt.cli.main in a fresh process, every task timed."""
+    env = dict(os.environ, MPLBACKEND="Agg", EXO_OPT_NO_PROGRESS="1",
+               PYTHONPATH=os.pathsep.join([str(ROOT), str(ROOT / "benchmarks")]
+                                          + [p for p in [os.environ.get("PYTHONPATH")] if p]))
+    print(f"bench_study_tasks --runner --timeline: {os.cpu_count()} CPUs, --jobs {jobs}, load average "
+          f"{', '.join(f'{x:.1f}' for x in os.getloadavg())}")
+    with tempfile.TemporaryDirectory(prefix="bench-study-timeline-") as tmp:
+        launched = time.time()
+        done = subprocess.run([sys.executable, __file__, "--timeline-child", ",".join(names), str(out or Path(tmp) / "out"),
+                               str(jobs), repr(launched), str(Path(tmp) / "timeline.jsonl")], env=env, text=True)
+    print(f"  whole command: {time.time() - launched:.2f} s wall (launch -> exit)")
+    return done.returncode
+
+
 def runner_mode(names: list[str], jobs: int, out: Path | None) -> int:
     """--runner: the tasks in the runner's reused workers, beside the fresh-process figures of the default mode
     (whose process CPU includes each task's interpreter start, imports and teardown)."""
@@ -118,6 +224,8 @@ def main(argv=None) -> int:
         return _child(argv[1:])
     if argv and argv[0] == "--runner-child":
         return _runner_child(argv[1:])
+    if argv and argv[0] == "--timeline-child":
+        return _timeline_child(argv[1:])
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--studies", default=None, help="comma-separated study names (default: all)")
     ap.add_argument("--repeats", type=int, default=1)
@@ -127,6 +235,9 @@ def main(argv=None) -> int:
     ap.add_argument("--runner", action="store_true",
                     help="instead: run the studies once through the runner (--jobs workers, reused) and print each "
                          "task's CPU in its worker")
+    ap.add_argument("--timeline", action="store_true",
+                    help="with --runner: through the command itself (exo_opt.cli.main), each task's start and end, "
+                         "and the command's start-up, idle, tail and end phases")
     args = ap.parse_args(argv)
     sys.path.insert(0, str(ROOT))
     sys.path.insert(0, str(ROOT / "benchmarks"))
@@ -136,7 +247,7 @@ def main(argv=None) -> int:
 
     names = args.studies.split(",") if args.studies else list(studies())
     if args.runner:
-        return runner_mode(names, args.jobs, args.out)
+        return (timeline_mode if args.timeline else runner_mode)(names, args.jobs, args.out)
     print(f"bench_study_tasks: {os.cpu_count()} CPUs, {args.repeats} repeat(s), load average "
           f"{', '.join(f'{x:.1f}' for x in os.getloadavg())}")
     print(f"  {'task':34s} {'task wall':>10s} {'task CPU':>9s} {'process CPU':>12s}   (s; medians)")

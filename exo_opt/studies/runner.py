@@ -190,12 +190,14 @@ def run_studies(names: list[str], out_dir: Path, jobs: int | None = None) -> Ite
     yield from _parallel(names, out_dir, jobs)
 
 
-def _parallel(names: list[str], out_dir: Path, jobs: int, task: Callable = _task,
+def _parallel(names: list[str], out_dir: Path, jobs: int, task: Callable | None = None,
               plan: dict[str, _Study] | None = None) -> Iterator[StudyRun]:
-    """The pool and the schedule; task(kind, name, out_dir, arg) runs in the workers (a picklable function).
+    """The pool and the schedule; task(kind, name, out_dir, arg) runs in the workers (a picklable function;
+    default `_task`, looked up when called: benchmarks/bench_study_tasks.py --timeline wraps it).
     plan: the studies and their parts (default: read from the study modules while the workers start)."""
     from concurrent.futures import ProcessPoolExecutor
 
+    task = task or _task
     from ._lifeline import worker_lifeline
 
     pool = ProcessPoolExecutor(max_workers=jobs, mp_context=_context(), initializer=worker_lifeline,
