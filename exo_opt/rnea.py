@@ -585,6 +585,22 @@ def _unit_inertias():
 _UNIT_INERTIAS = _unit_inertias()
 
 
+def compile_bytecode() -> tuple[bool, float]:
+    """Byte-compile the exo_opt package (its .pyc files, as a non-editable `pip install` does): a process that
+    imports it then reads the bytecode instead of compiling each module's source again (~0.5 s CPU for the whole
+    package; every process of `exo-opt study all` imports most of it), also where Python does not write .pyc files
+    itself (PYTHONDONTWRITEBYTECODE, a read-only checkout at run time). (all compiled, seconds)."""
+    import compileall
+    import time
+    from pathlib import Path
+
+    t0 = time.perf_counter()
+    ok = compileall.compile_dir(str(Path(__file__).resolve().parent), quiet=1)
+    return bool(ok), time.perf_counter() - t0
+
+
 if __name__ == "__main__":  # python -m exo_opt.rnea: compile the kernels into numba's cache (install step)
     for _name, _seconds in compile_kernels().items():
         print(f"{_name}: {_seconds:.2f} s (cached: {kernel_cache_is_warm(_name)})")
+    _ok, _seconds = compile_bytecode()
+    print(f"bytecode: {_seconds:.2f} s ({'every module compiled' if _ok else 'some modules could not be compiled'})")

@@ -16,9 +16,9 @@ Scheduling: `jobs` worker processes; a task is handed out only when a worker is 
 first (their parts are done: they finish a report), then the others by their critical path (a part's
 expected seconds plus its study's write; `EXPECTED_SECONDS`, measured hints; unknown tasks count as long,
 so a new study starts early). Results come back in registry order, whatever finishes first, so the output
-is deterministic. Workers fork from a light server process (forkserver; `PRELOAD`, `WORKER_ENV`). An
-ExoOptError in one study stops the run with its message: tasks not yet started are dropped, running ones
-finish (folders are complete or untouched, never half-written).
+is deterministic. Workers fork from a server process that has imported what they all use (forkserver;
+`PRELOAD`, `WORKER_ENV`). An ExoOptError in one study stops the run with its message: tasks not yet started are
+dropped, running ones finish (folders are complete or untouched, never half-written).
 """
 
 from __future__ import annotations
@@ -40,11 +40,15 @@ EXPECTED_SECONDS = {
     "sweeps:sizing_part": 2.4, "sweeps:springs_part": 0.5, "sweeps:write": 0.6,
 }
 UNKNOWN_SECONDS = 30.0
-# What the fork server imports before forking workers: nothing heavy. Heavy modules (numpy, Drake, scipy,
-# matplotlib, toppra) preloaded would be imported one after another in the server while the other cores wait
-# (measured: 4.0 s to the first task instead of 0.6 s); left to the workers, each imports what its tasks
-# need, at the same time as the others, and after `_task` has set WORKER_ENV.
-PRELOAD: tuple[str, ...] = ("exo_opt.studies._lifeline",)  # stdlib only: the server dies with the study
+# What the fork server imports before it forks the workers: the lifeline first (stdlib only: the server dies with the
+# study), then exo_opt/studies/_preload.py: numpy, Drake, matplotlib, scipy, numba (its contexts, no kernel) and the
+# study modules, which every worker otherwise imported again on its first task (~1.5-2 s CPU each). The server
+# imports them while this process reads the studies' parts (`_parallel` asks for workers only after that), and a
+# worker forked from it starts its first task with them loaded.
+PRELOAD: tuple[str, ...] = ("exo_opt.studies._lifeline", "exo_opt.studies._preload")
+# The fork server's environment beyond the caller's while it starts (the workers inherit it): matplotlib's backend
+# is read when the server imports it, so Agg (what _worker_env sets in a worker) must be there already.
+SERVER_ENV = {"MPLBACKEND": "Agg"}
 
 # The workers' environment beyond the caller's (set before a worker imports numpy). OpenBLAS keeps an idle
 # thread spinning for ~2^28 cycles after each threaded call (OPENBLAS_THREAD_TIMEOUT 28); two workers on two
@@ -154,7 +158,7 @@ def _context():
 
         ctx = mp.get_context("forkserver")
         ctx.set_forkserver_preload(list(PRELOAD))
-        added = {k: v for k, v in WORKER_ENV.items() if k not in os.environ}  # the caller's values win
+        added = {k: v for k, v in {**SERVER_ENV, **WORKER_ENV}.items() if k not in os.environ}  # the caller's win
         from ._lifeline import PARENT_ENV
 
         added[PARENT_ENV] = str(os.getpid())  # the server's lifeline (exo_opt/studies/_lifeline.py)
@@ -203,9 +207,11 @@ def _parallel(names: list[str], out_dir: Path, jobs: int, task: Callable | None 
     pool = ProcessPoolExecutor(max_workers=jobs, mp_context=_context(), initializer=worker_lifeline,
                                initargs=(str(out_dir),))
     try:
-        for _ in range(jobs):  # start the workers now: they fork while this process reads the studies' parts
-            pool.submit(os.getpid)
+        # the fork server (started by _context) preloads while this process reads the studies' parts; asking for a
+        # worker before that would wait here for the server's preload (a fork request is answered after it)
         plan = plan or {n: _Study(n, study_parts(n)) for n in names}
+        for _ in range(jobs):  # all workers forked now, before the first task
+            pool.submit(os.getpid)
         yield from _schedule(pool, jobs, plan, names, out_dir, task)
     except BaseException:  # an error, SIGINT or SIGTERM (StudyInterrupted): stop the workers now, not after their tasks
         _stop(pool)
