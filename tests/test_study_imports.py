@@ -21,3 +21,28 @@ def test_importing_a_study_module_loads_no_heavy_library(module):
             f"print(sorted({{m.split('.')[0] for m in sys.modules}} & set({HEAVY!r})))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert out.strip() == "[]", f"{module} imports {out.strip()} at import"
+
+
+def test_the_study_pool_workers_fork_from_a_server_that_preloaded_the_heavy_libraries():
+    """exo_opt/studies/_preload.py runs once, in the fork server (runner.PRELOAD, after the lifeline): a worker gets
+    numpy, Drake, matplotlib, scipy and numba from it instead of importing them again."""
+    from concurrent.futures import ProcessPoolExecutor
+
+    from exo_opt.studies import _preload, runner
+
+    assert runner.PRELOAD[0] == "exo_opt.studies._lifeline" and "exo_opt.studies._preload" in runner.PRELOAD
+    with ProcessPoolExecutor(max_workers=1, mp_context=runner._context()) as pool:
+        server, worker, loaded = pool.submit(_preload.where).result(timeout=300)
+    assert server != worker  # the preload ran in the server, before this worker was forked
+    for name in ("numpy", "matplotlib.pyplot", "pydrake.multibody.plant", "scipy.optimize", "numba", "numba contexts",
+                 "exo_opt.devices.ntu4.study"):
+        assert name in loaded, name
+
+
+def test_a_preload_that_fails_is_skipped_not_raised():
+    """A module the server cannot import is left to the worker (which then meets the error where it imports it)."""
+    code = ("import exo_opt.studies._preload as p\n"
+            "p._try('exo_opt.no_such_module'); p._try('exo_opt.errors')\n"
+            "print(p.SKIPPED[-1][0], p.LOADED[-1])")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.split()
+    assert out == ["exo_opt.no_such_module", "exo_opt.errors"]

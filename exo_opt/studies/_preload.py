@@ -18,6 +18,7 @@ failing preload must never stop the server (multiprocessing's forkserver only to
 from __future__ import annotations
 
 import importlib
+import os
 
 # third-party modules the studies import inside their functions (exo_opt's study modules load numpy at most)
 LIBRARIES: tuple[str, ...] = (
@@ -53,6 +54,7 @@ ENGINES: tuple[str, ...] = (
 )
 
 LOADED: list[str] = []  # what was imported here (tests read it)
+PRELOADED_IN = os.getpid()  # the process that ran the preload (in a worker: its fork server's)
 SKIPPED: list[tuple[str, str]] = []  # (module, why) of what could not be
 
 
@@ -86,6 +88,12 @@ def _numba_contexts() -> None:
         SKIPPED.append(("numba contexts", f"{type(exc).__name__}: {exc}"))
     else:
         LOADED.append("numba contexts")
+
+
+def where() -> tuple[int, int, tuple[str, ...]]:
+    """(the pid that ran the preload, this process's pid, what it loaded): a worker forked from a preloaded server
+    answers with two different pids."""
+    return PRELOADED_IN, os.getpid(), tuple(LOADED)
 
 
 def preload() -> None:
