@@ -35,6 +35,19 @@ def ray_exit_distance(normals: np.ndarray, offsets: np.ndarray, direction) -> fl
     return float(np.min(offsets[pos] / nu[pos]))
 
 
+def ray_exit_distances(normals: np.ndarray, offsets: np.ndarray, directions) -> np.ndarray:
+    """`ray_exit_distance` along each row of `directions` (K, 3) at once, the same numbers bit for bit: each
+    direction normalised and projected on the normals as there (one `normals @ u` per direction; a single
+    (K, 3) @ (3, m) product would sum in another order), the quotients and their minimum over the facets vectorised.
+    A direction that meets no facet (an unbounded set) gives inf here, where ray_exit_distance raises."""
+    U = np.asarray(directions, dtype=float)
+    if np.any(offsets < 0):
+        return np.zeros(len(U))
+    nu = np.array([normals @ (u / np.linalg.norm(u)) for u in U]).reshape(len(U), len(offsets))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(nu > 1e-12, offsets / nu, np.inf).min(axis=1, initial=np.inf)
+
+
 def _is_autodiff(a) -> bool:
     return not isinstance(a, (float, int, np.floating, np.integer))
 

@@ -113,3 +113,22 @@ def test_long_arm_corner_is_unreachable():
     g = make_geometry(0.444)
     with pytest.raises(ExoOptError, match="unreachable.*cylinder 3"):
         kin.cylinder_lengths(np.radians([50, -45, 81, 0]), g)
+
+
+@pytest.mark.parametrize("upper_arm_m", [0.279, 0.288, 0.444])
+def test_the_studys_joint_box_scan_is_the_per_pose_evaluation_of_every_grid_pose(upper_arm_m):
+    """The study evaluates q1-q4 on the n^3 shoulder poses and q5 on the n elbow angles (q1-q4 do not depend on the
+    elbow, q5 only on it): the assembled n^4 table is the per-pose cylinder_lengths_unchecked of every grid row,
+    bit for bit, so the reach figures are those of the full scan."""
+    from exo_opt.devices.bones.study import _joint_box_reach
+
+    geom, n = make_geometry(upper_arm_m), 5
+    grid = np.array(list(itertools.product(*[np.linspace(a, b, n) for a, b in zip(geom.joint_lower_rad,
+                                                                                  geom.joint_upper_rad)])))
+    Q = np.array([kin.cylinder_lengths_unchecked(t, geom) for t in grid])
+    lo_q = np.array([c.retracted_m for c in geom.cylinders]) - 1e-9
+    hi_q = np.array([c.extended_m for c in geom.cylinders]) + 1e-9
+    qmin, qmax, count, fraction = _joint_box_reach(geom, n)
+    assert count == n ** 4
+    assert qmin.tobytes() == Q.min(axis=0).tobytes() and qmax.tobytes() == Q.max(axis=0).tobytes()
+    assert fraction == float(np.mean(np.all((Q >= lo_q) & (Q <= hi_q), axis=1)))

@@ -5,6 +5,8 @@ import itertools
 import numpy as np
 import pytest
 from scipy.optimize import linprog
+from hypothesis import given, settings
+from hypothesis import strategies as st_h
 
 from exo_opt.devices.cramer.model import (
     DEFAULT_GEOMETRY as G,
@@ -177,3 +179,26 @@ def test_bad_geometry_and_theta():
         k.servo_angles([0.0, np.nan, 0.0])
     with pytest.raises(ExoOptError, match="singular"):
         st.torque_hull(np.zeros((4, 3)), 1.0)
+
+
+@settings(max_examples=200, deadline=None)
+@given(st_h.integers(0, 2**32 - 1), st_h.integers(4, 40), st_h.integers(1, 60), st_h.floats(1e-3, 1e3))
+def test_ray_exit_distances_is_ray_exit_distance_per_direction_bit_for_bit(seed, facets, rays, scale):
+    """exo_opt.numerics.ray_exit_distances (the box scan's axis limits, BONES' capped fraction) gives every
+    direction's ray_exit_distance exactly: the same normalisation, projection and quotients, only batched."""
+    from exo_opt.numerics import ray_exit_distance, ray_exit_distances
+
+    rng = np.random.default_rng(seed)
+    N = rng.normal(size=(facets, 3))
+    N /= np.linalg.norm(N, axis=1, keepdims=True)
+    b = rng.uniform(0.0, 2.0, facets) * scale
+    if seed % 7 == 0:
+        b[0] = -b[0] - 1.0  # the origin outside: 0 along every ray
+    D = rng.normal(size=(rays, 3)) * rng.uniform(0.1, 10.0, (rays, 1))
+    old = []
+    for d in D:
+        try:
+            old.append(ray_exit_distance(N, b, d))
+        except ValueError:  # no facet ahead (an unbounded set): inf in the batched form
+            old.append(np.inf)
+    assert np.array(old).tobytes() == ray_exit_distances(N, b, D).tobytes()

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ...errors import ExoOptError
-from ...numerics import ray_exit_distance
+from ...numerics import ray_exit_distance, ray_exit_distances
 from . import kinematics as kin
 
 ADL_SPHERE_NM = 22.0  # Sect. 4.5.2: maximum torque required in ADLs (Table 4.2)
@@ -68,8 +68,7 @@ class TorquePolytope:
 
     def capped_fraction(self, radius: float = ADL_SPHERE_NM, samples: int = 2000) -> float:
         """Fraction of directions (Fibonacci sphere) in which the capability is below `radius`."""
-        u = fibonacci_sphere(samples)
-        r = np.array([self.ray_length(d) for d in u])
+        r = ray_exit_distances(self.normals, self.offsets, fibonacci_sphere(samples))  # ray_length per direction
         return float(np.mean(r < radius))
 
     @property

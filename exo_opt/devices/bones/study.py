@@ -34,8 +34,15 @@ def _joint_box_reach(geom, n: int = 7):
     from . import kinematics as kin
 
     lo, hi = np.array(geom.joint_lower_rad), np.array(geom.joint_upper_rad)
-    grid = np.array(list(itertools.product(*[np.linspace(a, b, n) for a, b in zip(lo, hi)])))
-    Q = np.array([kin.cylinder_lengths_unchecked(t, geom) for t in grid])
+    axes = [np.linspace(a, b, n) for a, b in zip(lo, hi)]
+    grid = np.array(list(itertools.product(*axes)))
+    # q1-q4 depend on the shoulder angles only (eqs. 4.1-4.5) and q5 on the elbow angle only (4.11): the same
+    # per-pose function on the n^3 shoulder poses and the n elbow angles gives every row of the n^4 grid, bit for
+    # bit (the grid's last axis is the elbow: row = shoulder pose * n + elbow index)
+    shoulder = np.array([kin.cylinder_lengths_unchecked(t, geom)[:4]
+                         for t in np.array(list(itertools.product(*axes[:3], axes[3][:1])))])
+    elbow = np.array([kin.elbow_length(t4, geom) for t4 in axes[3]])
+    Q = np.column_stack([np.repeat(shoulder, n, axis=0), np.tile(elbow, n ** 3)])
     lo_q = np.array([c.retracted_m for c in geom.cylinders]) - 1e-9
     hi_q = np.array([c.extended_m for c in geom.cylinders]) + 1e-9
     inside = np.all((Q >= lo_q) & (Q <= hi_q), axis=1)

@@ -14,7 +14,7 @@ import itertools
 import numpy as np
 
 from ...errors import ExoOptError
-from ...numerics import ray_exit_distance
+from ...numerics import ray_exit_distances
 
 CORNERS = np.array(list(itertools.product((-1.0, 1.0), repeat=4)))  # 16 x 4 sign patterns
 
@@ -55,7 +55,7 @@ def torque_limits(J: np.ndarray, tau_max: float) -> tuple[np.ndarray, float]:
 
 
 def _axis_limits(eq: np.ndarray) -> np.ndarray:
-    return np.array([ray_exit_distance(eq[:, :3], -eq[:, 3], e) for e in np.eye(3)])
+    return ray_exit_distances(eq[:, :3], -eq[:, 3], np.eye(3))  # ray_exit_distance along each axis, the same bits
 
 
 def _isotropic(eq: np.ndarray) -> float:
