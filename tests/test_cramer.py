@@ -202,3 +202,16 @@ def test_ray_exit_distances_is_ray_exit_distance_per_direction_bit_for_bit(seed,
         except ValueError:  # no facet ahead (an unbounded set): inf in the batched form
             old.append(np.inf)
     assert np.array(old).tobytes() == ray_exit_distances(N, b, D).tobytes()
+
+
+def test_torque_limits_from_the_scans_singular_values_are_the_same_and_still_refuse_a_singular_jacobian():
+    """The box scan passes J's singular values (which it reports anyway): the rank check counts them as
+    np.linalg.matrix_rank does, so the hull, the limits and the refusal of a flat polytope are unchanged."""
+    for p in ([0.0, 0.0, 0.0], [20.0, -15.0, 30.0], [-40.0, 10.0, -35.0]):
+        J = k.jacobian(np.radians(p))
+        s = np.linalg.svd(J, compute_uv=False)
+        a, b = st.torque_limits(J, 2.9), st.torque_limits(J, 2.9, s)
+        assert a[0].tobytes() == b[0].tobytes() and a[1] == b[1]
+    J = np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [1.0, 1.0, 0.0], [2.0, 0.0, 0.0]])  # rank 2
+    with pytest.raises(ExoOptError, match="singular"):
+        st.torque_limits(J, 2.9, np.linalg.svd(J, compute_uv=False))

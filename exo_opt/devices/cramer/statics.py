@@ -24,12 +24,18 @@ def polytope_vertices(J: np.ndarray, tau_max: float) -> np.ndarray:
     return tau_max * CORNERS @ np.asarray(J, dtype=float)
 
 
-def torque_hull(J: np.ndarray, tau_max: float) -> "scipy.spatial.ConvexHull":  # noqa: F821
-    """Convex hull of the wrist-torque polytope; a rank-deficient J (singular pose) is an error."""
+def torque_hull(J: np.ndarray, tau_max: float, singular_values=None) -> "scipy.spatial.ConvexHull":  # noqa: F821
+    """Convex hull of the wrist-torque polytope; a rank-deficient J (singular pose) is an error.
+
+    singular_values: J's, `np.linalg.svd(J, compute_uv=False)`, where the caller has them (the box scan): the rank
+    is then counted from them as np.linalg.matrix_rank counts it from the same call, not computed again."""
     from scipy.spatial import ConvexHull  # here, not at import: importing the study needs numpy only
 
     J = np.asarray(J, dtype=float)
-    if np.linalg.matrix_rank(J, tol=1e-9 * max(1.0, np.abs(J).max())) < 3:
+    tol = 1e-9 * max(1.0, np.abs(J).max())
+    rank = np.linalg.matrix_rank(J, tol=tol) if singular_values is None else int(np.count_nonzero(
+        np.asarray(singular_values) > tol))
+    if rank < 3:
         raise ExoOptError("CRAMER: the Jacobian is singular at this pose, the torque polytope is flat; "
                           "choose a pose away from the singularity")
     return ConvexHull(polytope_vertices(J, tau_max))
@@ -48,9 +54,10 @@ def isotropic_torque(J: np.ndarray, tau_max: float) -> float:
     return _isotropic(torque_hull(J, tau_max).equations)
 
 
-def torque_limits(J: np.ndarray, tau_max: float) -> tuple[np.ndarray, float]:
-    """(axis_torque_limits, isotropic_torque) from one convex hull (the box scan needs both at every pose)."""
-    eq = torque_hull(J, tau_max).equations
+def torque_limits(J: np.ndarray, tau_max: float, singular_values=None) -> tuple[np.ndarray, float]:
+    """(axis_torque_limits, isotropic_torque) from one convex hull (the box scan needs both at every pose);
+    singular_values: as in `torque_hull`."""
+    eq = torque_hull(J, tau_max, singular_values).equations
     return _axis_limits(eq), _isotropic(eq)
 
 

@@ -69,7 +69,7 @@ def _box_scan() -> dict:
         q.append(k.servo_angles_of(*rods))
         J = k.jacobian(th, G, rods=rods)
         sig.append(np.linalg.svd(J, compute_uv=False))
-        axis_limits, isotropic = st.torque_limits(J, G.servo_torque)  # one hull for both
+        axis_limits, isotropic = st.torque_limits(J, G.servo_torque, sig[-1])  # one hull for both; J's rank from sig
         lim.append(axis_limits)
         iso.append(isotropic)
         dx.append(min(rods[0][0], rods[1][0]))  # B_x - A_x, D_x - C_x
