@@ -145,7 +145,11 @@ def _timeline_child(argv: list[str]) -> int:
     t_done = time.time()
     own = resource.getrusage(resource.RUSAGE_SELF)
     server = _forkserver_cpu()
-    rows = sorted((json.loads(x) for x in Path(log).read_text().splitlines()), key=lambda r: r["start"])
+    rows = sorted((json.loads(x) for x in Path(log).read_text().splitlines()) if Path(log).exists() else [],
+                  key=lambda r: r["start"])
+    if not rows:  # one study without parts runs in the command's own process (runner.run_studies): no pool
+        print(f"  no task ran in a worker (exit status {code}): give several studies, or a study with parts")
+        return int(code) or 1
     workers = {pid: f"w{i + 1}" for i, pid in enumerate(dict.fromkeys(r["pid"] for r in rows))}
     print(f"  {'task':34s} {'worker':>6s} {'start':>7s} {'end':>7s} {'CPU':>7s}   (s after launch; CPU in its worker)")
     for r in rows:
@@ -165,12 +169,13 @@ def _timeline_child(argv: list[str]) -> int:
               f"{gaps:.2f} s, idle at the end {after:.2f} s")
     print(f"  tail: the last task alone {ends[-1] - ends[0]:.2f} s (one core idle)")
     print(f"  end: last task done -> command returns {t_done - last:.2f} s")
-    print(f"  sum of task CPU {sum(r['cpu'] for r in rows):.2f} s; the command's own process {own.ru_utime + own.ru_stime:.2f} s "
-          f"CPU; tasks' span {last - first:.2f} s; command returns at {t_done - launched:.2f} s (exit status {code})",
+    print(f"  sum of task CPU {sum(r['cpu'] for r in rows):.2f} s; the command's own process "
+          f"{own.ru_utime + own.ru_stime:.2f} s CPU; tasks' span {last - first:.2f} s; command returns at "
+          f"{t_done - launched:.2f} s (exit status {code})",
           flush=True)
     if server is not None:
-        print(f"  fork server: {server[0]:.2f} s CPU of its own (its preload), its ended workers {server[1]:.2f} s CPU; "
-              f"the whole run {own.ru_utime + own.ru_stime + server[0] + server[1]:.2f} s CPU")
+        print(f"  fork server: {server[0]:.2f} s CPU of its own (its preload), its ended workers {server[1]:.2f} s "
+              f"CPU; the whole run {own.ru_utime + own.ru_stime + server[0] + server[1]:.2f} s CPU")
     return int(code)
 
 
@@ -198,8 +203,10 @@ def timeline_mode(names: list[str], jobs: int, out: Path | None) -> int:
           f"{', '.join(f'{x:.1f}' for x in os.getloadavg())}")
     with tempfile.TemporaryDirectory(prefix="bench-study-timeline-") as tmp:
         launched = time.time()
-        done = subprocess.run([sys.executable, __file__, "--timeline-child", ",".join(names), str(out or Path(tmp) / "out"),
-                               str(jobs), repr(launched), str(Path(tmp) / "timeline.jsonl")], env=env, text=True)
+        done = subprocess.run([sys.executable, __file__, "--timeline-child", ",".join(names),
+                               str(out or Path(tmp) / "out"), str(jobs), repr(launched),
+                               str(Path(tmp) / "timeline.jsonl")],
+                              env=env, text=True)
     print(f"  whole command: {time.time() - launched:.2f} s wall (launch -> exit)")
     return done.returncode
 
