@@ -46,3 +46,38 @@ def test_a_preload_that_fails_is_skipped_not_raised():
             "print(p.SKIPPED[-1][0], p.LOADED[-1])")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.split()
     assert out == ["exo_opt.no_such_module", "exo_opt.errors"]
+
+
+def test_the_workers_import_the_study_processs_exo_opt_not_one_in_the_working_folder(tmp_path):
+    """Python 3.11's fork server starts as `python -c` with the working folder first on its path and ignores the
+    path it is given: a folder holding another exo_opt (a second checkout) was preloaded there and run by every
+    worker. runner._context starts the server on this process's path; the workers see the caller's environment."""
+    from pathlib import Path
+
+    import exo_opt
+
+    decoy = tmp_path / "exo_opt" / "studies"
+    decoy.mkdir(parents=True)
+    for f in (decoy.parent / "__init__.py", decoy / "__init__.py", decoy / "_lifeline.py", decoy / "_preload.py"):
+        f.write_text("DECOY = True\n")
+    root = str(Path(exo_opt.__file__).resolve().parents[1])
+    code = ("import os, sys\n"
+            "sys.path.insert(0, sys.argv[1]) if sys.argv[1] not in sys.path else None\n"
+            "def work():\n"
+            "    import exo_opt\n"
+            "    return exo_opt.__file__, os.environ.get('PYTHONSAFEPATH'), os.environ.get('PYTHONPATH')\n"
+            "if __name__ == '__main__':\n"
+            "    sys.path.remove(os.getcwd()) if os.getcwd() in sys.path else None\n"
+            "    from exo_opt.studies import runner\n"
+            "    from concurrent.futures import ProcessPoolExecutor\n"
+            "    with ProcessPoolExecutor(1, mp_context=runner._context(preload=False)) as pool:\n"
+            "        print(repr(pool.submit(work).result()))\n")
+    script = tmp_path / "probe.py"
+    script.write_text(code)
+    env = {k: v for k, v in __import__("os").environ.items() if k not in ("PYTHONPATH", "PYTHONSAFEPATH")}
+    env["PYTHONPATH"] = root
+    out = subprocess.run([sys.executable, str(script), root], cwd=tmp_path, env=env, capture_output=True, text=True,
+                         check=True, timeout=300).stdout
+    file, safepath, pythonpath = eval(out.strip().splitlines()[-1])
+    assert Path(file).resolve() == Path(exo_opt.__file__).resolve()
+    assert safepath is None and pythonpath == root  # the caller's environment, restored in the server

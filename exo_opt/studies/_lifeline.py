@@ -14,6 +14,8 @@ import os
 import signal
 
 PARENT_ENV = "EXO_OPT_STUDY_PARENT"  # set (to the study process's pid) only while the fork server starts
+# the caller's PYTHONPATH and PYTHONSAFEPATH (a dict's repr) while the fork server starts with the study's import path
+SERVER_PATH_ENV = "EXO_OPT_STUDY_SERVER_ENV"
 PR_SET_PDEATHSIG = 1
 
 
@@ -28,8 +30,24 @@ def _pdeathsig(sig: int) -> bool:
         return False
 
 
+def _restore_path_env() -> None:
+    """In the fork server: PYTHONPATH and PYTHONSAFEPATH back to the caller's (runner._context set them only so that
+    the server imports exo_opt from where the study process does), before any worker forks and inherits them."""
+    import ast
+
+    text = os.environ.pop(SERVER_PATH_ENV, None)
+    if text is None:
+        return
+    for key, value in ast.literal_eval(text).items():
+        if value is None:
+            os.environ.pop(key, None)
+        else:
+            os.environ[key] = value
+
+
 def _forkserver_lifeline() -> None:
     """In the fork server (its preload): die with the study process."""
+    _restore_path_env()
     parent = os.environ.get(PARENT_ENV)
     if parent is None or not parent.isdigit():
         return

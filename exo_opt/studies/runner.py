@@ -150,24 +150,39 @@ def _task(kind: str, name: str, out_dir: str, arg=None) -> tuple:
     return value, time.perf_counter() - w, time.process_time() - c, None
 
 
-def _context():
+def _context(preload: bool = True):
+    """The workers' start method: forkserver (its server preloads PRELOAD, or only the lifeline), else spawn."""
     import multiprocessing as mp
+    import sys
 
     if "forkserver" in mp.get_all_start_methods():
         from multiprocessing import forkserver
 
         ctx = mp.get_context("forkserver")
-        ctx.set_forkserver_preload(list(PRELOAD))
+        ctx.set_forkserver_preload(list(PRELOAD if preload else PRELOAD[:1]))
         added = {k: v for k, v in {**SERVER_ENV, **WORKER_ENV}.items() if k not in os.environ}  # the caller's win
-        from ._lifeline import PARENT_ENV
+        from ._lifeline import PARENT_ENV, SERVER_PATH_ENV
 
         added[PARENT_ENV] = str(os.getpid())  # the server's lifeline (exo_opt/studies/_lifeline.py)
+        # The server imports what this process imports: Python 3.11's forkserver ignores the sys.path it is given and
+        # starts as `python -c` (the working folder first), so a working folder holding another exo_opt (a second
+        # checkout) would be preloaded, and its code run by every worker. PYTHONSAFEPATH drops the working folder,
+        # PYTHONPATH carries this process's path; the lifeline restores both for the workers (SERVER_PATH_ENV).
+        saved = {k: os.environ.get(k) for k in ("PYTHONPATH", "PYTHONSAFEPATH")}
+        added[SERVER_PATH_ENV] = repr(saved)
         os.environ.update(added)
+        os.environ["PYTHONPATH"] = os.pathsep.join(p or os.getcwd() for p in sys.path)
+        os.environ["PYTHONSAFEPATH"] = "1"
         try:
             forkserver.ensure_running()  # a server started now (and every worker it forks) has WORKER_ENV
         finally:
             for k in added:
                 os.environ.pop(k, None)
+            for k, v in saved.items():
+                if v is None:
+                    os.environ.pop(k, None)
+                else:
+                    os.environ[k] = v
         return ctx
     return mp.get_context("spawn")
 
@@ -204,8 +219,10 @@ def _parallel(names: list[str], out_dir: Path, jobs: int, task: Callable | None 
     task = task or _task
     from ._lifeline import worker_lifeline
 
-    pool = ProcessPoolExecutor(max_workers=jobs, mp_context=_context(), initializer=worker_lifeline,
-                               initargs=(str(out_dir),))
+    # preloading pays where each worker runs several tasks (it then imports nearly everything anyway: `study all`);
+    # for as many studies as workers it would only delay the first tasks by imports some of them never need
+    pool = ProcessPoolExecutor(max_workers=jobs, mp_context=_context(preload=len(names) > jobs),
+                               initializer=worker_lifeline, initargs=(str(out_dir),))
     try:
         # the fork server (started by _context) preloads while this process reads the studies' parts; asking for a
         # worker before that would wait here for the server's preload (a fork request is answered after it)
