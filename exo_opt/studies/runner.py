@@ -16,9 +16,9 @@ Scheduling: `jobs` worker processes; a task is handed out only when a worker is 
 first (their parts are done: they finish a report), then the others by their critical path (a part's
 expected seconds plus its study's write; `EXPECTED_SECONDS`, measured hints; unknown tasks count as long,
 so a new study starts early). Results come back in registry order, whatever finishes first, so the output
-is deterministic. Workers fork from a light server process (forkserver; `PRELOAD`, `WORKER_ENV`). An
-ExoOptError in one study stops the run with its message: tasks not yet started are dropped, running ones
-finish (folders are complete or untouched, never half-written).
+is deterministic. Workers fork from a server process that has imported what they all use (forkserver;
+`PRELOAD`, `WORKER_ENV`). An ExoOptError in one study stops the run with its message: tasks not yet started are
+dropped, running ones finish (folders are complete or untouched, never half-written).
 """
 
 from __future__ import annotations
@@ -40,11 +40,15 @@ EXPECTED_SECONDS = {
     "sweeps:sizing_part": 2.4, "sweeps:springs_part": 0.5, "sweeps:write": 0.6,
 }
 UNKNOWN_SECONDS = 30.0
-# What the fork server imports before forking workers: nothing heavy. Heavy modules (numpy, Drake, scipy,
-# matplotlib, toppra) preloaded would be imported one after another in the server while the other cores wait
-# (measured: 4.0 s to the first task instead of 0.6 s); left to the workers, each imports what its tasks
-# need, at the same time as the others, and after `_task` has set WORKER_ENV.
-PRELOAD: tuple[str, ...] = ("exo_opt.studies._lifeline",)  # stdlib only: the server dies with the study
+# What the fork server imports before it forks the workers: the lifeline first (stdlib only: the server dies with the
+# study), then exo_opt/studies/_preload.py: numpy, Drake, matplotlib, scipy, numba (its contexts, no kernel) and the
+# study modules, which every worker otherwise imported again on its first task (~1.5-2 s CPU each). The server
+# imports them while this process reads the studies' parts (`_parallel` asks for workers only after that), and a
+# worker forked from it starts its first task with them loaded.
+PRELOAD: tuple[str, ...] = ("exo_opt.studies._lifeline", "exo_opt.studies._preload")
+# The fork server's environment beyond the caller's while it starts (the workers inherit it): matplotlib's backend
+# is read when the server imports it, so Agg (what _worker_env sets in a worker) must be there already.
+SERVER_ENV = {"MPLBACKEND": "Agg"}
 
 # The workers' environment beyond the caller's (set before a worker imports numpy). OpenBLAS keeps an idle
 # thread spinning for ~2^28 cycles after each threaded call (OPENBLAS_THREAD_TIMEOUT 28); two workers on two
@@ -146,24 +150,39 @@ def _task(kind: str, name: str, out_dir: str, arg=None) -> tuple:
     return value, time.perf_counter() - w, time.process_time() - c, None
 
 
-def _context():
+def _context(preload: bool = True):
+    """The workers' start method: forkserver (its server preloads PRELOAD, or only the lifeline), else spawn."""
     import multiprocessing as mp
+    import sys
 
     if "forkserver" in mp.get_all_start_methods():
         from multiprocessing import forkserver
 
         ctx = mp.get_context("forkserver")
-        ctx.set_forkserver_preload(list(PRELOAD))
-        added = {k: v for k, v in WORKER_ENV.items() if k not in os.environ}  # the caller's values win
-        from ._lifeline import PARENT_ENV
+        ctx.set_forkserver_preload(list(PRELOAD if preload else PRELOAD[:1]))
+        added = {k: v for k, v in {**SERVER_ENV, **WORKER_ENV}.items() if k not in os.environ}  # the caller's win
+        from ._lifeline import PARENT_ENV, SERVER_PATH_ENV
 
         added[PARENT_ENV] = str(os.getpid())  # the server's lifeline (exo_opt/studies/_lifeline.py)
+        # The server imports what this process imports: Python 3.11's forkserver ignores the sys.path it is given and
+        # starts as `python -c` (the working folder first), so a working folder holding another exo_opt (a second
+        # checkout) would be preloaded, and its code run by every worker. PYTHONSAFEPATH drops the working folder,
+        # PYTHONPATH carries this process's path; the lifeline restores both for the workers (SERVER_PATH_ENV).
+        saved = {k: os.environ.get(k) for k in ("PYTHONPATH", "PYTHONSAFEPATH")}
+        added[SERVER_PATH_ENV] = repr(saved)
         os.environ.update(added)
+        os.environ["PYTHONPATH"] = os.pathsep.join(p or os.getcwd() for p in sys.path)
+        os.environ["PYTHONSAFEPATH"] = "1"
         try:
             forkserver.ensure_running()  # a server started now (and every worker it forks) has WORKER_ENV
         finally:
             for k in added:
                 os.environ.pop(k, None)
+            for k, v in saved.items():
+                if v is None:
+                    os.environ.pop(k, None)
+                else:
+                    os.environ[k] = v
         return ctx
     return mp.get_context("spawn")
 
@@ -190,20 +209,26 @@ def run_studies(names: list[str], out_dir: Path, jobs: int | None = None) -> Ite
     yield from _parallel(names, out_dir, jobs)
 
 
-def _parallel(names: list[str], out_dir: Path, jobs: int, task: Callable = _task,
+def _parallel(names: list[str], out_dir: Path, jobs: int, task: Callable | None = None,
               plan: dict[str, _Study] | None = None) -> Iterator[StudyRun]:
-    """The pool and the schedule; task(kind, name, out_dir, arg) runs in the workers (a picklable function).
+    """The pool and the schedule; task(kind, name, out_dir, arg) runs in the workers (a picklable function;
+    default `_task`, looked up when called: benchmarks/bench_study_tasks.py --timeline wraps it).
     plan: the studies and their parts (default: read from the study modules while the workers start)."""
     from concurrent.futures import ProcessPoolExecutor
 
+    task = task or _task
     from ._lifeline import worker_lifeline
 
-    pool = ProcessPoolExecutor(max_workers=jobs, mp_context=_context(), initializer=worker_lifeline,
-                               initargs=(str(out_dir),))
+    # preloading pays where each worker runs several tasks (it then imports nearly everything anyway: `study all`);
+    # for as many studies as workers it would only delay the first tasks by imports some of them never need
+    pool = ProcessPoolExecutor(max_workers=jobs, mp_context=_context(preload=len(names) > jobs),
+                               initializer=worker_lifeline, initargs=(str(out_dir),))
     try:
-        for _ in range(jobs):  # start the workers now: they fork while this process reads the studies' parts
-            pool.submit(os.getpid)
+        # the fork server (started by _context) preloads while this process reads the studies' parts; asking for a
+        # worker before that would wait here for the server's preload (a fork request is answered after it)
         plan = plan or {n: _Study(n, study_parts(n)) for n in names}
+        for _ in range(jobs):  # all workers forked now, before the first task
+            pool.submit(os.getpid)
         yield from _schedule(pool, jobs, plan, names, out_dir, task)
     except BaseException:  # an error, SIGINT or SIGTERM (StudyInterrupted): stop the workers now, not after their tasks
         _stop(pool)

@@ -14,7 +14,7 @@ import itertools
 import numpy as np
 
 from ...errors import ExoOptError
-from ...numerics import ray_exit_distance
+from ...numerics import ray_exit_distances
 
 CORNERS = np.array(list(itertools.product((-1.0, 1.0), repeat=4)))  # 16 x 4 sign patterns
 
@@ -24,12 +24,18 @@ def polytope_vertices(J: np.ndarray, tau_max: float) -> np.ndarray:
     return tau_max * CORNERS @ np.asarray(J, dtype=float)
 
 
-def torque_hull(J: np.ndarray, tau_max: float) -> "scipy.spatial.ConvexHull":  # noqa: F821
-    """Convex hull of the wrist-torque polytope; a rank-deficient J (singular pose) is an error."""
+def torque_hull(J: np.ndarray, tau_max: float, singular_values=None) -> "scipy.spatial.ConvexHull":  # noqa: F821
+    """Convex hull of the wrist-torque polytope; a rank-deficient J (singular pose) is an error.
+
+    singular_values: J's, `np.linalg.svd(J, compute_uv=False)`, where the caller has them (the box scan): the rank
+    is then counted from them as np.linalg.matrix_rank counts it from the same call, not computed again."""
     from scipy.spatial import ConvexHull  # here, not at import: importing the study needs numpy only
 
     J = np.asarray(J, dtype=float)
-    if np.linalg.matrix_rank(J, tol=1e-9 * max(1.0, np.abs(J).max())) < 3:
+    tol = 1e-9 * max(1.0, np.abs(J).max())
+    rank = np.linalg.matrix_rank(J, tol=tol) if singular_values is None else int(np.count_nonzero(
+        np.asarray(singular_values) > tol))
+    if rank < 3:
         raise ExoOptError("CRAMER: the Jacobian is singular at this pose, the torque polytope is flat; "
                           "choose a pose away from the singularity")
     return ConvexHull(polytope_vertices(J, tau_max))
@@ -48,14 +54,15 @@ def isotropic_torque(J: np.ndarray, tau_max: float) -> float:
     return _isotropic(torque_hull(J, tau_max).equations)
 
 
-def torque_limits(J: np.ndarray, tau_max: float) -> tuple[np.ndarray, float]:
-    """(axis_torque_limits, isotropic_torque) from one convex hull (the box scan needs both at every pose)."""
-    eq = torque_hull(J, tau_max).equations
+def torque_limits(J: np.ndarray, tau_max: float, singular_values=None) -> tuple[np.ndarray, float]:
+    """(axis_torque_limits, isotropic_torque) from one convex hull (the box scan needs both at every pose);
+    singular_values: as in `torque_hull`."""
+    eq = torque_hull(J, tau_max, singular_values).equations
     return _axis_limits(eq), _isotropic(eq)
 
 
 def _axis_limits(eq: np.ndarray) -> np.ndarray:
-    return np.array([ray_exit_distance(eq[:, :3], -eq[:, 3], e) for e in np.eye(3)])
+    return ray_exit_distances(eq[:, :3], -eq[:, 3], np.eye(3))  # ray_exit_distance along each axis, the same bits
 
 
 def _isotropic(eq: np.ndarray) -> float:
