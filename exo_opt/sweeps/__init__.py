@@ -164,9 +164,12 @@ def _run_sink(plan: SweepPlan, sink, out_dir, workers, client, progress: bool, f
     job = Job(plan.task, plan.model, plan.loader, private_fds=sink.private_fds())
     job.todo.extend((pid, p) for pid, p in enumerate(plan.points) if pid not in already)
     bar = Progress(len(plan.points), len(already), f"sweep {plan.task.name}", enabled=progress)
+    idle = None
+    if out_dir is not None and figures:  # the summary's imports while the workers run, not after the last point
+        from .summary import prepare_figure as idle
     complete = False
     try:
-        stats = execute(job, sink.write, workers, client, bar)
+        stats = execute(job, sink.write, workers, client, bar, idle)
         complete = len(sink.done) == len(plan.points)
     finally:
         sink.close(complete)

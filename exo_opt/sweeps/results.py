@@ -37,6 +37,11 @@ def parse_cell(text: str) -> Any:
     """The value of a cell as read back (numbers, booleans, strings; empty -> None)."""
     if text == "":
         return None
+    if "." in text:  # int() refuses any text with a point: float or text, as below, without int's exception
+        try:  # (most result cells: a 10,000-point sweep's read-back parses ~230,000 of them)
+            return float(text)
+        except ValueError:
+            return text
     if text in ("true", "false"):
         return text == "true"
     try:

@@ -266,10 +266,13 @@ class Job:
 
 
 def execute(job: Job, write: Callable[[list], None], workers: int | None = None, client=None,
-            progress: Progress | None = None) -> Stats:
+            progress: Progress | None = None, idle: Callable[[], None] | None = None) -> Stats:
     """Run every point of `job.todo`; `write(rows)` gets each finished chunk's rows as they finish.
 
     client: a dask.distributed Client (from `connect`) to run on a cluster (closed at the end).
+    idle: work this process does once while a pool's or a cluster's workers have their chunks queued (e.g. the
+    summary's imports), instead of after the last point; its exceptions are ignored here (the same work, done
+    again where it belongs, raises them there). Not called when the points run in this process.
     """
     stats = Stats()
     t0, c0 = time.perf_counter(), time.process_time()
@@ -285,9 +288,9 @@ def execute(job: Job, write: Callable[[list], None], workers: int | None = None,
     try:
         with _signals():
             if client is not None:
-                _run_dask(job, emit, client, stats)
+                _run_dask(job, emit, client, stats, idle)
             else:
-                _run_local(job, emit, workers, stats)
+                _run_local(job, emit, workers, stats, idle)
     finally:
         progress.close()
         stats.seconds = time.perf_counter() - t0
@@ -306,7 +309,14 @@ def _run_inline(job: Job, emit, est: _Estimate):
         emit(rows)
 
 
-def _run_local(job: Job, emit, workers: int | None, stats: Stats) -> None:
+def _call_idle(idle) -> None:
+    try:
+        idle()
+    except Exception:  # noqa: BLE001 - see execute: the work is done again later, where its error is reported
+        pass
+
+
+def _run_local(job: Job, emit, workers: int | None, stats: Stats, idle=None) -> None:
     est = _Estimate()
     if workers == 1 or job.remaining <= 1:
         stats.reason = "--workers 1" if workers == 1 else "a single point"
@@ -352,7 +362,7 @@ def _run_local(job: Job, emit, workers: int | None, stats: Stats) -> None:
     pool = _Pool(job, workers)
     stats.mode, stats.workers, stats.start = "pool", workers, ("fork" if pool.fork else "spawn")
     try:
-        pool.run(emit, est, stats)
+        pool.run(emit, est, stats, idle)
     finally:
         pool.stop()
     est.record(stats, since_start=True)
@@ -563,7 +573,7 @@ class _Pool:
         theirs.close()
         return _Forked(pid)
 
-    def run(self, emit, est: _Estimate, stats: Stats | None = None) -> None:
+    def run(self, emit, est: _Estimate, stats: Stats | None = None, idle=None) -> None:
         from multiprocessing.connection import wait
 
         job = self.job
@@ -579,6 +589,10 @@ class _Pool:
                     except OSError:
                         self._died(w, emit)
                         break
+            if idle is not None and len(ready_workers) == len(self.workers) and (
+                    not job.remaining or all(len(w.chunks) >= self.IN_FLIGHT for w in ready_workers)):
+                _call_idle(idle)  # every worker has its next chunk queued: this process has time
+                idle = None
             handles = {w.conn: w for w in self.workers}
             for h in wait(list(handles), timeout=0.2):
                 w = handles[h]
@@ -713,7 +727,7 @@ def dask_workers(client) -> int:
     return n
 
 
-def _run_dask(job: Job, emit, client, stats: Stats) -> None:
+def _run_dask(job: Job, emit, client, stats: Stats, idle=None) -> None:
     import logging
 
     from dask.distributed import as_completed
@@ -745,6 +759,9 @@ def _run_dask(job: Job, emit, client, stats: Stats) -> None:
             futures.remove(fut)
             while job.remaining and len(futures) < 2 * n_workers:
                 ac.add(submit())
+            if idle is not None and (len(futures) >= 2 * n_workers or not job.remaining):
+                _call_idle(idle)  # every worker has its next task queued: this process has time
+                idle = None
         est.record(stats)
     finally:
         quiet = logging.getLogger("distributed")

@@ -42,16 +42,22 @@ def worst_cases(plan, rows: list[dict]) -> list[tuple]:
     ok = [r for r in rows if r["status"] == "ok"]
     axes = swept(plan)
     out = []
-    for c in plan.columns:
-        vals = [(r[c], r) for r in ok if isinstance(r.get(c), (int, float)) and not isinstance(r.get(c), bool)
-                and math.isfinite(r[c])]
-        if not vals:
-            continue
-        hi = max(vals, key=lambda t: t[0])
-        lo = min(vals, key=lambda t: t[0])
-        where = (lambda r: ", ".join(f"{a}={r[a]:g}" if isinstance(r[a], float) else f"{a}={r[a]}" for a in axes)
-                 or f"point {r['point']}")
-        out.append((c, hi[0], where(hi[1]), lo[0], where(lo[1])))
+    where = (lambda r: ", ".join(f"{a}={r[a]:g}" if isinstance(r[a], float) else f"{a}={r[a]}" for a in axes)
+             or f"point {r['point']}")
+    for c in plan.columns:  # one pass per column; the first row attaining the maximum (minimum), as max() and min()
+        hi = lo = None
+        for r in ok:
+            v = r.get(c)
+            if not isinstance(v, (int, float)) or isinstance(v, bool) or not math.isfinite(v):
+                continue
+            if hi is None:
+                hi = lo = (v, r)
+            elif v > hi[0]:
+                hi = (v, r)
+            elif v < lo[0]:
+                lo = (v, r)
+        if hi is not None:
+            out.append((c, hi[0], where(hi[1]), lo[0], where(lo[1])))
     return out
 
 
@@ -77,6 +83,18 @@ def summary_markdown(plan, rows: list[dict], seconds: float | None = None) -> st
 
 
 MAX_RESULTS = 4  # headline results per swept axis (columns of the figure)
+
+
+def prepare_figure() -> None:
+    """Import what summary_figure draws with (matplotlib with Agg, pyplot, exo_opt.plots: ~0.5-1 s of CPU, most of
+    a 100-point sweep's summary), so that a pool's parent, idle while its workers run, does it then rather than
+    after the last point (runner.execute's idle)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot  # noqa: F401
+
+    from .. import plots  # noqa: F401
 
 
 def summary_figure(plan, rows: list[dict]):
