@@ -4,6 +4,7 @@
     python benchmarks/bench_sweeps.py --repeats 5 --only springs|size
     python benchmarks/bench_sweeps.py --batching          # also: batching by linearity vs per point, in this process
     python benchmarks/bench_sweeps.py --ceiling           # also: two serial runs at once (the machine's 2-process ceiling)
+    python benchmarks/bench_sweeps.py --dask-defaults     # also: a LocalCluster with Dask's default configuration
 
 The two sweeps of issue 24 item 3 (written as config files, run through the command's code path:
 `exo_opt.devices.plan_for` then `exo_opt.sweeps.run_sweep` with an output folder, so results.csv,
@@ -16,9 +17,11 @@ summary.md and summary.png are written as the command writes them):
   glowinski9_mass_height.toml, on a 10 x 10 grid), every drive checked on the design's three motions at
   the task's default 401 samples, packaged catalog.
 
-Modes: serial (`--workers 1`), the local pool (`--workers 2`: fresh worker processes every run, as
-the command starts them) and a Dask LocalCluster of 2 single-threaded worker processes (started and
-warmed once before the timing, as a cluster is used: `--scheduler ADDRESS`). Every run is a fresh
+Modes: serial (`--workers 1`), the local pool (`--workers 2`: new workers every run, as the command
+starts them) and a Dask LocalCluster of 2 single-threaded worker processes (`--scheduler ADDRESS`),
+configured for compute-bound tasks (DASK_COMPUTE: the workers' statistical profiler off; `--dask-defaults`
+adds a second cluster with Dask's defaults), its workers restarted and warmed with a small sweep off the
+grid before each run (a long-lived cluster's state, none of the measured points' memos). Every run is a fresh
 process (`--child`), as the command is: the serial run builds its state and fills its caches as a
 user's does. The modes are interleaved within each repeat; medians (and ranges) of:
 
@@ -64,9 +67,30 @@ SWEEPS = {"springs": ("ntu4 springs, Drake torque check on every point", SPRINGS
           # not one of the issue's two: a sweep whose points cost ~0.06 ms (torques by linearity), --only population
           "population": ("glowinski9 population torques (variant1, 201 samples)", POPULATION, 3_000)}
 DEFAULT = ("springs", "size")
-# small versions, to warm the Dask workers (each builds the task's state and fills its caches once)
-WARM = {"springs": SPRINGS.replace("num = 25", "num = 2").replace("num = 20", "num = 2"),
-        "size": SIZE.replace("num = 10", "num = 2"), "population": POPULATION.replace("num = 100", "num = 2")}
+# small sweeps off the grids, to warm the Dask workers before each run (after a restart: each worker builds the
+# task's state and fills the caches a first point fills, as a long-lived cluster's workers have, but holds none of
+# the measured sweep's own points, as a cluster that has not run this sweep before)
+WARM = {"springs": ('[sweep]\ntask = "springs"\nmodel = "ntu4"\n[sweep.fixed]\ncheck_torques = true\n[sweep.grid]\n'
+                    'payload_kg = [1.13, 6.9]\ntbw_kg = [47.3, 118.1]\nupper_arm_mm = [251.5, 338.5]\n'),
+        "size": ('[sweep]\ntask = "size"\nmodel = "glowinski9"\n[sweep.grid]\n'
+                 'height_m = [1.61, 1.79]\nbody_mass_kg = [61.3, 97.7]\n'),
+        "population": POPULATION.replace("num = 100", "num = 2").replace("num = 30", "num = 2")
+        .replace("start = 1.496", "start = 1.55").replace("start = 50.7", "start = 55.1")}
+# the Dask workers' configuration for compute-bound tasks: no statistical profiler (Dask's default samples every
+# task thread's stack every 10 ms; measured with --dask-defaults, it costs the points much CPU; README:
+# `DASK_DISTRIBUTED__WORKER__PROFILE__ENABLED=False dask worker ...`)
+DASK_COMPUTE = {"distributed.worker.profile.enabled": False}
+
+
+def rewarm(addr: str, warm: Path, out: Path) -> None:
+    """Restart the cluster's workers (fresh processes: no memo of the measured sweep's points) and warm them with a
+    small sweep off its grid, through the command's path."""
+    from dask.distributed import Client
+
+    with Client(addr, timeout="60s") as c:
+        c.restart(timeout="120s")
+        c.wait_for_workers(2, timeout="120s")
+    one_run(warm, out, "dask", addr)
 
 
 def load() -> str:
@@ -94,10 +118,13 @@ def child(config: str, out: str, workers: str, scheduler: str) -> None:
                       "startup_s": st.startup_s, "points": len(plan.points)}))
 
 
-def one_run(config: Path, out: Path, mode: str, addr: str) -> dict:
+def one_run(config: Path, out: Path, mode: str, addr) -> dict:
     """One fresh process running the sweep in `mode`: its statistics, whole-process wall and CPU (its children's
     included: the pool's workers are reaped by it), and this process's CPU meanwhile (a LocalCluster's scheduler)."""
-    workers, sched = {"serial": ("1", "-"), "pool x2": ("2", "-"), "dask x2": ("-", addr)}[mode]
+    if mode.startswith("dask"):  # addr: the address, or {mode: address} (two clusters)
+        workers, sched = "-", (addr[mode] if isinstance(addr, dict) else addr)
+    else:
+        workers, sched = {"serial": ("1", "-"), "pool x2": ("2", "-")}[mode]
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0, c0 = time.perf_counter(), time.process_time()
     p = subprocess.run([sys.executable, __file__, "--child", str(config), str(out), workers, sched],
@@ -109,7 +136,7 @@ def one_run(config: Path, out: Path, mode: str, addr: str) -> dict:
     r = json.loads(p.stdout.strip().splitlines()[-1])
     r["process_s"] = wall
     r["process_cpu_s"] = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
-    r["scheduler_cpu_s"] = here if mode == "dask x2" else 0.0
+    r["scheduler_cpu_s"] = here if mode.startswith("dask") else 0.0
     # the evaluating processes' CPU plus this run's process (the parent of a pool; Dask: plus the scheduler)
     r["cpu_s"] = (r["points_cpu_s"] + sum(r["worker_cpu_s"].values()) + r["scheduler_cpu_s"]
                   if mode != "serial" else r["points_cpu_s"])
@@ -160,19 +187,21 @@ def timeline(r: dict) -> list[str]:
     return lines
 
 
-def bench(name: str, repeats: int, addr: str, tmp: Path, ceiling: bool = False) -> None:
+def bench(name: str, repeats: int, addr: dict, tmp: Path, ceiling: bool = False) -> None:
     title, text, n = SWEEPS[name]
     config = tmp / f"{name}.toml"
     config.write_text(text)
     print(f"\n## {title}: {n:,} points ({load()})")
-    runs: dict = {"serial": [], "pool x2": [], "dask x2": []}
+    runs: dict = {"serial": [], "pool x2": [], **{mode: [] for mode in addr}}
     pairs: list = []
     for k in range(repeats):
         for mode in runs:
+            if mode in addr:
+                rewarm(addr[mode], tmp / f"warm-{name}.toml", tmp / f"warm-{name}-{mode.replace(' ', '')}-{k}")
             r = one_run(config, tmp / f"{name}-{mode.replace(' ', '')}-{k}", mode, addr)
             assert r["points"] == n, r["points"]
             runs[mode].append(r)
-            print(f"  repeat {k + 1} {mode:<8}: run {r['run_s']:7.2f} s wall, CPU {r['cpu_s']:7.2f} s "
+            print(f"  repeat {k + 1} {mode:<13}: run {r['run_s']:7.2f} s wall, CPU {r['cpu_s']:7.2f} s "
                   f"({r['mode']} x{r['workers']}; {load()})", flush=True)
         if ceiling:
             pair = side_by_side(config, tmp / f"{name}-pair-{k}")
@@ -184,14 +213,14 @@ def bench(name: str, repeats: int, addr: str, tmp: Path, ceiling: bool = False) 
     s_run = statistics.median(r["run_s"] for r in runs["serial"])
     s_proc = statistics.median(r["process_s"] for r in runs["serial"])
     s_cpu = statistics.median(r["cpu_s"] for r in runs["serial"])
-    print(f"\n  {'mode':<9}{'run s (range)':>22}{'x serial':>9}{'process s (range)':>22}{'x serial':>9}"
+    print(f"\n  {'mode':<14}{'run s (range)':>22}{'x serial':>9}{'process s (range)':>22}{'x serial':>9}"
           f"{'CPU s (range)':>22}{'/ serial':>9}{'workers CPU s':>14}{'parent CPU s':>13}{'start-up s':>11}")
     for mode, rs in runs.items():
         run_s, proc_s, cpu = (statistics.median(r[k] for r in rs) for k in ("run_s", "process_s", "cpu_s"))
         wcpu = statistics.median(sum(r["worker_cpu_s"].values()) for r in rs)
         pcpu = statistics.median(r["points_cpu_s"] + r["scheduler_cpu_s"] for r in rs)
         start = [r["startup_s"] for r in rs if r["startup_s"] is not None]
-        print(f"  {mode:<9}{med([r['run_s'] for r in rs]):>22}{s_run / run_s:>9.2f}"
+        print(f"  {mode:<14}{med([r['run_s'] for r in rs]):>22}{s_run / run_s:>9.2f}"
               f"{med([r['process_s'] for r in rs]):>22}{s_proc / proc_s:>9.2f}{med([r['cpu_s'] for r in rs]):>22}"
               f"{cpu / s_cpu:>9.2f}{wcpu:>14.2f}{pcpu:>13.2f}{(statistics.median(start) if start else 0):>11.2f}")
     print(f"  results.csv of every run identical to serial's: {'yes' if same else 'NO'}")
@@ -288,6 +317,8 @@ def main() -> None:
                     help="only: serial vs pool x2 on short springs sweeps (the automatic mode's FORK_BREAK_EVEN_S)")
     ap.add_argument("--ceiling", action="store_true",
                     help="also run two independent serial runs at once per repeat: the machine's ceiling for 2 processes")
+    ap.add_argument("--dask-defaults", action="store_true",
+                    help="also a LocalCluster with Dask's default worker configuration (its profiler on)")
     ap.add_argument("--quick", action="store_true", help="smaller grids (2,000 and 20 points), for a trial run only")
     args = ap.parse_args()
     if args.quick:
@@ -295,21 +326,26 @@ def main() -> None:
         SWEEPS["size"] = (*SWEEPS["size"][:1], SIZE.replace("num = 10", "num = 2", 1).replace("num = 10", "num = 10"), 20)
     if args.break_even:
         return break_even(args.repeats)
+    import contextlib
+
+    import dask
     from dask.distributed import LocalCluster
 
     print(f"# parallel sweeps as `exo-opt sweep CONFIG.toml` runs them ({load()})")
     names = args.only or list(DEFAULT)
-    with tempfile.TemporaryDirectory() as d, \
-            LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+    configs = {"dask x2": DASK_COMPUTE, **({"dask x2 defaults": {}} if args.dask_defaults else {})}
+    with tempfile.TemporaryDirectory() as d, contextlib.ExitStack() as stack:
         tmp = Path(d)
-        addr = cluster.scheduler_address
-        t0 = time.perf_counter()
-        for name in names:  # warm the cluster: every Dask worker builds the tasks' states and fills their caches
-            (tmp / f"warm-{name}.toml").write_text(WARM[name])
-            for k in range(2):
-                one_run(tmp / f"warm-{name}.toml", tmp / f"warm-{name}-{k}", "dask x2", addr)
-        print(f"Dask LocalCluster of 2 warmed in {time.perf_counter() - t0:.1f} s (two small sweeps of each task)")
+        addr = {}
+        for mode, conf in configs.items():
+            with dask.config.set(conf):  # the workers take the configuration they start with (the nanny passes it)
+                cluster = stack.enter_context(LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                                           dashboard_address=None))
+            addr[mode] = cluster.scheduler_address
+        print("Dask LocalCluster(s) of 2 single-threaded workers, restarted and warmed (a small sweep off the grid) "
+              "before each run: " + "; ".join(f"{m}: {c or 'Dask defaults'}" for m, c in configs.items()))
         for name in names:
+            (tmp / f"warm-{name}.toml").write_text(WARM[name])
             bench(name, args.repeats, addr, tmp, args.ceiling)
     if args.batching:
         batching()
