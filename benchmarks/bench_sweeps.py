@@ -85,8 +85,11 @@ DASK_COMPUTE = {"distributed.worker.profile.enabled": False}
 def rewarm(addr: str, warm: Path, out: Path) -> None:
     """Restart the cluster's workers (fresh processes: no memo of the measured sweep's points) and warm them with a
     small sweep off its grid, through the command's path."""
+    import logging
+
     from dask.distributed import Client
 
+    logging.getLogger("distributed.nanny").setLevel(logging.ERROR)  # "Restarting worker": asked for, not news
     with Client(addr, timeout="60s") as c:
         c.restart(timeout="120s")
         c.wait_for_workers(2, timeout="120s")
