@@ -216,15 +216,15 @@ def bench(name: str, repeats: int, addr: dict, tmp: Path, ceiling: bool = False)
     s_run = statistics.median(r["run_s"] for r in runs["serial"])
     s_proc = statistics.median(r["process_s"] for r in runs["serial"])
     s_cpu = statistics.median(r["cpu_s"] for r in runs["serial"])
-    print(f"\n  {'mode':<14}{'run s (range)':>22}{'x serial':>9}{'process s (range)':>22}{'x serial':>9}"
-          f"{'CPU s (range)':>22}{'/ serial':>9}{'workers CPU s':>14}{'parent CPU s':>13}{'start-up s':>11}")
+    print(f"\n  {'mode':<14}{'run s (range)':>24}{'x serial':>9}{'process s (range)':>24}{'x serial':>9}"
+          f"{'CPU s (range)':>24}{'/ serial':>9}{'workers CPU s':>14}{'parent CPU s':>13}{'start-up s':>11}")
     for mode, rs in runs.items():
         run_s, proc_s, cpu = (statistics.median(r[k] for r in rs) for k in ("run_s", "process_s", "cpu_s"))
         wcpu = statistics.median(sum(r["worker_cpu_s"].values()) for r in rs)
         pcpu = statistics.median(r["points_cpu_s"] + r["scheduler_cpu_s"] for r in rs)
         start = [r["startup_s"] for r in rs if r["startup_s"] is not None]
-        print(f"  {mode:<14}{med([r['run_s'] for r in rs]):>22}{s_run / run_s:>9.2f}"
-              f"{med([r['process_s'] for r in rs]):>22}{s_proc / proc_s:>9.2f}{med([r['cpu_s'] for r in rs]):>22}"
+        print(f"  {mode:<14}{med([r['run_s'] for r in rs]):>24}{s_run / run_s:>9.2f}"
+              f"{med([r['process_s'] for r in rs]):>24}{s_proc / proc_s:>9.2f}{med([r['cpu_s'] for r in rs]):>24}"
               f"{cpu / s_cpu:>9.2f}{wcpu:>14.2f}{pcpu:>13.2f}{(statistics.median(start) if start else 0):>11.2f}")
     print(f"  results.csv of every run identical to serial's: {'yes' if same else 'NO'}")
     for mode, rs in runs.items():
