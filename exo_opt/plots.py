@@ -333,9 +333,10 @@ def check_figures(figures: dict, dpi: float = REPORT_DPI) -> dict:
     over data, overlapping tick labels, raw column names, hidden curves): `EXO_OPT_CHECK_FIGURES=1 exo-opt study
     NAME` checks a whole study's figures.
     """
-    for fig in figures.values():
-        fig.dpi = dpi
-        tidy_figure(fig)
+    with cached_text_layout():
+        for fig in figures.values():
+            fig.dpi = dpi
+            tidy_figure(fig)
     if os.environ.get("EXO_OPT_CHECK_FIGURES") == "1":
         problems = {stem: figure_problems(fig) for stem, fig in figures.items()}
         problems = {k: v for k, v in problems.items() if v}
@@ -513,6 +514,166 @@ def recording_text_boxes():
         Text.draw = original
 
 
+# ------------------------------------------------------------------------------ text laid out once per drawing
+# Issue 24: matplotlib lays out a text (Text._get_layout: its font's line metrics looked up, every line measured,
+# the box rotated and aligned) each time anyone asks for its box, and one drawing asks for a tick label's box ten
+# times or more (constrained layout twice, the title placement, the label alignment of every sibling axis, the draw
+# itself): 23 % of lan's rendering. The layout is a pure function of the text's string, font, alignment, rotation,
+# line spacing and the renderer and dpi; inside `cached_text_layout` it is computed once per renderer for each
+# combination and handed back after (matplotlib keeps its own text-metrics cache per renderer in the same way,
+# text._get_text_metrics_with_cache). A wrapped text (its lines depend on where it stands) is laid out each time.
+
+_LAYOUTS = weakref.WeakKeyDictionary()  # renderer -> {key: Text._get_layout's result}
+_LAYOUTS_PER_RENDERER = 20000  # bound: a renderer's table is emptied when it holds more
+_LAYOUT_DEPTH = [0]  # nesting depth of cached_text_layout blocks
+
+
+def _layout_key(text, renderer):
+    """Everything Text._get_layout's result depends on, or None where it depends on more (a wrapped text)."""
+    if text.get_wrap():
+        return None
+    return (text.get_text(), hash(text._fontproperties), text._fontproperties.get_size_in_points(), text.get_usetex(),
+            text.get_parse_math(), text._linespacing, text._get_multialignment(), text.get_rotation(),
+            text.get_rotation_mode(), text._horizontalalignment, text._verticalalignment,
+            text.get_figure(root=True).dpi, getattr(renderer, "dpi", None))
+
+
+# The glyphs: the Agg renderer of matplotlib >= 3.11 lays every drawn string out again (FT2Font._layout) and renders
+# each glyph with FreeType one by one (RendererAgg._draw_text_glyphs_and_boxes), though a report draws the same tick
+# labels in the same font many times: 30 % of a drawing. Inside the block, a string's glyph layout is kept per font,
+# size, dpi and hinting, and a glyph's bitmap per font, size, dpi, glyph, rotation, hinting and the sub-pixel part of
+# its position (FreeType renders a glyph moved by whole pixels into the same bitmap, moved: its outline is
+# translated before rasterising), so each is made once. The pixels are those matplotlib draws (tests: PNGs
+# byte-identical with and without). Used only where the renderer's methods are the ones this was written against.
+
+_GLYPH_LAYOUTS: dict = {}  # (font id, size, dpi, string, flags, features, language) -> ((font, index, x, y), ...)
+_GLYPH_BITMAPS: dict = {}  # (font id, size, dpi, glyph, matrix, x mod 64, y mod 64, flags, mode) -> (buffer, dx, dy)
+_FONTS_HELD: dict = {}  # id -> FT2Font of every font a key names (held, so that an id is never reused)
+_GLYPHS_MAX = 50000  # bound: the tables are emptied when either holds more
+
+
+def _glyph_methods():
+    """(RendererAgg, the two methods replaced, the replacements) where matplotlib's Agg renderer draws text as this
+    was written for (3.11: FT2Font._layout, _set_transform, _render_glyph), else None."""
+    from matplotlib.backends import backend_agg
+    from matplotlib.ft2font import FT2Font
+
+    R = backend_agg.RendererAgg
+    if not all(hasattr(FT2Font, a) for a in ("_layout", "_set_transform", "_render_glyph")) or \
+            not hasattr(R, "_draw_text_glyphs_and_boxes") or not hasattr(R, "_prepare_font"):
+        return None
+    RenderMode, get_hinting_flag = backend_agg.RenderMode, backend_agg.get_hinting_flag
+
+    def draw_glyphs(self, gc, x, y, angle, glyphs, boxes):  # RendererAgg._draw_text_glyphs_and_boxes, glyphs kept
+        cos = math.cos(math.radians(angle))
+        sin = math.sin(math.radians(angle))
+        load_flags = get_hinting_flag()
+        antialiased = gc.get_antialiased()
+        mode = RenderMode.NORMAL if antialiased else RenderMode.MONO
+        height = self.height
+        matrices = {}
+        rest = []
+        for font, size, glyph_index, slant, extend, dx, dy in glyphs:  # dy is upwards
+            matrix = matrices.get((slant, extend))
+            if matrix is None:
+                m = (0x10000 * np.array([[cos, -sin], [sin, cos]]) @ [[extend, extend * slant], [0, 1]]).round().astype(int)
+                matrix = matrices[(slant, extend)] = (m, tuple(m.ravel().tolist()))
+            px = round(0x40 * (x + dx * cos - dy * sin))
+            py = round(0x40 * (height - y + dx * sin + dy * cos))  # FreeType's y is upwards
+            key = (id(font), size, self.dpi, glyph_index, matrix[1], px & 63, py & 63, load_flags, mode)
+            found = _GLYPH_BITMAPS.get(key)
+            if found is None:
+                font.set_size(size, self.dpi)
+                font._set_transform(matrix[0], [px, py])
+                bitmap = font._render_glyph(glyph_index, load_flags, mode)
+                buffer = np.array(bitmap.buffer)  # a copy
+                if not antialiased:
+                    buffer *= 0xff
+                if len(_GLYPH_BITMAPS) >= _GLYPHS_MAX:
+                    _GLYPH_BITMAPS.clear()
+                _FONTS_HELD[id(font)] = font
+                found = _GLYPH_BITMAPS[key] = (buffer, bitmap.left - (px >> 6), bitmap.top - (py >> 6))
+            buffer, left, top = found
+            # draw_text_image's y is downwards & the bitmap bottom side
+            self._renderer.draw_text_image(buffer, left + (px >> 6), int(height) - (top + (py >> 6)) + buffer.shape[0],
+                                           0, gc)
+        if boxes:
+            rest = boxes
+        original_draw_glyphs(self, gc, x, y, angle, (), rest)  # the boxes (mathtext rules), as matplotlib draws them
+
+    def draw_text(self, gc, x, y, s, prop, angle, ismath=False, mtext=None):  # RendererAgg.draw_text, layout kept
+        if ismath:
+            return self.draw_mathtext(gc, x, y, s, prop, angle)
+        font = self._prepare_font(prop)
+        flags = get_hinting_flag()
+        features = mtext.get_fontfeatures() if mtext is not None else None
+        language = mtext.get_language() if mtext is not None else None
+        size = prop.get_size_in_points()
+        key = (id(font), size, self.dpi, s, flags, None if features is None else tuple(features),
+               None if language is None or isinstance(language, str) else tuple(map(tuple, language)), language
+               if isinstance(language, str) else None)
+        items = _GLYPH_LAYOUTS.get(key)
+        if items is None:
+            items = tuple((item.ft_object, item.glyph_index, item.x, item.y)
+                          for item in font._layout(s, flags=flags, features=features, language=language))
+            if len(_GLYPH_LAYOUTS) >= _GLYPHS_MAX:
+                _GLYPH_LAYOUTS.clear()
+            _FONTS_HELD[id(font)] = font
+            for item in items:
+                _FONTS_HELD[id(item[0])] = item[0]
+            _GLYPH_LAYOUTS[key] = items
+        self._draw_text_glyphs_and_boxes(gc, x, y, angle, ((ft, size, g, 0, 1, gx, gy) for ft, g, gx, gy in items), [])
+
+    original_draw_glyphs = R._draw_text_glyphs_and_boxes
+    return R, (("_draw_text_glyphs_and_boxes", draw_glyphs), ("draw_text", draw_text))
+
+
+@contextmanager
+def cached_text_layout():
+    """Inside the block, each text's layout (Text._get_layout) is computed once per renderer and key (_layout_key),
+    and the Agg renderer lays out a string's glyphs and renders a glyph once (_glyph_methods); both reused: the same
+    boxes and pixels, measured and rendered once. Nestable; matplotlib as it was after."""
+    from matplotlib.text import Text
+
+    if _LAYOUT_DEPTH[0]:
+        _LAYOUT_DEPTH[0] += 1
+        try:
+            yield
+        finally:
+            _LAYOUT_DEPTH[0] -= 1
+        return
+    original = Text._get_layout
+
+    def layout(self, renderer):
+        key = _layout_key(self, renderer)
+        if key is None:
+            return original(self, renderer)
+        try:
+            table = _LAYOUTS.setdefault(renderer, {})
+        except TypeError:  # a renderer that cannot be weakly referenced: no cache
+            return original(self, renderer)
+        found = table.get(key)
+        if found is None:
+            if len(table) >= _LAYOUTS_PER_RENDERER:
+                table.clear()
+            found = table[key] = original(self, renderer)
+        return found
+
+    glyphs = _glyph_methods()
+    replaced = [] if glyphs is None else [(name, glyphs[0].__dict__[name]) for name, _ in glyphs[1]]
+    Text._get_layout = layout
+    for name, fn in (() if glyphs is None else glyphs[1]):
+        setattr(glyphs[0], name, fn)
+    _LAYOUT_DEPTH[0] = 1
+    try:
+        yield
+    finally:
+        _LAYOUT_DEPTH[0] = 0
+        Text._get_layout = original
+        for name, fn in replaced:
+            setattr(glyphs[0], name, fn)
+
+
 # ------------------------------------------------------------------------------ one drawing per figure
 # Issue 24: a report figure used to be drawn three times or more (the layout step, the check, the save; each draw
 # runs the layout engine and lays out every tick label again). A figure is now drawn once at the report's dpi by
@@ -545,7 +706,7 @@ def draw_figure(fig) -> dict:
     if canvas not in _LISTENING:
         canvas.mpl_connect("draw_event", _forget_drawing)
         _LISTENING.add(canvas)
-    with recording_text_boxes() as boxes:
+    with recording_text_boxes() as boxes, cached_text_layout():
         canvas.draw()  # its draw_event forgets the previous drawing
     _DRAWINGS[fig] = _Drawing(weakref.ref(canvas), fig.dpi, boxes)
     return boxes

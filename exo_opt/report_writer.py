@@ -188,6 +188,16 @@ def save_png(fig, path: Path, dpi: float = REPORT_DPI) -> None:
     if not agg or face[3] != 1.0:
         fig.savefig(path, dpi=dpi, bbox_inches="tight")
         return
+    from .plots import cached_text_layout
+
+    with cached_text_layout():  # the crop's tight box and savefig measure the texts the drawing laid out
+        _save_agg_png(fig, path, dpi, face)
+
+
+def _save_agg_png(fig, path: Path, dpi: float, face) -> None:
+    """save_png of a Figure on an Agg canvas with an opaque face (its RGBA `face`)."""
+    import matplotlib as mpl
+
     from .plots import current_drawing, draw_figure
 
     original_dpi = fig.dpi
