@@ -347,3 +347,63 @@ def test_crowded_axes_are_thinned_together_on_one_drawing():
     assert 1 <= steps <= 4
     assert plots.tick_overlaps(fig) == [] and len(draws) == steps  # measured on tidy_figure's last drawing
     plt.close(fig)
+
+
+def _text_figure():
+    """Texts of every kind the caches see: tick labels, mathtext with rules (a fraction), rotated, multi-line,
+    right-aligned, not anti-aliased, monospace, a legend, a 3-D axes."""
+    fig = plt.figure(figsize=(7, 3.5), dpi=plots.REPORT_DPI)
+    ax = fig.add_subplot(1, 2, 1)
+    x = np.linspace(0, 1, 30)
+    ax.plot(x, x ** 2, label=r"$\frac{a}{b}\,\tau_p$ line")
+    ax.set_ylabel(r"$\sqrt{x^2}$ (N·m)"), ax.set_xlabel("t (s)")
+    ax.text(0.1, 0.8, "rotated\ntwo lines", rotation=33, ha="right", fontsize=7)
+    ax.text(0.5, 0.2, "not anti-aliased", antialiased=False, family="monospace")
+    ax.legend(loc="lower right")
+    ax3 = fig.add_subplot(1, 2, 2, projection="3d")
+    ax3.plot([0, 1], [0, 2], [0, 3])
+    ax3.set_zlabel("z (mm)")
+    return fig
+
+
+def test_cached_text_layout_draws_the_same_pixels_and_puts_matplotlib_back():
+    # the text caches (issue 24) hand back what matplotlib computes: a drawing made inside the block, first (filling
+    # the caches) and again (from them), has the same pixels as matplotlib's own; after the block matplotlib's own
+    # methods are in place again
+    from matplotlib.backends.backend_agg import RendererAgg
+    from matplotlib.text import Text
+
+    methods = (Text._get_layout, RendererAgg.draw_text, RendererAgg._draw_text_glyphs_and_boxes)
+    plots._GLYPH_BITMAPS.clear(), plots._GLYPH_LAYOUTS.clear()
+    plain = _text_figure()
+    plain.canvas.draw()  # no cache: matplotlib alone
+    expected = np.array(plain.canvas.buffer_rgba())
+    with plots.cached_text_layout():
+        assert Text._get_layout is not methods[0]
+        for _ in ("first", "again"):
+            fig = _text_figure()
+            with plots.cached_text_layout():  # nested: still cached, nothing put back early
+                plots.draw_figure(fig)
+            assert RendererAgg.draw_text is not methods[1]
+            assert np.array_equal(np.asarray(fig.canvas.buffer_rgba()), expected)
+            plt.close(fig)
+    assert (Text._get_layout, RendererAgg.draw_text, RendererAgg._draw_text_glyphs_and_boxes) == methods
+    assert len(plots._GLYPH_BITMAPS) > 50  # the glyphs were rendered through the cache
+    plt.close(plain)
+
+
+def test_cached_text_layout_sees_a_changed_text():
+    # the layout is keyed on what it depends on: another string, size or rotation of the same Text is laid out anew
+    fig, ax = plt.subplots()
+    t = ax.text(0.5, 0.5, "short")
+    with plots.cached_text_layout():
+        renderer = fig.canvas.get_renderer()
+        boxes = [t.get_window_extent(renderer).bounds]
+        for change in (lambda: t.set_text("a much longer text"), lambda: t.set_fontsize(20),
+                       lambda: t.set_rotation(90), lambda: t.set_ha("right")):
+            change()
+            boxes.append(t.get_window_extent(renderer).bounds)
+    assert len(set(boxes)) == len(boxes)
+    plain = t.get_window_extent(renderer).bounds  # the last one, measured by matplotlib itself
+    assert plain == boxes[-1]
+    plt.close(fig)

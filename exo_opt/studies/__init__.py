@@ -48,8 +48,10 @@ def study_name(module: str) -> str:
 
 def run_study(name: str, out_dir: Path) -> Path:
     from ..device import resolve
+    from ..plots import cached_text_layout
 
-    return resolve(studies()[name])(Path(out_dir) / name)
+    with cached_text_layout():  # its figures' texts laid out and rendered once (issue 24), from building to PNG
+        return resolve(studies()[name])(Path(out_dir) / name)
 
 
 def main(name: str, argv: list[str] | None = None) -> None:

@@ -140,7 +140,10 @@ def _task(kind: str, name: str, out_dir: str, arg=None) -> tuple:
             if kind == "part":
                 value = getattr(module, arg)()
             else:
-                value = str(module.write(module.compute(arg), Path(out_dir) / name))
+                from ..plots import cached_text_layout
+
+                with cached_text_layout():  # as run_study: the figures' texts laid out and rendered once
+                    value = str(module.write(module.compute(arg), Path(out_dir) / name))
     except ExoOptError as exc:  # sent back as text: exception subclasses need not pickle
         return None, time.perf_counter() - w, time.process_time() - c, str(exc) or type(exc).__name__
     return value, time.perf_counter() - w, time.process_time() - c, None
