@@ -674,6 +674,61 @@ def cached_text_layout():
             setattr(glyphs[0], name, fn)
 
 
+# ------------------------------------------------------------------------------ ticks computed once per drawing
+# Inside one drawing matplotlib recomputes an axis's ticks (Axis._update_ticks: the locator, the formatter, every
+# tick moved and relabelled) each time anything asks for them: its own tight box and the constrained layout's (two
+# passes), the title placement of every axes in its row, the label alignment of its siblings, its spines' boxes and
+# its own draw - 15 times per axis and drawing in lan. Nothing a user sets changes inside a drawing; what the
+# drawing itself changes (the layout engine moves the axes) is in the key. Inside `_ticks_once` an axis's ticks are
+# computed once per key (its view and data intervals, its box on the canvas, the dpi, its locators, formatters,
+# scale and tick lists) and the same ticks handed back after. 3-D axes (their draw moves the ticks itself) are
+# computed each time. The memo lives for one drawing, or one measurement of a figure unchanged since its drawing.
+
+_TICKS = [None]  # the memo of the drawing in progress: {axis: (key, ticks)}, or None outside _ticks_once
+
+
+def _ticks_key(axis):
+    """Everything an axis's ticks (Axis._update_ticks) depend on inside one drawing."""
+    ax = axis.axes
+    return (tuple(axis.get_view_interval()), tuple(axis.get_data_interval()), ax.bbox.bounds,
+            ax.get_figure(root=True).dpi, id(axis.major.locator), id(axis.major.formatter), id(axis.minor.locator),
+            id(axis.minor.formatter), id(axis._scale), id(axis.__dict__.get("majorTicks")),
+            len(axis.__dict__.get("majorTicks", ())), id(axis.__dict__.get("minorTicks")),
+            len(axis.__dict__.get("minorTicks", ())))
+
+
+@contextmanager
+def _ticks_once():
+    """Inside the block (one drawing, or a measurement right after it), an axis's ticks are computed once per
+    _ticks_key and reused: the same ticks, positions and labels as matplotlib's each time. Nestable."""
+    from matplotlib.axis import Axis
+
+    if _TICKS[0] is not None:
+        yield
+        return
+    original = Axis._update_ticks
+    memo = {}
+
+    def update_ticks(self):
+        if getattr(self.axes, "name", "3d") == "3d":
+            return original(self)
+        key = _ticks_key(self)
+        found = memo.get(self)
+        if found is None or found[0] != key:
+            ticks = original(self)
+            memo[self] = (_ticks_key(self), ticks)  # after: computing the ticks can make the tick lists
+            return list(ticks)
+        return list(found[1])
+
+    Axis._update_ticks = update_ticks
+    _TICKS[0] = memo
+    try:
+        yield
+    finally:
+        _TICKS[0] = None
+        Axis._update_ticks = original
+
+
 # ------------------------------------------------------------------------------ one drawing per figure
 # Issue 24: a report figure used to be drawn three times or more (the layout step, the check, the save; each draw
 # runs the layout engine and lays out every tick label again). A figure is now drawn once at the report's dpi by
@@ -706,7 +761,7 @@ def draw_figure(fig) -> dict:
     if canvas not in _LISTENING:
         canvas.mpl_connect("draw_event", _forget_drawing)
         _LISTENING.add(canvas)
-    with recording_text_boxes() as boxes, cached_text_layout():
+    with recording_text_boxes() as boxes, cached_text_layout(), _ticks_once():
         canvas.draw()  # its draw_event forgets the previous drawing
     _DRAWINGS[fig] = _Drawing(weakref.ref(canvas), fig.dpi, boxes)
     return boxes

@@ -198,14 +198,15 @@ def _save_agg_png(fig, path: Path, dpi: float, face) -> None:
     """save_png of a Figure on an Agg canvas with an opaque face (its RGBA `face`)."""
     import matplotlib as mpl
 
-    from .plots import current_drawing, draw_figure
+    from .plots import _ticks_once, current_drawing, draw_figure
 
     original_dpi = fig.dpi
     fig.dpi = dpi
     try:
         if current_drawing(fig) is None:  # else the canvas holds the figure as it is, at dpi (check_figures drew it)
             draw_figure(fig)
-        tight = fig.get_tightbbox(fig.canvas.get_renderer())
+        with _ticks_once():  # each axis's ticks computed once for the box (the figure is as drawn)
+            tight = fig.get_tightbbox(fig.canvas.get_renderer())
         pixels = np.asarray(fig.canvas.buffer_rgba())
         height, width = pixels.shape[:2]
         inside = 0 <= tight.x0 * dpi and tight.x1 * dpi <= width and 0 <= tight.y0 * dpi and tight.y1 * dpi <= height
@@ -229,7 +230,8 @@ def _save_agg_png(fig, path: Path, dpi: float, face) -> None:
         with mpl.rc_context({"figure.autolayout": False, "figure.constrained_layout.use": False}):
             fig.set_layout_engine(None)  # no engine at all: "none" leaves a placeholder, and savefig then runs a
             # measuring draw of its own before the drawing it saves (its layout_engine is not None); same bytes
-        fig.savefig(path, dpi=dpi, bbox_inches=tight.padded(mpl.rcParams["savefig.pad_inches"]))
+        with _ticks_once():  # its one drawing, ticks computed once per axis
+            fig.savefig(path, dpi=dpi, bbox_inches=tight.padded(mpl.rcParams["savefig.pad_inches"]))
 
 
 def _swap_in(tmp: Path, out_dir: Path) -> None:

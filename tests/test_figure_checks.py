@@ -407,3 +407,42 @@ def test_cached_text_layout_sees_a_changed_text():
     plain = t.get_window_extent(renderer).bounds  # the last one, measured by matplotlib itself
     assert plain == boxes[-1]
     plt.close(fig)
+
+
+def test_ticks_computed_once_per_drawing_are_matplotlibs_ticks():
+    # plots._ticks_once (issue 24) reuses an axis's ticks inside one drawing while their key holds: a figure with
+    # constrained layout drawn with it has matplotlib's pixels, and new limits or a moved axes inside the block get
+    # new ticks (the key), the ones matplotlib computes
+    from matplotlib.axis import Axis
+
+    def figure():
+        fig, axes = plt.subplots(1, 2, figsize=(6, 3), layout="constrained", sharey=True)
+        for ax in axes:
+            ax.plot(np.linspace(0, 7, 20), np.linspace(-3, 40, 20))
+            ax.set_xlabel("t (s)"), ax.set_title("panel")
+        axes[0].set_ylabel("y (m)")
+        return fig
+
+    plain = figure()
+    plain.canvas.draw()
+    fig = figure()
+    original = Axis._update_ticks
+    plots.draw_figure(fig)
+    assert Axis._update_ticks is original
+    assert np.array_equal(np.asarray(fig.canvas.buffer_rgba()), np.asarray(plain.canvas.buffer_rgba()))
+    ax = fig.axes[0]
+    labels = lambda: [t.label1.get_text() for t in ax.xaxis._update_ticks()]  # noqa: E731
+    with plots._ticks_once():
+        before = labels()
+        assert labels() == before
+        ax.set_xlim(0, 500)
+        after = labels()
+        ax.set_position([0.1, 0.1, 0.1, 0.8])  # narrower: fewer ticks fit
+        narrow = labels()
+    assert after != before and narrow != after
+    assert narrow == labels()  # matplotlib's own, outside the block
+    ax.set_position(plain.axes[0].get_position())
+    ax.set_xlim(plain.axes[0].get_xlim())
+    with plots._ticks_once():
+        assert labels() == before
+    plt.close(fig), plt.close(plain)
