@@ -519,13 +519,34 @@ def recording_text_boxes():
 # the box rotated and aligned) each time anyone asks for its box, and one drawing asks for a tick label's box ten
 # times or more (constrained layout twice, the title placement, the label alignment of every sibling axis, the draw
 # itself): 23 % of lan's rendering. The layout is a pure function of the text's string, font, alignment, rotation,
-# line spacing and the renderer and dpi; inside `cached_text_layout` it is computed once per renderer for each
-# combination and handed back after (matplotlib keeps its own text-metrics cache per renderer in the same way,
-# text._get_text_metrics_with_cache). A wrapped text (its lines depend on where it stands) is laid out each time.
+# line spacing and the renderer's kind and dpi; inside `cached_text_layout` it is computed once for each combination
+# and handed back after (matplotlib keeps its own text-metrics cache in the same way, keyed on the font properties,
+# text._get_text_metrics_with_cache). The tables are emptied whenever the rcParams that pick and render fonts
+# differ from the ones they were filled under (_font_settings). A wrapped text (its lines depend on where it
+# stands) is laid out each time.
 
-_LAYOUTS = weakref.WeakKeyDictionary()  # renderer -> {key: Text._get_layout's result}
-_LAYOUTS_PER_RENDERER = 20000  # bound: a renderer's table is emptied when it holds more
+_LAYOUTS: dict = {}  # _layout_key -> Text._get_layout's result
+_LAYOUTS_MAX = 50000  # bound: the table is emptied when it holds more
 _LAYOUT_DEPTH = [0]  # nesting depth of cached_text_layout blocks
+_FONT_SETTINGS = [None]  # the font rcParams the text tables were filled under
+_FONT_KEYS: list = []  # their names
+
+
+def _font_settings() -> tuple:
+    """The rcParams that choose a text's fonts and how they are measured and rendered (font.*, mathtext.*, text.*)."""
+    import matplotlib as mpl
+
+    if not _FONT_KEYS:  # (not rcParams.items(): reading "backend" would resolve it, importing pyplot)
+        _FONT_KEYS.extend(k for k in mpl.rcParams if k.startswith(("font.", "mathtext.", "text.")))
+    return tuple(str(mpl.rcParams[k]) for k in _FONT_KEYS)
+
+
+def _check_font_settings() -> None:
+    """Empty the text tables when the font rcParams differ from the ones they were filled under."""
+    now = _font_settings()
+    if now != _FONT_SETTINGS[0]:
+        _LAYOUTS.clear(), _GLYPH_LAYOUTS.clear(), _GLYPH_BITMAPS.clear(), _FONTS_HELD.clear()
+        _FONT_SETTINGS[0] = now
 
 
 def _layout_key(text, renderer):
@@ -535,7 +556,7 @@ def _layout_key(text, renderer):
     return (text.get_text(), hash(text._fontproperties), text._fontproperties.get_size_in_points(), text.get_usetex(),
             text.get_parse_math(), text._linespacing, text._get_multialignment(), text.get_rotation(),
             text.get_rotation_mode(), text._horizontalalignment, text._verticalalignment,
-            text.get_figure(root=True).dpi, getattr(renderer, "dpi", None))
+            text.get_figure(root=True).dpi, type(renderer), getattr(renderer, "dpi", None))
 
 
 # The glyphs: the Agg renderer of matplotlib >= 3.11 lays every drawn string out again (FT2Font._layout) and renders
@@ -630,7 +651,7 @@ def _glyph_methods():
 
 @contextmanager
 def cached_text_layout():
-    """Inside the block, each text's layout (Text._get_layout) is computed once per renderer and key (_layout_key),
+    """Inside the block, each text's layout (Text._get_layout) is computed once per key (_layout_key),
     and the Agg renderer lays out a string's glyphs and renders a glyph once (_glyph_methods); both reused: the same
     boxes and pixels, measured and rendered once. Nestable; matplotlib as it was after."""
     from matplotlib.text import Text
@@ -648,17 +669,14 @@ def cached_text_layout():
         key = _layout_key(self, renderer)
         if key is None:
             return original(self, renderer)
-        try:
-            table = _LAYOUTS.setdefault(renderer, {})
-        except TypeError:  # a renderer that cannot be weakly referenced: no cache
-            return original(self, renderer)
-        found = table.get(key)
+        found = _LAYOUTS.get(key)
         if found is None:
-            if len(table) >= _LAYOUTS_PER_RENDERER:
-                table.clear()
-            found = table[key] = original(self, renderer)
+            if len(_LAYOUTS) >= _LAYOUTS_MAX:
+                _LAYOUTS.clear()
+            found = _LAYOUTS[key] = original(self, renderer)
         return found
 
+    _check_font_settings()
     glyphs = _glyph_methods()
     replaced = [] if glyphs is None else [(name, glyphs[0].__dict__[name]) for name, _ in glyphs[1]]
     Text._get_layout = layout
@@ -761,6 +779,7 @@ def draw_figure(fig) -> dict:
     if canvas not in _LISTENING:
         canvas.mpl_connect("draw_event", _forget_drawing)
         _LISTENING.add(canvas)
+    _check_font_settings()  # (a study run is one cached_text_layout block: its figures may set fonts of their own)
     with recording_text_boxes() as boxes, cached_text_layout(), _ticks_once():
         canvas.draw()  # its draw_event forgets the previous drawing
     _DRAWINGS[fig] = _Drawing(weakref.ref(canvas), fig.dpi, boxes)

@@ -446,3 +446,23 @@ def test_ticks_computed_once_per_drawing_are_matplotlibs_ticks():
     with plots._ticks_once():
         assert labels() == before
     plt.close(fig), plt.close(plain)
+
+
+def test_cached_text_layout_follows_the_font_settings():
+    # the same Text under another font list (rcParams, as a figure's own rc_context sets it) is measured in that
+    # font: the tables are emptied when the font settings change between drawings
+    import matplotlib as mpl
+
+    def width(family):
+        with mpl.rc_context({"font.family": "sans-serif", "font.sans-serif": [family]}):
+            fig, ax = plt.subplots()
+            t = ax.text(0.1, 0.5, "a text measured in two fonts")
+            plots.draw_figure(fig)
+            w = t.get_window_extent(fig.canvas.get_renderer()).width
+            plt.close(fig)
+            return w
+
+    plain = width("DejaVu Sans Mono"), width("DejaVu Sans")
+    with plots.cached_text_layout():
+        cached = width("DejaVu Sans Mono"), width("DejaVu Sans")
+    assert cached == plain and plain[0] != plain[1]
