@@ -23,7 +23,7 @@ from .serialize import dumps as dumps_json  # noqa: E402
 from .serialize import to_json as to_jsonable  # noqa: E402,F401
 
 
-from .plots import REPORT_DPI  # noqa: E402  (the dpi of report figures: their drawing and their PNG)
+from .plots import PNG_COMPRESS_LEVEL, REPORT_DPI  # noqa: E402  (report figures: the dpi of their drawing and PNG)
 from .report_blocks import fmt  # noqa: E402  (a table cell: the one cell format of every report, in report_blocks)
 
 
@@ -223,7 +223,7 @@ def _save_agg_png(fig, path: Path, dpi: float, face) -> None:
 
             info = PngImagePlugin.PngInfo()
             info.add_text("Software", f"Matplotlib version{mpl.__version__}, https://matplotlib.org/")
-            Image.fromarray(out).save(path, format="png", dpi=(dpi, dpi), pnginfo=info)
+            Image.fromarray(out).save(path, format="png", dpi=(dpi, dpi), pnginfo=info, compress_level=PNG_COMPRESS_LEVEL)
     finally:
         fig.dpi = original_dpi
     if not inside:  # savefig draws it again, once: the layout is done and the box is known
@@ -231,7 +231,8 @@ def _save_agg_png(fig, path: Path, dpi: float, face) -> None:
             fig.set_layout_engine(None)  # no engine at all: "none" leaves a placeholder, and savefig then runs a
             # measuring draw of its own before the drawing it saves (its layout_engine is not None); same bytes
         with _ticks_once():  # its one drawing, ticks computed once per axis
-            fig.savefig(path, dpi=dpi, bbox_inches=tight.padded(mpl.rcParams["savefig.pad_inches"]))
+            fig.savefig(path, dpi=dpi, bbox_inches=tight.padded(mpl.rcParams["savefig.pad_inches"]),
+                        pil_kwargs={"compress_level": PNG_COMPRESS_LEVEL})
 
 
 def _swap_in(tmp: Path, out_dir: Path) -> None:
