@@ -657,7 +657,8 @@ def _glyph_methods():
 def cached_text_layout():
     """Inside the block, each text's layout (Text._get_layout) is computed once per key (_layout_key),
     and the Agg renderer lays out a string's glyphs and renders a glyph once (_glyph_methods); both reused: the same
-    boxes and pixels, measured and rendered once. Nestable; matplotlib as it was after."""
+    boxes and pixels, measured and rendered once. A tight layout (Figure.tight_layout) computes each axis's ticks
+    once (_ticks_once). Nestable; matplotlib as it was after."""
     from matplotlib.text import Text
 
     if _LAYOUT_DEPTH[0]:
@@ -681,9 +682,18 @@ def cached_text_layout():
         return found
 
     _check_font_settings()
+    from matplotlib.layout_engine import TightLayoutEngine
+
+    tight_execute = TightLayoutEngine.execute
+
+    def execute(self, fig):  # a tight layout (Figure.tight_layout) measures every axes: ticks once per axis
+        with _ticks_once():
+            return tight_execute(self, fig)
+
     glyphs = _glyph_methods()
     replaced = [] if glyphs is None else [(name, glyphs[0].__dict__[name]) for name, _ in glyphs[1]]
     Text._get_layout = layout
+    TightLayoutEngine.execute = execute
     for name, fn in (() if glyphs is None else glyphs[1]):
         setattr(glyphs[0], name, fn)
     _LAYOUT_DEPTH[0] = 1
@@ -692,6 +702,7 @@ def cached_text_layout():
     finally:
         _LAYOUT_DEPTH[0] = 0
         Text._get_layout = original
+        TightLayoutEngine.execute = tight_execute
         for name, fn in replaced:
             setattr(glyphs[0], name, fn)
 

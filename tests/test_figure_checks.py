@@ -363,6 +363,7 @@ def _text_figure():
     ax3 = fig.add_subplot(1, 2, 2, projection="3d")
     ax3.plot([0, 1], [0, 2], [0, 3])
     ax3.set_zlabel("z (mm)")
+    fig.tight_layout()  # inside the block: with the ticks computed once per axis
     return fig
 
 
@@ -373,7 +374,10 @@ def test_cached_text_layout_draws_the_same_pixels_and_puts_matplotlib_back():
     from matplotlib.backends.backend_agg import RendererAgg
     from matplotlib.text import Text
 
-    methods = (Text._get_layout, RendererAgg.draw_text, RendererAgg._draw_text_glyphs_and_boxes)
+    from matplotlib.layout_engine import TightLayoutEngine
+
+    methods = (Text._get_layout, RendererAgg.draw_text, RendererAgg._draw_text_glyphs_and_boxes,
+               TightLayoutEngine.execute)
     plots._GLYPH_BITMAPS.clear(), plots._GLYPH_LAYOUTS.clear()
     plain = _text_figure()
     plain.canvas.draw()  # no cache: matplotlib alone
@@ -387,7 +391,8 @@ def test_cached_text_layout_draws_the_same_pixels_and_puts_matplotlib_back():
             assert RendererAgg.draw_text is not methods[1]
             assert np.array_equal(np.asarray(fig.canvas.buffer_rgba()), expected)
             plt.close(fig)
-    assert (Text._get_layout, RendererAgg.draw_text, RendererAgg._draw_text_glyphs_and_boxes) == methods
+    assert (Text._get_layout, RendererAgg.draw_text, RendererAgg._draw_text_glyphs_and_boxes,
+            TightLayoutEngine.execute) == methods
     assert len(plots._GLYPH_BITMAPS) > 50  # the glyphs were rendered through the cache
     plt.close(plain)
 
