@@ -12,9 +12,9 @@ unpickles the study's figures and renders them as a report does: `check_figures`
 EXO_OPT_CHECK_FIGURES unset, as `exo-opt study` runs) then `report_writer.save_png` of each. Printed per study:
 the CPU seconds of that rendering (medians and ranges over the repeats) and the number of `Figure.draw` calls.
 
-Writes nothing under reports/. The PNGs of the first repeat are kept in DIR/png-this and DIR/png-base (compare
-them with `cmp`: the figures of this branch are laid out from one drawing, see exo_opt/plots.py). No test guards
-these times.
+Writes nothing under reports/. The PNGs of the first repeat are kept in DIR/png-this and DIR/png-base; with --base
+the last line says how many are byte- and pixel-identical between the two (decoded: size, mode, dpi, every pixel).
+No test guards these times.
 """
 
 from __future__ import annotations
@@ -171,7 +171,35 @@ def main(argv=None) -> int:
     if args.base:
         line += f"   {totals['this'] / totals['base']:9.2f}x"
     print(line)
+    if args.base:
+        print("  " + _compare_pngs(args.figures / "png-this", args.figures / "png-base", names))
     return 0
+
+
+def _compare_pngs(this: Path, base: Path, names: list) -> str:
+    """How many of the first repeat's PNGs are byte-identical and pixel-identical (decoded: size, mode, dpi and every
+    pixel) between the two checkouts, naming the ones whose pixels differ."""
+    import numpy as np
+    from PIL import Image
+
+    total = same_bytes = same_pixels = 0
+    differ = []
+    for name in names:
+        for a in sorted((this / name).glob("*.png")):
+            b = base / name / a.name
+            total += 1
+            if b.exists() and a.read_bytes() == b.read_bytes():
+                same_bytes += 1
+                same_pixels += 1
+                continue
+            with Image.open(a) as A, Image.open(b) as B:
+                if A.size == B.size and A.mode == B.mode and A.info.get("dpi") == B.info.get("dpi") and \
+                        np.array_equal(np.asarray(A), np.asarray(B)):
+                    same_pixels += 1
+                else:
+                    differ.append(f"{name}/{a.name}")
+    return (f"PNGs this against base: {same_pixels} of {total} pixel-identical ({same_bytes} byte-identical)"
+            + (f"; pixels differ: {', '.join(differ)}" if differ else ""))
 
 
 if __name__ == "__main__":
