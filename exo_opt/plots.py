@@ -597,7 +597,6 @@ def _glyph_methods():
         mode = RenderMode.NORMAL if antialiased else RenderMode.MONO
         height = self.height
         matrices = {}
-        rest = []
         for font, size, glyph_index, slant, extend, dx, dy in glyphs:  # dy is upwards
             matrix = matrices.get((slant, extend))
             if matrix is None:
@@ -622,9 +621,8 @@ def _glyph_methods():
             # draw_text_image's y is downwards & the bitmap bottom side
             self._renderer.draw_text_image(buffer, left + (px >> 6), int(height) - (top + (py >> 6)) + buffer.shape[0],
                                            0, gc)
-        if boxes:
-            rest = boxes
-        original_draw_glyphs(self, gc, x, y, angle, (), rest)  # the boxes (mathtext rules), as matplotlib draws them
+        if boxes:  # the boxes (mathtext's rules, TeX's), as matplotlib draws them
+            original_draw_glyphs(self, gc, x, y, angle, (), boxes)
 
     def draw_text(self, gc, x, y, s, prop, angle, ismath=False, mtext=None):  # RendererAgg.draw_text, layout kept
         if ismath:
@@ -634,9 +632,8 @@ def _glyph_methods():
         features = mtext.get_fontfeatures() if mtext is not None else None
         language = mtext.get_language() if mtext is not None else None
         size = prop.get_size_in_points()
-        key = (id(font), size, self.dpi, s, flags, None if features is None else tuple(features),
-               None if language is None or isinstance(language, str) else tuple(map(tuple, language)), language
-               if isinstance(language, str) else None)
+        languages = language if language is None or isinstance(language, str) else tuple(map(tuple, language))
+        key = (id(font), size, self.dpi, s, flags, None if features is None else tuple(features), languages)
         items = _GLYPH_LAYOUTS.get(key)
         if items is None:
             items = tuple((item.ft_object, item.glyph_index, item.x, item.y)
