@@ -56,7 +56,8 @@ def figure_bytes(fig, path, dpi: int = 110) -> bytes:
 def rendered_figure(fig, path, dpi: int = 110) -> bytes:
     """The figure as the bytes of `path`'s format, cropped to what it draws; the figure stays open."""
     buffer = BytesIO()
-    fig.savefig(buffer, format=Path(path).suffix.lower().lstrip("."), dpi=dpi, bbox_inches="tight")
+    with cached_text_layout():  # savefig's measuring drawing and its saved one lay out the texts once
+        fig.savefig(buffer, format=Path(path).suffix.lower().lstrip("."), dpi=dpi, bbox_inches="tight")
     return buffer.getvalue()
 
 
