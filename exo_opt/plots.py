@@ -27,6 +27,10 @@ os.environ.setdefault("MPLBACKEND", "Agg")
 FIGURE_SUFFIXES = (".png", ".svg", ".pdf")
 LIMIT_STYLE = {"color": "tab:red", "linestyle": "--", "linewidth": 1.0}
 OFF_SCALE_FACTOR = 1.5  # a limit beyond the data by more than this x the data's span is named, not drawn
+PNG_COMPRESS_LEVEL = 2  # zlib level of the report PNGs (report_writer.save_png). Measured on the 41 study figures
+# (Pillow, /tmp harness, CPU s of encoding them all, median of 5, shared machine): level 6 (Pillow's default) 1.11 s,
+# 4.48 MB; 1: 0.76 s, 4.70 MB; 2: 0.71 s, 4.62 MB; 3: 0.79 s, 4.57 MB; 4: 1.01 s. Level 2: a third less CPU for 3 %
+# bigger files, the same pixels.
 REPORT_DPI = 110  # dots per inch of the report figures (report_writer.save_png) and of the drawing their checks measure
 # Measured (`python benchmarks/bench_figures.py --dpi 80 --studies lan,glowinski9`): lan's 12 figures 5.49 s CPU at
 # 80 dpi, 5.58 s at 110 - the cost is laying out text and ticks, not pixels - so the reports keep 110 dpi.
@@ -52,7 +56,8 @@ def figure_bytes(fig, path, dpi: int = 110) -> bytes:
 def rendered_figure(fig, path, dpi: int = 110) -> bytes:
     """The figure as the bytes of `path`'s format, cropped to what it draws; the figure stays open."""
     buffer = BytesIO()
-    fig.savefig(buffer, format=Path(path).suffix.lower().lstrip("."), dpi=dpi, bbox_inches="tight")
+    with cached_text_layout():  # savefig's measuring drawing and its saved one lay out the texts once
+        fig.savefig(buffer, format=Path(path).suffix.lower().lstrip("."), dpi=dpi, bbox_inches="tight")
     return buffer.getvalue()
 
 
@@ -333,9 +338,10 @@ def check_figures(figures: dict, dpi: float = REPORT_DPI) -> dict:
     over data, overlapping tick labels, raw column names, hidden curves): `EXO_OPT_CHECK_FIGURES=1 exo-opt study
     NAME` checks a whole study's figures.
     """
-    for fig in figures.values():
-        fig.dpi = dpi
-        tidy_figure(fig)
+    with cached_text_layout():
+        for fig in figures.values():
+            fig.dpi = dpi
+            tidy_figure(fig)
     if os.environ.get("EXO_OPT_CHECK_FIGURES") == "1":
         problems = {stem: figure_problems(fig) for stem, fig in figures.items()}
         problems = {k: v for k, v in problems.items() if v}
@@ -513,6 +519,247 @@ def recording_text_boxes():
         Text.draw = original
 
 
+# ------------------------------------------------------------------------------ text laid out once per drawing
+# Issue 24: matplotlib lays out a text (Text._get_layout: its font's line metrics looked up, every line measured,
+# the box rotated and aligned) each time anyone asks for its box, and one drawing asks for a tick label's box ten
+# times or more (constrained layout twice, the title placement, the label alignment of every sibling axis, the draw
+# itself): 23 % of lan's rendering. The layout is a pure function of the text's string, font, alignment, rotation,
+# line spacing and the renderer's kind and dpi; inside `cached_text_layout` it is computed once for each combination
+# and handed back after (matplotlib keeps its own text-metrics cache in the same way, keyed on the font properties,
+# text._get_text_metrics_with_cache). The tables are emptied whenever the rcParams that pick and render fonts
+# differ from the ones they were filled under (_font_settings). A wrapped text (its lines depend on where it
+# stands) is laid out each time.
+
+_LAYOUTS: dict = {}  # _layout_key -> Text._get_layout's result
+_LAYOUTS_MAX = 50000  # bound: the table is emptied when it holds more
+_LAYOUT_DEPTH = [0]  # nesting depth of cached_text_layout blocks
+_FONT_SETTINGS = [None]  # the font rcParams the text tables were filled under
+_FONT_KEYS: list = []  # their names
+
+
+def _font_settings() -> tuple:
+    """The rcParams that choose a text's fonts and how they are measured and rendered (font.*, mathtext.*, text.*)."""
+    import matplotlib as mpl
+
+    if not _FONT_KEYS:  # (not rcParams.items(): reading "backend" would resolve it, importing pyplot)
+        _FONT_KEYS.extend(k for k in mpl.rcParams if k.startswith(("font.", "mathtext.", "text.")))
+    return tuple(str(mpl.rcParams[k]) for k in _FONT_KEYS)
+
+
+def _check_font_settings() -> None:
+    """Empty the text tables when the font rcParams differ from the ones they were filled under."""
+    now = _font_settings()
+    if now != _FONT_SETTINGS[0]:
+        _LAYOUTS.clear(), _GLYPH_LAYOUTS.clear(), _GLYPH_BITMAPS.clear(), _FONTS_HELD.clear()
+        _FONT_SETTINGS[0] = now
+
+
+def _layout_key(text, renderer):
+    """Everything Text._get_layout's result depends on, or None where it depends on more (a wrapped text)."""
+    if text.get_wrap():
+        return None
+    return (text.get_text(), hash(text._fontproperties), text._fontproperties.get_size_in_points(), text.get_usetex(),
+            text.get_parse_math(), text._linespacing, text._get_multialignment(), text.get_rotation(),
+            text.get_rotation_mode(), text._horizontalalignment, text._verticalalignment,
+            text.get_figure(root=True).dpi, type(renderer), getattr(renderer, "dpi", None))
+
+
+# The glyphs: the Agg renderer of matplotlib >= 3.11 lays every drawn string out again (FT2Font._layout) and renders
+# each glyph with FreeType one by one (RendererAgg._draw_text_glyphs_and_boxes), though a report draws the same tick
+# labels in the same font many times: 30 % of a drawing. Inside the block, a string's glyph layout is kept per font,
+# size, dpi and hinting, and a glyph's bitmap per font, size, dpi, glyph, rotation, hinting and the sub-pixel part of
+# its position (FreeType renders a glyph moved by whole pixels into the same bitmap, moved: its outline is
+# translated before rasterising), so each is made once. The pixels are those matplotlib draws (tests: PNGs
+# byte-identical with and without). Used only where the renderer's methods are the ones this was written against.
+
+_GLYPH_LAYOUTS: dict = {}  # (font id, size, dpi, string, flags, features, language) -> ((font, index, x, y), ...)
+_GLYPH_BITMAPS: dict = {}  # (font id, size, dpi, glyph, matrix, x mod 64, y mod 64, flags, mode) -> (buffer, dx, dy)
+_FONTS_HELD: dict = {}  # id -> FT2Font of every font a key names (held, so that an id is never reused)
+_GLYPHS_MAX = 50000  # bound: the tables are emptied when either holds more
+
+
+def _glyph_methods():
+    """(RendererAgg, the two methods replaced, the replacements) where matplotlib's Agg renderer draws text as this
+    was written for (3.11: FT2Font._layout, _set_transform, _render_glyph), else None."""
+    from matplotlib.backends import backend_agg
+    from matplotlib.ft2font import FT2Font
+
+    R = backend_agg.RendererAgg
+    if not all(hasattr(FT2Font, a) for a in ("_layout", "_set_transform", "_render_glyph")) or \
+            not hasattr(R, "_draw_text_glyphs_and_boxes") or not hasattr(R, "_prepare_font"):
+        return None
+    RenderMode, get_hinting_flag = backend_agg.RenderMode, backend_agg.get_hinting_flag
+
+    def draw_glyphs(self, gc, x, y, angle, glyphs, boxes):  # RendererAgg._draw_text_glyphs_and_boxes, glyphs kept
+        cos = math.cos(math.radians(angle))
+        sin = math.sin(math.radians(angle))
+        load_flags = get_hinting_flag()
+        antialiased = gc.get_antialiased()
+        mode = RenderMode.NORMAL if antialiased else RenderMode.MONO
+        height = self.height
+        matrices = {}
+        for font, size, glyph_index, slant, extend, dx, dy in glyphs:  # dy is upwards
+            matrix = matrices.get((slant, extend))
+            if matrix is None:
+                m = (0x10000 * np.array([[cos, -sin], [sin, cos]]) @ [[extend, extend * slant], [0, 1]]).round().astype(int)
+                matrix = matrices[(slant, extend)] = (m, tuple(m.ravel().tolist()))
+            px = round(0x40 * (x + dx * cos - dy * sin))
+            py = round(0x40 * (height - y + dx * sin + dy * cos))  # FreeType's y is upwards
+            key = (id(font), size, self.dpi, glyph_index, matrix[1], px & 63, py & 63, load_flags, mode)
+            found = _GLYPH_BITMAPS.get(key)
+            if found is None:
+                font.set_size(size, self.dpi)
+                font._set_transform(matrix[0], [px, py])
+                bitmap = font._render_glyph(glyph_index, load_flags, mode)
+                buffer = np.array(bitmap.buffer)  # a copy
+                if not antialiased:
+                    buffer *= 0xff
+                if len(_GLYPH_BITMAPS) >= _GLYPHS_MAX:
+                    _GLYPH_BITMAPS.clear()
+                _FONTS_HELD[id(font)] = font
+                found = _GLYPH_BITMAPS[key] = (buffer, bitmap.left - (px >> 6), bitmap.top - (py >> 6))
+            buffer, left, top = found
+            # draw_text_image's y is downwards & the bitmap bottom side
+            self._renderer.draw_text_image(buffer, left + (px >> 6), int(height) - (top + (py >> 6)) + buffer.shape[0],
+                                           0, gc)
+        if boxes:  # the boxes (mathtext's rules, TeX's), as matplotlib draws them
+            original_draw_glyphs(self, gc, x, y, angle, (), boxes)
+
+    def draw_text(self, gc, x, y, s, prop, angle, ismath=False, mtext=None):  # RendererAgg.draw_text, layout kept
+        if ismath:
+            return self.draw_mathtext(gc, x, y, s, prop, angle)
+        font = self._prepare_font(prop)
+        flags = get_hinting_flag()
+        features = mtext.get_fontfeatures() if mtext is not None else None
+        language = mtext.get_language() if mtext is not None else None
+        size = prop.get_size_in_points()
+        languages = language if language is None or isinstance(language, str) else tuple(map(tuple, language))
+        key = (id(font), size, self.dpi, s, flags, None if features is None else tuple(features), languages)
+        items = _GLYPH_LAYOUTS.get(key)
+        if items is None:
+            items = tuple((item.ft_object, item.glyph_index, item.x, item.y)
+                          for item in font._layout(s, flags=flags, features=features, language=language))
+            if len(_GLYPH_LAYOUTS) >= _GLYPHS_MAX:
+                _GLYPH_LAYOUTS.clear()
+            _FONTS_HELD[id(font)] = font
+            for item in items:
+                _FONTS_HELD[id(item[0])] = item[0]
+            _GLYPH_LAYOUTS[key] = items
+        self._draw_text_glyphs_and_boxes(gc, x, y, angle, ((ft, size, g, 0, 1, gx, gy) for ft, g, gx, gy in items), [])
+
+    original_draw_glyphs = R._draw_text_glyphs_and_boxes
+    return R, (("_draw_text_glyphs_and_boxes", draw_glyphs), ("draw_text", draw_text))
+
+
+@contextmanager
+def cached_text_layout():
+    """Inside the block, each text's layout (Text._get_layout) is computed once per key (_layout_key),
+    and the Agg renderer lays out a string's glyphs and renders a glyph once (_glyph_methods); both reused: the same
+    boxes and pixels, measured and rendered once. A tight layout (Figure.tight_layout) computes each axis's ticks
+    once (_ticks_once). Nestable; matplotlib as it was after."""
+    from matplotlib.text import Text
+
+    if _LAYOUT_DEPTH[0]:
+        _LAYOUT_DEPTH[0] += 1
+        try:
+            yield
+        finally:
+            _LAYOUT_DEPTH[0] -= 1
+        return
+    original = Text._get_layout
+
+    def layout(self, renderer):
+        key = _layout_key(self, renderer)
+        if key is None:
+            return original(self, renderer)
+        found = _LAYOUTS.get(key)
+        if found is None:
+            if len(_LAYOUTS) >= _LAYOUTS_MAX:
+                _LAYOUTS.clear()
+            found = _LAYOUTS[key] = original(self, renderer)
+        return found
+
+    _check_font_settings()
+    from matplotlib.layout_engine import TightLayoutEngine
+
+    tight_execute = TightLayoutEngine.execute
+
+    def execute(self, fig):  # a tight layout (Figure.tight_layout) measures every axes: ticks once per axis
+        with _ticks_once():
+            return tight_execute(self, fig)
+
+    glyphs = _glyph_methods()
+    replaced = [] if glyphs is None else [(name, glyphs[0].__dict__[name]) for name, _ in glyphs[1]]
+    Text._get_layout = layout
+    TightLayoutEngine.execute = execute
+    for name, fn in (() if glyphs is None else glyphs[1]):
+        setattr(glyphs[0], name, fn)
+    _LAYOUT_DEPTH[0] = 1
+    try:
+        yield
+    finally:
+        _LAYOUT_DEPTH[0] = 0
+        Text._get_layout = original
+        TightLayoutEngine.execute = tight_execute
+        for name, fn in replaced:
+            setattr(glyphs[0], name, fn)
+
+
+# ------------------------------------------------------------------------------ ticks computed once per drawing
+# Inside one drawing matplotlib recomputes an axis's ticks (Axis._update_ticks: the locator, the formatter, every
+# tick moved and relabelled) each time anything asks for them: its own tight box and the constrained layout's (two
+# passes), the title placement of every axes in its row, the label alignment of its siblings, its spines' boxes and
+# its own draw - 15 times per axis and drawing in lan. Nothing a user sets changes inside a drawing; what the
+# drawing itself changes (the layout engine moves the axes) is in the key. Inside `_ticks_once` an axis's ticks are
+# computed once per key (its view and data intervals, its box on the canvas, the dpi, its locators, formatters,
+# scale and tick lists) and the same ticks handed back after. 3-D axes (their draw moves the ticks itself) are
+# computed each time. The memo lives for one drawing, or one measurement of a figure unchanged since its drawing.
+
+_TICKS = [None]  # the memo of the drawing in progress: {axis: (key, ticks)}, or None outside _ticks_once
+
+
+def _ticks_key(axis):
+    """Everything an axis's ticks (Axis._update_ticks) depend on inside one drawing."""
+    ax = axis.axes
+    return (tuple(axis.get_view_interval()), tuple(axis.get_data_interval()), ax.bbox.bounds,
+            ax.get_figure(root=True).dpi, id(axis.major.locator), id(axis.major.formatter), id(axis.minor.locator),
+            id(axis.minor.formatter), id(axis._scale), id(axis.__dict__.get("majorTicks")),
+            len(axis.__dict__.get("majorTicks", ())), id(axis.__dict__.get("minorTicks")),
+            len(axis.__dict__.get("minorTicks", ())))
+
+
+@contextmanager
+def _ticks_once():
+    """Inside the block (one drawing, or a measurement right after it), an axis's ticks are computed once per
+    _ticks_key and reused: the same ticks, positions and labels as matplotlib's each time. Nestable."""
+    from matplotlib.axis import Axis
+
+    if _TICKS[0] is not None:
+        yield
+        return
+    original = Axis._update_ticks
+    memo = {}
+
+    def update_ticks(self):
+        if getattr(self.axes, "name", "3d") == "3d":
+            return original(self)
+        key = _ticks_key(self)
+        found = memo.get(self)
+        if found is None or found[0] != key:
+            ticks = original(self)
+            memo[self] = (_ticks_key(self), ticks)  # after: computing the ticks can make the tick lists
+            return list(ticks)
+        return list(found[1])
+
+    Axis._update_ticks = update_ticks
+    _TICKS[0] = memo
+    try:
+        yield
+    finally:
+        _TICKS[0] = None
+        Axis._update_ticks = original
+
+
 # ------------------------------------------------------------------------------ one drawing per figure
 # Issue 24: a report figure used to be drawn three times or more (the layout step, the check, the save; each draw
 # runs the layout engine and lays out every tick label again). A figure is now drawn once at the report's dpi by
@@ -545,7 +792,8 @@ def draw_figure(fig) -> dict:
     if canvas not in _LISTENING:
         canvas.mpl_connect("draw_event", _forget_drawing)
         _LISTENING.add(canvas)
-    with recording_text_boxes() as boxes:
+    _check_font_settings()  # (a study run is one cached_text_layout block: its figures may set fonts of their own)
+    with recording_text_boxes() as boxes, cached_text_layout(), _ticks_once():
         canvas.draw()  # its draw_event forgets the previous drawing
     _DRAWINGS[fig] = _Drawing(weakref.ref(canvas), fig.dpi, boxes)
     return boxes

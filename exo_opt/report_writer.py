@@ -23,7 +23,7 @@ from .serialize import dumps as dumps_json  # noqa: E402
 from .serialize import to_json as to_jsonable  # noqa: E402,F401
 
 
-from .plots import REPORT_DPI  # noqa: E402  (the dpi of report figures: their drawing and their PNG)
+from .plots import PNG_COMPRESS_LEVEL, REPORT_DPI  # noqa: E402  (report figures: the dpi of their drawing and PNG)
 from .report_blocks import fmt  # noqa: E402  (a table cell: the one cell format of every report, in report_blocks)
 
 
@@ -188,14 +188,25 @@ def save_png(fig, path: Path, dpi: float = REPORT_DPI) -> None:
     if not agg or face[3] != 1.0:
         fig.savefig(path, dpi=dpi, bbox_inches="tight")
         return
-    from .plots import current_drawing, draw_figure
+    from .plots import cached_text_layout
+
+    with cached_text_layout():  # the crop's tight box and savefig measure the texts the drawing laid out
+        _save_agg_png(fig, path, dpi, face)
+
+
+def _save_agg_png(fig, path: Path, dpi: float, face) -> None:
+    """save_png of a Figure on an Agg canvas with an opaque face (its RGBA `face`)."""
+    import matplotlib as mpl
+
+    from .plots import _ticks_once, current_drawing, draw_figure
 
     original_dpi = fig.dpi
     fig.dpi = dpi
     try:
         if current_drawing(fig) is None:  # else the canvas holds the figure as it is, at dpi (check_figures drew it)
             draw_figure(fig)
-        tight = fig.get_tightbbox(fig.canvas.get_renderer())
+        with _ticks_once():  # each axis's ticks computed once for the box (the figure is as drawn)
+            tight = fig.get_tightbbox(fig.canvas.get_renderer())
         pixels = np.asarray(fig.canvas.buffer_rgba())
         height, width = pixels.shape[:2]
         inside = 0 <= tight.x0 * dpi and tight.x1 * dpi <= width and 0 <= tight.y0 * dpi and tight.y1 * dpi <= height
@@ -212,14 +223,16 @@ def save_png(fig, path: Path, dpi: float = REPORT_DPI) -> None:
 
             info = PngImagePlugin.PngInfo()
             info.add_text("Software", f"Matplotlib version{mpl.__version__}, https://matplotlib.org/")
-            Image.fromarray(out).save(path, format="png", dpi=(dpi, dpi), pnginfo=info)
+            Image.fromarray(out).save(path, format="png", dpi=(dpi, dpi), pnginfo=info, compress_level=PNG_COMPRESS_LEVEL)
     finally:
         fig.dpi = original_dpi
     if not inside:  # savefig draws it again, once: the layout is done and the box is known
         with mpl.rc_context({"figure.autolayout": False, "figure.constrained_layout.use": False}):
             fig.set_layout_engine(None)  # no engine at all: "none" leaves a placeholder, and savefig then runs a
             # measuring draw of its own before the drawing it saves (its layout_engine is not None); same bytes
-        fig.savefig(path, dpi=dpi, bbox_inches=tight.padded(mpl.rcParams["savefig.pad_inches"]))
+        with _ticks_once():  # its one drawing, ticks computed once per axis
+            fig.savefig(path, dpi=dpi, bbox_inches=tight.padded(mpl.rcParams["savefig.pad_inches"]),
+                        pil_kwargs={"compress_level": PNG_COMPRESS_LEVEL})
 
 
 def _swap_in(tmp: Path, out_dir: Path) -> None:

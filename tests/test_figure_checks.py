@@ -347,3 +347,127 @@ def test_crowded_axes_are_thinned_together_on_one_drawing():
     assert 1 <= steps <= 4
     assert plots.tick_overlaps(fig) == [] and len(draws) == steps  # measured on tidy_figure's last drawing
     plt.close(fig)
+
+
+def _text_figure():
+    """Texts of every kind the caches see: tick labels, mathtext with rules (a fraction), rotated, multi-line,
+    right-aligned, not anti-aliased, monospace, a legend, a 3-D axes."""
+    fig = plt.figure(figsize=(7, 3.5), dpi=plots.REPORT_DPI)
+    ax = fig.add_subplot(1, 2, 1)
+    x = np.linspace(0, 1, 30)
+    ax.plot(x, x ** 2, label=r"$\frac{a}{b}\,\tau_p$ line")
+    ax.set_ylabel(r"$\sqrt{x^2}$ (N·m)"), ax.set_xlabel("t (s)")
+    ax.text(0.1, 0.8, "rotated\ntwo lines", rotation=33, ha="right", fontsize=7)
+    ax.text(0.5, 0.2, "not anti-aliased", antialiased=False, family="monospace")
+    ax.legend(loc="lower right")
+    ax3 = fig.add_subplot(1, 2, 2, projection="3d")
+    ax3.plot([0, 1], [0, 2], [0, 3])
+    ax3.set_zlabel("z (mm)")
+    fig.tight_layout()  # inside the block: with the ticks computed once per axis
+    return fig
+
+
+def test_cached_text_layout_draws_the_same_pixels_and_puts_matplotlib_back():
+    # the text caches (issue 24) hand back what matplotlib computes: a drawing made inside the block, first (filling
+    # the caches) and again (from them), has the same pixels as matplotlib's own; after the block matplotlib's own
+    # methods are in place again
+    from matplotlib.backends.backend_agg import RendererAgg
+    from matplotlib.text import Text
+
+    from matplotlib.layout_engine import TightLayoutEngine
+
+    methods = (Text._get_layout, RendererAgg.draw_text, RendererAgg._draw_text_glyphs_and_boxes,
+               TightLayoutEngine.execute)
+    plots._GLYPH_BITMAPS.clear(), plots._GLYPH_LAYOUTS.clear()
+    plain = _text_figure()
+    plain.canvas.draw()  # no cache: matplotlib alone
+    expected = np.array(plain.canvas.buffer_rgba())
+    with plots.cached_text_layout():
+        assert Text._get_layout is not methods[0]
+        for _ in ("first", "again"):
+            fig = _text_figure()
+            with plots.cached_text_layout():  # nested: still cached, nothing put back early
+                plots.draw_figure(fig)
+            assert RendererAgg.draw_text is not methods[1]
+            assert np.array_equal(np.asarray(fig.canvas.buffer_rgba()), expected)
+            plt.close(fig)
+    assert (Text._get_layout, RendererAgg.draw_text, RendererAgg._draw_text_glyphs_and_boxes,
+            TightLayoutEngine.execute) == methods
+    assert len(plots._GLYPH_BITMAPS) > 50  # the glyphs were rendered through the cache
+    plt.close(plain)
+
+
+def test_cached_text_layout_sees_a_changed_text():
+    # the layout is keyed on what it depends on: another string, size or rotation of the same Text is laid out anew
+    fig, ax = plt.subplots()
+    t = ax.text(0.5, 0.5, "short")
+    with plots.cached_text_layout():
+        renderer = fig.canvas.get_renderer()
+        boxes = [t.get_window_extent(renderer).bounds]
+        for change in (lambda: t.set_text("a much longer text"), lambda: t.set_fontsize(20),
+                       lambda: t.set_rotation(90), lambda: t.set_ha("right")):
+            change()
+            boxes.append(t.get_window_extent(renderer).bounds)
+    assert len(set(boxes)) == len(boxes)
+    plain = t.get_window_extent(renderer).bounds  # the last one, measured by matplotlib itself
+    assert plain == boxes[-1]
+    plt.close(fig)
+
+
+def test_ticks_computed_once_per_drawing_are_matplotlibs_ticks():
+    # plots._ticks_once (issue 24) reuses an axis's ticks inside one drawing while their key holds: a figure with
+    # constrained layout drawn with it has matplotlib's pixels, and new limits or a moved axes inside the block get
+    # new ticks (the key), the ones matplotlib computes
+    from matplotlib.axis import Axis
+
+    def figure():
+        fig, axes = plt.subplots(1, 2, figsize=(6, 3), layout="constrained", sharey=True)
+        for ax in axes:
+            ax.plot(np.linspace(0, 7, 20), np.linspace(-3, 40, 20))
+            ax.set_xlabel("t (s)"), ax.set_title("panel")
+        axes[0].set_ylabel("y (m)")
+        return fig
+
+    plain = figure()
+    plain.canvas.draw()
+    fig = figure()
+    original = Axis._update_ticks
+    plots.draw_figure(fig)
+    assert Axis._update_ticks is original
+    assert np.array_equal(np.asarray(fig.canvas.buffer_rgba()), np.asarray(plain.canvas.buffer_rgba()))
+    ax = fig.axes[0]
+    labels = lambda: [t.label1.get_text() for t in ax.xaxis._update_ticks()]  # noqa: E731
+    with plots._ticks_once():
+        before = labels()
+        assert labels() == before
+        ax.set_xlim(0, 500)
+        after = labels()
+        ax.set_position([0.1, 0.1, 0.1, 0.8])  # narrower: fewer ticks fit
+        narrow = labels()
+    assert after != before and narrow != after
+    assert narrow == labels()  # matplotlib's own, outside the block
+    ax.set_position(plain.axes[0].get_position())
+    ax.set_xlim(plain.axes[0].get_xlim())
+    with plots._ticks_once():
+        assert labels() == before
+    plt.close(fig), plt.close(plain)
+
+
+def test_cached_text_layout_follows_the_font_settings():
+    # the same Text under another font list (rcParams, as a figure's own rc_context sets it) is measured in that
+    # font: the tables are emptied when the font settings change between drawings
+    import matplotlib as mpl
+
+    def width(family):
+        with mpl.rc_context({"font.family": "sans-serif", "font.sans-serif": [family]}):
+            fig, ax = plt.subplots()
+            t = ax.text(0.1, 0.5, "a text measured in two fonts")
+            plots.draw_figure(fig)
+            w = t.get_window_extent(fig.canvas.get_renderer()).width
+            plt.close(fig)
+            return w
+
+    plain = width("DejaVu Sans Mono"), width("DejaVu Sans")
+    with plots.cached_text_layout():
+        cached = width("DejaVu Sans Mono"), width("DejaVu Sans")
+    assert cached == plain and plain[0] != plain[1]
