@@ -561,7 +561,8 @@ def _layout_key(text, renderer):
     return (text.get_text(), hash(text._fontproperties), text._fontproperties.get_size_in_points(), text.get_usetex(),
             text.get_parse_math(), text._linespacing, text._get_multialignment(), text.get_rotation(),
             text.get_rotation_mode(), text._horizontalalignment, text._verticalalignment,
-            text.get_figure(root=True).dpi, type(renderer), getattr(renderer, "dpi", None))
+            text.figure.dpi, type(renderer), getattr(renderer, "dpi", None))  # .figure: a subfigure's dpi is its
+    # root's, and get_figure(root=True) exists only from matplotlib 3.10 (pyproject admits 3.7)
 
 
 # The glyphs: the Agg renderer of matplotlib >= 3.11 lays every drawn string out again (FT2Font._layout) and renders
@@ -722,7 +723,7 @@ def _ticks_key(axis):
     """Everything an axis's ticks (Axis._update_ticks) depend on inside one drawing."""
     ax = axis.axes
     return (tuple(axis.get_view_interval()), tuple(axis.get_data_interval()), ax.bbox.bounds,
-            ax.get_figure(root=True).dpi, id(axis.major.locator), id(axis.major.formatter), id(axis.minor.locator),
+            ax.figure.dpi, id(axis.major.locator), id(axis.major.formatter), id(axis.minor.locator),
             id(axis.minor.formatter), id(axis._scale), id(axis.__dict__.get("majorTicks")),
             len(axis.__dict__.get("majorTicks", ())), id(axis.__dict__.get("minorTicks")),
             len(axis.__dict__.get("minorTicks", ())))
