@@ -56,3 +56,26 @@ def test_sigint_on_a_dask_sweep_is_one_line_and_exit_130(cluster, tmp_path):
     assert proc.returncode == 130
     lines = [ln for ln in stderr.splitlines() if ln.strip()]
     assert len(lines) == 1 and "interrupted by SIGINT" in lines[0], stderr
+
+
+def test_quieting_dask_covers_the_loggers_with_levels_of_their_own():
+    """After a SIGINT the sweep cancels its futures and closes the client with Dask's loggers quiet. Dask's logging
+    configuration gives distributed.client a level of its own (WARNING), so quieting "distributed" alone let
+    "Couldn't gather 1 keys, rescheduling" reach stderr as a second line (seen once in the SIGINT test above)."""
+    import logging
+
+    import distributed  # noqa: F401 - applies Dask's logging configuration
+
+    from exo_opt.sweeps.runner import quiet_dask_logging
+
+    client_log = logging.getLogger("distributed.client")
+    assert client_log.level != logging.NOTSET  # the premise: a level of its own, not inherited
+    levels = quiet_dask_logging()
+    try:
+        assert not client_log.isEnabledFor(logging.WARNING)
+        assert not logging.getLogger("distributed").isEnabledFor(logging.ERROR)
+        assert not logging.getLogger("distributed.worker").isEnabledFor(logging.WARNING)  # inherits the parent's
+    finally:
+        for logger, level in levels.items():
+            logger.setLevel(level)
+    assert client_log.isEnabledFor(logging.WARNING)  # restored

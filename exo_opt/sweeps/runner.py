@@ -698,11 +698,7 @@ def connect(address: str):
         from dask.distributed import Client
     except ImportError:
         raise ExoOptError("--scheduler needs dask.distributed: pip install 'exo_opt[cluster]'") from None
-    import logging
-
-    quiet = logging.getLogger("distributed")
-    level = quiet.level
-    quiet.setLevel(logging.CRITICAL)
+    levels = quiet_dask_logging()
     try:
         client = Client(address if "://" in address else f"tcp://{address}", timeout=f"{2 * CONNECT_TIMEOUT_S:g}s")
     except (Exception, MemoryError) as exc:  # noqa: BLE001 - a non-Dask service there, a handshake timeout, ...
@@ -713,8 +709,23 @@ def connect(address: str):
         raise ExoOptError(f"--scheduler {address}: the address did not answer as a Dask scheduler ({why}); check the "
                           "address and port of the scheduler (`dask scheduler` prints it)") from None
     finally:
-        quiet.setLevel(level)
+        for logger, level in levels.items():
+            logger.setLevel(level)
     return client
+
+
+def quiet_dask_logging() -> dict:
+    """Silence Dask's loggers (below CRITICAL) and return their previous levels. Not only "distributed": Dask's own
+    logging configuration gives "distributed.client" and "distributed.gc" levels of their own, so quieting the
+    parent alone let "Couldn't gather 1 keys, rescheduling" through after a SIGINT (a second stderr line)."""
+    import logging
+
+    names = ["distributed"] + [n for n in logging.root.manager.loggerDict if n.startswith("distributed.")]
+    loggers = [logging.getLogger(n) for n in names]
+    levels = {lg: lg.level for lg in loggers if lg.name == "distributed" or lg.level != logging.NOTSET}
+    for lg in levels:
+        lg.setLevel(logging.CRITICAL)
+    return levels
 
 
 def dask_workers(client) -> int:
@@ -728,8 +739,6 @@ def dask_workers(client) -> int:
 
 
 def _run_dask(job: Job, emit, client, stats: Stats, idle=None) -> None:
-    import logging
-
     from dask.distributed import as_completed
 
     futures = []
@@ -764,11 +773,16 @@ def _run_dask(job: Job, emit, client, stats: Stats, idle=None) -> None:
                 idle = None
         est.record(stats)
     finally:
-        quiet = logging.getLogger("distributed")
-        quiet.setLevel(logging.CRITICAL)
+        import sys
+
+        interrupted = sys.exc_info()[0] is not None  # SIGINT/SIGTERM or an error on its way out
+        levels = quiet_dask_logging()  # cancelling and closing: no warnings of Dask's on stderr
         try:
             if futures:
                 client.cancel(futures)
             client.close(timeout=2)
         except Exception:  # noqa: BLE001 - closing a lost connection: nothing more to do
             pass
+        if not interrupted:  # a finished sweep leaves the caller's logging as it was (an interrupted one exits)
+            for logger, level in levels.items():
+                logger.setLevel(level)
