@@ -271,13 +271,18 @@ def closure_gradient(m: Spherical5R, theta_p, theta_y, theta2):
     u4 = _u4(m, theta2)
     u5 = _u5(m, theta_p, theta_y)
     d_p = _dot(u4, _cross((0.0, 0.0, 1.0), u5))  # d(Rz(theta_p) v)/d theta_p = z1 x (.)
+    return (d_p, *_closure_y_2(m, theta_p, theta_y, theta2, u4, u5))
+
+
+def _closure_y_2(m: Spherical5R, theta_p, theta_y, theta2, u4, u5):
+    """(dPhi/dtheta_y, dPhi/dtheta2) from axes 4 and 5 already computed (closure_gradient, yaw_rate_theta5_arc)."""
     phi = theta_y - m.psi
     c, s = np.cos(theta_p), np.sin(theta_p)
     lx = -np.sin(m.alpha35) * np.sin(phi)
     lz = -np.sin(m.alpha35) * np.cos(phi)
     d_y = _dot(u4, (c * lx, s * lx, lz))
     d_2 = _dot(u5, (np.zeros_like(theta2), np.sin(m.alpha24) * np.sin(theta2), np.sin(m.alpha24) * np.cos(theta2)))
-    return d_p, d_y, d_2
+    return d_y, d_2
 
 
 def f12(m: Spherical5R, theta_p, theta_y, theta2):
@@ -294,12 +299,7 @@ def yaw_rate_theta5_arc(m: Spherical5R, theta_p, theta_y, theta2, u5=None):
     theta_p, theta_y, theta2 = _floats(theta_p, theta_y, theta2)
     u5 = _u5(m, theta_p, theta_y) if u5 is None else u5
     u4 = _u4(m, theta2)
-    phi = theta_y - m.psi
-    c, s = np.cos(theta_p), np.sin(theta_p)
-    lx = -np.sin(m.alpha35) * np.sin(phi)
-    lz = -np.sin(m.alpha35) * np.cos(phi)
-    d_y = _dot(u4, (c * lx, s * lx, lz))
-    d_2 = _dot(u5, (np.zeros_like(theta2), np.sin(m.alpha24) * np.sin(theta2), np.sin(m.alpha24) * np.cos(theta2)))
+    d_y, d_2 = _closure_y_2(m, theta_p, theta_y, theta2, u4, u5)
     theta5 = _signed(u5, u4, _u3(theta_p))
     arc = np.arccos(np.clip(_dot(u5, _U2), -1.0, 1.0))
     return -d_2 / d_y, theta5, arc
