@@ -710,7 +710,11 @@ def tracked(axis: SeaAxis, cl: ClosedLoop, amplitude_m: float, frequency_hz: flo
 def tracked_many(axis: SeaAxis, cl: ClosedLoop, amplitude_m: float, frequencies_hz,
                  max_error_fraction: float | None = 0.1) -> np.ndarray:
     """`tracked` at each of several frequencies (Hz), from one batched frequency response."""
-    R = cl.response(frequencies_hz)
+    return _tracked_rows(axis, cl.response(frequencies_hz), amplitude_m, max_error_fraction)
+
+
+def _tracked_rows(axis: SeaAxis, R: np.ndarray, amplitude_m, max_error_fraction: float | None) -> np.ndarray:
+    """tracked_many's test on phasors R (n, 6) per unit amplitude at amplitude_m (m; a number or one per row)."""
     ok = _within_limits(axis, R * amplitude_m)
     if max_error_fraction is not None:
         ok &= ~(np.abs(1.0 - R[:, 2]) > max_error_fraction)
@@ -754,10 +758,7 @@ def saturation_frequencies(axis: SeaAxis, gains: ImpedanceGains, amplitudes_m, f
                           f"(spectral radius {cl.spectral_radius:.4f}); no saturation frequency exists")
 
     def ok_rows(R, a):  # tracked_many's test on phasors R (per unit amplitude) at amplitudes a (a number or per row)
-        ok = _within_limits(axis, R * a)
-        if max_error_fraction is not None:
-            ok &= ~(np.abs(1.0 - R[:, 2]) > max_error_fraction)
-        return ok
+        return _tracked_rows(axis, R, a, max_error_fraction)
 
     grid = np.geomspace(f_lo, f_hi, 160)
     R = cl.response(grid)
