@@ -236,9 +236,7 @@ def rom_poles(n: int = 16) -> dict:
                 # elementwise operations; the minimum and maximum over the kept poles are exact in any order)
                 z = sea.loop_poles(_axis(axis, 1.0), g, M[..., j, j]).astype(complex)
                 rad = np.max(np.abs(z), axis=1).reshape(TP.shape)
-                s = np.full(z.shape, -np.inf + 0j)
-                nz = np.abs(z) > 0
-                s[nz] = np.log(z[nz]) / sea.PERIOD_S
+                s = sea.s_of_z(z, sea.PERIOD_S)
                 keep = np.isfinite(s) & (np.abs(s) > 1e-9)
                 zeta = np.min(np.where(keep, -s.real / np.where(keep, np.abs(s), 1.0), np.inf), axis=1).reshape(TP.shape)
                 real = np.max(np.where(keep, s.real, -np.inf), axis=1).reshape(TP.shape)

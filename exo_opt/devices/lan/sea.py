@@ -555,11 +555,7 @@ class ClosedLoop:
     @property
     def s_poles(self) -> np.ndarray:
         """Equivalent continuous poles ln(z)/T (rad/s); a pole at z = 0 maps to -inf."""
-        z = self.z_poles.astype(complex)
-        out = np.full(z.shape, -np.inf + 0j)
-        nz = np.abs(z) > 0
-        out[nz] = np.log(z[nz]) / self.period_s
-        return out
+        return s_of_z(self.z_poles, self.period_s)
 
     @property
     def spectral_radius(self) -> float:
@@ -640,6 +636,15 @@ def _controller_feedback(gains: ImpedanceGains, period_s: float, plant_C: bytes)
     out = (Dc @ Sy @ Cd, Cc, Dc @ Sr, Bc @ Sy @ Cd, Bc @ Sr, Ac)
     for m in out:
         m.setflags(write=False)
+    return out
+
+
+def s_of_z(z, period_s: float) -> np.ndarray:
+    """Equivalent continuous poles ln(z)/T (rad/s) of z-plane poles z (any shape); z = 0 maps to -inf."""
+    z = np.asarray(z).astype(complex)
+    out = np.full(z.shape, -np.inf + 0j)
+    nz = np.abs(z) > 0
+    out[nz] = np.log(z[nz]) / period_s
     return out
 
 
