@@ -35,7 +35,6 @@ def _joint_box_reach(geom, n: int = 7):
 
     lo, hi = np.array(geom.joint_lower_rad), np.array(geom.joint_upper_rad)
     axes = [np.linspace(a, b, n) for a, b in zip(lo, hi)]
-    grid = np.array(list(itertools.product(*axes)))
     # q1-q4 depend on the shoulder angles only (eqs. 4.1-4.5) and q5 on the elbow angle only (4.11): the same
     # per-pose function on the n^3 shoulder poses and the n elbow angles gives every row of the n^4 grid, bit for
     # bit (the grid's last axis is the elbow: row = shoulder pose * n + elbow index)
@@ -46,7 +45,7 @@ def _joint_box_reach(geom, n: int = 7):
     lo_q = np.array([c.retracted_m for c in geom.cylinders]) - 1e-9
     hi_q = np.array([c.extended_m for c in geom.cylinders]) + 1e-9
     inside = np.all((Q >= lo_q) & (Q <= hi_q), axis=1)
-    return Q.min(axis=0), Q.max(axis=0), len(grid), float(np.mean(inside))
+    return Q.min(axis=0), Q.max(axis=0), len(Q), float(np.mean(inside))  # len(Q) = n^4 poses
 
 
 def _capability_over_rom(geom):
