@@ -104,7 +104,9 @@ def test_a_signal_while_this_process_evaluates_a_point_stops_the_sweep_and_is_no
     assert len(lines) == 1 and "interrupted by" in lines[0], stderr
     text = (out / "results.csv").read_text()
     assert "Interrupted" not in text and ",error," not in text  # no point was marked failed by the signal
-    assert 20 < text.count("\n") - 1 < 300
+    # the >= 20 rows seen before the signal are kept, and the sweep stopped (no row need follow the poll: under load
+    # the signal can come before the next chunk is written, which the strict "20 <" of before failed on)
+    assert 20 <= text.count("\n") - 1 < 300
 
 
 def test_unreachable_and_malformed_schedulers_fail_within_seconds(cli, cfg, tmp_path):
