@@ -364,3 +364,33 @@ def test_a_recording_cannot_be_a_reversed_session_step():
     m = next(x for x in d.motions if x.recording is not None)
     with pytest.raises(ExoOptError, match=f"motion {m.name} is a recording and cannot be reversed"):
         reversed_motion(m)
+
+
+@settings(max_examples=60, deadline=None)
+@given(order=st.integers(1, 4), wn=st.floats(1e-3, 0.999), rows=st.integers(16, 300), cols=st.integers(1, 7),
+       seed=st.integers(0, 2**31))
+def test_low_pass_is_scipy_signals_butter_filtfilt_bit_for_bit(order, wn, rows, cols, seed):
+    """recorded.low_pass writes scipy.signal.butter + filtfilt out (to spare scipy.signal's import): the same bits."""
+    from scipy.signal import butter, filtfilt
+
+    from exo_opt.motion import recorded
+
+    x = np.cumsum(np.random.default_rng(seed).normal(size=(rows, cols)), axis=0)
+    b, a = butter(order, wn)
+    b2, a2 = recorded._butter_lowpass(order, wn)
+    assert np.array_equal(b, b2) and np.array_equal(a, a2)
+    if rows > 3 * (order + 1):
+        assert np.array_equal(recorded.low_pass(x, wn, order), filtfilt(b, a, x, axis=0))
+    else:
+        with pytest.raises(ValueError):
+            recorded.low_pass(x, wn, order)
+
+
+def test_low_pass_above_the_row_threshold_is_scipy_signals_too(monkeypatch):
+    """A recording longer than HAND_FILTER_ROWS is filtered by scipy.signal itself: the same result either way."""
+    from exo_opt.motion import recorded
+
+    x = np.cumsum(np.random.default_rng(3).normal(size=(400, 3)), axis=0)
+    hand = recorded.low_pass(x, 0.15)
+    monkeypatch.setattr(recorded, "HAND_FILTER_ROWS", 100)
+    assert np.array_equal(recorded.low_pass(x, 0.15), hand)

@@ -16,8 +16,8 @@ What is done to the recording (the JSON of every command states it, `Recording.d
    to rad; crop to time_range_s; the time origin moved to the first sample kept.
 3. Resample to uniform steps at the file's median rate (cubic interpolation) when the steps are not
    uniform (to 1e-6 relative), since the filter needs uniform samples.
-4. Low-pass filter: a 2nd-order Butterworth run forward and backward (scipy.signal.butter + filtfilt,
-   zero lag, 4th order in effect), its cut-off corrected by 1/0.802 so the two passes together are
+4. Low-pass filter: a 2nd-order Butterworth run forward and backward (scipy.signal.butter + filtfilt, their
+   operations written out in `low_pass` to spare the import, bit for bit; zero lag, 4th order in effect), its cut-off corrected by 1/0.802 so the two passes together are
    -3 dB at `filter_hz` — the procedure of D. A. Winter, Biomechanics and Motor Control of Human
    Movement, 4th ed. (Wiley 2009), ch. 3 (§3.4.4), whose convention for joint kinematics is a
    cut-off of about 6 Hz (DEFAULT_FILTER_HZ).
@@ -246,7 +246,6 @@ def load_recording(path, columns: Mapping[str, str], lower: Mapping[str, float],
     time_range_s: (t0, t1) s in the file's time, or None (all of it); filter_hz: the -3 dB cut-off.
     """
     from scipy.interpolate import make_interp_spline
-    from scipy.signal import butter, filtfilt
 
     table = read_table(path)
     path = table.path
@@ -324,11 +323,81 @@ def load_recording(path, columns: Mapping[str, str], lower: Mapping[str, float],
     wn = (filter_hz / WINTER_CORRECTION) / (0.5 * rate)
     if not wn < 1.0:
         _fail(path, "filter_hz", f"{filter_hz:g} Hz is above the Nyquist frequency of {rate:.4g} Hz sampling")
-    b, a = butter(FILTER_ORDER, wn)
-    qf = filtfilt(b, a, qu, axis=0)
+    qf = low_pass(qu, wn)
     return Recording(path, tuple(joints), tuple(used_cols), tu - tu[0], qf, lu, float(filter_hz), float(rate),
                      int(keep.sum()), (float(t_raw[0]), float(t_raw[-1])), bool(retime), bool(resampled),
                      {j: offsets_deg.get(j, 0.0) for j in joints}, {j: scales.get(j, 1.0) for j in joints})
+
+
+# ---------------------------------------------------------------- the filter
+
+HAND_FILTER_ROWS = 20_000  # up to this many rows the filter below runs written out; above it, scipy.signal's own
+
+
+def low_pass(q: np.ndarray, wn: float, order: int = FILTER_ORDER) -> np.ndarray:
+    """scipy.signal.filtfilt(*scipy.signal.butter(order, wn), q, axis=0): the Butterworth low-pass (wn: cut-off / Nyquist,
+    in (0, 1)) run forward and backward along the rows of q (samples, columns), odd padding of 3·(order + 1) rows.
+
+    Written out (_butter_lowpass, _filtfilt) for recordings of up to HAND_FILTER_ROWS rows: importing scipy.signal
+    costs ~0.4 s CPU per process (it imports scipy.stats), more than the rest of loading a recording; the same
+    operations in the same order, so the same bits (tests/test_recorded.py holds both to scipy.signal's, bit for
+    bit). A longer recording (the row loop runs in Python, ~5 µs a row) uses scipy.signal itself."""
+    q = np.asarray(q, dtype=float)
+    if q.shape[0] > HAND_FILTER_ROWS:
+        from scipy.signal import butter, filtfilt
+
+        b, a = butter(order, wn)
+        return filtfilt(b, a, q, axis=0)
+    b, a = _butter_lowpass(order, wn)
+    return _filtfilt(b, a, q)
+
+
+def _butter_lowpass(order: int, wn: float) -> tuple[np.ndarray, np.ndarray]:
+    """scipy.signal.butter(order, wn) (digital low-pass, (b, a)), step by step as scipy 1.17 does it: the analog
+    prototype's poles (buttap), moved to the pre-warped cut-off (lp2lp_zpk), the bilinear transform at fs = 2
+    (bilinear_zpk: zeros at -1) and the polynomials (zpk2tf; numpy's poly makes a conjugate pair's product real)."""
+    m = np.arange(-order + 1, order, 2, dtype=np.float64)
+    p = -np.exp(1j * np.pi * m / (2 * order))  # buttap (no zeros, gain 1)
+    fs = 2.0
+    warped = 2 * fs * np.tan(np.pi * np.float64(wn) / fs)
+    p, k = warped * p, 1.0 * warped ** order  # lp2lp_zpk: relative degree = order
+    fs2 = 2.0 * fs
+    p_z = (fs2 + p) / (fs2 - p)
+    k_z = k * np.real(np.prod(fs2 - np.zeros(0)) / np.prod(fs2 - p))
+    return k_z * np.poly(-np.ones(order)), np.poly(p_z)
+
+
+def _filtfilt(b: np.ndarray, a: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """scipy.signal.filtfilt(b, a, x, axis=0) (method "pad", odd padding of 3·max(len(a), len(b)) rows), a[0] = 1:
+    the forward pass from the step response's steady state (lfilter_zi) times the first row, the backward pass
+    likewise from the last row of the forward pass; each pass scipy's lfilter (direct form II transposed)."""
+    edge = 3 * max(len(a), len(b))
+    if x.shape[0] <= edge:
+        raise ValueError(f"The length of the input vector x must be greater than padlen, which is {edge}.")
+    ext = np.concatenate([2 * x[:1] - x[edge:0:-1], x, 2 * x[-1:] - x[-2:-(edge + 2):-1]], axis=0)
+    n = len(a)
+    companion = np.zeros((n - 1, n - 1))  # scipy.linalg.companion(a): first row -a[1:] / a[0], ones below
+    companion[0] = -a[1:] / a[0]
+    companion[np.arange(1, n - 1), np.arange(n - 2)] = 1.0
+    zi = np.linalg.solve(np.eye(n - 1) - companion.T, b[1:] - a[1:] * b[0])  # lfilter_zi
+    y = _lfilter(b, a, ext, [z * ext[0] for z in zi])
+    y = _lfilter(b, a, y[::-1], [z * y[-1] for z in zi])
+    return y[::-1][edge:-edge]
+
+
+def _lfilter(b: np.ndarray, a: np.ndarray, x: np.ndarray, z: list) -> np.ndarray:
+    """scipy.signal.lfilter(b, a, x, axis=0, zi) for a[0] = 1 (its C loop: y = z0 + b0·x, z_i = z_(i+1) + x·b_(i+1) -
+    y·a_(i+1), the last z = x·b_last - y·a_last), all columns at once; the filtered rows."""
+    bl, al, nb = b.tolist(), a.tolist(), len(b)
+    y = np.empty_like(x)
+    for k in range(x.shape[0]):
+        xn = x[k]
+        yn = z[0] + bl[0] * xn
+        for i in range(nb - 2):
+            z[i] = z[i + 1] + xn * bl[i + 1] - yn * al[i + 1]
+        z[nb - 2] = xn * bl[nb - 1] - yn * al[nb - 1]
+        y[k] = yn
+    return y
 
 
 def recorded_path(rec: Recording, q_full: np.ndarray, index: list[int], scale: float = 1.0):
