@@ -375,6 +375,9 @@ def _motions(ex):
 
 def inertia_section(model, rates):
     """Peak joint torque with a real dumbbell vs the spring exoskeleton along the same fast lifts."""
+    from contextlib import ExitStack
+
+    from ...dynamics import inverse_dynamics_parameters_kept
     from ...springs.zfl import reuse_kinematics
 
     s = SUBJECTS[INERTIA_SUBJECT]
@@ -384,21 +387,31 @@ def inertia_section(model, rates):
     # its springs are evaluated on (reuse_kinematics), are the same for every payload; only the springs' setting
     # changes. Computed once per motion (the sum below is dynamic_torques', term for term).
     rigid_exo = {}
-    with reuse_kinematics(ctx_exo):
+    # The free weight's Context of a payload is the same for every exercise: made once per payload, its parameters
+    # read once for the inverse dynamics (inverse_dynamics_parameters_kept) and for the holding torques
+    # (reuse_kinematics), the same numbers as a Context and a read per exercise and motion
+    fw_contexts: dict = {}
+    with reuse_kinematics(ctx_exo), ExitStack() as blocks:
         for ex_name, ex in ntu4.EXERCISES.items():
             motions = _motions(ex)
             for p in PAYLOADS_KG:
-                _inertia_rows(model, rates, s, p, ex_name, ex, motions, ctx_exo, rigid_exo, res, examples)
+                if p not in fw_contexts:
+                    ctx_fw = ntu4.new_context(model, s, p, exo=False)
+                    blocks.enter_context(reuse_kinematics(ctx_fw))
+                    fw_contexts[p] = (ctx_fw, inverse_dynamics_parameters_kept(model.plant, ctx_fw))
+                _inertia_rows(model, rates, s, p, ex_name, ex, motions, ctx_exo, rigid_exo, res, examples,
+                              fw_contexts[p])
     return res, examples
 
 
-def _inertia_rows(model, rates, s, p, ex_name, ex, motions, ctx_exo, rigid_exo, res, examples):
-    """inertia_section's rows of one exercise and payload (res, examples: filled)."""
+def _inertia_rows(model, rates, s, p, ex_name, ex, motions, ctx_exo, rigid_exo, res, examples, fw_context):
+    """inertia_section's rows of one exercise and payload (res, examples: filled); fw_context: (the free weight's
+    Context with payload p, its inverse dynamics: ntu4.dynamic_torques without springs, parameters read once)."""
     setup = design(s, p, rates).setup_for(ex_name)
-    ctx_fw = ntu4.new_context(model, s, p, exo=False)
+    ctx_fw, fw_dynamics = fw_context
     for mname, tr in motions.items():
         j = ex.joint
-        fw = ntu4.dynamic_torques(model, ctx_fw, tr.q, tr.v, tr.a, None)
+        fw = fw_dynamics(tr.q, tr.v, tr.a)
         if (ex_name, mname) not in rigid_exo:
             rigid_exo[ex_name, mname] = ntu4.dynamic_torques(model, ctx_exo, tr.q, tr.v, tr.a, None)
         exo = rigid_exo[ex_name, mname] + ntu4.spring_torques(model, ctx_exo, tr.q, setup)
