@@ -386,11 +386,11 @@ def test_low_pass_is_scipy_signals_butter_filtfilt_bit_for_bit(order, wn, rows, 
             recorded.low_pass(x, wn, order)
 
 
-def test_low_pass_above_the_row_threshold_is_scipy_signals_too(monkeypatch):
-    """A recording longer than HAND_FILTER_ROWS is filtered by scipy.signal itself: the same result either way."""
+def test_low_pass_above_the_size_threshold_is_scipy_signals_too(monkeypatch):
+    """A recording of more than HAND_FILTER_VALUES values is filtered by scipy.signal itself: the same result."""
     from exo_opt.motion import recorded
 
     x = np.cumsum(np.random.default_rng(3).normal(size=(400, 3)), axis=0)
     hand = recorded.low_pass(x, 0.15)
-    monkeypatch.setattr(recorded, "HAND_FILTER_ROWS", 100)
+    monkeypatch.setattr(recorded, "HAND_FILTER_VALUES", 100)
     assert np.array_equal(recorded.low_pass(x, 0.15), hand)

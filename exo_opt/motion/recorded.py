@@ -331,19 +331,22 @@ def load_recording(path, columns: Mapping[str, str], lower: Mapping[str, float],
 
 # ---------------------------------------------------------------- the filter
 
-HAND_FILTER_ROWS = 20_000  # up to this many rows the filter below runs written out; above it, scipy.signal's own
+# up to this many values (rows x columns) the filter runs written out (~0.6 µs a value: 0.3 s here, below the import
+# of scipy.signal it spares); a larger recording uses scipy.signal's own
+HAND_FILTER_VALUES = 500_000
 
 
 def low_pass(q: np.ndarray, wn: float, order: int = FILTER_ORDER) -> np.ndarray:
     """scipy.signal.filtfilt(*scipy.signal.butter(order, wn), q, axis=0): the Butterworth low-pass (wn: cut-off / Nyquist,
     in (0, 1)) run forward and backward along the rows of q (samples, columns), odd padding of 3·(order + 1) rows.
 
-    Written out (_butter_lowpass, _filtfilt) for recordings of up to HAND_FILTER_ROWS rows: importing scipy.signal
-    costs ~0.4 s CPU per process (it imports scipy.stats), more than the rest of loading a recording; the same
-    operations in the same order, so the same bits (tests/test_recorded.py holds both to scipy.signal's, bit for
-    bit). A longer recording (the row loop runs in Python, ~5 µs a row) uses scipy.signal itself."""
+    Written out (_butter_lowpass, _filtfilt) for recordings of up to HAND_FILTER_VALUES values: importing
+    scipy.signal costs ~0.4 s CPU per process (it imports scipy.stats), the generated drinking recording of the timing
+    study (421 rows x 3) filters in ~1 ms; the same operations in the same order, so the same bits
+    (tests/test_recorded.py holds both to scipy.signal's, bit for bit). A larger recording (the loop runs in Python)
+    uses scipy.signal itself."""
     q = np.asarray(q, dtype=float)
-    if q.shape[0] > HAND_FILTER_ROWS:
+    if q.size > HAND_FILTER_VALUES:
         from scipy.signal import butter, filtfilt
 
         b, a = butter(order, wn)
@@ -386,18 +389,22 @@ def _filtfilt(b: np.ndarray, a: np.ndarray, x: np.ndarray) -> np.ndarray:
 
 
 def _lfilter(b: np.ndarray, a: np.ndarray, x: np.ndarray, z: list) -> np.ndarray:
-    """scipy.signal.lfilter(b, a, x, axis=0, zi) for a[0] = 1 (its C loop: y = z0 + b0·x, z_i = z_(i+1) + x·b_(i+1) -
-    y·a_(i+1), the last z = x·b_last - y·a_last), all columns at once; the filtered rows."""
+    """scipy.signal.lfilter(b, a, x, axis=0, zi) for a[0] = 1, column by column on Python floats (IEEE doubles, as
+    numpy's): its C loop, y = z0 + b0·x, z_i = z_(i+1) + x·b_(i+1) - y·a_(i+1), the last z = x·b_last - y·a_last;
+    z: the initial state, one (columns,) array per delay. The filtered rows."""
     bl, al, nb = b.tolist(), a.tolist(), len(b)
-    y = np.empty_like(x)
-    for k in range(x.shape[0]):
-        xn = x[k]
-        yn = z[0] + bl[0] * xn
-        for i in range(nb - 2):
-            z[i] = z[i + 1] + xn * bl[i + 1] - yn * al[i + 1]
-        z[nb - 2] = xn * bl[nb - 1] - yn * al[nb - 1]
-        y[k] = yn
-    return y
+    out = np.empty_like(x)
+    for col in range(x.shape[1]):
+        zc = [float(zk[col]) for zk in z]
+        ys = []
+        for xn in x[:, col].tolist():
+            yn = zc[0] + bl[0] * xn
+            for i in range(nb - 2):
+                zc[i] = zc[i + 1] + xn * bl[i + 1] - yn * al[i + 1]
+            zc[nb - 2] = xn * bl[nb - 1] - yn * al[nb - 1]
+            ys.append(yn)
+        out[:, col] = ys
+    return out
 
 
 def recorded_path(rec: Recording, q_full: np.ndarray, index: list[int], scale: float = 1.0):
