@@ -16,11 +16,11 @@ What is done to the recording (the JSON of every command states it, `Recording.d
    to rad; crop to time_range_s; the time origin moved to the first sample kept.
 3. Resample to uniform steps at the file's median rate (cubic interpolation) when the steps are not
    uniform (to 1e-6 relative), since the filter needs uniform samples.
-4. Low-pass filter: a 2nd-order Butterworth run forward and backward (scipy.signal.butter + filtfilt, their
-   operations written out in `low_pass` to spare the import, bit for bit; zero lag, 4th order in effect), its cut-off corrected by 1/0.802 so the two passes together are
-   -3 dB at `filter_hz` — the procedure of D. A. Winter, Biomechanics and Motor Control of Human
-   Movement, 4th ed. (Wiley 2009), ch. 3 (§3.4.4), whose convention for joint kinematics is a
-   cut-off of about 6 Hz (DEFAULT_FILTER_HZ).
+4. Low-pass filter: a 2nd-order Butterworth run forward and backward (scipy.signal.butter + filtfilt,
+   their operations written out in `low_pass` to spare the import, bit for bit; zero lag, 4th order in
+   effect), its cut-off corrected by 1/0.802 so the two passes together are -3 dB at `filter_hz` — the
+   procedure of D. A. Winter, Biomechanics and Motor Control of Human Movement, 4th ed. (Wiley 2009),
+   ch. 3 (§3.4.4), whose convention for joint kinematics is a cut-off of about 6 Hz (DEFAULT_FILTER_HZ).
 5. Derivatives: a quintic interpolating spline through the filtered samples (scipy
    make_interp_spline, k = 5: q, q̇, q̈ and jerk continuous), which the timing law samples at the
    requested output samples and the verification evaluates between them.
@@ -337,8 +337,9 @@ HAND_FILTER_VALUES = 500_000
 
 
 def low_pass(q: np.ndarray, wn: float, order: int = FILTER_ORDER) -> np.ndarray:
-    """scipy.signal.filtfilt(*scipy.signal.butter(order, wn), q, axis=0): the Butterworth low-pass (wn: cut-off / Nyquist,
-    in (0, 1)) run forward and backward along the rows of q (samples, columns), odd padding of 3·(order + 1) rows.
+    """scipy.signal.filtfilt(*scipy.signal.butter(order, wn), q, axis=0): the Butterworth low-pass (wn: cut-off /
+    Nyquist, in (0, 1)) run forward and backward along the rows of q (samples, columns), odd padding of
+    3·(order + 1) rows.
 
     Written out (_butter_lowpass, _filtfilt) for recordings of up to HAND_FILTER_VALUES values: importing
     scipy.signal costs ~0.4 s CPU per process (it imports scipy.stats), the generated drinking recording of the timing
