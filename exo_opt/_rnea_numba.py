@@ -158,6 +158,37 @@ def rnea(kind, parent, vi, E, r, mass, h, inertia, gravity, q, v, a, tau):
 
 
 @_jit
+def rnea_sets(kind, parent, vi, E, r, group, mass, h, inertia, gravity, q, v, a, tau):
+    """tau[s, k, vi] of parameter set s (mass[s], h[s], inertia[s]: the node parameters) on geometry
+    group[s] (E[g], r[g]) at every sample k: `rnea` for many sets along one trajectory, the joint
+    coordinates' sines and cosines loaded once per block, the kinematics once per geometry, the force
+    recursion once per set (the same helpers, so the same numbers as `rnea` set by set). Sets sorted by
+    group. Damping and reflected inertia are added by the caller; without them tau is linear in the set's
+    parameters (exo_opt.sweeps.linear: per-kg and per-payload anchors)."""
+    n, N, B, S = kind.shape[0], q.shape[0], BLOCK, group.shape[0]
+    qq, qd, qa, cs, sn = np.empty((n, B)), np.empty((n, B)), np.empty((n, B)), np.empty((n, B)), np.empty((n, B))
+    vel, acc, force = np.empty((n, 6, B)), np.empty((n, 6, B)), np.empty((n, 6, B))
+    for start in range(0, N, B):
+        nb = min(B, N - start)
+        _load(q, v, a, vi, start, nb, qq, qd, qa, cs, sn)
+        s = 0
+        while s < S:
+            g = group[s]
+            _forward(kind, parent, E[g], r[g], gravity, nb, qq, qd, qa, cs, sn, vel, acc)
+            while s < S and group[s] == g:
+                for i in range(n):
+                    _body_force(mass[s, i], h[s, i], inertia[s, i], vel[i], acc[i], nb, force[i])
+                for i in range(n - 1, -1, -1):
+                    row = 2 if kind[i] == REVOLUTE else 5
+                    for k in range(nb):
+                        tau[s, start + k, vi[i]] = force[i, row, k]
+                    if parent[i] >= 0:
+                        _transmit(E[g, i], r[g, i], kind[i] == REVOLUTE, qq[i], cs[i], sn[i], nb, force[i],
+                                  force[parent[i]])
+                s += 1
+
+
+@_jit
 def regressor(kind, parent, vi, E, r, gravity, q, v, a, Y):
     """Y[k, vi[j], i, c] += torque at joint j per unit of node i's inertial parameter c at sample k.
 
@@ -451,3 +482,28 @@ def first_feasible(peak, cont, speed, cspeed, mass, a, u, v, cpt, i0, res, rth, 
                 rms_speed, tau, qdd, spd, ambient, alpha, head0, lo_m, hi_m) >= 0)
         return 1, lo, hi
     return 0, N, N
+
+
+@njit(cache=True)  # no fastmath: plain IEEE products and sums in a fixed order (the same bits for any batch)
+def weighted_rows(c, A, out):
+    """out[p] = c[p, 0] A[0] + c[p, 1] A[1] + ... (left to right): a point's torques (exo_opt.sweeps.linear's
+    anchors weighted by its coefficients), row by row, so a point's numbers do not depend on the others."""
+    P, K, M = c.shape[0], c.shape[1], A.shape[1]
+    for p in range(P):
+        for m in range(M):
+            out[p, m] = c[p, 0] * A[0, m]
+        for k in range(1, K):
+            w = c[p, k]
+            for m in range(M):
+                out[p, m] += w * A[k, m]
+
+
+@njit(cache=True)  # no fastmath: weighted_rows' and series_summary's operations, bit for bit
+def weighted_summaries(c, A, v, t, out):
+    """out[p] = series_summary (peak |tau|, RMS tau, peak |tau v| per joint) of the torques weighted_rows
+    gives point p (tau (N, nv) = row p reshaped): the summaries of many points without a TorqueSeries each."""
+    P, N, n = c.shape[0], v.shape[0], v.shape[1]
+    tau = np.empty((1, N * n))
+    for p in range(P):
+        weighted_rows(c[p:p + 1], A, tau)
+        series_summary(tau.reshape(N, n), v, t, out[p, 0], out[p, 1], out[p, 2])

@@ -387,6 +387,16 @@ def compile_kernels() -> dict:
     t0 = time.perf_counter()
     mod.first_feasible(*[x] * 13, x, x, np.zeros((1, 3)), 0.0, 0.0, x, x, x, *[0.0] * 9, np.empty(3, dtype=np.bool_))
     out["first_feasible"] = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    mod.rnea_sets(*_c_order(kind, parent, vi, E[None], r[None], np.zeros(1, dtype=np.int64), mass[None], h[None],
+                            inertia[None], g), q, v, a, np.empty((1, 3, 2)))
+    out["rnea_sets"] = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    mod.weighted_summaries(np.ones((2, 1)), np.zeros((1, 6)), np.zeros((3, 2)), np.arange(3.0), np.empty((2, 3, 2)))
+    out["weighted_summaries"] = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    mod.weighted_rows(np.ones((2, 1)), np.zeros((1, 6)), np.empty((2, 6)))
+    out["weighted_rows"] = time.perf_counter() - t0
     return out
 
 
@@ -409,6 +419,30 @@ def rnea(tree: ReducedTree, params: TreeParameters, q, v, a, kernel: str = "auto
         tau[:, vi] = tauT.T
     tau += params.damping * v + params.reflected_inertia * a
     return tau
+
+
+def rnea_sets(tree: ReducedTree, rotation, offset, group, mass, first_moment, inertia, gravity, q, v, a,
+              kernel: str = "auto") -> np.ndarray:
+    """Generalized forces (S, N, nv) of S parameter sets along one trajectory (q, v, a, each (N, nv)), without
+    damping and reflected inertia (add them for a whole set; without them the forces are linear in the set's
+    node parameters). Set s: node parameters mass[s] (n,), first_moment[s] (n, 3), inertia[s] (n, 3, 3) on
+    the geometry rotation[group[s]] (n, 3, 3), offset[group[s]] (n, 3) (TreeParameters' layout); sets sorted
+    by group. Compiled: the kinematics once per geometry, the force recursion once per set (`rnea`'s numbers)."""
+    q, v, a = (np.ascontiguousarray(x, dtype=float) for x in (q, v, a))
+    group = np.ascontiguousarray(group, dtype=np.int64)
+    if np.any(np.diff(group) < 0):
+        raise ValueError("rnea_sets: sets must be sorted by group")
+    compiled = _kernel_module(kernel)
+    out = np.empty((len(group), *a.shape))
+    if compiled is not None:
+        compiled.rnea_sets(*_c_order(tree.kind, tree.parent, tree.velocity_index, rotation, offset, group, mass,
+                                     first_moment, inertia, gravity), q, v, a, out)
+        return out
+    zero = np.zeros(tree.num_velocities)
+    for s, g in enumerate(group):
+        params = TreeParameters(rotation[g], offset[g], mass[s], first_moment[s], inertia[s], gravity, zero, zero)
+        out[s] = rnea(tree, params, q, v, a, kernel="numpy")
+    return out
 
 
 def node_regressor(tree: ReducedTree, params: TreeParameters, q, v, a, kernel: str = "auto") -> np.ndarray:

@@ -78,7 +78,7 @@ def test_torques_batch_equals_per_point_over_a_population(basis_calls, monkeypat
     calls = context_calls(monkeypatch, state)
     batch = T.torques_batch(state, points)
     anchors = len(calls)
-    assert anchors == 2 * (2 * len(linear.ANCHOR_HEIGHTS_M) + 1)  # per motion: 2 masses x 5 heights + the check
+    assert anchors == 2  # per motion one Context: the check point's (the anchors come from its parameters)
     assert basis_calls == []  # no regressor either
     assert T.torques_batch(state, points + points) == batch + batch and len(calls) == anchors
     for p, b in zip(points, batch):
@@ -114,7 +114,8 @@ def test_a_model_whose_torques_are_not_the_assumed_polynomial_takes_the_per_poin
     monkeypatch.setattr(linear, "ANCHOR_HEIGHTS_M", linear._anchor_heights())
     calls = context_calls(monkeypatch, state)
     batch = T.torques_batch(state, points)
-    assert len(calls) == 2 * 2 + 1 + len(points)  # the map's anchors and check, then one Context per point
+    assert state._subject_torques and all(m is None for m in state._subject_torques.values())
+    assert len(calls) == 1 + len(points)  # the map's check, then one Context per point
     for p, b in zip(points, batch):
         _same(T.torques_run(state, p), b)
 

@@ -76,21 +76,25 @@ def _covered(plant, context):
 
 # ---------------------------------------------------------------- subjects and payloads without a Context per point
 
-# A subject of body mass M and height H (exo_opt.scaling, s_m = M / M_ref, s_L = H / H_ref) scales
-# the segments' masses by s_m, their CoMs by s_L, their central inertias by s_m s_L^2, the
-# telescopic links' CoMs and inertias by s_L and s_L^2, and the length joints' frame translations
-# by s_L. Along one timed motion (its q, v, a do not depend on the subject: trajectory_key) the
-# torques are then a polynomial: affine in M (every mass-proportional term is s_m times the
-# height's), affine in a point-mass payload's mass, and of degree <= 4 in H (the recursion's
-# velocities and node offsets are affine in s_L, the regressor quadratic, the node inertias about
-# the scaled joint frames quadratic). So Drake's torques at ANCHOR_HEIGHTS_M (Chebyshev points of
-# the height range: Lagrange interpolation there amplifies round-off by < 2.5) for two body masses
-# (and a 1 kg payload) give every subject's torques exactly, up to round-off: per point a weighted
-# sum of those anchor torques (no Context clone, set_subject or parameter read, ~1 ms each
-# before). Each map is checked against Drake at a point off the anchors (CHECK_POINT) when it is
-# built; a model whose torques are not such a polynomial there (another scaling) takes the per-point path.
-MASS_AB_KG = (50.0, 100.0)  # the two anchor body masses (inside scaling.BODY_MASS_RANGE_KG)
-HEIGHT_DEGREE = 4
+# A subject of body mass M and height H (exo_opt.scaling.set_subject: s_m = M / M_ref, s_L = H / H_ref)
+# scales the segments' masses by s_m, their CoMs by s_L, their central inertias by s_m s_L^2, the
+# telescopic links' CoMs and inertias by s_L and s_L^2, and the length joints' frame translations by
+# s_L; a payload of P kg is a point mass at its body's origin. So the reduced tree's node parameters
+# are polynomials (ParameterMap, built from ONE Context): the joint frame offsets affine in s_L, each
+# node's mass, first moment and inertia about its origin (rest + s_m segments + P payload) of degree
+# <= 2 in s_L. Along one timed motion (its q, v, a do not depend on the subject: trajectory_key) the
+# recursion's velocities and accelerations are then affine in s_L, the body moments quadratic, the
+# forces affine, so the torques are exactly (up to round-off) of degree HEIGHT_DEGREE = 2 in H, affine
+# in s_m and in P (so are a zero-free-length spring's: quadratic in the attachment points). Torques
+# at ANCHOR_HEIGHTS_M (Chebyshev points of the height range: Lagrange interpolation there amplifies
+# round-off by < 1.7), per kind (the rest, the segments per unit s_m, the payload per kg; the last
+# two without damping and rotor inertia, linear in the parameters) from one compiled call
+# (exo_opt.rnea.rnea_sets) give every subject's torques as a weighted sum of those anchor torques: no
+# Context clone, set_subject or parameter read per point (~1 ms each before). Drake stays the source
+# of truth: each map is checked when it is built against the torques of Drake's own parameters
+# (tree_geometry of a Context set to CHECK_POINT, off the anchors), so a model whose torques are not
+# this polynomial (another scaling) takes the per-point path.
+HEIGHT_DEGREE = 2
 CHECK_POINT = (77.7, 1.777, 0.37)  # body mass kg, height m, payload kg: not an anchor
 CHECK_TOL = 1e-9  # relative to max(1 N·m, max |tau|): round-off of the anchors is ~1e-14
 
@@ -104,28 +108,157 @@ def _anchor_heights():
 
 
 ANCHOR_HEIGHTS_M = _anchor_heights()
+REST, SEGMENTS, PAYLOAD = 0, 1, 2  # kinds of node parameters in a ParameterMap
+
+
+@dataclass(frozen=True)
+class ParameterMap:
+    """A reduced tree's parameters for any subject and payload, by the scaling law, in node frames (exo_opt.rnea):
+
+        offset r = offset[0] + s_L offset[1],  parameter x = sum_j s_L^j (x[REST, j] + s_m x[SEGMENTS, j] + P x[PAYLOAD, j])
+
+    for x in mass, first_moment, inertia (s_m, s_L: exo_opt.scaling's scales; P: payload kg). Rotations do not scale.
+    """
+
+    rotation: np.ndarray  # (n, 3, 3) E
+    offset: np.ndarray  # (2, n, 3) m
+    mass: np.ndarray  # (3 kinds, 3 powers of s_L, n) kg
+    first_moment: np.ndarray  # (3, 3, n, 3) kg m
+    inertia: np.ndarray  # (3, 3, n, 3, 3) kg m^2
+
+    def at(self, kind: int, s_L: float):
+        """(mass (n,), first moment (n, 3), inertia (n, 3, 3)) of one kind at s_L."""
+        w = (1.0, s_L, s_L * s_L)
+        return tuple(x[kind, 0] * w[0] + x[kind, 1] * w[1] + x[kind, 2] * w[2]
+                     for x in (self.mass, self.first_moment, self.inertia))
+
+
+def _pose(X) -> tuple[np.ndarray, np.ndarray]:
+    m = X.GetAsMatrix34()
+    return m[:, :3], m[:, 3]
+
+
+def parameter_map(design, plant, context, subject: bool, payload: bool) -> ParameterMap | None:
+    """The ParameterMap of `plant` from `context` (read once): the bodies set_subject scales from their default
+    inertias and the length joints' frames from their default poses, as set_subject sets them; every other body,
+    weld and frame as `context` holds it (the subject does not change them). subject / payload: which are swept
+    (not swept: the Context's own). None where the reduced tree does not cover the plant or a length joint is a
+    weld (its frames would move welded bodies: not this map)."""
+    from ..rnea import reduced_tree
+
+    tree = reduced_tree(plant)
+    sub = design.subject if subject else None
+    if tree is None or (subject and sub is None):
+        return None
+    seg = set(sub.segments) if sub else set()
+    tel = set(sub.telescopic) if sub else set()
+    lengths = set(sub.length_joints) if sub else set()
+    if any(plant.HasJointNamed(name) for name in lengths - {j.name() for j in tree.joints}):
+        return None  # a weld
+    n, zero = len(tree.joints), np.zeros(3)
+
+    def frame_pose(joint, frame):  # (R, p0, p1): the frame's pose in its body, p = p0 + s_L p1
+        if joint.name() in lengths and hasattr(frame, "SetPoseInParentFrame"):
+            R, p = _pose(frame.GetFixedPoseInBodyFrame())
+            return R, zero, p
+        R, p = _pose(frame.CalcPoseInBodyFrame(context))
+        return R, p, zero
+
+    R_CM, m0, m1 = np.empty((n, 3, 3)), np.empty((n, 3)), np.empty((n, 3))
+    node, kind, scaled, M6, X_CB = [], [], [], [], []
+    for i, joint in enumerate(tree.joints):
+        frame = joint.frame_on_child()
+        R_CM[i], m0[i], m1[i] = frame_pose(joint, frame)
+        child = frame.body().body_frame()
+        for b in tree.groups[i]:
+            body = plant.get_body(b)
+            name = body.name()
+            X_CB.append(plant.CalcRelativeTransform(context, child, body.body_frame()).GetAsMatrix34())
+            node.append(i)
+            if name in seg or name in tel:  # set_subject's law, from the default inertia
+                M6.append(body.default_spatial_inertia().CopyToFullMatrix6())
+                kind.append(SEGMENTS if name in seg else REST)
+                scaled.append(True)
+            elif payload and name == "payload":  # exo_opt.model.point_mass: 1 kg at the body origin, per kg
+                M6.append(np.diag([0.0, 0.0, 0.0, 1.0, 1.0, 1.0]))
+                kind.append(PAYLOAD)
+                scaled.append(False)
+            else:
+                M6.append(body.CalcSpatialInertiaInBodyFrame(context).CopyToFullMatrix6())
+                kind.append(REST)
+                scaled.append(False)
+    node, kind, scaled = np.array(node), np.array(kind), np.array(scaled)
+    M6, X_CB = np.array(M6), np.array(X_CB)
+    m = M6[:, 3, 3]
+    mc = np.stack([M6[:, 2, 4], M6[:, 0, 5], M6[:, 1, 3]], axis=1)  # m [c]x's entries (node_inertias' reading)
+    c = np.divide(mc, m[:, None], out=np.zeros_like(mc), where=m[:, None] > 0)
+    I_o = M6[:, :3, :3]
+    Ic = I_o - m[:, None, None] * (np.einsum("bi,bi->b", c, c)[:, None, None] * np.eye(3) - c[:, :, None] * c[:, None, :])
+    RT = R_CM[node].transpose(0, 2, 1)
+    R_MB = RT @ X_CB[:, :, :3]
+    q0 = (RT @ (X_CB[:, :, 3] - m0[node])[:, :, None])[:, :, 0]
+    q1 = -(RT @ m1[node][:, :, None])[:, :, 0]
+    Rc = (R_MB @ c[:, :, None])[:, :, 0]
+    d0 = q0 + np.where(scaled[:, None], 0.0, Rc)  # CoM in the node's joint frame: d0 + s_L d1
+    d1 = q1 + np.where(scaled[:, None], Rc, 0.0)
+    Ic_M = R_MB @ Ic @ R_MB.transpose(0, 2, 1)
+
+    def Q(a, b):  # (a . b) 1 - a b^T
+        return np.einsum("bi,bi->b", a, b)[:, None, None] * np.eye(3) - a[:, :, None] * b[:, None, :]
+
+    mm = m[:, None, None]
+    mass, h, I = np.zeros((3, 3, n)), np.zeros((3, 3, n, 3)), np.zeros((3, 3, n, 3, 3))
+    np.add.at(mass, (kind, 0, node), m)
+    np.add.at(h, (kind, 0, node), m[:, None] * d0)
+    np.add.at(h, (kind, 1, node), m[:, None] * d1)
+    np.add.at(I, (kind, 0, node), mm * Q(d0, d0) + np.where(scaled[:, None, None], 0.0, Ic_M))
+    np.add.at(I, (kind, 1, node), mm * (Q(d0, d1) + Q(d1, d0)))
+    np.add.at(I, (kind, 2, node), mm * Q(d1, d1) + np.where(scaled[:, None, None], Ic_M, 0.0))
+    Ra = tree.adapt
+    RaT = Ra.transpose(0, 2, 1)
+    h = (RaT @ h[..., None])[..., 0]
+    I = RaT @ I @ Ra
+    # joint frame offsets: the parent frame F of joint i in the parent node's joint frame M_p (or the world)
+    rot, t0, t1 = np.empty((n, 3, 3)), np.empty((n, 3)), np.empty((n, 3))
+    world = plant.world_frame()
+    for i, joint in enumerate(tree.joints):
+        frame = joint.frame_on_parent()
+        R_PF, f0, f1 = frame_pose(joint, frame)
+        p = tree.parent[i]
+        base = world if p < 0 else tree.joints[p].frame_on_child().body().body_frame()
+        R_CP, p_CP = _pose(plant.CalcRelativeTransform(context, base, frame.body().body_frame()))
+        R_Cm, p0, p1 = (np.eye(3), zero, zero) if p < 0 else (R_CM[p], m0[p], m1[p])
+        rot[i] = R_Cm.T @ R_CP @ R_PF
+        t0[i] = R_Cm.T @ (p_CP + R_CP @ f0 - p0)
+        t1[i] = R_Cm.T @ (R_CP @ f1 - p1)
+    Ra_parent = np.where((tree.parent < 0)[:, None, None], np.eye(3), Ra[tree.parent])
+    E = RaT @ rot.transpose(0, 2, 1) @ Ra_parent  # as exo_opt.rnea._read_parameters
+    RpT = Ra_parent.transpose(0, 2, 1)
+    offset = np.stack([(RpT @ t0[:, :, None])[:, :, 0], (RpT @ t1[:, :, None])[:, :, 0]])
+    return ParameterMap(E, offset, mass, h, I)
 
 
 @dataclass(frozen=True)
 class SubjectTorques:
-    """Joint torques (N, nv) along one timed motion for any subject and payload, from Drake's at anchors.
+    """Joint torques (N, nv) along one timed motion for any subject and payload, from anchor torques.
 
     heights None: the model's own subject (only a payload swept). Rows of `anchors` (each an (N, nv)
-    array raveled), per anchor height l: Drake's torques at body mass MASS_AB_KG[0] and no payload,
-    then (body mass swept) their change per kg of body mass, then (payload swept) per kg of payload.
+    array raveled), per anchor height l: the torques of every body but the segments' (subject swept)
+    and the payload's (payload swept), springs taken out; then (subject swept) the segments' per unit
+    of s_m; then (payload swept) the payload's per kg.
     """
 
     traj: object  # the timed motion (pipeline's trajectory: t, q, v, a)
     heights: np.ndarray | None  # (L,) m
-    anchors: np.ndarray  # (parts * L, N * nv) N·m, N·m/kg
+    anchors: np.ndarray  # (parts * L, N * nv) N·m, N·m, N·m/kg
     shape: tuple  # (N, nv)
     subject: bool
     payload: bool
+    reference: tuple = (1.0, 1.0)  # the design's reference body mass kg and height m (s_m, s_L = M / M_ref, H / H_ref)
     _weights: dict = field(default_factory=dict, compare=False, repr=False)  # height m -> Lagrange weights
 
-    def torques(self, body_mass_kg: float | None, height_m: float | None, payload_kg: float | None) -> np.ndarray:
-        """sum of the anchors weighted by (Lagrange weight of the height) x (1, M - M_a, payload): one
-        vector-matrix product, the same for every point (chunk-independent bit for bit)."""
+    def coefficients(self, body_mass_kg: float | None, height_m: float | None, payload_kg: float | None) -> list:
+        """The weights of the anchors' rows for one point: (Lagrange weight of the height) x (1, s_m, payload)."""
         if self.heights is None:
             w = [1.0]
         else:  # subjects share heights: the weights are kept per height (a function of it alone)
@@ -134,10 +267,55 @@ class SubjectTorques:
                 w = self._weights[height_m] = _lagrange(self.heights, height_m)
         c = list(w)
         if self.subject:
-            c += [(body_mass_kg - MASS_AB_KG[0]) * x for x in w]
+            s_m = body_mass_kg / self.reference[0]  # set_subject's scale, the same float
+            c += [s_m * x for x in w]
         if self.payload:
             c += [payload_kg * x for x in w]
-        return (np.array(c) @ self.anchors).reshape(self.shape)
+        return c
+
+    def torques(self, body_mass_kg: float | None, height_m: float | None, payload_kg: float | None) -> np.ndarray:
+        """The point's torques (N, nv): the anchors' rows weighted left to right (weighted_rows), the same
+        operations for every point (chunk-independent bit for bit; the same bits as `summaries`)."""
+        c = np.array([self.coefficients(body_mass_kg, height_m, payload_kg)])
+        out = np.empty((1, self.anchors.shape[1]))
+        _weighted_rows(c, self.anchors, out)
+        return out.reshape(self.shape)
+
+    def summaries(self, coefficients: np.ndarray) -> np.ndarray:
+        """(P, 3, nv): per point (a row of coefficients), the TorqueSeries.summary of its torques (peak |tau|,
+        RMS tau, peak |tau v| per joint) without building them one by one: the same bits as summary()."""
+        from ..rnea import compiled_kernel
+
+        c = np.ascontiguousarray(coefficients, dtype=float)
+        out = np.empty((c.shape[0], 3, self.shape[1]))
+        kernel = compiled_kernel("weighted_summaries")
+        if kernel is not None and self.shape[0] >= 2 and self.shape[1] >= 2:  # TorqueSeries.summary's compiled case
+            kernel(c, self.anchors, np.ascontiguousarray(self.traj.v, dtype=float),
+                   np.ascontiguousarray(self.traj.t, dtype=float), out)
+            return out
+        from ..dynamics import TorqueSeries
+
+        tau = np.empty_like(c, shape=(c.shape[0], self.anchors.shape[1]))
+        _weighted_rows(c, self.anchors, tau)
+        t = self.traj
+        for k, row in enumerate(tau):
+            x = row.reshape(self.shape)
+            out[k] = TorqueSeries((), t.t, t.q, t.v, t.a, x, x * t.v).summary()
+        return out
+
+
+def _weighted_rows(c, A, out) -> None:
+    """exo_opt._rnea_numba.weighted_rows (compiled), or the same operations in numpy without numba."""
+    from ..rnea import compiled_kernel
+
+    kernel = compiled_kernel("weighted_rows")
+    if kernel is not None:
+        kernel(c, A, out)
+        return
+    for p in range(c.shape[0]):
+        out[p] = c[p, 0] * A[0]
+        for k in range(1, c.shape[1]):
+            out[p] += c[p, k] * A[k]
 
 
 def _lagrange(nodes, x: float) -> list:
@@ -182,46 +360,53 @@ def subject_torques(state, p: dict, motion, key) -> SubjectTorques | None:
 
 def _build_subject_torques(state, p, motion, subject: bool, payload: bool):
     from ..pipeline import spring_torque_term
-    from ..rnea import reduced_tree, rnea
+    from ..rnea import reduced_tree, rnea_sets
 
-    reuse = []  # one Context set anchor after anchor (they all set the same subject / payload fields)
-
-    def torques(mass, height, load):
-        q = {**p, "subject": None, "body_mass_kg": mass, "height_m": height, "payload_kg": load}
-        model, ctx = state.context(q, reuse[0] if reuse else None)
-        reuse[:] = [ctx]
-        traj = state.trajectory(q, motion, ctx)
-        trajs.append(traj)
-        geometry = _covered(model.plant, ctx)
-        if geometry is None:
-            return None
-        return (rnea(reduced_tree(model.plant), geometry[0], traj.q, traj.v, traj.a)
-                - spring_torque_term(state.design, model, ctx, traj.q))  # parallel springs (pipeline), as per point
-
-    trajs = []
-    heights = ANCHOR_HEIGHTS_M if subject else None
-    masses = MASS_AB_KG if subject else (None, None)
-    zero = 0.0 if payload else None
-    base, per_kg, per_payload = [], [], []
-    for h in (heights if subject else [None]):
-        t_a = torques(masses[0], h, zero)
-        if t_a is None:
-            return None
-        base.append(t_a)
-        if subject:
-            per_kg.append((torques(masses[1], h, zero) - t_a) / (MASS_AB_KG[1] - MASS_AB_KG[0]))
-        if payload:
-            per_payload.append(torques(masses[0], h, 1.0) - t_a)
-    shape = base[0].shape
-    parts = base + per_kg + per_payload
-    if any(t is not trajs[0] for t in trajs):  # the trajectory_key promise: one cached trajectory
-        return None
-    out = SubjectTorques(trajs[0], heights, np.array([x.ravel() for x in parts]), shape, subject, payload)
     mass, height, load = CHECK_POINT
-    mass, height, load = (mass if subject else None), (height if subject else None), (load if payload else None)
-    drake = torques(mass, height, load)
-    got = out.torques(mass, height, load)
-    if not np.max(np.abs(got - drake)) <= CHECK_TOL * max(1.0, float(np.max(np.abs(drake)))):
+    check = {**p, "subject": None, "body_mass_kg": mass if subject else None, "height_m": height if subject else None,
+             "payload_kg": load if payload else None}
+    model, ctx = state.context(check)  # the one Context: Drake's parameters at the check point
+    plant = model.plant
+    traj = state.trajectory(check, motion, ctx)
+    geometry = _covered(plant, ctx)
+    if geometry is None:
+        return None
+    drake = geometry[0]
+    pmaps = state.__dict__.setdefault("_parameter_maps", {})  # per model and kind: the same for every motion
+    mkey = (not p["no_exo"], subject, payload)
+    if mkey not in pmaps:
+        pmaps[mkey] = parameter_map(state.design, plant, ctx, subject, payload)
+    pmap = pmaps[mkey]
+    if pmap is None:
+        return None
+    ref = (state.design.subject.reference_body_mass_kg, state.design.subject.reference_height_m) if subject else (1.0, 1.0)
+    heights = ANCHOR_HEIGHTS_M if subject else None
+    scales = [h / ref[1] for h in heights] if subject else [1.0]
+    kinds = [REST] + ([SEGMENTS] if subject else []) + ([PAYLOAD] if payload else [])
+    L, n = len(scales), len(drake.mass)
+    sets = [pmap.at(k, s_L) for s_L in scales for k in kinds] + [(drake.mass, drake.first_moment, drake.inertia)]
+    group = [l for l in range(L) for _ in kinds] + [L]
+    rotation = np.concatenate([np.broadcast_to(pmap.rotation, (L, n, 3, 3)), drake.rotation[None]])
+    offset = np.array([pmap.offset[0] + s_L * pmap.offset[1] for s_L in scales] + [drake.offset])
+    tau = rnea_sets(reduced_tree(plant), rotation, offset, group, *(np.array([x[i] for x in sets]) for i in range(3)),
+                    drake.gravity, traj.q, traj.v, traj.a)
+    extra = drake.damping * traj.v + drake.reflected_inertia * traj.a  # not scaled by the subject
+    spring = spring_torque_term(state.design, model, ctx, traj.q)  # parallel springs (pipeline), as per point
+    springs = [spring] * L
+    if subject and not isinstance(spring, float):  # springs on a subject's frames: at each anchor height
+        springs = []
+        for h in heights:
+            _, c_h = state.context({**check, "height_m": float(h)}, reuse=ctx)
+            springs.append(spring_torque_term(state.design, model, c_h, traj.q))
+    K = len(kinds)
+    parts = [tau[l * K] + extra - springs[l] for l in range(L)]
+    for k in range(1, K):
+        parts += [tau[l * K + k] for l in range(L)]
+    out = SubjectTorques(traj, heights, np.array([x.ravel() for x in parts]), tau.shape[1:], subject, payload, ref)
+    want = tau[-1] + extra - spring
+    got = out.torques(mass if subject else None, height if subject else None, load if payload else None)
+    if not (np.all(np.isfinite(out.anchors))
+            and np.max(np.abs(got - want)) <= CHECK_TOL * max(1.0, float(np.max(np.abs(want))))):
         return None  # not the scaling this map assumes: every point reads its own Context
     return out
 
@@ -244,47 +429,117 @@ def _mass_and_payload(p: dict) -> tuple[float | None, float | None, float | None
 
 # ---------------------------------------------------------------- torques and timing
 
+def _point_series(state, p: dict, motion, key):
+    """The TorqueSeries of a point no SubjectTorques serves (its basis, or the per-point path), passive joints checked."""
+    from ..dynamics import TorqueSeries
+    from ..pipeline import check_passive, spring_torque_term
+    from .tasks import series
+
+    if key is None:  # the law depends on the Context (optimal, toppra with torque limits): per point, timed once
+        return series(state, p)
+    model, ctx = state.context(p)
+    traj = state.trajectory(p, motion, ctx)
+    geometry = _covered(model.plant, ctx) if fits(model.plant, traj) else None
+    if geometry is None:  # the per-point path (no basis applies)
+        return series(state, p)
+    params, signature = geometry
+    tau = state.bases.get(model.plant, key, params, signature, traj).torques(params)
+    tau = tau - spring_torque_term(state.design, model, ctx, traj.q)  # parallel springs (pipeline)
+    ts = TorqueSeries(tuple(model.joint_names), traj.t, traj.q, traj.v, traj.a, tau, tau * traj.v)
+    check_passive(state.design, ts, motion.name)
+    return ts
+
+
+def _mapped_series(state, p, motion, smap, who):
+    """The TorqueSeries of a point from its SubjectTorques, passive joints checked."""
+    from ..dynamics import TorqueSeries
+    from ..pipeline import check_passive
+
+    traj = smap.traj
+    tau = smap.torques(*who)
+    ts = TorqueSeries(tuple(state.design.plant(not p["no_exo"]).joint_names), traj.t, traj.q, traj.v, traj.a, tau,
+                      tau * traj.v)
+    check_passive(state.design, ts, motion.name)
+    return ts
+
+
+def _each_point(state, points):
+    """Per point (index, p, motion, trajectory key, its SubjectTorques or None, (mass, height, payload)) or
+    (index, exception): the motion, key and timing law looked up once per distinct combination of a point's
+    motion and timing parameters (a population sweep's points share them)."""
+    seen = {}
+    names = ("motion", "motion_file", "timing", "duration_s", "max_vel_rad_s", "max_acc_rad_s2", "max_jerk_rad_s3",
+             "samples", "no_exo")
+    for i, p in enumerate(points):
+        try:
+            combo = tuple(p.get(k) for k in names)
+            hit = seen.get(combo)
+            if hit is None:
+                motion = state.motion(p)
+                hit = seen[combo] = (motion, state.trajectory_key(p, motion))
+            motion, key = hit
+            if key is None:
+                yield i, p, motion, key, None, None
+                continue
+            who = _mass_and_payload(p)  # checked first: a bad subject gets its own message
+            yield i, p, motion, key, subject_torques(state, p, motion, key), who
+        except Exception as exc:  # noqa: BLE001 - the point's error row
+            yield i, exc
+
+
 def torque_series(state, points: list[dict]) -> list:
     """Per point, the TorqueSeries of its timed motion (passive joints checked) or the Exception it raised.
 
     state: a tasks.DesignState (its `bases` a BasisCache); points: complete parameter dicts.
     """
-    from ..dynamics import TorqueSeries
-    from ..pipeline import check_passive, spring_torque_term
-    from .tasks import series
-
-    out = []
-    for p in points:
+    out = [None] * len(points)
+    for i, *rest in _each_point(state, points):
+        if len(rest) == 1:
+            out[i] = rest[0]
+            continue
+        p, motion, key, smap, who = rest
         try:
-            motion = state.motion(p)
-            key = state.trajectory_key(p, motion)
-            if key is None:  # the law depends on the Context (optimal, toppra with torque limits): per point, timed once
-                out.append(series(state, p))
-                continue
-            who = _mass_and_payload(p)  # checked first: a bad subject gets its own message
-            smap = subject_torques(state, p, motion, key)
-            if smap is not None:  # a subject and/or payload: Drake's anchor torques, no Context per point
-                model = state.design.plant(not p["no_exo"])
-                traj = smap.traj
-                tau = smap.torques(*who)
-                ts = TorqueSeries(tuple(model.joint_names), traj.t, traj.q, traj.v, traj.a, tau, tau * traj.v)
-                check_passive(state.design, ts, motion.name)
-                out.append(ts)
-                continue
-            model, ctx = state.context(p)
-            traj = state.trajectory(p, motion, ctx)
-            geometry = _covered(model.plant, ctx) if fits(model.plant, traj) else None
-            if geometry is None:  # the per-point path (no basis applies)
-                out.append(series(state, p))
-                continue
-            params, signature = geometry
-            tau = state.bases.get(model.plant, key, params, signature, traj).torques(params)
-            tau = tau - spring_torque_term(state.design, model, ctx, traj.q)  # parallel springs (pipeline)
-            ts = TorqueSeries(tuple(model.joint_names), traj.t, traj.q, traj.v, traj.a, tau, tau * traj.v)
-            check_passive(state.design, ts, motion.name)
-            out.append(ts)
+            out[i] = (_mapped_series(state, p, motion, smap, who) if smap is not None
+                      else _point_series(state, p, motion, key))
         except Exception as exc:  # noqa: BLE001 - the point's error row
-            out.append(exc)
+            out[i] = exc
+    return out
+
+
+def torque_summaries(state, points: list[dict]) -> list:
+    """Per point, (motion time s, peak |tau|, RMS tau, peak |tau v|) (arrays per joint: TorqueSeries.summary's
+    bits) of its timed motion, passive joints checked, or the Exception it raised: `torque_series` without a
+    TorqueSeries per point where a SubjectTorques serves it (one compiled pass per map over its points)."""
+    out = [None] * len(points)
+    groups = {}  # id(SubjectTorques) -> (it, motion, p, [index], [coefficients])
+    for i, *rest in _each_point(state, points):
+        if len(rest) == 1:
+            out[i] = rest[0]
+            continue
+        p, motion, key, smap, who = rest
+        try:
+            if smap is not None:
+                g = groups.setdefault(id(smap), (smap, motion, p["no_exo"], [], []))
+                g[4].append(smap.coefficients(*who))
+                g[3].append((i, p, who))
+                continue
+            ts = _point_series(state, p, motion, key)
+            out[i] = (float(ts.t[-1]), *ts.summary())
+        except Exception as exc:  # noqa: BLE001 - the point's error row
+            out[i] = exc
+    design = state.design
+    for smap, motion, no_exo, which, rows in groups.values():
+        actuated = {a.joint for a in design.actuators}
+        passive = [k for k, j in enumerate(design.plant(not no_exo).joint_names) if j not in actuated]
+        t_end = float(smap.traj.t[-1])
+        for (i, p, who), (peak, rms, power) in zip(which, smap.summaries(np.array(rows))):
+            if any(peak[k] > design.passive_tolerance_Nm for k in passive):  # check_passive's test; its message:
+                try:
+                    _mapped_series(state, p, motion, smap, who)
+                except Exception as exc:  # noqa: BLE001 - the point's error row
+                    out[i] = exc
+                    continue
+            out[i] = (t_end, peak, rms, power)
     return out
 
 

@@ -246,11 +246,15 @@ def _net_of_springs(design, model, ctx, ts):
 
 def torque_results(state: TorquesState, ts) -> dict:
     """Peak and RMS torque and peak power per joint along a TorqueSeries."""
+    return _torque_row(state, float(ts.t[-1]), *ts.summary())
+
+
+def _torque_row(state: TorquesState, motion_time_s: float, peak, rms_, power) -> dict:
+    """torque_results' row from TorqueSeries.summary's arrays (exo_opt.sweeps.linear.torque_summaries)."""
     keys = state.__dict__.get("_torque_keys")
     if keys is None:  # the column names once per state (a population sweep calls this per subject)
         keys = state._torque_keys = [(f"peak_tau_{j}_Nm", f"rms_tau_{j}_Nm", f"peak_power_{j}_W") for j in state.joints]
-    out = {"motion_time_s": float(ts.t[-1])}
-    peak, rms_, power = ts.summary()
+    out = {"motion_time_s": motion_time_s}
     for (kp, kr, kw), pk, rms, pw in zip(keys, peak.tolist(), rms_.tolist(), power.tolist()):
         out[kp], out[kr], out[kw] = pk, rms, pw
     return out
@@ -275,7 +279,15 @@ def _batch(results, state, points):
 
 def torques_batch(state: TorquesState, points: list[dict]) -> list:
     """torques_run for many points, torques by linearity in the inertial parameters (exo_opt.sweeps.linear)."""
-    return _batch(torque_results, state, points)
+    from .linear import torque_summaries
+
+    out = []
+    for x in torque_summaries(state, points):
+        try:
+            out.append(x if isinstance(x, BaseException) else _torque_row(state, *x))
+        except Exception as exc:  # noqa: BLE001 - the point's error row
+            out.append(exc)
+    return out
 
 
 TORQUES = Task("torques", "peak / RMS joint torque and peak power along a timed motion of a design (any model)",
