@@ -4,16 +4,20 @@ The same config `population_sweep` builds (exo_opt.sweeps.population.population_
 with the exoskeleton, motion variant3, 201 samples by default, the grid body mass x height), its
 points evaluated by the task's batch function on a warm per-process state (`run_batch`, what every
 chunk of the serial runner and of each pool worker calls); timed per repeat with a fresh basis
-cache and anchor torques, so each repeat pays its anchors (exo_opt.sweeps.linear.SubjectTorques:
-11 Drake Contexts and reduced-tree passes per motion, whatever the number of subjects); and the same
-with the anchors kept (every chunk of a process after its first). Beside it: the per-point Context path of before (a Context clone,
+cache, parameter map and anchor torques, so each repeat pays its anchors (exo_opt.sweeps.linear.SubjectTorques:
+one Drake Context (the check point's), the ParameterMap read from it, the anchors' reduced-tree passes in one
+compiled call and the check, whatever the number of subjects); the anchors alone; and the sweep with the anchors
+kept (every chunk of a process after its first). Beside it: the per-point Context path of before (a Context clone,
 set_subject and a parameter read per point, then the same basis), and Pinocchio's RNEA in a Python
 loop over the samples of each subject, on a Pinocchio model built from that subject's Drake
 Context (untimed: the peer gets its models for free). Every subject's peak torques are checked
 against Pinocchio's. Prints medians and ranges of the repeats per subject-sample, CPU time, and
 the ratios to Pinocchio measured in this run.
 
-    python benchmarks/bench_population_sweep.py [--masses 6] [--heights 5] [--samples 201] [--repeats 5]
+    python benchmarks/bench_population_sweep.py [--masses 6,60] [--heights 5] [--samples 201] [--repeats 5]
+
+--masses: a comma-separated list, one population per entry (default 6 and 60 masses x 5 heights: 30 and 300
+subjects, the issue's two cases), each measured and printed in turn in the same run.
 """
 
 from __future__ import annotations
@@ -30,12 +34,23 @@ from bench_inverse_dynamics import pinocchio_model_from_plant
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--masses", type=int, default=6)
+    parser.add_argument("--masses", default="6,60", help="comma-separated numbers of body masses (one run each)")
     parser.add_argument("--heights", type=int, default=5)
     parser.add_argument("--samples", type=int, default=201)
     parser.add_argument("--repeats", type=int, default=5)
     args = parser.parse_args(argv)
+    try:
+        counts = [int(x) for x in str(args.masses).split(",")]
+    except ValueError:
+        parser.error(f"--masses {args.masses!r}: give whole numbers separated by commas, e.g. 6,60")
+    for k, count in enumerate(counts):
+        if k:
+            print()
+        population(count, args)
+    return 0
 
+
+def population(n_masses: int, args) -> None:
     import pinocchio as pin
 
     from exo_opt.devices import builtin_designs
@@ -46,7 +61,7 @@ def main(argv=None) -> int:
     from exo_opt.sweeps.task import point_values, state_for
 
     design = load_design(builtin_designs()["glowinski9"])
-    masses = np.linspace(50.0, 110.0, args.masses)
+    masses = np.linspace(50.0, 110.0, n_masses)
     heights = np.linspace(1.55, 1.95, args.heights)
     text = population_config(design, masses, heights, "variant3", True, args.samples)
     plan = make_plan(parse_config(text, Path(design.path).parent / "population-sweep.toml"), T.ENGINE_TASKS)
@@ -57,6 +72,7 @@ def main(argv=None) -> int:
     def fresh():
         state.bases = linear.BasisCache()
         state.__dict__.pop("_subject_torques", None)
+        state.__dict__.pop("_parameter_maps", None)
 
     def project():
         fresh()
@@ -94,7 +110,12 @@ def main(argv=None) -> int:
     def project_warm():  # the anchors kept: every chunk after a process's first
         return T.torques_batch(state, points)
 
-    names = {"exo_opt run_batch (anchor torques)": project, "exo_opt, anchors kept (later chunks)": project_warm, "exo_opt run_batch (Context per point)": per_context,
+    def anchors():  # the anchors alone (one motion): what a process's first chunk pays once
+        fresh()
+        linear.subject_torques(state, points[0], motion, state.trajectory_key(points[0], motion))
+
+    names = {"exo_opt run_batch (anchor torques)": project, "exo_opt, anchors kept (later chunks)": project_warm,
+             "  of which the anchors alone": anchors, "exo_opt run_batch (Context per point)": per_context,
              "Pinocchio RNEA loop": pinocchio}
     ours, old, peer = project(), per_context(), pinocchio()
     cols = [f"peak_tau_{c}_Nm" for c in state.joints]
@@ -115,7 +136,7 @@ def main(argv=None) -> int:
             cpu[k].append(time.process_time() - c0)
     per = n_subjects * len(q)
     peer_med = statistics.median(wall["Pinocchio RNEA loop"])
-    print(f"population sweep, glowinski9 exo, {n_subjects} subjects ({args.masses} masses x {args.heights} heights) "
+    print(f"population sweep, glowinski9 exo, {n_subjects} subjects ({n_masses} masses x {args.heights} heights) "
           f"x {len(q)} samples, {args.repeats} repeats; peaks agree with Pinocchio to {worst:.1e} N·m")
     print(f"  {'path':<40} {'µs/subject-sample':>18} {'range':>17} {'CPU µs':>8} {'/ Pinocchio':>12} {'range':>13}")
     peer_runs = wall["Pinocchio RNEA loop"]
@@ -124,7 +145,9 @@ def main(argv=None) -> int:
         ratios = [x / y for x, y in zip(wall[k], peer_runs)]
         print(f"  {k:<40} {med / per * 1e6:18.3f} {min(wall[k]) / per * 1e6:8.3f}-{max(wall[k]) / per * 1e6:<8.3f} "
               f"{statistics.median(cpu[k]) / per * 1e6:8.3f} {med / peer_med:12.3f} {min(ratios):6.3f}-{max(ratios):<6.3f}")
-    return 0
+    cpu_peer = statistics.median(cpu["Pinocchio RNEA loop"])
+    print(f"  CPU / Pinocchio's CPU (medians): " + ", ".join(
+        f"{k.strip()} {statistics.median(cpu[k]) / cpu_peer:.3f}" for k in names if k != "Pinocchio RNEA loop"))
 
 
 if __name__ == "__main__":

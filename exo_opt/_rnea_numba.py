@@ -507,3 +507,120 @@ def weighted_summaries(c, A, v, t, out):
     for p in range(P):
         weighted_rows(c[p:p + 1], A, tau)
         series_summary(tau.reshape(N, n), v, t, out[p, 0], out[p, 1], out[p, 2])
+
+
+@njit(cache=True)  # no fastmath: plain IEEE operations (exo_opt.sweeps.linear's numpy form differs by round-off only)
+def subject_parameters(node, kind, scaled, M6, X_CB, R_CM, m0, m1, Ra, X_PF, f0, f1, X_CP, parent, mass, h, I, E,
+                       offset):
+    """exo_opt.sweeps.linear.parameter_map's arithmetic (see there) on what it read from the Context: per body b
+    (its node, kind, whether set_subject scales it) the spatial inertia M6[b] (Drake's 6x6, about and in the body
+    frame), its pose X_CB[b] (3x4) in the node's child body; per node i its joint frame M in the child body
+    (R_CM, translation m0 + s_L m1), the parent-side frame F in its body (X_PF rotation, f0 + s_L f1), that body
+    in the parent node's child body (or the world) X_CP. Out: mass (3, 3, n), h (3, 3, n, 3), I (3, 3, n, 3, 3)
+    by kind and power of s_L in node frames; E (n, 3, 3); offset (2, n, 3)."""
+    n = Ra.shape[0]
+    mass[:] = 0.0
+    h[:] = 0.0
+    I[:] = 0.0
+    hM = np.zeros((3, 2, n, 3))  # joint-frame (M) coordinates, then rotated to the node frame
+    IM = np.zeros((3, 3, n, 3, 3))
+    c = np.empty(3)
+    Ic = np.empty((3, 3))
+    R = np.empty((3, 3))
+    d0 = np.empty(3)
+    d1 = np.empty(3)
+    IcM = np.empty((3, 3))
+    for b in range(node.shape[0]):
+        i, k = node[b], kind[b]
+        m = M6[b, 3, 3]
+        if m > 0.0:
+            c[0], c[1], c[2] = M6[b, 2, 4] / m, M6[b, 0, 5] / m, M6[b, 1, 3] / m
+        else:
+            c[:] = 0.0
+        cc = c[0] * c[0] + c[1] * c[1] + c[2] * c[2]
+        for x in range(3):
+            for y in range(3):
+                Ic[x, y] = M6[b, x, y] - m * ((cc if x == y else 0.0) - c[x] * c[y])
+        for x in range(3):  # R_MB = R_CM^T R_CB
+            for y in range(3):
+                R[x, y] = R_CM[i, 0, x] * X_CB[b, 0, y] + R_CM[i, 1, x] * X_CB[b, 1, y] + R_CM[i, 2, x] * X_CB[b, 2, y]
+        for x in range(3):
+            q0 = (R_CM[i, 0, x] * (X_CB[b, 0, 3] - m0[i, 0]) + R_CM[i, 1, x] * (X_CB[b, 1, 3] - m0[i, 1])
+                  + R_CM[i, 2, x] * (X_CB[b, 2, 3] - m0[i, 2]))
+            q1 = -(R_CM[i, 0, x] * m1[i, 0] + R_CM[i, 1, x] * m1[i, 1] + R_CM[i, 2, x] * m1[i, 2])
+            rc = R[x, 0] * c[0] + R[x, 1] * c[1] + R[x, 2] * c[2]
+            d0[x] = q0 if scaled[b] else q0 + rc
+            d1[x] = q1 + rc if scaled[b] else q1
+        for x in range(3):  # R Ic R^T
+            for y in range(3):
+                s = 0.0
+                for u in range(3):
+                    s += R[x, u] * (Ic[u, 0] * R[y, 0] + Ic[u, 1] * R[y, 1] + Ic[u, 2] * R[y, 2])
+                IcM[x, y] = s
+        mass[k, 0, i] += m
+        a00 = d0[0] * d0[0] + d0[1] * d0[1] + d0[2] * d0[2]
+        a01 = d0[0] * d1[0] + d0[1] * d1[1] + d0[2] * d1[2]
+        a11 = d1[0] * d1[0] + d1[1] * d1[1] + d1[2] * d1[2]
+        for x in range(3):
+            hM[k, 0, i, x] += m * d0[x]
+            hM[k, 1, i, x] += m * d1[x]
+            for y in range(3):
+                e = 1.0 if x == y else 0.0
+                IM[k, 0, i, x, y] += m * (a00 * e - d0[x] * d0[y]) + (0.0 if scaled[b] else IcM[x, y])
+                IM[k, 1, i, x, y] += m * ((a01 * e - d0[x] * d1[y]) + (a01 * e - d1[x] * d0[y]))
+                IM[k, 2, i, x, y] += m * (a11 * e - d1[x] * d1[y]) + (IcM[x, y] if scaled[b] else 0.0)
+    for k in range(3):  # node coordinates: Ra^T h, Ra^T I Ra
+        for i in range(n):
+            for j in range(3):
+                for x in range(3):
+                    s = 0.0
+                    if j < 2:
+                        for u in range(3):
+                            s += Ra[i, u, x] * hM[k, j, i, u]
+                        h[k, j, i, x] = s
+                    for y in range(3):
+                        s = 0.0
+                        for u in range(3):
+                            for w in range(3):
+                                s += Ra[i, u, x] * IM[k, j, i, u, w] * Ra[i, w, y]
+                        I[k, j, i, x, y] = s
+    for i in range(n):  # the parent frame F of joint i in the parent node's joint frame (or the world's)
+        p = parent[i]
+        for x in range(3):
+            for y in range(3):  # rot = R_Cm^T R_CP R_PF; E = Ra^T rot^T Ra_parent
+                s = 0.0
+                for u in range(3):
+                    rcp = X_CP[i, u, 0] * X_PF[i, 0, y] + X_CP[i, u, 1] * X_PF[i, 1, y] + X_CP[i, u, 2] * X_PF[i, 2, y]
+                    s += (R_CM[p, u, x] if p >= 0 else (1.0 if u == x else 0.0)) * rcp
+                R[x, y] = s
+        for x in range(3):
+            t0 = 0.0
+            t1 = 0.0
+            for u in range(3):
+                a = X_CP[i, u, 3] + X_CP[i, u, 0] * f0[i, 0] + X_CP[i, u, 1] * f0[i, 1] + X_CP[i, u, 2] * f0[i, 2]
+                b1 = X_CP[i, u, 0] * f1[i, 0] + X_CP[i, u, 1] * f1[i, 1] + X_CP[i, u, 2] * f1[i, 2]
+                if p >= 0:
+                    a -= m0[p, u]
+                    b1 -= m1[p, u]
+                    t0 += R_CM[p, u, x] * a
+                    t1 += R_CM[p, u, x] * b1
+                elif u == x:
+                    t0 += a
+                    t1 += b1
+            d0[x] = t0
+            d1[x] = t1
+        for x in range(3):  # offset: Ra_parent^T t
+            s0 = 0.0
+            s1 = 0.0
+            for u in range(3):
+                rp = Ra[p, u, x] if p >= 0 else (1.0 if u == x else 0.0)
+                s0 += rp * d0[u]
+                s1 += rp * d1[u]
+            offset[0, i, x] = s0
+            offset[1, i, x] = s1
+            for y in range(3):
+                s = 0.0
+                for u in range(3):
+                    for w in range(3):
+                        s += Ra[i, u, x] * R[w, u] * (Ra[p, w, y] if p >= 0 else (1.0 if w == y else 0.0))
+                E[i, x, y] = s

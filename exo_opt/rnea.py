@@ -397,6 +397,13 @@ def compile_kernels() -> dict:
     t0 = time.perf_counter()
     mod.weighted_rows(np.ones((2, 1)), np.zeros((1, 6)), np.empty((2, 6)))
     out["weighted_rows"] = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    nodes = np.zeros(1, dtype=np.int64)
+    mod.subject_parameters(nodes, nodes, np.zeros(1, dtype=np.bool_), np.zeros((1, 6, 6)), np.zeros((1, 3, 4)),
+                           E[:1], r[:1], r[:1], E[:1], E[:1], r[:1], r[:1], np.zeros((1, 3, 4)), parent[:1],
+                           np.empty((3, 3, 1)), np.empty((3, 3, 1, 3)), np.empty((3, 3, 1, 3, 3)), np.empty((1, 3, 3)),
+                           np.empty((2, 1, 3)))
+    out["subject_parameters"] = time.perf_counter() - t0
     return out
 
 

@@ -25,6 +25,7 @@ TorqueBasis, without 1 + (sites) inverse-dynamics passes per motion and point).
 
 from __future__ import annotations
 
+import weakref
 from collections import OrderedDict
 from dataclasses import dataclass, field
 
@@ -133,9 +134,76 @@ class ParameterMap:
                      for x in (self.mass, self.first_moment, self.inertia))
 
 
-def _pose(X) -> tuple[np.ndarray, np.ndarray]:
-    m = X.GetAsMatrix34()
-    return m[:, :3], m[:, 3]
+_MAP_STRUCTURE: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()  # plant -> {law key: _MapStructure}
+
+
+@dataclass(frozen=True)
+class _MapStructure:
+    """What parameter_map reads, per plant and law (Context-independent: Drake objects, indices, defaults).
+
+    bodies: per body of a node (node, body frame, child body frame or None where it is the child body itself);
+    kind, scaled (set_subject scales it: its default inertia is used), M6 (default 6x6 inertia of a scaled body,
+    the unit point mass of the swept payload, None: read from the Context); joints: per node (child frame, its
+    default pose where set_subject scales it, else None; the same for the parent-side frame; the frame it is read
+    against: the parent node's child body frame or the world frame, None where that is the frame's own body).
+    """
+
+    bodies: tuple
+    kind: np.ndarray
+    scaled: np.ndarray
+    M6: tuple
+    joints: tuple
+
+
+def _map_structure(design, plant, tree, subject: bool, payload: bool) -> _MapStructure | None:
+    sub = design.subject if subject else None
+    law = (None if sub is None else (tuple(sub.segments), tuple(sub.telescopic), tuple(sub.length_joints)), payload)
+    per_plant = _MAP_STRUCTURE.setdefault(plant, {})
+    if law in per_plant:
+        return per_plant[law]
+    seg = set(sub.segments) if sub else set()
+    tel = set(sub.telescopic) if sub else set()
+    lengths = set(sub.length_joints) if sub else set()
+    out = None
+    if not any(plant.HasJointNamed(name) for name in lengths - {j.name() for j in tree.joints}):  # else: a weld
+        def scaled_pose(joint, frame):  # set_subject's: the default pose in the body, translation x s_L
+            if joint.name() in lengths and hasattr(frame, "SetPoseInParentFrame"):
+                return frame.GetFixedPoseInBodyFrame().GetAsMatrix34()
+            return None
+
+        bodies, kind, scaled, M6, joints = [], [], [], [], []
+        world = plant.world_frame()
+        for i, joint in enumerate(tree.joints):
+            child = joint.frame_on_child()
+            C = child.body()
+            for b in tree.groups[i]:
+                body = plant.get_body(b)
+                name = body.name()
+                bodies.append((i, body, None if body.index() == C.index() else C.body_frame()))
+                if name in seg or name in tel:
+                    kind.append(SEGMENTS if name in seg else REST)
+                    scaled.append(True)
+                    M6.append(body.default_spatial_inertia().CopyToFullMatrix6())
+                elif payload and name == "payload":  # exo_opt.model.point_mass: 1 kg at the body origin, per kg
+                    kind.append(PAYLOAD)
+                    scaled.append(False)
+                    M6.append(np.diag([0.0, 0.0, 0.0, 1.0, 1.0, 1.0]))
+                else:
+                    kind.append(REST)
+                    scaled.append(False)
+                    M6.append(None)
+            parent_side = joint.frame_on_parent()
+            P = parent_side.body()
+            p = tree.parent[i]
+            base = world if p < 0 else tree.joints[p].frame_on_child().body().body_frame()
+            joints.append((child, scaled_pose(joint, child), parent_side, scaled_pose(joint, parent_side), P,
+                           None if (p >= 0 and base.body().index() == P.index()) else base))
+        out = _MapStructure(tuple(bodies), np.array(kind, dtype=np.int64), np.array(scaled), tuple(M6), tuple(joints))
+    per_plant[law] = out
+    return out
+
+
+_EYE34 = np.hstack([np.eye(3), np.zeros((3, 1))])
 
 
 def parameter_map(design, plant, context, subject: bool, payload: bool) -> ParameterMap | None:
@@ -144,98 +212,84 @@ def parameter_map(design, plant, context, subject: bool, payload: bool) -> Param
     weld and frame as `context` holds it (the subject does not change them). subject / payload: which are swept
     (not swept: the Context's own). None where the reduced tree does not cover the plant or a length joint is a
     weld (its frames would move welded bodies: not this map)."""
-    from ..rnea import reduced_tree
+    from ..rnea import compiled_kernel, reduced_tree
 
     tree = reduced_tree(plant)
-    sub = design.subject if subject else None
-    if tree is None or (subject and sub is None):
+    if tree is None or (subject and design.subject is None):
         return None
-    seg = set(sub.segments) if sub else set()
-    tel = set(sub.telescopic) if sub else set()
-    lengths = set(sub.length_joints) if sub else set()
-    if any(plant.HasJointNamed(name) for name in lengths - {j.name() for j in tree.joints}):
-        return None  # a weld
-    n, zero = len(tree.joints), np.zeros(3)
-
-    def frame_pose(joint, frame):  # (R, p0, p1): the frame's pose in its body, p = p0 + s_L p1
-        if joint.name() in lengths and hasattr(frame, "SetPoseInParentFrame"):
-            R, p = _pose(frame.GetFixedPoseInBodyFrame())
-            return R, zero, p
-        R, p = _pose(frame.CalcPoseInBodyFrame(context))
-        return R, p, zero
-
-    R_CM, m0, m1 = np.empty((n, 3, 3)), np.empty((n, 3)), np.empty((n, 3))
-    node, kind, scaled, M6, X_CB = [], [], [], [], []
-    for i, joint in enumerate(tree.joints):
-        frame = joint.frame_on_child()
-        R_CM[i], m0[i], m1[i] = frame_pose(joint, frame)
-        child = frame.body().body_frame()
-        for b in tree.groups[i]:
-            body = plant.get_body(b)
-            name = body.name()
-            X_CB.append(plant.CalcRelativeTransform(context, child, body.body_frame()).GetAsMatrix34())
-            node.append(i)
-            if name in seg or name in tel:  # set_subject's law, from the default inertia
-                M6.append(body.default_spatial_inertia().CopyToFullMatrix6())
-                kind.append(SEGMENTS if name in seg else REST)
-                scaled.append(True)
-            elif payload and name == "payload":  # exo_opt.model.point_mass: 1 kg at the body origin, per kg
-                M6.append(np.diag([0.0, 0.0, 0.0, 1.0, 1.0, 1.0]))
-                kind.append(PAYLOAD)
-                scaled.append(False)
+    st = _map_structure(design, plant, tree, subject, payload)
+    if st is None:
+        return None
+    n = len(tree.joints)
+    node = np.array([b[0] for b in st.bodies], dtype=np.int64)
+    X_CB = np.array([_EYE34 if f is None else plant.CalcRelativeTransform(context, f, body.body_frame()).GetAsMatrix34()
+                     for _, body, f in st.bodies])
+    M6 = np.array([m if m is not None else body.CalcSpatialInertiaInBodyFrame(context).CopyToFullMatrix6()
+                   for m, (_, body, _) in zip(st.M6, st.bodies)])
+    R_CM, m0, m1 = np.empty((n, 3, 3)), np.zeros((n, 3)), np.zeros((n, 3))
+    X_PF, f0, f1, X_CP = np.empty((n, 3, 3)), np.zeros((n, 3)), np.zeros((n, 3)), np.empty((n, 3, 4))
+    for i, (child, child_default, side, side_default, P, base) in enumerate(st.joints):
+        for R, t0, t1, frame, default in ((R_CM, m0, m1, child, child_default), (X_PF, f0, f1, side, side_default)):
+            if default is not None:  # translation x s_L (set_subject)
+                R[i], t1[i] = default[:, :3], default[:, 3]
             else:
-                M6.append(body.CalcSpatialInertiaInBodyFrame(context).CopyToFullMatrix6())
-                kind.append(REST)
-                scaled.append(False)
-    node, kind, scaled = np.array(node), np.array(kind), np.array(scaled)
-    M6, X_CB = np.array(M6), np.array(X_CB)
+                X = frame.CalcPoseInBodyFrame(context).GetAsMatrix34()
+                R[i], t0[i] = X[:, :3], X[:, 3]
+        X_CP[i] = _EYE34 if base is None else plant.CalcRelativeTransform(context, base, P.body_frame()).GetAsMatrix34()
+    mass, h, I = np.empty((3, 3, n)), np.empty((3, 3, n, 3)), np.empty((3, 3, n, 3, 3))
+    E, offset = np.empty((n, 3, 3)), np.empty((2, n, 3))
+    args = (node, st.kind, st.scaled, M6, X_CB, R_CM, m0, m1, tree.adapt, X_PF, f0, f1, X_CP, tree.parent)
+    kernel = compiled_kernel("subject_parameters")
+    if kernel is not None:
+        kernel(*args, mass, h, I, E, offset)
+    else:
+        _subject_parameters_numpy(*args, mass, h, I, E, offset)
+    return ParameterMap(E, offset, mass, h, I)
+
+
+def _subject_parameters_numpy(node, kind, scaled, M6, X_CB, R_CM, m0, m1, Ra, X_PF, f0, f1, X_CP, parent,
+                              mass, h, I, E, offset) -> None:
+    """exo_opt._rnea_numba.subject_parameters in numpy (without numba; the same numbers to round-off)."""
+    n = Ra.shape[0]
     m = M6[:, 3, 3]
-    mc = np.stack([M6[:, 2, 4], M6[:, 0, 5], M6[:, 1, 3]], axis=1)  # m [c]x's entries (node_inertias' reading)
+    mc = np.stack([M6[:, 2, 4], M6[:, 0, 5], M6[:, 1, 3]], axis=1)  # m [c]x's entries (rnea.node_inertias')
     c = np.divide(mc, m[:, None], out=np.zeros_like(mc), where=m[:, None] > 0)
-    I_o = M6[:, :3, :3]
-    Ic = I_o - m[:, None, None] * (np.einsum("bi,bi->b", c, c)[:, None, None] * np.eye(3) - c[:, :, None] * c[:, None, :])
+
+    def Q(a, b):  # (a . b) 1 - a b^T, per row
+        return np.einsum("bi,bi->b", a, b)[:, None, None] * np.eye(3) - a[:, :, None] * b[:, None, :]
+
+    Ic = M6[:, :3, :3] - m[:, None, None] * Q(c, c)  # central inertia
     RT = R_CM[node].transpose(0, 2, 1)
     R_MB = RT @ X_CB[:, :, :3]
     q0 = (RT @ (X_CB[:, :, 3] - m0[node])[:, :, None])[:, :, 0]
     q1 = -(RT @ m1[node][:, :, None])[:, :, 0]
     Rc = (R_MB @ c[:, :, None])[:, :, 0]
-    d0 = q0 + np.where(scaled[:, None], 0.0, Rc)  # CoM in the node's joint frame: d0 + s_L d1
+    d0 = q0 + np.where(scaled[:, None], 0.0, Rc)  # the CoM in the node's joint frame: d0 + s_L d1
     d1 = q1 + np.where(scaled[:, None], Rc, 0.0)
     Ic_M = R_MB @ Ic @ R_MB.transpose(0, 2, 1)
-
-    def Q(a, b):  # (a . b) 1 - a b^T
-        return np.einsum("bi,bi->b", a, b)[:, None, None] * np.eye(3) - a[:, :, None] * b[:, None, :]
-
     mm = m[:, None, None]
-    mass, h, I = np.zeros((3, 3, n)), np.zeros((3, 3, n, 3)), np.zeros((3, 3, n, 3, 3))
+    mass[:], h[:], I[:] = 0.0, 0.0, 0.0
     np.add.at(mass, (kind, 0, node), m)
     np.add.at(h, (kind, 0, node), m[:, None] * d0)
     np.add.at(h, (kind, 1, node), m[:, None] * d1)
     np.add.at(I, (kind, 0, node), mm * Q(d0, d0) + np.where(scaled[:, None, None], 0.0, Ic_M))
     np.add.at(I, (kind, 1, node), mm * (Q(d0, d1) + Q(d1, d0)))
     np.add.at(I, (kind, 2, node), mm * Q(d1, d1) + np.where(scaled[:, None, None], Ic_M, 0.0))
-    Ra = tree.adapt
     RaT = Ra.transpose(0, 2, 1)
-    h = (RaT @ h[..., None])[..., 0]
-    I = RaT @ I @ Ra
-    # joint frame offsets: the parent frame F of joint i in the parent node's joint frame M_p (or the world)
-    rot, t0, t1 = np.empty((n, 3, 3)), np.empty((n, 3)), np.empty((n, 3))
-    world = plant.world_frame()
-    for i, joint in enumerate(tree.joints):
-        frame = joint.frame_on_parent()
-        R_PF, f0, f1 = frame_pose(joint, frame)
-        p = tree.parent[i]
-        base = world if p < 0 else tree.joints[p].frame_on_child().body().body_frame()
-        R_CP, p_CP = _pose(plant.CalcRelativeTransform(context, base, frame.body().body_frame()))
-        R_Cm, p0, p1 = (np.eye(3), zero, zero) if p < 0 else (R_CM[p], m0[p], m1[p])
-        rot[i] = R_Cm.T @ R_CP @ R_PF
-        t0[i] = R_Cm.T @ (p_CP + R_CP @ f0 - p0)
-        t1[i] = R_Cm.T @ (R_CP @ f1 - p1)
-    Ra_parent = np.where((tree.parent < 0)[:, None, None], np.eye(3), Ra[tree.parent])
-    E = RaT @ rot.transpose(0, 2, 1) @ Ra_parent  # as exo_opt.rnea._read_parameters
+    h[:] = (RaT @ h[..., None])[..., 0]
+    I[:] = RaT @ I @ Ra
+    eye = np.eye(3)
+    R_Cm = np.where((parent < 0)[:, None, None], eye, R_CM[parent])
+    p0 = np.where((parent < 0)[:, None], 0.0, m0[parent])
+    p1 = np.where((parent < 0)[:, None], 0.0, m1[parent])
+    R_CP, p_CP = X_CP[:, :, :3], X_CP[:, :, 3]
+    rot = R_Cm.transpose(0, 2, 1) @ R_CP @ X_PF
+    t0 = (R_Cm.transpose(0, 2, 1) @ (p_CP + (R_CP @ f0[:, :, None])[:, :, 0] - p0)[:, :, None])[:, :, 0]
+    t1 = (R_Cm.transpose(0, 2, 1) @ ((R_CP @ f1[:, :, None])[:, :, 0] - p1)[:, :, None])[:, :, 0]
+    Ra_parent = np.where((parent < 0)[:, None, None], eye, Ra[parent])
+    E[:] = RaT @ rot.transpose(0, 2, 1) @ Ra_parent  # as exo_opt.rnea._read_parameters
     RpT = Ra_parent.transpose(0, 2, 1)
-    offset = np.stack([(RpT @ t0[:, :, None])[:, :, 0], (RpT @ t1[:, :, None])[:, :, 0]])
-    return ParameterMap(E, offset, mass, h, I)
+    offset[0], offset[1] = (RpT @ t0[:, :, None])[:, :, 0], (RpT @ t1[:, :, None])[:, :, 0]
 
 
 @dataclass(frozen=True)
