@@ -127,10 +127,12 @@ class ParameterMap:
     first_moment: np.ndarray  # (3, 3, n, 3) kg m
     inertia: np.ndarray  # (3, 3, n, 3, 3) kg m^2
 
-    def at(self, kind: int, s_L: float):
-        """(mass (n,), first moment (n, 3), inertia (n, 3, 3)) of one kind at s_L."""
-        w = (1.0, s_L, s_L * s_L)
-        return tuple(x[kind, 0] * w[0] + x[kind, 1] * w[1] + x[kind, 2] * w[2]
+    def at(self, kinds, scales) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(mass (S, n), first moment (S, n, 3), inertia (S, n, 3, 3)) of every kind at every s_L in `scales`,
+        height-major (set l K + k: kinds[k] at scales[l])."""
+        w = np.array([[1.0, s, s * s] for s in scales])
+        kinds = list(kinds)
+        return tuple(np.einsum("lj,kj...->lk...", w, x[kinds]).reshape(len(scales) * len(kinds), *x.shape[2:])
                      for x in (self.mass, self.first_moment, self.inertia))
 
 
@@ -438,12 +440,12 @@ def _build_subject_torques(state, p, motion, subject: bool, payload: bool):
     scales = [h / ref[1] for h in heights] if subject else [1.0]
     kinds = [REST] + ([SEGMENTS] if subject else []) + ([PAYLOAD] if payload else [])
     L, n = len(scales), len(drake.mass)
-    sets = [pmap.at(k, s_L) for s_L in scales for k in kinds] + [(drake.mass, drake.first_moment, drake.inertia)]
-    group = [l for l in range(L) for _ in kinds] + [L]
+    sets = [np.concatenate([x, y[None]]) for x, y in zip(pmap.at(kinds, scales),
+                                                          (drake.mass, drake.first_moment, drake.inertia))]
+    group = [l for l in range(L) for _ in kinds] + [L]  # the last set: Drake's parameters, on Drake's geometry
     rotation = np.concatenate([np.broadcast_to(pmap.rotation, (L, n, 3, 3)), drake.rotation[None]])
-    offset = np.array([pmap.offset[0] + s_L * pmap.offset[1] for s_L in scales] + [drake.offset])
-    tau = rnea_sets(reduced_tree(plant), rotation, offset, group, *(np.array([x[i] for x in sets]) for i in range(3)),
-                    drake.gravity, traj.q, traj.v, traj.a)
+    offset = np.concatenate([pmap.offset[0] + np.array(scales)[:, None, None] * pmap.offset[1], drake.offset[None]])
+    tau = rnea_sets(reduced_tree(plant), rotation, offset, group, *sets, drake.gravity, traj.q, traj.v, traj.a)
     extra = drake.damping * traj.v + drake.reflected_inertia * traj.a  # not scaled by the subject
     spring = spring_torque_term(state.design, model, ctx, traj.q)  # parallel springs (pipeline), as per point
     springs = [spring] * L
