@@ -501,12 +501,44 @@ def weighted_rows(c, A, out):
 @njit(cache=True)  # no fastmath: weighted_rows' and series_summary's operations, bit for bit
 def weighted_summaries(c, A, v, t, out):
     """out[p] = series_summary (peak |tau|, RMS tau, peak |tau v| per joint) of the torques weighted_rows
-    gives point p (tau (N, nv) = row p reshaped): the summaries of many points without a TorqueSeries each."""
-    P, N, n = c.shape[0], v.shape[0], v.shape[1]
-    tau = np.empty((1, N * n))
+    gives point p (tau (N, nv) = row p reshaped): the summaries of many points without a TorqueSeries each.
+    The points are the innermost loop (vectorised across points); each point's operations are weighted_rows'
+    then series_summary's, in their order, so its numbers are the same whatever the other points."""
+    P, K, N, n = c.shape[0], c.shape[1], v.shape[0], v.shape[1]
+    cT = np.ascontiguousarray(c.T)
+    peak, power, rms = np.zeros((n, P)), np.zeros((n, P)), np.zeros((n, P))
+    buf = np.empty((2, n, P))
+    for k in range(N):
+        cur, prev = buf[k % 2], buf[(k + 1) % 2]
+        for j in range(n):
+            m = k * n + j
+            x = cur[j]
+            a0 = A[0, m]
+            for p in range(P):
+                x[p] = cT[0, p] * a0
+            for q in range(1, K):
+                aq = A[q, m]
+                for p in range(P):
+                    x[p] += cT[q, p] * aq
+            vk = v[k, j]
+            pk, pw = peak[j], power[j]
+            for p in range(P):
+                y = abs(x[p])
+                pk[p] = y if y > pk[p] else pk[p]
+                z = abs(x[p] * vk)
+                pw[p] = z if z > pw[p] else pw[p]
+        if k > 0:
+            d = t[k] - t[k - 1]
+            for j in range(n):
+                x, b, r = cur[j], prev[j], rms[j]
+                for p in range(P):
+                    r[p] += d * (x[p] * x[p] + b[p] * b[p]) / 2.0
+    span = t[N - 1] - t[0]
     for p in range(P):
-        weighted_rows(c[p:p + 1], A, tau)
-        series_summary(tau.reshape(N, n), v, t, out[p, 0], out[p, 1], out[p, 2])
+        for j in range(n):
+            out[p, 0, j] = peak[j, p]
+            out[p, 1, j] = np.sqrt(rms[j, p] / span)
+            out[p, 2, j] = power[j, p]
 
 
 @njit(cache=True)  # no fastmath: plain IEEE operations (exo_opt.sweeps.linear's numpy form differs by round-off only)

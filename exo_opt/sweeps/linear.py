@@ -538,7 +538,11 @@ def _each_point(state, points):
                 yield i, p, motion, key, None, None
                 continue
             who = _mass_and_payload(p)  # checked first: a bad subject gets its own message
-            yield i, p, motion, key, subject_torques(state, p, motion, key), who
+            swept = (who[0] is not None, who[2] is not None)
+            smap = seen.get((combo, swept), seen)
+            if smap is seen:  # subject_torques' own cache, looked up once per combination here
+                smap = seen[combo, swept] = subject_torques(state, p, motion, key)
+            yield i, p, motion, key, smap, who
         except Exception as exc:  # noqa: BLE001 - the point's error row
             yield i, exc
 
