@@ -3,16 +3,19 @@
 The same config `population_sweep` builds (exo_opt.sweeps.population.population_config: task torques, glowinski9
 with the exoskeleton, motion variant3, 201 samples by default, the grid body mass x height), its
 points evaluated by the task's batch function on a warm per-process state (`run_batch`, what every
-chunk of the serial runner and of each pool worker calls); timed per repeat with a fresh basis
-cache, parameter map and anchor torques, so each repeat pays its anchors (exo_opt.sweeps.linear.SubjectTorques:
-one Drake Context (the check point's), the ParameterMap read from it, the anchors' reduced-tree passes in one
-compiled call and the check, whatever the number of subjects); the anchors alone; and the sweep with the anchors
-kept (every chunk of a process after its first). Beside it: the per-point Context path of before (a Context clone,
-set_subject and a parameter read per point, then the same basis), and Pinocchio's RNEA in a Python
-loop over the samples of each subject, on a Pinocchio model built from that subject's Drake
-Context (untimed: the peer gets its models for free). Every subject's peak torques are checked
-against Pinocchio's. Prints medians and ranges of the repeats per subject-sample, CPU time, and
-the ratios to Pinocchio measured in this run.
+chunk of the serial runner and of each pool worker calls), timed per repeat:
+- a process's first chunk: a fresh basis cache, parameter map and anchor torques (exo_opt.sweeps.linear:
+  one Drake Context at the check point, Drake's parameters read there, the ParameterMap read from it, then
+  the motion's anchors: their reduced-tree passes and the check against Drake's parameters in one compiled
+  call), whatever the number of subjects;
+- a further motion in that process: its anchors and check only (the model's parameter map and Drake's
+  check-point parameters kept: they do not depend on the motion);
+- the anchors kept (every chunk of a process after its first), and the first chunk's fixed cost alone.
+Beside it: the per-point Context path of before (a Context clone, set_subject and a parameter read per point,
+then the same basis), and Pinocchio's RNEA in a Python loop over the samples of each subject, on a Pinocchio
+model built from that subject's Drake Context (untimed: the peer gets its models for free). Every subject's
+peak torques are checked against Pinocchio's. Prints medians and ranges of the repeats per subject-sample,
+wall and CPU time, and the ratios to Pinocchio measured in this run (the machine is shared: judge by CPU).
 
     python benchmarks/bench_population_sweep.py [--masses 6,60] [--heights 5] [--samples 201] [--repeats 5]
 
@@ -69,10 +72,11 @@ def population(n_masses: int, args) -> None:
     points = [point_values(state, p) for p in plan.points]
     n_subjects = len(points)
 
-    def fresh():
+    def fresh(keep_map=False):
         state.bases = linear.BasisCache()
         state.__dict__.pop("_subject_torques", None)
-        state.__dict__.pop("_parameter_maps", None)
+        if not keep_map:
+            state.__dict__.pop("_parameter_maps", None)
 
     def project():
         fresh()
@@ -110,13 +114,17 @@ def population(n_masses: int, args) -> None:
     def project_warm():  # the anchors kept: every chunk after a process's first
         return T.torques_batch(state, points)
 
-    def anchors():  # the anchors alone (one motion): what a process's first chunk pays once
+    def new_motion():  # a further motion: its anchors, the model's parameter map kept
+        fresh(keep_map=True)
+        return T.torques_batch(state, points)
+
+    def anchors():  # the first chunk's fixed cost alone: the parameter map, its check point and the anchors
         fresh()
         linear.subject_torques(state, points[0], motion, state.trajectory_key(points[0], motion))
 
-    names = {"exo_opt run_batch (anchor torques)": project, "exo_opt, anchors kept (later chunks)": project_warm,
-             "  of which the anchors alone": anchors, "exo_opt run_batch (Context per point)": per_context,
-             "Pinocchio RNEA loop": pinocchio}
+    names = {"exo_opt run_batch, a process's first chunk": project, "exo_opt, a further motion (map kept)": new_motion,
+             "exo_opt, anchors kept (later chunks)": project_warm, "  first chunk's fixed cost alone": anchors,
+             "exo_opt run_batch (Context per point)": per_context, "Pinocchio RNEA loop": pinocchio}
     ours, old, peer = project(), per_context(), pinocchio()
     cols = [f"peak_tau_{c}_Nm" for c in state.joints]
     worst = 0.0
@@ -138,12 +146,12 @@ def population(n_masses: int, args) -> None:
     peer_med = statistics.median(wall["Pinocchio RNEA loop"])
     print(f"population sweep, glowinski9 exo, {n_subjects} subjects ({n_masses} masses x {args.heights} heights) "
           f"x {len(q)} samples, {args.repeats} repeats; peaks agree with Pinocchio to {worst:.1e} N·m")
-    print(f"  {'path':<40} {'µs/subject-sample':>18} {'range':>17} {'CPU µs':>8} {'/ Pinocchio':>12} {'range':>13}")
+    print(f"  {'path':<42} {'µs/subject-sample':>18} {'range':>17} {'CPU µs':>8} {'/ Pinocchio':>12} {'range':>13}")
     peer_runs = wall["Pinocchio RNEA loop"]
     for k in names:
         med = statistics.median(wall[k])
         ratios = [x / y for x, y in zip(wall[k], peer_runs)]
-        print(f"  {k:<40} {med / per * 1e6:18.3f} {min(wall[k]) / per * 1e6:8.3f}-{max(wall[k]) / per * 1e6:<8.3f} "
+        print(f"  {k:<42} {med / per * 1e6:18.3f} {min(wall[k]) / per * 1e6:8.3f}-{max(wall[k]) / per * 1e6:<8.3f} "
               f"{statistics.median(cpu[k]) / per * 1e6:8.3f} {med / peer_med:12.3f} {min(ratios):6.3f}-{max(ratios):<6.3f}")
     cpu_peer = statistics.median(cpu["Pinocchio RNEA loop"])
     print(f"  CPU / Pinocchio's CPU (medians): " + ", ".join(

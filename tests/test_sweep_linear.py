@@ -32,6 +32,7 @@ def _points(text):
     if hasattr(state, "bases"):
         state.bases = BasisCache()  # no basis from an earlier test
         state.__dict__.pop("_subject_torques", None)  # nor anchor torques
+        state.__dict__.pop("_parameter_maps", None)  # nor a parameter map and its check point
     return state, [point_values(state, p) for p in plan.points]
 
 
@@ -78,7 +79,7 @@ def test_torques_batch_equals_per_point_over_a_population(basis_calls, monkeypat
     calls = context_calls(monkeypatch, state)
     batch = T.torques_batch(state, points)
     anchors = len(calls)
-    assert anchors == 2  # per motion one Context: the check point's (the anchors come from its parameters)
+    assert anchors == 1  # one Context, the check point's: the parameter map and Drake's check for every motion
     assert basis_calls == []  # no regressor either
     assert T.torques_batch(state, points + points) == batch + batch and len(calls) == anchors
     for p, b in zip(points, batch):

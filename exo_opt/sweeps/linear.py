@@ -414,27 +414,35 @@ def subject_torques(state, p: dict, motion, key) -> SubjectTorques | None:
     return maps[k]
 
 
+def _check_point(state, p: dict, subject: bool, payload: bool):
+    """(model, its Context at CHECK_POINT, Drake's TreeParameters there, the ParameterMap read from that Context)
+    of the point's model and kind, or None where the reduced tree does not cover them: once per state (none of it
+    depends on the motion; a process's first map pays it), kept for every motion's SubjectTorques."""
+    kept = state.__dict__.setdefault("_parameter_maps", {})
+    k = (not p["no_exo"], subject, payload)
+    if k not in kept:
+        mass, height, load = CHECK_POINT
+        check = {**p, "subject": None, "body_mass_kg": mass if subject else None,
+                 "height_m": height if subject else None, "payload_kg": load if payload else None}
+        model, ctx = state.context(check)  # the one Context: Drake's parameters at the check point
+        geometry = _covered(model.plant, ctx)
+        pmap = None if geometry is None else parameter_map(state.design, model.plant, ctx, subject, payload)
+        kept[k] = None if pmap is None else (check, model, ctx, geometry[0], pmap)
+    return kept[k]
+
+
 def _build_subject_torques(state, p, motion, subject: bool, payload: bool):
     from ..pipeline import spring_torque_term
     from ..rnea import reduced_tree, rnea_sets
 
+    point = _check_point(state, p, subject, payload)
+    if point is None:
+        return None
+    check, model, ctx, drake, pmap = point
     mass, height, load = CHECK_POINT
-    check = {**p, "subject": None, "body_mass_kg": mass if subject else None, "height_m": height if subject else None,
-             "payload_kg": load if payload else None}
-    model, ctx = state.context(check)  # the one Context: Drake's parameters at the check point
     plant = model.plant
-    traj = state.trajectory(check, motion, ctx)
-    geometry = _covered(plant, ctx)
-    if geometry is None:
-        return None
-    drake = geometry[0]
-    pmaps = state.__dict__.setdefault("_parameter_maps", {})  # per model and kind: the same for every motion
-    mkey = (not p["no_exo"], subject, payload)
-    if mkey not in pmaps:
-        pmaps[mkey] = parameter_map(state.design, plant, ctx, subject, payload)
-    pmap = pmaps[mkey]
-    if pmap is None:
-        return None
+    traj = state.trajectory({**p, **{k: check[k] for k in ("subject", "body_mass_kg", "height_m", "payload_kg")}},
+                            motion, ctx)
     ref = (state.design.subject.reference_body_mass_kg, state.design.subject.reference_height_m) if subject else (1.0, 1.0)
     heights = ANCHOR_HEIGHTS_M if subject else None
     scales = [h / ref[1] for h in heights] if subject else [1.0]
@@ -451,8 +459,9 @@ def _build_subject_torques(state, p, motion, subject: bool, payload: bool):
     springs = [spring] * L
     if subject and not isinstance(spring, float):  # springs on a subject's frames: at each anchor height
         springs = []
+        c_h = None
         for h in heights:
-            _, c_h = state.context({**check, "height_m": float(h)}, reuse=ctx)
+            _, c_h = state.context({**check, "height_m": float(h)}, c_h)
             springs.append(spring_torque_term(state.design, model, c_h, traj.q))
     K = len(kinds)
     parts = [tau[l * K] + extra - springs[l] for l in range(L)]
