@@ -189,6 +189,39 @@ def rnea_sets(kind, parent, vi, E, r, group, mass, h, inertia, gravity, q, v, a,
 
 
 @_jit
+def anchor_torques(kind, parent, vi, E, r0, r1, scales, kinds, pmass, ph, pI, E_last, r_last, m_last, h_last, I_last,
+                   gravity, q, v, a, tau):
+    """rnea_sets on the sets of exo_opt.sweeps.linear's anchors, built here from its ParameterMap: set l K + k
+    (l < L = len(scales), k < K = len(kinds)) is kind kinds[k] at s_L = scales[l] (offsets r0 + s_L r1, node
+    parameters sum_j s_L^j p[kinds[k], j]) on the rotations E; the last set (tau[L K]) is the one given
+    (E_last, r_last, m_last, h_last, I_last: Drake's parameters at the check point)."""
+    n, L, K = kind.shape[0], scales.shape[0], kinds.shape[0]
+    S = L * K + 1
+    rot, off = np.empty((L + 1, n, 3, 3)), np.empty((L + 1, n, 3))
+    group = np.empty(S, dtype=np.int64)
+    mass, h, inertia = np.empty((S, n)), np.empty((S, n, 3)), np.empty((S, n, 3, 3))
+    for l in range(L):
+        x = scales[l]
+        w1, w2 = x, x * x
+        rot[l] = E
+        for i in range(n):
+            for c in range(3):
+                off[l, i, c] = r0[i, c] + x * r1[i, c]
+        for k in range(K):
+            s, u = l * K + k, kinds[k]
+            group[s] = l
+            for i in range(n):
+                mass[s, i] = pmass[u, 0, i] + w1 * pmass[u, 1, i] + w2 * pmass[u, 2, i]
+                for c in range(3):
+                    h[s, i, c] = ph[u, 0, i, c] + w1 * ph[u, 1, i, c] + w2 * ph[u, 2, i, c]
+                    for d in range(3):
+                        inertia[s, i, c, d] = pI[u, 0, i, c, d] + w1 * pI[u, 1, i, c, d] + w2 * pI[u, 2, i, c, d]
+    rot[L], off[L], group[S - 1] = E_last, r_last, L
+    mass[S - 1], h[S - 1], inertia[S - 1] = m_last, h_last, I_last
+    rnea_sets(kind, parent, vi, rot, off, group, mass, h, inertia, gravity, q, v, a, tau)
+
+
+@_jit
 def regressor(kind, parent, vi, E, r, gravity, q, v, a, Y):
     """Y[k, vi[j], i, c] += torque at joint j per unit of node i's inertial parameter c at sample k.
 

@@ -392,6 +392,12 @@ def compile_kernels() -> dict:
                             inertia[None], g), q, v, a, np.empty((1, 3, 2)))
     out["rnea_sets"] = time.perf_counter() - t0
     t0 = time.perf_counter()
+    one = np.ones(1)
+    mod.anchor_torques(*_c_order(kind, parent, vi, E, r, r, one, np.zeros(1, dtype=np.int64), np.zeros((1, 3, 2)),
+                                 np.zeros((1, 3, 2, 3)), np.zeros((1, 3, 2, 3, 3)), E, r, mass, h, inertia, g), q, v, a,
+                       np.empty((2, 3, 2)))
+    out["anchor_torques"] = time.perf_counter() - t0
+    t0 = time.perf_counter()
     mod.weighted_summaries(np.ones((2, 1)), np.zeros((1, 6)), np.zeros((3, 2)), np.arange(3.0), np.empty((2, 3, 2)))
     out["weighted_summaries"] = time.perf_counter() - t0
     t0 = time.perf_counter()

@@ -433,7 +433,7 @@ def _check_point(state, p: dict, subject: bool, payload: bool):
 
 def _build_subject_torques(state, p, motion, subject: bool, payload: bool):
     from ..pipeline import spring_torque_term
-    from ..rnea import reduced_tree, rnea_sets
+    from ..rnea import reduced_tree
 
     point = _check_point(state, p, subject, payload)
     if point is None:
@@ -447,13 +447,8 @@ def _build_subject_torques(state, p, motion, subject: bool, payload: bool):
     heights = ANCHOR_HEIGHTS_M if subject else None
     scales = [h / ref[1] for h in heights] if subject else [1.0]
     kinds = [REST] + ([SEGMENTS] if subject else []) + ([PAYLOAD] if payload else [])
-    L, n = len(scales), len(drake.mass)
-    sets = [np.concatenate([x, y[None]]) for x, y in zip(pmap.at(kinds, scales),
-                                                          (drake.mass, drake.first_moment, drake.inertia))]
-    group = [l for l in range(L) for _ in kinds] + [L]  # the last set: Drake's parameters, on Drake's geometry
-    rotation = np.concatenate([np.broadcast_to(pmap.rotation, (L, n, 3, 3)), drake.rotation[None]])
-    offset = np.concatenate([pmap.offset[0] + np.array(scales)[:, None, None] * pmap.offset[1], drake.offset[None]])
-    tau = rnea_sets(reduced_tree(plant), rotation, offset, group, *sets, drake.gravity, traj.q, traj.v, traj.a)
+    L = len(scales)
+    tau = _anchor_torques(reduced_tree(plant), pmap, kinds, scales, drake, traj)
     extra = drake.damping * traj.v + drake.reflected_inertia * traj.a  # not scaled by the subject
     spring = spring_torque_term(state.design, model, ctx, traj.q)  # parallel springs (pipeline), as per point
     springs = [spring] * L
@@ -474,6 +469,30 @@ def _build_subject_torques(state, p, motion, subject: bool, payload: bool):
             and np.max(np.abs(got - want)) <= CHECK_TOL * max(1.0, float(np.max(np.abs(want))))):
         return None  # not the scaling this map assumes: every point reads its own Context
     return out
+
+
+def _anchor_torques(tree, pmap: ParameterMap, kinds: list, scales: list, drake, traj) -> np.ndarray:
+    """(L K + 1, N, nv): the reduced-tree torques (no damping, no rotor inertia) of every kind at every s_L in
+    `scales` (set l K + k) by the map, then of Drake's parameters `drake` (TreeParameters at the check point) on
+    Drake's geometry, along the trajectory: one compiled call (exo_opt._rnea_numba.anchor_torques), or
+    exo_opt.rnea.rnea_sets on the same sets without numba."""
+    from ..rnea import _c_order, compiled_kernel, rnea_sets
+
+    q, v, a = (np.ascontiguousarray(x, dtype=float) for x in (traj.q, traj.v, traj.a))
+    out = np.empty((len(scales) * len(kinds) + 1, *q.shape))
+    kernel = compiled_kernel("anchor_torques")
+    if kernel is not None:
+        kernel(*_c_order(tree.kind, tree.parent, tree.velocity_index, pmap.rotation, pmap.offset[0], pmap.offset[1],
+                         scales, kinds, pmap.mass, pmap.first_moment, pmap.inertia, drake.rotation, drake.offset,
+                         drake.mass, drake.first_moment, drake.inertia, drake.gravity), q, v, a, out)
+        return out
+    L, n = len(scales), len(drake.mass)
+    sets = [np.concatenate([x, y[None]]) for x, y in zip(pmap.at(kinds, scales),
+                                                          (drake.mass, drake.first_moment, drake.inertia))]
+    group = [l for l in range(L) for _ in kinds] + [L]  # the last set: Drake's parameters, on Drake's geometry
+    rotation = np.concatenate([np.broadcast_to(pmap.rotation, (L, n, 3, 3)), drake.rotation[None]])
+    offset = np.concatenate([pmap.offset[0] + np.array(scales)[:, None, None] * pmap.offset[1], drake.offset[None]])
+    return rnea_sets(tree, rotation, offset, group, *sets, drake.gravity, q, v, a)
 
 
 def _mass_and_payload(p: dict) -> tuple[float | None, float | None, float | None]:
