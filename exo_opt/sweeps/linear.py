@@ -595,7 +595,7 @@ def torque_series(state, points: list[dict]) -> list:
 
 
 def torque_summaries(state, points: list[dict]) -> list:
-    """Per point, (motion time s, peak |tau|, RMS tau, peak |tau v|) (arrays per joint: TorqueSeries.summary's
+    """Per point, (motion time s, peak |tau|, RMS tau, peak |tau v|) (lists of floats per joint: TorqueSeries.summary's
     bits) of its timed motion, passive joints checked, or the Exception it raised: `torque_series` without a
     TorqueSeries per point where a SubjectTorques serves it (one compiled pass per map over its points)."""
     out = [None] * len(points)
@@ -612,7 +612,7 @@ def torque_summaries(state, points: list[dict]) -> list:
                 g[3].append((i, p, who))
                 continue
             ts = _point_series(state, p, motion, key)
-            out[i] = (float(ts.t[-1]), *ts.summary())
+            out[i] = (float(ts.t[-1]), *(x.tolist() for x in ts.summary()))
         except Exception as exc:  # noqa: BLE001 - the point's error row
             out[i] = exc
     design = state.design
@@ -620,14 +620,16 @@ def torque_summaries(state, points: list[dict]) -> list:
         actuated = {a.joint for a in design.actuators}
         passive = [k for k, j in enumerate(design.plant(not no_exo).joint_names) if j not in actuated]
         t_end = float(smap.traj.t[-1])
-        for (i, p, who), (peak, rms, power) in zip(which, smap.summaries(np.array(rows))):
-            if any(peak[k] > design.passive_tolerance_Nm for k in passive):  # check_passive's test; its message:
+        summary = smap.summaries(np.array(rows))
+        over = (summary[:, 0, passive] > design.passive_tolerance_Nm).any(axis=1) if passive else [False] * len(rows)
+        for (i, p, who), values, bad in zip(which, summary.tolist(), over):
+            if bad:  # check_passive's test on the peaks (every point); its message from the point's series:
                 try:
                     _mapped_series(state, p, motion, smap, who)
                 except Exception as exc:  # noqa: BLE001 - the point's error row
                     out[i] = exc
                     continue
-            out[i] = (t_end, peak, rms, power)
+            out[i] = (t_end, *values)
     return out
 
 

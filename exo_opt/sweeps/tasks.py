@@ -246,16 +246,16 @@ def _net_of_springs(design, model, ctx, ts):
 
 def torque_results(state: TorquesState, ts) -> dict:
     """Peak and RMS torque and peak power per joint along a TorqueSeries."""
-    return _torque_row(state, float(ts.t[-1]), *ts.summary())
+    return _torque_row(state, float(ts.t[-1]), *(x.tolist() for x in ts.summary()))
 
 
 def _torque_row(state: TorquesState, motion_time_s: float, peak, rms_, power) -> dict:
-    """torque_results' row from TorqueSeries.summary's arrays (exo_opt.sweeps.linear.torque_summaries)."""
+    """torque_results' row from TorqueSeries.summary's arrays as lists (exo_opt.sweeps.linear.torque_summaries)."""
     keys = state.__dict__.get("_torque_keys")
     if keys is None:  # the column names once per state (a population sweep calls this per subject)
         keys = state._torque_keys = [(f"peak_tau_{j}_Nm", f"rms_tau_{j}_Nm", f"peak_power_{j}_W") for j in state.joints]
     out = {"motion_time_s": motion_time_s}
-    for (kp, kr, kw), pk, rms, pw in zip(keys, peak.tolist(), rms_.tolist(), power.tolist()):
+    for (kp, kr, kw), pk, rms, pw in zip(keys, peak, rms_, power):
         out[kp], out[kr], out[kw] = pk, rms, pw
     return out
 
