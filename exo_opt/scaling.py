@@ -33,6 +33,10 @@ HEIGHT_RANGE_M = (1.0, 2.3)
 
 def check_subject(body_mass_kg: float, height_m: float) -> None:
     """Refuse a non-physical subject (booleans, non-numbers, NaN, outside the adult ranges above)."""
+    if (type(body_mass_kg) is float and type(height_m) is float  # the common case, decided at once (a population
+            and BODY_MASS_RANGE_KG[0] <= body_mass_kg <= BODY_MASS_RANGE_KG[1]  # sweep checks every subject; NaN
+            and HEIGHT_RANGE_M[0] <= height_m <= HEIGHT_RANGE_M[1]):  # fails these comparisons)
+        return
     for value, (lo, hi), what, unit in ((body_mass_kg, BODY_MASS_RANGE_KG, "body mass", "kg"),
                                         (height_m, HEIGHT_RANGE_M, "height", "m")):
         if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)) \

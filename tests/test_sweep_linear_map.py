@@ -282,3 +282,27 @@ def test_weighted_summaries_have_the_bits_of_the_torque_series_summary(seed, N, 
         alone = np.empty((1, 3, n))
         K_.weighted_summaries(c[k:k + 1], A, v, t, alone)
         assert np.array_equal(alone[0], out[k])
+
+
+@settings(max_examples=200, deadline=None)
+@given(mass=st.one_of(st.floats(allow_nan=True, allow_infinity=True), st.integers(-10, 300), st.booleans()),
+       height=st.one_of(st.floats(allow_nan=True, allow_infinity=True), st.floats(0.5, 2.5), st.booleans()))
+def test_check_subject_fast_path_accepts_and_refuses_what_the_full_check_does(mass, height):
+    """scaling.check_subject decides plain in-range floats at once (a population sweep checks every subject):
+    the same verdict as its full check (booleans, non-numbers, NaN, inf, out of range refused, naming the input)."""
+    import math
+
+    from exo_opt.errors import ExoOptError
+    from exo_opt.scaling import check_subject
+
+    def ok(v, lo, hi):
+        return not isinstance(v, bool) and isinstance(v, (int, float)) and math.isfinite(v) and lo <= v <= hi
+
+    want = ok(mass, *BODY_MASS_RANGE_KG) and ok(height, *HEIGHT_RANGE_M)
+    try:
+        check_subject(mass, height)
+        got = True
+    except ExoOptError as exc:
+        got = False
+        assert str(exc).startswith("body mass" if not ok(mass, *BODY_MASS_RANGE_KG) else "height")
+    assert got == want
