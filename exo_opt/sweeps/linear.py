@@ -18,9 +18,15 @@ Bases that would not fit `BASIS_MAX_BYTES`, and timing laws that depend on the C
 torque limits, optimal), take the per-point path (decided by the point alone). Both paths agree to
 round-off (tests/test_sweep_linear.py: 1e-10 N·m).
 
-`torque_series` serves the torques and timing tasks; `size_bases` the size task (the base with every
-drive mass zero and one unit-mass torque per actuator site, exo_opt.actuators.torque_basis's
-TorqueBasis, without 1 + (sites) inverse-dynamics passes per motion and point).
+Subjects and payloads (a population sweep) take neither a basis nor a Context per point: SubjectTorques
+(below) gives every subject's torques along a timed motion as a weighted sum of anchor torques, computed
+from the node parameters the scaling law maps from ONE Context (ParameterMap) and checked against Drake's.
+
+`torque_series` serves the timing task (a TorqueSeries per point); `torque_summaries` the torques task
+(peaks, RMS and peak power per point: for subjects and payloads one compiled pass over a chunk's points,
+without a TorqueSeries each); `size_bases` the size task (the base with every drive mass zero and one
+unit-mass torque per actuator site, exo_opt.actuators.torque_basis's TorqueBasis, without 1 + (sites)
+inverse-dynamics passes per motion and point).
 """
 
 from __future__ import annotations
