@@ -165,7 +165,8 @@ def rnea_sets(kind, parent, vi, E, r, group, mass, h, inertia, gravity, q, v, a,
     recursion once per set (the same helpers, so the same numbers as `rnea` set by set). Sets sorted by
     group. Damping and reflected inertia are added by the caller; without them tau is linear in the set's
     parameters (exo_opt.sweeps.linear: per-kg and per-payload anchors)."""
-    n, N, B, S = kind.shape[0], q.shape[0], BLOCK, group.shape[0]
+    n, N, S = kind.shape[0], q.shape[0], group.shape[0]
+    B = max(1, min(BLOCK, N))  # compact scratch for short trajectories (the same blocks: one of N samples when N <= BLOCK)
     qq, qd, qa, cs, sn = np.empty((n, B)), np.empty((n, B)), np.empty((n, B)), np.empty((n, B)), np.empty((n, B))
     vel, acc, force = np.empty((n, 6, B)), np.empty((n, 6, B)), np.empty((n, 6, B))
     for start in range(0, N, B):
