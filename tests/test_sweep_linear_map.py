@@ -306,3 +306,17 @@ def test_check_subject_fast_path_accepts_and_refuses_what_the_full_check_does(ma
         got = False
         assert str(exc).startswith("body mass" if not ok(mass, *BODY_MASS_RANGE_KG) else "height")
     assert got == want
+
+
+def test_without_numba_the_map_takes_numpy_and_gives_the_per_point_numbers(monkeypatch):
+    """No compiled kernels (numba missing): the map, its anchors and the summaries run in numpy, same results."""
+    monkeypatch.setattr(R, "compiled_kernels_available", lambda: False)
+    state, points = _state('[sweep]\ntask = "torques"\nmodel = "glowinski9"\n[sweep.fixed]\nsamples = 61\n'
+                           'motion = "variant1"\n[sweep.grid]\nheight_m = [1.55, 1.85]\nbody_mass_kg = [52.0, 125.0]\n')
+    batch = T.torques_batch(state, points)
+    assert state._subject_torques and all(m is not None for m in state._subject_torques.values())
+    for p, b in zip(points, batch):
+        want = T.torques_run(state, p)
+        assert b.keys() == want.keys()
+        for k in b:
+            assert b[k] == pytest.approx(want[k], rel=1e-10, abs=1e-10), k
