@@ -96,11 +96,13 @@ def _covered(plant, context):
 # at ANCHOR_HEIGHTS_M (Chebyshev points of the height range: Lagrange interpolation there amplifies
 # round-off by < 1.7), per kind (the rest, the segments per unit s_m, the payload per kg; the last
 # two without damping and rotor inertia, linear in the parameters) from one compiled call
-# (exo_opt.rnea.rnea_sets) give every subject's torques as a weighted sum of those anchor torques: no
-# Context clone, set_subject or parameter read per point (~1 ms each before). Drake stays the source
-# of truth: each map is checked when it is built against the torques of Drake's own parameters
-# (tree_geometry of a Context set to CHECK_POINT, off the anchors), so a model whose torques are not
-# this polynomial (another scaling) takes the per-point path.
+# (exo_opt._rnea_numba.anchor_torques) give every subject's torques as a weighted sum of those anchor
+# torques: no Context clone, set_subject or parameter read per point or per anchor (~1 ms each before:
+# 11 Contexts per motion). Drake stays the source of truth: each motion's map is checked when it is
+# built, along the whole motion, against the torques of Drake's own parameters (tree_geometry of a
+# Context set to CHECK_POINT, off the anchors; that Context, its parameters and the ParameterMap read
+# from it are kept per state and model: they do not depend on the motion), so a model whose torques
+# are not this polynomial (another scaling) takes the per-point path.
 HEIGHT_DEGREE = 2
 CHECK_POINT = (77.7, 1.777, 0.37)  # body mass kg, height m, payload kg: not an anchor
 CHECK_TOL = 1e-9  # relative to max(1 N·m, max |tau|): round-off of the anchors is ~1e-14
@@ -605,7 +607,7 @@ def torque_summaries(state, points: list[dict]) -> list:
     bits) of its timed motion, passive joints checked, or the Exception it raised: `torque_series` without a
     TorqueSeries per point where a SubjectTorques serves it (one compiled pass per map over its points)."""
     out = [None] * len(points)
-    groups = {}  # id(SubjectTorques) -> (it, motion, p, [index], [coefficients])
+    groups = {}  # id(SubjectTorques) -> (it, motion, no_exo, [(index, p, who)], [coefficients])
     for i, *rest in _each_point(state, points):
         if len(rest) == 1:
             out[i] = rest[0]
