@@ -320,3 +320,18 @@ def test_without_numba_the_map_takes_numpy_and_gives_the_per_point_numbers(monke
         assert b.keys() == want.keys()
         for k in b:
             assert b[k] == pytest.approx(want[k], rel=1e-10, abs=1e-10), k
+
+
+def test_timing_batch_has_the_bits_of_the_per_series_rows_and_the_per_point_numbers():
+    """timing_batch (peak speeds / accelerations once per timed motion, peak torques from the compiled summaries)
+    gives the bits of timing_results on each point's TorqueSeries, and the per-point path's numbers."""
+    state, points = _state('[sweep]\ntask = "timing"\nmodel = "glowinski9"\n[sweep.fixed]\nsamples = 81\n'
+                           'motion = "variant2"\n[sweep.grid]\nno_exo = [false, true]\n'
+                           'subject = ["female_p05", "male_p95"]\n')
+    batch = T.timing_batch(state, points)
+    assert [T.timing_results(state, ts) for ts in linear.torque_series(state, points)] == batch
+    for p, b in zip(points, batch):
+        want = T.timing_run(state, p)
+        assert b.keys() == want.keys()
+        for k in b:
+            assert b[k] == pytest.approx(want[k], rel=1e-10, abs=1e-10), k

@@ -22,9 +22,9 @@ Subjects and payloads (a population sweep) take neither a basis nor a Context pe
 (below) gives every subject's torques along a timed motion as a weighted sum of anchor torques, computed
 from the node parameters the scaling law maps from ONE Context (ParameterMap) and checked against Drake's.
 
-`torque_series` serves the timing task (a TorqueSeries per point); `torque_summaries` the torques task
-(peaks, RMS and peak power per point: for subjects and payloads one compiled pass over a chunk's points,
-without a TorqueSeries each); `size_bases` the size task (the base with every drive mass zero and one
+`torque_summaries` serves the torques and timing tasks (peaks, RMS and peak power per point: for subjects
+and payloads one compiled pass over a chunk's points, without a TorqueSeries each); `torque_series` gives
+the TorqueSeries per point (the same numbers, bit for bit); `size_bases` the size task (the base with every drive mass zero and one
 unit-mass torque per actuator site, exo_opt.actuators.torque_basis's TorqueBasis, without 1 + (sites)
 inverse-dynamics passes per motion and point).
 """
@@ -603,9 +603,10 @@ def torque_series(state, points: list[dict]) -> list:
 
 
 def torque_summaries(state, points: list[dict]) -> list:
-    """Per point, (motion time s, peak |tau|, RMS tau, peak |tau v|) (lists of floats per joint: TorqueSeries.summary's
-    bits) of its timed motion, passive joints checked, or the Exception it raised: `torque_series` without a
-    TorqueSeries per point where a SubjectTorques serves it (one compiled pass per map over its points)."""
+    """Per point, (motion time s, peak |tau|, RMS tau, peak |tau v|, the timed motion) (lists of floats per joint:
+    TorqueSeries.summary's bits; the motion: anything with its v and a, shared by the points of one map) of its
+    timed motion, passive joints checked, or the Exception it raised: `torque_series` without a TorqueSeries per
+    point where a SubjectTorques serves it (one compiled pass per map over its points)."""
     out = [None] * len(points)
     groups = {}  # id(SubjectTorques) -> (it, motion, no_exo, [(index, p, who)], [coefficients])
     for i, *rest in _each_point(state, points):
@@ -620,7 +621,7 @@ def torque_summaries(state, points: list[dict]) -> list:
                 g[3].append((i, p, who))
                 continue
             ts = _point_series(state, p, motion, key)
-            out[i] = (float(ts.t[-1]), *(x.tolist() for x in ts.summary()))
+            out[i] = (float(ts.t[-1]), *(x.tolist() for x in ts.summary()), ts)
         except Exception as exc:  # noqa: BLE001 - the point's error row
             out[i] = exc
     design = state.design
@@ -637,7 +638,7 @@ def torque_summaries(state, points: list[dict]) -> list:
                 except Exception as exc:  # noqa: BLE001 - the point's error row
                     out[i] = exc
                     continue
-            out[i] = (t_end, *values)
+            out[i] = (t_end, *values, smap.traj)
     return out
 
 

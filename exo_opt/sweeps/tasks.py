@@ -265,18 +265,6 @@ def torques_run(state: TorquesState, p: dict) -> dict:
     return torque_results(state, series(state, p))
 
 
-def _batch(results, state, points):
-    from .linear import torque_series
-
-    out = []
-    for ts in torque_series(state, points):
-        try:
-            out.append(ts if isinstance(ts, BaseException) else results(state, ts))
-        except Exception as exc:  # noqa: BLE001 - the point's error row
-            out.append(exc)
-    return out
-
-
 def torques_batch(state: TorquesState, points: list[dict]) -> list:
     """torques_run for many points, torques by linearity in the inertial parameters (exo_opt.sweeps.linear)."""
     from .linear import torque_summaries
@@ -284,7 +272,7 @@ def torques_batch(state: TorquesState, points: list[dict]) -> list:
     out = []
     for x in torque_summaries(state, points):
         try:
-            out.append(x if isinstance(x, BaseException) else _torque_row(state, *x))
+            out.append(x if isinstance(x, BaseException) else _torque_row(state, *x[:4]))
         except Exception as exc:  # noqa: BLE001 - the point's error row
             out.append(exc)
     return out
@@ -322,14 +310,41 @@ def timing_results(state: TimingState, ts) -> dict:
     return out
 
 
+def _timing_row(state: TimingState, motion_time_s: float, vel, acc, peak_tau) -> dict:
+    """timing_results' row from per-joint lists (the motion's peak speeds and accelerations, the peak torques)."""
+    out = {"motion_time_s": motion_time_s}
+    for j, pv, pa, pt in zip(state.joints, vel, acc, peak_tau):
+        out[f"peak_vel_{j}_rad_s"], out[f"peak_acc_{j}_rad_s2"], out[f"peak_tau_{j}_Nm"] = pv, pa, pt
+    return out
+
+
 def timing_run(state: TimingState, p: dict) -> dict:
     """The timed motion's duration and per-joint peak speed, acceleration and torque."""
     return timing_results(state, series(state, p))
 
 
 def timing_batch(state: TimingState, points: list[dict]) -> list:
-    """timing_run for many points (torques by linearity, exo_opt.sweeps.linear)."""
-    return _batch(timing_results, state, points)
+    """timing_run for many points (torques by linearity, exo_opt.sweeps.linear; the peak speeds and accelerations
+    once per timed motion: the points of one subject map share it)."""
+    import numpy as np
+
+    from .linear import torque_summaries
+
+    out, kept = [], {}
+    summaries = torque_summaries(state, points)  # kept alive: the motions' ids below are theirs
+    for x in summaries:
+        try:
+            if isinstance(x, BaseException):
+                out.append(x)
+                continue
+            motion_time_s, peak_tau, _, _, motion = x
+            vel_acc = kept.get(id(motion))
+            if vel_acc is None:  # timing_results' maxima, per joint (the same values)
+                vel_acc = kept[id(motion)] = (np.abs(motion.v).max(axis=0).tolist(), np.abs(motion.a).max(axis=0).tolist())
+            out.append(_timing_row(state, motion_time_s, *vel_acc, peak_tau))
+        except Exception as exc:  # noqa: BLE001 - the point's error row
+            out.append(exc)
+    return out
 
 
 TIMING = Task("timing", "duration and peak speed / acceleration / torque of a timed motion (toppra, ruckig, ...)",
