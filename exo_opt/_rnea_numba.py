@@ -158,6 +158,71 @@ def rnea(kind, parent, vi, E, r, mass, h, inertia, gravity, q, v, a, tau):
 
 
 @_jit
+def rnea_sets(kind, parent, vi, E, r, group, mass, h, inertia, gravity, q, v, a, tau):
+    """tau[s, k, vi] of parameter set s (mass[s], h[s], inertia[s]: the node parameters) on geometry
+    group[s] (E[g], r[g]) at every sample k: `rnea` for many sets along one trajectory, the joint
+    coordinates' sines and cosines loaded once per block, the kinematics once per geometry, the force
+    recursion once per set (the same helpers, so the same numbers as `rnea` set by set). Sets sorted by
+    group. Damping and reflected inertia are added by the caller; without them tau is linear in the set's
+    parameters (exo_opt.sweeps.linear: per-kg and per-payload anchors)."""
+    n, N, S = kind.shape[0], q.shape[0], group.shape[0]
+    B = max(1, min(BLOCK, N))  # compact scratch for short trajectories (the same blocks: one of N samples when N <= BLOCK)
+    qq, qd, qa, cs, sn = np.empty((n, B)), np.empty((n, B)), np.empty((n, B)), np.empty((n, B)), np.empty((n, B))
+    vel, acc, force = np.empty((n, 6, B)), np.empty((n, 6, B)), np.empty((n, 6, B))
+    for start in range(0, N, B):
+        nb = min(B, N - start)
+        _load(q, v, a, vi, start, nb, qq, qd, qa, cs, sn)
+        s = 0
+        while s < S:
+            g = group[s]
+            _forward(kind, parent, E[g], r[g], gravity, nb, qq, qd, qa, cs, sn, vel, acc)
+            while s < S and group[s] == g:
+                for i in range(n):
+                    _body_force(mass[s, i], h[s, i], inertia[s, i], vel[i], acc[i], nb, force[i])
+                for i in range(n - 1, -1, -1):
+                    row = 2 if kind[i] == REVOLUTE else 5
+                    for k in range(nb):
+                        tau[s, start + k, vi[i]] = force[i, row, k]
+                    if parent[i] >= 0:
+                        _transmit(E[g, i], r[g, i], kind[i] == REVOLUTE, qq[i], cs[i], sn[i], nb, force[i],
+                                  force[parent[i]])
+                s += 1
+
+
+@_jit
+def anchor_torques(kind, parent, vi, E, r0, r1, scales, kinds, pmass, ph, pI, E_last, r_last, m_last, h_last, I_last,
+                   gravity, q, v, a, tau):
+    """rnea_sets on the sets of exo_opt.sweeps.linear's anchors, built here from its ParameterMap: set l K + k
+    (l < L = len(scales), k < K = len(kinds)) is kind kinds[k] at s_L = scales[l] (offsets r0 + s_L r1, node
+    parameters sum_j s_L^j p[kinds[k], j]) on the rotations E; the last set (tau[L K]) is the one given
+    (E_last, r_last, m_last, h_last, I_last: Drake's parameters at the check point)."""
+    n, L, K = kind.shape[0], scales.shape[0], kinds.shape[0]
+    S = L * K + 1
+    rot, off = np.empty((L + 1, n, 3, 3)), np.empty((L + 1, n, 3))
+    group = np.empty(S, dtype=np.int64)
+    mass, h, inertia = np.empty((S, n)), np.empty((S, n, 3)), np.empty((S, n, 3, 3))
+    for l in range(L):
+        x = scales[l]
+        w1, w2 = x, x * x
+        rot[l] = E
+        for i in range(n):
+            for c in range(3):
+                off[l, i, c] = r0[i, c] + x * r1[i, c]
+        for k in range(K):
+            s, u = l * K + k, kinds[k]
+            group[s] = l
+            for i in range(n):
+                mass[s, i] = pmass[u, 0, i] + w1 * pmass[u, 1, i] + w2 * pmass[u, 2, i]
+                for c in range(3):
+                    h[s, i, c] = ph[u, 0, i, c] + w1 * ph[u, 1, i, c] + w2 * ph[u, 2, i, c]
+                    for d in range(3):
+                        inertia[s, i, c, d] = pI[u, 0, i, c, d] + w1 * pI[u, 1, i, c, d] + w2 * pI[u, 2, i, c, d]
+    rot[L], off[L], group[S - 1] = E_last, r_last, L
+    mass[S - 1], h[S - 1], inertia[S - 1] = m_last, h_last, I_last
+    rnea_sets(kind, parent, vi, rot, off, group, mass, h, inertia, gravity, q, v, a, tau)
+
+
+@_jit
 def regressor(kind, parent, vi, E, r, gravity, q, v, a, Y):
     """Y[k, vi[j], i, c] += torque at joint j per unit of node i's inertial parameter c at sample k.
 
@@ -451,3 +516,177 @@ def first_feasible(peak, cont, speed, cspeed, mass, a, u, v, cpt, i0, res, rth, 
                 rms_speed, tau, qdd, spd, ambient, alpha, head0, lo_m, hi_m) >= 0)
         return 1, lo, hi
     return 0, N, N
+
+
+@njit(cache=True)  # no fastmath: plain IEEE products and sums in a fixed order (the same bits for any batch)
+def weighted_rows(c, A, out):
+    """out[p] = c[p, 0] A[0] + c[p, 1] A[1] + ... (left to right): a point's torques (exo_opt.sweeps.linear's
+    anchors weighted by its coefficients), row by row, so a point's numbers do not depend on the others."""
+    P, K, M = c.shape[0], c.shape[1], A.shape[1]
+    for p in range(P):
+        for m in range(M):
+            out[p, m] = c[p, 0] * A[0, m]
+        for k in range(1, K):
+            w = c[p, k]
+            for m in range(M):
+                out[p, m] += w * A[k, m]
+
+
+@njit(cache=True)  # no fastmath: weighted_rows' and series_summary's operations, bit for bit
+def weighted_summaries(c, A, v, t, out):
+    """out[p] = series_summary (peak |tau|, RMS tau, peak |tau v| per joint) of the torques weighted_rows
+    gives point p (tau (N, nv) = row p reshaped): the summaries of many points without a TorqueSeries each.
+    The points are the innermost loop (vectorised across points); each point's operations are weighted_rows'
+    then series_summary's, in their order, so its numbers are the same whatever the other points."""
+    P, K, N, n = c.shape[0], c.shape[1], v.shape[0], v.shape[1]
+    cT = np.ascontiguousarray(c.T)
+    peak, power, rms = np.zeros((n, P)), np.zeros((n, P)), np.zeros((n, P))
+    buf = np.empty((2, n, P))
+    for k in range(N):
+        cur, prev = buf[k % 2], buf[(k + 1) % 2]
+        for j in range(n):
+            m = k * n + j
+            x = cur[j]
+            a0 = A[0, m]
+            for p in range(P):
+                x[p] = cT[0, p] * a0
+            for q in range(1, K):
+                aq = A[q, m]
+                for p in range(P):
+                    x[p] += cT[q, p] * aq
+            vk = v[k, j]
+            pk, pw = peak[j], power[j]
+            for p in range(P):
+                y = abs(x[p])
+                pk[p] = y if y > pk[p] else pk[p]
+                z = abs(x[p] * vk)
+                pw[p] = z if z > pw[p] else pw[p]
+        if k > 0:
+            d = t[k] - t[k - 1]
+            for j in range(n):
+                x, b, r = cur[j], prev[j], rms[j]
+                for p in range(P):
+                    r[p] += d * (x[p] * x[p] + b[p] * b[p]) / 2.0
+    span = t[N - 1] - t[0]
+    for p in range(P):
+        for j in range(n):
+            out[p, 0, j] = peak[j, p]
+            out[p, 1, j] = np.sqrt(rms[j, p] / span)
+            out[p, 2, j] = power[j, p]
+
+
+@njit(cache=True)  # no fastmath: plain IEEE operations (exo_opt.sweeps.linear's numpy form differs by round-off only)
+def subject_parameters(node, kind, scaled, M6, X_CB, R_CM, m0, m1, Ra, X_PF, f0, f1, X_CP, parent, mass, h, I, E,
+                       offset):
+    """exo_opt.sweeps.linear.parameter_map's arithmetic (see there) on what it read from the Context: per body b
+    (its node, kind, whether set_subject scales it) the spatial inertia M6[b] (Drake's 6x6, about and in the body
+    frame), its pose X_CB[b] (3x4) in the node's child body; per node i its joint frame M in the child body
+    (R_CM, translation m0 + s_L m1), the parent-side frame F in its body (X_PF rotation, f0 + s_L f1), that body
+    in the parent node's child body (or the world) X_CP. Out: mass (3, 3, n), h (3, 3, n, 3), I (3, 3, n, 3, 3)
+    by kind and power of s_L in node frames; E (n, 3, 3); offset (2, n, 3)."""
+    n = Ra.shape[0]
+    mass[:] = 0.0
+    h[:] = 0.0
+    I[:] = 0.0
+    hM = np.zeros((3, 2, n, 3))  # joint-frame (M) coordinates, then rotated to the node frame
+    IM = np.zeros((3, 3, n, 3, 3))
+    c = np.empty(3)
+    Ic = np.empty((3, 3))
+    R = np.empty((3, 3))
+    d0 = np.empty(3)
+    d1 = np.empty(3)
+    IcM = np.empty((3, 3))
+    for b in range(node.shape[0]):
+        i, k = node[b], kind[b]
+        m = M6[b, 3, 3]
+        if m > 0.0:
+            c[0], c[1], c[2] = M6[b, 2, 4] / m, M6[b, 0, 5] / m, M6[b, 1, 3] / m
+        else:
+            c[:] = 0.0
+        cc = c[0] * c[0] + c[1] * c[1] + c[2] * c[2]
+        for x in range(3):
+            for y in range(3):
+                Ic[x, y] = M6[b, x, y] - m * ((cc if x == y else 0.0) - c[x] * c[y])
+        for x in range(3):  # R_MB = R_CM^T R_CB
+            for y in range(3):
+                R[x, y] = R_CM[i, 0, x] * X_CB[b, 0, y] + R_CM[i, 1, x] * X_CB[b, 1, y] + R_CM[i, 2, x] * X_CB[b, 2, y]
+        for x in range(3):
+            q0 = (R_CM[i, 0, x] * (X_CB[b, 0, 3] - m0[i, 0]) + R_CM[i, 1, x] * (X_CB[b, 1, 3] - m0[i, 1])
+                  + R_CM[i, 2, x] * (X_CB[b, 2, 3] - m0[i, 2]))
+            q1 = -(R_CM[i, 0, x] * m1[i, 0] + R_CM[i, 1, x] * m1[i, 1] + R_CM[i, 2, x] * m1[i, 2])
+            rc = R[x, 0] * c[0] + R[x, 1] * c[1] + R[x, 2] * c[2]
+            d0[x] = q0 if scaled[b] else q0 + rc
+            d1[x] = q1 + rc if scaled[b] else q1
+        for x in range(3):  # R Ic R^T
+            for y in range(3):
+                s = 0.0
+                for u in range(3):
+                    s += R[x, u] * (Ic[u, 0] * R[y, 0] + Ic[u, 1] * R[y, 1] + Ic[u, 2] * R[y, 2])
+                IcM[x, y] = s
+        mass[k, 0, i] += m
+        a00 = d0[0] * d0[0] + d0[1] * d0[1] + d0[2] * d0[2]
+        a01 = d0[0] * d1[0] + d0[1] * d1[1] + d0[2] * d1[2]
+        a11 = d1[0] * d1[0] + d1[1] * d1[1] + d1[2] * d1[2]
+        for x in range(3):
+            hM[k, 0, i, x] += m * d0[x]
+            hM[k, 1, i, x] += m * d1[x]
+            for y in range(3):
+                e = 1.0 if x == y else 0.0
+                IM[k, 0, i, x, y] += m * (a00 * e - d0[x] * d0[y]) + (0.0 if scaled[b] else IcM[x, y])
+                IM[k, 1, i, x, y] += m * ((a01 * e - d0[x] * d1[y]) + (a01 * e - d1[x] * d0[y]))
+                IM[k, 2, i, x, y] += m * (a11 * e - d1[x] * d1[y]) + (IcM[x, y] if scaled[b] else 0.0)
+    for k in range(3):  # node coordinates: Ra^T h, Ra^T I Ra
+        for i in range(n):
+            for j in range(3):
+                for x in range(3):
+                    s = 0.0
+                    if j < 2:
+                        for u in range(3):
+                            s += Ra[i, u, x] * hM[k, j, i, u]
+                        h[k, j, i, x] = s
+                    for y in range(3):
+                        s = 0.0
+                        for u in range(3):
+                            for w in range(3):
+                                s += Ra[i, u, x] * IM[k, j, i, u, w] * Ra[i, w, y]
+                        I[k, j, i, x, y] = s
+    for i in range(n):  # the parent frame F of joint i in the parent node's joint frame (or the world's)
+        p = parent[i]
+        for x in range(3):
+            for y in range(3):  # rot = R_Cm^T R_CP R_PF; E = Ra^T rot^T Ra_parent
+                s = 0.0
+                for u in range(3):
+                    rcp = X_CP[i, u, 0] * X_PF[i, 0, y] + X_CP[i, u, 1] * X_PF[i, 1, y] + X_CP[i, u, 2] * X_PF[i, 2, y]
+                    s += (R_CM[p, u, x] if p >= 0 else (1.0 if u == x else 0.0)) * rcp
+                R[x, y] = s
+        for x in range(3):
+            t0 = 0.0
+            t1 = 0.0
+            for u in range(3):
+                a = X_CP[i, u, 3] + X_CP[i, u, 0] * f0[i, 0] + X_CP[i, u, 1] * f0[i, 1] + X_CP[i, u, 2] * f0[i, 2]
+                b1 = X_CP[i, u, 0] * f1[i, 0] + X_CP[i, u, 1] * f1[i, 1] + X_CP[i, u, 2] * f1[i, 2]
+                if p >= 0:
+                    a -= m0[p, u]
+                    b1 -= m1[p, u]
+                    t0 += R_CM[p, u, x] * a
+                    t1 += R_CM[p, u, x] * b1
+                elif u == x:
+                    t0 += a
+                    t1 += b1
+            d0[x] = t0
+            d1[x] = t1
+        for x in range(3):  # offset: Ra_parent^T t
+            s0 = 0.0
+            s1 = 0.0
+            for u in range(3):
+                rp = Ra[p, u, x] if p >= 0 else (1.0 if u == x else 0.0)
+                s0 += rp * d0[u]
+                s1 += rp * d1[u]
+            offset[0, i, x] = s0
+            offset[1, i, x] = s1
+            for y in range(3):
+                s = 0.0
+                for u in range(3):
+                    for w in range(3):
+                        s += Ra[i, u, x] * R[w, u] * (Ra[p, w, y] if p >= 0 else (1.0 if w == y else 0.0))
+                E[i, x, y] = s
