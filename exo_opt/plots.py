@@ -27,10 +27,10 @@ os.environ.setdefault("MPLBACKEND", "Agg")
 FIGURE_SUFFIXES = (".png", ".svg", ".pdf")
 LIMIT_STYLE = {"color": "tab:red", "linestyle": "--", "linewidth": 1.0}
 OFF_SCALE_FACTOR = 1.5  # a limit beyond the data by more than this x the data's span is named, not drawn
-PNG_COMPRESS_LEVEL = 2  # zlib level of the report PNGs (report_writer.save_png). Measured on the 41 study figures
-# (Pillow, /tmp harness, CPU s of encoding them all, median of 5, shared machine): level 6 (Pillow's default) 1.11 s,
-# 4.48 MB; 1: 0.76 s, 4.70 MB; 2: 0.71 s, 4.62 MB; 3: 0.79 s, 4.57 MB; 4: 1.01 s. Level 2: a third less CPU for 3 %
-# bigger files, the same pixels.
+PNG_COMPRESS_LEVEL = 3  # zlib level of the report PNGs (report_writer.png_bytes: unfiltered rows). Measured on the
+# 41 study figures (CPU s of encoding them all, best of 3, shared machine): Pillow (adaptive row filters) level 2
+# 0.67 s, 4.62 MB; unfiltered + zlib level 2 0.23 s, 4.62 MB; 3: 0.25 s, 4.50 MB; 4: 0.38 s, 4.02 MB; 6: 0.48 s,
+# 3.76 MB. Level 3: 0.37x Pillow's CPU, files 3 % smaller, the same pixels.
 REPORT_DPI = 110  # dots per inch of the report figures (report_writer.save_png) and of the drawing their checks measure
 # Measured (`python benchmarks/bench_figures.py --dpi 80 --studies lan,glowinski9`): lan's 12 figures 5.49 s CPU at
 # 80 dpi, 5.58 s at 110 - the cost is laying out text and ticks, not pixels - so the reports keep 110 dpi.

@@ -219,20 +219,76 @@ def _save_agg_png(fig, path: Path, dpi: float, face) -> None:
             cx0, cx1, cy0, cy1 = max(x0, 0), min(x1, width), max(y0, 0), min(y1, height)
             # rows: the buffer's first row is the figure's top
             out[y1 - cy1:y1 - cy0, cx0 - x0:cx1 - x0] = pixels[height - cy1:height - cy0, cx0:cx1]
-            from PIL import Image, PngImagePlugin
-
-            info = PngImagePlugin.PngInfo()
-            info.add_text("Software", f"Matplotlib version{mpl.__version__}, https://matplotlib.org/")
-            Image.fromarray(out).save(path, format="png", dpi=(dpi, dpi), pnginfo=info, compress_level=PNG_COMPRESS_LEVEL)
+            _write_png(path, out, dpi)
     finally:
         fig.dpi = original_dpi
     if not inside:  # savefig draws it again, once: the layout is done and the box is known
         with mpl.rc_context({"figure.autolayout": False, "figure.constrained_layout.use": False}):
             fig.set_layout_engine(None)  # no engine at all: "none" leaves a placeholder, and savefig then runs a
             # measuring draw of its own before the drawing it saves (its layout_engine is not None); same bytes
-        with _ticks_once():  # its one drawing, ticks computed once per axis
-            fig.savefig(path, dpi=dpi, bbox_inches=tight.padded(mpl.rcParams["savefig.pad_inches"]),
-                        pil_kwargs={"compress_level": PNG_COMPRESS_LEVEL})
+        canvas = _RGBACapture()
+        with _ticks_once():  # its one drawing, ticks computed once per axis; the canvas's RGBA buffer as savefig's
+            # PNG would hold it (print_png and print_raw both draw the canvas, then hand on renderer.buffer_rgba())
+            fig.savefig(canvas, format="rgba", dpi=dpi, bbox_inches=tight.padded(mpl.rcParams["savefig.pad_inches"]))
+        _write_png(path, canvas.pixels, dpi)
+
+
+class _RGBACapture:
+    """A write-only file for savefig(format="rgba"): keeps the (height, width, 4) buffer it is handed."""
+
+    pixels = None
+
+    def write(self, data) -> None:
+        self.pixels = np.array(data, np.uint8)  # the renderer's memoryview has the buffer's shape
+        if self.pixels.ndim != 3 or self.pixels.shape[2] != 4:
+            raise ValueError(f"savefig handed a buffer of shape {self.pixels.shape}, not (height, width, 4)")
+
+    def seek(self, *args):  # (matplotlib takes an object with seek for a file)
+        raise OSError("not seekable")
+
+
+def png_bytes(rgba: np.ndarray, dpi: float) -> bytes:
+    """The PNG of an (height, width, 4) uint8 RGBA image as the reports store it: 8-bit RGBA, its dpi (pHYs) and
+    matplotlib's Software text as matplotlib's savefig writes them (through Pillow), every row unfiltered and the
+    whole deflated at zlib level PNG_COMPRESS_LEVEL (the PNG format itself: ISO/IEC 15948, written here by hand).
+
+    Why not Pillow: its PNG encoder picks a filter per row by trying all five (no option to choose one), and that
+    search is ~3/4 of its encoding time on the report figures (flat colours, where an unfiltered row deflates as
+    well). Measured on the 41 study figures (104 MB of pixels, /tmp harness, CPU s, best of 3): Pillow level 2
+    0.67 s, 4.62 MB; Pillow level 0 (no deflate at all) 0.50 s; unfiltered rows + zlib level 2 0.23 s, 4.62 MB;
+    level 3 0.25 s, 4.50 MB; level 6 0.48 s, 3.76 MB. Decoded, the pixels, mode and dpi are Pillow's."""
+    import struct
+    import zlib
+
+    import matplotlib as mpl
+
+    rgba = np.ascontiguousarray(rgba, np.uint8)
+    if rgba.ndim != 3 or rgba.shape[2] != 4:
+        raise ValueError(f"an RGBA image is (height, width, 4); got {rgba.shape}")
+    height, width = rgba.shape[:2]
+    rows = np.zeros((height, 4 * width + 1), np.uint8)  # each row: filter type 0 (None), then its bytes
+    rows[:, 1:] = rgba.reshape(height, 4 * width)
+
+    def chunk(kind: bytes, data: bytes) -> bytes:
+        return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data))
+
+    per_metre = int(dpi / 0.0254 + 0.5)  # Pillow's pHYs from dpi=(dpi, dpi)
+    software = f"Matplotlib version{mpl.__version__}, https://matplotlib.org/".encode("latin-1")
+    return b"".join((b"\x89PNG\r\n\x1a\n",
+                     chunk(b"IHDR", struct.pack(">IIBBBBB", width, height, 8, 6, 0, 0, 0)),
+                     chunk(b"pHYs", struct.pack(">IIB", per_metre, per_metre, 1)),
+                     chunk(b"tEXt", b"Software\0" + software),
+                     chunk(b"IDAT", zlib.compress(rows, PNG_COMPRESS_LEVEL)),
+                     chunk(b"IEND", b"")))
+
+
+def _write_png(path, rgba: np.ndarray, dpi: float) -> None:
+    """png_bytes of the image to `path` (a path or a binary file object)."""
+    data = png_bytes(rgba, dpi)
+    if hasattr(path, "write"):
+        path.write(data)
+    else:
+        Path(path).write_bytes(data)
 
 
 def _swap_in(tmp: Path, out_dir: Path) -> None:
