@@ -652,26 +652,36 @@ def _glyph_methods():
     return R, (("_draw_text_glyphs_and_boxes", draw_glyphs), ("draw_text", draw_text))
 
 
+FIGURE_GC_THRESHOLD = 10000  # the cyclic collector's first-generation threshold during figure work (Python's: 700)
+
+
 @contextmanager
-def _older_objects_frozen():
+def _collector_for_figure_work():
     """Inside the block, the objects that existed before it are left out of the cyclic garbage collector's passes
-    (gc.freeze; gc.unfreeze after), unless something froze objects already (then nothing is changed here).
+    (gc.freeze; gc.unfreeze after), and its youngest generation is collected every FIGURE_GC_THRESHOLD allocations
+    instead of Python's 700 (the thresholds are put back after). Nothing is changed when the collector is off or
+    something froze objects already (e.g. a fork server: theirs to undo, not ours).
 
     Why: building, laying out and saving a study's figures makes ~10^5 short-lived matplotlib objects, so the
-    collector runs often, and each of its full passes scanned the whole heap: Drake, scipy, matplotlib's modules
-    and the study's computed parts, ~2 x 10^5 objects that figure work never frees. Measured (lan's write task with its parts
-    computed beforehand, in a process that imported what the study pool's fork server imports; gc.callbacks, CPU s): collections 0.41 s of 4.6 s before,
-    0.23 s with the older objects frozen. Nothing is kept alive longer than the block: frozen objects are only
-    skipped, and return to the oldest generation after it."""
+    collector ran ~300 times per write, and each of its full passes scanned the whole heap: Drake, scipy,
+    matplotlib's modules and the study's computed parts, ~2 x 10^5 objects that figure work never frees. Measured
+    (lan's write task, its parts computed beforehand, in a process that imported what the study pool's fork server
+    imports; gc.callbacks, CPU s of the collections in the task): 0.41 s before; 0.23 s with the older objects
+    frozen; 0.12 s frozen and collected every 10,000 allocations (CPU of the whole task ~4.5 s; peak memory the
+    same to 1 %). Nothing is kept alive past the block: frozen objects are only skipped, and return to the oldest
+    generation after it; garbage cycles made inside are collected as before, in fewer, larger passes."""
     import gc
 
-    if gc.get_freeze_count():  # frozen by someone else (e.g. a fork server): theirs to undo, not ours
+    if not gc.isenabled() or gc.get_freeze_count():
         yield
         return
+    thresholds = gc.get_threshold()
     gc.freeze()
+    gc.set_threshold(max(thresholds[0], FIGURE_GC_THRESHOLD), *thresholds[1:])
     try:
         yield
     finally:
+        gc.set_threshold(*thresholds)
         gc.unfreeze()
 
 
@@ -681,7 +691,7 @@ def cached_text_layout():
     and the Agg renderer lays out a string's glyphs and renders a glyph once (_glyph_methods); both reused: the same
     boxes and pixels, measured and rendered once. A tight layout (Figure.tight_layout) computes each axis's ticks
     once (_ticks_once). The outermost block also leaves the objects older than it out of the garbage collector's
-    passes (_older_objects_frozen). Nestable; matplotlib as it was after."""
+    passes (_collector_for_figure_work). Nestable; matplotlib as it was after."""
     from matplotlib.text import Text
 
     if _LAYOUT_DEPTH[0]:
@@ -721,7 +731,7 @@ def cached_text_layout():
         setattr(glyphs[0], name, fn)
     _LAYOUT_DEPTH[0] = 1
     try:
-        with _older_objects_frozen():
+        with _collector_for_figure_work():
             yield
     finally:
         _LAYOUT_DEPTH[0] = 0
