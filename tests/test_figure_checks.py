@@ -471,3 +471,104 @@ def test_cached_text_layout_follows_the_font_settings():
     with plots.cached_text_layout():
         cached = width("DejaVu Sans Mono"), width("DejaVu Sans")
     assert cached == plain and plain[0] != plain[1]
+
+
+# ------------------------------------------------------------------------------ PNG encoding and the collector (issue 24)
+
+
+@pytest.mark.parametrize("shape", [(1, 1), (3, 7), (37, 113)])
+def test_report_pngs_decode_to_the_pixels_dpi_and_text_pillow_writes(tmp_path, shape):
+    # report_writer.png_bytes (unfiltered rows, zlib) against Pillow's encoder of the same RGBA image: Pillow decodes
+    # both to the same mode, size, pixels, dpi and Software text; a wrong shape is refused
+    from PIL import Image, PngImagePlugin
+
+    from exo_opt import report_writer
+
+    rng = np.random.default_rng(sum(shape))
+    rgba = rng.integers(0, 256, (*shape, 4), dtype=np.uint8)
+    rgba[: shape[0] // 2, :, 3] = 255  # opaque and see-through rows alike
+    ours = tmp_path / "ours.png"
+    ours.write_bytes(report_writer.png_bytes(rgba, 110))
+    info = PngImagePlugin.PngInfo()
+    import matplotlib as mpl
+
+    info.add_text("Software", f"Matplotlib version{mpl.__version__}, https://matplotlib.org/")
+    Image.fromarray(rgba).save(tmp_path / "pillow.png", format="png", dpi=(110, 110), pnginfo=info)
+    with Image.open(ours) as a, Image.open(tmp_path / "pillow.png") as b:
+        a.load(), b.load()
+        assert (a.mode, a.size, a.info) == (b.mode, b.size, b.info) == ("RGBA", shape[::-1], b.info)
+        assert np.array_equal(np.asarray(a), rgba) and np.array_equal(np.asarray(b), rgba)
+    with pytest.raises(ValueError, match="RGBA"):
+        report_writer.png_bytes(rgba[..., :3], 110)
+
+
+def test_a_figure_past_its_edge_is_saved_with_savefigs_pixels(tmp_path):
+    # an artist past the figure's edge (a legend below it): save_png draws it once more through savefig, which hands
+    # back its RGBA buffer for png_bytes; the pixels are those of matplotlib's own savefig PNG with the same box
+    import matplotlib as mpl
+    from PIL import Image
+
+    from exo_opt import report_writer
+
+    def figure():
+        fig, ax = plt.subplots(figsize=(4, 3), dpi=plots.REPORT_DPI)
+        ax.plot([0, 1], [0, 1], label="a line")
+        ax.set_ylabel("y (m)")
+        ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.25))  # below the figure's bottom edge
+        return fig
+
+    fig = figure()
+    plots.check_figures({"f": fig})
+    draws = _counting(fig)
+    report_writer.save_png(fig, tmp_path / "ours.png")
+    assert len(draws) == 1  # savefig's one drawing
+    ref = figure()
+    plots.check_figures({"f": ref})
+    tight = ref.get_tightbbox(ref.canvas.get_renderer())
+    assert tight.y0 < 0  # past the edge indeed
+    ref.set_layout_engine(None)
+    ref.savefig(tmp_path / "savefig.png", dpi=plots.REPORT_DPI, bbox_inches=tight.padded(mpl.rcParams["savefig.pad_inches"]))
+    with Image.open(tmp_path / "ours.png") as a, Image.open(tmp_path / "savefig.png") as b:
+        assert (a.mode, a.size, a.info["dpi"]) == (b.mode, b.size, b.info["dpi"])
+        assert np.array_equal(np.asarray(a), np.asarray(b))
+    plt.close(fig), plt.close(ref)
+
+
+def test_figure_work_freezes_the_older_objects_and_puts_the_collector_back():
+    # inside the outermost cached_text_layout block the objects older than it are frozen (gc.freeze) and the
+    # youngest generation is collected less often; after it, the collector is as it was. A collector that is off,
+    # or objects frozen by someone else, are left alone; garbage cycles made inside are still collected
+    import gc
+    import weakref
+
+    before = gc.get_threshold()
+    assert gc.get_freeze_count() == 0
+    with plots.cached_text_layout():
+        assert gc.get_freeze_count() > 0 and gc.get_threshold()[0] == max(before[0], plots.FIGURE_GC_THRESHOLD)
+        with plots.cached_text_layout():  # nested: unchanged
+            assert gc.get_threshold()[0] == max(before[0], plots.FIGURE_GC_THRESHOLD)
+
+        class Node:
+            pass
+
+        a, b = Node(), Node()
+        a.other, b.other = b, a  # a cycle made inside the block
+        gone = weakref.ref(a)
+        del a, b
+        gc.collect()
+        assert gone() is None
+    assert gc.get_freeze_count() == 0 and gc.get_threshold() == before
+    gc.freeze()
+    try:
+        frozen = gc.get_freeze_count()
+        with plots.cached_text_layout():
+            assert gc.get_freeze_count() == frozen and gc.get_threshold() == before
+        assert gc.get_freeze_count() == frozen
+    finally:
+        gc.unfreeze()
+    gc.disable()
+    try:
+        with plots.cached_text_layout():
+            assert gc.get_freeze_count() == 0 and gc.get_threshold() == before and not gc.isenabled()
+    finally:
+        gc.enable()
