@@ -403,16 +403,28 @@ class _Visual:
     rgba: tuple[float, float, float, float]
 
 
+_DRAKE_MATH: list = []  # (RigidTransform, RotationMatrix), imported on first use
+
+
+def _drake_math():
+    """(RigidTransform, RotationMatrix) of pydrake.math, imported once: the recording makes several per frame, and
+    `from pydrake.math import ...` inside them cost 1/5 of a page (pydrake resolves those names through its module
+    __getattr__ at every import: 11,000 lookups in lan's page)."""
+    if not _DRAKE_MATH:
+        from pydrake.math import RigidTransform, RotationMatrix
+
+        _DRAKE_MATH.extend((RigidTransform, RotationMatrix))
+    return _DRAKE_MATH[0], _DRAKE_MATH[1]
+
+
 def _pose_along(a: np.ndarray, b: np.ndarray):
     """X_BG of a shape centred between a and b with its z axis along b - a."""
-    from pydrake.math import RigidTransform, RotationMatrix
-
+    RigidTransform, RotationMatrix = _drake_math()
     return RigidTransform(RotationMatrix.MakeFromOneVector(b - a, 2), (a + b) / 2.0)
 
 
 def _axis_pose(origin: np.ndarray, axis: np.ndarray):
-    from pydrake.math import RigidTransform, RotationMatrix
-
+    RigidTransform, RotationMatrix = _drake_math()
     return RigidTransform(RotationMatrix.MakeFromOneVector(axis, 2), origin)
 
 
@@ -748,11 +760,10 @@ def _build_scene(model_file: Path, weld, packages, joint_names, markers, track_s
 
 def _bar_pose(pa: np.ndarray, pb: np.ndarray):
     """(X_W of a bar frame: origin midway, z along a -> b; its length m)."""
-    from pydrake.math import RigidTransform
-
-    length = float(np.linalg.norm(pb - pa))
+    d = pb - pa
+    length = math.sqrt(float(d.dot(d)))  # np.linalg.norm's operations on a vector (dot, then sqrt), without its checks
     if length <= POSITION_TOL_M:
-        return RigidTransform(pa), 0.0
+        return _drake_math()[0](pa), 0.0
     return _pose_along(pa, pb), length
 
 
@@ -785,8 +796,7 @@ def _set_frame(scene: _Scene, context, plant_context, q_frame, frame: int | None
     scene.diagram.ForcedPublish(context)
     for m, body_a, body_b in scene.lines:
         _set_bar(scene, m.name, *_line_ends(scene.plant, plant_context, m, body_a, body_b), time, points)
-    from pydrake.math import RigidTransform
-
+    RigidTransform = _drake_math()[0]
     for body, com, _, path in scene.coms:
         scene.meshcat.SetTransform(path, RigidTransform(scene.plant.EvalBodyPoseInWorld(plant_context, body).multiply(com)),
                                    time)
