@@ -659,8 +659,8 @@ FIGURE_GC_THRESHOLD = 10000  # the cyclic collector's first-generation threshold
 def _collector_for_figure_work():
     """Inside the block, the objects that existed before it are left out of the cyclic garbage collector's passes
     (gc.freeze; gc.unfreeze after), and its youngest generation is collected every FIGURE_GC_THRESHOLD allocations
-    instead of Python's 700 (the thresholds are put back after). Nothing is changed when the collector is off or
-    something froze objects already (e.g. a fork server: theirs to undo, not ours).
+    instead of Python's 700 (the thresholds are put back after). Nothing is changed when the collector is off; objects
+    frozen by someone else already (e.g. by a fork server) are left as they are: theirs to undo, not ours.
 
     Why: building, laying out and saving a study's figures makes ~10^5 short-lived matplotlib objects, so the
     collector ran ~300 times per write, and each of its full passes scanned the whole heap: Drake, scipy,
@@ -672,17 +672,20 @@ def _collector_for_figure_work():
     generation after it; garbage cycles made inside are collected as before, in fewer, larger passes."""
     import gc
 
-    if not gc.isenabled() or gc.get_freeze_count():
+    if not gc.isenabled():
         yield
         return
     thresholds = gc.get_threshold()
-    gc.freeze()
+    freeze = not gc.get_freeze_count()
+    if freeze:
+        gc.freeze()
     gc.set_threshold(max(thresholds[0], FIGURE_GC_THRESHOLD), *thresholds[1:])
     try:
         yield
     finally:
         gc.set_threshold(*thresholds)
-        gc.unfreeze()
+        if freeze:
+            gc.unfreeze()
 
 
 @contextmanager

@@ -536,8 +536,8 @@ def test_a_figure_past_its_edge_is_saved_with_savefigs_pixels(tmp_path):
 
 def test_figure_work_freezes_the_older_objects_and_puts_the_collector_back():
     # inside the outermost cached_text_layout block the objects older than it are frozen (gc.freeze) and the
-    # youngest generation is collected less often; after it, the collector is as it was. A collector that is off,
-    # or objects frozen by someone else, are left alone; garbage cycles made inside are still collected
+    # youngest generation is collected less often; after it, the collector is as it was. A collector that is off is
+    # left alone, and so are objects frozen by someone else; garbage cycles made inside are still collected
     import gc
     import weakref
 
@@ -561,9 +561,9 @@ def test_figure_work_freezes_the_older_objects_and_puts_the_collector_back():
     gc.freeze()
     try:
         frozen = gc.get_freeze_count()
-        with plots.cached_text_layout():
-            assert gc.get_freeze_count() == frozen and gc.get_threshold() == before
-        assert gc.get_freeze_count() == frozen
+        with plots.cached_text_layout():  # frozen by someone else: left so, the threshold raised all the same
+            assert gc.get_freeze_count() == frozen and gc.get_threshold()[0] == max(before[0], plots.FIGURE_GC_THRESHOLD)
+        assert gc.get_freeze_count() == frozen and gc.get_threshold() == before
     finally:
         gc.unfreeze()
     gc.disable()
