@@ -173,9 +173,10 @@ def save_png(fig, path: Path, dpi: float = REPORT_DPI) -> None:
     a report's writing time. Here the figure is drawn once at `dpi` (or its drawing reused), the pixels inside
     its tight bounding box are kept and the pad (savefig.pad_inches) is filled with the figure's face colour
     where it reaches past the figure, as savefig fills it: the same picture, up to sub-pixel placement. A figure
-    with an artist past its edge (not in the drawing) is saved by savefig with the box measured here, in one more
-    drawing (its layout engine is then removed, the layout done); a see-through face, another canvas or anything
-    else with a savefig method by savefig as before.
+    with an artist past its edge (not in the drawing) is drawn by savefig with the box measured here, in one more
+    drawing (its layout engine is then removed, the layout done), and its RGBA buffer taken from there; either
+    image is encoded by png_bytes. A see-through face, another canvas or anything else with a savefig method is
+    saved by savefig as before.
     """
     import matplotlib as mpl
     from matplotlib.backends.backend_agg import FigureCanvasAgg
