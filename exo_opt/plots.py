@@ -667,7 +667,7 @@ def _collector_for_figure_work():
     matplotlib's modules and the study's computed parts, ~2 x 10^5 objects that figure work never frees. Measured
     (lan's write task, its parts computed beforehand, in a process that imported what the study pool's fork server
     imports; gc.callbacks, CPU s of the collections in the task): 0.41 s before; 0.23 s with the older objects
-    frozen; 0.12 s frozen and collected every 10,000 allocations (CPU of the whole task ~4.5 s; peak memory the
+    frozen; 0.13-0.16 s frozen and collected every 10,000 allocations (CPU of the whole task ~4.5 s; peak memory the
     same to 1 %). Nothing is kept alive past the block: frozen objects are only skipped, and return to the oldest
     generation after it; garbage cycles made inside are collected as before, in fewer, larger passes."""
     import gc
@@ -694,7 +694,8 @@ def cached_text_layout():
     and the Agg renderer lays out a string's glyphs and renders a glyph once (_glyph_methods); both reused: the same
     boxes and pixels, measured and rendered once. A tight layout (Figure.tight_layout) computes each axis's ticks
     once (_ticks_once). The outermost block also leaves the objects older than it out of the garbage collector's
-    passes (_collector_for_figure_work). Nestable; matplotlib as it was after."""
+    passes and collects its youngest generation less often (_collector_for_figure_work). Nestable; matplotlib (and
+    the collector) as it was after."""
     from matplotlib.text import Text
 
     if _LAYOUT_DEPTH[0]:
