@@ -27,10 +27,10 @@ os.environ.setdefault("MPLBACKEND", "Agg")
 FIGURE_SUFFIXES = (".png", ".svg", ".pdf")
 LIMIT_STYLE = {"color": "tab:red", "linestyle": "--", "linewidth": 1.0}
 OFF_SCALE_FACTOR = 1.5  # a limit beyond the data by more than this x the data's span is named, not drawn
-PNG_COMPRESS_LEVEL = 2  # zlib level of the report PNGs (report_writer.save_png). Measured on the 41 study figures
-# (Pillow, /tmp harness, CPU s of encoding them all, median of 5, shared machine): level 6 (Pillow's default) 1.11 s,
-# 4.48 MB; 1: 0.76 s, 4.70 MB; 2: 0.71 s, 4.62 MB; 3: 0.79 s, 4.57 MB; 4: 1.01 s. Level 2: a third less CPU for 3 %
-# bigger files, the same pixels.
+PNG_COMPRESS_LEVEL = 3  # zlib level of the report PNGs (report_writer.png_bytes: unfiltered rows). Measured on the
+# 41 study figures (CPU s of encoding them all, best of 3, shared machine): Pillow (adaptive row filters) level 2
+# 0.67 s, 4.62 MB; unfiltered + zlib level 2 0.23 s, 4.62 MB; 3: 0.25 s, 4.50 MB; 4: 0.38 s, 4.02 MB; 6: 0.48 s,
+# 3.76 MB. Level 3: 0.37x Pillow's CPU, files 3 % smaller, the same pixels.
 REPORT_DPI = 110  # dots per inch of the report figures (report_writer.save_png) and of the drawing their checks measure
 # Measured (`python benchmarks/bench_figures.py --dpi 80 --studies lan,glowinski9`): lan's 12 figures 5.49 s CPU at
 # 80 dpi, 5.58 s at 110 - the cost is laying out text and ticks, not pixels - so the reports keep 110 dpi.
@@ -652,12 +652,50 @@ def _glyph_methods():
     return R, (("_draw_text_glyphs_and_boxes", draw_glyphs), ("draw_text", draw_text))
 
 
+FIGURE_GC_THRESHOLD = 10000  # the cyclic collector's first-generation threshold during figure work (Python's: 700)
+
+
+@contextmanager
+def _collector_for_figure_work():
+    """Inside the block, the objects that existed before it are left out of the cyclic garbage collector's passes
+    (gc.freeze; gc.unfreeze after), and its youngest generation is collected every FIGURE_GC_THRESHOLD allocations
+    instead of Python's 700 (the thresholds are put back after). Nothing is changed when the collector is off; objects
+    frozen by someone else already (e.g. by a fork server) are left as they are: theirs to undo, not ours.
+
+    Why: building, laying out and saving a study's figures makes ~10^5 short-lived matplotlib objects, so the
+    collector ran ~300 times per write, and each of its full passes scanned the whole heap: Drake, scipy,
+    matplotlib's modules and the study's computed parts, ~2 x 10^5 objects that figure work never frees. Measured
+    (lan's write task, its parts computed beforehand, in a process that imported what the study pool's fork server
+    imports; gc.callbacks, CPU s of the collections in the task): 0.41 s before; 0.23 s with the older objects
+    frozen; 0.13-0.16 s frozen and collected every 10,000 allocations (CPU of the whole task ~4.5 s; peak memory the
+    same to 1 %). Nothing is kept alive past the block: frozen objects are only skipped, and return to the oldest
+    generation after it; garbage cycles made inside are collected as before, in fewer, larger passes."""
+    import gc
+
+    if not gc.isenabled():
+        yield
+        return
+    thresholds = gc.get_threshold()
+    freeze = not gc.get_freeze_count()
+    if freeze:
+        gc.freeze()
+    gc.set_threshold(max(thresholds[0], FIGURE_GC_THRESHOLD), *thresholds[1:])
+    try:
+        yield
+    finally:
+        gc.set_threshold(*thresholds)
+        if freeze:
+            gc.unfreeze()
+
+
 @contextmanager
 def cached_text_layout():
     """Inside the block, each text's layout (Text._get_layout) is computed once per key (_layout_key),
     and the Agg renderer lays out a string's glyphs and renders a glyph once (_glyph_methods); both reused: the same
     boxes and pixels, measured and rendered once. A tight layout (Figure.tight_layout) computes each axis's ticks
-    once (_ticks_once). Nestable; matplotlib as it was after."""
+    once (_ticks_once). The outermost block also leaves the objects older than it out of the garbage collector's
+    passes and collects its youngest generation less often (_collector_for_figure_work). Nestable; matplotlib (and
+    the collector) as it was after."""
     from matplotlib.text import Text
 
     if _LAYOUT_DEPTH[0]:
@@ -697,7 +735,8 @@ def cached_text_layout():
         setattr(glyphs[0], name, fn)
     _LAYOUT_DEPTH[0] = 1
     try:
-        yield
+        with _collector_for_figure_work():
+            yield
     finally:
         _LAYOUT_DEPTH[0] = 0
         Text._get_layout = original
