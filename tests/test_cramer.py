@@ -215,3 +215,36 @@ def test_torque_limits_from_the_scans_singular_values_are_the_same_and_still_ref
     J = np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [1.0, 1.0, 0.0], [2.0, 0.0, 0.0]])  # rank 2
     with pytest.raises(ExoOptError, match="singular"):
         st.torque_limits(J, 2.9, np.linalg.svd(J, compute_uv=False))
+
+
+def _forearm_margin_one_array(th, geom):
+    """The rod-forearm margin as written before (one (N, samples, 3) array of sample points): the oracle."""
+    M = k._rotations(th)
+    A, C, B0, D0 = geom.points()
+    dB, dD = M @ B0 - A, M @ D0 - C
+    uB, uD = dB / np.linalg.norm(dB, axis=1)[:, None], dD / np.linalg.norm(dD, axis=1)[:, None]
+    forearm = np.full(len(th), np.inf)
+    for P, u in ((A, uB), (C, uD)):
+        pts = P + (k.FOREARM_SAMPLES * geom.rod_length)[None, :, None] * u[:, None, :]
+        gap = np.hypot(pts[..., 1], pts[..., 2]) - geom.forearm_radius(pts[..., 0])
+        gap_min = np.where(pts[..., 0] <= 0.0, gap, np.inf).min(axis=1)
+        forearm = np.minimum(forearm, gap_min - (geom.rod_diameter / 2 + geom.clearance))
+    return forearm
+
+
+@pytest.mark.parametrize("chunk", [1, 7, 256, 5000])
+def test_clearance_margins_bit_for_bit_as_one_array_and_first_violations_as_the_lists(chunk):
+    """The forearm margin from per-coordinate sample arrays equals the one-(N, samples, 3)-array form bit for bit,
+    whatever the chunk; first_violations names violations_of's first entry (-1: none), rods pointing back
+    included (gimbals near the hand), on poses inside and far outside the Table 3.1 box."""
+    rng = np.random.default_rng(11)
+    th = np.radians(rng.uniform([-180, -90, -180], [180, 90, 180], size=(700, 3)))
+    near = CramerGeometry(A=(-0.02, 0.0, 0.12), C=(-0.02, 0.0, -0.12))
+    for geom in (G, near):
+        margins, back = k.clearance_arrays(th, geom, chunk=chunk)
+        assert np.array_equal(margins["rod_forearm_m"], _forearm_margin_one_array(th, geom))
+        first = k.first_violations(margins, back)
+        lists = k.violations_of(margins, back)
+        assert [k.FIRST_VIOLATION_KEYS[i] if i >= 0 else None for i in first] == [v[0] if v else None for v in lists]
+        assert (first == -1).any() and (first == len(k.MARGIN_KEYS)).any() == bool(back.any())
+    assert back.any()

@@ -157,7 +157,7 @@ FOREARM_SAMPLES = np.linspace(0.0, 1.0, 361)  # along each rod: 1 mm spacing alo
 MARGIN_KEYS = ("servo_travel_rad", "bushing_near_m", "bushing_far_m", "rod_rod_m", "rod_forearm_m")
 
 
-def clearance_arrays(thetas, geom: CramerGeometry = DEFAULT_GEOMETRY, chunk: int = 1024) -> tuple[dict[str, np.ndarray], np.ndarray]:
+def clearance_arrays(thetas, geom: CramerGeometry = DEFAULT_GEOMETRY, chunk: int = 256) -> tuple[dict[str, np.ndarray], np.ndarray]:
     """Margins of assumption 8 at many poses at once: ({key: (N,) array}, points_back (N,) bool).
 
     thetas: (N, 3) rad. points_back marks poses where a rod would point proximally (B_x - A_x or
@@ -195,11 +195,13 @@ def _clearance_chunk(th: np.ndarray, geom: CramerGeometry):
     L = geom.rod_length
     rod_rod = segment_distance(A, L * uB, C, L * uD) - (geom.rod_diameter + geom.clearance)
     forearm = np.full(len(th), np.inf)
+    along = (FOREARM_SAMPLES * L)[None, :]
     for P, u in ((A, uB), (C, uD)):
-        pts = P + (FOREARM_SAMPLES * L)[None, :, None] * u[:, None, :]
-        inside = pts[..., 0] <= 0.0
-        gap = np.hypot(pts[..., 1], pts[..., 2]) - geom.forearm_radius(pts[..., 0])
-        gap_min = np.where(inside, gap, np.inf).min(axis=1)
+        # the sample points P + (s L) u, one (N, samples) array per coordinate (the same products and sums as one
+        # (N, samples, 3) array, a third of the time: no length-3 inner axis)
+        x, y, z = (P[i] + along * u[:, i, None] for i in range(3))
+        gap = np.hypot(y, z) - geom.forearm_radius(x)
+        gap_min = np.min(gap, axis=1, where=x <= 0.0, initial=np.inf)  # over the samples inside the forearm's span
         forearm = np.minimum(forearm, gap_min - (geom.rod_diameter / 2 + geom.clearance))
     margins = {
         "servo_travel_rad": geom.servo_travel - np.max(np.abs(q), axis=1),
@@ -231,6 +233,17 @@ def violations_of(margins: dict[str, np.ndarray], points_back: np.ndarray) -> li
     """The violated limits per pose from `clearance_arrays` output (its margins and points_back)."""
     broken = np.stack([margins[k] < 0.0 for k in MARGIN_KEYS], 1)
     return [["rod_points_back"] if b else [k for k, x in zip(MARGIN_KEYS, row) if x] for b, row in zip(points_back, broken)]
+
+
+FIRST_VIOLATION_KEYS = (*MARGIN_KEYS, "rod_points_back")
+
+
+def first_violations(margins: dict[str, np.ndarray], points_back: np.ndarray) -> np.ndarray:
+    """Per pose, the index in FIRST_VIOLATION_KEYS of `violations_of`'s first entry, -1 where it is empty (the pose
+    is reachable): the same answer as `violations_of(...)[i][0]`, as one array (no Python list per pose)."""
+    broken = np.stack([margins[k] < 0.0 for k in MARGIN_KEYS], 1)
+    first = np.where(broken.any(axis=1), np.argmax(broken, axis=1), -1)
+    return np.where(points_back, len(MARGIN_KEYS), first)
 
 
 _LIMIT_TEXT = {
@@ -274,5 +287,6 @@ def outside_rom(theta_deg) -> list[str]:
 __all__ = [
     "SERVOS", "WRIST_ANGLES", "rotation", "rotation_partials", "grip_points", "servo_angles", "jacobian",
     "wrist_torque", "rod_axes", "clearances", "clearance_arrays", "segment_distance", "violations", "violations_many", "violations_of",
+    "first_violations", "FIRST_VIOLATION_KEYS",
     "require_reachable", "outside_rom",
 ]

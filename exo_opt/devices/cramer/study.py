@@ -89,15 +89,16 @@ def _random_check(n: int = 1500) -> int:
     rng = np.random.default_rng(0)
     lo = np.radians([ROM_DEG[a][0] for a in WRIST_ANGLES])
     hi = np.radians([ROM_DEG[a][1] for a in WRIST_ANGLES])
-    return sum(bool(v) for v in k.violations_many(rng.uniform(lo, hi, size=(n, 3))))
+    return int(np.count_nonzero(k.first_violations(*k.clearance_arrays(rng.uniform(lo, hi, size=(n, 3)))) >= 0))
 
 
 def _slice_map(theta_r_deg: float, f_deg: np.ndarray, s_deg: np.ndarray) -> np.ndarray:
     """Code of the first violated limit (0 = reachable) on a theta_F x theta_S slice."""
     codes = {name: i + 1 for i, name in enumerate(LIMIT_NAMES)}
     poses = np.radians([[f, theta_r_deg, s] for s, f in itertools.product(s_deg, f_deg)])
-    first = [codes[v[0]] if v else 0 for v in k.violations_many(poses)]
-    return np.array(first, dtype=int).reshape(len(s_deg), len(f_deg))
+    code_of = np.array([0] + [codes[key] for key in k.FIRST_VIOLATION_KEYS])  # index -1 (reachable) -> 0
+    first = code_of[k.first_violations(*k.clearance_arrays(poses)) + 1]
+    return first.astype(int).reshape(len(s_deg), len(f_deg))
 
 
 def _servo_sweeps() -> dict:
