@@ -105,6 +105,7 @@ def _runner_child(argv: list[str]) -> int:
     return 0
 
 
+_runner_task = None  # in the command's process: runner._task before timed_task replaced it
 TIMELINE_ENV = "EXO_OPT_BENCH_TIMELINE"  # the file timed_task appends its JSON lines to
 
 
@@ -114,7 +115,7 @@ def timed_task(kind: str, name: str, out_dir: str, arg=None) -> tuple:
     start, cpu_before = time.time(), time.process_time()
     from exo_opt.studies import runner
 
-    out = runner._task(kind, name, out_dir, arg)
+    out = (runner._task if runner._task is not timed_task else _runner_task)(kind, name, out_dir, arg)
     label = f"{name}:{arg}" if kind == "part" else (f"{name}:write" if kind == "write" else name)
     line = json.dumps({"pid": os.getpid(), "task": label, "start": start, "end": time.time(), "wall": out[1],
                        "cpu": out[2], "worker_cpu_before": cpu_before}) + "\n"
@@ -134,6 +135,8 @@ def _timeline_child(argv: list[str]) -> int:
     os.environ[TIMELINE_ENV] = log
     from exo_opt.studies import runner
 
+    global _runner_task
+    _runner_task = runner._task  # for the task the command's own process runs (runner.IN_PARENT)
     runner._task = timed_task  # what _parallel hands the workers (picklable: this module is on the workers' path)
     from exo_opt.cli import main as cli_main
 
@@ -150,7 +153,10 @@ def _timeline_child(argv: list[str]) -> int:
     if not rows:  # one study without parts runs in the command's own process (runner.run_studies): no pool
         print(f"  no task ran in a worker (exit status {code}): give several studies, or a study with parts")
         return int(code) or 1
-    workers = {pid: f"w{i + 1}" for i, pid in enumerate(dict.fromkeys(r["pid"] for r in rows))}
+    # the study process itself runs a task while the fork server preloads (runner.IN_PARENT): "parent"
+    pids = [pid for pid in dict.fromkeys(r["pid"] for r in rows) if pid != os.getpid()]
+    workers = {**{pid: f"w{i + 1}" for i, pid in enumerate(pids)},
+               **({os.getpid(): "parent"} if any(r["pid"] == os.getpid() for r in rows) else {})}
     print(f"  {'task':34s} {'worker':>6s} {'start':>7s} {'end':>7s} {'CPU':>7s}   (s after launch; CPU in its worker)")
     for r in rows:
         print(f"  {r['task']:34s} {workers[r['pid']]:>6s} {r['start'] - launched:7.2f} {r['end'] - launched:7.2f} "
@@ -161,16 +167,23 @@ def _timeline_child(argv: list[str]) -> int:
         mine = [r for r in rows if r["pid"] == pid]
         gaps = sum(b["start"] - a["end"] for a, b in zip(mine, mine[1:]))
         idle[w] = (mine[0]["start"] - launched, gaps, last - mine[-1]["end"], mine[0]["worker_cpu_before"])
-    ends = sorted(max(r["end"] for r in rows if r["pid"] == pid) for pid in workers)
+    ends = sorted(max(r["end"] for r in rows if r["pid"] == pid) for pid in pids)  # the pool's workers
+    first_worker = min(r["start"] for r in rows if r["pid"] in pids)
     print(f"  command start: process launched -> its first line {t_main - launched:.2f} s, -> first task starts "
-          f"{first - launched:.2f} s")
+          f"{first - launched:.2f} s, -> first task in a worker starts {first_worker - launched:.2f} s")
     for w, (before, gaps, after, cpu0) in idle.items():
+        if w == "parent":
+            mine = [r for r in rows if r["pid"] == os.getpid()]
+            print(f"  the command's own process: ran {', '.join(r['task'] for r in mine)} from {before:.2f} s to "
+                  f"{mine[-1]['end'] - launched:.2f} s (its CPU before it {cpu0:.2f} s)")
+            continue
         print(f"  worker {w}: first task at {before:.2f} s (worker CPU before it {cpu0:.2f} s), idle between tasks "
               f"{gaps:.2f} s, idle at the end {after:.2f} s")
     print(f"  tail: the last task alone {ends[-1] - ends[0]:.2f} s (one core idle)")
     print(f"  end: last task done -> command returns {t_done - last:.2f} s")
-    print(f"  sum of task CPU {sum(r['cpu'] for r in rows):.2f} s; the command's own process "
-          f"{own.ru_utime + own.ru_stime:.2f} s CPU; tasks' span {last - first:.2f} s; command returns at "
+    here = sum(r["cpu"] for r in rows if r["pid"] not in pids)
+    print(f"  sum of task CPU {sum(r['cpu'] for r in rows):.2f} s (in the workers {sum(r['cpu'] for r in rows) - here:.2f}"
+          f" s); the command's own process {own.ru_utime + own.ru_stime:.2f} s CPU (its tasks {here:.2f} s); tasks' span {last - first:.2f} s; command returns at "
           f"{t_done - launched:.2f} s (exit status {code})",
           flush=True)
     if server is not None:

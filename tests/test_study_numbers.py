@@ -360,3 +360,43 @@ def test_study_cli_names_and_jobs(cli, tmp_path):
     assert code == 2 and "unknown study 'nosuch'" in err
     code, _, err = cli("study", "cramer", "--jobs", "0", "--out", tmp_path)
     assert code == 2 and "argument --jobs: '0' is out of range" in err
+
+
+def pid_task(kind, name, out_dir, arg):
+    """A stand-in for runner._task that answers with the process it ran in (and sets what a worker's task sets)."""
+    import os
+
+    from exo_opt.studies import runner
+
+    runner._worker_env()
+    return f"{out_dir}/{name}-{os.getpid()}", 0.0, 0.01, None
+
+
+def test_the_study_process_runs_an_in_parent_study_while_the_server_preloads(tmp_path, monkeypatch):
+    """With more studies than workers (the fork server preloads) the first IN_PARENT study runs in this process
+    before any worker is asked for, the others in the workers; the runs come back in registry order and this
+    process's environment is as before (WORKER_ENV is a worker's); with the preload off (as many studies as
+    workers) every study runs in a worker."""
+    import os
+
+    from exo_opt.studies import runner
+
+    monkeypatch.delenv("OPENBLAS_THREAD_TIMEOUT", raising=False)
+    monkeypatch.setattr(runner, "IN_PARENT", ("parted", "small", "other"))  # a study with parts is never run here
+
+    def plan(*names):
+        return {n: runner._Study(n, ("p",) if n == "parted" else ()) for n in names}
+
+    out = list(runner._parallel(["a", "small", "parted"], tmp_path, 2, task=pid_task, plan=plan("a", "small", "parted")))
+    assert [r.name for r in out] == ["a", "small", "parted"]
+    pids = {r.name: int(r.path.name.rsplit("-", 1)[1]) for r in out if r.name != "parted"}
+    assert pids["small"] == os.getpid() and pids["a"] != os.getpid()
+    assert "OPENBLAS_THREAD_TIMEOUT" not in os.environ
+    out = list(runner._parallel(["a", "small"], tmp_path, 2, task=pid_task, plan=plan("a", "small")))
+    assert all(int(r.path.name.rsplit("-", 1)[1]) != os.getpid() for r in out)
+    # the first of IN_PARENT in the plan; an error of the study run here stops the run with its message
+    out = list(runner._parallel(["a", "b", "other"], tmp_path, 2, task=pid_task, plan=plan("a", "b", "other")))
+    assert int(out[2].path.name.rsplit("-", 1)[1]) == os.getpid()
+    monkeypatch.setattr(runner, "IN_PARENT", ("broken",))
+    with pytest.raises(ExoOptError, match="study broken: this study refuses"):
+        list(runner._parallel(["plain", "broken", "x"], tmp_path, 2, task=fake_task, plan=plan("plain", "broken", "x")))

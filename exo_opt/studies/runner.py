@@ -47,6 +47,11 @@ UNKNOWN_SECONDS = 30.0
 # imports them while this process reads the studies' parts (`_parallel` asks for workers only after that), and a
 # worker forked from it starts its first task with them loaded.
 PRELOAD: tuple[str, ...] = ("exo_opt.studies._lifeline", "exo_opt.studies._preload")
+# Whole studies (no PARTS) that the study process itself may run while the fork server preloads, before the server
+# can fork a worker (until then one of two cores idles): at most one, the first of these in the plan. cramer needs
+# numpy, scipy.spatial and matplotlib only (no Drake, no numba): 1.9 s CPU with its imports in the study process, about
+# the server's preload (2.0 s), so the workers start no later and have a task less to run.
+IN_PARENT: tuple[str, ...] = ("cramer",)
 # The fork server's environment beyond the caller's while it starts (the workers inherit it): matplotlib's backend
 # is read when the server imports it, so Agg (what _worker_env sets in a worker) must be there already.
 SERVER_ENV = {"MPLBACKEND": "Agg"}
@@ -225,19 +230,42 @@ def _parallel(names: list[str], out_dir: Path, jobs: int, task: Callable | None 
 
     # preloading pays where each worker runs several tasks (it then imports nearly everything anyway: `study all`);
     # for as many studies as workers it would only delay the first tasks by imports some of them never need
-    pool = ProcessPoolExecutor(max_workers=jobs, mp_context=_context(preload=len(names) > jobs),
+    preload = len(names) > jobs
+    pool = ProcessPoolExecutor(max_workers=jobs, mp_context=_context(preload=preload),
                                initializer=worker_lifeline, initargs=(str(out_dir),))
     try:
-        # the fork server (started by _context) preloads while this process reads the studies' parts; asking for a
-        # worker before that would wait here for the server's preload (a fork request is answered after it)
+        # the fork server (started by _context) preloads while this process reads the studies' parts and runs an
+        # IN_PARENT study; asking for a worker before that would wait here for the server's preload (a fork request
+        # is answered after it)
         plan = plan or {n: _Study(n, study_parts(n)) for n in names}
+        early = _run_in_parent(plan, out_dir, task) if preload else []
         for _ in range(jobs):  # all workers forked now, before the first task
             pool.submit(os.getpid)
-        yield from _schedule(pool, jobs, plan, names, out_dir, task)
+        yield from _schedule(pool, jobs, plan, names, out_dir, task, early)
     except BaseException:  # an error, SIGINT or SIGTERM (StudyInterrupted): stop the workers now, not after their tasks
         _stop(pool)
         raise
     pool.shutdown(wait=True)
+
+
+def _run_in_parent(plan: dict[str, "_Study"], out_dir: Path, task: Callable) -> list[tuple]:
+    """While the fork server preloads: the first IN_PARENT study of the plan run here, by `task` as a worker runs it
+    ([(kind, name, arg, task's return)]; [] when the plan has none). The environment a worker's task sets
+    (WORKER_ENV) is this process's again afterwards."""
+    name = next((n for n in IN_PARENT if n in plan and not plan[n].parts), None)
+    if name is None:
+        return []
+    saved = {k: os.environ.get(k) for k in WORKER_ENV}
+    plan[name].started = time.perf_counter()
+    try:
+        out = task("run", name, str(out_dir), None)
+    finally:
+        for k, v in saved.items():
+            if v is None:
+                os.environ.pop(k, None)
+            else:
+                os.environ[k] = v
+    return [("run", name, None, out)]
 
 
 def _stop(pool) -> None:
@@ -257,12 +285,16 @@ def _stop(pool) -> None:
 
 
 def _schedule(pool, jobs: int, plan: dict[str, _Study], names: list[str], out_dir: Path,
-              task: Callable) -> Iterator[StudyRun]:
-    """Hand tasks to the pool's `jobs` workers (one each at a time), writes first; yield in registry order."""
+              task: Callable, done_here: list[tuple] = ()) -> Iterator[StudyRun]:
+    """Hand tasks to the pool's `jobs` workers (one each at a time), writes first; yield in registry order.
+    done_here: tasks already run in this process ([(kind, name, arg, task's return)], `_run_in_parent`)."""
     from concurrent.futures import FIRST_COMPLETED, wait
 
+    here = {name for _, name, _, _ in done_here}
     ready = []  # (priority, order, kind, study, arg): lowest first
     for i, s in enumerate(plan.values()):
+        if s.name in here:
+            continue
         if s.parts:
             for p in s.parts:
                 ready.append((-(_expected(f"{s.name}:{p}") + _expected(f"{s.name}:write")), i, "part", s.name, p))
@@ -272,6 +304,23 @@ def _schedule(pool, jobs: int, plan: dict[str, _Study], names: list[str], out_di
     finished: dict[str, StudyRun] = {}
     next_out = 0
     running: dict = {}
+    def record(kind, name, arg, out) -> None:
+        value, wall, cpu, error = out
+        if error is not None:
+            raise ExoOptError(f"study {name}: {error}")
+        study = plan[name]
+        study.cpu += cpu
+        study.tasks.append((name if kind == "run" else f"{name}:{arg if kind == 'part' else 'write'}", wall, cpu))
+        if kind == "part":
+            study.results[arg] = value
+            if len(study.results) == len(study.parts):  # all parts in: write it next
+                ready.insert(0, (float("-inf"), 0, "write", name, study.results))
+        else:
+            finished[name] = StudyRun(name, Path(value), time.perf_counter() - study.started, study.cpu,
+                                      tuple(study.tasks))
+
+    for kind, name, arg, out in done_here:
+        record(kind, name, arg, out)
     try:
         while ready or running:
             while ready and len(running) < jobs:
@@ -282,19 +331,7 @@ def _schedule(pool, jobs: int, plan: dict[str, _Study], names: list[str], out_di
             done, _ = wait(running, return_when=FIRST_COMPLETED)
             for fut in done:
                 kind, name, arg = running.pop(fut)
-                value, wall, cpu, error = fut.result()
-                if error is not None:
-                    raise ExoOptError(f"study {name}: {error}")
-                study = plan[name]
-                study.cpu += cpu
-                study.tasks.append((name if kind == "run" else f"{name}:{arg if kind == 'part' else 'write'}", wall, cpu))
-                if kind == "part":
-                    study.results[arg] = value
-                    if len(study.results) == len(study.parts):  # all parts in: write it next
-                        ready.insert(0, (float("-inf"), 0, "write", name, study.results))
-                else:
-                    finished[name] = StudyRun(name, Path(value), time.perf_counter() - study.started, study.cpu,
-                                              tuple(study.tasks))
+                record(kind, name, arg, fut.result())
             while next_out < len(names) and names[next_out] in finished:
                 yield finished[names[next_out]]
                 next_out += 1
@@ -302,3 +339,5 @@ def _schedule(pool, jobs: int, plan: dict[str, _Study], names: list[str], out_di
         for fut in running:
             fut.cancel()
         raise
+    for name in names[next_out:]:  # only what ran here, if nothing was left for the workers
+        yield finished[name]
