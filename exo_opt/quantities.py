@@ -136,6 +136,13 @@ class Quantity:
         """A command-line text, checked as `check` does; the message quotes the text ("'x' is not a number: ...")."""
         value = self.text_value(text)
         problem = self.fault(value)
+        if problem is not None and self.kind == "int" and isinstance(value, str):
+            try:  # '1e3', '20.0': a whole number, not written as one (integer literals only on the command line)
+                x = float(str(text).strip())
+            except ValueError:
+                x = math.nan
+            if math.isfinite(x) and x.is_integer():
+                problem = f"is not written as a whole number ({int(x)} in digits): give {self.describe()}"
         if problem is not None:
             raise InputError(f"{where or self.name}: {str(text)!r} {problem}", *(() if where else (self.name,)))
         return self.check(value)

@@ -6,6 +6,7 @@ import argparse
 import inspect
 import json
 import math
+import re
 from pathlib import Path
 
 import pytest
@@ -226,3 +227,23 @@ def test_drive_table_of_a_design_is_the_drive_options(tmp_path, cli):
                          ("[drive]\nmax_winding_C = 20\n", "above the ambient temperature")):
         code, _, err = sized(table)
         assert code == 2 and words in err, (table, err)
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.integers(-10**6, 10**6))
+def test_a_whole_number_text_not_in_digits_is_refused_as_that_not_as_no_whole_number(n):
+    """Whole-number options take integer literals only: '1000' is 1000 (inside the range) or out of range, while
+    '1e3' and '1000.0' are refused saying they are not written as whole numbers, with the digits to write (stop
+    30: `--starts 1e3` was called "not a whole number"); a text with a fraction is not a whole number."""
+    q = Quantity("count", "int", lo=0, hi=500)
+    if 0 <= n <= 500:
+        assert q.parse(str(n)) == n and type(q.parse(str(n))) is int
+    else:
+        with pytest.raises(InputError, match="is out of range: give a whole number in"):
+            q.parse(str(n))
+    for text in (f"{n}.0", f"{n:e}"):
+        with pytest.raises(InputError, match=rf"'{re.escape(text)}' is not written as a whole number \({n} in digits\): "
+                                             r"give a whole number in \[0, 500\]"):
+            q.parse(text)
+    with pytest.raises(InputError, match=r"is not a whole number: give"):
+        q.parse(f"{n}.5")
