@@ -111,7 +111,9 @@ def did_you_mean(parser, message: str) -> str:
     return ""
 
 
-def build_parser() -> argparse.ArgumentParser:
+def build_parser(verb: str | None = None) -> argparse.ArgumentParser:
+    """The whole command line; verb (a command's name): only that command's module imported and its options declared
+    (main passes the command it was given: `exo-opt study` imports no sizing, catalog or design module to start)."""
     from . import __version__
 
     parser = Parser(
@@ -119,7 +121,8 @@ def build_parser() -> argparse.ArgumentParser:
         description="Design upper-limb exoskeletons: torques, linkages, drives and springs from the seed papers.",
     )
     parser.add_argument("-V", "--version", action="version", version=f"exo-opt {__version__}")
-    add_subcommands(parser, all_commands(), "command", "_run", "COMMAND")
+    commands = all_commands()
+    add_subcommands(parser, commands, "command", "_run", "COMMAND", only=verb if verb in commands else None)
     return parser
 
 
@@ -142,8 +145,9 @@ def main(argv: list[str] | None = None) -> int:
     single_threaded_blas()
     from .progress import command_activity
 
-    parser = build_parser()
-    args = parser.parse_args(argv)
+    words = sys.argv[1:] if argv is None else list(argv)
+    parser = build_parser(words[0] if words else None)  # a mistyped or missing verb: every command's parser
+    args = parser.parse_args(words)
     stdout = sys.stdout
     sys.stdout = _CheckedStdout(stdout)
     try:

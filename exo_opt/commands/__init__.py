@@ -28,11 +28,16 @@ def import_command(module: str):
         raise
 
 
-def add_subcommands(parser, registry: dict, dest: str, run_key: str, metavar: str) -> None:
-    """One subparser per registry entry {name: (module, help)}; the module adds its arguments."""
+def add_subcommands(parser, registry: dict, dest: str, run_key: str, metavar: str, only: str | None = None) -> None:
+    """One subparser per registry entry {name: (module, help)}; the module adds its arguments. only: a registry
+    name: that entry's module alone is imported and adds its arguments (the others' subparsers are there, named
+    and described, empty): what `exo-opt NAME ...` parses needs no other command's module (exo_opt.cli.main)."""
     sub = parser.add_subparsers(dest=dest, metavar=metavar)
     sub.required = True
     for name, (module, help_text) in registry.items():
+        if only is not None and name != only:
+            sub.add_parser(name, help=help_text, description=help_text, formatter_class=HelpFormatter, epilog=EPILOG)
+            continue
         mod = import_command(module)
         if mod is None:
             continue
