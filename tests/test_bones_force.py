@@ -112,3 +112,31 @@ def test_force_rows_on_invented_geometry_are_not_called_reproduced():
     o23 = {"optimum_in": [4.0, 0.0], "axis_ratio_at_seed_choice": 0.3, "axis_ratio_at_optimum": 0.35}
     lift = study._design_rows(o1, o23, 1.89)[0]
     assert lift.verdict == Verdict.NOT_REPRODUCIBLE and "indicative" in lift.reason
+
+
+@pytest.mark.parametrize("geom", [G, G.with_params(p1=0.0, p2=0.0, p3=0.0), G.with_params(p2=0.05, p3=0.08)],
+                         ids=["final", "initial", "raised"])
+def test_capability_over_rom_once_per_shoulder_pose_is_the_per_pose_scan_bit_for_bit(geom):
+    """The ROM peak of Table 4.2 from one polytope per shoulder pose (the elbow's lever per pose) equals the scan of
+    torque_capability at every one of the 256 grid poses, bit for bit; a geometry with a pose out of stroke is
+    still refused."""
+    from exo_opt.devices.bones import study as bs
+    from exo_opt.devices.bones.compensation import rom_grid
+    from exo_opt.errors import ExoOptError
+
+    best = {k: 0.0 for k in bs.TABLE_4_2_NM}
+    for t in rom_grid(4):
+        cap = bf.torque_capability(t, geom)
+        for k in best:
+            best[k] = max(best[k], cap[k]["positive"], cap[k]["negative"])
+    assert bs._capability_over_rom(geom) == best
+    # an elbow cylinder 10 cm long: the largest elbow angles of the grid leave its stroke, after a shoulder pose's
+    # first grid pose passed (the once-per-shoulder-pose path must check the pose itself)
+    from dataclasses import replace
+
+    short = replace(G, elbow_cylinder=replace(G.elbow_cylinder, stroke_m=0.10))
+    assert [kin.elbow_length(t4, short) <= short.elbow_cylinder.extended_m for t4 in rom_grid(4)[:4, 3]] == \
+        [True, True, True, False]
+    for scan in (lambda: [bf.torque_capability(t, short) for t in rom_grid(4)], lambda: bs._capability_over_rom(short)):
+        with pytest.raises(ExoOptError, match=r"unreachable at theta = .*: cylinder 5 would need 340\.8 mm"):
+            scan()

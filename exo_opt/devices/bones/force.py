@@ -154,12 +154,17 @@ def torque_capability(theta_rad, geom: kin.BonesGeometry) -> dict[str, dict[str,
         e = np.zeros(3)
         e[i] = 1.0
         out[name] = {"positive": poly.ray_length(e), "negative": poly.ray_length(-e)}
-    arm = abs(J[4, 3])
+    out["elbow"] = elbow_capability(J[4, 3], geom)
+    return out
+
+
+def elbow_capability(dq5_dtheta4: float, geom: kin.BonesGeometry) -> dict[str, float]:
+    """The elbow's pure torque capability (N m, both directions) from its cylinder's lever dq5/dtheta4 (m/rad)."""
+    arm = abs(dq5_dtheta4)
     cyl = geom.elbow_cylinder
-    sgn = np.sign(J[4, 3])
+    sgn = np.sign(dq5_dtheta4)
     # +theta4 torque needs F along sign(J): push if J>0
-    out["elbow"] = {
+    return {
         "positive": arm * (cyl.push_n if sgn > 0 else cyl.pull_n),
         "negative": arm * (cyl.pull_n if sgn > 0 else cyl.push_n),
     }
-    return out

@@ -267,10 +267,16 @@ def cylinder_jacobian_unchecked(theta, geom: BonesGeometry) -> np.ndarray:
     ):
         u = p[vertex] - geom.frame_point(base)
         J[i, :3] = (u / np.linalg.norm(u)) @ dv  # (A.14)-(A.18)
-    b, c = geom.elbow_b_m, geom.elbow_c_m
-    alpha = th[3] + np.pi - geom.beta1_rad - geom.beta2_rad
-    J[4, 3] = b * c * np.sin(alpha) / elbow_length(th[3], geom)  # (A.20), sign-corrected
+    J[4, 3] = elbow_jacobian(th[3], geom)
     return J
+
+
+def elbow_jacobian(theta4, geom: BonesGeometry) -> float:
+    """dq5/dtheta4 (m/rad), J_c[4, 3], eq. (A.20) sign-corrected: the elbow angle's only entry (J_c's shoulder block
+    and this one do not share an angle)."""
+    b, c = geom.elbow_b_m, geom.elbow_c_m
+    alpha = theta4 + np.pi - geom.beta1_rad - geom.beta2_rad
+    return b * c * np.sin(alpha) / elbow_length(theta4, geom)  # (A.20), sign-corrected
 
 
 def cylinder_jacobian(theta_rad, geom: BonesGeometry) -> np.ndarray:

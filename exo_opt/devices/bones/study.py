@@ -49,12 +49,24 @@ def _joint_box_reach(geom, n: int = 7):
 
 
 def _capability_over_rom(geom):
-    from .force import torque_capability
+    """Each joint's largest pure torque capability over the 4^4 Table 4.1 grid (Table 4.2's ROM peak). The shoulder
+    polytope depends on the shoulder angles only and the elbow's lever on theta4 only (J_c's shoulder block and
+    J_c[4, 3], eqs. 4.12, A.20): the polytope once per shoulder pose, the same numbers as at each of its 4 grid
+    poses; every pose of the grid is still checked (joint range and strokes) as torque_capability checks it."""
+    from . import kinematics as kin
     from .compensation import rom_grid
+    from .force import elbow_capability, torque_capability
 
     best = {k: 0.0 for k in TABLE_4_2_NM}
+    shoulder: dict[tuple, dict] = {}
     for t in rom_grid(4):
-        cap = torque_capability(t, geom)
+        key = tuple(t[:3])
+        if key in shoulder:
+            kin.cylinder_lengths(t, geom)
+            cap = {**shoulder[key], "elbow": elbow_capability(kin.elbow_jacobian(t[3], geom), geom)}
+        else:
+            cap = torque_capability(t, geom)
+            shoulder[key] = {k: v for k, v in cap.items() if k != "elbow"}
         for k in best:
             best[k] = max(best[k], cap[k]["positive"], cap[k]["negative"])
     return best
