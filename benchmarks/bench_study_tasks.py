@@ -18,9 +18,11 @@ matplotlib once for all its tasks (and ends without interpreter teardown); per t
 --runner --timeline: the same run through the command itself (exo_opt.cli.main: `exo-opt study NAMES --jobs N`, its
 parser, registry and folder locks included), every task timed in its worker by wall clock; prints each task's
 worker, start and end (s after the command's process was launched) and CPU, then the phases the tasks' CPU does not
-show: the command's own start (launch -> first task starts), each worker's idle time before its first task and
-between tasks, the tail (the last task alone: one core idle), and the end (last task done -> the command exits:
-the summary, the pool's shutdown, the interpreter's teardown).
+show: the command's own start (launch -> first task starts, and -> first task in a worker starts), each worker's idle
+time before its first task and between tasks, the tail (the last task alone: one core idle), and the end (last task
+done -> the command returns: the summary, the pool's shutdown). A task the command's own process runs while the fork
+server preloads (exo_opt.studies.runner.IN_PARENT) is listed as "parent"; the sums say how much of the task CPU
+ran in the workers and in the command's process.
 
 Writes nothing under reports/ (a temporary folder; --out DIR keeps the first repeat's reports there, to compare
 with reports/: benchmarks/compare_results.py). No test guards these times.
