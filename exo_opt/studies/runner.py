@@ -17,7 +17,7 @@ first (their parts are done: they finish a report), then the others by their cri
 expected seconds plus its study's write; `EXPECTED_SECONDS`, measured hints; unknown tasks count as long,
 so a new study starts early). Results come back in registry order, whatever finishes first, so the output
 is deterministic. Workers fork from a server process that has imported what they all use (forkserver;
-`PRELOAD`, `WORKER_ENV`). An ExoOptError in one study stops the run with its message: tasks not yet started are
+`PRELOAD`, `WORKER_ENV`); while it imports, this process runs one small whole study itself (`IN_PARENT`). An ExoOptError in one study stops the run with its message: tasks not yet started are
 dropped, running ones finish (folders are complete or untouched, never half-written).
 """
 
