@@ -20,9 +20,9 @@ parser, registry and folder locks included), every task timed in its worker by w
 worker, start and end (s after the command's process was launched) and CPU, then the phases the tasks' CPU does not
 show: the command's own start (launch -> first task starts, and -> first task in a worker starts), each worker's idle
 time before its first task and between tasks, the tail (the last task alone: one core idle), and the end (last task
-done -> the command returns: the summary, the pool's shutdown). A task the command's own process runs while the fork
-server preloads (exo_opt.studies.runner.IN_PARENT) is listed as "parent"; the sums say how much of the task CPU
-ran in the workers and in the command's process.
+done -> the command returns: the summary, the pool's shutdown). A task run while the fork server preloads, in a process
+forked from the command's (exo_opt.studies.runner.ASIDE), is listed as "aside"; the sums say how much of the task
+CPU ran in the pool's workers and aside.
 
 Writes nothing under reports/ (a temporary folder; --out DIR keeps the first repeat's reports there, to compare
 with reports/: benchmarks/compare_results.py). No test guards these times.
@@ -107,7 +107,6 @@ def _runner_child(argv: list[str]) -> int:
     return 0
 
 
-_runner_task = None  # in the command's process: runner._task before timed_task replaced it
 TIMELINE_ENV = "EXO_OPT_BENCH_TIMELINE"  # the file timed_task appends its JSON lines to
 
 
@@ -117,9 +116,9 @@ def timed_task(kind: str, name: str, out_dir: str, arg=None) -> tuple:
     start, cpu_before = time.time(), time.process_time()
     from exo_opt.studies import runner
 
-    out = (runner._task if runner._task is not timed_task else _runner_task)(kind, name, out_dir, arg)
+    out = runner._task(kind, name, out_dir, arg)
     label = f"{name}:{arg}" if kind == "part" else (f"{name}:write" if kind == "write" else name)
-    line = json.dumps({"pid": os.getpid(), "task": label, "start": start, "end": time.time(), "wall": out[1],
+    line = json.dumps({"pid": os.getpid(), "ppid": os.getppid(), "task": label, "start": start, "end": time.time(), "wall": out[1],
                        "cpu": out[2], "worker_cpu_before": cpu_before}) + "\n"
     fd = os.open(os.environ[TIMELINE_ENV], os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o644)
     try:
@@ -137,8 +136,6 @@ def _timeline_child(argv: list[str]) -> int:
     os.environ[TIMELINE_ENV] = log
     from exo_opt.studies import runner
 
-    global _runner_task
-    _runner_task = runner._task  # for the task the command's own process runs (runner.IN_PARENT)
     runner._task = timed_task  # what _parallel hands the workers (picklable: this module is on the workers' path)
     from exo_opt.cli import main as cli_main
 
@@ -155,10 +152,10 @@ def _timeline_child(argv: list[str]) -> int:
     if not rows:  # one study without parts runs in the command's own process (runner.run_studies): no pool
         print(f"  no task ran in a worker (exit status {code}): give several studies, or a study with parts")
         return int(code) or 1
-    # the study process itself runs a task while the fork server preloads (runner.IN_PARENT): "parent"
-    pids = [pid for pid in dict.fromkeys(r["pid"] for r in rows) if pid != os.getpid()]
-    workers = {**{pid: f"w{i + 1}" for i, pid in enumerate(pids)},
-               **({os.getpid(): "parent"} if any(r["pid"] == os.getpid() for r in rows) else {})}
+    # a process forked from the command's runs a task while the fork server preloads (runner.ASIDE): "aside"
+    aside = {r["pid"] for r in rows if r.get("ppid") == os.getpid()}
+    pids = [pid for pid in dict.fromkeys(r["pid"] for r in rows) if pid not in aside]  # the pool's workers
+    workers = {**{pid: f"w{i + 1}" for i, pid in enumerate(pids)}, **{pid: "aside" for pid in aside}}
     print(f"  {'task':34s} {'worker':>6s} {'start':>7s} {'end':>7s} {'CPU':>7s}   (s after launch; CPU in its worker)")
     for r in rows:
         print(f"  {r['task']:34s} {workers[r['pid']]:>6s} {r['start'] - launched:7.2f} {r['end'] - launched:7.2f} "
@@ -174,23 +171,27 @@ def _timeline_child(argv: list[str]) -> int:
     print(f"  command start: process launched -> its first line {t_main - launched:.2f} s, -> first task starts "
           f"{first - launched:.2f} s, -> first task in a worker starts {first_worker - launched:.2f} s")
     for w, (before, gaps, after, cpu0) in idle.items():
-        if w == "parent":
-            mine = [r for r in rows if r["pid"] == os.getpid()]
-            print(f"  the command's own process: ran {', '.join(r['task'] for r in mine)} from {before:.2f} s to "
-                  f"{mine[-1]['end'] - launched:.2f} s (its CPU before it {cpu0:.2f} s)")
+        if w == "aside":
+            mine = [r for r in rows if r["pid"] in aside]
+            print(f"  aside (forked from the command's process): ran {', '.join(r['task'] for r in mine)} from "
+                  f"{before:.2f} s to {mine[-1]['end'] - launched:.2f} s")
             continue
         print(f"  worker {w}: first task at {before:.2f} s (worker CPU before it {cpu0:.2f} s), idle between tasks "
               f"{gaps:.2f} s, idle at the end {after:.2f} s")
     print(f"  tail: the last task alone {ends[-1] - ends[0]:.2f} s (one core idle)")
     print(f"  end: last task done -> command returns {t_done - last:.2f} s")
-    here = sum(r["cpu"] for r in rows if r["pid"] not in pids)
-    print(f"  sum of task CPU {sum(r['cpu'] for r in rows):.2f} s (in the workers {sum(r['cpu'] for r in rows) - here:.2f}"
-          f" s); the command's own process {own.ru_utime + own.ru_stime:.2f} s CPU (its tasks {here:.2f} s); tasks' span {last - first:.2f} s; command returns at "
+    here = sum(r["cpu"] for r in rows if r["pid"] in aside)
+    kids = resource.getrusage(resource.RUSAGE_CHILDREN)  # the aside process (the fork server is not waited for)
+    print(f"  sum of task CPU {sum(r['cpu'] for r in rows):.2f} s (in the pool's workers "
+          f"{sum(r['cpu'] for r in rows) - here:.2f} s, aside {here:.2f} s); the command's own process "
+          f"{own.ru_utime + own.ru_stime:.2f} s CPU, its waited-for children {kids.ru_utime + kids.ru_stime:.2f} s"
+          f" (the aside process whole); tasks' span {last - first:.2f} s; command returns at "
           f"{t_done - launched:.2f} s (exit status {code})",
           flush=True)
     if server is not None:
         print(f"  fork server: {server[0]:.2f} s CPU of its own (its preload), its ended workers {server[1]:.2f} s "
-              f"CPU; the whole run {own.ru_utime + own.ru_stime + server[0] + server[1]:.2f} s CPU")
+              f"CPU; the whole run {own.ru_utime + own.ru_stime + kids.ru_utime + kids.ru_stime + server[0] + server[1]:.2f}"
+              f" s CPU")
     return int(code)
 
 

@@ -363,40 +363,37 @@ def test_study_cli_names_and_jobs(cli, tmp_path):
 
 
 def pid_task(kind, name, out_dir, arg):
-    """A stand-in for runner._task that answers with the process it ran in (and sets what a worker's task sets)."""
+    """A stand-in for runner._task that answers with the process it ran in and that process's parent."""
+    import os
+
+    return f"{out_dir}/{name}-{os.getpid()}-{os.getppid()}", 0.0, 0.01, None
+
+
+def test_an_aside_study_runs_in_a_process_forked_from_this_one_while_the_server_preloads(tmp_path, monkeypatch):
+    """With more studies than workers (the fork server preloads) the first ASIDE study (never one with parts) runs
+    in a process forked from this one (its parent: this process), the others in the pool's workers (children of
+    the fork server); the runs come back in registry order; with the preload off (as many studies as workers)
+    every study runs in the pool; an error of the aside study stops the run with its message."""
     import os
 
     from exo_opt.studies import runner
 
-    runner._worker_env()
-    return f"{out_dir}/{name}-{os.getpid()}", 0.0, 0.01, None
-
-
-def test_the_study_process_runs_an_in_parent_study_while_the_server_preloads(tmp_path, monkeypatch):
-    """With more studies than workers (the fork server preloads) the first IN_PARENT study runs in this process
-    before any worker is asked for, the others in the workers; the runs come back in registry order and this
-    process's environment is as before (WORKER_ENV is a worker's); with the preload off (as many studies as
-    workers) every study runs in a worker."""
-    import os
-
-    from exo_opt.studies import runner
-
-    monkeypatch.delenv("OPENBLAS_THREAD_TIMEOUT", raising=False)
-    monkeypatch.setattr(runner, "IN_PARENT", ("parted", "small", "other"))  # a study with parts is never run here
+    monkeypatch.setattr(runner, "ASIDE", ("parted", "small", "other"))
 
     def plan(*names):
         return {n: runner._Study(n, ("p",) if n == "parted" else ()) for n in names}
 
+    def where(run):  # (pid, parent pid) of the task that wrote it
+        return tuple(int(x) for x in run.path.name.rsplit("-", 2)[1:])
+
     out = list(runner._parallel(["a", "small", "parted"], tmp_path, 2, task=pid_task, plan=plan("a", "small", "parted")))
     assert [r.name for r in out] == ["a", "small", "parted"]
-    pids = {r.name: int(r.path.name.rsplit("-", 1)[1]) for r in out if r.name != "parted"}
-    assert pids["small"] == os.getpid() and pids["a"] != os.getpid()
-    assert "OPENBLAS_THREAD_TIMEOUT" not in os.environ
+    assert where(out[1])[1] == os.getpid() and where(out[1])[0] != os.getpid()
+    assert where(out[0])[1] != os.getpid()  # a pool worker: the fork server's child
     out = list(runner._parallel(["a", "small"], tmp_path, 2, task=pid_task, plan=plan("a", "small")))
-    assert all(int(r.path.name.rsplit("-", 1)[1]) != os.getpid() for r in out)
-    # the first of IN_PARENT in the plan; an error of the study run here stops the run with its message
+    assert all(where(r)[1] != os.getpid() for r in out)
     out = list(runner._parallel(["a", "b", "other"], tmp_path, 2, task=pid_task, plan=plan("a", "b", "other")))
-    assert int(out[2].path.name.rsplit("-", 1)[1]) == os.getpid()
-    monkeypatch.setattr(runner, "IN_PARENT", ("broken",))
+    assert where(out[2])[1] == os.getpid() and all(where(r)[1] != os.getpid() for r in out[:2])
+    monkeypatch.setattr(runner, "ASIDE", ("broken",))
     with pytest.raises(ExoOptError, match="study broken: this study refuses"):
         list(runner._parallel(["plain", "broken", "x"], tmp_path, 2, task=fake_task, plan=plan("plain", "broken", "x")))

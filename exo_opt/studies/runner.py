@@ -17,7 +17,7 @@ first (their parts are done: they finish a report), then the others by their cri
 expected seconds plus its study's write; `EXPECTED_SECONDS`, measured hints; unknown tasks count as long,
 so a new study starts early). Results come back in registry order, whatever finishes first, so the output
 is deterministic. Workers fork from a server process that has imported what they all use (forkserver;
-`PRELOAD`, `WORKER_ENV`); while it imports, this process runs one small whole study itself (`IN_PARENT`). An ExoOptError in one study stops the run with its message: tasks not yet started are
+`PRELOAD`, `WORKER_ENV`); while it imports, a process forked from this one runs one small whole study (`ASIDE`). An ExoOptError in one study stops the run with its message: tasks not yet started are
 dropped, running ones finish (folders are complete or untouched, never half-written).
 """
 
@@ -47,11 +47,12 @@ UNKNOWN_SECONDS = 30.0
 # imports them while this process reads the studies' parts (`_parallel` asks for workers only after that), and a
 # worker forked from it starts its first task with them loaded.
 PRELOAD: tuple[str, ...] = ("exo_opt.studies._lifeline", "exo_opt.studies._preload")
-# Whole studies (no PARTS) that the study process itself may run while the fork server preloads, before the server
-# can fork a worker (until then one of two cores idles): at most one, the first of these in the plan. cramer needs
-# numpy, scipy.spatial and matplotlib only (no Drake, no numba): 1.9 s CPU with its imports in the study process, about
-# the server's preload (2.0 s), so the workers start no later and have a task less to run.
-IN_PARENT: tuple[str, ...] = ("cramer",)
+# Whole studies (no PARTS) that run while the fork server preloads, before it can fork a worker (until then one of two
+# cores idles): at most one, the first of these in the plan, in a process forked from the study process (`_aside`: a
+# worker's lifeline, environment and task, so a killed study leaves no staging folder of it either). cramer needs
+# numpy, scipy.spatial and matplotlib only (no Drake, no numba): 1.9 s CPU with its imports there, about the server's
+# preload (2.0 s), so the pool's workers have a task less to run.
+ASIDE: tuple[str, ...] = ("cramer",)
 # The fork server's environment beyond the caller's while it starts (the workers inherit it): matplotlib's backend
 # is read when the server imports it, so Agg (what _worker_env sets in a worker) must be there already.
 SERVER_ENV = {"MPLBACKEND": "Agg"}
@@ -233,39 +234,42 @@ def _parallel(names: list[str], out_dir: Path, jobs: int, task: Callable | None 
     preload = len(names) > jobs
     pool = ProcessPoolExecutor(max_workers=jobs, mp_context=_context(preload=preload),
                                initializer=worker_lifeline, initargs=(str(out_dir),))
+    aside = None
     try:
-        # the fork server (started by _context) preloads while this process reads the studies' parts and runs an
-        # IN_PARENT study; asking for a worker before that would wait here for the server's preload (a fork request
-        # is answered after it)
+        # the fork server (started by _context) preloads while this process reads the studies' parts and an ASIDE
+        # study runs; asking for a worker before that would wait here for the server's preload (a fork request is
+        # answered after it)
         plan = plan or {n: _Study(n, study_parts(n)) for n in names}
-        early = _run_in_parent(plan, out_dir, task) if preload else []
+        aside = _aside(plan, out_dir, task) if preload else None
         for _ in range(jobs):  # all workers forked now, before the first task
             pool.submit(os.getpid)
-        yield from _schedule(pool, jobs, plan, names, out_dir, task, early)
+        yield from _schedule(pool, jobs, plan, names, out_dir, task, aside[1:] if aside else None)
     except BaseException:  # an error, SIGINT or SIGTERM (StudyInterrupted): stop the workers now, not after their tasks
-        _stop(pool)
+        for p in (pool, *(aside[:1] if aside else ())):
+            _stop(p)
         raise
     pool.shutdown(wait=True)
+    if aside:
+        aside[0].shutdown(wait=True)
 
 
-def _run_in_parent(plan: dict[str, "_Study"], out_dir: Path, task: Callable) -> list[tuple]:
-    """While the fork server preloads: the first IN_PARENT study of the plan run here, by `task` as a worker runs it
-    ([(kind, name, arg, task's return)]; [] when the plan has none). The environment a worker's task sets
-    (WORKER_ENV) is this process's again afterwards."""
-    name = next((n for n in IN_PARENT if n in plan and not plan[n].parts), None)
-    if name is None:
-        return []
-    saved = {k: os.environ.get(k) for k in WORKER_ENV}
+def _aside(plan: dict[str, "_Study"], out_dir: Path, task: Callable):
+    """While the fork server preloads: the first ASIDE study of the plan started in a one-process pool forked from
+    this process ((that pool, the task's future, the study's name), or None when the plan has none or the system
+    cannot fork). Its process is a worker like the pool's (worker_lifeline: it ends, removing its staging folder,
+    when this process dies) but starts with what this process has imported, not the server's preload."""
+    import multiprocessing as mp
+    from concurrent.futures import ProcessPoolExecutor
+
+    from ._lifeline import worker_lifeline
+
+    name = next((n for n in ASIDE if n in plan and not plan[n].parts), None)
+    if name is None or "fork" not in mp.get_all_start_methods():
+        return None
+    pool = ProcessPoolExecutor(max_workers=1, mp_context=mp.get_context("fork"), initializer=worker_lifeline,
+                               initargs=(str(out_dir),))
     plan[name].started = time.perf_counter()
-    try:
-        out = task("run", name, str(out_dir), None)
-    finally:
-        for k, v in saved.items():
-            if v is None:
-                os.environ.pop(k, None)
-            else:
-                os.environ[k] = v
-    return [("run", name, None, out)]
+    return pool, pool.submit(task, "run", name, str(out_dir), None), name
 
 
 def _stop(pool) -> None:
@@ -285,15 +289,16 @@ def _stop(pool) -> None:
 
 
 def _schedule(pool, jobs: int, plan: dict[str, _Study], names: list[str], out_dir: Path,
-              task: Callable, done_here: list[tuple] = ()) -> Iterator[StudyRun]:
+              task: Callable, aside: tuple | None = None) -> Iterator[StudyRun]:
     """Hand tasks to the pool's `jobs` workers (one each at a time), writes first; yield in registry order.
-    done_here: tasks already run in this process ([(kind, name, arg, task's return)], `_run_in_parent`)."""
+    aside: (future, study name) of a whole study already running outside the pool (`_aside`)."""
     from concurrent.futures import FIRST_COMPLETED, wait
 
-    here = {name for _, name, _, _ in done_here}
+    running: dict = {aside[0]: ("run", aside[1], None)} if aside else {}
+    outside = 1 if aside else 0  # of `running`, not in the pool
     ready = []  # (priority, order, kind, study, arg): lowest first
     for i, s in enumerate(plan.values()):
-        if s.name in here:
+        if aside and s.name == aside[1]:
             continue
         if s.parts:
             for p in s.parts:
@@ -303,7 +308,7 @@ def _schedule(pool, jobs: int, plan: dict[str, _Study], names: list[str], out_di
     ready.sort()
     finished: dict[str, StudyRun] = {}
     next_out = 0
-    running: dict = {}
+
     def record(kind, name, arg, out) -> None:
         value, wall, cpu, error = out
         if error is not None:
@@ -319,11 +324,9 @@ def _schedule(pool, jobs: int, plan: dict[str, _Study], names: list[str], out_di
             finished[name] = StudyRun(name, Path(value), time.perf_counter() - study.started, study.cpu,
                                       tuple(study.tasks))
 
-    for kind, name, arg, out in done_here:
-        record(kind, name, arg, out)
     try:
         while ready or running:
-            while ready and len(running) < jobs:
+            while ready and len(running) - outside < jobs:
                 _, _, kind, name, arg = ready.pop(0)
                 study = plan[name]
                 study.started = study.started or time.perf_counter()
@@ -331,6 +334,8 @@ def _schedule(pool, jobs: int, plan: dict[str, _Study], names: list[str], out_di
             done, _ = wait(running, return_when=FIRST_COMPLETED)
             for fut in done:
                 kind, name, arg = running.pop(fut)
+                if aside and fut is aside[0]:
+                    outside = 0
                 record(kind, name, arg, fut.result())
             while next_out < len(names) and names[next_out] in finished:
                 yield finished[names[next_out]]
@@ -339,5 +344,4 @@ def _schedule(pool, jobs: int, plan: dict[str, _Study], names: list[str], out_di
         for fut in running:
             fut.cancel()
         raise
-    for name in names[next_out:]:  # only what ran here, if nothing was left for the workers
-        yield finished[name]
+
