@@ -107,6 +107,7 @@ def _runner_child(argv: list[str]) -> int:
     return 0
 
 
+_runner_task = None  # in the command's process (and the aside one forked from it): runner._task before timed_task
 TIMELINE_ENV = "EXO_OPT_BENCH_TIMELINE"  # the file timed_task appends its JSON lines to
 
 
@@ -116,7 +117,7 @@ def timed_task(kind: str, name: str, out_dir: str, arg=None) -> tuple:
     start, cpu_before = time.time(), time.process_time()
     from exo_opt.studies import runner
 
-    out = runner._task(kind, name, out_dir, arg)
+    out = (runner._task if runner._task is not timed_task else _runner_task)(kind, name, out_dir, arg)
     label = f"{name}:{arg}" if kind == "part" else (f"{name}:write" if kind == "write" else name)
     line = json.dumps({"pid": os.getpid(), "ppid": os.getppid(), "task": label, "start": start, "end": time.time(), "wall": out[1],
                        "cpu": out[2], "worker_cpu_before": cpu_before}) + "\n"
@@ -136,6 +137,8 @@ def _timeline_child(argv: list[str]) -> int:
     os.environ[TIMELINE_ENV] = log
     from exo_opt.studies import runner
 
+    global _runner_task
+    _runner_task = runner._task  # for the aside process, forked from this one (runner.ASIDE)
     runner._task = timed_task  # what _parallel hands the workers (picklable: this module is on the workers' path)
     from exo_opt.cli import main as cli_main
 
