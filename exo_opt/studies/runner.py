@@ -17,8 +17,9 @@ first (their parts are done: they finish a report), then the others by their cri
 expected seconds plus its study's write; `EXPECTED_SECONDS`, measured hints; unknown tasks count as long,
 so a new study starts early). Results come back in registry order, whatever finishes first, so the output
 is deterministic. Workers fork from a server process that has imported what they all use (forkserver;
-`PRELOAD`, `WORKER_ENV`); while it imports, a process forked from this one runs one small whole study (`ASIDE`). An ExoOptError in one study stops the run with its message: tasks not yet started are
-dropped, running ones finish (folders are complete or untouched, never half-written).
+`PRELOAD`, `WORKER_ENV`); while it imports, a process forked from this one runs one small whole study (`ASIDE`).
+An ExoOptError in one study stops the run with its message: tasks not yet started are dropped, running ones finish
+(folders are complete or untouched, never half-written).
 """
 
 from __future__ import annotations
@@ -308,22 +309,6 @@ def _schedule(pool, jobs: int, plan: dict[str, _Study], names: list[str], out_di
     ready.sort()
     finished: dict[str, StudyRun] = {}
     next_out = 0
-
-    def record(kind, name, arg, out) -> None:
-        value, wall, cpu, error = out
-        if error is not None:
-            raise ExoOptError(f"study {name}: {error}")
-        study = plan[name]
-        study.cpu += cpu
-        study.tasks.append((name if kind == "run" else f"{name}:{arg if kind == 'part' else 'write'}", wall, cpu))
-        if kind == "part":
-            study.results[arg] = value
-            if len(study.results) == len(study.parts):  # all parts in: write it next
-                ready.insert(0, (float("-inf"), 0, "write", name, study.results))
-        else:
-            finished[name] = StudyRun(name, Path(value), time.perf_counter() - study.started, study.cpu,
-                                      tuple(study.tasks))
-
     try:
         while ready or running:
             while ready and len(running) - outside < jobs:
@@ -336,7 +321,19 @@ def _schedule(pool, jobs: int, plan: dict[str, _Study], names: list[str], out_di
                 kind, name, arg = running.pop(fut)
                 if aside and fut is aside[0]:
                     outside = 0
-                record(kind, name, arg, fut.result())
+                value, wall, cpu, error = fut.result()
+                if error is not None:
+                    raise ExoOptError(f"study {name}: {error}")
+                study = plan[name]
+                study.cpu += cpu
+                study.tasks.append((name if kind == "run" else f"{name}:{arg if kind == 'part' else 'write'}", wall, cpu))
+                if kind == "part":
+                    study.results[arg] = value
+                    if len(study.results) == len(study.parts):  # all parts in: write it next
+                        ready.insert(0, (float("-inf"), 0, "write", name, study.results))
+                else:
+                    finished[name] = StudyRun(name, Path(value), time.perf_counter() - study.started, study.cpu,
+                                              tuple(study.tasks))
             while next_out < len(names) and names[next_out] in finished:
                 yield finished[names[next_out]]
                 next_out += 1
@@ -344,4 +341,3 @@ def _schedule(pool, jobs: int, plan: dict[str, _Study], names: list[str], out_di
         for fut in running:
             fut.cancel()
         raise
-
