@@ -21,7 +21,7 @@ worker, start and end (s after the command's process was launched) and CPU, then
 show: the command's own start (launch -> first task starts, and -> first task in a worker starts), each worker's idle
 time before its first task and between tasks, the tail (the last task alone: one core idle), and the end (last task
 done -> the command returns: the summary, the pool's shutdown). A task run while the fork server preloads, in a process
-forked from the command's (exo_opt.studies.runner.ASIDE), is listed as "aside"; the sums say how much of the task
+of its own started by the command's (exo_opt.studies.runner.ASIDE), is listed as "aside"; the sums say how much of the task
 CPU ran in the pool's workers and aside.
 
 Writes nothing under reports/ (a temporary folder; --out DIR keeps the first repeat's reports there, to compare
@@ -107,7 +107,7 @@ def _runner_child(argv: list[str]) -> int:
     return 0
 
 
-_runner_task = None  # in the command's process (and the aside one forked from it): runner._task before timed_task
+_runner_task = None  # in the command's process: runner._task before timed_task replaced it
 TIMELINE_ENV = "EXO_OPT_BENCH_TIMELINE"  # the file timed_task appends its JSON lines to
 
 
@@ -138,7 +138,7 @@ def _timeline_child(argv: list[str]) -> int:
     from exo_opt.studies import runner
 
     global _runner_task
-    _runner_task = runner._task  # for the aside process, forked from this one (runner.ASIDE)
+    _runner_task = runner._task  # (a process forked from this one would find timed_task there)
     runner._task = timed_task  # what _parallel hands the workers (picklable: this module is on the workers' path)
     from exo_opt.cli import main as cli_main
 
@@ -155,7 +155,7 @@ def _timeline_child(argv: list[str]) -> int:
     if not rows:  # one study without parts runs in the command's own process (runner.run_studies): no pool
         print(f"  no task ran in a worker (exit status {code}): give several studies, or a study with parts")
         return int(code) or 1
-    # a process forked from the command's runs a task while the fork server preloads (runner.ASIDE): "aside"
+    # a process the command's starts itself runs a task while the fork server preloads (runner.ASIDE): "aside"
     aside = {r["pid"] for r in rows if r.get("ppid") == os.getpid()}
     pids = [pid for pid in dict.fromkeys(r["pid"] for r in rows) if pid not in aside]  # the pool's workers
     workers = {**{pid: f"w{i + 1}" for i, pid in enumerate(pids)}, **{pid: "aside" for pid in aside}}
@@ -176,7 +176,7 @@ def _timeline_child(argv: list[str]) -> int:
     for w, (before, gaps, after, cpu0) in idle.items():
         if w == "aside":
             mine = [r for r in rows if r["pid"] in aside]
-            print(f"  aside (forked from the command's process): ran {', '.join(r['task'] for r in mine)} from "
+            print(f"  aside (the command process's child): ran {', '.join(r['task'] for r in mine)} from "
                   f"{before:.2f} s to {mine[-1]['end'] - launched:.2f} s")
             continue
         print(f"  worker {w}: first task at {before:.2f} s (worker CPU before it {cpu0:.2f} s), idle between tasks "

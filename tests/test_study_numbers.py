@@ -12,6 +12,7 @@ arithmetic is the same operation for operation; stated tolerances where it is no
 from __future__ import annotations
 
 import math
+import sys
 from dataclasses import replace
 
 import numpy as np
@@ -363,15 +364,19 @@ def test_study_cli_names_and_jobs(cli, tmp_path):
 
 
 def pid_task(kind, name, out_dir, arg):
-    """A stand-in for runner._task that answers with the process it ran in and that process's parent."""
+    """A stand-in for runner._task that answers with the process it ran in, that process's parent and whether it
+    has this module's FORK_MARK set (only a copy of the test's process has)."""
     import os
 
-    return f"{out_dir}/{name}-{os.getpid()}-{os.getppid()}", 0.0, 0.01, None
+    return f"{out_dir}/{name}-{int(FORK_MARK)}-{os.getpid()}-{os.getppid()}", 0.0, 0.01, None
 
 
-def test_an_aside_study_runs_in_a_process_forked_from_this_one_while_the_server_preloads(tmp_path, monkeypatch):
+FORK_MARK = False  # set True by the test in its own process
+
+
+def test_an_aside_study_runs_in_a_process_of_its_own_while_the_server_preloads(tmp_path, monkeypatch):
     """With more studies than workers (the fork server preloads) the first ASIDE study (never one with parts) runs
-    in a process forked from this one (its parent: this process), the others in the pool's workers (children of
+    in a process this one started (its parent: this process), the others in the pool's workers (children of
     the fork server); the runs come back in registry order; with the preload off (as many studies as workers)
     every study runs in the pool; an error of the aside study stops the run with its message."""
     import os
@@ -379,21 +384,34 @@ def test_an_aside_study_runs_in_a_process_forked_from_this_one_while_the_server_
     from exo_opt.studies import runner
 
     monkeypatch.setattr(runner, "ASIDE", ("parted", "small", "other"))
+    monkeypatch.setattr(sys.modules[__name__], "FORK_MARK", True)
 
     def plan(*names):
         return {n: runner._Study(n, ("p",) if n == "parted" else ()) for n in names}
 
-    def where(run):  # (pid, parent pid) of the task that wrote it
-        return tuple(int(x) for x in run.path.name.rsplit("-", 2)[1:])
+    def where(run):  # (pid, parent pid, forked from this process) of the task that wrote it
+        mark, pid, ppid = (int(x) for x in run.path.name.rsplit("-", 3)[1:])
+        return pid, ppid, bool(mark)
 
     out = list(runner._parallel(["a", "small", "parted"], tmp_path, 2, task=pid_task, plan=plan("a", "small", "parted")))
     assert [r.name for r in out] == ["a", "small", "parted"]
-    assert where(out[1])[1] == os.getpid() and where(out[1])[0] != os.getpid()
+    assert where(out[1])[1] == os.getpid() and where(out[1])[0] != os.getpid() and where(out[1])[2]  # forked
     assert where(out[0])[1] != os.getpid()  # a pool worker: the fork server's child
     out = list(runner._parallel(["a", "small"], tmp_path, 2, task=pid_task, plan=plan("a", "small")))
     assert all(where(r)[1] != os.getpid() for r in out)
     out = list(runner._parallel(["a", "b", "other"], tmp_path, 2, task=pid_task, plan=plan("a", "b", "other")))
     assert where(out[2])[1] == os.getpid() and all(where(r)[1] != os.getpid() for r in out[:2])
+    import threading  # with another thread alive the aside process is spawned, not forked: the same answers
+
+    stop = threading.Event()
+    other = threading.Thread(target=stop.wait, daemon=True)
+    other.start()
+    try:
+        out = list(runner._parallel(["a", "small", "b"], tmp_path, 2, task=pid_task, plan=plan("a", "small", "b")))
+    finally:
+        stop.set()
+    assert where(out[1])[1] == os.getpid() and not where(out[1])[2]  # spawned
+    assert all(where(r)[1] != os.getpid() for r in (out[0], out[2]))
     monkeypatch.setattr(runner, "ASIDE", ("broken",))
     with pytest.raises(ExoOptError, match="study broken: this study refuses"):
         list(runner._parallel(["plain", "broken", "x"], tmp_path, 2, task=fake_task, plan=plan("plain", "broken", "x")))

@@ -17,7 +17,7 @@ first (their parts are done: they finish a report), then the others by their cri
 expected seconds plus its study's write; `EXPECTED_SECONDS`, measured hints; unknown tasks count as long,
 so a new study starts early). Results come back in registry order, whatever finishes first, so the output
 is deterministic. Workers fork from a server process that has imported what they all use (forkserver;
-`PRELOAD`, `WORKER_ENV`); while it imports, a process forked from this one runs one small whole study (`ASIDE`).
+`PRELOAD`, `WORKER_ENV`); while it imports, a process of its own runs one small whole study (`ASIDE`).
 An ExoOptError in one study stops the run with its message: tasks not yet started are dropped, running ones finish
 (folders are complete or untouched, never half-written).
 """
@@ -49,9 +49,9 @@ UNKNOWN_SECONDS = 30.0
 # worker forked from it starts its first task with them loaded.
 PRELOAD: tuple[str, ...] = ("exo_opt.studies._lifeline", "exo_opt.studies._preload")
 # Whole studies (no PARTS) that run while the fork server preloads, before it can fork a worker (until then one of two
-# cores idles): at most one, the first of these in the plan, in a process forked from the study process (`_aside`: a
-# worker's lifeline, environment and task, so a killed study leaves no staging folder of it either). cramer needs
-# numpy, scipy.spatial and matplotlib only (no Drake, no numba): 1.9 s CPU with its imports there, about the server's
+# cores idles): at most one, the first of these in the plan, in a process of its own (`_aside`: forked or spawned,
+# with a worker's lifeline, environment and task, so a killed study leaves no staging folder of it either). cramer needs
+# numpy, scipy.spatial and matplotlib only (no Drake, no numba): ~2 s CPU with its imports there, about the server's
 # preload (2.0 s), so the pool's workers have a task less to run.
 ASIDE: tuple[str, ...] = ("cramer",)
 # The fork server's environment beyond the caller's while it starts (the workers inherit it): matplotlib's backend
@@ -255,20 +255,24 @@ def _parallel(names: list[str], out_dir: Path, jobs: int, task: Callable | None 
 
 
 def _aside(plan: dict[str, "_Study"], out_dir: Path, task: Callable):
-    """While the fork server preloads: the first ASIDE study of the plan started in a one-process pool forked from
-    this process ((that pool, the task's future, the study's name), or None when the plan has none or the system
-    cannot fork). Its process is a worker like the pool's (worker_lifeline: it ends, removing its staging folder,
-    when this process dies) but starts with what this process has imported, not the server's preload."""
+    """While the fork server preloads: the first ASIDE study of the plan started in a one-process pool of its own
+    ((that pool, the task's future, the study's name), or None when the plan has none). Its process is a worker like
+    the pool's (worker_lifeline: it ends, removing its staging folder, when this process dies) that imports what its
+    study needs itself. Forked from this process when it has no other thread (it then starts with numpy and the
+    study modules loaded: ~0.5 s CPU less than a fresh interpreter), else spawned: a fork taken while another thread
+    (a terminal's progress line, a caller's) holds a lock, stderr's say, would leave the copy waiting on it for ever."""
     import multiprocessing as mp
+    import threading
     from concurrent.futures import ProcessPoolExecutor
 
     from ._lifeline import worker_lifeline
 
     name = next((n for n in ASIDE if n in plan and not plan[n].parts), None)
-    if name is None or "fork" not in mp.get_all_start_methods():
+    if name is None:
         return None
-    pool = ProcessPoolExecutor(max_workers=1, mp_context=mp.get_context("fork"), initializer=worker_lifeline,
-                               initargs=(str(out_dir),))
+    fork = "fork" in mp.get_all_start_methods() and threading.active_count() == 1
+    pool = ProcessPoolExecutor(max_workers=1, mp_context=mp.get_context("fork" if fork else "spawn"),
+                               initializer=worker_lifeline, initargs=(str(out_dir),))
     plan[name].started = time.perf_counter()
     return pool, pool.submit(task, "run", name, str(out_dir), None), name
 
