@@ -197,8 +197,9 @@ def _clearance_chunk(th: np.ndarray, geom: CramerGeometry):
     forearm = np.full(len(th), np.inf)
     along = (FOREARM_SAMPLES * L)[None, :]
     for P, u in ((A, uB), (C, uD)):
-        # the sample points P + (s L) u, one (N, samples) array per coordinate (the same products and sums as one
-        # (N, samples, 3) array, a third of the time: no length-3 inner axis)
+        # the sample points P + (s L) u, one (N, samples) array per coordinate: the same products and sums as one
+        # (N, samples, 3) array (tested bit for bit); with chunks of 256 poses each temporary is 0.7 MB, in cache
+        # (chunks of 1,024 took twice as long)
         x, y, z = (P[i] + along * u[:, i, None] for i in range(3))
         gap = np.hypot(y, z) - geom.forearm_radius(x)
         gap_min = np.min(gap, axis=1, where=x <= 0.0, initial=np.inf)  # over the samples inside the forearm's span
