@@ -17,8 +17,9 @@ first (their parts are done: they finish a report), then the others by their cri
 expected seconds plus its study's write; `EXPECTED_SECONDS`, measured hints; unknown tasks count as long,
 so a new study starts early). Results come back in registry order, whatever finishes first, so the output
 is deterministic. Workers fork from a server process that has imported what they all use (forkserver;
-`PRELOAD`, `WORKER_ENV`). An ExoOptError in one study stops the run with its message: tasks not yet started are
-dropped, running ones finish (folders are complete or untouched, never half-written).
+`PRELOAD`, `WORKER_ENV`); while it imports, a process of its own runs one small whole study (`ASIDE`).
+An ExoOptError in one study stops the run with its message: tasks not yet started are dropped, running ones finish
+(folders are complete or untouched, never half-written).
 """
 
 from __future__ import annotations
@@ -47,6 +48,12 @@ UNKNOWN_SECONDS = 30.0
 # imports them while this process reads the studies' parts (`_parallel` asks for workers only after that), and a
 # worker forked from it starts its first task with them loaded.
 PRELOAD: tuple[str, ...] = ("exo_opt.studies._lifeline", "exo_opt.studies._preload")
+# Whole studies (no PARTS) that run while the fork server preloads, before it can fork a worker (until then one of two
+# cores idles): at most one, the first of these in the plan, in a process of its own (`_aside`: forked or spawned,
+# with a worker's lifeline, environment and task, so a killed study leaves no staging folder of it either). cramer needs
+# numpy, scipy.spatial and matplotlib only (no Drake, no numba): ~2 s CPU with its imports there, about the server's
+# preload (2.0 s), so the pool's workers have a task less to run.
+ASIDE: tuple[str, ...] = ("cramer",)
 # The fork server's environment beyond the caller's while it starts (the workers inherit it): matplotlib's backend
 # is read when the server imports it, so Agg (what _worker_env sets in a worker) must be there already.
 SERVER_ENV = {"MPLBACKEND": "Agg"}
@@ -225,19 +232,49 @@ def _parallel(names: list[str], out_dir: Path, jobs: int, task: Callable | None 
 
     # preloading pays where each worker runs several tasks (it then imports nearly everything anyway: `study all`);
     # for as many studies as workers it would only delay the first tasks by imports some of them never need
-    pool = ProcessPoolExecutor(max_workers=jobs, mp_context=_context(preload=len(names) > jobs),
+    preload = len(names) > jobs
+    pool = ProcessPoolExecutor(max_workers=jobs, mp_context=_context(preload=preload),
                                initializer=worker_lifeline, initargs=(str(out_dir),))
+    aside = None
     try:
-        # the fork server (started by _context) preloads while this process reads the studies' parts; asking for a
-        # worker before that would wait here for the server's preload (a fork request is answered after it)
+        # the fork server (started by _context) preloads while this process reads the studies' parts and an ASIDE
+        # study runs; asking for a worker before that would wait here for the server's preload (a fork request is
+        # answered after it)
         plan = plan or {n: _Study(n, study_parts(n)) for n in names}
+        aside = _aside(plan, out_dir, task) if preload else None
         for _ in range(jobs):  # all workers forked now, before the first task
             pool.submit(os.getpid)
-        yield from _schedule(pool, jobs, plan, names, out_dir, task)
+        yield from _schedule(pool, jobs, plan, names, out_dir, task, aside[1:] if aside else None)
     except BaseException:  # an error, SIGINT or SIGTERM (StudyInterrupted): stop the workers now, not after their tasks
-        _stop(pool)
+        for p in (pool, *(aside[:1] if aside else ())):
+            _stop(p)
         raise
     pool.shutdown(wait=True)
+    if aside:
+        aside[0].shutdown(wait=True)
+
+
+def _aside(plan: dict[str, "_Study"], out_dir: Path, task: Callable):
+    """While the fork server preloads: the first ASIDE study of the plan started in a one-process pool of its own
+    ((that pool, the task's future, the study's name), or None when the plan has none). Its process is a worker like
+    the pool's (worker_lifeline: it ends, removing its staging folder, when this process dies) that imports what its
+    study needs itself. Forked from this process when it has no other thread (it then starts with numpy and the
+    study modules loaded: ~0.5 s CPU less than a fresh interpreter), else spawned: a fork taken while another thread
+    (a terminal's progress line, a caller's) holds a lock, stderr's say, would leave the copy waiting on it for ever."""
+    import multiprocessing as mp
+    import threading
+    from concurrent.futures import ProcessPoolExecutor
+
+    from ._lifeline import worker_lifeline
+
+    name = next((n for n in ASIDE if n in plan and not plan[n].parts), None)
+    if name is None:
+        return None
+    fork = "fork" in mp.get_all_start_methods() and threading.active_count() == 1
+    pool = ProcessPoolExecutor(max_workers=1, mp_context=mp.get_context("fork" if fork else "spawn"),
+                               initializer=worker_lifeline, initargs=(str(out_dir),))
+    plan[name].started = time.perf_counter()
+    return pool, pool.submit(task, "run", name, str(out_dir), None), name
 
 
 def _stop(pool) -> None:
@@ -257,12 +294,17 @@ def _stop(pool) -> None:
 
 
 def _schedule(pool, jobs: int, plan: dict[str, _Study], names: list[str], out_dir: Path,
-              task: Callable) -> Iterator[StudyRun]:
-    """Hand tasks to the pool's `jobs` workers (one each at a time), writes first; yield in registry order."""
+              task: Callable, aside: tuple | None = None) -> Iterator[StudyRun]:
+    """Hand tasks to the pool's `jobs` workers (one each at a time), writes first; yield in registry order.
+    aside: (future, study name) of a whole study already running outside the pool (`_aside`)."""
     from concurrent.futures import FIRST_COMPLETED, wait
 
+    running: dict = {aside[0]: ("run", aside[1], None)} if aside else {}
+    outside = 1 if aside else 0  # of `running`, not in the pool
     ready = []  # (priority, order, kind, study, arg): lowest first
     for i, s in enumerate(plan.values()):
+        if aside and s.name == aside[1]:
+            continue
         if s.parts:
             for p in s.parts:
                 ready.append((-(_expected(f"{s.name}:{p}") + _expected(f"{s.name}:write")), i, "part", s.name, p))
@@ -271,10 +313,9 @@ def _schedule(pool, jobs: int, plan: dict[str, _Study], names: list[str], out_di
     ready.sort()
     finished: dict[str, StudyRun] = {}
     next_out = 0
-    running: dict = {}
     try:
         while ready or running:
-            while ready and len(running) < jobs:
+            while ready and len(running) - outside < jobs:
                 _, _, kind, name, arg = ready.pop(0)
                 study = plan[name]
                 study.started = study.started or time.perf_counter()
@@ -282,6 +323,8 @@ def _schedule(pool, jobs: int, plan: dict[str, _Study], names: list[str], out_di
             done, _ = wait(running, return_when=FIRST_COMPLETED)
             for fut in done:
                 kind, name, arg = running.pop(fut)
+                if aside and fut is aside[0]:
+                    outside = 0
                 value, wall, cpu, error = fut.result()
                 if error is not None:
                     raise ExoOptError(f"study {name}: {error}")
