@@ -318,10 +318,65 @@ def _polish(base, chain, names, x0, settings, lo, hi) -> np.ndarray:
     if D0 is not None:
         z0 += [float(np.min(D0)), float(np.max(D0))]
         bounds += [(-0.2, 0.2), (-0.2, 0.2)]
-    con = {"type": "ineq", "fun": cons_fun, "jac": slsqp_jacobian(cons_fun, cons_rows, bounds)}
-    res = minimize(lambda z: -z[n] / 10.0, np.array(z0), method="SLSQP", bounds=bounds,
-                   constraints=[con], options={"maxiter": 100, "ftol": 1e-8})  # fmt: skip
+    if GRADIENTS == "analytic":
+        con = {"type": "ineq", "fun": cons_fun, "jac": _analytic_jacobian(base, chain, names, settings, lo, hi)}
+        grad = np.zeros(len(z0))
+        grad[n] = -0.1
+        jac = lambda z: grad  # noqa: E731  (the objective -t/10 is linear)
+    else:
+        con = {"type": "ineq", "fun": cons_fun, "jac": slsqp_jacobian(cons_fun, cons_rows, bounds)}
+        jac = None
+    res = minimize(lambda z: -z[n] / 10.0, np.array(z0), method="SLSQP", jac=jac, bounds=bounds,
+                   constraints=[con], options={"maxiter": 100, "ftol": 1e-8}, callback=CALLBACK)  # fmt: skip
+    if DEBUG is not None:
+        DEBUG.append((chain, res.status, res.message, res.nit, -res.fun * 10, np.clip(res.x[:n], lo, hi)))
     return np.clip(res.x[:n], lo, hi)
+
+
+DEBUG = None
+CALLBACK = None
+GRADIENTS = "fd"  # "analytic" (synthesis_jacobian) or "fd" (SLSQP's own forward differences, batched)
+
+
+def _analytic_jacobian(base, chain, names, settings, lo, hi):
+    """SLSQP's constraint `jac` for `_polish`'s rows, from the closed-form tangents of synthesis_jacobian.
+
+    Rows whose value is not finite (synthesis._clean's sentinel -1) get a zero row, as a difference of the
+    constant sentinel would; so do the tangents at a non-differentiable point (NaN there)."""
+    from . import synthesis_jacobian as sj
+
+    n = len(names)
+    t = sj.tangents(names, _FIELD, _scale)
+
+    def jac(z):
+        z = np.asarray(z, float)
+        design = with_vector(base, names, np.clip(z[:n], lo, hi))
+        with np.errstate(all="ignore"):
+            if chain == "pitch":
+                tq, cons = pitch_terms(design, settings)
+                dtq, dcons = sj.pitch_jacobian(design, settings, t)
+                D = dD = None
+            else:
+                tq, cons, D = yaw_terms(design, settings)
+                dtq, dcons, dD = sj.yaw_jacobian(design, settings, t)
+        blocks = [(tq, dtq / 10.0), (cons, dcons)]
+        if D is not None:
+            blocks += [(D, dD * 100), (D, -dD * 100)]
+        rows = []
+        for value, d in blocks:
+            rows.append(np.where((np.isfinite(value)[:, None] & np.isfinite(d)), d, 0.0))
+        J = np.zeros((sum(len(r) for r in rows) + (D is not None), len(z)))
+        J[: sum(len(r) for r in rows), :n] = np.concatenate(rows)
+        k = len(tq)
+        J[:k, n] = np.where(np.isfinite(tq), -0.1, 0.0)  # (tq - t) / 10
+        if D is not None:
+            m = k + len(cons)
+            J[m:m + len(D), n + 1] = np.where(np.isfinite(D), -100.0, 0.0)  # (D - lo) * 100
+            J[m + len(D):m + 2 * len(D), n + 2] = np.where(np.isfinite(D), 100.0, 0.0)  # (hi - D) * 100
+            J[-1, n + 1], J[-1, n + 2] = 100.0, -100.0  # (S - (hi - lo)) * 100
+        return J
+
+    return jac
 
 
 def latin_hypercube(d: int, n: int, seed: int) -> np.ndarray:
