@@ -14,7 +14,8 @@ with Q_p = tau_p cos(theta_y) the pitch torque at theta_y = 0 (tau_p itself only
 alpha, alpha78, alpha89) and the yaw chain (r1y, r2y, r3y, beta, alpha24, alpha35, alpha45, psi)
 separate, so each is optimised on its own. Each start (Table 2 plus Latin-hypercube points, scipy.stats.qmc's
 algorithm, pre-screened for assembly) runs SLSQP in epigraph form (max t s.t. torque_i >= t and every
-constraint >= 0 on the grid), restarted from its own end point until it stops moving (`_local`).
+constraint >= 0 on the grid), restarted from its own end point until it stops moving (`_local`), with the
+exact gradients of the objective and of every constraint row (synthesis_jacobian.py, closed form).
 
 Constraints (all >= 0 in `_constraints`):
 - stroke: D_p(75) - D_p(-20) <= S and max - min of D_y over the ROM box <= S (D = 0 at neutral);
@@ -235,6 +236,7 @@ def _local(base: lan.LanDesign, chain: str, x0: np.ndarray, settings: SynthSetti
     """One local run: maximise the ROM-min torque s.t. every grid constraint >= 0, SLSQP in epigraph form
     (`_polish`) from x0, restarted from its own end point until it stops moving (at most LOCAL_ROUNDS runs).
 
+    A round whose line search failed at an infeasible point ends the run (it is not restarted).
     A restart resets SLSQP's quasi-Newton Hessian, which a run started far from the optimum ends with badly
     scaled: from Table 2 the first yaw run stops at 15.16 N·m, the second reaches the local optimum 15.23 N·m
     that the third no longer moves. (This replaced a derivative-free COBYLA phase before the polish: scipy's
@@ -252,10 +254,13 @@ def _local(base: lan.LanDesign, chain: str, x0: np.ndarray, settings: SynthSetti
     x = np.clip(np.asarray(x0, float), lo, hi)
     for _ in range(LOCAL_ROUNDS):
         with np.errstate(all="ignore"):
-            xn = _polish(base, chain, names, x, settings, lo, hi)
+            xn, status = _polish(base, chain, names, x, settings, lo, hi)
+            # a round whose line search failed (SLSQP status 4 or 8) at an infeasible point is not restarted: from
+            # there a restart only wanders (up to LOCAL_ROUNDS failed rounds, 0.7 s for one study start)
+            failed = status in (4, 8) and not chain_objective(with_vector(base, names, xn), chain, settings)[1]
         moved = not np.array_equal(xn, x)
         x = xn
-        if not moved:
+        if not moved or failed:
             break
     with np.errstate(all="ignore"):
         obj, ok, _ = chain_objective(with_vector(base, names, x), chain, settings)
@@ -268,9 +273,11 @@ LOCAL_ROUNDS = 8  # SLSQP runs per start at most (each of at most 100 iterations
 
 def _polish(base, chain, names, x0, settings, lo, hi) -> np.ndarray:
     """SLSQP on: max t s.t. torque_i >= t and every grid constraint >= 0 (D_y span via lo/hi variables).
+    Returns (design vector, SLSQP's status).
 
-    The constraint Jacobian is SLSQP's own forward difference (`numerics.slsqp_jacobian`), with the
-    perturbed designs evaluated as one batch: the same numbers as scipy's per-column loop, ~n times fewer calls.
+    GRADIENTS "analytic": the objective's exact gradient (it is linear) and the constraint Jacobian in closed form
+    (`_analytic_jacobian`, synthesis_jacobian.py). "fd": SLSQP's own forward difference (`numerics.slsqp_jacobian`),
+    with the perturbed designs evaluated as one batch (the same numbers as scipy's per-column loop).
     """
     from scipy.optimize import minimize
 
@@ -327,15 +334,11 @@ def _polish(base, chain, names, x0, settings, lo, hi) -> np.ndarray:
         con = {"type": "ineq", "fun": cons_fun, "jac": slsqp_jacobian(cons_fun, cons_rows, bounds)}
         jac = None
     res = minimize(lambda z: -z[n] / 10.0, np.array(z0), method="SLSQP", jac=jac, bounds=bounds,
-                   constraints=[con], options={"maxiter": 100, "ftol": 1e-8}, callback=CALLBACK)  # fmt: skip
-    if DEBUG is not None:
-        DEBUG.append((chain, res.status, res.message, res.nit, -res.fun * 10, np.clip(res.x[:n], lo, hi)))
-    return np.clip(res.x[:n], lo, hi)
+                   constraints=[con], options={"maxiter": 100, "ftol": 1e-8})  # fmt: skip
+    return np.clip(res.x[:n], lo, hi), res.status
 
 
-DEBUG = None
-CALLBACK = None
-GRADIENTS = "fd"  # "analytic" (synthesis_jacobian) or "fd" (SLSQP's own forward differences, batched)
+GRADIENTS = "analytic"  # "analytic" (synthesis_jacobian) or "fd" (SLSQP's own forward differences, batched)
 
 
 def _analytic_jacobian(base, chain, names, settings, lo, hi):
@@ -353,26 +356,21 @@ def _analytic_jacobian(base, chain, names, settings, lo, hi):
         design = with_vector(base, names, np.clip(z[:n], lo, hi))
         with np.errstate(all="ignore"):
             if chain == "pitch":
-                tq, cons = pitch_terms(design, settings)
                 dtq, dcons = sj.pitch_jacobian(design, settings, t)
-                D = dD = None
+                dD = None
             else:
-                tq, cons, D = yaw_terms(design, settings)
                 dtq, dcons, dD = sj.yaw_jacobian(design, settings, t)
-        blocks = [(tq, dtq / 10.0), (cons, dcons)]
-        if D is not None:
-            blocks += [(D, dD * 100), (D, -dD * 100)]
-        rows = []
-        for value, d in blocks:
-            rows.append(np.where((np.isfinite(value)[:, None] & np.isfinite(d)), d, 0.0))
-        J = np.zeros((sum(len(r) for r in rows) + (D is not None), len(z)))
-        J[: sum(len(r) for r in rows), :n] = np.concatenate(rows)
-        k = len(tq)
-        J[:k, n] = np.where(np.isfinite(tq), -0.1, 0.0)  # (tq - t) / 10
-        if D is not None:
-            m = k + len(cons)
-            J[m:m + len(D), n + 1] = np.where(np.isfinite(D), -100.0, 0.0)  # (D - lo) * 100
-            J[m + len(D):m + 2 * len(D), n + 2] = np.where(np.isfinite(D), 100.0, 0.0)  # (hi - D) * 100
+        blocks = [dtq / 10.0, dcons] + ([] if dD is None else [dD * 100, -dD * 100])
+        d = np.concatenate(blocks)
+        finite = np.all(np.isfinite(d), axis=1)  # a NaN tangent: its value is NaN too (a row _clean replaces)
+        J = np.zeros((len(d) + (dD is not None), len(z)))
+        J[: len(d), :n] = np.where(finite[:, None], d, 0.0)
+        k, m = len(dtq), len(dtq) + len(dcons)
+        J[:k, n] = np.where(finite[:k], -0.1, 0.0)  # (tq - t) / 10
+        if dD is not None:
+            nd = len(dD)
+            J[m:m + nd, n + 1] = np.where(finite[m:m + nd], -100.0, 0.0)  # (D - lo) * 100
+            J[m + nd:m + 2 * nd, n + 2] = np.where(finite[m + nd:m + 2 * nd], 100.0, 0.0)  # (hi - D) * 100
             J[-1, n + 1], J[-1, n + 2] = 100.0, -100.0  # (S - (hi - lo)) * 100
         return J
 
