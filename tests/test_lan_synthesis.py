@@ -84,9 +84,9 @@ def test_local_run_ends_where_a_restart_no_longer_moves():
         r = syn._local(base, chain, syn.vector_of(base, names), settings, "table2")
         assert r.feasible, chain
         with np.errstate(all="ignore"):
-            again = syn._polish(base, chain, names, np.array(r.x), settings, lo, hi)
+            again, _ = syn._polish(base, chain, names, np.array(r.x), settings, lo, hi)
             obj, ok, info = syn.chain_objective(syn.with_vector(base, names, again), chain, settings)
-            once = syn._polish(base, chain, names, syn.vector_of(base, names), settings, lo, hi)
+            once, _ = syn._polish(base, chain, names, syn.vector_of(base, names), settings, lo, hi)
             obj_once, _, _ = syn.chain_objective(syn.with_vector(base, names, once), chain, settings)
         assert obj <= r.objective_nm + 1e-7, chain
         assert r.objective_nm >= obj_once - 1e-9, chain

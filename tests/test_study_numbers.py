@@ -122,9 +122,10 @@ def test_polish_with_the_batched_jacobian_ends_where_slsqp_alone_ends(monkeypatc
     lo = np.array([syn.BOUNDS[k][0] for k in names], float)
     hi = np.array([syn.BOUNDS[k][1] for k in names], float)
     x0 = syn.vector_of(base, names)
-    fast = syn._polish(base, "pitch", names, x0, SMALL, lo, hi)
+    monkeypatch.setattr(syn, "GRADIENTS", "fd")  # the forward-difference path (the default is the exact Jacobian)
+    fast, _ = syn._polish(base, "pitch", names, x0, SMALL, lo, hi)
     monkeypatch.setattr(numerics, "slsqp_jacobian", lambda fun, rows, bounds: None)  # no jac: SLSQP's own loop
-    slow = syn._polish(base, "pitch", names, x0, SMALL, lo, hi)
+    slow, _ = syn._polish(base, "pitch", names, x0, SMALL, lo, hi)
     assert _same(fast, slow)
     assert not _same(fast, x0)  # the polish moved
 

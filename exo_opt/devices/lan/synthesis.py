@@ -271,18 +271,9 @@ def _local(base: lan.LanDesign, chain: str, x0: np.ndarray, settings: SynthSetti
 LOCAL_ROUNDS = 8  # SLSQP runs per start at most (each of at most 100 iterations); the study's runs need 2-3
 
 
-def _polish(base, chain, names, x0, settings, lo, hi) -> np.ndarray:
-    """SLSQP on: max t s.t. torque_i >= t and every grid constraint >= 0 (D_y span via lo/hi variables).
-    Returns (design vector, SLSQP's status).
-
-    GRADIENTS "analytic": the objective's exact gradient (it is linear) and the constraint Jacobian in closed form
-    (`_analytic_jacobian`, synthesis_jacobian.py). "fd": SLSQP's own forward difference (`numerics.slsqp_jacobian`),
-    with the perturbed designs evaluated as one batch (the same numbers as scipy's per-column loop).
-    """
-    from scipy.optimize import minimize
-
-    from ...numerics import slsqp_jacobian
-
+def _epigraph(base, chain, names, settings, lo, hi):
+    """(terms, assemble, rows) of `_polish`'s constraint rows: the chain terms of a design (batch), the rows from
+    z (k x len(z)) and those terms, and the rows of a batch Z (k x len(z)) of epigraph points."""
     n = len(names)
     grid_dims = 1 if chain == "pitch" else 2
 
@@ -307,6 +298,24 @@ def _polish(base, chain, names, x0, settings, lo, hi) -> np.ndarray:
         tq, cons, D = terms(with_vectors(base, names, X, grid_dims))
         inverse = inverse.ravel()
         return assemble(Z, tq[inverse], cons[inverse], None if D is None else D[inverse])
+
+    return terms, assemble, cons_rows
+
+
+def _polish(base, chain, names, x0, settings, lo, hi) -> tuple[np.ndarray, int]:
+    """SLSQP on: max t s.t. torque_i >= t and every grid constraint >= 0 (D_y span via lo/hi variables).
+    Returns (design vector, SLSQP's status).
+
+    GRADIENTS "analytic": the objective's exact gradient (it is linear) and the constraint Jacobian in closed form
+    (`_analytic_jacobian`, synthesis_jacobian.py). "fd": SLSQP's own forward difference (`numerics.slsqp_jacobian`),
+    with the perturbed designs evaluated as one batch (the same numbers as scipy's per-column loop).
+    """
+    from scipy.optimize import minimize
+
+    from ...numerics import slsqp_jacobian
+
+    n = len(names)
+    terms, assemble, cons_rows = _epigraph(base, chain, names, settings, lo, hi)
 
     last: dict[bytes, np.ndarray] = {}
 
