@@ -256,3 +256,34 @@ def test_friction_system_is_motor_limits_second_output():
             fric.get_input_port().FixValue(cf, [F, v])
             py.get_input_port().FixValue(cp, [F, v])
             assert fric.get_output_port().Eval(cf)[0] == py.get_output_port().Eval(cp)[1]
+
+
+def test_study_saturation_frequencies_hold_at_every_lower_frequency_of_a_dense_grid():
+    """saturation_frequency checks a 160-point log grid and bisects the first failing interval, so the README's
+    "inside the force limit at every lower frequency" rests on the grid's gaps: for the study's own loops (both
+    axes, both Haydon motors, the study's amplitudes, with and without the 10 % error criterion, and the
+    tracking limit) every frequency of a 20,001-point log grid below each result is tracked too (ratio 1.0004
+    between neighbours, 125 per gap of the scan), and the first dense failure is the next dense point above it."""
+    from exo_opt.devices.lan import arm_dynamics as ad
+    from exo_opt.devices.lan import dynamics_study as ds
+
+    p = ds.paths()
+    masses = {k: ds.path_mean_mass(ad.DUMMY_ARM, p[k]) for k in ("pitch 0.2 Hz", "yaw 0.2 Hz")}
+    amps = np.array([2.0, 4.0, 6.0, 10.0, 15.0, 20.0, 25.0]) * 1e-3
+    dense = np.geomspace(0.01, 20.0, 20001)
+    cases = 0
+    for axis, key in (("pitch", "pitch 0.2 Hz"), ("yaw", "yaw 0.2 Hz")):
+        j = 0 if axis == "pitch" else 1
+        for force, a_list, criteria in [(f, amps, (0.1, None)) for f in ds.HAYDON_FORCES_N.values()] + [(1e9, amps[:1], (0.1,))]:
+            ax = ds._axis(axis, masses[key][j], force)
+            cl = sea.closed_loop(ax, sea.TABLE4[axis])
+            R = cl.response(dense)
+            for mef in criteria:
+                for a, f in zip(a_list, sea.saturation_frequencies(ax, sea.TABLE4[axis], a_list, cl=cl, max_error_fraction=mef)):
+                    ok = sea._tracked_rows(ax, R, a, mef)
+                    assert np.all(ok[dense < f]), (axis, force, a, mef, f)
+                    if f < 20.0:
+                        first = dense[np.argmin(ok)]
+                        assert f <= first <= f * (1 + 1e-3), (axis, force, a, mef, f, first)  # within one dense step (1.0004)
+                    cases += 1
+    assert cases == 2 * (2 * 2 * 7 + 1)

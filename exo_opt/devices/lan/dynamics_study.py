@@ -157,7 +157,8 @@ def sea_runs(masses: dict) -> dict:
 def saturation_map(masses: dict) -> dict:
     """Highest frequency tracked without saturation vs amplitude, per axis and actuator (force limit only).
 
-    "tracked": steady error <= 10 % of the amplitude and the command inside the limit at every lower frequency;
+    "tracked": steady error <= 10 % of the amplitude and the command inside the limit at every lower frequency
+    of sea.saturation_frequency's log grid (then bisected; the grid's gaps are checked densely by the tests);
     "first saturation": the force limit alone (the error may already be large).
     """
     amps = np.array([2.0, 4.0, 6.0, 10.0, 15.0, 20.0, 25.0]) * 1e-3

@@ -726,18 +726,24 @@ def _tracked_rows(axis: SeaAxis, R: np.ndarray, amplitude_m, max_error_fraction:
     return ok
 
 
+SATURATION_GRID = 160  # log-spaced frequencies of saturation_frequency's scan
+
+
 def saturation_frequency(axis: SeaAxis, gains: ImpedanceGains, amplitude_m: float, f_lo: float = 0.01,
                          f_hi: float = 20.0, cl: ClosedLoop | None = None, max_error_fraction: float | None = 0.1) -> float:
     """Highest frequency (Hz) in [f_lo, f_hi] up to which A sin(2 pi f t) is tracked without hitting a limit
-    (steady state of the linear loop; a log scan then bisection), every lower frequency included. With
-    max_error_fraction (default 10 %), a frequency whose steady error exceeds that fraction of the amplitude is
-    not tracked either. f_hi: tracked up to f_hi; 0.0: not even at f_lo."""
+    (steady state of the linear loop). What is checked: every frequency of a SATURATION_GRID-point log grid from
+    f_lo below the result, then 40 bisection steps inside the first failing grid interval; a failure between two
+    grid points that both pass is not seen (for the study's loops a 400,001-point grid finds none below any
+    result, and tests/test_lan_dynamics_sea.py checks 20,001 points). With max_error_fraction (default 10 %), a
+    frequency whose steady error exceeds that fraction of the amplitude is not tracked either. f_hi: tracked at
+    every grid frequency up to f_hi; 0.0: not even at f_lo."""
     a = _check("amplitude (m)", amplitude_m)
     cl = cl or closed_loop(axis, gains)
     if not cl.stable:
         raise ExoOptError(f"{axis.name}: the closed loop with gains {gains.as_table4()} is unstable "
                           f"(spectral radius {cl.spectral_radius:.4f}); no saturation frequency exists")
-    grid = np.geomspace(f_lo, f_hi, 160)
+    grid = np.geomspace(f_lo, f_hi, SATURATION_GRID)
     ok = tracked_many(axis, cl, a, grid, max_error_fraction)
     if not ok[0]:
         return 0.0
@@ -765,7 +771,7 @@ def saturation_frequencies(axis: SeaAxis, gains: ImpedanceGains, amplitudes_m, f
     def ok_rows(R, a):  # tracked_many's test on phasors R (per unit amplitude) at amplitudes a (a number or per row)
         return _tracked_rows(axis, R, a, max_error_fraction)
 
-    grid = np.geomspace(f_lo, f_hi, 160)
+    grid = np.geomspace(f_lo, f_hi, SATURATION_GRID)
     R = cl.response(grid)
     out, bracket = [0.0] * len(amps), {}
     for k, a in enumerate(amps):
