@@ -216,3 +216,49 @@ def test_axis_loads_kernel_agrees_with_the_compiled_kernel_and_drake():
             drake = inverse_dynamics(ap.plant, ap.context, path.theta, path.theta_dot, path.theta_ddot, method="drake")
             assert np.max(np.abs(Q - compiled)) <= 1e-14 * scale
             assert np.max(np.abs(Q - drake)) <= 1e-12 * scale
+
+
+def _bytes_equal(a, b) -> bool:
+    a, b = np.asarray(a), np.asarray(b)
+    return a.shape == b.shape and a.tobytes() == b.tobytes()
+
+
+def test_reflected_matrix_pieces_are_the_full_state_path_bit_for_bit():
+    """reflected_matrix reads the chain Jacobian from chain_adapter.jacobian_unchecked (the pitch chain once per
+    distinct theta_p, no joint angles) and writes J^T M J out (reflected_mass._congruence): the same bytes as
+    pose_unchecked's J and np.einsum, NaNs included, on ROM grids, a grid beyond the ROM, a path and one pose;
+    _congruence also on random full 2 x 2 stacks (einsum's order is not special to the chain's zero entry)."""
+    from exo_opt.devices.lan import chain_adapter as chain
+    from exo_opt.devices.lan import mechanism as lan
+
+    design = lan.table2_design()
+    path = ad.sinusoid_path("yaw", 0.015, 0.2)
+    cases = [lan.rom_grid(96, 111), lan.rom_grid(17, 9, margin_deg=30.0), (path.theta[:, 0], path.theta[:, 1]),
+             (np.float64(0.3), np.float64(-0.2)), (np.linspace(-0.3, 1.2, 7)[:, None], np.float64(0.1))]
+    plant = ad.arm_plant(ad.HUMAN_ARM, False)
+    for tp, ty in cases:
+        with np.errstate(all="ignore"):
+            ref = chain.pose_unchecked(design, tp, ty).J
+            J = chain.jacobian_unchecked(design, tp, ty)
+        assert _bytes_equal(J, ref)
+        M = rm.mass_matrix(plant, *np.broadcast_arrays(tp, ty))
+        assert _bytes_equal(rm._congruence(J, M), np.einsum("...ki,...kl,...lj->...ij", J, M, J))
+    assert np.isnan(chain.jacobian_unchecked(design, *lan.rom_grid(17, 9, margin_deg=30.0))).any()
+    rng = np.random.default_rng(4)
+    A, B = rng.normal(size=(5000, 2, 2)), rng.normal(size=(5000, 2, 2))
+    assert _bytes_equal(rm._congruence(A, B), np.einsum("...ki,...kl,...lj->...ij", A, B, A))
+
+
+def test_nested_averaging_maps_equal_the_maps_computed_alone():
+    """averaging_spread takes its 0.5 and 1 deg maps from the 0.25 deg one (subgrids): each map's values and its
+    plain and integral means are the separately computed map's bit for bit; a step that is no whole multiple of
+    the finest (2.5 deg beside 1 deg) is computed on its own, and 5 deg is again a subgrid of 1 deg."""
+    for steps in ((1.0, 0.5, 0.25), (5.0, 2.5, 1.0)):
+        maps = rm._nested_maps(ad.HUMAN_ARM, steps)
+        assert set(maps) == set(steps)
+        for step, m in maps.items():
+            alone = rm.reflected_mass_map(ad.HUMAN_ARM, *rm.grid_size(step))
+            for f in ("M_ap", "M_ay", "M_apy", "theta_p", "theta_y"):
+                assert _bytes_equal(getattr(m, f), getattr(alone, f)), (step, f)
+            for w in ("M_ap", "M_ay"):
+                assert m.grid_mean(w) == alone.grid_mean(w) and m.integral_mean(w) == alone.integral_mean(w), (step, w)

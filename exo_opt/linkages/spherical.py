@@ -265,11 +265,11 @@ def closure(m: Spherical5R, theta_p, theta_y, theta2):
     return np.sum(u4_axis(m, theta2) * u5_axis(m, theta_p, theta_y), -1) - np.cos(m.alpha45)
 
 
-def closure_gradient(m: Spherical5R, theta_p, theta_y, theta2):
-    """(dPhi/dtheta_p, dPhi/dtheta_y, dPhi/dtheta2), analytic."""
+def closure_gradient(m: Spherical5R, theta_p, theta_y, theta2, u5=None):
+    """(dPhi/dtheta_p, dPhi/dtheta_y, dPhi/dtheta2), analytic. u5: as in theta2_of_outputs."""
     theta_p, theta_y, theta2 = _floats(theta_p, theta_y, theta2)
     u4 = _u4(m, theta2)
-    u5 = _u5(m, theta_p, theta_y)
+    u5 = _u5(m, theta_p, theta_y) if u5 is None else u5
     d_p = _dot(u4, _cross((0.0, 0.0, 1.0), u5))  # d(Rz(theta_p) v)/d theta_p = z1 x (.)
     return (d_p, *_closure_y_2(m, theta_p, theta_y, theta2, u4, u5))
 
@@ -285,9 +285,10 @@ def _closure_y_2(m: Spherical5R, theta_p, theta_y, theta2, u4, u5):
     return d_y, d_2
 
 
-def f12(m: Spherical5R, theta_p, theta_y, theta2):
-    """(f1, f2) of eq. (14): theta_y_dot = f1 theta1_dot + f2 theta2_dot, by implicit differentiation."""
-    d_p, d_y, d_2 = closure_gradient(m, theta_p, theta_y, theta2)
+def f12(m: Spherical5R, theta_p, theta_y, theta2, u5=None):
+    """(f1, f2) of eq. (14): theta_y_dot = f1 theta1_dot + f2 theta2_dot, by implicit differentiation.
+    u5: as in theta2_of_outputs."""
+    d_p, d_y, d_2 = closure_gradient(m, theta_p, theta_y, theta2, u5=u5)
     return -d_p / d_y, -d_2 / d_y
 
 

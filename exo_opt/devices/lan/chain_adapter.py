@@ -45,6 +45,23 @@ def pose_unchecked(design, theta_p, theta_y) -> ChainPose:
     return _pose(design, lan.inverse_unchecked(design, theta_p, theta_y))
 
 
+def jacobian_unchecked(design, theta_p, theta_y) -> np.ndarray:
+    """`pose_unchecked(design, theta_p, theta_y).J` (rad/m, (..., 2, 2)) without the rest of the state: the pitch
+    chain and its rate once per distinct theta_p (they depend on theta_p alone: a ROM grid of n_p x n_y poses
+    needs n_p evaluations), the yaw chain at every pose with axis 5 computed once for the chain and eq. (14).
+    Elementwise numpy and the same functions, so the same numbers bit for bit (tests/test_lan_dynamics.py)."""
+    from ...linkages import spherical as sp
+
+    theta_p, theta_y = np.broadcast_arrays(np.asarray(theta_p, float), np.asarray(theta_y, float))
+    values, inverse = np.unique(theta_p.ravel(), return_inverse=True)
+    pc, yc = design.slider_cranks()
+    pitch = lan.pitch_chain(design, values, pc)
+    dth1 = np.asarray(lan.pitch_rate(design, pc, pitch.theta2p, pitch.theta3p, pitch.theta7))[inverse.reshape(theta_p.shape)]
+    u5 = sp._u5(design.five_r, *sp._floats(theta_p, theta_y))
+    yaw = lan.yaw_chain(design, theta_p, theta_y, yc, u5=u5)
+    return np.asarray(lan.yaw_jacobian(design, yc, dth1, theta_p, theta_y, yaw.theta2, yaw.theta2y, yaw.theta3y, u5=u5), float)
+
+
 def pose_checked(design, theta_p: float, theta_y: float) -> ChainPose:
     """Inverse chain at one pose; ExoOptError (from mechanism.solve_inverse) where it cannot be reached."""
     return _pose(design, lan.solve_inverse(design, theta_p, theta_y))

@@ -329,11 +329,22 @@ def forward_unchecked(design: LanDesign, D_p, D_y, x_p=0.0, x_y=0.0) -> LanState
 def jacobian(design: LanDesign, st: LanState) -> np.ndarray:
     """d(theta_p, theta_y)/d(D_p, D_y) (rad/m), shape (..., 2, 2), analytic chain (8)-(10), (14)."""
     pc, yc = design.slider_cranks()
-    dth7 = sc.crank_rate(pc, st.theta2p, st.theta3p)  # eq. (8): theta7_dot = theta2p_dot
-    dth2 = sc.crank_rate(yc, st.theta2y, st.theta3y)  # eq. (9)
-    dth1 = sp.rate_4r(design.four_r, st.theta7) * dth7  # eq. (10)
-    f1, f2 = sp.f12(design.five_r, st.theta_p, st.theta_y, st.theta2)  # eq. (14)
-    J = np.zeros(np.shape(st.theta_p) + (2, 2))
+    dth1 = pitch_rate(design, pc, st.theta2p, st.theta3p, st.theta7)
+    return yaw_jacobian(design, yc, dth1, st.theta_p, st.theta_y, st.theta2, st.theta2y, st.theta3y)
+
+
+def pitch_rate(design: LanDesign, pc: sc.SliderCrank, theta2p, theta3p, theta7):
+    """d theta_p / d D_p (rad/m) of the pitch chain's angles, eqs. (8), (10): jacobian's J[..., 0, 0]."""
+    dth7 = sc.crank_rate(pc, theta2p, theta3p)  # eq. (8): theta7_dot = theta2p_dot
+    return sp.rate_4r(design.four_r, theta7) * dth7  # eq. (10)
+
+
+def yaw_jacobian(design: LanDesign, yc: sc.SliderCrank, dth1, theta_p, theta_y, theta2, theta2y, theta3y, u5=None):
+    """jacobian from the pitch rate dth1 (pitch_rate) and the yaw chain's angles; u5: axis 5 at (theta_p, theta_y)
+    if the caller has it (spherical.f12)."""
+    dth2 = sc.crank_rate(yc, theta2y, theta3y)  # eq. (9)
+    f1, f2 = sp.f12(design.five_r, theta_p, theta_y, theta2, u5=u5)  # eq. (14)
+    J = np.zeros(np.shape(theta_p) + (2, 2))
     J[..., 0, 0] = dth1
     J[..., 1, 0] = f1 * dth1
     J[..., 1, 1] = f2 * dth2

@@ -66,9 +66,26 @@ class ReflectedMassMap:
 def reflected_matrix(arm: ArmParams, theta_p, theta_y, design=None) -> np.ndarray:
     """J^T M J (kg) at every pose (..., 2, 2), poses in rad, unchecked (NaN where not assembled)."""
     design = design or lan.table2_design()
-    pose = chain.pose_unchecked(design, theta_p, theta_y)
-    M = mass_matrix(arm_plant(arm, False), pose.theta_p, pose.theta_y)
-    return np.einsum("...ki,...kl,...lj->...ij", pose.J, M, pose.J)
+    theta_p, theta_y = np.broadcast_arrays(np.asarray(theta_p, float), np.asarray(theta_y, float))
+    J = chain.jacobian_unchecked(design, theta_p, theta_y)  # pose_unchecked's J, the same numbers
+    M = mass_matrix(arm_plant(arm, False), theta_p, theta_y)
+    return _congruence(J, M)
+
+
+def _congruence(J: np.ndarray, M: np.ndarray) -> np.ndarray:
+    """J^T M J of (..., 2, 2) stacks: np.einsum("...ki,...kl,...lj->...ij", J, M, J) written out, in einsum's own
+    order (k outer, l inner, each term (J_ki M_kl) J_lj added left to right), so the same bits at a quarter of
+    its cost (tests/test_lan_dynamics.py compares the bytes)."""
+    out = np.empty(np.broadcast_shapes(J.shape, M.shape))
+    for i in range(2):
+        for j in range(2):
+            acc = None
+            for k in range(2):
+                for l in range(2):
+                    t = (J[..., k, i] * M[..., k, l]) * J[..., l, j]
+                    acc = t if acc is None else acc + t
+            out[..., i, j] = acc
+    return out
 
 
 def reflected_mass_map(arm: ArmParams, n_p: int = GRID_1DEG[0], n_y: int = GRID_1DEG[1], design=None) -> ReflectedMassMap:
@@ -77,10 +94,36 @@ def reflected_mass_map(arm: ArmParams, n_p: int = GRID_1DEG[0], n_y: int = GRID_
         if not (isinstance(n, (int, np.integer)) and 2 <= n <= 2000):
             raise ExoOptError(f"grid size {name} = {n!r}: give an integer between 2 and 2000")
     TP, TY = lan.rom_grid(n_p, n_y)
-    MD = reflected_matrix(arm, TP, TY, design)
+    return _map_of(arm, TP, TY, reflected_matrix(arm, TP, TY, design))
+
+
+def _map_of(arm: ArmParams, TP, TY, MD) -> ReflectedMassMap:
+    """The map of J^T M J values MD (n_p, n_y, 2, 2) on the rom_grid TP, TY (its M_* are views of MD, as always)."""
     if not np.all(np.isfinite(MD)):
         raise ExoOptError("the ROM grid contains poses the linkage cannot reach; check the design")  # pragma: no cover
     return ReflectedMassMap(arm, TP[:, 0], TY[0], MD[..., 0, 0], MD[..., 1, 1], MD[..., 0, 1])
+
+
+def _nested_maps(arm: ArmParams, steps_deg, design=None) -> dict:
+    """reflected_mass_map(arm, *grid_size(step)) for each step (deg), the finest computed and each coarser one
+    taken from it where its grid is a subgrid (every k-th angle, k = step / finest an integer, the very same
+    radians: checked), else computed. J^T M J is computed pose by pose, so a subgrid's values are the coarse
+    map's bit for bit; they are copied into an array of the coarse map's own layout, so that its means sum in
+    the same order too (tests/test_lan_dynamics.py)."""
+    finest = min(steps_deg)
+    TPf, TYf = lan.rom_grid(*grid_size(finest))
+    MDf = reflected_matrix(arm, TPf, TYf, design)
+    maps = {}
+    for step in steps_deg:
+        TP, TY = lan.rom_grid(*grid_size(step))
+        k = round(step / finest)
+        if step == finest:
+            maps[step] = _map_of(arm, TPf, TYf, MDf)
+        elif abs(step / finest - k) < 1e-12 and np.array_equal(TP, TPf[::k, ::k]) and np.array_equal(TY, TYf[::k, ::k]):
+            maps[step] = _map_of(arm, TP, TY, np.ascontiguousarray(MDf[::k, ::k]))
+        else:
+            maps[step] = _map_of(arm, TP, TY, reflected_matrix(arm, TP, TY, design))
+    return maps
 
 
 def reflected_mass_at(arm: ArmParams, theta_p: float, theta_y: float, design=None) -> np.ndarray:
@@ -122,7 +165,7 @@ def grid_size(step_deg: float) -> tuple[int, int]:
 def averaging_spread(arm: ArmParams, steps_deg=(1.0, 0.5, 0.25), design=None) -> dict:
     """How the ROM average of (M_ap, M_ay) depends on the averaging (kg): the plain mean on grids of
     each step (deg), and the integral mean (trapezoid) on the finest grid, the grid-free definition."""
-    maps = {step: reflected_mass_map(arm, *grid_size(step), design=design) for step in steps_deg}
+    maps = _nested_maps(arm, steps_deg, design)  # the coarser grids are subgrids of the finest: computed once
     finest = maps[min(steps_deg)]
     return {"plain_mean_by_step_deg": {f"{k:g}": [m.grid_mean("M_ap"), m.grid_mean("M_ay")] for k, m in maps.items()},
             "integral_mean": [finest.integral_mean("M_ap"), finest.integral_mean("M_ay")],
