@@ -263,7 +263,7 @@ def test_study_saturation_frequencies_hold_at_every_lower_frequency_of_a_dense_g
     "inside the force limit at every lower frequency" rests on the grid's gaps: for the study's own loops (both
     axes, both Haydon motors, the study's amplitudes, with and without the 10 % error criterion, and the
     tracking limit) every frequency of a 20,001-point log grid below each result is tracked too (ratio 1.0004
-    between neighbours, 125 per gap of the scan), and the first dense failure is the next dense point above it."""
+    between neighbours, 125 per gap of the scan), and the first dense failure lies at most 1e-3 above it."""
     from exo_opt.devices.lan import arm_dynamics as ad
     from exo_opt.devices.lan import dynamics_study as ds
 
