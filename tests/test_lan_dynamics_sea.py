@@ -287,3 +287,31 @@ def test_study_saturation_frequencies_hold_at_every_lower_frequency_of_a_dense_g
                         assert f <= first <= f * (1 + 1e-3), (axis, force, a, mef, f, first)  # within one dense step (1.0004)
                     cases += 1
     assert cases == 2 * (2 * 2 * 7 + 1)
+
+
+@pytest.mark.parametrize("case", ["fig18 pitch", "fig19 yaw friction 10 N", "push", "offset reference"])
+def test_held_controller_simulates_like_the_controller_and_a_zero_order_hold(monkeypatch, case):
+    """simulate's controller with its hold as one discrete LinearSystem (sea.held_controller_system: state [z, h],
+    h+ = C z + D u) against Drake's ZeroOrderHold after controller_system: every logged signal bit for bit (the
+    extra terms of the merged system are exact zeros; the hold samples the command from the state before the
+    tick's update, as Drake evaluates simultaneous updates), tracking, zero impedance with friction, a push."""
+    g = sea.TABLE4["pitch" if "pitch" in case else "yaw"]
+    ax = PITCH if "pitch" in case else YAW
+    kwargs = {}
+    if case == "fig18 pitch":
+        args = (g, sea.Sinusoid(0.015, 0.2), 1.2)
+    elif case == "offset reference":
+        args = (g, sea.Sinusoid(0.01, 0.4, 0.003), 0.8)
+    elif case == "push":
+        args, kwargs = (g, None, 0.8), {"arm_force": 20.0}
+    else:
+        ax = replace(YAW, motor_friction_N=10.0)
+        args = (sea.ImpedanceGains(0.0, 0.0, g.K_p, g.K_i, g.K_d), None, 0.8)
+        kwargs = {"arm_force": sea.HandMotion(sea.Sinusoid(0.015, 0.6))}
+    fast = sea.simulate(ax, *args, **kwargs)
+    monkeypatch.setattr(sea, "_held_controller", lambda: False)
+    slow = sea.simulate(ax, *args, **kwargs)
+    assert np.ptp(fast.F_cmd) > 1.0  # the controller really commands
+    for name in _RUN_FIELDS:
+        a, b = getattr(fast, name), getattr(slow, name)
+        assert a.shape == b.shape and a.tobytes() == b.tobytes(), name

@@ -11,7 +11,9 @@ The controller (Fig. 15) runs at 1 kHz (Sect. 5.4): an outer virtual spring-damp
 f_ref = K_v (D_ref - D_a) + B_v (D_ref' - D_a'), an inner PID on the spring-force error e = f_ref - f,
 F = K_p e + K_i sum(e T) + K_d (e - e_prev)/T, with D_a' the backward difference of D_a (the paper derives
 D_a from the encoder and the potentiometer). It is a discrete `SymbolicVectorSystem` whose output feeds
-through; a `ZeroOrderHold` holds each tick's command. Between the hold and the motor Drake's `Saturation`
+through; a zero-order hold keeps each tick's command (in simulation a state of the controller's own discrete
+`LinearSystem`, `held_controller_system`: one system and one periodic event fewer than a Drake `ZeroOrderHold`
+after it, the same numbers). Between the hold and the motor Drake's `Saturation`
 applies the force limit |F| <= F_max and a `SymbolicVectorSystem` an optional smoothed Coulomb friction on
 the motor; when a no-load speed v0 is given, a Python system applies the force-speed line
 |F| <= F_max (1 - |D_m'|/v0) (symmetric in the braking quadrant: conservative) instead. The arm force F_a
@@ -143,6 +145,29 @@ def controller_system(gains: ImpedanceGains, period_s: float = PERIOD_S):
     from pydrake.systems.primitives import LinearSystem
 
     return LinearSystem(*controller_matrices(gains, period_s), period_s)
+
+
+def held_controller_system(gains: ImpedanceGains, period_s: float = PERIOD_S):
+    """controller_system followed by a ZeroOrderHold of its command, as one discrete LinearSystem: state
+    [z, h] with z+ = A z + B u, h+ = C z + D u (the command the hold samples at a tick, from the state before the
+    tick's update, as Drake evaluates simultaneous updates), output h. One system and one periodic event fewer
+    per tick; the extra terms are exact zeros, so the same numbers (tests/test_lan_dynamics_sea.py)."""
+    from pydrake.systems.primitives import LinearSystem
+
+    A, B, C, D = controller_matrices(gains, period_s)
+    nz = A.shape[0]
+    A2 = np.zeros((nz + 1, nz + 1))
+    A2[:nz, :nz], A2[nz, :nz] = A, C[0]
+    B2 = np.vstack([B, D])
+    C2 = np.zeros((1, nz + 1))
+    C2[0, nz] = 1.0
+    return LinearSystem(A2, B2, C2, np.zeros((1, B.shape[1])), period_s)
+
+
+def _held_controller() -> bool:
+    """simulate builds the controller with its hold as one system (held_controller_system); False: a Drake
+    ZeroOrderHold after controller_system (the test's reference, the same numbers)."""
+    return True
 
 
 @functools.lru_cache(maxsize=64)
@@ -465,7 +490,8 @@ def simulate(axis: SeaAxis, gains: ImpedanceGains, reference: Sinusoid | None, d
     plant = b.AddSystem(two_inertia_system(axis))
     demux = b.AddSystem(Demultiplexer(5, 1))
     b.Connect(plant.get_output_port(), demux.get_input_port())
-    ctrl = b.AddSystem(controller_system(gains, period_s))
+    held = _held_controller()
+    ctrl = b.AddSystem(held_controller_system(gains, period_s) if held else controller_system(gains, period_s))
     if reference is not None:
         mux = b.AddSystem(Multiplexer([1, 1, 1, 1]))
         ref = b.AddSystem(Sine(reference.amplitude_m, reference.omega, 0.0, 1, True))
@@ -487,8 +513,11 @@ def simulate(axis: SeaAxis, gains: ImpedanceGains, reference: Sinusoid | None, d
     b.Connect(demux.get_output_port(4), mux.get_input_port(0))  # f
     b.Connect(demux.get_output_port(2), mux.get_input_port(1))  # D_a
     b.Connect(mux.get_output_port(), ctrl.get_input_port())
-    hold = b.AddSystem(ZeroOrderHold(period_s, 1))
-    b.Connect(ctrl.get_output_port(), hold.get_input_port())
+    if held:
+        hold = ctrl  # its output is the held command
+    else:
+        hold = b.AddSystem(ZeroOrderHold(period_s, 1))
+        b.Connect(ctrl.get_output_port(), hold.get_input_port())
     applied, to_plant = _add_motor_limit(b, axis, hold.get_output_port(), demux.get_output_port(1))  # D_m'
     if isinstance(arm_force, HandMotion) and _cxx_hand():
         arm_out = _add_hand(b, axis, arm_force, plant.get_output_port())
@@ -523,7 +552,7 @@ def simulate(axis: SeaAxis, gains: ImpedanceGains, reference: Sinusoid | None, d
     else:
         D0, v0 = 0.0, 0.0
     diagram.GetMutableSubsystemContext(plant, ctx).SetContinuousState([D0, v0, D0, v0])
-    diagram.GetMutableSubsystemContext(ctrl, ctx).SetDiscreteState([0.0, 0.0, D0 - v0 * period_s])
+    diagram.GetMutableSubsystemContext(ctrl, ctx).SetDiscreteState([0.0, 0.0, D0 - v0 * period_s] + [0.0] * held)
     integ = sim.get_mutable_integrator()
     integ.set_target_accuracy(accuracy)
     integ.set_maximum_step_size(period_s)
