@@ -14,8 +14,9 @@ with Q_p = tau_p cos(theta_y) the pitch torque at theta_y = 0 (tau_p itself only
 alpha, alpha78, alpha89) and the yaw chain (r1y, r2y, r3y, beta, alpha24, alpha35, alpha45, psi)
 separate, so each is optimised on its own. Each start (Table 2 plus Latin-hypercube points, scipy.stats.qmc's
 algorithm, pre-screened for assembly) runs SLSQP in epigraph form (max t s.t. torque_i >= t and every
-constraint >= 0 on the grid), restarted from its own end point until it stops moving (`_local`), with the
-exact gradients of the objective and of every constraint row (synthesis_jacobian.py, closed form).
+constraint >= 0 on the grid), restarted from its own end point until it stops moving or its line search fails
+at an infeasible point (`_local`), with the exact gradients of the objective and of every constraint row
+(synthesis_jacobian.py, closed form).
 
 Constraints (all >= 0 in `_constraints`):
 - stroke: D_p(75) - D_p(-20) <= S and max - min of D_y over the ROM box <= S (D = 0 at neutral);
@@ -238,8 +239,9 @@ def _local(base: lan.LanDesign, chain: str, x0: np.ndarray, settings: SynthSetti
 
     A round whose line search failed at an infeasible point ends the run (it is not restarted).
     A restart resets SLSQP's quasi-Newton Hessian, which a run started far from the optimum ends with badly
-    scaled: from Table 2 the first yaw run stops at 15.16 N·m, the second reaches the local optimum 15.23 N·m
-    that the third no longer moves. (This replaced a derivative-free COBYLA phase before the polish: scipy's
+    scaled: with SLSQP's forward differences the first yaw run from Table 2 stopped at 15.16 N·m and the second
+    reached the local optimum 15.23 N·m (with the exact gradients the first reaches it and the second no longer
+    moves). (This replaced a derivative-free COBYLA phase before the polish: scipy's
     COBYLA is pure Python since scipy 1.16 and was 3/4 of the study's synthesis time; the study's optimum and
     its Table 2 local runs are the same points, tests/test_lan_synthesis.py.)
 
