@@ -94,6 +94,7 @@ def test_yaw_jacobian_equals_central_differences_at_feasible_points(off, size):
     positions D_y, to 1e-6 of each row's scale."""
     x = np.array(OPT_Y) + size * np.array(off)
     assume(_feasible("yaw", x, stroke=False))
+    assume(abs(syn.with_vector(BASE, syn.YAW_VARS, x).yaw_slider_crank().r4) > 1e-5)  # |r4| has a kink at 0 (-7.5 mm at the optimum)
     _check("yaw", x)
 
 
