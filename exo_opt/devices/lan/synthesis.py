@@ -131,12 +131,13 @@ def _rows(batch: tuple, *parts) -> np.ndarray:
     return np.concatenate(out, axis=-1)
 
 
-def pitch_terms(design: lan.LanDesign, settings: SynthSettings):
+def pitch_terms(design: lan.LanDesign, settings: SynthSettings, tp=None):
     """(torques Q_p on the theta_p grid (N·m), constraint vector >= 0) of the pitch chain.
 
     `design` may be a batch (`with_vectors(..., grid_dims=1)`): then both come as one row per design.
+    tp: the theta_p samples (rad; default settings.n_p over the pitch ROM); the stroke row uses its ends.
     """
-    tp = np.radians(np.linspace(*lan.ROM_THETA_P_DEG, settings.n_p))
+    tp = np.radians(np.linspace(*lan.ROM_THETA_P_DEG, settings.n_p)) if tp is None else tp
     pc = design.pitch_slider_crank()
     ch = lan.pitch_chain(design, tp, pc)
     batch = np.shape(ch.s_p)[:-1]
@@ -154,12 +155,13 @@ def pitch_terms(design: lan.LanDesign, settings: SynthSettings):
     return torque, cons
 
 
-def yaw_terms(design: lan.LanDesign, settings: SynthSettings):
+def yaw_terms(design: lan.LanDesign, settings: SynthSettings, grid=None):
     """(torques tau_y on the ROM grid (N·m), constraint vector >= 0 without the stroke, D_y values) of the yaw chain.
 
     `design` may be a batch (`with_vectors(..., grid_dims=2)`): then all three come as one row per design.
+    grid: (TP, TY) sample arrays (rad; default `_grid(settings)`).
     """
-    TP, TY = _grid(settings)
+    TP, TY = _grid(settings) if grid is None else grid
     yc = design.yaw_slider_crank()
     m5 = design.five_r
     u5 = sp._u5(m5, *sp._floats(TP, TY))  # axis 5 over the grid, once for the chain, the rate, theta5 and the arc
@@ -188,9 +190,11 @@ def _clean(v: np.ndarray) -> np.ndarray:
 class ChainResult:
     names: tuple[str, ...]
     x: tuple[float, ...]
-    objective_nm: float  # min torque over the ROM (N·m)
-    feasible: bool
+    objective_nm: float  # min torque over the ROM (N·m), verified on the dense check (synthesis_verify.py)
+    feasible: bool  # every constraint held on the optimisation grid and at every sample of the dense check
     start: str
+    grid_objective_nm: float = float("nan")  # the optimisation grid's min torque (what SLSQP maximised)
+    violation: str = ""  # why the run is infeasible (chain, constraint, value found, where), "" when feasible
 
 
 @dataclass(frozen=True)
@@ -218,6 +222,31 @@ def chain_objective(design: lan.LanDesign, chain: str, settings: SynthSettings) 
     finite = bool(np.all(np.isfinite(tq)))
     mean = float(np.mean(tq)) if finite else float("nan")
     return float(np.min(tq)) if finite else float("nan"), ok, {"worst_constraint": worst, "mean_nm": mean, **extra}
+
+
+def verified_objective(design: lan.LanDesign, chain: str, settings: SynthSettings) -> tuple[float, bool, dict]:
+    """(min ROM torque N·m, feasible, details) of one chain, verified on its own output: `chain_objective` on the
+    optimisation grid, then synthesis_verify.verify at every sample of a dense ROM grid (assembly, monotone slider
+    map, the map's range as the stroke used, every margin). The torque is the dense minimum; details keep the grid's
+    as grid_min_torque_Nm, the stroke used (D_range_mm, the map's range), where the minimum is (min_at_deg) and the
+    violation found ("" when feasible)."""
+    from . import synthesis_verify as sv
+
+    grid_obj, grid_ok, info = chain_objective(design, chain, settings)
+    v = sv.verify(design, chain, settings)
+    violation = v.violation
+    if not violation and not grid_ok:  # the dense samples contain the grid's up to round-off: name the grid's row
+        violation = f"{chain}: a constraint of the optimisation grid fails (worst row {info['worst_constraint']:.3g})"
+    return v.min_torque_nm, not violation, {**info, "grid_min_torque_Nm": grid_obj, "D_range_mm": v.stroke_used_mm,
+                                            "min_at_deg": list(v.min_at_deg), "violation": violation}
+
+
+def _verified(base: lan.LanDesign, chain: str, r: ChainResult, settings: SynthSettings) -> ChainResult:
+    """A run with its objective and feasibility from `verified_objective` at settings.force_n."""
+    with np.errstate(all="ignore"):
+        obj, ok, info = verified_objective(with_vector(base, r.names, r.x), chain, settings)
+    return replace(r, objective_nm=obj, feasible=ok, grid_objective_nm=info["grid_min_torque_Nm"],
+                   violation=info["violation"])
 
 
 # Force invariance. Every torque is F times a function of the dimensions (Q_p = F dD_p/dtheta_p),
@@ -264,10 +293,8 @@ def _local(base: lan.LanDesign, chain: str, x0: np.ndarray, settings: SynthSetti
         x = xn
         if not moved or failed:
             break
-    with np.errstate(all="ignore"):
-        obj, ok, _ = chain_objective(with_vector(base, names, x), chain, settings)
-    result = ChainResult(tuple(names), tuple(float(v) for v in x), obj, ok, start)
-    return result if user.force_n == settings.force_n else _at_force(base, chain, result, user)
+    result = ChainResult(tuple(names), tuple(float(v) for v in x), float("nan"), False, start)
+    return _verified(base, chain, result, user)  # verified on its own output, at the user's force
 
 
 LOCAL_ROUNDS = 8  # SLSQP runs per start at most (each of at most 100 iterations); the study's runs need 2-3
@@ -446,9 +473,8 @@ def synthesize(settings: SynthSettings = SynthSettings()) -> SynthResult:
 
 
 def _at_force(base, chain: str, r: ChainResult, settings: SynthSettings) -> ChainResult:
-    """A run solved at F_REF_N, its objective and feasibility evaluated at settings.force_n."""
-    obj, ok, _ = chain_objective(with_vector(base, r.names, r.x), chain, settings)
-    return replace(r, objective_nm=obj, feasible=ok)
+    """A run solved at F_REF_N, its objective and feasibility evaluated (verified) at settings.force_n."""
+    return _verified(base, chain, r, settings)
 
 
 _POSED_KEPT = 16
@@ -467,9 +493,11 @@ def _synthesize_posed(settings: SynthSettings) -> SynthResult:
             if r.feasible and (chain not in best or r.objective_nm > best[chain].objective_nm):
                 best[chain] = r
         if chain not in best:
+            tried = [r for c, r in runs if c == chain and r.violation]
+            why = f" (e.g. run {tried[0].start}: {tried[0].violation})" if tried else ""
             raise ExoOptError(
                 f"no feasible {chain} design found for stroke {settings.stroke_m / lan.MM:g} mm within the bounds "
-                "(at any motor force: the optimum does not depend on it); give a longer stroke or more starts"
+                f"(at any motor force: the optimum does not depend on it){why}; give a longer stroke or more starts"
             )
     design = with_vector(with_vector(base, PITCH_VARS, best["pitch"].x), YAW_VARS, best["yaw"].x)
     if len(_POSED) >= _POSED_KEPT:
@@ -494,13 +522,14 @@ def table2_local(settings: SynthSettings, done: SynthResult | None = None) -> di
 
 
 def summary(design: lan.LanDesign, settings: SynthSettings) -> dict:
-    """Objective, feasibility and ROM means of a design (N·m, mm)."""
+    """Objective, feasibility and ROM means of a design (N·m, mm), verified on the dense check (`verified_objective`):
+    min torques and J are the dense minima (grid_min_torque_Nm / grid_objective_Nm: the optimisation grid's),
+    D_range_mm the stroke each slider map uses over the ROM (its range)."""
     out = {}
     for chain in ("pitch", "yaw"):
-        obj, ok, info = chain_objective(design, chain, settings)
+        with np.errstate(all="ignore"):
+            obj, ok, info = verified_objective(design, chain, settings)
         out[chain] = {"min_torque_Nm": obj, "feasible": ok, **info}
     out["objective_Nm"] = out["pitch"]["min_torque_Nm"] + out["yaw"]["min_torque_Nm"]
-    tp = np.radians(np.linspace(*lan.ROM_THETA_P_DEG, settings.n_p))
-    ch = lan.pitch_chain(design, tp)
-    out["pitch"]["D_range_mm"] = float(ch.s_p[-1] - ch.s_p[0]) / lan.MM
+    out["grid_objective_Nm"] = out["pitch"]["grid_min_torque_Nm"] + out["yaw"]["grid_min_torque_Nm"]
     return out
