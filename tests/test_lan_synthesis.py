@@ -88,24 +88,27 @@ def test_local_run_ends_where_a_restart_no_longer_moves():
             obj, ok, info = syn.chain_objective(syn.with_vector(base, names, again), chain, settings)
             once, _ = syn._polish(base, chain, names, syn.vector_of(base, names), settings, lo, hi)
             obj_once, _, _ = syn.chain_objective(syn.with_vector(base, names, once), chain, settings)
-        assert obj <= r.objective_nm + 1e-7, chain
-        assert r.objective_nm >= obj_once - 1e-9, chain
+        assert obj <= r.grid_objective_nm + 1e-7, chain  # SLSQP's objective is the grid's
+        assert r.grid_objective_nm >= obj_once - 1e-9, chain
+        assert r.objective_nm <= r.grid_objective_nm, chain  # the reported one is the dense check's minimum
         _, _, info = syn.chain_objective(syn.with_vector(base, names, r.x), chain, settings)
         assert info["worst_constraint"] >= -1e-6, chain
 
 
 def test_study_optimum_keeps_every_constraint_at_every_sample():
     """The study's synthesis (Table 2 + STUDY_STARTS Latin-hypercube starts per chain): the chosen runs are
-    feasible, their ROM-min torque is the minimum of positive torques over the grid, every grid constraint
-    holds (chain_objective's feasibility: >= -1e-6, SLSQP's constraint tolerance at the ends included), and
-    no feasible run of a chain beats the chosen one."""
+    feasible, their grid ROM-min torque is the minimum of positive torques over the grid, every grid constraint
+    holds (chain_objective's feasibility: >= -1e-6, SLSQP's constraint tolerance at the ends included), the
+    reported ROM-min torque is the dense check's (synthesis_verify.py) and no more than the grid's, and no
+    feasible run of a chain beats the chosen one."""
     from exo_opt.devices.lan import study
 
     settings = study._synthesis_settings()
     res = syn.synthesize(settings)
     for chain, best in (("pitch", res.pitch), ("yaw", res.yaw)):
         obj, ok, info = syn.chain_objective(res.design, chain, settings)
-        assert ok and best.feasible and obj == best.objective_nm, chain
+        assert ok and best.feasible and obj == best.grid_objective_nm and best.objective_nm <= obj, chain
+        assert best.violation == "", chain
         assert info["worst_constraint"] >= -1e-6, chain
         terms = syn.pitch_terms(res.design, settings) if chain == "pitch" else syn.yaw_terms(res.design, settings)
         assert np.all(np.isfinite(terms[0])) and np.all(terms[0] > 0), chain
