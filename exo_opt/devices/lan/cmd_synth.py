@@ -19,18 +19,21 @@ def result_dict(res, settings) -> dict:
     """Optimum beside Table 2: parameters (mm, deg), objective at both, local run from Table 2."""
     from . import mechanism as lan
     from . import synthesis as syn
+    from . import synthesis_verify as sv
 
     t2 = lan.table2_design()
     return {
         "settings": {"motor_force_N": settings.force_n, "stroke_mm": settings.stroke_m / lan.MM,
                      "joint_margin_deg": settings.joint_margin_deg, "pitch_margin_deg": settings.pitch_margin_deg,
-                     "starts_per_chain": settings.starts + 1},
+                     "starts_per_chain": settings.starts + 1, "grid": [settings.n_p, settings.n_y],
+                     "verified_grid": [sv.PITCH_DENSE, *sv.YAW_DENSE]},
         "objective": "J = min over ROM of Q_p (theta_y = 0) + min over ROM of tau_y, N·m",
         "optimum": res.design.as_table(),
         "table2": t2.as_table(),
         "optimum_summary": syn.summary(res.design, settings),
         "table2_summary": syn.summary(t2, settings),
-        "runs": [{"chain": c, "start": r.start, "min_torque_Nm": r.objective_nm, "feasible": r.feasible} for c, r in res.runs],
+        "runs": [{"chain": c, "start": r.start, "min_torque_Nm": r.objective_nm, "grid_min_torque_Nm": r.grid_objective_nm,
+                  "feasible": r.feasible, "violation": r.violation} for c, r in res.runs],
     }  # fmt: skip
 
 
@@ -61,16 +64,24 @@ def run(args) -> int:
         print_json(out)
         return 0
     rows = [(k, out["table2"][k], out["optimum"][k]) for k in out["optimum"]]
+    notes = []
     o, t = out["optimum_summary"], out["table2_summary"]
     for chain in ("pitch", "yaw"):
         rows.append((f"{chain} ROM-min torque (N·m)", t[chain]["min_torque_Nm"], o[chain]["min_torque_Nm"]))
+        rows.append((f"{chain} ROM-min torque on the solver's grid (N·m)", t[chain]["grid_min_torque_Nm"],
+                     o[chain]["grid_min_torque_Nm"]))
         rows.append((f"{chain} ROM-mean torque (N·m)", t[chain]["mean_nm"], o[chain]["mean_nm"]))
         rows.append((f"{chain} stroke used (mm)", t[chain]["D_range_mm"], o[chain]["D_range_mm"]))
         rows.append((f"{chain} feasible", t[chain]["feasible"], o[chain]["feasible"]))
+        for label, s in (("Table 2", t), ("optimum", o)):
+            if s[chain]["violation"]:
+                notes.append(f"{label} {s[chain]['violation']}")
     rows.append(("objective J (N·m)", t["objective_Nm"], o["objective_Nm"]))
     print(f"lan synthesis: F = {out['settings']['motor_force_N']:g} N, stroke = {out['settings']['stroke_mm']:g} mm "
           f"({out['settings']['starts_per_chain']} starts per chain)")
     print(text_table(["parameter", "Table 2", "optimum"], rows))
+    for n in notes:  # why a design is infeasible: chain, constraint, value found, where
+        print(f"infeasible: {n}")
     return 0
 
 

@@ -391,7 +391,8 @@ def _min_mean_max(x) -> list:
 
 def _local_runs(runs: dict) -> dict:
     """Chain -> the local synthesis run's ROM-min torque (N·m), feasibility and parameters."""
-    return {c: {"min_torque_Nm": r.objective_nm, "feasible": r.feasible, "x": dict(zip(r.names, r.x))} for c, r in runs.items()}
+    return {c: {"min_torque_Nm": r.objective_nm, "grid_min_torque_Nm": r.grid_objective_nm, "feasible": r.feasible,
+                "violation": r.violation, "x": dict(zip(r.names, r.x))} for c, r in runs.items()}
 
 
 def compute(parts: dict | None = None) -> LanStudy:
@@ -614,10 +615,12 @@ def readme(study: LanStudy, dynamics: str = "") -> str:
     """README.md of reports/lan from the computed study: templates/readme.md.j2 (no computation here), with the
     dynamics section's Markdown (dynamics_study.dynamics_section) before the verdicts."""
     from . import synthesis as syn
+    from . import synthesis_verify as sv
 
     every = [row for rows in study.comparisons.values() for row in rows]
     return render(__package__, "readme.md.j2", dynamics=dynamics, r=study.results, cmp=study.comparisons, d=readme_numbers(study),
                   names=names(), cell=cell, comparison_table=comparison_table,
                   printed_singular_deg=PRINTED_SINGULAR_DEG, synthesis_source=source_path(syn),
+                  synthesis_verify_source=source_path(sv),
                   agreement=agreement_sentence(every, "comparisons"), legend=verdict_legend(every),
                   assumptions=assumptions_markdown(lan.__doc__, source_path(lan)))
