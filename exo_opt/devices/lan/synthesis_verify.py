@@ -32,7 +32,7 @@ from . import synthesis as syn
 PITCH_DENSE = 1501  # theta_p samples of the pitch check (the 16-point grid's lines included, 0.063 deg apart)
 YAW_DENSE = (151, 91)  # theta_p x theta_y samples of the yaw check (the 16 x 10 grid's lines included)
 TOL = 1e-6  # the same row tolerance as the grid check (synthesis.chain_objective: SLSQP's constraint tolerance)
-REFINE_CELLS = 3  # best dense cells zoomed into
+REFINE_CELLS = 3  # best dense samples zoomed into (at once, one batch per level)
 REFINE_LEVELS = 3  # zoom levels, each a 21-point (pitch) / 11 x 11 (yaw) grid over +-1 cell of the previous
 
 
@@ -94,35 +94,39 @@ def _first_violation(chain, cons, blocks, points) -> str:
 
 
 def _refine(chain: str, design, settings, axes, torque) -> tuple[float, tuple]:
-    """The minimum of the torque over the ROM box, zoomed into the REFINE_CELLS best dense cells: each level a grid
-    over +-1 cell around the best point so far (clipped to the ROM). Returns (minimum, angles rad)."""
+    """The minimum of the torque over the ROM box, zoomed into the REFINE_CELLS best dense cells at once: each level a
+    grid over +-1 cell around each cell's best point so far (clipped to the ROM). Returns (minimum, angles rad)."""
     flat = torque.ravel()
     order = np.argsort(flat, kind="stable")
-    best_v, best_at = float(flat[order[0]]), tuple(ax[i] for ax, i in zip(axes, np.unravel_index(order[0], torque.shape)))
-    seen = set()
-    for k in order[: 4 * REFINE_CELLS]:
-        idx = np.unravel_index(k, torque.shape)
-        if idx in seen or len(seen) >= REFINE_CELLS:
-            continue
-        seen.add(idx)
-        centre = [ax[i] for ax, i in zip(axes, idx)]
-        half = [ax[1] - ax[0] for ax in axes]
-        for _ in range(REFINE_LEVELS):
-            n = 21 if chain == "pitch" else 11
-            sub = [np.clip(np.linspace(c - h, c + h, n), ax[0], ax[-1]) for c, h, ax in zip(centre, half, axes)]
-            with np.errstate(all="ignore"):
-                if chain == "pitch":
-                    tq = syn.pitch_terms(design, settings, tp=sub[0])[0]
-                else:
-                    TP, TY = np.meshgrid(*sub, indexing="ij")
-                    tq = syn.yaw_terms(design, settings, grid=(TP, TY))[0].reshape(TP.shape)
-            if not np.all(np.isfinite(tq)):
-                break
-            j = np.unravel_index(int(np.argmin(tq)), tq.shape)
-            centre = [s[i] for s, i in zip(sub, j)]
-            half = [2 * h / (n - 1) for h in half]
-            if tq[j] < best_v:
-                best_v, best_at = float(tq[j]), tuple(centre)
+    best_v = float(flat[order[0]])
+    best_at = tuple(float(ax[i]) for ax, i in zip(axes, np.unravel_index(order[0], torque.shape)))
+    cells = order[:REFINE_CELLS]
+    centre = np.array([[ax[i] for ax, i in zip(axes, np.unravel_index(k, torque.shape))] for k in cells])  # (k, dims)
+    half = np.array([ax[1] - ax[0] for ax in axes])
+    live = np.ones(len(cells), bool)  # a cell whose zoom leaves the working modes stops there
+    n = 21 if chain == "pitch" else 11
+    u = np.linspace(-1.0, 1.0, n)
+    for _ in range(REFINE_LEVELS):
+        sub = [np.clip(centre[:, d, None] + u * half[d], ax[0], ax[-1]) for d, ax in enumerate(axes)]  # (k, n) each
+        with np.errstate(all="ignore"):
+            if chain == "pitch":
+                tq = syn.pitch_terms(design, settings, tp=sub[0])[0]  # (k, n)
+                pts = [sub[0]]
+            else:
+                TP = np.broadcast_to(sub[0][:, :, None], (len(cells), n, n))
+                TY = np.broadcast_to(sub[1][:, None, :], (len(cells), n, n))
+                tq = syn.yaw_terms(design, settings, grid=(TP, TY))[0].reshape(len(cells), -1)  # (k, n * n)
+                pts = [TP.reshape(len(cells), -1), TY.reshape(len(cells), -1)]
+        live &= np.all(np.isfinite(tq), axis=1)
+        if not np.any(live):
+            break
+        j = np.argmin(np.where(np.isfinite(tq), tq, np.inf), axis=1)
+        rows = np.arange(len(cells))
+        centre = np.where(live[:, None], np.stack([p[rows, j] for p in pts], axis=1), centre)
+        half = 2 * half / (n - 1)
+        k = int(np.argmin(np.where(live, tq[rows, j], np.inf)))
+        if tq[k, j[k]] < best_v:
+            best_v, best_at = float(tq[k, j[k]]), tuple(float(c) for c in centre[k])
     return best_v, best_at
 
 
