@@ -16,7 +16,10 @@ separate, so each is optimised on its own. Each start (Table 2 plus Latin-hyperc
 algorithm, pre-screened for assembly) runs SLSQP in epigraph form (max t s.t. torque_i >= t and every
 constraint >= 0 on the grid), restarted from its own end point until it stops moving or its line search fails
 at an infeasible point (`_local`), with the exact gradients of the objective and of every constraint row
-(synthesis_jacobian.py, closed form).
+(synthesis_jacobian.py, closed form). Every run's end is then verified on its own output (`verified_objective`,
+synthesis_verify.py): a dense ROM grid with the ends, a monotone slider map, the map's range as the stroke used and
+every margin at every sample; the reported ROM-min torques are the dense minima, and a run that fails there is
+infeasible with the reason (chain, constraint, value, angle) in ChainResult.violation.
 
 Constraints (all >= 0 in `_constraints`):
 - stroke: D_p(75) - D_p(-20) <= S and max - min of D_y over the ROM box <= S (D = 0 at neutral);
