@@ -14,8 +14,9 @@ and reports the ROM-minimum torque as the dense minimum (the optimisation grid's
 zooming into the best cells (`_refine`). What fails is refused naming the chain, the constraint, the value found
 and where (theta_p, theta_y in degrees).
 
-Density (measured on the study's optimum; tests/test_lan_synthesis_verify.py checks the result against 6401 / 761 x 881 samples): the pitch minimum moves 3e-8 relative from 801 to
-6401 samples; the yaw minimum on 96 x 111 is 2e-4 above its 761 x 881 value, so the yaw grid is refined locally.
+Density (measured on the study's optimum; tests/test_lan_synthesis_verify.py checks the result against 6401 and
+761 x 881 samples): the pitch minimum moves 2e-8 relative from 801 to 6401 samples; the yaw minimum on 96 x 111 is
+2e-4 above its 761 x 881 value, so the minima are refined locally.
 PITCH_DENSE = 15 * 100 + 1 and YAW_DENSE = (15 * 10 + 1, 9 * 10 + 1) hold the optimisation grid's lines (each grid
 interval split into 100 and 10 x 10 cells); 0.063 deg and 0.63 x 1.22 deg apart.
 """
