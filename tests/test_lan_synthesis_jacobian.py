@@ -158,4 +158,8 @@ def test_exact_and_forward_difference_gradients_reach_the_same_local_optima():
         a, f = out["analytic"][chain], out["fd"][chain]
         assert a.feasible and f.feasible, chain
         assert np.max(np.abs(np.subtract(a.x, f.x))) <= 0.05, chain
-        assert abs(a.objective_nm - f.objective_nm) <= 1e-6 * f.objective_nm, chain
+        # SLSQP's objective is the grid minimum (grid_objective_nm): the same to 1e-6 relative. The reported one is the
+        # dense check's (synthesis_verify.py), which the solver does not optimise: designs up to 0.05 mm / deg apart
+        # give it to 1e-4 relative (measured 1.5e-5 in yaw; the report prints 0.01 N·m of 15)
+        assert abs(a.grid_objective_nm - f.grid_objective_nm) <= 1e-6 * f.grid_objective_nm, chain
+        assert abs(a.objective_nm - f.objective_nm) <= 1e-4 * f.objective_nm, chain
