@@ -256,3 +256,62 @@ def test_friction_system_is_motor_limits_second_output():
             fric.get_input_port().FixValue(cf, [F, v])
             py.get_input_port().FixValue(cp, [F, v])
             assert fric.get_output_port().Eval(cf)[0] == py.get_output_port().Eval(cp)[1]
+
+
+def test_study_saturation_frequencies_hold_at_every_lower_frequency_of_a_dense_grid():
+    """saturation_frequency checks a 160-point log grid and bisects the first failing interval, so the README's
+    "inside the force limit at every lower frequency" rests on the grid's gaps: for the study's own loops (both
+    axes, both Haydon motors, the study's amplitudes, with and without the 10 % error criterion, and the
+    tracking limit) every frequency of a 20,001-point log grid below each result is tracked too (ratio 1.0004
+    between neighbours, 125 per gap of the scan), and the first dense failure lies at most 1e-3 above it."""
+    from exo_opt.devices.lan import arm_dynamics as ad
+    from exo_opt.devices.lan import dynamics_study as ds
+
+    p = ds.paths()
+    masses = {k: ds.path_mean_mass(ad.DUMMY_ARM, p[k]) for k in ("pitch 0.2 Hz", "yaw 0.2 Hz")}
+    amps = np.array([2.0, 4.0, 6.0, 10.0, 15.0, 20.0, 25.0]) * 1e-3
+    dense = np.geomspace(0.01, 20.0, 20001)
+    cases = 0
+    for axis, key in (("pitch", "pitch 0.2 Hz"), ("yaw", "yaw 0.2 Hz")):
+        j = 0 if axis == "pitch" else 1
+        for force, a_list, criteria in [(f, amps, (0.1, None)) for f in ds.HAYDON_FORCES_N.values()] + [(1e9, amps[:1], (0.1,))]:
+            ax = ds._axis(axis, masses[key][j], force)
+            cl = sea.closed_loop(ax, sea.TABLE4[axis])
+            R = cl.response(dense)
+            for mef in criteria:
+                for a, f in zip(a_list, sea.saturation_frequencies(ax, sea.TABLE4[axis], a_list, cl=cl, max_error_fraction=mef)):
+                    ok = sea._tracked_rows(ax, R, a, mef)
+                    assert np.all(ok[dense < f]), (axis, force, a, mef, f)
+                    if f < 20.0:
+                        first = dense[np.argmin(ok)]
+                        assert f <= first <= f * (1 + 1e-3), (axis, force, a, mef, f, first)  # within one dense step (1.0004)
+                    cases += 1
+    assert cases == 2 * (2 * 2 * 7 + 1)
+
+
+@pytest.mark.parametrize("case", ["fig18 pitch", "fig19 yaw friction 10 N", "push", "offset reference"])
+def test_held_controller_simulates_like_the_controller_and_a_zero_order_hold(monkeypatch, case):
+    """simulate's controller with its hold as one discrete LinearSystem (sea.held_controller_system: state [z, h],
+    h+ = C z + D u) against Drake's ZeroOrderHold after controller_system: every logged signal bit for bit (the
+    extra terms of the merged system are exact zeros; the hold samples the command from the state before the
+    tick's update, as Drake evaluates simultaneous updates), tracking, zero impedance with friction, a push."""
+    g = sea.TABLE4["pitch" if "pitch" in case else "yaw"]
+    ax = PITCH if "pitch" in case else YAW
+    kwargs = {}
+    if case == "fig18 pitch":
+        args = (g, sea.Sinusoid(0.015, 0.2), 1.2)
+    elif case == "offset reference":
+        args = (g, sea.Sinusoid(0.01, 0.4, 0.003), 0.8)
+    elif case == "push":
+        args, kwargs = (g, None, 0.8), {"arm_force": 20.0}
+    else:
+        ax = replace(YAW, motor_friction_N=10.0)
+        args = (sea.ImpedanceGains(0.0, 0.0, g.K_p, g.K_i, g.K_d), None, 0.8)
+        kwargs = {"arm_force": sea.HandMotion(sea.Sinusoid(0.015, 0.6))}
+    fast = sea.simulate(ax, *args, **kwargs)
+    monkeypatch.setattr(sea, "_held_controller", lambda: False)
+    slow = sea.simulate(ax, *args, **kwargs)
+    assert np.ptp(fast.F_cmd) > 1.0  # the controller really commands
+    for name in _RUN_FIELDS:
+        a, b = getattr(fast, name), getattr(slow, name)
+        assert a.shape == b.shape and a.tobytes() == b.tobytes(), name

@@ -14,7 +14,12 @@ with Q_p = tau_p cos(theta_y) the pitch torque at theta_y = 0 (tau_p itself only
 alpha, alpha78, alpha89) and the yaw chain (r1y, r2y, r3y, beta, alpha24, alpha35, alpha45, psi)
 separate, so each is optimised on its own. Each start (Table 2 plus Latin-hypercube points, scipy.stats.qmc's
 algorithm, pre-screened for assembly) runs SLSQP in epigraph form (max t s.t. torque_i >= t and every
-constraint >= 0 on the grid), restarted from its own end point until it stops moving (`_local`).
+constraint >= 0 on the grid), restarted from its own end point until it stops moving or its line search fails
+at an infeasible point (`_local`), with the exact gradients of the objective and of every constraint row
+(synthesis_jacobian.py, closed form). Every run's end is then verified on its own output (`verified_objective`,
+synthesis_verify.py): a dense ROM grid with the ends, a monotone slider map, the map's range as the stroke used and
+every margin at every sample; the reported ROM-min torques are the dense minima, and a run that fails there is
+infeasible with the reason (chain, constraint, value, angle) in ChainResult.violation.
 
 Constraints (all >= 0 in `_constraints`):
 - stroke: D_p(75) - D_p(-20) <= S and max - min of D_y over the ROM box <= S (D = 0 at neutral);
@@ -129,12 +134,13 @@ def _rows(batch: tuple, *parts) -> np.ndarray:
     return np.concatenate(out, axis=-1)
 
 
-def pitch_terms(design: lan.LanDesign, settings: SynthSettings):
+def pitch_terms(design: lan.LanDesign, settings: SynthSettings, tp=None):
     """(torques Q_p on the theta_p grid (N·m), constraint vector >= 0) of the pitch chain.
 
     `design` may be a batch (`with_vectors(..., grid_dims=1)`): then both come as one row per design.
+    tp: the theta_p samples (rad; default settings.n_p over the pitch ROM); the stroke row uses its ends.
     """
-    tp = np.radians(np.linspace(*lan.ROM_THETA_P_DEG, settings.n_p))
+    tp = np.radians(np.linspace(*lan.ROM_THETA_P_DEG, settings.n_p)) if tp is None else tp
     pc = design.pitch_slider_crank()
     ch = lan.pitch_chain(design, tp, pc)
     batch = np.shape(ch.s_p)[:-1]
@@ -152,12 +158,13 @@ def pitch_terms(design: lan.LanDesign, settings: SynthSettings):
     return torque, cons
 
 
-def yaw_terms(design: lan.LanDesign, settings: SynthSettings):
+def yaw_terms(design: lan.LanDesign, settings: SynthSettings, grid=None):
     """(torques tau_y on the ROM grid (N·m), constraint vector >= 0 without the stroke, D_y values) of the yaw chain.
 
     `design` may be a batch (`with_vectors(..., grid_dims=2)`): then all three come as one row per design.
+    grid: (TP, TY) sample arrays (rad; default `_grid(settings)`).
     """
-    TP, TY = _grid(settings)
+    TP, TY = _grid(settings) if grid is None else grid
     yc = design.yaw_slider_crank()
     m5 = design.five_r
     u5 = sp._u5(m5, *sp._floats(TP, TY))  # axis 5 over the grid, once for the chain, the rate, theta5 and the arc
@@ -186,9 +193,11 @@ def _clean(v: np.ndarray) -> np.ndarray:
 class ChainResult:
     names: tuple[str, ...]
     x: tuple[float, ...]
-    objective_nm: float  # min torque over the ROM (N·m)
-    feasible: bool
+    objective_nm: float  # min torque over the ROM (N·m), verified on the dense check (synthesis_verify.py)
+    feasible: bool  # every constraint held on the optimisation grid and at every sample of the dense check
     start: str
+    grid_objective_nm: float = float("nan")  # the optimisation grid's min torque (what SLSQP maximised)
+    violation: str = ""  # why the run is infeasible (chain, constraint, value found, where), "" when feasible
 
 
 @dataclass(frozen=True)
@@ -218,6 +227,31 @@ def chain_objective(design: lan.LanDesign, chain: str, settings: SynthSettings) 
     return float(np.min(tq)) if finite else float("nan"), ok, {"worst_constraint": worst, "mean_nm": mean, **extra}
 
 
+def verified_objective(design: lan.LanDesign, chain: str, settings: SynthSettings) -> tuple[float, bool, dict]:
+    """(min ROM torque N·m, feasible, details) of one chain, verified on its own output: `chain_objective` on the
+    optimisation grid, then synthesis_verify.verify at every sample of a dense ROM grid (assembly, monotone slider
+    map, the map's range as the stroke used, every margin). The torque is the dense minimum; details keep the grid's
+    as grid_min_torque_Nm, the stroke used (D_range_mm, the map's range), where the minimum is (min_at_deg) and the
+    violation found ("" when feasible)."""
+    from . import synthesis_verify as sv
+
+    grid_obj, grid_ok, info = chain_objective(design, chain, settings)
+    v = sv.verify(design, chain, settings)
+    violation = v.violation
+    if not violation and not grid_ok:  # the dense samples contain the grid's up to round-off: name the grid's row
+        violation = f"{chain}: a constraint of the optimisation grid fails (worst row {info['worst_constraint']:.3g})"
+    return v.min_torque_nm, not violation, {**info, "grid_min_torque_Nm": grid_obj, "D_range_mm": v.stroke_used_mm,
+                                            "min_at_deg": list(v.min_at_deg), "violation": violation}
+
+
+def _verified(base: lan.LanDesign, chain: str, r: ChainResult, settings: SynthSettings) -> ChainResult:
+    """A run with its objective and feasibility from `verified_objective` at settings.force_n."""
+    with np.errstate(all="ignore"):
+        obj, ok, info = verified_objective(with_vector(base, r.names, r.x), chain, settings)
+    return replace(r, objective_nm=obj, feasible=ok, grid_objective_nm=info["grid_min_torque_Nm"],
+                   violation=info["violation"])
+
+
 # Force invariance. Every torque is F times a function of the dimensions (Q_p = F dD_p/dtheta_p),
 # and no constraint depends on F, so the optimal dimensions do not depend on the motor force. The
 # solvers' tolerances, the epigraph variable's bounds and the infeasible sentinel are absolute,
@@ -235,9 +269,11 @@ def _local(base: lan.LanDesign, chain: str, x0: np.ndarray, settings: SynthSetti
     """One local run: maximise the ROM-min torque s.t. every grid constraint >= 0, SLSQP in epigraph form
     (`_polish`) from x0, restarted from its own end point until it stops moving (at most LOCAL_ROUNDS runs).
 
+    A round whose line search failed at an infeasible point ends the run (it is not restarted).
     A restart resets SLSQP's quasi-Newton Hessian, which a run started far from the optimum ends with badly
-    scaled: from Table 2 the first yaw run stops at 15.16 N·m, the second reaches the local optimum 15.23 N·m
-    that the third no longer moves. (This replaced a derivative-free COBYLA phase before the polish: scipy's
+    scaled: with SLSQP's forward differences the first yaw run from Table 2 stopped at 15.16 N·m and the second
+    reached the local optimum 15.23 N·m (with the exact gradients the first reaches it and the second no longer
+    moves). (This replaced a derivative-free COBYLA phase before the polish: scipy's
     COBYLA is pure Python since scipy 1.16 and was 3/4 of the study's synthesis time; the study's optimum and
     its Table 2 local runs are the same points, tests/test_lan_synthesis.py.)
 
@@ -252,30 +288,24 @@ def _local(base: lan.LanDesign, chain: str, x0: np.ndarray, settings: SynthSetti
     x = np.clip(np.asarray(x0, float), lo, hi)
     for _ in range(LOCAL_ROUNDS):
         with np.errstate(all="ignore"):
-            xn = _polish(base, chain, names, x, settings, lo, hi)
+            xn, status = _polish(base, chain, names, x, settings, lo, hi)
+            # a round whose line search failed (SLSQP status 4 or 8) at an infeasible point is not restarted: from
+            # there a restart only wanders (up to LOCAL_ROUNDS failed rounds, 0.7 s for one study start)
+            failed = status in (4, 8) and not chain_objective(with_vector(base, names, xn), chain, settings)[1]
         moved = not np.array_equal(xn, x)
         x = xn
-        if not moved:
+        if not moved or failed:
             break
-    with np.errstate(all="ignore"):
-        obj, ok, _ = chain_objective(with_vector(base, names, x), chain, settings)
-    result = ChainResult(tuple(names), tuple(float(v) for v in x), obj, ok, start)
-    return result if user.force_n == settings.force_n else _at_force(base, chain, result, user)
+    result = ChainResult(tuple(names), tuple(float(v) for v in x), float("nan"), False, start)
+    return _verified(base, chain, result, user)  # verified on its own output, at the user's force
 
 
 LOCAL_ROUNDS = 8  # SLSQP runs per start at most (each of at most 100 iterations); the study's runs need 2-3
 
 
-def _polish(base, chain, names, x0, settings, lo, hi) -> np.ndarray:
-    """SLSQP on: max t s.t. torque_i >= t and every grid constraint >= 0 (D_y span via lo/hi variables).
-
-    The constraint Jacobian is SLSQP's own forward difference (`numerics.slsqp_jacobian`), with the
-    perturbed designs evaluated as one batch: the same numbers as scipy's per-column loop, ~n times fewer calls.
-    """
-    from scipy.optimize import minimize
-
-    from ...numerics import slsqp_jacobian
-
+def _epigraph(base, chain, names, settings, lo, hi):
+    """(terms, assemble, rows) of `_polish`'s constraint rows: the chain terms of a design (batch), the rows from
+    z (k x len(z)) and those terms, and the rows of a batch Z (k x len(z)) of epigraph points."""
     n = len(names)
     grid_dims = 1 if chain == "pitch" else 2
 
@@ -301,6 +331,24 @@ def _polish(base, chain, names, x0, settings, lo, hi) -> np.ndarray:
         inverse = inverse.ravel()
         return assemble(Z, tq[inverse], cons[inverse], None if D is None else D[inverse])
 
+    return terms, assemble, cons_rows
+
+
+def _polish(base, chain, names, x0, settings, lo, hi) -> tuple[np.ndarray, int]:
+    """SLSQP on: max t s.t. torque_i >= t and every grid constraint >= 0 (D_y span via lo/hi variables).
+    Returns (design vector, SLSQP's status).
+
+    GRADIENTS "analytic": the objective's exact gradient (it is linear) and the constraint Jacobian in closed form
+    (`_analytic_jacobian`, synthesis_jacobian.py). "fd": SLSQP's own forward difference (`numerics.slsqp_jacobian`),
+    with the perturbed designs evaluated as one batch (the same numbers as scipy's per-column loop).
+    """
+    from scipy.optimize import minimize
+
+    from ...numerics import slsqp_jacobian
+
+    n = len(names)
+    terms, assemble, cons_rows = _epigraph(base, chain, names, settings, lo, hi)
+
     last: dict[bytes, np.ndarray] = {}
 
     def cons_fun(z):  # SLSQP asks for the constraints at x, then for their Jacobian there (whose f0 is this)
@@ -318,10 +366,56 @@ def _polish(base, chain, names, x0, settings, lo, hi) -> np.ndarray:
     if D0 is not None:
         z0 += [float(np.min(D0)), float(np.max(D0))]
         bounds += [(-0.2, 0.2), (-0.2, 0.2)]
-    con = {"type": "ineq", "fun": cons_fun, "jac": slsqp_jacobian(cons_fun, cons_rows, bounds)}
-    res = minimize(lambda z: -z[n] / 10.0, np.array(z0), method="SLSQP", bounds=bounds,
+    if GRADIENTS == "analytic":
+        con = {"type": "ineq", "fun": cons_fun, "jac": _analytic_jacobian(base, chain, names, settings, lo, hi)}
+        grad = np.zeros(len(z0))
+        grad[n] = -0.1
+        jac = lambda z: grad  # noqa: E731  (the objective -t/10 is linear)
+    else:
+        con = {"type": "ineq", "fun": cons_fun, "jac": slsqp_jacobian(cons_fun, cons_rows, bounds)}
+        jac = None
+    res = minimize(lambda z: -z[n] / 10.0, np.array(z0), method="SLSQP", jac=jac, bounds=bounds,
                    constraints=[con], options={"maxiter": 100, "ftol": 1e-8})  # fmt: skip
-    return np.clip(res.x[:n], lo, hi)
+    return np.clip(res.x[:n], lo, hi), res.status
+
+
+GRADIENTS = "analytic"  # "analytic" (synthesis_jacobian) or "fd" (SLSQP's own forward differences, batched)
+
+
+def _analytic_jacobian(base, chain, names, settings, lo, hi):
+    """SLSQP's constraint `jac` for `_polish`'s rows, from the closed-form tangents of synthesis_jacobian.
+
+    Rows whose value is not finite (synthesis._clean's sentinel -1) get a zero row, as a difference of the
+    constant sentinel would; so do the tangents at a non-differentiable point (NaN there)."""
+    from . import synthesis_jacobian as sj
+
+    n = len(names)
+    t = sj.tangents(names, _FIELD, _scale)
+
+    def jac(z):
+        z = np.asarray(z, float)
+        design = with_vector(base, names, np.clip(z[:n], lo, hi))
+        with np.errstate(all="ignore"):
+            if chain == "pitch":
+                dtq, dcons = sj.pitch_jacobian(design, settings, t)
+                dD = None
+            else:
+                dtq, dcons, dD = sj.yaw_jacobian(design, settings, t)
+        blocks = [dtq / 10.0, dcons] + ([] if dD is None else [dD * 100, -dD * 100])
+        d = np.concatenate(blocks)
+        finite = np.all(np.isfinite(d), axis=1)  # a NaN tangent: its value is NaN too (a row _clean replaces)
+        J = np.zeros((len(d) + (dD is not None), len(z)))
+        J[: len(d), :n] = np.where(finite[:, None], d, 0.0)
+        k, m = len(dtq), len(dtq) + len(dcons)
+        J[:k, n] = np.where(finite[:k], -0.1, 0.0)  # (tq - t) / 10
+        if dD is not None:
+            nd = len(dD)
+            J[m:m + nd, n + 1] = np.where(finite[m:m + nd], -100.0, 0.0)  # (D - lo) * 100
+            J[m + nd:m + 2 * nd, n + 2] = np.where(finite[m + nd:m + 2 * nd], 100.0, 0.0)  # (hi - D) * 100
+            J[-1, n + 1], J[-1, n + 2] = 100.0, -100.0  # (S - (hi - lo)) * 100
+        return J
+
+    return jac
 
 
 def latin_hypercube(d: int, n: int, seed: int) -> np.ndarray:
@@ -382,9 +476,8 @@ def synthesize(settings: SynthSettings = SynthSettings()) -> SynthResult:
 
 
 def _at_force(base, chain: str, r: ChainResult, settings: SynthSettings) -> ChainResult:
-    """A run solved at F_REF_N, its objective and feasibility evaluated at settings.force_n."""
-    obj, ok, _ = chain_objective(with_vector(base, r.names, r.x), chain, settings)
-    return replace(r, objective_nm=obj, feasible=ok)
+    """A run solved at F_REF_N, its objective and feasibility evaluated (verified) at settings.force_n."""
+    return _verified(base, chain, r, settings)
 
 
 _POSED_KEPT = 16
@@ -403,9 +496,11 @@ def _synthesize_posed(settings: SynthSettings) -> SynthResult:
             if r.feasible and (chain not in best or r.objective_nm > best[chain].objective_nm):
                 best[chain] = r
         if chain not in best:
+            tried = [r for c, r in runs if c == chain and r.violation]
+            why = f" (e.g. run {tried[0].start}: {tried[0].violation})" if tried else ""
             raise ExoOptError(
                 f"no feasible {chain} design found for stroke {settings.stroke_m / lan.MM:g} mm within the bounds "
-                "(at any motor force: the optimum does not depend on it); give a longer stroke or more starts"
+                f"(at any motor force: the optimum does not depend on it){why}; give a longer stroke or more starts"
             )
     design = with_vector(with_vector(base, PITCH_VARS, best["pitch"].x), YAW_VARS, best["yaw"].x)
     if len(_POSED) >= _POSED_KEPT:
@@ -430,13 +525,14 @@ def table2_local(settings: SynthSettings, done: SynthResult | None = None) -> di
 
 
 def summary(design: lan.LanDesign, settings: SynthSettings) -> dict:
-    """Objective, feasibility and ROM means of a design (N·m, mm)."""
+    """Objective, feasibility and ROM means of a design (N·m, mm), verified on the dense check (`verified_objective`):
+    min torques and J are the dense minima (grid_min_torque_Nm / grid_objective_Nm: the optimisation grid's),
+    D_range_mm the stroke each slider map uses over the ROM (its range)."""
     out = {}
     for chain in ("pitch", "yaw"):
-        obj, ok, info = chain_objective(design, chain, settings)
+        with np.errstate(all="ignore"):
+            obj, ok, info = verified_objective(design, chain, settings)
         out[chain] = {"min_torque_Nm": obj, "feasible": ok, **info}
     out["objective_Nm"] = out["pitch"]["min_torque_Nm"] + out["yaw"]["min_torque_Nm"]
-    tp = np.radians(np.linspace(*lan.ROM_THETA_P_DEG, settings.n_p))
-    ch = lan.pitch_chain(design, tp)
-    out["pitch"]["D_range_mm"] = float(ch.s_p[-1] - ch.s_p[0]) / lan.MM
+    out["grid_objective_Nm"] = out["pitch"]["grid_min_torque_Nm"] + out["yaw"]["grid_min_torque_Nm"]
     return out
