@@ -3,7 +3,7 @@
     python benchmarks/bench_sweeps.py                     # issue 24's two sweeps, 3 repeats of each mode
     python benchmarks/bench_sweeps.py --repeats 5 --only springs|size
     python benchmarks/bench_sweeps.py --batching          # also: batching by linearity vs per point, in this process
-    python benchmarks/bench_sweeps.py --ceiling           # also: two serial runs at once (the machine's 2-process ceiling)
+    python benchmarks/bench_sweeps.py --no-ceiling        # without the two serial runs at once (the workload's ceiling)
     python benchmarks/bench_sweeps.py --dask-defaults     # also: a LocalCluster with Dask's default configuration
 
 The two sweeps of issue 24 item 3 (written as config files, run through the command's code path:
@@ -34,8 +34,20 @@ user's does. The modes are interleaved within each repeat; medians (and ranges) 
 - the median run's timeline: per evaluating process, when it was ready, its first chunk's start,
   its busy time, the gaps between its chunks and its idle time at the end.
 
-Every run's results.csv is compared with serial's (identical bytes required). BLAS runs single-
-threaded, as the command sets it. No test guards these times.
+The machine's own ceiling for two processes, printed beside every ratio (the host's speed moves minute to minute:
+on this 2-core KVM machine a pure Python loop took 1.66 s alone and 1.70-3.28 s with two at once):
+
+- the spin ceiling: a pure Python loop (`for i in range(30_000_000): s += i`, as /tmp/spin.py) alone, then two at
+  once, measured before and after every run: 2 x (its time alone) / (the later of the pair); each run's spin
+  ceiling is the mean of the probes before and after it. It holds no data to speak of: what it loses is the host's
+  (cores shared with other guests), not memory traffic;
+- the workload's ceiling (every repeat; `--no-ceiling` skips it): two independent serial runs of the same sweep at
+  once, 2 x (that repeat's serial run) / (the later run of the pair), and a point's CPU then against alone. Below
+  the spin ceiling, the sweep itself slows down beside a copy of itself (memory traffic, page faults).
+
+Per repeat, each mode's ratio (that repeat's serial run / its run) is printed beside its ceilings, and the table
+gives the medians of the ratios and of ratio / ceiling. Every run's results.csv is compared with serial's
+(identical bytes required). BLAS runs single-threaded, as the command sets it. No test guards these times.
 """
 
 from __future__ import annotations
@@ -96,6 +108,23 @@ def rewarm(addr: str, warm: Path, out: Path) -> None:
     one_run(warm, out, "dask", addr)
 
 
+SPIN = ("import time\nt = time.perf_counter()\ns = 0\nfor i in range(30_000_000):\n    s += i\n"
+        "print(time.perf_counter() - t)")
+
+
+def spin_ceiling() -> dict:
+    """The host's ceiling for two processes now: the pure Python loop SPIN alone, then two at once (fresh
+    interpreters, `-S`; each times its own loop): 2 x alone / the later of the pair (2.0: two cores' worth)."""
+
+    def spins(n: int) -> list[float]:
+        procs = [subprocess.Popen([sys.executable, "-S", "-c", SPIN], stdout=subprocess.PIPE, text=True)
+                 for _ in range(n)]
+        return [float(p.communicate()[0]) for p in procs]
+
+    alone, pair = spins(1)[0], spins(2)
+    return {"alone_s": alone, "pair_s": pair, "ceiling": 2 * alone / max(pair)}
+
+
 def load() -> str:
     return "load average " + " ".join(f"{x:.1f}" for x in os.getloadavg()) + f" on {os.cpu_count()} cores"
 
@@ -148,9 +177,10 @@ def one_run(config: Path, out: Path, mode: str, addr) -> dict:
 
 
 def side_by_side(config: Path, out: Path) -> dict:
-    """The machine's own ceiling for any 2-process sweep: two independent serial runs (`--workers 1`) of the same
-    sweep started together. Returns the pair's wall (start of both to end of the later) and each run's points
-    CPU; with one run's work costing c alone, a pool of 2 cannot beat 2 c / pair wall on this machine."""
+    """The workload's own ceiling for any 2-process sweep: two independent serial runs (`--workers 1`) of the same
+    sweep started together. Returns the pair's wall (start of both to end of the later), each run's own run
+    (run_sweep, as the modes' run is timed) and points CPU; with one run's sweep taking s alone, a pool of 2
+    cannot beat 2 s / (the later run of the pair) on this machine."""
     env = {**os.environ, "EXO_OPT_NO_PROGRESS": "1"}
     t0 = time.perf_counter()
     procs = [subprocess.Popen([sys.executable, __file__, "--child", str(config), str(out) + f"-{i}", "1", "-"],
@@ -165,8 +195,8 @@ def side_by_side(config: Path, out: Path) -> dict:
 
 # ---------------------------------------------------------------- reporting
 
-def med(xs) -> str:
-    return f"{statistics.median(xs):.2f} ({min(xs):.2f}-{max(xs):.2f})"
+def med(xs, unit: str = "") -> str:
+    return f"{statistics.median(xs):.2f}{unit} ({min(xs):.2f}-{max(xs):.2f})"
 
 
 def timeline(r: dict) -> list[str]:
@@ -190,27 +220,38 @@ def timeline(r: dict) -> list[str]:
     return lines
 
 
-def bench(name: str, repeats: int, addr: dict, tmp: Path, ceiling: bool = False) -> None:
+def bench(name: str, repeats: int, addr: dict, tmp: Path, ceiling: bool = True) -> None:
     title, text, n = SWEEPS[name]
     config = tmp / f"{name}.toml"
     config.write_text(text)
     print(f"\n## {title}: {n:,} points ({load()})")
     runs: dict = {"serial": [], "pool x2": [], **{mode: [] for mode in addr}}
+    spin: dict = {mode: [] for mode in runs}  # per mode and repeat: the spin ceiling around its run
     pairs: list = []
     for k in range(repeats):
+        probe = spin_ceiling()
         for mode in runs:
             if mode in addr:
                 rewarm(addr[mode], tmp / f"warm-{name}.toml", tmp / f"warm-{name}-{mode.replace(' ', '')}-{k}")
             r = one_run(config, tmp / f"{name}-{mode.replace(' ', '')}-{k}", mode, addr)
             assert r["points"] == n, r["points"]
+            after = spin_ceiling()
+            r["spin"] = (probe["ceiling"] + after["ceiling"]) / 2
+            probe = after
             runs[mode].append(r)
-            print(f"  repeat {k + 1} {mode:<13}: run {r['run_s']:7.2f} s wall, CPU {r['cpu_s']:7.2f} s "
-                  f"({r['mode']} x{r['workers']}; {load()})", flush=True)
+            ratio = "" if mode == "serial" else f"{runs['serial'][k]['run_s'] / r['run_s']:.2f}x serial, "
+            print(f"  repeat {k + 1} {mode:<13}: run {r['run_s']:7.2f} s wall, CPU {r['cpu_s']:7.2f} s ({ratio}spin "
+                  f"ceiling {r['spin']:.2f}x; {r['mode']} x{r['workers']}; {load()})", flush=True)
         if ceiling:
             pair = side_by_side(config, tmp / f"{name}-pair-{k}")
+            after = spin_ceiling()
+            pair["ceiling"] = 2 * runs["serial"][k]["run_s"] / max(pair["run_s"])
+            pair["spin"] = (probe["ceiling"] + after["ceiling"]) / 2
             pairs.append(pair)
-            print(f"  repeat {k + 1} 2 serial runs at once: {pair['wall_s']:.2f} s wall for both, points CPU "
-                  f"{pair['points_cpu_s'][0]:.2f} s and {pair['points_cpu_s'][1]:.2f} s ({load()})", flush=True)
+            print(f"  repeat {k + 1} 2 serial runs at once: runs {pair['run_s'][0]:.2f} s and {pair['run_s'][1]:.2f} s "
+                  f"({pair['wall_s']:.2f} s wall for both processes), points CPU {pair['points_cpu_s'][0]:.2f} s and "
+                  f"{pair['points_cpu_s'][1]:.2f} s: the workload's ceiling {pair['ceiling']:.2f}x (spin ceiling "
+                  f"{pair['spin']:.2f}x; {load()})", flush=True)
     reference = runs["serial"][0]["csv"]
     same = all(r["csv"] == reference for rs in runs.values() for r in rs)
     s_run = statistics.median(r["run_s"] for r in runs["serial"])
@@ -233,13 +274,23 @@ def bench(name: str, repeats: int, addr: dict, tmp: Path, ceiling: bool = False)
               f"open and summary; plan {r['plan_s']:.2f} s): {r['reason'] or r['mode']}"
               + (f", workers started by {r['start']}" if r.get("start") else ""))
         print("\n".join(timeline(r)))
+    print(f"\n  against the machine's ceilings (per repeat: that repeat's serial run / the mode's run; medians, ranges):")
+    for mode, rs in runs.items():
+        if mode == "serial":
+            continue
+        ratio = [runs["serial"][k]["run_s"] / r["run_s"] for k, r in enumerate(rs)]
+        line = (f"  {mode:<14} {med(ratio, 'x')} serial; spin ceiling {med([r['spin'] for r in rs], 'x')}, the ratio / "
+                f"it {med([q / r['spin'] for q, r in zip(ratio, rs)])}")
+        if pairs:
+            line += (f"; the workload's ceiling {med([p['ceiling'] for p in pairs], 'x')}, the ratio / it "
+                     f"{med([q / p['ceiling'] for q, p in zip(ratio, pairs)])}")
+        print(line)
     if pairs:
         alone = statistics.median(r["points_cpu_s"] for r in runs["serial"])
         both = statistics.median(c for p in pairs for c in p["points_cpu_s"])
-        ceiling = statistics.median(2 * s_run / p["wall_s"] for p in pairs)
-        print(f"  the machine's ceiling (two independent serial runs at once, `--ceiling`): a point's CPU "
-              f"{both / alone:.2f}x its cost alone; two runs' work in {statistics.median(p['wall_s'] for p in pairs):.2f} s "
-              f"= {ceiling:.2f}x one run's wall: no 2-process mode can beat ~{ceiling:.2f}x serial here")
+        print(f"  two independent serial runs at once: a point's CPU {both / alone:.2f}x its cost alone; the workload's "
+              f"ceiling {med([p['ceiling'] for p in pairs], 'x')} against the spin ceiling {med([p['spin'] for p in pairs], 'x')} "
+              f"in the same minutes: no 2-process mode can beat the workload's ceiling here")
     if not same:
         raise SystemExit("results differ from serial's")
 
@@ -318,8 +369,10 @@ def main() -> None:
     ap.add_argument("--batching", action="store_true")
     ap.add_argument("--break-even", action="store_true",
                     help="only: serial vs pool x2 on short springs sweeps (the automatic mode's FORK_BREAK_EVEN_S)")
-    ap.add_argument("--ceiling", action="store_true",
-                    help="also run two independent serial runs at once per repeat: the machine's ceiling for 2 processes")
+    ap.add_argument("--ceiling", action="store_true", help="(the default; kept for old command lines)")
+    ap.add_argument("--no-ceiling", action="store_true",
+                    help="skip the two independent serial runs at once per repeat (the workload's ceiling; the spin "
+                         "ceiling is always measured)")
     ap.add_argument("--dask-defaults", action="store_true",
                     help="also a LocalCluster with Dask's default worker configuration (its profiler on)")
     ap.add_argument("--quick", action="store_true", help="smaller grids (2,000 and 20 points), for a trial run only")
@@ -349,7 +402,7 @@ def main() -> None:
               "before each run: " + "; ".join(f"{m}: {c or 'Dask defaults'}" for m, c in configs.items()))
         for name in names:
             (tmp / f"warm-{name}.toml").write_text(WARM[name])
-            bench(name, args.repeats, addr, tmp, args.ceiling)
+            bench(name, args.repeats, addr, tmp, not args.no_ceiling)
     if args.batching:
         batching()
     print(f"\n(end: {load()})")
