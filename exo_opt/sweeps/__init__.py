@@ -177,7 +177,8 @@ def _run_sink(plan: SweepPlan, sink, out_dir, workers, client, progress: bool, f
         rows = [memory_row(plan, pid, *sink.rows[pid]) for pid in sorted(sink.rows)]
         outcome = Outcome(plan, stats, None, len(already), sum(r["status"] == "ok" for r in rows), len(rows), rows)
     else:
-        outcome = Outcome(plan, stats, Path(out_dir), len(already), len(sink.done) - sink.errors, len(sink.done))
+        outcome = Outcome(plan, stats, Path(out_dir), len(already), len(sink.done) - sink.errors, len(sink.done),
+                          sink.results() if complete and figures else None)  # the summary's rows, as the file has them
     if complete and out_dir is not None and figures:
         from .summary import write_summary
 

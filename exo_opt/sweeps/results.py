@@ -87,6 +87,7 @@ class CsvSink:
         self.path = self.dir / "results.csv"
         self.names, self.columns, self.points = names, columns, points
         self.header = ["point", *names, *columns, "status", "error"]
+        self.rows: dict[int, list[str]] = {}  # every row in the file (kept and written), for the final rewrite
         self.done: set[int] = set()
         self.errors = 0
         try:
@@ -123,6 +124,7 @@ class CsvSink:
                               "another --out folder") from None
         _atomic_write(config_copy, config_text)
         self._rewrite(kept)  # a clean file (no partial line, point order) before appending
+        self.rows = kept
         self.file = open(self.path, "a", newline="", encoding="utf-8")
         self.writer = csv.writer(self.file, lineterminator="\n")
 
@@ -186,25 +188,23 @@ class CsvSink:
         for pid, status, payload in rows:
             if pid in self.done:
                 continue
-            self.writer.writerow(self.row(pid, status, payload))
+            row = self.rows[pid] = self.row(pid, status, payload)
+            self.writer.writerow(row)
             self.done.add(pid)
             self.errors += status == "error"
         self.file.flush()
 
     def close(self, complete: bool) -> None:
-        """Close; when every point is done, rewrite the file in point order (atomic)."""
+        """Close; when every point is done, rewrite the file in point order (atomic) from the rows it holds (kept
+        in memory as written: the same cells as reading the file back, without parsing it again)."""
         self.file.close()
         if complete:
-            self._rewrite(read_rows(self.path, self.header))
+            self._rewrite(self.rows)
 
     def results(self) -> list[dict]:
-        """The rows as dicts (values parsed), in point order."""
-        return load_results(self.path)
-
-
-def read_rows(path: Path, header: list[str]) -> dict[int, list[str]]:
-    rows = list(csv.reader(io.StringIO(Path(path).read_text(encoding="utf-8"))))
-    return {int(r[0]): r for r in rows[1:] if len(r) == len(header)}
+        """The rows as dicts (values parsed), in point order: load_results of the file, from the rows in memory."""
+        return [{k: (v if k == "error" else parse_cell(v)) for k, v in zip(self.header, self.rows[pid])}
+                for pid in sorted(self.rows)]
 
 
 def load_results(path: str | Path) -> list[dict]:

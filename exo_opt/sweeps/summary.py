@@ -111,7 +111,7 @@ def summary_figure(plan, rows: list[dict]):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from ..plots import STYLE, quantity_label
+    from ..plots import STYLE, cached_text_layout, quantity_label
 
     axes_names = swept(plan)
     cols = headline_columns(plan)[:MAX_RESULTS]
@@ -159,7 +159,8 @@ def summary_figure(plan, rows: list[dict]):
         errors = len(rows) - len(ok)
         fig.suptitle(f"{plan.task.name} on {Path(plan.model).name}: every swept axis"
                      + (f"; {errors} error point(s) not drawn" if errors else ""))
-        fig.tight_layout(rect=(0, 0.6 / (3.0 * nrow + 0.6), 1, 1))
+        with cached_text_layout():  # the tight layout measures each axis's ticks once, each text laid out once (the
+            fig.tight_layout(rect=(0, 0.6 / (3.0 * nrow + 0.6), 1, 1))  # same boxes: exo_opt.plots)
         fig.legend(handles.values(), handles.keys(), loc="lower center", ncol=len(handles), frameon=False)
     return fig
 
