@@ -135,3 +135,49 @@ def test_the_idle_work_runs_once_while_the_pool_works_and_its_error_is_not_the_s
     assert (tmp_path / "one" / "results.csv").read_bytes() == (tmp_path / "two" / "results.csv").read_bytes()
     assert (tmp_path / "one" / "summary.md").read_text().split("\n")[5:] == \
         (tmp_path / "two" / "summary.md").read_text().split("\n")[5:]  # after the line with the run's seconds
+
+
+# a task with awkward cells: text with commas, quotes and non-ASCII letters, infinities, error rows
+def _text_setup(model, loader):
+    class S:
+        parameters = (Param("x", "float", "a number"),)
+        columns = ("y", "t", "big")
+        headline = ("y",)
+
+        def check(self, names):
+            pass
+    return S()
+
+
+def _text_run(state, p):
+    k = round(p["x"] * 20)
+    if k % 7 == 3:
+        raise ValueError(f'point {k}: "no", not, this one')
+    return {"y": p["x"] ** 2, "t": ["a,b", 'say "hi"', "Größe µ", "", "plain"][k % 5], "big": math.inf if k % 4 else -k}
+
+
+TEXT = Task("text", "test", f"{__name__}:_text_setup", f"{__name__}:_text_run", models=("test",))
+
+
+def test_the_rows_kept_in_memory_are_the_file_read_back_after_a_fresh_run_and_a_resume(tmp_path):
+    """results.csv is rewritten at the end, and the summary drawn, from the rows kept in memory as written
+    (CsvSink.rows): the same bytes and values as reading the file back, rows kept by --resume included."""
+    from exo_opt.sweeps.results import load_results
+
+    cfg = '[sweep]\ntask = "text"\n[sweep.grid]\nx = { start = 0, stop = 1, num = 21 }\n'
+    plan = make_plan(parse_config(cfg, tmp_path / "c.toml"), {"text": TEXT})
+    full = run_sweep(plan, tmp_path / "full", workers=1, progress=False)
+    text = (tmp_path / "full" / "results.csv").read_text(encoding="utf-8")
+    assert full.finished == 21 and 0 < full.ok < 21 and '"a,b"' in text and '""hi""' in text
+    assert full.rows == load_results(tmp_path / "full" / "results.csv")
+    lines = text.splitlines(keepends=True)
+    part = tmp_path / "part"
+    part.mkdir()
+    (part / "config.toml").write_text(cfg)
+    (part / "results.csv").write_text("".join([lines[0], *lines[15:], *lines[4:9]]), encoding="utf-8")  # any order
+    resumed = run_sweep(plan, part, workers=1, resume=True, progress=False)
+    assert resumed.skipped == 12 and resumed.finished == 21
+    assert (part / "results.csv").read_bytes() == (tmp_path / "full" / "results.csv").read_bytes()
+    assert resumed.rows == load_results(part / "results.csv") == full.rows
+    assert (part / "summary.md").read_text().split("\n")[5:] == \
+        (tmp_path / "full" / "summary.md").read_text().split("\n")[5:]
