@@ -156,7 +156,7 @@ def one_run(config: Path, out: Path, mode: str, addr) -> dict:
     if mode.startswith("dask"):  # addr: the address, or {mode: address} (two clusters)
         workers, sched = "-", (addr[mode] if isinstance(addr, dict) else addr)
     else:
-        workers, sched = {"serial": ("1", "-"), "pool x2": ("2", "-")}[mode]
+        workers, sched = {"serial": ("1", "-"), "pool x2": ("2", "-"), "auto": ("-", "-")}[mode]
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0, c0 = time.perf_counter(), time.process_time()
     p = subprocess.run([sys.executable, __file__, "--child", str(config), str(out), workers, sched],
@@ -343,9 +343,13 @@ def batching() -> None:
 
 
 def break_even(repeats: int) -> None:
-    """Serial vs a pool of 2 (forked workers) on springs sweeps of about 0.1-4 s of work, run wall and CPU."""
-    print(f"# break-even of the local pool: serial vs pool x2 on short ntu4 springs sweeps (Drake check; {load()})")
-    print(f"{'points':>8}{'serial s':>10}{'pool s':>10}{'x serial':>10}{'serial CPU':>12}{'pool CPU':>10}")
+    """Serial vs a pool of 2 (forked workers) vs the automatic mode on springs sweeps of about 0.1-4 s of work: the
+    run's wall (run_sweep: points, CSV and summary, what a user waits for; the pool's parent imports the summary's
+    matplotlib while its workers run, serial after the last point) and CPU, and what the automatic mode chose."""
+    print(f"# break-even of the local pool: serial vs pool x2 vs automatic on short ntu4 springs sweeps (Drake check; "
+          f"{load()}; spin ceiling {spin_ceiling()['ceiling']:.2f}x)")
+    print(f"{'points':>8}{'serial s':>10}{'pool s':>10}{'x serial':>10}{'auto s':>10}{'x serial':>10}{'serial CPU':>12}"
+          f"{'pool CPU':>10}  automatic mode")
     with tempfile.TemporaryDirectory() as d:
         tmp = Path(d)
         for n_pay, n_tbw in ((5, 10), (10, 15), (20, 25), (25, 40), (25, 80)):
@@ -353,13 +357,16 @@ def break_even(repeats: int) -> None:
             config.write_text(SPRINGS.replace("num = 25", f"num = {n_pay}").replace(
                 "tbw_kg = { start = 45, stop = 120, num = 20 }", f"tbw_kg = {{ start = 45, stop = 120, num = {n_tbw} }}")
                 .replace("upper_arm_mm = { start = 250, stop = 340, num = 20 }\n", ""))
-            got: dict = {"serial": [], "pool x2": []}
+            got: dict = {"serial": [], "pool x2": [], "auto": []}
             for k in range(repeats):
                 for mode in got:
                     got[mode].append(one_run(config, tmp / f"be-{n_pay}-{n_tbw}-{mode[:4]}-{k}", mode, ""))
-            s, p = ([statistics.median(r[x] for r in got[m]) for x in ("points_s", "cpu_s")] for m in got)
-            print(f"{n_pay * n_tbw:>8,}{s[0]:>10.3f}{p[0]:>10.3f}{s[0] / p[0]:>10.2f}{s[1]:>12.3f}{p[1]:>10.3f}")
-    print("(s: the points' wall time, the run's CSV and summary aside; medians)")
+            s, p, a = ([statistics.median(r[x] for r in got[m]) for x in ("run_s", "cpu_s")] for m in got)
+            chose = dict.fromkeys(r["reason"] for r in got["auto"])
+            print(f"{n_pay * n_tbw:>8,}{s[0]:>10.3f}{p[0]:>10.3f}{s[0] / p[0]:>10.2f}{a[0]:>10.3f}{s[0] / a[0]:>10.2f}"
+                  f"{s[1]:>12.3f}{p[1]:>10.3f}  {' / '.join(chose)}")
+    print("(s: the run's wall, run_sweep: points, CSV and summary; CPU: the evaluating processes' and the parent's "
+          "during the points; medians)")
 
 
 def main() -> None:
@@ -368,7 +375,8 @@ def main() -> None:
     ap.add_argument("--only", choices=tuple(SWEEPS), action="append")
     ap.add_argument("--batching", action="store_true")
     ap.add_argument("--break-even", action="store_true",
-                    help="only: serial vs pool x2 on short springs sweeps (the automatic mode's FORK_BREAK_EVEN_S)")
+                    help="only: serial vs pool x2 vs automatic on short springs sweeps (the automatic mode's "
+                         "FORK_BREAK_EVEN_S)")
     ap.add_argument("--ceiling", action="store_true", help="(the default; kept for old command lines)")
     ap.add_argument("--no-ceiling", action="store_true",
                     help="skip the two independent serial runs at once per repeat (the workload's ceiling; the spin "
