@@ -150,14 +150,15 @@ def keep_freed_memory() -> bool:
     With glibc's defaults a sizing point's large numpy temporaries are returned to the system when freed and
     faulted in again, zeroed, by the next allocation: measured on the 100-point glowinski9 size sweep, ~19,000
     minor page faults and 45 ms of system CPU per point (a third of its CPU), ~550 and 2 ms with these settings,
-    the same user CPU and peak memory (370-400 MB). Faulting pages is also what two processes at once contend for
-    on a shared host. mallopt is glibc's documented call for it (setting one threshold switches off glibc's
+    the same user CPU and peak memory (370-400 MB); a pool of 2 faulted more still (2.0 M faults and 6.7 s of system
+    CPU in the sweep against serial's 1.46 M and 3.9 s: its extra CPU per point). mallopt is glibc's documented call for it (setting one threshold switches off glibc's
     dynamic adjustment of both, so both are set). The settings outlive the sweep in this process: they change
     where memory comes from, never a value. True when set here (now or before)."""
     if _MALLOC["tuned"] is None:
         _MALLOC["tuned"] = False
         try:
-            os.confstr("CS_GNU_LIBC_VERSION")  # glibc (musl, macOS: no mallopt thresholds to set)
+            if not os.confstr("CS_GNU_LIBC_VERSION"):  # not glibc (musl, macOS, Windows: nothing to set)
+                return False
             import ctypes
 
             libc = ctypes.CDLL(None)
