@@ -412,3 +412,67 @@ def test_lean_global_paths_give_the_counted_ones(synthetic, bases):
     assert {a: s.n_feasible for a, s in got.selections.items()} == {a: s.n_feasible for a, s in want.selections.items()}
     assert least_total_mass(ds, bases, "global") == want.total_mass_kg
     assert least_total_mass(ds, bases, "sequential") == seq.total_mass_kg
+
+
+@pytest.mark.parametrize("case", ["plain", "counterweight", "later_load"])
+def test_tight_bound_gives_the_plain_global_sizing(packaged_sub, case):
+    """issue 24: least_total_mass's search (size_global tight=True) bounds with the thermal limit, the
+    speed-torque line and the RMS speed too. A valid lower bound cuts only subtrees without a lighter leaf, so the
+    choice and the total must be the plain search's (and the exhaustive optimum where levels are not truncated),
+    with no more nodes; the counterweight case is one where global beats sequential, the later-load case one
+    where leaves are re-checked under their final masses."""
+    bases = _coupled(build_bases(DESIGN, MOTIONS, 51), ("z5", "z4", "z3"),
+                     {("z5", "z4"): -3.0} if case == "counterweight" else {})
+    if case == "later_load":
+        for b in bases:
+            j5 = next(s.joint_index for s in b.sites if s.label == "z5")
+            b.unit["z3"][:, j5] = 0.8 * b.unit["z5"][:, next(s.joint_index for s in b.sites if s.label == "z4")]
+    order = sizing_order(bases)
+    seq = size_sequential(packaged_sub, bases, 1, 25.0, True, "sub")
+    for levels in (6, 10**6):
+        plain = size_global(packaged_sub, bases, 25.0, True, "sub", incumbent=seq, levels=levels, rank=False)
+        tight = size_global(packaged_sub, bases, 25.0, True, "sub", incumbent=seq, levels=levels, rank=False,
+                            tight=True)
+        assert {a: s.best.index for a, s in tight.selections.items()} == \
+            {a: s.best.index for a, s in plain.selections.items()}
+        assert tight.masses_kg == plain.masses_kg and tight.total_mass_kg == plain.total_mass_kg
+        assert tight.nodes <= plain.nodes
+    assert tight.total_mass_kg == pytest.approx(_exhaustive(packaged_sub, bases, order), rel=1e-12)
+    if case == "counterweight":
+        assert tight.total_mass_kg < seq.total_mass_kg - 1e-3  # the search had to leave the incumbent
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_tight_bound_lies_between_the_plain_bound_and_the_lightest_feasible_drive(packaged_sub, bases, seed):
+    """`_MassBound.lightest_tight` adds necessary conditions to `lightest` (the same peak and RMS bounds), so it
+    is never below it, and it must never exceed the lightest drive `evaluate` finds feasible for any admissible
+    choice of the open drives: here the open drives' masses drawn from their usable range (each open axis at most
+    the cap less the others' lower bounds, as the bound assumes), the drive then evaluated with its exact loads."""
+    from exo_opt.actuators.sizing import _MassBound, loading_sites
+
+    order = sizing_order(bases)
+    dsets = {a: packaged_sub for a in order}
+    cons = {a: None for a in order}
+    plain = _MassBound(dsets, cons, bases, True, loading_sites(bases))
+    tight = _MassBound(dsets, cons, bases, True, loading_sites(bases), tight_ambient_C=25.0)
+    rng = np.random.default_rng(seed)
+    fed = packaged_sub.mass
+    for trial in range(8):
+        depth = int(rng.integers(0, len(order)))
+        masses = {a: float(rng.choice(fed)) for a in order[:depth]}
+        open_axes = order[depth:]
+        p = open_axes[0]
+        # every open mass loading p at its extremes and a random value: the bound holds for each
+        for pick in ("low", "high", "random"):
+            others = {}
+            for k in open_axes[1:]:
+                ok = fed[tight.usable[k]]
+                others[k] = float({"low": ok.min(), "high": ok.max()}.get(pick, rng.choice(ok)))
+            lower = {}  # p is bounded first: no lower bounds of earlier open axes
+            m_plain = plain.lightest(p, masses, open_axes, np.inf, lower)
+            m_tight = tight.lightest_tight(p, masses, open_axes, np.inf, lower)
+            assert m_plain <= m_tight, (trial, p)
+            ev = evaluate(packaged_sub, joint_requirement_for(bases, p, {**masses, **others}), 25.0)
+            feasible = ev.feasible(True)
+            if feasible.any():
+                assert m_tight <= fed[feasible].min(), (trial, p, pick)

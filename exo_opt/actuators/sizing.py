@@ -795,7 +795,7 @@ def size_sequential(drives, bases, top: int = 1, ambient_C: float = 25.0, strict
 
 def size_global(drives, bases, ambient_C: float = 25.0, strict: bool = True, catalog: str = "",
                 incumbent: SizingResult | None = None, levels: int = 6, top: int = 1,
-                constraints=None, needs=None, rank: bool = True) -> SizingResult:
+                constraints=None, needs=None, rank: bool = True, tight: bool = False) -> SizingResult:
     """Minimum total drive mass over all joints together (branch and bound, distal to proximal).
 
     At each joint the branches are its feasible drives grouped by distinct (fed-back) mass,
@@ -815,6 +815,10 @@ def size_global(drives, bases, ambient_C: float = 25.0, strict: bool = True, cat
     assignments whose partial loads admit each choice (still never heavier than sequential).
     rank=False: the chosen drives only (each checked under the final loads), without each joint's ranking and
     feasible count (`least_total_mass`: a total mass is all it reports).
+    tight=True: the bound also requires the thermal limit, the speed-torque line and the RMS speed
+    (`_MassBound.lightest_tight`). It is still a lower bound, so a cut subtree holds no leaf lighter than the
+    best found then, every leaf the plain search accepts is met and accepted in the same order, and the best
+    total and choice are the plain search's; only `nodes` is smaller (so not the count the reports print).
     """
     from .select import Selection, evaluate
 
@@ -831,7 +835,7 @@ def size_global(drives, bases, ambient_C: float = 25.0, strict: bool = True, cat
     # a joint loaded by a drive chosen after it (not a serial chain sized distal first) is re-checked at the leaves
     later = {a: set(loads[a]) & set(order[i + 1:]) for i, a in enumerate(order)}
     leaf_check = any(later.values())
-    bound = _MassBound(dsets, cons, bases, strict, loads, needs)
+    bound = _MassBound(dsets, cons, bases, strict, loads, needs, float(ambient_C) if tight else None)
     pools = {a: _Pool(dsets[a], bound, a, best["mass"]) for a in order}
     requirements: dict = {}
     nodes = 0
@@ -933,10 +937,14 @@ class _MassBound:
 
     R_BIN = 3.0
 
-    def __init__(self, dsets: Mapping[str, DriveArrays], cons: Mapping, bases, strict: bool, loads, needs=None):
+    def __init__(self, dsets: Mapping[str, DriveArrays], cons: Mapping, bases, strict: bool, loads, needs=None,
+                 tight_ambient_C: float | None = None):
         from .select import _pareto
 
         needs = needs or {}
+        self.tight = tight_ambient_C is not None
+        self.members: dict = {}  # tight: axis -> per bin (in self.bins' order) its drives' columns, lightest first
+        self.speed_order: dict = {}  # tight: axis -> (|q̇| of the stacked samples, fastest first; that order)
 
         self.loads = loads
         self.usable, self.fed = {}, {}
@@ -993,19 +1001,109 @@ class _MassBound:
             group[ok & (r == 0)] = 0
             if pos.any():
                 group[pos] = 1 + np.floor(np.log(r[pos] / r[pos].min()) / np.log(self.R_BIN)).astype(int)
+            tight = self._tight_columns(d, ok, fed, bases, j, tight_ambient_C) if self.tight else None
+            members = []
             for g in np.unique(group[group >= 0]):
                 member = group == g
-                pts = np.c_[d.peak_torque[member], d.continuous_torque[member], -fed[member]]
-                pts = np.where(np.isinf(pts), 1e300, pts)  # no cap: above any requirement
                 rr = r[member]
-                bins.append((float(rr.min()), float(rr.max()), float(fed[member].min()), _pareto(pts)))
-            self.bins[axis] = sorted(bins, key=lambda x: x[2])
+                if tight is None:
+                    pts = np.c_[d.peak_torque[member], d.continuous_torque[member], -fed[member]]
+                    pts = np.where(np.isinf(pts), 1e300, pts)  # no cap: above any requirement
+                    sky = _pareto(pts)
+                else:  # tight: no skyline (lightest_tight scans the bin's drives); its drives lightest first
+                    sky = None
+                    idx = np.flatnonzero(member & tight[0])
+                    idx = idx[np.argsort(fed[idx], kind="stable")]
+                    members.append(tuple(np.ascontiguousarray(col[idx]) for col in tight[1:]))
+                bins.append((float(rr.min()), float(rr.max()), float(fed[member].min()), sky))
+            ranked = sorted(range(len(bins)), key=lambda i: bins[i][2])  # sorted()'s order (stable)
+            self.bins[axis] = [bins[i] for i in ranked]
+            if tight is not None:
+                self.members[axis] = [members[i] for i in ranked]
+                speed = np.concatenate([np.abs(b.traj.v[:, j]) for b in bases])
+                order = np.argsort(-speed, kind="stable")
+                self.speed_order[axis] = (np.ascontiguousarray(speed[order]), order)
             self.base[axis] = np.concatenate([b.base[:, j] for b in bases])
             self.unit[axis] = {k: np.concatenate([b.unit[k][:, j] for b in bases]) for k in loads[axis]}
             self.acc[axis] = np.concatenate([b.traj.a[:, j] for b in bases])
             self.weights[axis] = [trapezoid_weights(b.traj.t) for b in bases]
             self.segments[axis] = _segments(self.weights[axis])
         self.kernel = _excess_kernel()  # looked up once (33,000 _bounds calls in a global sizing)
+
+    @staticmethod
+    def _tight_columns(d: DriveArrays, ok: np.ndarray, fed: np.ndarray, bases, j: int, ambient_C: float):
+        """(kept, fed mass, peak, continuous-or-thermal, u, v) for `lightest_tight`: the drives of `ok` also fast
+        enough for the joint's RMS speed, each with its continuous torque capped by its thermal torque limit (the
+        RMS output torque that heats its winding to its maximum at `ambient_C`: select's thermal check is exactly
+        τ_rms ≤ that limit) and its speed-torque line coefficients (u, v) = (1/ω0_out, 1/τ_L_out). A column that is
+        NaN is made one that never fails a drive (inf, or 0 for u and v): a bound may only keep too many."""
+        from .select import _line_coefficients, _thermal
+
+        rms_speed = 0.0
+        for b in bases:
+            w = trapezoid_weights(b.traj.t)
+            v = b.traj.v[:, j]
+            rms_speed = max(rms_speed, math.sqrt(max(float(w @ (v * v)), 0.0)))
+        kept = ok & ~(rms_speed > d.continuous_speed_limit * (1.0 + 2.0 * MARGIN_TOL))
+        _, thermal_limit, _ = _thermal(d, np.zeros(len(d)), ambient_C)
+        cont = np.fmin(d.continuous_torque, thermal_limit)  # fmin: a NaN limit is no limit
+        u, v = _line_coefficients(d)
+        pass_ = np.inf
+        return (kept, fed, np.nan_to_num(d.peak_torque, nan=pass_), np.nan_to_num(cont, nan=pass_),
+                np.nan_to_num(u, nan=0.0), np.nan_to_num(v, nan=0.0))
+
+    def lightest_tight(self, axis: str, masses: dict, open_axes, cap: float, lower: Mapping[str, float]) -> float:
+        """`lightest` with more of select's checks as necessary conditions (tight_ambient_C given): besides peak
+        and continuous torque (the latter capped by the thermal limit), the speed-torque line at every sample,
+        u·|q̇_t| + v·d(t) ≤ 1 with d(t) the distance bound of `lightest` (≤ |τ_t + r·q̈_t| for every admissible
+        choice, so a drive failing it fails select's exact line check), and the RMS speed (`_tight_columns`).
+        A lower bound still, never above the lightest drive evaluate can find feasible; tighter: on glowinski9's
+        unconstrained global sizing it proves the sequential incumbent optimal at the root (1 node, not 476).
+        Each bin's drives are scanned lightest first until one passes; the line check runs on the samples no other
+        is both faster and more loaded at (the staircase of (|q̇|, d) fastest first: for u, v ≥ 0 the maximum over
+        all samples is attained there)."""
+        lo, hi = self._mass_interval(axis, masses, open_axes, cap, lower)
+        a = self.acc[axis]
+        lo, hi = np.ascontiguousarray(lo, dtype=float), np.ascontiguousarray(hi, dtype=float)
+        kernel = self.kernel
+        sq = np.empty(a.shape[0])
+        slack = 1.0 - 2.0 * MARGIN_TOL
+        segments = self.segments[axis]
+        speed, order = self.speed_order[axis]
+        best = np.inf
+        for (r_lo, r_hi, least, _), (fed, peaks, conts, u, v) in zip(self.bins[axis], self.members[axis]):
+            if least >= best:  # lightest bins first
+                break
+            if not len(fed):
+                continue
+            if kernel is not None and a.dtype == np.float64:
+                peak = float(kernel(lo, hi, a, r_lo, r_hi, sq))
+            else:
+                lo_r = lo + np.minimum(r_lo * a, r_hi * a)
+                hi_r = hi + np.maximum(r_lo * a, r_hi * a)
+                dd = np.where(lo_r > 0, lo_r, np.where(hi_r < 0, -hi_r, 0.0))
+                peak, sq[:] = float(np.max(dd)), dd * dd
+            if peak != peak:  # a NaN torque bound: nothing can be ruled out in this bin
+                best = min(best, float(fed[0]))
+                continue
+            rms = 0.0
+            for w, start, stop in segments:
+                rms = max(rms, math.sqrt(max(float(w @ sq[start:stop]), 0.0)))
+            ok = np.flatnonzero((peaks >= peak * slack) & (conts >= rms * slack))
+            if not len(ok) or float(fed[ok[0]]) >= best:
+                continue
+            d = np.sqrt(sq)[order]  # d(t) fastest sample first (sqrt(d²): d to an ulp, far inside the slack)
+            stair = d > np.r_[-np.inf, np.maximum.accumulate(d)[:-1]]  # no faster sample carries as much
+            s_k, d_k = speed[stair], d[stair]
+            for c0 in range(0, len(ok), 256):  # lightest first: the first chunk with a pass has the bin's lightest
+                k = ok[c0:c0 + 256]
+                with np.errstate(invalid="ignore", over="ignore"):
+                    usage = (u[k, None] * s_k[None, :] + v[k, None] * d_k[None, :]).max(axis=1)
+                fits = ~(usage * slack > 1.0)  # NaN (0·inf): not ruled out
+                if fits.any():
+                    best = min(best, float(fed[k[int(np.argmax(fits))]]))
+                    break
+        return best
 
     def _mass_interval(self, axis: str, masses: dict, open_axes, cap: float, lower: Mapping[str, float]):
         """(c, lo, hi) per sample: the torque with the chosen masses, and the range the open ones add."""
@@ -1115,8 +1213,9 @@ class _MassBound:
         """
         out = []
         lower: dict[str, float] = {}
+        lightest = self.lightest_tight if self.tight else self.lightest
         for p in open_axes:
-            m = self.lightest(p, masses, open_axes, cap, lower)
+            m = lightest(p, masses, open_axes, cap, lower)
             out.append(m)
             if not np.isfinite(m):
                 break
@@ -1442,8 +1541,9 @@ def least_total_mass(drive_sets: DriveSets, bases: list[TorqueBasis], mode: str 
                      ambient_C: float = 25.0, levels: int = 6) -> float:
     """size_bases(...).total_mass_kg (top 1), without what only a report needs: the sequential pass without
     counting the feasible drives (`select_for` count=False: the same choices, so the same incumbent) and the global
-    result without each joint's ranking (rank=False). The same searches, so the same total (issue 24:
-    `mass_without_requirements` re-ran the whole reported sizing for one number)."""
+    result without each joint's ranking (rank=False) and with the tighter bound (tight=True: the same best, fewer
+    nodes). The same searches' results, so the same total (issue 24: `mass_without_requirements` re-ran the whole
+    reported sizing for one number)."""
     if mode not in ("sequential", "global"):
         raise ExoOptError(f"unknown sizing mode {mode!r}; use sequential or global")
     d = drive_sets
@@ -1453,7 +1553,7 @@ def least_total_mass(drive_sets: DriveSets, bases: list[TorqueBasis], mode: str 
     res = size_sequential(d.sets, bases, 1, ambient_C, d.strict, d.catalog, cons, False, needs=d.needs)
     if mode == "global":
         res = size_global(d.sets, bases, ambient_C, d.strict, d.catalog, incumbent=res, top=1, constraints=cons,
-                          levels=levels, needs=d.needs, rank=False)
+                          levels=levels, needs=d.needs, rank=False, tight=True)
     for b in bases:
         b.check_passive(res.masses_kg)
     return res.total_mass_kg
