@@ -130,6 +130,18 @@ def build_parser() -> argparse.ArgumentParser:
 from .threads import BLAS_THREAD_ENV  # noqa: E402
 
 
+def _freeze_at_exit() -> None:
+    """At exit (after the other exit handlers: registered first, run last) move every object out of the cyclic
+    garbage collector's reach (gc.freeze), so the interpreter's shutdown does not scan the ~10^6 objects Drake, numba
+    and the catalog leave (0.3-0.45 s CPU of a 2 s `size --mode global`, issue 24). Exit handlers, weakref
+    finalizers and objects freed by reference counting run as before; only garbage cycles left at exit are not
+    collected, and the process ends. Only for the program's own command line (argv None), never in-process."""
+    import atexit
+    import gc
+
+    atexit.register(gc.freeze)
+
+
 def single_threaded_blas() -> None:
     """Set BLAS_THREAD_ENV to 1 where the user has not set them; effective only before numpy is imported."""
     import os
@@ -140,6 +152,8 @@ def single_threaded_blas() -> None:
 
 def main(argv: list[str] | None = None) -> int:
     single_threaded_blas()
+    if argv is None:  # the process's own command line: this command is the program, its exit follows
+        _freeze_at_exit()
     from .progress import command_activity
 
     parser = build_parser()
