@@ -836,7 +836,13 @@ def size_global(drives, bases, ambient_C: float = 25.0, strict: bool = True, cat
     later = {a: set(loads[a]) & set(order[i + 1:]) for i, a in enumerate(order)}
     leaf_check = any(later.values())
     bound = _MassBound(dsets, cons, bases, strict, loads, needs, float(ambient_C) if tight else None)
-    pools = {a: _Pool(dsets[a], bound, a, best["mass"]) for a in order}
+    first_kg = best["mass"]
+    pools: dict = {}  # axis -> its _Pool, cut at the first incumbent, made when the search first branches there
+
+    def pool(axis):
+        if axis not in pools:
+            pools[axis] = _Pool(dsets[axis], bound, axis, first_kg)
+        return pools[axis]
     requirements: dict = {}
     nodes = 0
 
@@ -871,7 +877,7 @@ def size_global(drives, bases, ambient_C: float = 25.0, strict: bool = True, cat
             return
         axis = remaining[0]
         rest = sum(parts[1:])
-        for i, m in pools[axis].levels(requirement(axis, masses), ambient_C, strict, levels,
+        for i, m in pool(axis).levels(requirement(axis, masses), ambient_C, strict, levels,
                                        lambda: best["mass"] - total - rest):
             if total + m + rest >= best["mass"] - 1e-12:
                 break
@@ -879,7 +885,7 @@ def size_global(drives, bases, ambient_C: float = 25.0, strict: bool = True, cat
 
     branch(0, {}, {}, 0.0)
     # re-evaluate the winning assignment to report each joint's ranking with its final loads
-    masses = {a: pools[a].fed_mass(best["choice"][a]) for a in order}
+    masses = {a: float(bound.fed[a][best["choice"][a]]) for a in order}  # _Pool.fed_mass
     selections = {}
     for axis in order:
         req = joint_requirement_for(bases, axis, masses, needs.get(axis))
@@ -939,8 +945,6 @@ class _MassBound:
 
     def __init__(self, dsets: Mapping[str, DriveArrays], cons: Mapping, bases, strict: bool, loads, needs=None,
                  tight_ambient_C: float | None = None):
-        from .select import _pareto
-
         needs = needs or {}
         self.tight = tight_ambient_C is not None
         self.members: dict = {}  # tight: axis -> per bin (in self.bins' order) its drives' columns, lightest first
@@ -968,6 +972,8 @@ class _MassBound:
             return ok, _fed_masses(d, site.default_mass_kg), need, w_min
 
         pre = {axis: usable(axis, d) for axis, d in dsets.items()}
+        built: list = []  # (drives, usable, fed, kept, bins, members) of the joints done so far
+        self._tight_memo: list = []  # (drives, _tight_cols' columns)
         heaviest = {a: float(p[1][p[0]].max()) if p[0].any() else 0.0 for a, p in pre.items()}
         for axis, d in dsets.items():
             site = _site(bases, axis)
@@ -994,32 +1000,15 @@ class _MassBound:
             self.usable[axis], self.fed[axis] = ok, fed
             self.m_lo[axis] = float(fed[ok].min()) if ok.any() else 0.0
             self.m_hi[axis] = float(fed[ok].max()) if ok.any() else 0.0
-            r = d.reflected_inertia
-            bins = []  # (r_lo, r_hi, least mass in the bin, skyline)
-            pos = ok & (r > 0)
-            group = np.full(len(r), -1)
-            group[ok & (r == 0)] = 0
-            if pos.any():
-                group[pos] = 1 + np.floor(np.log(r[pos] / r[pos].min()) / np.log(self.R_BIN)).astype(int)
-            tight = self._tight_columns(d, ok, fed, bases, j, tight_ambient_C) if self.tight else None
-            members = []
-            for g in np.unique(group[group >= 0]):
-                member = group == g
-                rr = r[member]
-                if tight is None:
-                    pts = np.c_[d.peak_torque[member], d.continuous_torque[member], -fed[member]]
-                    pts = np.where(np.isinf(pts), 1e300, pts)  # no cap: above any requirement
-                    sky = _pareto(pts)
-                else:  # tight: no skyline (lightest_tight scans the bin's drives); its drives lightest first
-                    sky = None
-                    idx = np.flatnonzero(member & tight[0])
-                    idx = idx[np.argsort(fed[idx], kind="stable")]
-                    members.append(tuple(np.ascontiguousarray(col[idx]) for col in tight[1:]))
-                bins.append((float(rr.min()), float(rr.max()), float(fed[member].min()), sky))
-            ranked = sorted(range(len(bins)), key=lambda i: bins[i][2])  # sorted()'s order (stable)
-            self.bins[axis] = [bins[i] for i in ranked]
-            if tight is not None:
-                self.members[axis] = [members[i] for i in ranked]
+            kept = self._tight_kept(d, ok, bases, j) if self.tight else None
+            hit = next((h for h in built if h[0] is d and np.array_equal(h[1], ok) and np.array_equal(h[2], fed)
+                        and (kept is None or np.array_equal(h[3], kept))), None)
+            if hit is None:  # joints with the same drives, usable set and fed masses share their bins (the same)
+                hit = (d, ok, fed, kept, *self._bin_list(d, ok, fed, kept, tight_ambient_C))
+                built.append(hit)
+            self.bins[axis], members = hit[4], hit[5]
+            if self.tight:
+                self.members[axis] = members
                 speed = np.concatenate([np.abs(b.traj.v[:, j]) for b in bases])
                 order = np.argsort(-speed, kind="stable")
                 self.speed_order[axis] = (np.ascontiguousarray(speed[order]), order)
@@ -1030,35 +1019,77 @@ class _MassBound:
             self.segments[axis] = _segments(self.weights[axis])
         self.kernel = _excess_kernel()  # looked up once (33,000 _bounds calls in a global sizing)
 
-    @staticmethod
-    def _tight_columns(d: DriveArrays, ok: np.ndarray, fed: np.ndarray, bases, j: int, ambient_C: float):
-        """(kept, fed mass, peak, continuous-or-thermal, u, v) for `lightest_tight`: the drives of `ok` also fast
-        enough for the joint's RMS speed, each with its continuous torque capped by its thermal torque limit (the
-        RMS output torque that heats its winding to its maximum at `ambient_C`: select's thermal check is exactly
-        τ_rms ≤ that limit) and its speed-torque line coefficients (u, v) = (1/ω0_out, 1/τ_L_out). A column that is
-        NaN is made one that never fails a drive (inf, or 0 for u and v): a bound may only keep too many."""
-        from .select import _line_coefficients, _thermal
+    def _bin_list(self, d: DriveArrays, ok: np.ndarray, fed: np.ndarray, kept, ambient_C) -> tuple[list, list]:
+        """(bins, members) of one joint: its usable drives split by reflected inertia (class docstring), the bins
+        lightest first as (r_lo, r_hi, least fed mass, skyline of (peak, continuous, -mass)); tight (kept given):
+        no skyline, and per bin its kept drives' `_tight_cols`, lightest first. The drives are grouped by one stable
+        sort, so each bin holds its drives in index order, as a boolean mask per bin gives them."""
+        from .select import _pareto
 
+        r = d.reflected_inertia
+        pos = ok & (r > 0)
+        group = np.full(len(r), -1)
+        group[ok & (r == 0)] = 0
+        if pos.any():
+            group[pos] = 1 + np.floor(np.log(r[pos] / r[pos].min()) / np.log(self.R_BIN)).astype(int)
+        idx = np.flatnonzero(group >= 0)
+        idx = idx[np.argsort(group[idx], kind="stable")]  # bins in increasing group, each in index order
+        g = group[idx]
+        cuts = np.flatnonzero(g[1:] != g[:-1]) + 1
+        cols = self._tight_cols(d, ambient_C) if kept is not None else None
+        bins, members = [], []
+        for member in np.split(idx, cuts) if len(idx) else []:
+            rr = r[member]
+            if kept is None:
+                pts = np.c_[d.peak_torque[member], d.continuous_torque[member], -fed[member]]
+                pts = np.where(np.isinf(pts), 1e300, pts)  # no cap: above any requirement
+                sky = _pareto(pts)
+            else:  # tight: no skyline (lightest_tight scans the bin's drives); its drives lightest first
+                sky = None
+                k = member[kept[member]]
+                k = k[np.argsort(fed[k], kind="stable")]
+                members.append((np.ascontiguousarray(fed[k]), *(np.ascontiguousarray(c[k]) for c in cols)))
+            bins.append((float(rr.min()), float(rr.max()), float(fed[member].min()), sky))
+        ranked = sorted(range(len(bins)), key=lambda i: bins[i][2])  # sorted()'s order (stable)
+        return [bins[i] for i in ranked], [members[i] for i in ranked] if kept is not None else []
+
+    @staticmethod
+    def _tight_kept(d: DriveArrays, ok: np.ndarray, bases, j: int) -> np.ndarray:
+        """The drives of `ok` also fast enough for joint j's RMS speed (select's continuous-speed check: the
+        speeds do not depend on the drives), for `lightest_tight`."""
         rms_speed = 0.0
         for b in bases:
             w = trapezoid_weights(b.traj.t)
             v = b.traj.v[:, j]
             rms_speed = max(rms_speed, math.sqrt(max(float(w @ (v * v)), 0.0)))
-        kept = ok & ~(rms_speed > d.continuous_speed_limit * (1.0 + 2.0 * MARGIN_TOL))
-        _, thermal_limit, _ = _thermal(d, np.zeros(len(d)), ambient_C)
-        cont = np.fmin(d.continuous_torque, thermal_limit)  # fmin: a NaN limit is no limit
-        u, v = _line_coefficients(d)
-        pass_ = np.inf
-        return (kept, fed, np.nan_to_num(d.peak_torque, nan=pass_), np.nan_to_num(cont, nan=pass_),
-                np.nan_to_num(u, nan=0.0), np.nan_to_num(v, nan=0.0))
+        return ok & ~(rms_speed > d.continuous_speed_limit * (1.0 + 2.0 * MARGIN_TOL))
+
+    def _tight_cols(self, d: DriveArrays, ambient_C: float) -> tuple:
+        """(peak, continuous-or-thermal, u, v) of every drive for `lightest_tight`: the continuous torque capped
+        by the thermal torque limit (the RMS output torque that heats the winding to its maximum at `ambient_C`:
+        select's thermal check is exactly τ_rms ≤ that limit) and the speed-torque line coefficients
+        (u, v) = (1/ω0_out, 1/τ_L_out). A NaN is made a value that never fails a drive (inf, or 0 for u and v): a
+        bound may only keep too many. Made once per DriveArrays of the sizing."""
+        from .select import _line_coefficients, _thermal
+
+        hit = next((c for x, c in self._tight_memo if x is d), None)
+        if hit is None:
+            _, thermal_limit, _ = _thermal(d, np.zeros(len(d)), ambient_C)
+            cont = np.fmin(d.continuous_torque, thermal_limit)  # fmin: a NaN limit is no limit
+            u, v = _line_coefficients(d)
+            hit = (np.nan_to_num(d.peak_torque, nan=np.inf), np.nan_to_num(cont, nan=np.inf),
+                   np.nan_to_num(u, nan=0.0), np.nan_to_num(v, nan=0.0))
+            self._tight_memo.append((d, hit))
+        return hit
 
     def lightest_tight(self, axis: str, masses: dict, open_axes, cap: float, lower: Mapping[str, float]) -> float:
         """`lightest` with more of select's checks as necessary conditions (tight_ambient_C given): besides peak
         and continuous torque (the latter capped by the thermal limit), the speed-torque line at every sample,
         u·|q̇_t| + v·d(t) ≤ 1 with d(t) the distance bound of `lightest` (≤ |τ_t + r·q̈_t| for every admissible
-        choice, so a drive failing it fails select's exact line check), and the RMS speed (`_tight_columns`).
+        choice, so a drive failing it fails select's exact line check), and the RMS speed.
         A lower bound still, never above the lightest drive evaluate can find feasible; tighter: on glowinski9's
         unconstrained global sizing it proves the sequential incumbent optimal at the root (1 node, not 476).
+        The RMS speed is `_tight_kept`'s, the thermal and line columns `_tight_cols`'.
         Each bin's drives are scanned lightest first until one passes; the line check runs on the samples no other
         is both faster and more loaded at (the staircase of (|q̇|, d) fastest first: for u, v ≥ 0 the maximum over
         all samples is attained there)."""
