@@ -1024,8 +1024,6 @@ class _MassBound:
         lightest first as (r_lo, r_hi, least fed mass, skyline of (peak, continuous, -mass)); tight (kept given):
         no skyline, and per bin its kept drives' `_tight_cols`, lightest first. The drives are grouped by one stable
         sort, so each bin holds its drives in index order, as a boolean mask per bin gives them."""
-        from .select import _pareto
-
         r = d.reflected_inertia
         pos = ok & (r > 0)
         group = np.full(len(r), -1)
@@ -1040,10 +1038,8 @@ class _MassBound:
         bins, members = [], []
         for member in np.split(idx, cuts) if len(idx) else []:
             rr = r[member]
-            if kept is None:
-                pts = np.c_[d.peak_torque[member], d.continuous_torque[member], -fed[member]]
-                pts = np.where(np.isinf(pts), 1e300, pts)  # no cap: above any requirement
-                sky = _pareto(pts)
+            if kept is None:  # the skyline made when a search first reaches the bin (most are never reached)
+                sky = _Skyline(d, member, fed)
             else:  # tight: no skyline (lightest_tight scans the bin's drives); its drives lightest first
                 sky = None
                 k = member[kept[member]]
@@ -1186,7 +1182,7 @@ class _MassBound:
         """The lightest usable drive of `axis` whose peak and continuous torque can cover its bounds; inf if none.
 
         Compiled: `_bounds`'s kernel per bin with one scratch array, the RMS only where some drive of the bin's
-        skyline covers the peak bound (else no drive of it can), the skyline's columns kept apart (`_columns`):
+        skyline covers the peak bound (else no drive of it can), the skyline's columns kept apart (`_Skyline`):
         the same numbers, operation for operation, as `lightest_reference` (issue 24: ~33,000 bins a sizing)."""
         lo, hi = self._mass_interval(axis, masses, open_axes, cap, lower)
         a = self.acc[axis]
@@ -1198,10 +1194,11 @@ class _MassBound:
         slack = 1.0 - 2.0 * MARGIN_TOL
         segments = self.segments[axis]
         best = np.inf
-        for (r_lo, r_hi, least, _), (peaks, conts, neg_mass, top_peak) in zip(self.bins[axis], self._columns(axis)):
+        for r_lo, r_hi, least, sky in self.bins[axis]:
             if least >= best:  # lightest bins first
                 break
             need = float(kernel(lo, hi, a, r_lo, r_hi, sq)) * slack
+            peaks, conts, neg_mass, top_peak = sky.columns()
             if not top_peak >= need:  # no drive of the bin reaches the peak bound (or it is NaN): none is ok
                 continue
             rms = 0.0
@@ -1211,14 +1208,6 @@ class _MassBound:
             if ok.any():
                 best = min(best, float(-neg_mass[ok].max()))  # np.max's reduction, without its wrapper
         return best
-
-    def _columns(self, axis: str) -> list:
-        """Per bin of `axis`: its skyline's peak, continuous and -mass columns (contiguous) and the largest peak."""
-        cols = self.__dict__.setdefault("_sky_columns", {})
-        if axis not in cols:
-            cols[axis] = [(np.ascontiguousarray(sky[:, 0]), np.ascontiguousarray(sky[:, 1]),
-                           np.ascontiguousarray(sky[:, 2]), _top_peak(sky[:, 0])) for *_, sky in self.bins[axis]]
-        return cols[axis]
 
     def lightest_reference(self, axis: str, masses: dict, open_axes, cap: float, lower: Mapping[str, float]) -> float:
         """`lightest` as first written: `_bounds` per bin, then the skyline query (the numpy path; tests' oracle)."""
@@ -1252,6 +1241,38 @@ class _MassBound:
                 break
             lower[p] = m
         return out
+
+
+class _Skyline:
+    """One bin's skyline of (peak, continuous, -fed mass) (select._pareto; no cap: 1e300, above any requirement),
+    made on first use from the bin's drives (`d`'s rows `member`, in index order) and kept: a search reaches only
+    its joints' lightest bins (issue 24: ~70 skylines a size --mode global, most never read). Indexed like the
+    array (`sky[:, 0]`); `columns()`: its peak, continuous and -mass columns (contiguous) and the largest peak."""
+
+    __slots__ = ("_src", "_sky", "_cols")
+
+    def __init__(self, d: DriveArrays, member: np.ndarray, fed: np.ndarray):
+        self._src, self._sky, self._cols = (d, member, fed), None, None
+
+    def points(self) -> np.ndarray:
+        if self._sky is None:
+            from .select import _pareto
+
+            d, member, fed = self._src
+            pts = np.c_[d.peak_torque[member], d.continuous_torque[member], -fed[member]]
+            self._sky = _pareto(np.where(np.isinf(pts), 1e300, pts))
+            self._src = None
+        return self._sky
+
+    def __getitem__(self, key):
+        return self.points()[key]
+
+    def columns(self) -> tuple:
+        if self._cols is None:
+            sky = self.points()
+            self._cols = (np.ascontiguousarray(sky[:, 0]), np.ascontiguousarray(sky[:, 1]),
+                          np.ascontiguousarray(sky[:, 2]), _top_peak(sky[:, 0]))
+        return self._cols
 
 
 def _top_peak(peaks: np.ndarray) -> float:
