@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from hypothesis.extra import numpy as hnp
 
 from exo_opt.actuators.catalog import PAPER_CATALOG, load_catalog
 from exo_opt.actuators.drive import Drive, DriveAssumptions, DriveConstraints, drive_arrays
@@ -491,3 +492,15 @@ def test_sweep_order_is_lexsorts_order():
         expected = np.lexsort((-pts[:, 2], -pts[:, 1], -pts[:, 0]))
         assert np.array_equal(_sweep_order(pts), expected), trial
         assert _pareto(pts, few_ties=True).tobytes() == _pareto(pts).tobytes(), trial
+
+
+@settings(max_examples=300, deadline=None)
+@given(hnp.arrays(np.float64, st.integers(1, 300), elements=st.floats(allow_nan=True, allow_infinity=True)),
+       st.sampled_from([None, -np.inf]))
+def test_nan_to_num_is_numpys(x, neginf):
+    """select._nan_to_num (evaluate's margins, issue 24) gives np.nan_to_num's bits: NaN -> 1, +inf -> the largest
+    float, -inf -> the most negative one (or kept with neginf=-inf), finite values and zeros' signs untouched."""
+    from exo_opt.actuators.select import _nan_to_num
+
+    kw = {} if neginf is None else {"neginf": neginf}
+    assert _nan_to_num(x, **kw).tobytes() == np.nan_to_num(x, nan=1.0, **kw).tobytes()

@@ -398,6 +398,18 @@ class Evaluation:
         return ok & self.allowed if self.allowed is not None else ok
 
 
+def _nan_to_num(x, nan: float = 1.0, neginf: float = -float(np.finfo(float).max)):
+    """np.nan_to_num(x, nan=nan, neginf=neginf) (+inf -> the largest float), element for element: a clip to
+    [neginf, largest float] (which keeps NaN and leaves finite values and zeros' signs as they are), then NaN -> nan.
+    Three passes over a float64 array instead of nan_to_num's eight (issue 24: ~13,000 calls a study on up to
+    85,000 drives); anything else goes to nan_to_num itself."""
+    if not (isinstance(x, np.ndarray) and x.dtype == np.float64 and x.ndim):
+        return np.nan_to_num(x, nan=nan, neginf=neginf)
+    out = np.clip(x, neginf, _FMAX)
+    np.copyto(out, nan, where=np.isnan(out))
+    return out
+
+
 def _thermal(drives: DriveArrays, rms: np.ndarray, ambient_C: float):
     """(ΔT [K], thermal torque limit [N·m], thermal margin) in closed form (module docstring).
 
@@ -418,7 +430,7 @@ def _thermal(drives: DriveArrays, rms: np.ndarray, ambient_C: float):
         i_max = np.where(rr > 0, thermal_current(drives.resistance, drives.thermal_resistance,
                                                  drives.max_winding_temperature, ambient_C), np.inf)
         limit = np.where(cpt > 0, np.maximum(i_max - i0, 0.0) / cpt, np.inf)
-        margin = np.nan_to_num(1.0 - rms / limit, nan=1.0, neginf=-np.inf)
+        margin = _nan_to_num(1.0 - rms / limit, neginf=-np.inf)
     return dT, limit, margin
 
 
@@ -485,7 +497,7 @@ def evaluate(
         margins["min_peak_torque"] = (1.0 - req.min_peak_torque / drives.peak_torque if req.min_peak_torque > 0
                                       else np.ones(len(drives)))
     # NaN arises only as 0/0-type forms where nothing is required of an unbounded limit
-    margins = {k: np.nan_to_num(m, nan=1.0) for k, m in margins.items()}
+    margins = {k: _nan_to_num(m) for k, m in margins.items()}
     other = np.minimum.reduce(list(margins.values()))
     lower = np.maximum(v * peak, u * req.peak_speed)
     upper = u * req.peak_speed + v * peak
