@@ -504,3 +504,36 @@ def test_nan_to_num_is_numpys(x, neginf):
 
     kw = {} if neginf is None else {"neginf": neginf}
     assert _nan_to_num(x, **kw).tobytes() == np.nan_to_num(x, nan=1.0, **kw).tobytes()
+
+
+def test_joint_requirement_memo_gives_the_same_requirement_and_still_checks_the_torque():
+    """joint_requirement keeps what depends only on t, q̇, q̈ (select._TRAJECTORY, issue 24): a requirement made
+    with that memo warm equals, field for field and bit for bit, one made cold, and a non-finite torque along a
+    kept motion is still refused (as is a motion whose t does not increase)."""
+    import dataclasses
+
+    from exo_opt.actuators import select as sel
+
+    rng = np.random.default_rng(7)
+    t = np.linspace(0.0, 2.0, 301)
+    qd, qdd = np.sin(3 * t), 3 * np.cos(3 * t)
+    motions = [JointMotion("a", t, rng.normal(size=301), qd, qdd), JointMotion("b", t[:200], rng.normal(size=200),
+                                                                             qd[:200], qdd[:200])]
+    sel._TRAJECTORY.clear()
+    cold = joint_requirement("j", motions)
+    warm = joint_requirement("j", motions)
+    assert sel._TRAJECTORY  # the motions were kept
+    for f in dataclasses.fields(cold):
+        a, b = getattr(cold, f.name), getattr(warm, f.name)
+        if isinstance(a, tuple) and a and isinstance(a[0], np.ndarray):
+            assert all(x.tobytes() == y.tobytes() for x, y in zip(a, b)), f.name
+        elif isinstance(a, np.ndarray):
+            assert a.tobytes() == b.tobytes(), f.name
+        else:
+            assert a == b, f.name
+    bad = motions[0].tau.copy()
+    bad[5] = np.nan
+    with pytest.raises(ExoOptError, match="non-finite"):
+        joint_requirement("j", [JointMotion("a", t, bad, qd, qdd)])
+    with pytest.raises(ExoOptError, match="strictly increasing"):
+        joint_requirement("j", [JointMotion("a", t[::-1].copy(), motions[0].tau, qd, qdd)])

@@ -309,6 +309,15 @@ def _as_motion(m) -> JointMotion:
     raise ExoOptError(f"motion {m!r} must be a JointMotion or a mapping with t, tau, qd, qdd")
 
 
+# joint_requirement's memo of what depends only on a motion's samples t, q̇, q̈ (by their bytes, so only values that
+# passed its checks are kept): trapezoid weights, mean q̈², mean q̇², |q̇|. A joint's motions are the same at every
+# node of a global sizing, every sizing under the caps and every sweep point of one motion set, while the torque
+# changes with the drive masses (issue 24: ~470 requirements of the same three motions in the global sizing part).
+_TRAJECTORY: dict = {}
+_TRAJECTORY_MAX = 64
+_TRAJECTORY_MAX_SAMPLES = 20_000  # a longer motion is not kept (its key alone would be ~0.5 MB)
+
+
 def joint_requirement(joint: str, motions: Sequence[JointMotion | Mapping]) -> JointRequirement:
     """Reduce a joint's motions (each with its own t) to a JointRequirement; validates the input."""
     motions = [_as_motion(m) for m in motions]
@@ -328,18 +337,30 @@ def joint_requirement(joint: str, motions: Sequence[JointMotion | Mapping]) -> J
         if total > MAX_SAMPLES:
             raise ExoOptError(f"joint {joint!r}: more than {MAX_SAMPLES} samples over all motions; "
                               "sample the motions more coarsely")
-        if not all(np.isfinite(x).all() for x in arrs):
-            raise ExoOptError(f"joint {joint!r}, motion {m.name!r}: non-finite sample (NaN/inf) in t, tau, qd or qdd")
         t, tau, qd, qdd = arrs
-        dt = np.diff(t)
-        if (dt <= 0).any():
-            raise ExoOptError(f"joint {joint!r}, motion {m.name!r}: t must be strictly increasing")
-        w = trapezoid_weights(t)
-        moments.append([w @ (tau * tau), w @ (tau * qdd), w @ (qdd * qdd)])
-        speed_ms.append(w @ (qd * qd))
+        key = (t.tobytes(), qd.tobytes(), qdd.tobytes()) if n <= _TRAJECTORY_MAX_SAMPLES else None
+        part = _TRAJECTORY.get(key) if key is not None else None
+        if part is None:
+            if not all(np.isfinite(x).all() for x in arrs):
+                raise ExoOptError(f"joint {joint!r}, motion {m.name!r}: non-finite sample (NaN/inf) in t, tau, qd or "
+                                  "qdd")
+            dt = np.diff(t)
+            if (dt <= 0).any():
+                raise ExoOptError(f"joint {joint!r}, motion {m.name!r}: t must be strictly increasing")
+            w = trapezoid_weights(t)
+            part = (w, w @ (qdd * qdd), w @ (qd * qd), np.abs(qd))
+            if key is not None:
+                if len(_TRAJECTORY) >= _TRAJECTORY_MAX:
+                    _TRAJECTORY.clear()
+                _TRAJECTORY[key] = part
+        elif not np.isfinite(tau).all():  # t, q̇, q̈: these very values were checked when they were kept
+            raise ExoOptError(f"joint {joint!r}, motion {m.name!r}: non-finite sample (NaN/inf) in t, tau, qd or qdd")
+        w, qdd_ms, qd_ms, abs_qd = part
+        moments.append([w @ (tau * tau), w @ (tau * qdd), qdd_ms])
+        speed_ms.append(qd_ms)
         taus.append(tau)
         qdds.append(qdd)
-        speeds.append(np.abs(qd))
+        speeds.append(abs_qd)
     tau, qdd, speed = (np.concatenate(x) for x in (taus, qdds, speeds))
     moments = np.array(moments)
     return JointRequirement(
