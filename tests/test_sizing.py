@@ -476,3 +476,40 @@ def test_tight_bound_lies_between_the_plain_bound_and_the_lightest_feasible_driv
             feasible = ev.feasible(True)
             if feasible.any():
                 assert m_tight <= fed[feasible].min(), (trial, p, pick)
+
+
+@pytest.mark.parametrize("strict", [True, False])
+def test_sorted_views_cut_from_the_unconstrained_one_are_the_gathered_ones(packaged_sub, strict):
+    """issue 24: _sorted_view keeps views by the constraints' value and cuts a constrained view from the
+    unconstrained one; it must hold what gathering from the whole set gives: the drives the constraints (and, strict,
+    verification) keep, lightest first (stable), every array's values in that order, the exclusion counts."""
+    from exo_opt.actuators import sizing
+    from exo_opt.actuators.drive import DriveConstraints, constraint_mask
+    from exo_opt.actuators.select import _line_coefficients
+
+    d = packaged_sub
+    for c in (None, DriveConstraints(max_ratio=60.0), DriveConstraints(max_reflected_inertia_kg_m2=1e-4,
+                                                                      max_backdrive_torque_Nm=0.5),
+              DriveConstraints()):
+        sizing._VIEWS.clear()
+        if c is not None:
+            sizing._sorted_view(d, DriveConstraints(max_ratio=1e3), strict)  # a different value: not this view
+        view = sizing._sorted_view(d, c, strict)
+        again = sizing._sorted_view(d, None if c is None else DriveConstraints(**c.__dict__), strict)
+        assert again is view  # an equal value, a new object: the same view
+        allowed, excluded = constraint_mask(d, c)
+        if strict:
+            allowed = allowed & (d.n_unverified == 0)
+        mass = np.where(np.isnan(d.mass), np.inf, d.mass)
+        order = np.argsort(mass, kind="stable")
+        idx = order[allowed[order]]
+        assert np.array_equal(view.index, idx) and view.mass.tobytes() == mass[idx].tobytes()
+        u, v = _line_coefficients(d)
+        want = [d.peak_torque, d.continuous_torque, d.speed_limit, d.continuous_speed_limit]
+        got = [view.peak, view.continuous, view.speed, view.continuous_speed]
+        want += [d.reflected_inertia, u, v, d.current_per_torque, d.no_load_current, d.resistance,
+                 d.thermal_resistance, d.max_winding_temperature]
+        got += list(view.checks)
+        for x, y in zip(want, got):
+            assert np.ascontiguousarray(x[idx], dtype=float).tobytes() == y.tobytes() and y.flags.c_contiguous
+        assert view.excluded == {**d.excluded, **excluded}

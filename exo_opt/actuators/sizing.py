@@ -369,25 +369,37 @@ _VIEWS: dict = {}  # (id(DriveArrays), id(constraints), strict) -> _SortedView
 
 def _sorted_view(drives: DriveArrays, constraints, strict: bool) -> _SortedView:
     """The _SortedView of (drives, resolved constraints, strict), built once (issue 24: select_for ran the
-    constraint mask and the necessary conditions over all 84,392 drives at each of ~19,000 selections)."""
-    key = (id(drives), id(constraints), bool(strict))
-    hit = _VIEWS.get(key)
-    if hit is not None and hit.drives is drives and hit.constraints is constraints:
-        return hit
-    allowed, excluded = constraint_mask(drives, constraints)
-    if strict:
-        allowed = allowed & (drives.n_unverified == 0)
-    order, mass = mass_order(drives)
-    inside = allowed[order]
-    idx = order[inside]
-    from .select import _line_coefficients
+    constraint mask and the necessary conditions over all 84,392 drives at each of ~19,000 selections).
 
-    u, v = _line_coefficients(drives)
-    view = _SortedView(drives, constraints, idx, mass[inside], *(np.ascontiguousarray(x[idx], dtype=float) for x in (
-        drives.peak_torque, drives.continuous_torque, drives.speed_limit, drives.continuous_speed_limit)),
-        {**drives.excluded, **excluded}, tuple(np.ascontiguousarray(x[idx], dtype=float) for x in (
-            drives.reflected_inertia, u, v, drives.current_per_torque, drives.no_load_current, drives.resistance,
-            drives.thermal_resistance, drives.max_winding_temperature)))
+    Kept by the constraints' value (a frozen DriveConstraints: the transparency grid makes equal ones anew for each
+    sizing), and a constrained view is cut from the unconstrained one (the same drives in the same order: the mass
+    order of the drives both masks keep, its arrays' values), not gathered from the whole set again."""
+    key = (id(drives), constraints, bool(strict))
+    hit = _VIEWS.get(key)
+    if hit is not None and hit.drives is drives and hit.constraints == constraints:
+        return hit
+    if constraints is not None:
+        base = _sorted_view(drives, None, strict)
+        allowed, excluded = constraint_mask(drives, constraints)
+        inside = allowed[base.index]
+        view = _SortedView(drives, constraints, base.index[inside], base.mass[inside],
+                           *(x[inside] for x in (base.peak, base.continuous, base.speed, base.continuous_speed)),
+                           {**drives.excluded, **excluded}, tuple(x[inside] for x in base.checks))
+    else:
+        allowed, excluded = constraint_mask(drives, None)
+        if strict:
+            allowed = allowed & (drives.n_unverified == 0)
+        order, mass = mass_order(drives)
+        inside = allowed[order]
+        idx = order[inside]
+        from .select import _line_coefficients
+
+        u, v = _line_coefficients(drives)
+        view = _SortedView(drives, constraints, idx, mass[inside], *(np.ascontiguousarray(x[idx], dtype=float) for x in (
+            drives.peak_torque, drives.continuous_torque, drives.speed_limit, drives.continuous_speed_limit)),
+            {**drives.excluded, **excluded}, tuple(np.ascontiguousarray(x[idx], dtype=float) for x in (
+                drives.reflected_inertia, u, v, drives.current_per_torque, drives.no_load_current, drives.resistance,
+                drives.thermal_resistance, drives.max_winding_temperature)))
     if len(_VIEWS) >= 16:  # ~4 MB each on the packaged catalog
         _VIEWS.clear()
     _VIEWS[key] = view
