@@ -506,6 +506,7 @@ def evaluate(
             "thermal": thermal_margin,
         }
         hold = req.hold_torque
+        ones = set()  # the checks not required: margin 1 for every drive
         if req.min_speed > 0:
             ms_usage = req.min_speed * u + hold * v
             margins["min_speed"] = np.minimum.reduce([1.0 - ms_usage, 1.0 - req.min_speed / drives.speed_limit,
@@ -513,13 +514,23 @@ def evaluate(
         else:
             ms_usage = np.zeros(len(drives))
             margins["min_speed"] = np.ones(len(drives))
-        margins["hold"] = (1.0 - hold / np.minimum(drives.continuous_torque, thermal_limit) if req.hold_continuous
-                           else np.ones(len(drives)))
-        margins["min_peak_torque"] = (1.0 - req.min_peak_torque / drives.peak_torque if req.min_peak_torque > 0
-                                      else np.ones(len(drives)))
-    # NaN arises only as 0/0-type forms where nothing is required of an unbounded limit
-    margins = {k: _nan_to_num(m) for k, m in margins.items()}
-    other = np.minimum.reduce(list(margins.values()))
+            ones.add("min_speed")
+        if req.hold_continuous:
+            margins["hold"] = 1.0 - hold / np.minimum(drives.continuous_torque, thermal_limit)
+        else:
+            margins["hold"] = np.ones(len(drives))
+            ones.add("hold")
+        if req.min_peak_torque > 0:
+            margins["min_peak_torque"] = 1.0 - req.min_peak_torque / drives.peak_torque
+        else:
+            margins["min_peak_torque"] = np.ones(len(drives))
+            ones.add("min_peak_torque")
+    # NaN arises only as 0/0-type forms where nothing is required of an unbounded limit (the checks not required
+    # are ones already: nothing to replace)
+    margins = {k: m if k in ones else _nan_to_num(m) for k, m in margins.items()}
+    other = None  # their least, pairwise in the checks' order (only compared below: a zero's sign cannot matter)
+    for m in margins.values():
+        other = m.copy() if other is None else np.minimum(other, m, out=other)
     lower = np.maximum(v * peak, u * req.peak_speed)
     upper = u * req.peak_speed + v * peak
     usage = lower.copy()
