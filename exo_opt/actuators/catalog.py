@@ -735,13 +735,14 @@ def _parse_table(kind: str, text: str, path: Path, compat: Mapping[str, tuple[st
     base = Path(path).name
     out = []
     listed = {name: num_cols[name].tolist() for name in names}
+    unspecified = {name: unspec_cols[name].tolist() for name in names}  # plain lists: per-cell reads, ~54,000
     for k in range(len(body)):
         kw: dict[str, Any] = {t: text_cols[t][k] for t in text_cols if t != "source"}
         src = text_cols["source"][k]
         unknown, unspec, srcs = [], [], {}
         for name in names:
             v = listed[name][k]
-            if unspec_cols[name][k]:
+            if unspecified[name][k]:
                 unspec.append(name)
             elif v != v:  # NaN: unknown
                 unknown.append(name)
@@ -767,15 +768,17 @@ def _numeric_column(kind, name, dim, unit, col, ids, path) -> tuple[np.ndarray, 
         if s == UNSPECIFIED:
             unspec[k] = True
             continue
-        where = f"catalog {path}: {kind} row {k + 1} {ids[k]!r}"
-        try:
-            v = parse_fraction(where, name, s) if dim == "ratio" and "/" in s else float(s)
+        try:  # the row's name is made only for a message (issue 24: ~36,000 cells in the packaged catalog)
+            v = (parse_fraction(f"catalog {path}: {kind} row {k + 1} {ids[k]!r}", name, s)
+                 if dim == "ratio" and "/" in s else float(s))
         except ValueError:
-            raise ExoOptError(f"{where}: field {name!r} value {s!r} is not a number; leave the cell empty if "
-                              f"unknown or write {UNSPECIFIED!r} if the datasheet states no limit") from None
+            raise ExoOptError(f"catalog {path}: {kind} row {k + 1} {ids[k]!r}: field {name!r} value {s!r} is not a "
+                              f"number; leave the cell empty if unknown or write {UNSPECIFIED!r} if the datasheet "
+                              "states no limit") from None
         if not math.isfinite(v):
-            raise ExoOptError(f"{where}: field {name!r} value {s!r} is not a finite number; leave the cell empty "
-                              f"if unknown or write {UNSPECIFIED!r} if the datasheet states no limit")
+            raise ExoOptError(f"catalog {path}: {kind} row {k + 1} {ids[k]!r}: field {name!r} value {s!r} is not a "
+                              f"finite number; leave the cell empty if unknown or write {UNSPECIFIED!r} if the "
+                              "datasheet states no limit")
         vals[k] = v
     si = vals * UNITS[dim][unit]
     ok = ~np.isnan(si)
