@@ -377,6 +377,7 @@ def _sorted_view(drives: DriveArrays, constraints, strict: bool) -> _SortedView:
     key = (id(drives), constraints, bool(strict))
     hit = _VIEWS.get(key)
     if hit is not None and hit.drives is drives and hit.constraints == constraints:
+        _VIEWS[key] = _VIEWS.pop(key)  # the most recently used last
         return hit
     if constraints is not None:
         base = _sorted_view(drives, None, strict)
@@ -400,8 +401,9 @@ def _sorted_view(drives: DriveArrays, constraints, strict: bool) -> _SortedView:
             {**drives.excluded, **excluded}, tuple(np.ascontiguousarray(x[idx], dtype=float) for x in (
                 drives.reflected_inertia, u, v, drives.current_per_torque, drives.no_load_current, drives.resistance,
                 drives.thermal_resistance, drives.max_winding_temperature)))
-    if len(_VIEWS) >= 16:  # ~4 MB each on the packaged catalog
-        _VIEWS.clear()
+    while len(_VIEWS) >= 16:  # ~4 MB each on the packaged catalog: the least recently used goes (the unconstrained
+        _VIEWS.pop(next(iter(_VIEWS)))  # view each constrained one is cut from stays: it is used at every cut)
+    _VIEWS.pop(key, None)
     _VIEWS[key] = view
     return view
 
