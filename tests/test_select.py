@@ -537,3 +537,32 @@ def test_joint_requirement_memo_gives_the_same_requirement_and_still_checks_the_
         joint_requirement("j", [JointMotion("a", t, bad, qd, qdd)])
     with pytest.raises(ExoOptError, match="strictly increasing"):
         joint_requirement("j", [JointMotion("a", t[::-1].copy(), motions[0].tau, qd, qdd)])
+
+
+def test_thermal_constants_kept_for_a_large_drive_set_give_the_same_evaluation():
+    """select._thermal_constants keeps the thermal limits of large drive sets (issue 24): an evaluation with them kept
+    equals one made cold, bit for bit, and the kept arrays (an Evaluation's thermal_torque) are read-only."""
+    from exo_opt.actuators import select as sel
+
+    d = drive_arrays(load_catalog())
+    assert len(d) >= sel._CONSTANTS_MIN
+    t = np.linspace(0.0, 1.5, 151)
+    req = joint_requirement("j", [JointMotion("m", t, 0.3 * np.sin(4 * t), 2 * np.cos(4 * t), -8 * np.sin(4 * t))])
+    for ambient in (25.0, 40.0):
+        sel._CONSTANTS.clear()
+        cold = evaluate(d, req, ambient, prune=True)
+        warm = evaluate(d, req, ambient, prune=True)
+        assert sel._CONSTANTS and not warm.thermal_torque.flags.writeable
+        for name in ("winding_temperature_C", "thermal_torque", "margin", "binding", "failed"):
+            assert getattr(cold, name).tobytes() == getattr(warm, name).tobytes(), name
+        for c in MARGIN_CHECKS:
+            assert cold.margins[c].tobytes() == warm.margins[c].tobytes(), c
+        # and the kept constants are what a set too small to keep computes for the same drives (elementwise)
+        idx = np.arange(0, len(d), 17)
+        assert len(idx) < sel._CONSTANTS_MIN
+        small = evaluate(d.subset(idx), req, ambient, prune=False)
+        whole = evaluate(d, req, ambient, prune=False)
+        assert small.thermal_torque.flags.writeable
+        for name in ("winding_temperature_C", "thermal_torque"):
+            assert getattr(small, name).tobytes() == getattr(whole, name)[idx].tobytes(), name
+        assert small.margins["thermal"].tobytes() == whole.margins["thermal"][idx].tobytes()

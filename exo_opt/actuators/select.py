@@ -442,17 +442,45 @@ def _thermal(drives: DriveArrays, rms: np.ndarray, ambient_C: float):
     alpha = COPPER_ALPHA
     k0 = 1.0 + alpha * (ambient_C - REFERENCE_TEMPERATURE_C)
     cpt = drives.current_per_torque
-    i0 = drives.no_load_current
-    current = rms * cpt + np.where(cpt > 0, i0, 0.0)
-    rr = drives.resistance * drives.thermal_resistance  # K/A²
+    i0_fed, rr, limit = _thermal_constants(drives, ambient_C)
+    current = rms * cpt + i0_fed
     p0 = current**2 * rr
     with np.errstate(divide="ignore", invalid="ignore"):
         dT = np.where(alpha * p0 < 1.0, p0 * k0 / (1.0 - alpha * p0), np.inf)
+        margin = _nan_to_num(1.0 - rms / limit, neginf=-np.inf)
+    return dT, limit, margin
+
+
+def _thermal_constants(drives: DriveArrays, ambient_C: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """What `_thermal` needs that depends on the drives and the ambient only: the no-load current where the current
+    per torque is known, R·R_th [K/A²], the thermal torque limit [N·m]. Kept (read-only) for the last few large drive
+    sets (`_CONSTANTS`: a sweep's or a sizing's whole catalog is evaluated again and again, issue 24); the same
+    expressions either way."""
+    big = len(drives) >= _CONSTANTS_MIN
+    key = (id(drives), float(ambient_C))
+    hit = _CONSTANTS.get(key) if big else None
+    if hit is not None and hit[0] is drives:
+        return hit[1]
+    cpt = drives.current_per_torque
+    i0 = drives.no_load_current
+    i0_fed = np.where(cpt > 0, i0, 0.0)
+    rr = drives.resistance * drives.thermal_resistance  # K/A²
+    with np.errstate(divide="ignore", invalid="ignore"):
         i_max = np.where(rr > 0, thermal_current(drives.resistance, drives.thermal_resistance,
                                                  drives.max_winding_temperature, ambient_C), np.inf)
         limit = np.where(cpt > 0, np.maximum(i_max - i0, 0.0) / cpt, np.inf)
-        margin = _nan_to_num(1.0 - rms / limit, neginf=-np.inf)
-    return dT, limit, margin
+    out = (i0_fed, rr, limit)
+    if big:
+        for x in out:
+            x.setflags(write=False)  # shared by every Evaluation of these drives (its thermal_torque)
+        while len(_CONSTANTS) >= 4:
+            _CONSTANTS.pop(next(iter(_CONSTANTS)))
+        _CONSTANTS[key] = (drives, out)  # the drives kept: their id stays theirs
+    return out
+
+
+_CONSTANTS: dict = {}  # _thermal_constants' memo: (id(drives), ambient °C) -> (drives, constants)
+_CONSTANTS_MIN = 20_000  # drive sets smaller than this (a block, a level) are new objects each time: not kept
 
 
 def _line_coefficients(drives: DriveArrays, index=slice(None)) -> tuple[np.ndarray, np.ndarray]:
