@@ -350,6 +350,8 @@ def joint_requirement(joint: str, motions: Sequence[JointMotion | Mapping]) -> J
             w = trapezoid_weights(t)
             part = (w, w @ (qdd * qdd), w @ (qd * qd), np.abs(qd))
             if key is not None:
+                w.setflags(write=False)  # shared by later requirements (read only: dot products, concatenation)
+                part[3].setflags(write=False)
                 if len(_TRAJECTORY) >= _TRAJECTORY_MAX:
                     _TRAJECTORY.clear()
                 _TRAJECTORY[key] = part

@@ -364,7 +364,7 @@ class _SortedView:
     checks: tuple | None = None
 
 
-_VIEWS: dict = {}  # (id(DriveArrays), id(constraints), strict) -> _SortedView
+_VIEWS: dict = {}  # (id(DriveArrays), constraints (by value), strict) -> _SortedView, least recently used first
 
 
 def _sorted_view(drives: DriveArrays, constraints, strict: bool) -> _SortedView:
