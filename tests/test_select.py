@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from hypothesis.extra import numpy as hnp
 
 from exo_opt.actuators.catalog import PAPER_CATALOG, load_catalog
 from exo_opt.actuators.drive import Drive, DriveAssumptions, DriveConstraints, drive_arrays
@@ -491,3 +492,77 @@ def test_sweep_order_is_lexsorts_order():
         expected = np.lexsort((-pts[:, 2], -pts[:, 1], -pts[:, 0]))
         assert np.array_equal(_sweep_order(pts), expected), trial
         assert _pareto(pts, few_ties=True).tobytes() == _pareto(pts).tobytes(), trial
+
+
+@settings(max_examples=300, deadline=None)
+@given(hnp.arrays(np.float64, st.integers(1, 300), elements=st.floats(allow_nan=True, allow_infinity=True)),
+       st.sampled_from([None, -np.inf]))
+def test_nan_to_num_is_numpys(x, neginf):
+    """select._nan_to_num (evaluate's margins, issue 24) gives np.nan_to_num's bits: NaN -> 1, +inf -> the largest
+    float, -inf -> the most negative one (or kept with neginf=-inf), finite values and zeros' signs untouched."""
+    from exo_opt.actuators.select import _nan_to_num
+
+    kw = {} if neginf is None else {"neginf": neginf}
+    assert _nan_to_num(x, **kw).tobytes() == np.nan_to_num(x, nan=1.0, **kw).tobytes()
+
+
+def test_joint_requirement_memo_gives_the_same_requirement_and_still_checks_the_torque():
+    """joint_requirement keeps what depends only on t, q̇, q̈ (select._TRAJECTORY, issue 24): a requirement made
+    with that memo warm equals, field for field and bit for bit, one made cold, and a non-finite torque along a
+    kept motion is still refused (as is a motion whose t does not increase)."""
+    import dataclasses
+
+    from exo_opt.actuators import select as sel
+
+    rng = np.random.default_rng(7)
+    t = np.linspace(0.0, 2.0, 301)
+    qd, qdd = np.sin(3 * t), 3 * np.cos(3 * t)
+    motions = [JointMotion("a", t, rng.normal(size=301), qd, qdd), JointMotion("b", t[:200], rng.normal(size=200),
+                                                                             qd[:200], qdd[:200])]
+    sel._TRAJECTORY.clear()
+    cold = joint_requirement("j", motions)
+    warm = joint_requirement("j", motions)
+    assert sel._TRAJECTORY  # the motions were kept
+    for f in dataclasses.fields(cold):
+        a, b = getattr(cold, f.name), getattr(warm, f.name)
+        if isinstance(a, tuple) and a and isinstance(a[0], np.ndarray):
+            assert all(x.tobytes() == y.tobytes() for x, y in zip(a, b)), f.name
+        elif isinstance(a, np.ndarray):
+            assert a.tobytes() == b.tobytes(), f.name
+        else:
+            assert a == b, f.name
+    bad = motions[0].tau.copy()
+    bad[5] = np.nan
+    with pytest.raises(ExoOptError, match="non-finite"):
+        joint_requirement("j", [JointMotion("a", t, bad, qd, qdd)])
+    with pytest.raises(ExoOptError, match="strictly increasing"):
+        joint_requirement("j", [JointMotion("a", t[::-1].copy(), motions[0].tau, qd, qdd)])
+
+
+def test_thermal_constants_kept_for_a_large_drive_set_give_the_same_evaluation():
+    """select._thermal_constants keeps the thermal limits of large drive sets (issue 24): an evaluation with them kept
+    equals one made cold, bit for bit, and the kept arrays (an Evaluation's thermal_torque) are read-only."""
+    from exo_opt.actuators import select as sel
+
+    d = drive_arrays(load_catalog())
+    assert len(d) >= sel._CONSTANTS_MIN
+    t = np.linspace(0.0, 1.5, 151)
+    req = joint_requirement("j", [JointMotion("m", t, 0.3 * np.sin(4 * t), 2 * np.cos(4 * t), -8 * np.sin(4 * t))])
+    for ambient in (25.0, 40.0):
+        sel._CONSTANTS.clear()
+        cold = evaluate(d, req, ambient, prune=True)
+        warm = evaluate(d, req, ambient, prune=True)
+        assert sel._CONSTANTS and not warm.thermal_torque.flags.writeable
+        for name in ("winding_temperature_C", "thermal_torque", "margin", "binding", "failed"):
+            assert getattr(cold, name).tobytes() == getattr(warm, name).tobytes(), name
+        for c in MARGIN_CHECKS:
+            assert cold.margins[c].tobytes() == warm.margins[c].tobytes(), c
+        # and the kept constants are what a set too small to keep computes for the same drives (elementwise)
+        idx = np.arange(0, len(d), 17)
+        assert len(idx) < sel._CONSTANTS_MIN
+        small = evaluate(d.subset(idx), req, ambient, prune=False)
+        whole = evaluate(d, req, ambient, prune=False)
+        assert small.thermal_torque.flags.writeable
+        for name in ("winding_temperature_C", "thermal_torque"):
+            assert getattr(small, name).tobytes() == getattr(whole, name)[idx].tobytes(), name
+        assert small.margins["thermal"].tobytes() == whole.margins["thermal"][idx].tobytes()

@@ -309,6 +309,15 @@ def _as_motion(m) -> JointMotion:
     raise ExoOptError(f"motion {m!r} must be a JointMotion or a mapping with t, tau, qd, qdd")
 
 
+# joint_requirement's memo of what depends only on a motion's samples t, q̇, q̈ (by their bytes, so only values that
+# passed its checks are kept): trapezoid weights, mean q̈², mean q̇², |q̇|. A joint's motions are the same at every
+# node of a global sizing, every sizing under the caps and every sweep point of one motion set, while the torque
+# changes with the drive masses (issue 24: ~470 requirements of the same three motions in the global sizing part).
+_TRAJECTORY: dict = {}
+_TRAJECTORY_MAX = 64
+_TRAJECTORY_MAX_SAMPLES = 20_000  # a longer motion is not kept (its key alone would be ~0.5 MB)
+
+
 def joint_requirement(joint: str, motions: Sequence[JointMotion | Mapping]) -> JointRequirement:
     """Reduce a joint's motions (each with its own t) to a JointRequirement; validates the input."""
     motions = [_as_motion(m) for m in motions]
@@ -328,18 +337,32 @@ def joint_requirement(joint: str, motions: Sequence[JointMotion | Mapping]) -> J
         if total > MAX_SAMPLES:
             raise ExoOptError(f"joint {joint!r}: more than {MAX_SAMPLES} samples over all motions; "
                               "sample the motions more coarsely")
-        if not all(np.isfinite(x).all() for x in arrs):
-            raise ExoOptError(f"joint {joint!r}, motion {m.name!r}: non-finite sample (NaN/inf) in t, tau, qd or qdd")
         t, tau, qd, qdd = arrs
-        dt = np.diff(t)
-        if (dt <= 0).any():
-            raise ExoOptError(f"joint {joint!r}, motion {m.name!r}: t must be strictly increasing")
-        w = trapezoid_weights(t)
-        moments.append([w @ (tau * tau), w @ (tau * qdd), w @ (qdd * qdd)])
-        speed_ms.append(w @ (qd * qd))
+        key = (t.tobytes(), qd.tobytes(), qdd.tobytes()) if n <= _TRAJECTORY_MAX_SAMPLES else None
+        part = _TRAJECTORY.get(key) if key is not None else None
+        if part is None:
+            if not all(np.isfinite(x).all() for x in arrs):
+                raise ExoOptError(f"joint {joint!r}, motion {m.name!r}: non-finite sample (NaN/inf) in t, tau, qd or "
+                                  "qdd")
+            dt = np.diff(t)
+            if (dt <= 0).any():
+                raise ExoOptError(f"joint {joint!r}, motion {m.name!r}: t must be strictly increasing")
+            w = trapezoid_weights(t)
+            part = (w, w @ (qdd * qdd), w @ (qd * qd), np.abs(qd))
+            if key is not None:
+                w.setflags(write=False)  # shared by later requirements (read only: dot products, concatenation)
+                part[3].setflags(write=False)
+                if len(_TRAJECTORY) >= _TRAJECTORY_MAX:
+                    _TRAJECTORY.clear()
+                _TRAJECTORY[key] = part
+        elif not np.isfinite(tau).all():  # t, q̇, q̈: these very values were checked when they were kept
+            raise ExoOptError(f"joint {joint!r}, motion {m.name!r}: non-finite sample (NaN/inf) in t, tau, qd or qdd")
+        w, qdd_ms, qd_ms, abs_qd = part
+        moments.append([w @ (tau * tau), w @ (tau * qdd), qdd_ms])
+        speed_ms.append(qd_ms)
         taus.append(tau)
         qdds.append(qdd)
-        speeds.append(np.abs(qd))
+        speeds.append(abs_qd)
     tau, qdd, speed = (np.concatenate(x) for x in (taus, qdds, speeds))
     moments = np.array(moments)
     return JointRequirement(
@@ -398,6 +421,18 @@ class Evaluation:
         return ok & self.allowed if self.allowed is not None else ok
 
 
+def _nan_to_num(x, nan: float = 1.0, neginf: float = -float(np.finfo(float).max)):
+    """np.nan_to_num(x, nan=nan, neginf=neginf) (+inf -> the largest float), element for element: a clip to
+    [neginf, largest float] (which keeps NaN and leaves finite values and zeros' signs as they are), then NaN -> nan.
+    Three passes over a float64 array instead of nan_to_num's eight (issue 24: ~13,000 calls a study on up to
+    85,000 drives); anything else goes to nan_to_num itself."""
+    if not (isinstance(x, np.ndarray) and x.dtype == np.float64 and x.ndim):
+        return np.nan_to_num(x, nan=nan, neginf=neginf)
+    out = np.clip(x, neginf, _FMAX)
+    np.copyto(out, nan, where=np.isnan(out))
+    return out
+
+
 def _thermal(drives: DriveArrays, rms: np.ndarray, ambient_C: float):
     """(ΔT [K], thermal torque limit [N·m], thermal margin) in closed form (module docstring).
 
@@ -409,17 +444,45 @@ def _thermal(drives: DriveArrays, rms: np.ndarray, ambient_C: float):
     alpha = COPPER_ALPHA
     k0 = 1.0 + alpha * (ambient_C - REFERENCE_TEMPERATURE_C)
     cpt = drives.current_per_torque
-    i0 = drives.no_load_current
-    current = rms * cpt + np.where(cpt > 0, i0, 0.0)
-    rr = drives.resistance * drives.thermal_resistance  # K/A²
+    i0_fed, rr, limit = _thermal_constants(drives, ambient_C)
+    current = rms * cpt + i0_fed
     p0 = current**2 * rr
     with np.errstate(divide="ignore", invalid="ignore"):
         dT = np.where(alpha * p0 < 1.0, p0 * k0 / (1.0 - alpha * p0), np.inf)
+        margin = _nan_to_num(1.0 - rms / limit, neginf=-np.inf)
+    return dT, limit, margin
+
+
+def _thermal_constants(drives: DriveArrays, ambient_C: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """What `_thermal` needs that depends on the drives and the ambient only: the no-load current where the current
+    per torque is known, R·R_th [K/A²], the thermal torque limit [N·m]. Kept (read-only) for the last few large drive
+    sets (`_CONSTANTS`: a sweep's or a sizing's whole catalog is evaluated again and again, issue 24); the same
+    expressions either way."""
+    big = len(drives) >= _CONSTANTS_MIN
+    key = (id(drives), float(ambient_C))
+    hit = _CONSTANTS.get(key) if big else None
+    if hit is not None and hit[0] is drives:
+        return hit[1]
+    cpt = drives.current_per_torque
+    i0 = drives.no_load_current
+    i0_fed = np.where(cpt > 0, i0, 0.0)
+    rr = drives.resistance * drives.thermal_resistance  # K/A²
+    with np.errstate(divide="ignore", invalid="ignore"):
         i_max = np.where(rr > 0, thermal_current(drives.resistance, drives.thermal_resistance,
                                                  drives.max_winding_temperature, ambient_C), np.inf)
         limit = np.where(cpt > 0, np.maximum(i_max - i0, 0.0) / cpt, np.inf)
-        margin = np.nan_to_num(1.0 - rms / limit, nan=1.0, neginf=-np.inf)
-    return dT, limit, margin
+    out = (i0_fed, rr, limit)
+    if big:
+        for x in out:
+            x.setflags(write=False)  # shared by every Evaluation of these drives (its thermal_torque)
+        while len(_CONSTANTS) >= 4:
+            _CONSTANTS.pop(next(iter(_CONSTANTS)))
+        _CONSTANTS[key] = (drives, out)  # the drives kept: their id stays theirs
+    return out
+
+
+_CONSTANTS: dict = {}  # _thermal_constants' memo: (id(drives), ambient °C) -> (drives, constants)
+_CONSTANTS_MIN = 20_000  # drive sets smaller than this (a block, a level) are new objects each time: not kept
 
 
 def _line_coefficients(drives: DriveArrays, index=slice(None)) -> tuple[np.ndarray, np.ndarray]:
@@ -473,6 +536,7 @@ def evaluate(
             "thermal": thermal_margin,
         }
         hold = req.hold_torque
+        ones = set()  # the checks not required: margin 1 for every drive
         if req.min_speed > 0:
             ms_usage = req.min_speed * u + hold * v
             margins["min_speed"] = np.minimum.reduce([1.0 - ms_usage, 1.0 - req.min_speed / drives.speed_limit,
@@ -480,13 +544,23 @@ def evaluate(
         else:
             ms_usage = np.zeros(len(drives))
             margins["min_speed"] = np.ones(len(drives))
-        margins["hold"] = (1.0 - hold / np.minimum(drives.continuous_torque, thermal_limit) if req.hold_continuous
-                           else np.ones(len(drives)))
-        margins["min_peak_torque"] = (1.0 - req.min_peak_torque / drives.peak_torque if req.min_peak_torque > 0
-                                      else np.ones(len(drives)))
-    # NaN arises only as 0/0-type forms where nothing is required of an unbounded limit
-    margins = {k: np.nan_to_num(m, nan=1.0) for k, m in margins.items()}
-    other = np.minimum.reduce(list(margins.values()))
+            ones.add("min_speed")
+        if req.hold_continuous:
+            margins["hold"] = 1.0 - hold / np.minimum(drives.continuous_torque, thermal_limit)
+        else:
+            margins["hold"] = np.ones(len(drives))
+            ones.add("hold")
+        if req.min_peak_torque > 0:
+            margins["min_peak_torque"] = 1.0 - req.min_peak_torque / drives.peak_torque
+        else:
+            margins["min_peak_torque"] = np.ones(len(drives))
+            ones.add("min_peak_torque")
+    # NaN arises only as 0/0-type forms where nothing is required of an unbounded limit (the checks not required
+    # are ones already: nothing to replace)
+    margins = {k: m if k in ones else _nan_to_num(m) for k, m in margins.items()}
+    other = None  # their least, pairwise in the checks' order (only compared below: a zero's sign cannot matter)
+    for m in margins.values():
+        other = m.copy() if other is None else np.minimum(other, m, out=other)
     lower = np.maximum(v * peak, u * req.peak_speed)
     upper = u * req.peak_speed + v * peak
     usage = lower.copy()

@@ -364,32 +364,46 @@ class _SortedView:
     checks: tuple | None = None
 
 
-_VIEWS: dict = {}  # (id(DriveArrays), id(constraints), strict) -> _SortedView
+_VIEWS: dict = {}  # (id(DriveArrays), constraints (by value), strict) -> _SortedView, least recently used first
 
 
 def _sorted_view(drives: DriveArrays, constraints, strict: bool) -> _SortedView:
     """The _SortedView of (drives, resolved constraints, strict), built once (issue 24: select_for ran the
-    constraint mask and the necessary conditions over all 84,392 drives at each of ~19,000 selections)."""
-    key = (id(drives), id(constraints), bool(strict))
-    hit = _VIEWS.get(key)
-    if hit is not None and hit.drives is drives and hit.constraints is constraints:
-        return hit
-    allowed, excluded = constraint_mask(drives, constraints)
-    if strict:
-        allowed = allowed & (drives.n_unverified == 0)
-    order, mass = mass_order(drives)
-    inside = allowed[order]
-    idx = order[inside]
-    from .select import _line_coefficients
+    constraint mask and the necessary conditions over all 84,392 drives at each of ~19,000 selections).
 
-    u, v = _line_coefficients(drives)
-    view = _SortedView(drives, constraints, idx, mass[inside], *(np.ascontiguousarray(x[idx], dtype=float) for x in (
-        drives.peak_torque, drives.continuous_torque, drives.speed_limit, drives.continuous_speed_limit)),
-        {**drives.excluded, **excluded}, tuple(np.ascontiguousarray(x[idx], dtype=float) for x in (
-            drives.reflected_inertia, u, v, drives.current_per_torque, drives.no_load_current, drives.resistance,
-            drives.thermal_resistance, drives.max_winding_temperature)))
-    if len(_VIEWS) >= 16:  # ~4 MB each on the packaged catalog
-        _VIEWS.clear()
+    Kept by the constraints' value (a frozen DriveConstraints: the transparency grid makes equal ones anew for each
+    sizing), and a constrained view is cut from the unconstrained one (the same drives in the same order: the mass
+    order of the drives both masks keep, its arrays' values), not gathered from the whole set again."""
+    key = (id(drives), constraints, bool(strict))
+    hit = _VIEWS.get(key)
+    if hit is not None and hit.drives is drives and hit.constraints == constraints:
+        _VIEWS[key] = _VIEWS.pop(key)  # the most recently used last
+        return hit
+    if constraints is not None:
+        base = _sorted_view(drives, None, strict)
+        allowed, excluded = constraint_mask(drives, constraints)
+        inside = allowed[base.index]
+        view = _SortedView(drives, constraints, base.index[inside], base.mass[inside],
+                           *(x[inside] for x in (base.peak, base.continuous, base.speed, base.continuous_speed)),
+                           {**drives.excluded, **excluded}, tuple(x[inside] for x in base.checks))
+    else:
+        allowed, excluded = constraint_mask(drives, None)
+        if strict:
+            allowed = allowed & (drives.n_unverified == 0)
+        order, mass = mass_order(drives)
+        inside = allowed[order]
+        idx = order[inside]
+        from .select import _line_coefficients
+
+        u, v = _line_coefficients(drives)
+        view = _SortedView(drives, constraints, idx, mass[inside], *(np.ascontiguousarray(x[idx], dtype=float) for x in (
+            drives.peak_torque, drives.continuous_torque, drives.speed_limit, drives.continuous_speed_limit)),
+            {**drives.excluded, **excluded}, tuple(np.ascontiguousarray(x[idx], dtype=float) for x in (
+                drives.reflected_inertia, u, v, drives.current_per_torque, drives.no_load_current, drives.resistance,
+                drives.thermal_resistance, drives.max_winding_temperature)))
+    while len(_VIEWS) >= 16:  # ~4 MB each on the packaged catalog: the least recently used goes (the unconstrained
+        _VIEWS.pop(next(iter(_VIEWS)))  # view each constrained one is cut from stays: it is used at every cut)
+    _VIEWS.pop(key, None)
     _VIEWS[key] = view
     return view
 
@@ -795,7 +809,7 @@ def size_sequential(drives, bases, top: int = 1, ambient_C: float = 25.0, strict
 
 def size_global(drives, bases, ambient_C: float = 25.0, strict: bool = True, catalog: str = "",
                 incumbent: SizingResult | None = None, levels: int = 6, top: int = 1,
-                constraints=None, needs=None, rank: bool = True) -> SizingResult:
+                constraints=None, needs=None, rank: bool = True, tight: bool = False) -> SizingResult:
     """Minimum total drive mass over all joints together (branch and bound, distal to proximal).
 
     At each joint the branches are its feasible drives grouped by distinct (fed-back) mass,
@@ -815,6 +829,10 @@ def size_global(drives, bases, ambient_C: float = 25.0, strict: bool = True, cat
     assignments whose partial loads admit each choice (still never heavier than sequential).
     rank=False: the chosen drives only (each checked under the final loads), without each joint's ranking and
     feasible count (`least_total_mass`: a total mass is all it reports).
+    tight=True: the bound also requires the thermal limit, the speed-torque line and the RMS speed
+    (`_MassBound.lightest_tight`). It is still a lower bound, so a cut subtree holds no leaf lighter than the
+    best found then, every leaf the plain search accepts is met and accepted in the same order, and the best
+    total and choice are the plain search's; only `nodes` is smaller (so not the count the reports print).
     """
     from .select import Selection, evaluate
 
@@ -831,8 +849,14 @@ def size_global(drives, bases, ambient_C: float = 25.0, strict: bool = True, cat
     # a joint loaded by a drive chosen after it (not a serial chain sized distal first) is re-checked at the leaves
     later = {a: set(loads[a]) & set(order[i + 1:]) for i, a in enumerate(order)}
     leaf_check = any(later.values())
-    bound = _MassBound(dsets, cons, bases, strict, loads, needs)
-    pools = {a: _Pool(dsets[a], bound, a, best["mass"]) for a in order}
+    bound = _MassBound(dsets, cons, bases, strict, loads, needs, float(ambient_C) if tight else None)
+    first_kg = best["mass"]
+    pools: dict = {}  # axis -> its _Pool, cut at the first incumbent, made when the search first branches there
+
+    def pool(axis):
+        if axis not in pools:
+            pools[axis] = _Pool(dsets[axis], bound, axis, first_kg)
+        return pools[axis]
     requirements: dict = {}
     nodes = 0
 
@@ -867,7 +891,7 @@ def size_global(drives, bases, ambient_C: float = 25.0, strict: bool = True, cat
             return
         axis = remaining[0]
         rest = sum(parts[1:])
-        for i, m in pools[axis].levels(requirement(axis, masses), ambient_C, strict, levels,
+        for i, m in pool(axis).levels(requirement(axis, masses), ambient_C, strict, levels,
                                        lambda: best["mass"] - total - rest):
             if total + m + rest >= best["mass"] - 1e-12:
                 break
@@ -875,7 +899,7 @@ def size_global(drives, bases, ambient_C: float = 25.0, strict: bool = True, cat
 
     branch(0, {}, {}, 0.0)
     # re-evaluate the winning assignment to report each joint's ranking with its final loads
-    masses = {a: pools[a].fed_mass(best["choice"][a]) for a in order}
+    masses = {a: float(bound.fed[a][best["choice"][a]]) for a in order}  # _Pool.fed_mass
     selections = {}
     for axis in order:
         req = joint_requirement_for(bases, axis, masses, needs.get(axis))
@@ -933,10 +957,12 @@ class _MassBound:
 
     R_BIN = 3.0
 
-    def __init__(self, dsets: Mapping[str, DriveArrays], cons: Mapping, bases, strict: bool, loads, needs=None):
-        from .select import _pareto
-
+    def __init__(self, dsets: Mapping[str, DriveArrays], cons: Mapping, bases, strict: bool, loads, needs=None,
+                 tight_ambient_C: float | None = None):
         needs = needs or {}
+        self.tight = tight_ambient_C is not None
+        self.members: dict = {}  # tight: axis -> per bin (in self.bins' order) its drives' columns, lightest first
+        self.speed_order: dict = {}  # tight: axis -> (|q̇| of the stacked samples, fastest first; that order)
 
         self.loads = loads
         self.usable, self.fed = {}, {}
@@ -960,6 +986,8 @@ class _MassBound:
             return ok, _fed_masses(d, site.default_mass_kg), need, w_min
 
         pre = {axis: usable(axis, d) for axis, d in dsets.items()}
+        built: list = []  # (drives, usable, fed, kept, bins, members) of the joints done so far
+        self._tight_memo: list = []  # (drives, _tight_cols' columns)
         heaviest = {a: float(p[1][p[0]].max()) if p[0].any() else 0.0 for a, p in pre.items()}
         for axis, d in dsets.items():
             site = _site(bases, axis)
@@ -986,26 +1014,137 @@ class _MassBound:
             self.usable[axis], self.fed[axis] = ok, fed
             self.m_lo[axis] = float(fed[ok].min()) if ok.any() else 0.0
             self.m_hi[axis] = float(fed[ok].max()) if ok.any() else 0.0
-            r = d.reflected_inertia
-            bins = []  # (r_lo, r_hi, least mass in the bin, skyline)
-            pos = ok & (r > 0)
-            group = np.full(len(r), -1)
-            group[ok & (r == 0)] = 0
-            if pos.any():
-                group[pos] = 1 + np.floor(np.log(r[pos] / r[pos].min()) / np.log(self.R_BIN)).astype(int)
-            for g in np.unique(group[group >= 0]):
-                member = group == g
-                pts = np.c_[d.peak_torque[member], d.continuous_torque[member], -fed[member]]
-                pts = np.where(np.isinf(pts), 1e300, pts)  # no cap: above any requirement
-                rr = r[member]
-                bins.append((float(rr.min()), float(rr.max()), float(fed[member].min()), _pareto(pts)))
-            self.bins[axis] = sorted(bins, key=lambda x: x[2])
+            kept = self._tight_kept(d, ok, bases, j) if self.tight else None
+            hit = next((h for h in built if h[0] is d and np.array_equal(h[1], ok) and np.array_equal(h[2], fed)
+                        and (kept is None or np.array_equal(h[3], kept))), None)
+            if hit is None:  # joints with the same drives, usable set and fed masses share their bins (the same)
+                hit = (d, ok, fed, kept, *self._bin_list(d, ok, fed, kept, tight_ambient_C))
+                built.append(hit)
+            self.bins[axis], members = hit[4], hit[5]
+            if self.tight:
+                self.members[axis] = members
+                speed = np.concatenate([np.abs(b.traj.v[:, j]) for b in bases])
+                order = np.argsort(-speed, kind="stable")
+                self.speed_order[axis] = (np.ascontiguousarray(speed[order]), order)
             self.base[axis] = np.concatenate([b.base[:, j] for b in bases])
             self.unit[axis] = {k: np.concatenate([b.unit[k][:, j] for b in bases]) for k in loads[axis]}
             self.acc[axis] = np.concatenate([b.traj.a[:, j] for b in bases])
             self.weights[axis] = [trapezoid_weights(b.traj.t) for b in bases]
             self.segments[axis] = _segments(self.weights[axis])
         self.kernel = _excess_kernel()  # looked up once (33,000 _bounds calls in a global sizing)
+
+    def _bin_list(self, d: DriveArrays, ok: np.ndarray, fed: np.ndarray, kept, ambient_C) -> tuple[list, list]:
+        """(bins, members) of one joint: its usable drives split by reflected inertia (class docstring), the bins
+        lightest first as (r_lo, r_hi, least fed mass, skyline of (peak, continuous, -mass)); tight (kept given):
+        no skyline, and per bin its kept drives' `_tight_cols`, lightest first. The drives are grouped by one stable
+        sort, so each bin holds its drives in index order, as a boolean mask per bin gives them."""
+        r = d.reflected_inertia
+        pos = ok & (r > 0)
+        group = np.full(len(r), -1)
+        group[ok & (r == 0)] = 0
+        if pos.any():
+            group[pos] = 1 + np.floor(np.log(r[pos] / r[pos].min()) / np.log(self.R_BIN)).astype(int)
+        idx = np.flatnonzero(group >= 0)
+        idx = idx[np.argsort(group[idx], kind="stable")]  # bins in increasing group, each in index order
+        g = group[idx]
+        cuts = np.flatnonzero(g[1:] != g[:-1]) + 1
+        cols = self._tight_cols(d, ambient_C) if kept is not None else None
+        bins, members = [], []
+        for member in np.split(idx, cuts) if len(idx) else []:
+            rr = r[member]
+            if kept is None:  # the skyline made when a search first reaches the bin (most are never reached)
+                sky = _Skyline(d, member, fed)
+            else:  # tight: no skyline (lightest_tight scans the bin's drives); its drives lightest first
+                sky = None
+                k = member[kept[member]]
+                k = k[np.argsort(fed[k], kind="stable")]
+                members.append((np.ascontiguousarray(fed[k]), *(np.ascontiguousarray(c[k]) for c in cols)))
+            bins.append((float(rr.min()), float(rr.max()), float(fed[member].min()), sky))
+        ranked = sorted(range(len(bins)), key=lambda i: bins[i][2])  # sorted()'s order (stable)
+        return [bins[i] for i in ranked], [members[i] for i in ranked] if kept is not None else []
+
+    @staticmethod
+    def _tight_kept(d: DriveArrays, ok: np.ndarray, bases, j: int) -> np.ndarray:
+        """The drives of `ok` also fast enough for joint j's RMS speed (select's continuous-speed check: the
+        speeds do not depend on the drives), for `lightest_tight`."""
+        rms_speed = 0.0
+        for b in bases:
+            w = trapezoid_weights(b.traj.t)
+            v = b.traj.v[:, j]
+            rms_speed = max(rms_speed, math.sqrt(max(float(w @ (v * v)), 0.0)))
+        return ok & ~(rms_speed > d.continuous_speed_limit * (1.0 + 2.0 * MARGIN_TOL))
+
+    def _tight_cols(self, d: DriveArrays, ambient_C: float) -> tuple:
+        """(peak, continuous-or-thermal, u, v) of every drive for `lightest_tight`: the continuous torque capped
+        by the thermal torque limit (the RMS output torque that heats the winding to its maximum at `ambient_C`:
+        select's thermal check is exactly τ_rms ≤ that limit) and the speed-torque line coefficients
+        (u, v) = (1/ω0_out, 1/τ_L_out). A NaN is made a value that never fails a drive (inf, or 0 for u and v): a
+        bound may only keep too many. Made once per DriveArrays of the sizing."""
+        from .select import _line_coefficients, _thermal
+
+        hit = next((c for x, c in self._tight_memo if x is d), None)
+        if hit is None:
+            _, thermal_limit, _ = _thermal(d, np.zeros(len(d)), ambient_C)
+            cont = np.fmin(d.continuous_torque, thermal_limit)  # fmin: a NaN limit is no limit
+            u, v = _line_coefficients(d)
+            hit = (np.nan_to_num(d.peak_torque, nan=np.inf), np.nan_to_num(cont, nan=np.inf),
+                   np.nan_to_num(u, nan=0.0), np.nan_to_num(v, nan=0.0))
+            self._tight_memo.append((d, hit))
+        return hit
+
+    def lightest_tight(self, axis: str, masses: dict, open_axes, cap: float, lower: Mapping[str, float]) -> float:
+        """`lightest` with more of select's checks as necessary conditions (tight_ambient_C given): besides peak
+        and continuous torque (the latter capped by the thermal limit), the speed-torque line at every sample,
+        u·|q̇_t| + v·d(t) ≤ 1 with d(t) the distance bound of `lightest` (≤ |τ_t + r·q̈_t| for every admissible
+        choice, so a drive failing it fails select's exact line check), and the RMS speed.
+        A lower bound still, never above the lightest drive evaluate can find feasible; tighter: on glowinski9's
+        unconstrained global sizing it proves the sequential incumbent optimal at the root (1 node, not 476).
+        The RMS speed is `_tight_kept`'s, the thermal and line columns `_tight_cols`'.
+        Each bin's drives are scanned lightest first until one passes; the line check runs on the samples no other
+        is both faster and more loaded at (the staircase of (|q̇|, d) fastest first: for u, v ≥ 0 the maximum over
+        all samples is attained there)."""
+        lo, hi = self._mass_interval(axis, masses, open_axes, cap, lower)
+        a = self.acc[axis]
+        lo, hi = np.ascontiguousarray(lo, dtype=float), np.ascontiguousarray(hi, dtype=float)
+        kernel = self.kernel
+        sq = np.empty(a.shape[0])
+        slack = 1.0 - 2.0 * MARGIN_TOL
+        segments = self.segments[axis]
+        speed, order = self.speed_order[axis]
+        best = np.inf
+        for (r_lo, r_hi, least, _), (fed, peaks, conts, u, v) in zip(self.bins[axis], self.members[axis]):
+            if least >= best:  # lightest bins first
+                break
+            if not len(fed):
+                continue
+            if kernel is not None and a.dtype == np.float64:
+                peak = float(kernel(lo, hi, a, r_lo, r_hi, sq))
+            else:
+                lo_r = lo + np.minimum(r_lo * a, r_hi * a)
+                hi_r = hi + np.maximum(r_lo * a, r_hi * a)
+                dd = np.where(lo_r > 0, lo_r, np.where(hi_r < 0, -hi_r, 0.0))
+                peak, sq[:] = float(np.max(dd)), dd * dd
+            if peak != peak:  # a NaN torque bound: nothing can be ruled out in this bin
+                best = min(best, float(fed[0]))
+                continue
+            rms = 0.0
+            for w, start, stop in segments:
+                rms = max(rms, math.sqrt(max(float(w @ sq[start:stop]), 0.0)))
+            ok = np.flatnonzero((peaks >= peak * slack) & (conts >= rms * slack))
+            if not len(ok) or float(fed[ok[0]]) >= best:
+                continue
+            d = np.sqrt(sq)[order]  # d(t) fastest sample first (sqrt(d²): d to an ulp, far inside the slack)
+            stair = d > np.r_[-np.inf, np.maximum.accumulate(d)[:-1]]  # no faster sample carries as much
+            s_k, d_k = speed[stair], d[stair]
+            for c0 in range(0, len(ok), 256):  # lightest first: the first chunk with a pass has the bin's lightest
+                k = ok[c0:c0 + 256]
+                with np.errstate(invalid="ignore", over="ignore"):
+                    usage = (u[k, None] * s_k[None, :] + v[k, None] * d_k[None, :]).max(axis=1)
+                fits = ~(usage * slack > 1.0)  # NaN (0·inf): not ruled out
+                if fits.any():
+                    best = min(best, float(fed[k[int(np.argmax(fits))]]))
+                    break
+        return best
 
     def _mass_interval(self, axis: str, masses: dict, open_axes, cap: float, lower: Mapping[str, float]):
         """(c, lo, hi) per sample: the torque with the chosen masses, and the range the open ones add."""
@@ -1057,7 +1196,7 @@ class _MassBound:
         """The lightest usable drive of `axis` whose peak and continuous torque can cover its bounds; inf if none.
 
         Compiled: `_bounds`'s kernel per bin with one scratch array, the RMS only where some drive of the bin's
-        skyline covers the peak bound (else no drive of it can), the skyline's columns kept apart (`_columns`):
+        skyline covers the peak bound (else no drive of it can), the skyline's columns kept apart (`_Skyline`):
         the same numbers, operation for operation, as `lightest_reference` (issue 24: ~33,000 bins a sizing)."""
         lo, hi = self._mass_interval(axis, masses, open_axes, cap, lower)
         a = self.acc[axis]
@@ -1069,10 +1208,11 @@ class _MassBound:
         slack = 1.0 - 2.0 * MARGIN_TOL
         segments = self.segments[axis]
         best = np.inf
-        for (r_lo, r_hi, least, _), (peaks, conts, neg_mass, top_peak) in zip(self.bins[axis], self._columns(axis)):
+        for r_lo, r_hi, least, sky in self.bins[axis]:
             if least >= best:  # lightest bins first
                 break
             need = float(kernel(lo, hi, a, r_lo, r_hi, sq)) * slack
+            peaks, conts, neg_mass, top_peak = sky.columns()
             if not top_peak >= need:  # no drive of the bin reaches the peak bound (or it is NaN): none is ok
                 continue
             rms = 0.0
@@ -1082,14 +1222,6 @@ class _MassBound:
             if ok.any():
                 best = min(best, float(-neg_mass[ok].max()))  # np.max's reduction, without its wrapper
         return best
-
-    def _columns(self, axis: str) -> list:
-        """Per bin of `axis`: its skyline's peak, continuous and -mass columns (contiguous) and the largest peak."""
-        cols = self.__dict__.setdefault("_sky_columns", {})
-        if axis not in cols:
-            cols[axis] = [(np.ascontiguousarray(sky[:, 0]), np.ascontiguousarray(sky[:, 1]),
-                           np.ascontiguousarray(sky[:, 2]), _top_peak(sky[:, 0])) for *_, sky in self.bins[axis]]
-        return cols[axis]
 
     def lightest_reference(self, axis: str, masses: dict, open_axes, cap: float, lower: Mapping[str, float]) -> float:
         """`lightest` as first written: `_bounds` per bin, then the skyline query (the numpy path; tests' oracle)."""
@@ -1115,13 +1247,46 @@ class _MassBound:
         """
         out = []
         lower: dict[str, float] = {}
+        lightest = self.lightest_tight if self.tight else self.lightest
         for p in open_axes:
-            m = self.lightest(p, masses, open_axes, cap, lower)
+            m = lightest(p, masses, open_axes, cap, lower)
             out.append(m)
             if not np.isfinite(m):
                 break
             lower[p] = m
         return out
+
+
+class _Skyline:
+    """One bin's skyline of (peak, continuous, -fed mass) (select._pareto; no cap: 1e300, above any requirement),
+    made on first use from the bin's drives (`d`'s rows `member`, in index order) and kept: a search reaches only
+    its joints' lightest bins (issue 24: ~70 skylines a size --mode global, most never read). Indexed like the
+    array (`sky[:, 0]`); `columns()`: its peak, continuous and -mass columns (contiguous) and the largest peak."""
+
+    __slots__ = ("_src", "_sky", "_cols")
+
+    def __init__(self, d: DriveArrays, member: np.ndarray, fed: np.ndarray):
+        self._src, self._sky, self._cols = (d, member, fed), None, None
+
+    def points(self) -> np.ndarray:
+        if self._sky is None:
+            from .select import _pareto
+
+            d, member, fed = self._src
+            pts = np.c_[d.peak_torque[member], d.continuous_torque[member], -fed[member]]
+            self._sky = _pareto(np.where(np.isinf(pts), 1e300, pts))
+            self._src = None
+        return self._sky
+
+    def __getitem__(self, key):
+        return self.points()[key]
+
+    def columns(self) -> tuple:
+        if self._cols is None:
+            sky = self.points()
+            self._cols = (np.ascontiguousarray(sky[:, 0]), np.ascontiguousarray(sky[:, 1]),
+                          np.ascontiguousarray(sky[:, 2]), _top_peak(sky[:, 0]))
+        return self._cols
 
 
 def _top_peak(peaks: np.ndarray) -> float:
@@ -1442,8 +1607,9 @@ def least_total_mass(drive_sets: DriveSets, bases: list[TorqueBasis], mode: str 
                      ambient_C: float = 25.0, levels: int = 6) -> float:
     """size_bases(...).total_mass_kg (top 1), without what only a report needs: the sequential pass without
     counting the feasible drives (`select_for` count=False: the same choices, so the same incumbent) and the global
-    result without each joint's ranking (rank=False). The same searches, so the same total (issue 24:
-    `mass_without_requirements` re-ran the whole reported sizing for one number)."""
+    result without each joint's ranking (rank=False) and with the tighter bound (tight=True: the same best, fewer
+    nodes). The same searches' results, so the same total (issue 24: `mass_without_requirements` re-ran the whole
+    reported sizing for one number)."""
     if mode not in ("sequential", "global"):
         raise ExoOptError(f"unknown sizing mode {mode!r}; use sequential or global")
     d = drive_sets
@@ -1453,7 +1619,7 @@ def least_total_mass(drive_sets: DriveSets, bases: list[TorqueBasis], mode: str 
     res = size_sequential(d.sets, bases, 1, ambient_C, d.strict, d.catalog, cons, False, needs=d.needs)
     if mode == "global":
         res = size_global(d.sets, bases, ambient_C, d.strict, d.catalog, incumbent=res, top=1, constraints=cons,
-                          levels=levels, needs=d.needs, rank=False)
+                          levels=levels, needs=d.needs, rank=False, tight=True)
     for b in bases:
         b.check_passive(res.masses_kg)
     return res.total_mass_kg
