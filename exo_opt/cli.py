@@ -155,6 +155,9 @@ def single_threaded_blas() -> None:
 
 def main(argv: list[str] | None = None) -> int:
     single_threaded_blas()
+    from .memory import keep_freed_memory
+
+    keep_freed_memory()  # glibc's malloc keeps what a command frees (exo_opt.memory: sizing's large temporaries)
     if argv is None:  # the process's own command line: this command is the program, its exit follows
         _freeze_at_exit()
     from .progress import command_activity

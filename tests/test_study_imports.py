@@ -81,3 +81,25 @@ def test_the_workers_import_the_study_processs_exo_opt_not_one_in_the_working_fo
     file, safepath, pythonpath = eval(out.strip().splitlines()[-1])
     assert Path(file).resolve() == Path(exo_opt.__file__).resolve()
     assert safepath is None and pythonpath == root  # the caller's environment, restored in the server
+
+
+def _worker_memory_state():
+    import gc
+
+    from exo_opt.memory import _MALLOC
+
+    return _MALLOC["tuned"], gc.get_freeze_count()
+
+
+def test_the_study_workers_keep_freed_memory_and_leave_the_preloaded_objects_out_of_the_collector():
+    """The fork server sets glibc's malloc (exo_opt.memory.keep_freed_memory) and freezes what it loaded (gc.freeze)
+    before it forks: every worker inherits both (a worker that set nothing itself would report None / 0)."""
+    from concurrent.futures import ProcessPoolExecutor
+
+    from exo_opt.studies import runner
+
+    with ProcessPoolExecutor(max_workers=1, mp_context=runner._context()) as pool:
+        tuned, frozen = pool.submit(_worker_memory_state).result(timeout=300)
+    if sys.platform.startswith("linux") and hasattr(__import__("os"), "confstr"):
+        assert tuned is True
+    assert frozen > 100_000, frozen  # numpy, Drake, scipy, matplotlib, numba: ~10^6 objects

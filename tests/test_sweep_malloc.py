@@ -59,3 +59,10 @@ def test_every_process_evaluating_points_sets_it_up_first():
                           "try:\n    timed_chunk(Task('x', '', 'no.such:setup', 'no.such:run'), 'm', None, [])\n"
                           "except Exception:\n    pass")
     assert state == "True" and faults < 2000, (state, faults)
+
+
+@glibc
+def test_every_command_sets_it_up_first():
+    faults, state = churn("import exo_opt.cli as c\n"
+                          "try:\n    c.main(['no-such-command'])\nexcept SystemExit:\n    pass")
+    assert state == "True" and faults < 2000, (state, faults)

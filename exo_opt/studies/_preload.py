@@ -97,12 +97,21 @@ def where() -> tuple[int, int, tuple[str, ...]]:
 
 
 def preload() -> None:
+    from ..memory import keep_freed_memory
+
+    keep_freed_memory()  # glibc's malloc keeps what the tasks free (exo_opt.memory): the workers fork with it
     for name in LIBRARIES + ENGINES:
         _try(name)
     for name in _study_modules():
         _try(name)
     if "numba" in LOADED:
         _numba_contexts()
+    # what was loaded here lives as long as every worker: out of the cyclic collector's passes (gc.freeze, Python's
+    # advice before forking), so a worker's full collections do not scan (nor copy, page by page) the ~10^6 objects
+    # of Drake, numba, scipy and matplotlib
+    import gc
+
+    gc.freeze()
 
 
 preload()

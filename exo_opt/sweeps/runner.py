@@ -19,7 +19,7 @@ for forked workers; under `POOL_BREAK_EVEN_S` plus twice the task's warm-up for 
 here alone, and says so (`Stats.reason`, printed by `exo-opt sweep`). A worker that dies (e.g. a Drake
 abort) has its chunk split and re-run point by point on a fresh worker; a point that kills a worker on
 its own gets an error row. Every process evaluating points keeps the memory its points free for the next ones
-(task.keep_freed_memory, in timed_chunk; forks inherit this process's setting).
+(exo_opt.memory.keep_freed_memory, in timed_chunk and every command; forks inherit the setting).
 
 Faults. Workers ignore SIGINT (a terminal's Ctrl-C reaches the whole process group; this
 process decides) and die with this process: Linux's PR_SET_PDEATHSIG, plus a thread polling
