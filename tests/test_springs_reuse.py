@@ -180,10 +180,20 @@ def _points_joint_by_joint(kin, bodies, p_B):
     return pos, J
 
 
-def test_points_jacobian_of_all_joints_at_once_has_the_bits_of_one_joint_at_a_time(chain):
-    """On glowinski9 (revolute joints) and on a chain with a prismatic joint (tests/test_sweep_springs.py)."""
+@pytest.mark.parametrize("compiled", [True, False])
+def test_points_jacobian_of_all_joints_at_once_has_the_bits_of_one_joint_at_a_time(chain, compiled, monkeypatch):
+    """On glowinski9 (revolute joints) and on a chain with a prismatic joint (tests/test_sweep_springs.py); the
+    compiled Jacobian kernel (_rnea_numba.point_jacobians) and numpy's path alike."""
     from test_sweep_springs import _chain_with_prismatic
 
+    from exo_opt.rnea import compiled_kernels_available
+
+    if compiled and not compiled_kernels_available():
+        pytest.skip("numba is not installed")
+    if compiled:
+        assert zfl._point_jacobians() is not None
+    else:
+        monkeypatch.setattr(zfl, "_point_jacobians", lambda: None)
     model, bodies = chain
     prismatic = _chain_with_prismatic()
     rng = np.random.default_rng(21)
@@ -197,3 +207,7 @@ def test_points_jacobian_of_all_joints_at_once_has_the_bits_of_one_joint_at_a_ti
                 for p in (rng.normal(size=(P, 3)) * 0.2, rng.normal(size=(samples, P, 3)) * 0.2):
                     got, expected = kin.points(chosen, p), _points_joint_by_joint(kin, chosen, p)
                     assert got[0].tobytes() == expected[0].tobytes() and got[1].tobytes() == expected[1].tobytes()
+                every_other = kin.take(slice(0, samples, 2))  # views of the kinematics (copied for the kernel)
+                p = rng.normal(size=(P, 3)) * 0.2
+                got, expected = every_other.points(chosen, p), _points_joint_by_joint(every_other, chosen, p)
+                assert got[1].tobytes() == expected[1].tobytes()

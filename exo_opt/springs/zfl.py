@@ -175,6 +175,11 @@ class ChainKinematics:
             pos[:, on] = self.origin[i][:, None, :] + np.einsum("nij,npj->npi", self.rotation[i], local[:, on])
         moved = np.zeros((len(self.revolute), P), dtype=bool)  # node k moves point p (k is p's node or above)
         moved[:, ~fixed] = self.descendants[:, nodes[~fixed]]
+        kernel = _point_jacobians()
+        if kernel is not None:  # compiled: the same elementwise products (_cross's), one pass over J
+            kernel(pos, *_c_contiguous(self.origin, self.rotation), self.revolute, moved,
+                   np.ascontiguousarray(self.tree.velocity_index, dtype=np.int64), J)
+            return pos, J
         ks = np.flatnonzero(moved.any(axis=1))
         if len(ks):  # every joint's column at once: the same elementwise products as one joint at a time
             z = self.rotation[ks, :, None, :, 2]  # (K, N, 1, 3) the joint axes in the world
@@ -328,6 +333,20 @@ def _parameters(plant, context, bodies=None):
 
     poses = read_parameters(plant, context, read) if wanted is None or wanted else {}
     return structure, params, poses
+
+
+def _point_jacobians():
+    """The compiled Jacobian-column kernel (exo_opt._rnea_numba.point_jacobians), or None without numba (numpy's
+    path below it in `points`, the same bits: tests/test_springs_reuse.py)."""
+    from ..rnea import _kernel_module
+
+    mod = _kernel_module("auto", "point_jacobians")
+    return None if mod is None else mod.point_jacobians
+
+
+def _c_contiguous(*arrays):
+    """float64 C-ordered arrays (the kernel's one compiled signature; `take`'s views are copied)."""
+    return tuple(np.ascontiguousarray(a, dtype=float) for a in arrays)
 
 
 def _cross(a, b):
