@@ -475,31 +475,34 @@ def verify(final, motions, drive_sets, bases, mode, ambient_C, spring_failure):
     sites = {s.label: s for s in result.sites}
     set_drive_masses(final, model.plant, ctx, {a: feedback_mass(sites[a], result.selections[a].best)
                                                for a in result.drives})
-    limits = {}
-    for b in fresh:
-        for name, row in check_limits(final.springs, model, ctx, b.traj.q, f"motion {b.motion}").items():
-            old = limits.get(name)
-            limits[name] = row if old is None else {k: (max(old[k], row[k]) if k.startswith("max") else
-                                                        (None if row[k] is None else min(old[k], row[k])))
-                                                    for k in row}
-    failures = []
-    for s in final.springs:
-        j = model.joint_index(s.joint)
-        tau_s = [spring_torques([s], model, ctx, b.traj.q)[:, j] for b in fresh]
-        # the drive torque at the spring's joint with every spring but this one: the torque along the motion
-        # plus the broken spring's own torque
-        need = max(float(np.max(np.abs(b.torques(dict(result.masses_kg))[:, j] + ts))) for b, ts in zip(fresh, tau_s))
-        avail = float(result.selections[s.label].best.peak_available_Nm)
-        failures.append(SpringFailure(s.name, s.label, need, avail))
-    power_off = {}
-    for m in motions:
-        from ..pipeline import endpoints
+    # the Context's parameters are only read from here on (power_off_equilibrium sets positions only): the spring
+    # kinematics along each motion are built once for the limits, the failure torques and the power-off poses
+    with reuse_kinematics(ctx):
+        limits = {}
+        for b in fresh:
+            for name, row in check_limits(final.springs, model, ctx, b.traj.q, f"motion {b.motion}").items():
+                old = limits.get(name)
+                limits[name] = row if old is None else {k: (max(old[k], row[k]) if k.startswith("max") else
+                                                            (None if row[k] is None else min(old[k], row[k])))
+                                                        for k in row}
+        failures = []
+        for s in final.springs:
+            j = model.joint_index(s.joint)
+            tau_s = [spring_torques([s], model, ctx, b.traj.q)[:, j] for b in fresh]
+            # the drive torque at the spring's joint with every spring but this one: the torque along the motion
+            # plus the broken spring's own torque
+            need = max(float(np.max(np.abs(b.torques(dict(result.masses_kg))[:, j] + ts))) for b, ts in zip(fresh, tau_s))
+            avail = float(result.selections[s.label].best.peak_available_Nm)
+            failures.append(SpringFailure(s.name, s.label, need, avail))
+        power_off = {}
+        for m in motions:
+            from ..pipeline import endpoints
 
-        _, q1 = endpoints(model, m)
-        eq = power_off_equilibrium(final.springs, model, ctx, q1)
-        power_off[m.name] = {"q_deg": {j: float(np.degrees(x)) for j, x in zip(model.joint_names, eq["q"])},
-                             "moved_deg": {j: float(np.degrees(x)) for j, x in zip(model.joint_names, eq["moved_rad"])},
-                             "potential_drop_J": eq["potential_drop_J"]}
+            _, q1 = endpoints(model, m)
+            eq = power_off_equilibrium(final.springs, model, ctx, q1)
+            power_off[m.name] = {"q_deg": {j: float(np.degrees(x)) for j, x in zip(model.joint_names, eq["q"])},
+                                 "moved_deg": {j: float(np.degrees(x)) for j, x in zip(model.joint_names, eq["moved_rad"])},
+                                 "potential_drop_J": eq["potential_drop_J"]}
     return result, limits, tuple(failures), power_off, fresh
 
 
