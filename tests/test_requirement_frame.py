@@ -1,0 +1,119 @@
+"""select.joint_requirement with a MotionFrame (issue 24): the same requirement, bit for bit, as before it.
+
+Co-selection sizes ~400 times per case along the same three motions; the work on t, q̇ and q̈ (validation,
+trapezoid weights, q̈ and q̇ moments, the envelope's slope order) is the same for every torque along them, so
+sizing keeps it per joint and trajectories (sizing._motion_frame). These tests hold the result to the bits of
+the implementation it replaces (`_old_joint_requirement`, its body before issue 24's frame: the oracle), with
+and without a frame, on motions with rests, repeated accelerations and ±0, and the refusals to its words.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from exo_opt.actuators import select as S
+from exo_opt.errors import ExoOptError
+
+
+def _old_joint_requirement(joint, motions):
+    """select.joint_requirement before the MotionFrame (the oracle): lexsort's envelope, every array per call."""
+    motions = [S._as_motion(m) for m in motions]
+    taus, qdds, speeds, moments, speed_ms = [], [], [], [], []
+    for m in motions:
+        t, tau, qd, qdd = [np.asarray(x, float).ravel() for x in (m.t, m.tau, m.qd, m.qdd)]
+        w = S.trapezoid_weights(t)
+        moments.append([w @ (tau * tau), w @ (tau * qdd), w @ (qdd * qdd)])
+        speed_ms.append(w @ (qd * qd))
+        taus.append(tau)
+        qdds.append(qdd)
+        speeds.append(np.abs(qd))
+    tau, qdd, speed = (np.concatenate(x) for x in (taus, qdds, speeds))
+    moments = np.array(moments)
+    return S.JointRequirement(
+        joint=joint, motions=tuple(m.name for m in motions), tau=tau, qdd=qdd, speed=speed, rms_moments=moments,
+        peak_speed=float(speed.max()), peak_torque=float(np.abs(tau).max()),
+        rms_torque=float(np.sqrt(moments[:, 0].max())), peak_acceleration=float(np.abs(qdd).max()),
+        rms_speed=float(np.sqrt(max(max(speed_ms), 0.0))),
+        probe=np.unique(np.concatenate([[np.argmax(np.abs(tau)), np.argmax(np.abs(qdd)), np.argmax(speed)],
+                                        np.linspace(0, len(tau) - 1, 48).astype(int)])),
+        envelope=S._envelope(tau, qdd))
+
+
+def _same_bits(a: S.JointRequirement, b: S.JointRequirement) -> None:
+    for f in dataclasses.fields(S.JointRequirement):
+        x, y = getattr(a, f.name), getattr(b, f.name)
+        if f.name == "envelope":
+            assert all(np.asarray(u).tobytes() == np.asarray(v).tobytes() for u, v in zip(x, y))
+        elif isinstance(x, np.ndarray):
+            assert x.dtype == y.dtype and x.shape == y.shape and x.tobytes() == y.tobytes(), f.name
+        else:
+            assert np.asarray(x).tobytes() == np.asarray(y).tobytes() or x == y, f.name
+
+
+def _motions(rng, lengths, rest: bool, ties: bool):
+    out = []
+    for k, n in enumerate(lengths):
+        t = np.cumsum(rng.uniform(0.001, 0.02, n))
+        qd, qdd, tau = rng.normal(size=n), rng.normal(size=n) * 10, rng.normal(size=n) * 3
+        if rest:  # at rest at both ends: q̇ = q̈ = 0 (ties in slope, ±0 among the lines)
+            qd[:3] = qd[-3:] = qdd[:3] = qdd[-3:] = 0.0
+            qdd[1] = -0.0
+        if ties:  # repeated accelerations and torques (a held pose, a quantised signal)
+            qdd = np.round(qdd)
+            tau = np.round(tau, 1)
+        out.append(S.JointMotion(f"m{k}", t, tau, qd, qdd))
+    return out
+
+
+@pytest.mark.parametrize("rest", [False, True])
+@pytest.mark.parametrize("ties", [False, True])
+def test_requirement_with_and_without_a_frame_has_the_old_bits(rest, ties):
+    rng = np.random.default_rng(7 + 2 * rest + ties)
+    for lengths in ([2], [50], [201, 150, 97]):
+        motions = _motions(rng, lengths, rest, ties)
+        expected = _old_joint_requirement("j", motions)
+        _same_bits(S.joint_requirement("j", motions), expected)
+        frame = S.motion_frame("j", motions)
+        assert frame.fits(motions)
+        _same_bits(S.joint_requirement("j", motions, frame), expected)
+        for _ in range(3):  # other torques along the same motions: the frame applies, the bits are the old ones
+            other = [dataclasses.replace(m, tau=rng.normal(size=len(m.t)) * 5) for m in motions]
+            assert frame.fits(other)
+            _same_bits(S.joint_requirement("j", other, frame), _old_joint_requirement("j", other))
+
+
+def test_a_frame_of_other_motions_is_not_used():
+    rng = np.random.default_rng(3)
+    a, b = _motions(rng, [40], False, False), _motions(rng, [40], False, False)
+    frame = S.motion_frame("j", a)
+    assert not frame.fits(b)  # the same shapes, other arrays: computed afresh
+    _same_bits(S.joint_requirement("j", b, frame), _old_joint_requirement("j", b))
+
+
+def test_refusals_with_a_frame_are_the_same_words():
+    rng = np.random.default_rng(5)
+    motions = _motions(rng, [30, 20], False, False)
+    frame = S.motion_frame("j", motions)
+    for bad_tau in (np.r_[motions[1].tau[:-1], np.nan], motions[1].tau[:-1]):
+        bad = [motions[0], dataclasses.replace(motions[1], tau=bad_tau)]
+        with pytest.raises(ExoOptError) as without:
+            S.joint_requirement("j", bad)
+        with pytest.raises(ExoOptError) as with_frame:
+            S.joint_requirement("j", bad, frame)
+        assert str(with_frame.value) == str(without.value)
+        assert "motion 'm1'" in str(without.value)
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.lists(st.sampled_from([-2.0, -1.0, -0.0, 0.0, 0.5, 1.0, 3.0]), min_size=1, max_size=40),
+       st.lists(st.sampled_from([-1.0, -0.0, 0.0, 2.0, 7.0]), min_size=1, max_size=40))
+def test_slope_then_intercept_order_is_lexsorts(ms, cs):
+    n = min(len(ms), len(cs))
+    m, c = np.array(ms[:n]), np.array(cs[:n])
+    order = S._by_slope_then_intercept(np.argsort(m, kind="stable"), m, c)
+    assert np.array_equal(order, np.lexsort((c, m)))
