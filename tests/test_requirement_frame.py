@@ -109,11 +109,12 @@ def test_refusals_with_a_frame_are_the_same_words():
         assert "motion 'm1'" in str(without.value)
 
 
-@settings(max_examples=200, deadline=None)
-@given(st.lists(st.sampled_from([-2.0, -1.0, -0.0, 0.0, 0.5, 1.0, 3.0]), min_size=1, max_size=40),
-       st.lists(st.sampled_from([-1.0, -0.0, 0.0, 2.0, 7.0]), min_size=1, max_size=40))
-def test_slope_then_intercept_order_is_lexsorts(ms, cs):
-    n = min(len(ms), len(cs))
-    m, c = np.array(ms[:n]), np.array(cs[:n])
-    order = S._by_slope_then_intercept(np.argsort(m, kind="stable"), m, c)
-    assert np.array_equal(order, np.lexsort((c, m)))
+@settings(max_examples=300, deadline=None)
+@given(st.lists(st.tuples(st.sampled_from([-2.0, -1.0, -0.0, 0.0, 0.5, 1.0, 3.0]),
+                          st.sampled_from([-1.0, -0.0, 0.0, 2.0, 7.0])), min_size=1, max_size=40))
+def test_highest_line_per_slope_is_the_sorted_envelopes(pairs):
+    """The envelope from slope_runs (no sort of the intercepts) has lexsort's bits, ties and ±0 included."""
+    qdd, tau = np.array([p[0] for p in pairs]), np.array([p[1] for p in pairs])
+    slopes = S.slope_runs(np.concatenate([qdd, -qdd]))
+    got, expected = S._envelope(tau, qdd, slopes), S._envelope(tau, qdd)
+    assert all(g.tobytes() == e.tobytes() for g, e in zip(got, expected))

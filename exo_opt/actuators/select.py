@@ -166,20 +166,23 @@ class JointRequirement:
         return out
 
 
-def _envelope(tau: np.ndarray, qdd: np.ndarray, slope_order: np.ndarray | None = None
+def _envelope(tau: np.ndarray, qdd: np.ndarray, slopes: tuple[np.ndarray, np.ndarray] | None = None
               ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Upper envelope over a ≥ 0 of the lines ±(τ_t + a·q̈_t): (intercepts, slopes, breakpoints).
 
     Convex-hull trick: lines sorted by slope, a line is dropped when its neighbours meet above it.
-    Line k is the maximum on [breaks[k-1], breaks[k]]. slope_order: np.argsort(concatenate([qdd, -qdd]),
-    kind="stable") where the caller has it (MotionFrame: the slopes are the motion's, whatever τ).
+    Line k is the maximum on [breaks[k-1], breaks[k]]. slopes: `slope_runs` of concatenate([qdd, -qdd]) where
+    the caller has them (MotionFrame: the slopes are the motion's, whatever τ).
     """
     c = np.concatenate([tau, -tau]).astype(float)
     m = np.concatenate([qdd, -qdd]).astype(float)
-    order = np.lexsort((c, m)) if slope_order is None else _by_slope_then_intercept(slope_order, m, c)
-    m, c = m[order], c[order]
-    last = np.r_[m[1:] != m[:-1], True]  # equal slopes: keep the highest line
-    m, c = m[last], c[last]
+    if slopes is None:
+        order = np.lexsort((c, m))
+        m, c = m[order], c[order]
+        last = np.r_[m[1:] != m[:-1], True]  # equal slopes: keep the highest line
+        m, c = m[last], c[last]
+    else:
+        m, c = _highest_per_slope(c, m, *slopes)
     # a line below one of larger slope everywhere on a >= 0 (c' >= c, m' > m) is never the maximum there
     later_best = np.r_[np.maximum.accumulate(c[::-1])[::-1][1:], -np.inf]
     keep = c > later_best
@@ -191,20 +194,24 @@ def _envelope(tau: np.ndarray, qdd: np.ndarray, slope_order: np.ndarray | None =
     return hc_a[first:], hm_a[first:], breaks[first:]
 
 
-def _by_slope_then_intercept(slope_order: np.ndarray, m: np.ndarray, c: np.ndarray) -> np.ndarray:
-    """np.lexsort((c, m)) from the stable order of m alone: the same permutation (slope, then intercept, then
-    index), as only runs of equal slopes need the intercepts (at rest, q̈ = 0, and a motion's repeated q̈)."""
-    ms = m[slope_order]
-    same = ms[1:] == ms[:-1]  # sorted row i+1 ties with row i in slope
-    if not same.any():
-        return slope_order
-    order = slope_order.copy()
-    in_run = np.r_[same, False] | np.r_[False, same]
-    pos = np.flatnonzero(in_run)  # the sorted rows of the runs, in index order within each run (stable)
-    run = np.cumsum(~np.r_[False, same])[pos]
-    rows = order[pos]
-    order[pos] = rows[np.lexsort((c[rows], run))]  # each run by intercept, still stable
-    return order
+def slope_runs(m: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(np.argsort(m, kind="stable"), the start of each run of equal slopes in that order): what `_envelope` needs of
+    the slopes m to keep each slope's highest line without sorting the intercepts (`_highest_per_slope`)."""
+    order = np.argsort(m, kind="stable")
+    ms = m[order]
+    return order, np.flatnonzero(np.r_[True, ms[1:] != ms[:-1]])
+
+
+def _highest_per_slope(c: np.ndarray, m: np.ndarray, order: np.ndarray, starts: np.ndarray):
+    """The (slopes, intercepts) lexsort((c, m)) and keeping each run's last line give: per slope in ascending order,
+    the line of the largest intercept, of those the last by index (equal under ==, so ±0 as lexsort ties them);
+    each value taken from its own line (its bits, its sign of zero). A motion's sizing samples repeat q̈ (1,623
+    ties of 3,618 lines on glowinski9), so this is cheaper than sorting the intercepts within each run."""
+    cs = c[order]
+    top = np.maximum.reduceat(cs, starts)
+    at_top = cs == np.repeat(top, np.diff(np.r_[starts, len(cs)]))
+    last = np.maximum.reduceat(np.where(at_top, np.arange(len(cs)), -1), starts)  # the run's last top line
+    return m[order[last]], cs[last]
 
 
 def _hull(c: np.ndarray, m: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -342,7 +349,7 @@ class MotionFrame:
     speed_square: tuple  # w @ (q̇·q̇) per motion
     qdd_all: np.ndarray  # (S,) all motions' q̈
     speed_all: np.ndarray  # (S,) all motions' |q̇|
-    slope_order: np.ndarray  # np.argsort(concatenate([q̈, -q̈]), kind="stable"): the envelope's slope order
+    slopes: tuple  # slope_runs(concatenate([q̈, -q̈])): the envelope's slope order and its runs of equal slopes
 
     def fits(self, motions: Sequence[JointMotion]) -> bool:
         return len(motions) == len(self.t) and all(
@@ -391,7 +398,7 @@ def motion_frame(joint: str, motions: Sequence[JointMotion | Mapping]) -> Motion
     qdd_all = np.concatenate(qdds)
     return MotionFrame(tuple(m.t for m in motions), tuple(m.qd for m in motions), tuple(m.qdd for m in motions),
                        tuple(flat), tuple(weights), tuple(q2), tuple(v2), qdd_all, np.concatenate(speeds),
-                       np.argsort(np.concatenate([qdd_all, -qdd_all]).astype(float), kind="stable"))
+                       slope_runs(np.concatenate([qdd_all, -qdd_all]).astype(float)))
 
 
 def joint_requirement(joint: str, motions: Sequence[JointMotion | Mapping],
@@ -426,7 +433,7 @@ def joint_requirement(joint: str, motions: Sequence[JointMotion | Mapping],
             [np.argmax(np.abs(tau)), np.argmax(np.abs(qdd)), np.argmax(speed)],
             np.linspace(0, len(tau) - 1, 48).astype(int),
         ])),
-        envelope=_envelope(tau, qdd, frame.slope_order),
+        envelope=_envelope(tau, qdd, frame.slopes),
     )  # line_points: on first use (hull_points), as most selections decide the line check from its bounds
 
 
