@@ -477,3 +477,17 @@ def point_jacobians(pos, origin, rotation, revolute, moved, vi, J):
                     J[s, p, 0, col] = z0
                     J[s, p, 1, col] = z1
                     J[s, p, 2, col] = z2
+
+
+@njit(cache=True)  # no fastmath: numpy's `tau += m * u` term by term, two IEEE roundings each (no fused multiply-add)
+def joint_torques(base, units, masses, j, out):
+    """out (N,) = base[:, j] + masses[k]·units[k, :, j] added in k order, a mass equal to 0 skipped: column j of
+    exo_opt.actuators.torque_basis.TorqueBasis.torques, as sizing._joint_requirement sums it."""
+    N = base.shape[0]
+    for s in range(N):
+        out[s] = base[s, j]
+    for k in range(masses.shape[0]):
+        m = masses[k]
+        if m != 0.0:
+            for s in range(N):
+                out[s] = out[s] + m * units[k, s, j]

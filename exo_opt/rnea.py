@@ -391,6 +391,9 @@ def compile_kernels() -> dict:
     mod.point_jacobians(np.zeros((3, 1, 3)), np.zeros((2, 3, 3)), np.zeros((2, 3, 3, 3)), np.ones(2, dtype=np.bool_),
                         np.ones((2, 1), dtype=np.bool_), vi, np.zeros((3, 1, 3, 2)))
     out["point_jacobians"] = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    mod.joint_torques(np.zeros((3, 2)), np.zeros((2, 3, 2)), np.ones(2), 0, np.empty(3))
+    out["joint_torques"] = time.perf_counter() - t0
     return out
 
 

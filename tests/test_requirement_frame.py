@@ -118,3 +118,32 @@ def test_highest_line_per_slope_is_the_sorted_envelopes(pairs):
     slopes = S.slope_runs(np.concatenate([qdd, -qdd]))
     got, expected = S._envelope(tau, qdd, slopes), S._envelope(tau, qdd)
     assert all(g.tobytes() == e.tobytes() for g, e in zip(got, expected))
+
+
+def test_compiled_joint_torques_have_the_numpy_columns_bits(monkeypatch):
+    """sizing._joint_torques (compiled joint_torques) against its numpy path (TorqueBasis.torques' column) on the
+    glowinski9 bases, with zero, -0.0 and mixed masses at every joint."""
+    from exo_opt.actuators import sizing
+    from exo_opt.devices.glowinski9 import model as dev
+    from exo_opt.rnea import compiled_kernels_available
+
+    if not compiled_kernels_available():
+        pytest.skip("numba is not installed")
+    design = dev.design()
+    bases = sizing.build_bases(design, [m.name for m in design.motions], 41)
+    labels = list(bases[0].unit)
+    rng = np.random.default_rng(11)
+    numpy_path = []
+    for trial in range(6):
+        masses = {k: float(rng.choice([0.0, -0.0, rng.uniform(0.05, 2.0)])) for k in labels}
+        if trial == 0:
+            masses = {k: 0.0 for k in labels}
+        for j in range(bases[0].base.shape[1]):
+            got = sizing._joint_torques(bases, j, masses)
+            with monkeypatch.context() as m:
+                m.setattr("exo_opt.rnea.compiled_kernel", lambda name: None)
+                expected = sizing._joint_torques(bases, j, masses)
+            numpy_path.append(expected)
+            assert [g.tobytes() for g in got] == [e.tobytes() for e in expected]
+            assert all(np.array_equal(e, b.torques(masses)[:, j]) for e, b in zip(expected, bases))
+    assert len(numpy_path) == 6 * bases[0].base.shape[1]

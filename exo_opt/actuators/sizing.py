@@ -209,13 +209,7 @@ def _joint_requirement(bases: list[TorqueBasis], axis: str, masses: dict):
 
     site = _site(bases, axis)
     j = site.joint_index
-    taus = []
-    for b in bases:
-        tau = b.base[:, j].copy()
-        for k, m in masses.items():
-            if m:
-                tau += m * b.unit[k][:, j]
-        taus.append(tau)
+    taus = _joint_torques(bases, j, masses)
     key = (axis, site.joint, tuple((b.motion, id(b.traj)) for b in bases), b"".join(t.tobytes() for t in taus))
     hit = _BY_CONTENT.get(key)
     if hit is not None and len(hit[0]) == len(bases) and all(x is b.traj for x, b in zip(hit[0], bases)):
@@ -227,6 +221,43 @@ def _joint_requirement(bases: list[TorqueBasis], axis: str, masses: dict):
         _BY_CONTENT.clear()
     _BY_CONTENT[key] = (tuple(b.traj for b in bases), req)  # the trajectories kept: their ids stay theirs
     return req
+
+
+_STACKED: dict = {}  # _joint_torques' memo: (id of a basis' unit dict, labels) -> (the dict, (K, N, n) unit torques)
+
+
+def _joint_torques(bases: list[TorqueBasis], j: int, masses: dict) -> list[np.ndarray]:
+    """Column j of each basis' torques with `masses` (TorqueBasis.torques: base + m·unit in the masses' order, a
+    zero mass skipped), by the compiled joint_torques where numba is installed (the same IEEE operations in the
+    same order, so the same bits: tests/test_requirement_frame.py), else numpy's column operations."""
+    from ..rnea import compiled_kernel
+
+    labels = tuple(masses)
+    kernel = compiled_kernel("joint_torques")
+    if kernel is None or any(not set(labels) <= b.unit.keys() for b in bases):
+        taus = []
+        for b in bases:
+            tau = b.base[:, j].copy()
+            for k, m in masses.items():
+                if m:
+                    tau += m * b.unit[k][:, j]
+            taus.append(tau)
+        return taus
+    ms = np.array([float(m) for m in masses.values()])
+    taus = []
+    for b in bases:
+        key = (id(b.unit), labels)
+        hit = _STACKED.get(key)
+        if hit is None or hit[0] is not b.unit:
+            if len(_STACKED) >= 64:
+                _STACKED.clear()
+            hit = _STACKED[key] = (b.unit, np.stack([np.asarray(b.unit[k], dtype=float) for k in labels])
+                                   if labels else np.zeros((0,) + b.base.shape))
+        base = np.ascontiguousarray(b.base, dtype=float)
+        tau = np.empty(base.shape[0])
+        kernel(base, hit[1], ms, j, tau)
+        taus.append(tau)
+    return taus
 
 
 _FRAMES: dict = {}  # _motion_frame's memo: (joint, the trajectories' ids) -> (the trajectories, columns, MotionFrame)
