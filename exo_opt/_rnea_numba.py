@@ -238,6 +238,46 @@ def skyline(ys_sorted, zs_sorted, keep):
             L += 1
 
 
+@njit(cache=True)  # no fastmath: zfl._cross's IEEE products and differences, bit for bit (no fused multiply-add)
+def point_jacobians(pos, origin, rotation, revolute, moved, vi, J):
+    """The translational Jacobian columns (exo_opt.springs.zfl.ChainKinematics.points) of points pos (N, P, 3):
+    for each node k and point p it moves (moved[k, p]), column vi[k] of J (N, P, 3, nv, zeros) is z x (pos - o)
+    (revolute) or z (prismatic), z the node's axis rotation[k, s, :, 2] and o its origin origin[k, s]."""
+    N, P = pos.shape[0], pos.shape[1]
+    for k in range(revolute.shape[0]):
+        col = vi[k]
+        for p in range(P):
+            if not moved[k, p]:
+                continue
+            for s in range(N):
+                z0, z1, z2 = rotation[k, s, 0, 2], rotation[k, s, 1, 2], rotation[k, s, 2, 2]
+                if revolute[k]:
+                    w0 = pos[s, p, 0] - origin[k, s, 0]
+                    w1 = pos[s, p, 1] - origin[k, s, 1]
+                    w2 = pos[s, p, 2] - origin[k, s, 2]
+                    J[s, p, 0, col] = z1 * w2 - z2 * w1
+                    J[s, p, 1, col] = z2 * w0 - z0 * w2
+                    J[s, p, 2, col] = z0 * w1 - z1 * w0
+                else:
+                    J[s, p, 0, col] = z0
+                    J[s, p, 1, col] = z1
+                    J[s, p, 2, col] = z2
+
+
+@njit(cache=True)  # no fastmath: numpy's `tau += m * u` term by term, two IEEE roundings each (no fused multiply-add)
+def joint_torques(base, units, masses, j, out):
+    """out (N,) = base[:, j] + masses[k]·units[k, :, j] added in k order, a mass equal to 0 skipped: column j of
+    exo_opt.actuators.torque_basis.TorqueBasis.torques, as sizing._joint_requirement sums it."""
+    N = base.shape[0]
+    for s in range(N):
+        out[s] = base[s, j]
+    for k in range(masses.shape[0]):
+        m = masses[k]
+        if m != 0.0:
+            for s in range(N):
+                out[s] = out[s] + m * units[k, s, j]
+
+
 @njit(cache=True)  # comparisons only
 def next_block(peak, cont, speed, cspeed, mass, p_min, c_min, s_min, cs_min, start, size, out):
     """exo_opt.actuators.sizing.select_for's lightest-first search, one block: from position `start` of the
@@ -452,42 +492,3 @@ def first_feasible(peak, cont, speed, cspeed, mass, a, u, v, cpt, i0, res, rth, 
         return 1, lo, hi
     return 0, N, N
 
-
-@njit(cache=True)  # no fastmath: zfl._cross's IEEE products and differences, bit for bit (no fused multiply-add)
-def point_jacobians(pos, origin, rotation, revolute, moved, vi, J):
-    """The translational Jacobian columns (exo_opt.springs.zfl.ChainKinematics.points) of points pos (N, P, 3):
-    for each node k and point p it moves (moved[k, p]), column vi[k] of J (N, P, 3, nv, zeros) is z x (pos - o)
-    (revolute) or z (prismatic), z the node's axis rotation[k, s, :, 2] and o its origin origin[k, s]."""
-    N, P = pos.shape[0], pos.shape[1]
-    for k in range(revolute.shape[0]):
-        col = vi[k]
-        for p in range(P):
-            if not moved[k, p]:
-                continue
-            for s in range(N):
-                z0, z1, z2 = rotation[k, s, 0, 2], rotation[k, s, 1, 2], rotation[k, s, 2, 2]
-                if revolute[k]:
-                    w0 = pos[s, p, 0] - origin[k, s, 0]
-                    w1 = pos[s, p, 1] - origin[k, s, 1]
-                    w2 = pos[s, p, 2] - origin[k, s, 2]
-                    J[s, p, 0, col] = z1 * w2 - z2 * w1
-                    J[s, p, 1, col] = z2 * w0 - z0 * w2
-                    J[s, p, 2, col] = z0 * w1 - z1 * w0
-                else:
-                    J[s, p, 0, col] = z0
-                    J[s, p, 1, col] = z1
-                    J[s, p, 2, col] = z2
-
-
-@njit(cache=True)  # no fastmath: numpy's `tau += m * u` term by term, two IEEE roundings each (no fused multiply-add)
-def joint_torques(base, units, masses, j, out):
-    """out (N,) = base[:, j] + masses[k]·units[k, :, j] added in k order, a mass equal to 0 skipped: column j of
-    exo_opt.actuators.torque_basis.TorqueBasis.torques, as sizing._joint_requirement sums it."""
-    N = base.shape[0]
-    for s in range(N):
-        out[s] = base[s, j]
-    for k in range(masses.shape[0]):
-        m = masses[k]
-        if m != 0.0:
-            for s in range(N):
-                out[s] = out[s] + m * units[k, s, j]

@@ -369,6 +369,13 @@ def compile_kernels() -> dict:
     mod.skyline(np.zeros(3), np.zeros(3), np.empty(3, dtype=np.bool_))
     out["skyline"] = time.perf_counter() - t0
     t0 = time.perf_counter()
+    mod.point_jacobians(np.zeros((3, 1, 3)), np.zeros((2, 3, 3)), np.zeros((2, 3, 3, 3)), np.ones(2, dtype=np.bool_),
+                        np.ones((2, 1), dtype=np.bool_), vi, np.zeros((3, 1, 3, 2)))
+    out["point_jacobians"] = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    mod.joint_torques(np.zeros((3, 2)), np.zeros((2, 3, 2)), np.ones(2), 0, np.empty(3))
+    out["joint_torques"] = time.perf_counter() - t0
+    t0 = time.perf_counter()
     mod.series_summary(np.zeros((3, 2)), np.zeros((3, 2)), np.arange(3.0), *np.empty((3, 2)))
     out["series_summary"] = time.perf_counter() - t0
     t0 = time.perf_counter()
@@ -387,13 +394,6 @@ def compile_kernels() -> dict:
     t0 = time.perf_counter()
     mod.first_feasible(*[x] * 13, x, x, np.zeros((1, 3)), 0.0, 0.0, x, x, x, *[0.0] * 9, np.empty(3, dtype=np.bool_))
     out["first_feasible"] = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    mod.point_jacobians(np.zeros((3, 1, 3)), np.zeros((2, 3, 3)), np.zeros((2, 3, 3, 3)), np.ones(2, dtype=np.bool_),
-                        np.ones((2, 1), dtype=np.bool_), vi, np.zeros((3, 1, 3, 2)))
-    out["point_jacobians"] = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    mod.joint_torques(np.zeros((3, 2)), np.zeros((2, 3, 2)), np.ones(2), 0, np.empty(3))
-    out["joint_torques"] = time.perf_counter() - t0
     return out
 
 
