@@ -491,4 +491,3 @@ def first_feasible(peak, cont, speed, cspeed, mass, a, u, v, cpt, i0, res, rth, 
                 rms_speed, tau, qdd, spd, ambient, alpha, head0, lo_m, hi_m) >= 0)
         return 1, lo, hi
     return 0, N, N
-
