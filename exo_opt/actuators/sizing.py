@@ -223,7 +223,7 @@ def _joint_requirement(bases: list[TorqueBasis], axis: str, masses: dict):
     return req
 
 
-_STACKED: dict = {}  # _joint_torques' memo: (id of a basis' unit dict, labels) -> (the dict, (K, N, n) unit torques)
+_STACKED: dict = {}  # _joint_torques' memo: (labels, ids of a basis' unit torques) -> (them, stacked (K, N, n))
 
 
 def _joint_torques(bases: list[TorqueBasis], j: int, masses: dict) -> list[np.ndarray]:
@@ -246,13 +246,14 @@ def _joint_torques(bases: list[TorqueBasis], j: int, masses: dict) -> list[np.nd
     ms = np.array([float(m) for m in masses.values()])
     taus = []
     for b in bases:
-        key = (id(b.unit), labels)
+        units = tuple(b.unit[k] for k in labels)
+        key = (labels, tuple(map(id, units)))
         hit = _STACKED.get(key)
-        if hit is None or hit[0] is not b.unit:
+        if hit is None or any(x is not y for x, y in zip(hit[0], units)):
             if len(_STACKED) >= 64:
                 _STACKED.clear()
-            hit = _STACKED[key] = (b.unit, np.stack([np.asarray(b.unit[k], dtype=float) for k in labels])
-                                   if labels else np.zeros((0,) + b.base.shape))
+            hit = _STACKED[key] = (units, np.stack([np.asarray(u, dtype=float) for u in units])
+                                   if labels else np.zeros((0,) + b.base.shape))  # the arrays kept: ids stay theirs
         base = np.ascontiguousarray(b.base, dtype=float)
         tau = np.empty(base.shape[0])
         kernel(base, hit[1], ms, j, tau)
