@@ -234,7 +234,8 @@ def _joint_torques(bases: list[TorqueBasis], j: int, masses: dict) -> list[np.nd
 
     labels = tuple(masses)
     kernel = compiled_kernel("joint_torques")
-    if kernel is None or any(not set(labels) <= b.unit.keys() for b in bases):
+    if kernel is None or any(not set(labels) <= b.unit.keys() or b.base.dtype != np.float64
+                             or any(b.unit[k].dtype != np.float64 for k in labels) for b in bases):  # numpy's rules
         taus = []
         for b in bases:
             tau = b.base[:, j].copy()
