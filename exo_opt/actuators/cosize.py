@@ -153,6 +153,27 @@ CONTINUOUS_OBJECTIVES = (0.0,)
 AMPLITUDE_SCALES = ()  # tried (0.8, 0.6) on glowinski9 at ratio <= 50: 3 g lighter (1.694 kg) at 4x the time
 
 
+_FITTED: dict = {}  # _fitted's memo: (fit, kind, bounds' and samples' bytes) -> coefficients (read-only)
+_FITTED_MAX = 128  # ~45 kB of key a fit along glowinski9's three motions
+
+
+def _fitted(fit, kind: str, samples, lower, upper) -> np.ndarray:
+    """fit(kind, samples, lower, upper) (parallel.fit_coefficients or fit_peak_coefficients), made once per content:
+    the same numbers in, the same solver, the same coefficients out; co-selection meets the same fit again across a
+    study's cases (~1 in 8 of the peak fits on glowinski9: the spring_failure = "hold" re-selections). A refusal is
+    not kept (it raises again)."""
+    key = (fit, kind, np.asarray(lower, dtype=float).tobytes(), np.asarray(upper, dtype=float).tobytes(),
+           tuple((len(s),) + tuple(np.asarray(x, dtype=float).tobytes() for x in s) for s in samples))
+    hit = _FITTED.get(key)
+    if hit is None:
+        hit = np.asarray(fit(kind, samples, lower, upper), dtype=float)
+        hit.flags.writeable = False
+        if len(_FITTED) >= _FITTED_MAX:
+            _FITTED.clear()
+        _FITTED[key] = hit
+    return hit
+
+
 def _fit(spring: ParallelSpring, samples, model, context, stiffness: float | None = None,
          w_peak: float = 0.0, scale: float = 1.0, fits: dict | None = None) -> ParallelSpring:
     """The spring's parameters within its bounds that minimise its joint's drive torque: the mean square over the
@@ -164,10 +185,10 @@ def _fit(spring: ParallelSpring, samples, model, context, stiffness: float | Non
 
     def once(fit, lower, upper):
         if fits is None:
-            return fit(spring.kind, samples, lower, upper)
+            return _fitted(fit, spring.kind, samples, lower, upper)
         key = (fit, spring.kind, tuple(map(float, lower)), tuple(map(float, upper)))
         if key not in fits:
-            fits[key] = fit(spring.kind, samples, lower, upper)
+            fits[key] = _fitted(fit, spring.kind, samples, lower, upper)
         return fits[key]
 
     def coefficients(lower, upper):
