@@ -166,23 +166,24 @@ class JointRequirement:
         return out
 
 
-def _envelope(tau: np.ndarray, qdd: np.ndarray, slopes: tuple[np.ndarray, np.ndarray] | None = None
-              ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def _envelope(tau: np.ndarray, qdd: np.ndarray, sort: bool = False) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Upper envelope over a ≥ 0 of the lines ±(τ_t + a·q̈_t): (intercepts, slopes, breakpoints).
 
     Convex-hull trick: lines sorted by slope, a line is dropped when its neighbours meet above it.
-    Line k is the maximum on [breaks[k-1], breaks[k]]. slopes: `slope_runs` of concatenate([qdd, -qdd]) where
-    the caller has them (MotionFrame: the slopes are the motion's, whatever τ).
+    Line k is the maximum on [breaks[k-1], breaks[k]]. Each slope's highest line is found per run of equal slopes
+    (`_highest_per_slope`, the slope runs kept per q̈: a joint's motions are the same for every torque sized along
+    them), the lines lexsort((c, m)) and dropping all but each run's last give; sort=True: by that lexsort (the
+    tests' oracle).
     """
     c = np.concatenate([tau, -tau]).astype(float)
     m = np.concatenate([qdd, -qdd]).astype(float)
-    if slopes is None:
+    if sort:
         order = np.lexsort((c, m))
         m, c = m[order], c[order]
         last = np.r_[m[1:] != m[:-1], True]  # equal slopes: keep the highest line
         m, c = m[last], c[last]
     else:
-        m, c = _highest_per_slope(c, m, *slopes)
+        m, c = _highest_per_slope(c, m, *_kept_slope_runs(m))
     # a line below one of larger slope everywhere on a >= 0 (c' >= c, m' > m) is never the maximum there
     later_best = np.r_[np.maximum.accumulate(c[::-1])[::-1][1:], -np.inf]
     keep = c > later_best
@@ -200,6 +201,24 @@ def slope_runs(m: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     order = np.argsort(m, kind="stable")
     ms = m[order]
     return order, np.flatnonzero(np.r_[True, ms[1:] != ms[:-1]])
+
+
+_SLOPE_RUNS: dict = {}  # _kept_slope_runs' memo: the slopes' bytes -> slope_runs (read-only), the last 64
+_SLOPE_RUNS_MAX = 64
+
+
+def _kept_slope_runs(m: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """slope_runs(m), made once per slopes (by their bytes: ±0 apart, as slope_runs' own sort and == tie them)."""
+    key = m.tobytes()
+    hit = _SLOPE_RUNS.get(key)
+    if hit is None:
+        hit = slope_runs(m)
+        for x in hit:
+            x.setflags(write=False)
+        if len(_SLOPE_RUNS) >= _SLOPE_RUNS_MAX:
+            _SLOPE_RUNS.clear()
+        _SLOPE_RUNS[key] = hit
+    return hit
 
 
 def _highest_per_slope(c: np.ndarray, m: np.ndarray, order: np.ndarray, starts: np.ndarray):
@@ -334,90 +353,38 @@ def _as_motion(m) -> JointMotion:
     raise ExoOptError(f"motion {m!r} must be a JointMotion or a mapping with t, tau, qd, qdd")
 
 
-@dataclass(frozen=True)
-class MotionFrame:
-    """What `joint_requirement` computes of a joint's motions from t, q̇ and q̈ alone (validated): the same for any
-    τ along them. A caller reducing many torques along the same motions (co-selection's sizings: issue 24) makes it
-    once (`motion_frame`) and passes it; it applies to motions holding these very arrays (checked by identity)."""
-
-    t: tuple  # per motion, the arrays as given
-    qd: tuple
-    qdd: tuple
-    flat: tuple  # per motion (t, q̇, q̈) as float64 1-D arrays
-    weights: tuple  # trapezoid weights per motion (sum 1: the mean over the motion)
-    qdd_square: tuple  # w @ (q̈·q̈) per motion
-    speed_square: tuple  # w @ (q̇·q̇) per motion
-    qdd_all: np.ndarray  # (S,) all motions' q̈
-    speed_all: np.ndarray  # (S,) all motions' |q̇|
-    slopes: tuple  # slope_runs(concatenate([q̈, -q̈])): the envelope's slope order and its runs of equal slopes
-
-    def fits(self, motions: Sequence[JointMotion]) -> bool:
-        return len(motions) == len(self.t) and all(
-            m.t is t and m.qd is qd and m.qdd is qdd for m, t, qd, qdd in zip(motions, self.t, self.qd, self.qdd))
-
-
-def _lengths_error(joint: str, m: JointMotion, arrs) -> ExoOptError:
-    return ExoOptError(f"joint {joint!r}, motion {m.name!r}: t, tau, qd, qdd need the same length >= 2 "
-                       f"(got {[len(x) for x in arrs]})")
-
-
-def _non_finite_error(joint: str, m: JointMotion) -> ExoOptError:
-    return ExoOptError(f"joint {joint!r}, motion {m.name!r}: non-finite sample (NaN/inf) in t, tau, qd or qdd")
-
-
-def motion_frame(joint: str, motions: Sequence[JointMotion | Mapping]) -> MotionFrame:
-    """The MotionFrame of these motions (their τ only validated, not kept); refuses what joint_requirement refuses,
-    motion by motion in order."""
+def joint_requirement(joint: str, motions: Sequence[JointMotion | Mapping]) -> JointRequirement:
+    """Reduce a joint's motions (each with its own t) to a JointRequirement; validates the input."""
     motions = [_as_motion(m) for m in motions]
     if not motions:
         raise ExoOptError(f"joint {joint!r}: no motion given; pass at least one motion")
-    flat, weights, q2, v2, qdds, speeds = [], [], [], [], [], []
+    taus, qdds, speeds, moments, speed_ms = [], [], [], [], []
     total = 0
     for m in motions:
         arrs = [np.asarray(x, float).ravel() for x in (m.t, m.tau, m.qd, m.qdd)]
         n = len(arrs[0])
         if n < 2 or any(len(x) != n for x in arrs):
-            raise _lengths_error(joint, m, arrs)
+            raise ExoOptError(
+                f"joint {joint!r}, motion {m.name!r}: t, tau, qd, qdd need the same length >= 2 "
+                f"(got {[len(x) for x in arrs]})"
+            )
         total += n
         if total > MAX_SAMPLES:
             raise ExoOptError(f"joint {joint!r}: more than {MAX_SAMPLES} samples over all motions; "
                               "sample the motions more coarsely")
         if not all(np.isfinite(x).all() for x in arrs):
-            raise _non_finite_error(joint, m)
-        t, _, qd, qdd = arrs
+            raise ExoOptError(f"joint {joint!r}, motion {m.name!r}: non-finite sample (NaN/inf) in t, tau, qd or qdd")
+        t, tau, qd, qdd = arrs
         dt = np.diff(t)
         if (dt <= 0).any():
             raise ExoOptError(f"joint {joint!r}, motion {m.name!r}: t must be strictly increasing")
         w = trapezoid_weights(t)
-        flat.append((t, qd, qdd))
-        weights.append(w)
-        q2.append(w @ (qdd * qdd))
-        v2.append(w @ (qd * qd))
+        moments.append([w @ (tau * tau), w @ (tau * qdd), w @ (qdd * qdd)])
+        speed_ms.append(w @ (qd * qd))
+        taus.append(tau)
         qdds.append(qdd)
         speeds.append(np.abs(qd))
-    qdd_all = np.concatenate(qdds)
-    return MotionFrame(tuple(m.t for m in motions), tuple(m.qd for m in motions), tuple(m.qdd for m in motions),
-                       tuple(flat), tuple(weights), tuple(q2), tuple(v2), qdd_all, np.concatenate(speeds),
-                       slope_runs(np.concatenate([qdd_all, -qdd_all]).astype(float)))
-
-
-def joint_requirement(joint: str, motions: Sequence[JointMotion | Mapping],
-                      frame: MotionFrame | None = None) -> JointRequirement:
-    """Reduce a joint's motions (each with its own t) to a JointRequirement; validates the input. frame: the
-    motions' MotionFrame where the caller keeps one (the same requirement, its t/q̇/q̈ work done once)."""
-    motions = [_as_motion(m) for m in motions]
-    if frame is None or not frame.fits(motions):
-        frame = motion_frame(joint, motions)
-    taus, moments = [], []
-    for m, (t, qd, qdd), w, q2 in zip(motions, frame.flat, frame.weights, frame.qdd_square):
-        tau = np.asarray(m.tau, float).ravel()
-        if len(tau) != len(t):
-            raise _lengths_error(joint, m, (t, tau, qd, qdd))
-        if not np.isfinite(tau).all():
-            raise _non_finite_error(joint, m)
-        moments.append([w @ (tau * tau), w @ (tau * qdd), q2])
-        taus.append(tau)
-    tau, qdd, speed = np.concatenate(taus), frame.qdd_all, frame.speed_all
+    tau, qdd, speed = (np.concatenate(x) for x in (taus, qdds, speeds))
     moments = np.array(moments)
     return JointRequirement(
         joint=joint,
@@ -428,12 +395,12 @@ def joint_requirement(joint: str, motions: Sequence[JointMotion | Mapping],
         peak_torque=float(np.abs(tau).max()),
         rms_torque=float(np.sqrt(moments[:, 0].max())),
         peak_acceleration=float(np.abs(qdd).max()),
-        rms_speed=float(np.sqrt(max(max(frame.speed_square), 0.0))),
+        rms_speed=float(np.sqrt(max(max(speed_ms), 0.0))),
         probe=np.unique(np.concatenate([
             [np.argmax(np.abs(tau)), np.argmax(np.abs(qdd)), np.argmax(speed)],
             np.linspace(0, len(tau) - 1, 48).astype(int),
         ])),
-        envelope=_envelope(tau, qdd, frame.slopes),
+        envelope=_envelope(tau, qdd),
     )  # line_points: on first use (hull_points), as most selections decide the line check from its bounds
 
 

@@ -214,9 +214,8 @@ def _joint_requirement(bases: list[TorqueBasis], axis: str, masses: dict):
     hit = _BY_CONTENT.get(key)
     if hit is not None and len(hit[0]) == len(bases) and all(x is b.traj for x, b in zip(hit[0], bases)):
         return hit[1]
-    columns, frame = _motion_frame(bases, site.joint, j)
-    req = joint_requirement(site.joint, [JointMotion(b.motion, t, tau, qd, qdd)
-                                         for b, tau, (t, qd, qdd) in zip(bases, taus, columns)], frame)
+    req = joint_requirement(site.joint, [JointMotion(b.motion, b.traj.t, tau, b.traj.v[:, j], b.traj.a[:, j])
+                                         for b, tau in zip(bases, taus)])
     if len(_BY_CONTENT) >= _LOCAL_MEMO_MAX:
         _BY_CONTENT.clear()
     _BY_CONTENT[key] = (tuple(b.traj for b in bases), req)  # the trajectories kept: their ids stay theirs
@@ -229,7 +228,7 @@ _STACKED: dict = {}  # _joint_torques' memo: (labels, ids of a basis' unit torqu
 def _joint_torques(bases: list[TorqueBasis], j: int, masses: dict) -> list[np.ndarray]:
     """Column j of each basis' torques with `masses` (TorqueBasis.torques: base + m·unit in the masses' order, a
     zero mass skipped), by the compiled joint_torques where numba is installed (the same IEEE operations in the
-    same order, so the same bits: tests/test_requirement_frame.py), else numpy's column operations."""
+    same order, so the same bits: tests/test_envelope_runs.py), else numpy's column operations."""
     from ..rnea import compiled_kernel
 
     labels = tuple(masses)
@@ -260,28 +259,6 @@ def _joint_torques(bases: list[TorqueBasis], j: int, masses: dict) -> list[np.nd
         kernel(base, hit[1], ms, j, tau)
         taus.append(tau)
     return taus
-
-
-_FRAMES: dict = {}  # _motion_frame's memo: (joint, the trajectories' ids) -> (the trajectories, columns, MotionFrame)
-_FRAMES_MAX = 64
-
-
-def _motion_frame(bases: list[TorqueBasis], joint: str, j: int):
-    """([(t, q̇_j, q̈_j)] per basis, their select.MotionFrame): made once per joint along the same trajectories (the
-    same objects), so a requirement there reduces only its torques (co-selection sizes ~400 times along them)."""
-    from .select import JointMotion, motion_frame
-
-    key = (joint, j, tuple(id(b.traj) for b in bases))
-    hit = _FRAMES.get(key)
-    if hit is not None and len(hit[0]) == len(bases) and all(x is b.traj for x, b in zip(hit[0], bases)):
-        return hit[1], hit[2]
-    columns = [(b.traj.t, b.traj.v[:, j], b.traj.a[:, j]) for b in bases]
-    frame = motion_frame(joint, [JointMotion(b.motion, t, b.base[:, j], qd, qdd)
-                                 for b, (t, qd, qdd) in zip(bases, columns)])
-    if len(_FRAMES) >= _FRAMES_MAX:
-        _FRAMES.clear()
-    _FRAMES[key] = (tuple(b.traj for b in bases), columns, frame)  # the trajectories kept: their ids stay theirs
-    return columns, frame
 
 
 _SELECTED: dict = {}  # _select_for_once's memo: (ids of requirement, drives, constraints; options) -> (them, Selection)

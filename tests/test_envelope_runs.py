@@ -1,10 +1,10 @@
-"""select.joint_requirement with a MotionFrame (issue 24): the same requirement, bit for bit, as before it.
+"""Issue 24's cheaper sizing steps, held to the bits of what they replace.
 
-Co-selection sizes ~400 times per case along the same three motions; the work on t, q̇ and q̈ (validation,
-trapezoid weights, q̈ and q̇ moments, the envelope's slope order) is the same for every torque along them, so
-sizing keeps it per joint and trajectories (sizing._motion_frame). These tests hold the result to the bits of
-the implementation it replaces (`_old_joint_requirement`, its body before issue 24's frame: the oracle), with
-and without a frame, on motions with rests, repeated accelerations and ±0, and the refusals to its words.
+- select._envelope keeps each slope's highest line per run of equal slopes (`_highest_per_slope`, the runs kept per
+  q̈ by `_kept_slope_runs`) instead of sorting every line by slope and intercept: the same lines as lexsort's
+  (`_envelope(..., sort=True)`, the oracle), ties and ±0 included; and whole requirements built with it against
+  the body before it (`_old_joint_requirement`).
+- sizing._joint_torques (compiled joint_torques) against its numpy path.
 """
 
 from __future__ import annotations
@@ -17,11 +17,10 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from exo_opt.actuators import select as S
-from exo_opt.errors import ExoOptError
 
 
 def _old_joint_requirement(joint, motions):
-    """select.joint_requirement before the MotionFrame (the oracle): lexsort's envelope, every array per call."""
+    """select.joint_requirement with lexsort's envelope (the oracle)."""
     motions = [S._as_motion(m) for m in motions]
     taus, qdds, speeds, moments, speed_ms = [], [], [], [], []
     for m in motions:
@@ -41,7 +40,7 @@ def _old_joint_requirement(joint, motions):
         rms_speed=float(np.sqrt(max(max(speed_ms), 0.0))),
         probe=np.unique(np.concatenate([[np.argmax(np.abs(tau)), np.argmax(np.abs(qdd)), np.argmax(speed)],
                                         np.linspace(0, len(tau) - 1, 48).astype(int)])),
-        envelope=S._envelope(tau, qdd))
+        envelope=S._envelope(tau, qdd, sort=True))
 
 
 def _same_bits(a: S.JointRequirement, b: S.JointRequirement) -> None:
@@ -72,51 +71,23 @@ def _motions(rng, lengths, rest: bool, ties: bool):
 
 @pytest.mark.parametrize("rest", [False, True])
 @pytest.mark.parametrize("ties", [False, True])
-def test_requirement_with_and_without_a_frame_has_the_old_bits(rest, ties):
+def test_requirements_have_the_lexsort_envelopes_bits(rest, ties):
     rng = np.random.default_rng(7 + 2 * rest + ties)
     for lengths in ([2], [50], [201, 150, 97]):
         motions = _motions(rng, lengths, rest, ties)
-        expected = _old_joint_requirement("j", motions)
-        _same_bits(S.joint_requirement("j", motions), expected)
-        frame = S.motion_frame("j", motions)
-        assert frame.fits(motions)
-        _same_bits(S.joint_requirement("j", motions, frame), expected)
-        for _ in range(3):  # other torques along the same motions: the frame applies, the bits are the old ones
+        _same_bits(S.joint_requirement("j", motions), _old_joint_requirement("j", motions))
+        for _ in range(3):  # other torques along the same motions: the kept slope runs serve them
             other = [dataclasses.replace(m, tau=rng.normal(size=len(m.t)) * 5) for m in motions]
-            assert frame.fits(other)
-            _same_bits(S.joint_requirement("j", other, frame), _old_joint_requirement("j", other))
-
-
-def test_a_frame_of_other_motions_is_not_used():
-    rng = np.random.default_rng(3)
-    a, b = _motions(rng, [40], False, False), _motions(rng, [40], False, False)
-    frame = S.motion_frame("j", a)
-    assert not frame.fits(b)  # the same shapes, other arrays: computed afresh
-    _same_bits(S.joint_requirement("j", b, frame), _old_joint_requirement("j", b))
-
-
-def test_refusals_with_a_frame_are_the_same_words():
-    rng = np.random.default_rng(5)
-    motions = _motions(rng, [30, 20], False, False)
-    frame = S.motion_frame("j", motions)
-    for bad_tau in (np.r_[motions[1].tau[:-1], np.nan], motions[1].tau[:-1]):
-        bad = [motions[0], dataclasses.replace(motions[1], tau=bad_tau)]
-        with pytest.raises(ExoOptError) as without:
-            S.joint_requirement("j", bad)
-        with pytest.raises(ExoOptError) as with_frame:
-            S.joint_requirement("j", bad, frame)
-        assert str(with_frame.value) == str(without.value)
-        assert "motion 'm1'" in str(without.value)
+            _same_bits(S.joint_requirement("j", other), _old_joint_requirement("j", other))
 
 
 @settings(max_examples=300, deadline=None)
 @given(st.lists(st.tuples(st.sampled_from([-2.0, -1.0, -0.0, 0.0, 0.5, 1.0, 3.0]),
                           st.sampled_from([-1.0, -0.0, 0.0, 2.0, 7.0])), min_size=1, max_size=40))
 def test_highest_line_per_slope_is_the_sorted_envelopes(pairs):
-    """The envelope from slope_runs (no sort of the intercepts) has lexsort's bits, ties and ±0 included."""
+    """The envelope by runs of equal slopes (no sort of the intercepts) has lexsort's bits, ties and ±0 included."""
     qdd, tau = np.array([p[0] for p in pairs]), np.array([p[1] for p in pairs])
-    slopes = S.slope_runs(np.concatenate([qdd, -qdd]))
-    got, expected = S._envelope(tau, qdd, slopes), S._envelope(tau, qdd)
+    got, expected = S._envelope(tau, qdd), S._envelope(tau, qdd, sort=True)
     assert all(g.tobytes() == e.tobytes() for g, e in zip(got, expected))
 
 
