@@ -166,18 +166,24 @@ class JointRequirement:
         return out
 
 
-def _envelope(tau: np.ndarray, qdd: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def _envelope(tau: np.ndarray, qdd: np.ndarray, sort: bool = False) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Upper envelope over a ≥ 0 of the lines ±(τ_t + a·q̈_t): (intercepts, slopes, breakpoints).
 
     Convex-hull trick: lines sorted by slope, a line is dropped when its neighbours meet above it.
-    Line k is the maximum on [breaks[k-1], breaks[k]].
+    Line k is the maximum on [breaks[k-1], breaks[k]]. Each slope's highest line is found per run of equal slopes
+    (`_highest_per_slope`, the slope runs kept per q̈: a joint's motions are the same for every torque sized along
+    them), the lines lexsort((c, m)) and dropping all but each run's last give; sort=True: by that lexsort (the
+    tests' oracle).
     """
     c = np.concatenate([tau, -tau]).astype(float)
     m = np.concatenate([qdd, -qdd]).astype(float)
-    order = np.lexsort((c, m))
-    m, c = m[order], c[order]
-    last = np.r_[m[1:] != m[:-1], True]  # equal slopes: keep the highest line
-    m, c = m[last], c[last]
+    if sort:
+        order = np.lexsort((c, m))
+        m, c = m[order], c[order]
+        last = np.r_[m[1:] != m[:-1], True]  # equal slopes: keep the highest line
+        m, c = m[last], c[last]
+    else:
+        m, c = _highest_per_slope(c, m, *_kept_slope_runs(m))
     # a line below one of larger slope everywhere on a >= 0 (c' >= c, m' > m) is never the maximum there
     later_best = np.r_[np.maximum.accumulate(c[::-1])[::-1][1:], -np.inf]
     keep = c > later_best
@@ -187,6 +193,44 @@ def _envelope(tau: np.ndarray, qdd: np.ndarray) -> tuple[np.ndarray, np.ndarray,
         breaks = (hc_a[:-1] - hc_a[1:]) / (hm_a[1:] - hm_a[:-1])
     first = int(np.searchsorted(breaks, 0.0, side="right"))  # lines maximal only for a < 0 are dropped
     return hc_a[first:], hm_a[first:], breaks[first:]
+
+
+def slope_runs(m: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(np.argsort(m, kind="stable"), the start of each run of equal slopes in that order): what `_envelope` needs of
+    the slopes m to keep each slope's highest line without sorting the intercepts (`_highest_per_slope`)."""
+    order = np.argsort(m, kind="stable")
+    ms = m[order]
+    return order, np.flatnonzero(np.r_[True, ms[1:] != ms[:-1]])
+
+
+_SLOPE_RUNS: dict = {}  # _kept_slope_runs' memo: the slopes' bytes -> slope_runs (read-only), the last 64
+_SLOPE_RUNS_MAX = 64
+
+
+def _kept_slope_runs(m: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """slope_runs(m), made once per slopes (by their bytes: ±0 apart, as slope_runs' own sort and == tie them)."""
+    key = m.tobytes()
+    hit = _SLOPE_RUNS.get(key)
+    if hit is None:
+        hit = slope_runs(m)
+        for x in hit:
+            x.setflags(write=False)
+        if len(_SLOPE_RUNS) >= _SLOPE_RUNS_MAX:
+            _SLOPE_RUNS.clear()
+        _SLOPE_RUNS[key] = hit
+    return hit
+
+
+def _highest_per_slope(c: np.ndarray, m: np.ndarray, order: np.ndarray, starts: np.ndarray):
+    """The (slopes, intercepts) lexsort((c, m)) and keeping each run's last line give: per slope in ascending order,
+    the line of the largest intercept, of those the last by index (equal under ==, so ±0 as lexsort ties them);
+    each value taken from its own line (its bits, its sign of zero). A motion's sizing samples repeat q̈ (1,623
+    ties of 3,618 lines on glowinski9), so this is cheaper than sorting the intercepts within each run."""
+    cs = c[order]
+    top = np.maximum.reduceat(cs, starts)
+    at_top = cs == np.repeat(top, np.diff(np.r_[starts, len(cs)]))
+    last = np.maximum.reduceat(np.where(at_top, np.arange(len(cs)), -1), starts)  # the run's last top line
+    return m[order[last]], cs[last]
 
 
 def _hull(c: np.ndarray, m: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
