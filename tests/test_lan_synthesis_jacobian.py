@@ -46,14 +46,28 @@ def _central(chain, x, rel=1e-5):
     return J
 
 
+def _row_errors(Ja, Jf):
+    scale = np.max(np.abs(Jf), axis=1, keepdims=True)
+    return np.abs(Ja - Jf) / np.where(scale > 0, scale, 1.0)
+
+
 def _check(chain, x, tol=1e-6):
     """Every row's largest deviation within tol of the row's largest entry (a row's own scale: rows mix N·m,
-    deg / 10 and m)."""
+    deg / 10 and m). A row that misses at the default step is differenced again with steps 10x and 100x shorter
+    (Richardson each time): a grid term's minimum can switch samples (a kink) within 1e-5 x 70 deg of a random
+    design (seen: alpha78 at 70.15 deg, row 15, the difference 27.9 at rel 1e-5 against 49.10 analytic and 49.10 at
+    rel 1e-6 and 1e-7), where the derivative at x is still the one-sided limit both sides agree on; a wrong
+    derivative misses at every step."""
     Ja, Jf = _analytic(chain, x), _central(chain, x)
     assert Ja.shape == Jf.shape and np.all(np.isfinite(Ja)) and np.all(np.isfinite(Jf)), chain
-    scale = np.max(np.abs(Jf), axis=1, keepdims=True)
-    err = np.abs(Ja - Jf) / np.where(scale > 0, scale, 1.0)
-    assert err.max() <= tol, (chain, err.max(), np.unravel_index(err.argmax(), err.shape))
+    err = _row_errors(Ja, Jf).max(axis=1)
+    for rel in (1e-6, 1e-7):
+        bad = err > tol
+        if not bad.any():
+            break
+        finer = _central(chain, x, rel)
+        err = np.where(bad, np.minimum(err, _row_errors(Ja, finer).max(axis=1)), err)
+    assert err.max() <= tol, (chain, err.max(), int(err.argmax()))
     return Ja
 
 
