@@ -19,6 +19,12 @@ MALLOC_TRIM_THRESHOLD_B = 512 * 2**20  # free memory kept at the heap's top befo
 _MALLOC = {"tuned": None}  # None: not tried in this process yet; then True / False (done / not glibc)
 
 
+def user_malloc_settings() -> bool:
+    """True when the environment sets glibc's malloc itself (MALLOC_*_ variables or glibc.malloc tunables)."""
+    return (any(k.startswith("MALLOC_") and k.endswith("_") for k in os.environ)
+            or "glibc.malloc." in os.environ.get("GLIBC_TUNABLES", ""))
+
+
 def keep_freed_memory() -> bool:
     """Once per process (glibc only, else nothing): let malloc keep and reuse the memory a point (or a task) frees.
 
@@ -31,6 +37,8 @@ def keep_freed_memory() -> bool:
     where memory comes from, never a value. True when set here (now or before)."""
     if _MALLOC["tuned"] is None:
         _MALLOC["tuned"] = False
+        if user_malloc_settings():  # the user's own glibc malloc settings win (as BLAS threads: cli)
+            return False
         try:
             if not os.confstr("CS_GNU_LIBC_VERSION"):  # not glibc (musl, macOS, Windows: nothing to set)
                 return False

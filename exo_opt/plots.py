@@ -27,7 +27,7 @@ os.environ.setdefault("MPLBACKEND", "Agg")
 FIGURE_SUFFIXES = (".png", ".svg", ".pdf")
 LIMIT_STYLE = {"color": "tab:red", "linestyle": "--", "linewidth": 1.0}
 OFF_SCALE_FACTOR = 1.5  # a limit beyond the data by more than this x the data's span is named, not drawn
-PNG_COMPRESS_LEVEL = 3  # zlib level of the report PNGs (report_writer.png_bytes: unfiltered rows). Measured on the
+PNG_COMPRESS_LEVEL = 3  # zlib level of the report PNGs (report_writer.encode_png: unfiltered rows). Measured on the
 # 41 study figures (CPU s of encoding them all, best of 3, shared machine): Pillow (adaptive row filters) level 2
 # 0.67 s, 4.62 MB; unfiltered + zlib level 2 0.23 s, 4.62 MB; 3: 0.25 s, 4.50 MB; 4: 0.38 s, 4.02 MB; 6: 0.48 s,
 # 3.76 MB. Level 3: 0.37x Pillow's CPU, files 3 % smaller, the same pixels.

@@ -141,8 +141,10 @@ class Quantity:
                 x = float(str(text).strip())
             except ValueError:
                 x = math.nan
-            if math.isfinite(x) and x.is_integer():
+            if math.isfinite(x) and x.is_integer() and abs(x) <= 2**53:  # beyond, float's digits are not the text's
                 problem = f"is not written as a whole number ({int(x)} in digits): give {self.describe()}"
+            elif math.isfinite(x) and x.is_integer():
+                problem = f"is not written as a whole number (digits only): give {self.describe()}"
         if problem is not None:
             raise InputError(f"{where or self.name}: {str(text)!r} {problem}", *(() if where else (self.name,)))
         return self.check(value)

@@ -175,7 +175,7 @@ def save_png(fig, path: Path, dpi: float = REPORT_DPI) -> None:
     where it reaches past the figure, as savefig fills it: the same picture, up to sub-pixel placement. A figure
     with an artist past its edge (not in the drawing) is drawn by savefig with the box measured here, in one more
     drawing (its layout engine is then removed, the layout done), and its RGBA buffer taken from there; either
-    image is encoded by png_bytes. A see-through face, another canvas or anything else with a savefig method is
+    image is encoded by encode_png. A see-through face, another canvas or anything else with a savefig method is
     saved by savefig as before.
     """
     import matplotlib as mpl
@@ -248,7 +248,7 @@ class _RGBACapture:
         raise OSError("not seekable")
 
 
-def png_bytes(rgba: np.ndarray, dpi: float) -> bytes:
+def encode_png(rgba: np.ndarray, dpi: float) -> bytes:
     """The PNG of an (height, width, 4) uint8 RGBA image as the reports store it: 8-bit RGBA, its dpi (pHYs) and
     matplotlib's Software text as matplotlib's savefig writes them (through Pillow), every row unfiltered and the
     whole deflated at zlib level PNG_COMPRESS_LEVEL (the PNG format itself: ISO/IEC 15948, written here by hand).
@@ -257,15 +257,18 @@ def png_bytes(rgba: np.ndarray, dpi: float) -> bytes:
     search is ~3/4 of its encoding time on the report figures (flat colours, where an unfiltered row deflates as
     well). Measured on the 41 study figures (104 MB of pixels, /tmp harness, CPU s, best of 3): Pillow level 2
     0.67 s, 4.62 MB; Pillow level 0 (no deflate at all) 0.50 s; unfiltered rows + zlib level 2 0.23 s, 4.62 MB;
-    level 3 0.25 s, 4.50 MB; level 6 0.48 s, 3.76 MB. Decoded, the pixels, mode and dpi are Pillow's."""
+    level 3 0.25 s, 4.50 MB; level 6 0.48 s, 3.76 MB. Decoded, the pixels, mode and dpi are Pillow's. Those sizes are
+    the report figures'; a large, mostly empty image can come out larger than Pillow's (a 3926 x 3893 one: 4.46 MB
+    against 3.21 MB, and one more copy of the image in memory while it is encoded)."""
     import struct
     import zlib
 
     import matplotlib as mpl
 
-    rgba = np.ascontiguousarray(rgba, np.uint8)
-    if rgba.ndim != 3 or rgba.shape[2] != 4:
-        raise ValueError(f"an RGBA image is (height, width, 4); got {rgba.shape}")
+    rgba = np.asarray(rgba)
+    if rgba.dtype != np.uint8 or rgba.ndim != 3 or rgba.shape[2] != 4 or 0 in rgba.shape:
+        raise ValueError(f"an RGBA image is a non-empty (height, width, 4) uint8 array; got {rgba.dtype} {rgba.shape}")
+    rgba = np.ascontiguousarray(rgba)
     height, width = rgba.shape[:2]
     rows = np.zeros((height, 4 * width + 1), np.uint8)  # each row: filter type 0 (None), then its bytes
     rows[:, 1:] = rgba.reshape(height, 4 * width)
@@ -284,8 +287,8 @@ def png_bytes(rgba: np.ndarray, dpi: float) -> bytes:
 
 
 def _write_png(path, rgba: np.ndarray, dpi: float) -> None:
-    """png_bytes of the image to `path` (a path or a binary file object)."""
-    data = png_bytes(rgba, dpi)
+    """encode_png of the image to `path` (a path or a binary file object)."""
+    data = encode_png(rgba, dpi)
     if hasattr(path, "write"):
         path.write(data)
     else:

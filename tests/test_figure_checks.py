@@ -478,7 +478,7 @@ def test_cached_text_layout_follows_the_font_settings():
 
 @pytest.mark.parametrize("shape", [(1, 1), (3, 7), (37, 113)])
 def test_report_pngs_decode_to_the_pixels_dpi_and_text_pillow_writes(tmp_path, shape):
-    # report_writer.png_bytes (unfiltered rows, zlib) against Pillow's encoder of the same RGBA image: Pillow decodes
+    # report_writer.encode_png (unfiltered rows, zlib) against Pillow's encoder of the same RGBA image: Pillow decodes
     # both to the same mode, size, pixels, dpi and Software text; a wrong shape is refused
     from PIL import Image, PngImagePlugin
 
@@ -488,7 +488,7 @@ def test_report_pngs_decode_to_the_pixels_dpi_and_text_pillow_writes(tmp_path, s
     rgba = rng.integers(0, 256, (*shape, 4), dtype=np.uint8)
     rgba[: shape[0] // 2, :, 3] = 255  # opaque and see-through rows alike
     ours = tmp_path / "ours.png"
-    ours.write_bytes(report_writer.png_bytes(rgba, 110))
+    ours.write_bytes(report_writer.encode_png(rgba, 110))
     info = PngImagePlugin.PngInfo()
     import matplotlib as mpl
 
@@ -499,12 +499,12 @@ def test_report_pngs_decode_to_the_pixels_dpi_and_text_pillow_writes(tmp_path, s
         assert (a.mode, a.size, a.info) == (b.mode, b.size, b.info) == ("RGBA", shape[::-1], b.info)
         assert np.array_equal(np.asarray(a), rgba) and np.array_equal(np.asarray(b), rgba)
     with pytest.raises(ValueError, match="RGBA"):
-        report_writer.png_bytes(rgba[..., :3], 110)
+        report_writer.encode_png(rgba[..., :3], 110)
 
 
 def test_a_figure_past_its_edge_is_saved_with_savefigs_pixels(tmp_path):
     # an artist past the figure's edge (a legend below it): save_png draws it once more through savefig, which hands
-    # back its RGBA buffer for png_bytes; the pixels are those of matplotlib's own savefig PNG with the same box
+    # back its RGBA buffer for encode_png; the pixels are those of matplotlib's own savefig PNG with the same box
     import matplotlib as mpl
     from PIL import Image
 

@@ -92,7 +92,7 @@ def _run(args) -> int:
         label = {a.joint: a.label for a in res.design.actuators}
         rows = [(c["body_mass_kg"], c["height_m"], *(c["peak_abs_tau_Nm"][j] for j in joints)) for c in s["cases"]]
         print(f"{res.design.name} {'without' if args.exo is False else 'with'} exoskeleton, {res.motion}: "
-              f"{len(rows)} subjects in {s['seconds']:.2f} s ({res.backend})")
+              f"{len(rows)} subject{'' if len(rows) == 1 else 's'} in {s['seconds']:.2f} s ({res.backend})")
         print(text_table(["body mass kg", "height m", *(f"peak {label.get(j, j)} N·m" for j in joints)], rows, 2))
     elif res.all_failed:
         print(f"exo-opt sweep: all {s['points']} points failed; first error: {s['first_error']} "

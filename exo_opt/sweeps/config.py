@@ -123,7 +123,7 @@ def parse_config(text: str, path: Path | None = None) -> SweepConfig:
     grid = {k: _axis(path, k, v) for k, v in _table(path, sweep, "grid").items()}
     raw_random = _table(path, sweep, "random")
     n, seed, random = 0, 0, {}
-    if raw_random:
+    if "random" in sweep:  # an empty table is a missing n, not no table
         n = raw_random.get("n")
         if isinstance(n, bool) or not isinstance(n, int) or not 1 <= n <= MAX_POINTS:
             fail(path, "[sweep.random].n", f"must be a whole number of draws in [1, {MAX_POINTS:,}], got {n!r}")

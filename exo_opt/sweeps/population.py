@@ -32,13 +32,16 @@ def parse_values(text: str, what: str) -> list[float]:
             a, b = float(start), float(stop)
             if not (math.isfinite(a) and math.isfinite(b)):
                 raise ExoOptError(f"{what}: {text!r}: START and STOP must be finite numbers")
+            if n == 1 and a != b:
+                raise ExoOptError(f"{what}: {text!r}: COUNT 1 gives START alone; give COUNT 2 or more for START to STOP, "
+                                  "or one value")
             values = [float(v) for v in np.linspace(a, b, n)]
         else:
             values = [float(v) for v in text.split(",") if v.strip()]
             if not values:
                 raise ValueError
     except ValueError:
-        raise ExoOptError(f"{what}: {text!r} is neither {form}") from None
+        raise ExoOptError(f"{what}: {text!r} is not {form}") from None
     bad = [v for v in values if not math.isfinite(v)]
     if bad:
         raise ExoOptError(f"{what}: {text!r}: {bad[0]} is not a finite number")

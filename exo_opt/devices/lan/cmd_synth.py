@@ -78,7 +78,7 @@ def run(args) -> int:
                 notes.append(f"{label} {s[chain]['violation']}")
     rows.append(("objective J (N·m)", t["objective_Nm"], o["objective_Nm"]))
     print(f"lan synthesis: F = {out['settings']['motor_force_N']:g} N, stroke = {out['settings']['stroke_mm']:g} mm "
-          f"({out['settings']['starts_per_chain']} starts per chain)")
+          f"({out['settings']['starts_per_chain']} start{'' if out['settings']['starts_per_chain'] == 1 else 's'} per chain)")
     print(text_table(["parameter", "Table 2", "optimum"], rows))
     for n in notes:  # why a design is infeasible: chain, constraint, value found, where
         print(f"infeasible: {n}")

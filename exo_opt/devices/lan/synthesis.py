@@ -500,7 +500,9 @@ def _synthesize_posed(settings: SynthSettings) -> SynthResult:
             why = f" (e.g. run {tried[0].start}: {tried[0].violation})" if tried else ""
             raise ExoOptError(
                 f"no feasible {chain} design found for stroke {settings.stroke_m / lan.MM:g} mm within the bounds "
-                f"(at any motor force: the optimum does not depend on it){why}; give a longer stroke or more starts"
+                f"(at any motor force: the optimum does not depend on it){why}; give another stroke (the seed's 63 mm "
+                f"has feasible designs; a short one folds the slider map back, a long one leaves the chains unable to "
+                f"assemble within the bounds) or more starts"
             )
     design = with_vector(with_vector(base, PITCH_VARS, best["pitch"].x), YAW_VARS, best["yaw"].x)
     if len(_POSED) >= _POSED_KEPT:
