@@ -33,12 +33,12 @@ from typing import Callable, Iterator
 from ..errors import ExoOptError
 
 # CPU seconds of each task in the runner's reused workers on the 2-core development machine
-# (`python benchmarks/bench_study_tasks.py --runner --timeline`, load 0.7): only the order.
+# (`python benchmarks/bench_study_tasks.py --runner --timeline`, load 0.7, stop 31): only the order.
 EXPECTED_SECONDS = {
-    "glowinski9:sizing_global_part": 1.4, "glowinski9:sizing_caps_part": 3.2, "glowinski9:springs_part": 6.2,
-    "glowinski9:springs_cap100_part": 7.8, "glowinski9:springs_cap50_part": 4.9, "glowinski9:write": 3.5,
-    "lan:synthesis_part": 1.3, "lan:dynamics_part": 2.9, "lan:own_stroke_part": 0.8, "lan:write": 6.0, "ntu4": 1.9,
-    "bones": 2.0, "cramer": 2.2, "timing": 7.1, "sweeps:sizing_part": 2.7, "sweeps:springs_part": 1.2,
+    "glowinski9:sizing_global_part": 1.1, "glowinski9:sizing_caps_part": 2.3, "glowinski9:springs_part": 3.8,
+    "glowinski9:springs_cap100_part": 5.1, "glowinski9:springs_cap50_part": 2.9, "glowinski9:write": 3.2,
+    "lan:synthesis_part": 1.4, "lan:dynamics_part": 1.7, "lan:own_stroke_part": 0.5, "lan:write": 3.4, "ntu4": 2.3,
+    "bones": 2.2, "cramer": 2.2, "timing": 4.4, "sweeps:sizing_part": 2.2, "sweeps:springs_part": 0.7,
     "sweeps:write": 0.6,
 }
 UNKNOWN_SECONDS = 30.0
