@@ -583,17 +583,23 @@ def _each_point(state, points):
             yield i, exc
 
 
+def _live_points(state, points: list[dict], out: list):
+    """_each_point's points that did not fail before their evaluation, as (index, p, motion, key, map, who); the
+    Exception of each one that did written into `out` at its index."""
+    for i, *rest in _each_point(state, points):
+        if len(rest) == 1:
+            out[i] = rest[0]
+        else:
+            yield (i, *rest)
+
+
 def torque_series(state, points: list[dict]) -> list:
     """Per point, the TorqueSeries of its timed motion (passive joints checked) or the Exception it raised.
 
     state: a tasks.DesignState (its `bases` a BasisCache); points: complete parameter dicts.
     """
     out = [None] * len(points)
-    for i, *rest in _each_point(state, points):
-        if len(rest) == 1:
-            out[i] = rest[0]
-            continue
-        p, motion, key, smap, who = rest
+    for i, p, motion, key, smap, who in _live_points(state, points, out):
         try:
             out[i] = (_mapped_series(state, p, motion, smap, who) if smap is not None
                       else _point_series(state, p, motion, key))
@@ -609,11 +615,7 @@ def torque_summaries(state, points: list[dict]) -> list:
     point where a SubjectTorques serves it (one compiled pass per map over its points)."""
     out = [None] * len(points)
     groups = {}  # id(SubjectTorques) -> (it, motion, no_exo, [(index, p, who)], [coefficients])
-    for i, *rest in _each_point(state, points):
-        if len(rest) == 1:
-            out[i] = rest[0]
-            continue
-        p, motion, key, smap, who = rest
+    for i, p, motion, key, smap, who in _live_points(state, points, out):
         try:
             if smap is not None:
                 g = groups.setdefault(id(smap), (smap, motion, p["no_exo"], [], []))
