@@ -260,7 +260,6 @@ def parameter_map(design, plant, context, subject: bool, payload: bool) -> Param
 def _subject_parameters_numpy(node, kind, scaled, M6, X_CB, R_CM, m0, m1, Ra, X_PF, f0, f1, X_CP, parent,
                               mass, h, I, E, offset) -> None:
     """exo_opt._rnea_numba.subject_parameters in numpy (without numba; the same numbers to round-off)."""
-    n = Ra.shape[0]
     m = M6[:, 3, 3]
     mc = np.stack([M6[:, 2, 4], M6[:, 0, 5], M6[:, 1, 3]], axis=1)  # m [c]x's entries (rnea.node_inertias')
     c = np.divide(mc, m[:, None], out=np.zeros_like(mc), where=m[:, None] > 0)
@@ -574,11 +573,7 @@ def _each_point(state, points):
                 yield i, p, motion, key, None, None
                 continue
             who = _mass_and_payload(p)  # checked first: a bad subject gets its own message
-            swept = (who[0] is not None, who[2] is not None)
-            smap = seen.get((combo, swept), seen)
-            if smap is seen:  # subject_torques' own cache, looked up once per combination here
-                smap = seen[combo, swept] = subject_torques(state, p, motion, key)
-            yield i, p, motion, key, smap, who
+            yield i, p, motion, key, subject_torques(state, p, motion, key), who  # (its own cache per kind)
         except Exception as exc:  # noqa: BLE001 - the point's error row
             yield i, exc
 

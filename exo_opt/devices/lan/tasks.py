@@ -162,12 +162,11 @@ def synth_run(state: SynthState, p: dict) -> dict:
 
     settings = syn.SynthSettings(force_n=p["motor_force_N"], stroke_m=p["stroke_mm"] * lan.MM, starts=p["starts"],
                                  seed=p["seed"])
-    res = syn.synthesize(settings)
-    summ = syn.summary(res.design, settings)
+    res = syn.synthesize(settings)  # each chain's optimum already verified at these settings (summary()'s numbers)
     table = res.design.as_table()
-    return {"objective_Nm": summ["objective_Nm"], "pitch_min_torque_Nm": summ["pitch"]["min_torque_Nm"],
-            "yaw_min_torque_Nm": summ["yaw"]["min_torque_Nm"], "pitch_feasible": summ["pitch"]["feasible"],
-            "yaw_feasible": summ["yaw"]["feasible"], **{k: table[k] for k in state.columns if k in table}}
+    return {"objective_Nm": res.pitch.objective_nm + res.yaw.objective_nm,
+            "pitch_min_torque_Nm": res.pitch.objective_nm, "yaw_min_torque_Nm": res.yaw.objective_nm, "pitch_feasible": res.pitch.feasible,
+            "yaw_feasible": res.yaw.feasible, **{k: table[k] for k in state.columns if k in table}}
 
 
 SYNTH = Task("synth", "lan dimensional synthesis (multi-start) for a motor force and stroke",
